@@ -1,0 +1,1 @@
+# Drawing from snapshots only; never steps physics.

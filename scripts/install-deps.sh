@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# Installs every Debian package that the build, the tests and the app need.
+# Idempotent: asks apt only for what is missing, so a second run does nothing.
+set -euo pipefail
+pkgs=(
+  cmake g++ make pkg-config
+  libeigen3-dev libtomlplusplus-dev libcli11-dev nlohmann-json3-dev
+  libgtest-dev libbenchmark-dev
+  libosmesa6-dev libglfw3-dev libimgui-dev libpng-dev python3-glad
+  ffmpeg xvfb xauth
+)
+missing=()
+for p in "${pkgs[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then exit 0; fi
+echo "installing: ${missing[*]}"
+SUDO=""; [ "$(id -u)" -eq 0 ] || SUDO=sudo
+$SUDO apt-get update -qq
+DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

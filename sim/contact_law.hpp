@@ -1,0 +1,63 @@
+#pragma once
+// The contact law of the SPEC (linear spring-dashpot, Coulomb friction) as one small evaluator,
+// plus what follows from it in closed form: damping ratio, contact time, effective restitution
+// of the clipped law, and each integrator's stability limit for the damped contact.
+#include <cmath>
+#include <string>
+
+namespace couette {
+
+struct Material {
+  double mu = 0.4;          // Coulomb friction coefficient
+  double e = 0.1;           // normal restitution of the unclipped law
+  double kt_over_kn = 0.5;  // tangential over normal stiffness
+  double kappa = 1e4;       // kn / P, with P = 1 in reduced units
+  double kn() const { return kappa; }
+  double kt() const { return kt_over_kn * kappa; }
+};
+
+enum class Integrator { Gear, Verlet };
+const char* to_string(Integrator);
+
+// zeta = -ln e / sqrt(pi^2 + ln^2 e): the damping ratio that makes the unclipped law restitute e.
+double damping_ratio(double e);
+// Contact duration of the unclipped law for reduced mass m: pi / (omega0 sqrt(1 - zeta^2)).
+double contact_time(double kn, double m, double e);
+// Restitution of the clipped law (Fn >= 0): the contact ends when the force vanishes, which
+// happens before the overlap closes. Depends on zeta alone (Schwager & Poschel 2007); computed
+// here from the exact solution of the damped oscillator, not from a fit.
+double clipped_restitution(double e);
+// Duration of the clipped contact (until the force vanishes), for reduced mass m.
+double clipped_contact_time(double kn, double m, double e);
+
+// Largest stable omega0*dt of the integrator on one linear damped contact, from the spectral
+// radius of its one-step amplification matrix (derived for the coefficients used in World).
+double stability_limit_omega_dt(Integrator, double e);
+// Spectral radius of that one-step map, exposed for tests.
+double amplification_radius(Integrator, double omega_dt, double zeta);
+
+// The pair law, inlined into the pair loop. Works on one pair with precomputed damping gn.
+struct LinearSpringDashpot {
+  double kn, kt, mu;
+  // Returns the (clipped) normal force for overlap h > 0 and normal approach rate hdot.
+  static inline double normal(double kn_, double gn, double h, double hdot) {
+    const double f = kn_ * h + gn * hdot;
+    return f > 0.0 ? f : 0.0;
+  }
+  // Advances the elastic tangential displacement by vt*dt, caps it, returns Ft = -kt ut.
+  // `sliding` is set when the Coulomb cap was reached.
+  inline double tangential(double& ut, double vt, double dt, double fn, bool& sliding) const {
+    ut += vt * dt;
+    double ft = -kt * ut;
+    const double cap = mu * fn;
+    sliding = false;
+    if (std::fabs(ft) > cap) {
+      ft = std::copysign(cap, ft);
+      ut = -ft / kt;
+      sliding = true;
+    }
+    return ft;
+  }
+};
+
+} // namespace couette
