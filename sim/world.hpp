@@ -1,0 +1,189 @@
+#pragma once
+// The DEM core: grains in contiguous arrays, a Verlet neighbour list whose entries carry the
+// contact history, one pair loop, two integrators, optional rigid walls of glued grains.
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "sim/contact_law.hpp"
+#include "sim/snapshot.hpp"
+
+namespace couette {
+
+// Grains as structure of arrays. Free grains occupy [0, n_free), wall grains [n_free, n):
+// the integrators sweep the first range without a branch, the walls move kinematically.
+struct Grains {
+  std::vector<double> x, y;          // position
+  std::vector<double> vx, vy;        // velocity
+  std::vector<double> ax, ay;        // acceleration (Gear and Verlet)
+  std::vector<double> bx, by;        // third derivative (Gear only)
+  std::vector<double> th, w, wa, wb; // angle, spin, angular acceleration, its derivative
+  std::vector<double> fx, fy, tq;    // force and torque of the last evaluation
+  std::vector<double> r, m, inv_m, inv_I;
+  std::vector<GrainKind> kind;
+  std::vector<std::uint32_t> id;     // stable identity, survives renumbering
+  std::vector<double> wall_phi;      // wall grains: angle of the centre in the wall's frame
+  std::size_t n_free = 0;
+
+  std::size_t size() const { return x.size(); }
+  // Appends a grain at rest; free grains must all be added before the first wall grain.
+  std::size_t add(double x, double y, double radius, GrainKind k = GrainKind::Free);
+  void resize(std::size_t n);
+  // Puts grain i's full state into slot j (used by renumbering and checkpoints).
+  void permute(const std::vector<std::uint32_t>& new_to_old);
+};
+
+// A rigid transformation, used for periodic images: p' = R p + t, v' = R v, f_back = R^T f.
+struct Image {
+  double c = 1, s = 0, tx = 0, ty = 0;
+  void apply(double& px, double& py) const {
+    const double X = c * px - s * py + tx, Y = s * px + c * py + ty;
+    px = X; py = Y;
+  }
+  void rotate(double& vx, double& vy) const {
+    const double X = c * vx - s * vy, Y = s * vx + c * vy;
+    vx = X; vy = Y;
+  }
+  void rotate_back(double& vx, double& vy) const {
+    const double X = c * vx + s * vy, Y = -s * vx + c * vy;
+    vx = X; vy = Y;
+  }
+};
+
+// Where grains live. Open: the plane. PeriodicBox: [0,Lx) x [0,Ly) with translations.
+// Sector: 0 <= theta < Theta about the origin, periodic by rotation (Theta = 2 pi: no seam).
+struct Domain {
+  enum class Kind { Open, PeriodicBox, Sector } kind = Kind::Open;
+  double Lx = 0, Ly = 0;
+  double theta = 0;
+  bool periodic() const { return kind != Kind::Open && !(kind == Kind::Sector && full_ring()); }
+  bool full_ring() const;
+  // images[0] is the identity; the others are the periodic copies a pair may involve.
+  std::vector<Image> images() const;
+  // Brings a point back into the primary domain; returns the image index that was applied
+  // (0 when the point was already inside). Velocities and derivatives rotate with it.
+  int wrap_index(double x, double y) const;
+};
+
+// One entry of the neighbour list: a pair within cutoff + skin, with the history of the
+// contact it may carry. j is taken at image `image` of the domain.
+struct Pair {
+  std::uint32_t i, j;
+  std::uint8_t image;
+  bool touching;
+  bool sliding;
+  double gn;     // normal damping 2 zeta sqrt(m_ij kn), fixed for the pair
+  double ut;     // elastic tangential displacement of i relative to j along t
+  double fn, ft; // last normal and tangential force: F_on_i = -fn n + ft t
+};
+
+struct ContactGeometry {
+  double xi, yi, xj, yj; // centres, j at its image
+  double nx, ny;         // unit normal from i to j
+  double dist, h;        // centre distance and overlap
+  double bi, bj;         // lever arms from each centre to the contact point
+};
+
+struct WorldConfig {
+  Material material;
+  Integrator integrator = Integrator::Gear;
+  double dt = 0;          // if 0: dt_over_tc * smallest contact time
+  double dt_over_tc = 0.02;
+  double skin = 0.3;      // Verlet skin, in mean diameters
+  double max_overlap = 0.1; // blow-up threshold: overlap over mean diameter
+  int sort_every = 50;    // renumber grains along the cells every this many rebuilds (0: never)
+};
+
+// Rigid walls made of glued grains: inner ring rotating at Omega, outer ring of radius Ro
+// that follows gp dRo/dt = sigma_rr(Ro) - P when pressure control is on.
+struct Walls {
+  bool present = false;
+  double Ri = 0, Ro = 0;
+  double Omega = 0;           // inner wall rotation rate
+  double P = 1, gp = 10;
+  bool pressure_control = true;
+  double inner_angle = 0;     // accumulated rotation of the inner wall
+  double Ro_rate = 0;         // dRo/dt of the last step
+  // measured on the last force evaluation
+  double inner_torque = 0;    // torque of the grains on the inner wall about the centre
+  double outer_radial_force = 0; // total outward radial force of the grains on the outer wall
+  double sigma_rr_outer = 0;  // outer_radial_force / (Theta Ro)
+};
+
+// Thrown when a step produces a non-finite value or an overlap past WorldConfig::max_overlap.
+struct BlowUp : std::runtime_error {
+  std::uint64_t step;
+  std::size_t grain;
+  double value;
+  BlowUp(const std::string& what, std::uint64_t s, std::size_t g, double v)
+      : std::runtime_error(what), step(s), grain(g), value(v) {}
+};
+
+class World {
+public:
+  World(Grains grains, Domain domain, WorldConfig config, Walls walls = {});
+
+  // Advances one time step. Throws BlowUp (the state is then the faulty one; see last_good()).
+  void step();
+  void run(std::uint64_t steps) { for (std::uint64_t k = 0; k < steps; ++k) step(); }
+
+  const Grains& grains() const { return g_; }
+  Grains& grains_mut() { return g_; } // for builders and checkpoints; call invalidate() after
+  const Domain& domain() const { return dom_; }
+  const WorldConfig& config() const { return cfg_; }
+  const Walls& walls() const { return walls_; }
+  Walls& walls_mut() { return walls_; }
+  const std::vector<Pair>& pairs() const { return pairs_; }
+  std::vector<Pair>& pairs_mut() { return pairs_; } // checkpoint restore only
+  ContactGeometry geometry(const Pair& p) const;
+  const std::vector<Image>& images() const { return images_; }
+
+  double dt() const { return dt_; }
+  double time() const { return time_; }
+  void set_time(double t, std::uint64_t s) { time_ = t; step_ = s; }
+  std::uint64_t step_count() const { return step_; }
+  double smallest_contact_time() const { return tc_min_; }
+  double max_overlap_seen() const { return max_overlap_seen_; } // over mean diameter
+  double mean_diameter() const { return d_mean_; }
+  std::uint64_t rebuilds() const { return rebuilds_; }
+  std::size_t contact_count() const;
+
+  // Friction can be switched (preparation is frictionless, shear is not).
+  void set_friction(double mu);
+  // Forces a neighbour rebuild at the next step (after editing grains from outside).
+  void invalidate() { need_rebuild_ = true; }
+  // Recomputes forces at the current state without advancing (for tests and measurements).
+  void compute_forces();
+  // Kinetic energy of free grains (translation + rotation).
+  double kinetic_energy() const;
+
+  // Largest stable dt_over_tc for an integrator and restitution (scene validation uses it).
+  static double max_dt_over_tc(Integrator, double e);
+
+private:
+  template <bool Friction> void pair_forces();
+  void predict();
+  void correct();
+  void move_walls();
+  void rebuild();
+  void wrap_grains();
+  void sort_grains();
+  void check_health();
+
+  Grains g_;
+  Domain dom_;
+  WorldConfig cfg_;
+  Walls walls_;
+  LinearSpringDashpot law_;
+  std::vector<Image> images_;
+  std::vector<Pair> pairs_;
+  std::vector<double> x_at_build_, y_at_build_;
+  double dt_ = 0, time_ = 0, tc_min_ = 0, d_mean_ = 1, cutoff_pad_ = 0;
+  double max_overlap_step_ = 0, max_overlap_seen_ = 0;
+  std::size_t max_overlap_pair_ = 0;
+  std::uint64_t step_ = 0, rebuilds_ = 0;
+  bool need_rebuild_ = true;
+};
+
+} // namespace couette
