@@ -64,6 +64,8 @@ struct Domain {
   // Brings a point back into the primary domain; returns the image index that was applied
   // (0 when the point was already inside). Velocities and derivatives rotate with it.
   int wrap_index(double x, double y) const;
+  // Index in images() of the box translation by (kx Lx, ky Ly), kx, ky in {-1, 0, 1}.
+  static int box_image_index(int kx, int ky);
 };
 
 // One entry of the neighbour list: a pair within cutoff + skin, with the history of the
@@ -153,23 +155,33 @@ public:
   void set_friction(double mu);
   // Forces a neighbour rebuild at the next step (after editing grains from outside).
   void invalidate() { need_rebuild_ = true; }
-  // Recomputes forces at the current state without advancing (for tests and measurements).
-  void compute_forces();
+  // Recomputes forces at the current state. With advance_history false (tests, measurements)
+  // the tangential displacements are not advanced, so calling it leaves the dynamics unchanged.
+  void compute_forces(bool advance_history = false);
   // Kinetic energy of free grains (translation + rotation).
   double kinetic_energy() const;
 
-  // Largest stable dt_over_tc for an integrator and restitution (scene validation uses it).
-  static double max_dt_over_tc(Integrator, double e);
+  // Elastic energy stored in the contacts: sum of kn h^2 / 2 + kt ut^2 / 2.
+  double elastic_energy() const;
+
+  // Largest stable dt_over_tc for an integrator and material (scene validation uses it): the
+  // damped normal mode and, with friction, the undamped tangential mode of the stiffest pair.
+  static double max_dt_over_tc(Integrator, const Material&);
 
 private:
-  template <bool Friction> void pair_forces();
+  friend struct CheckpointIO; // saves and restores the private neighbour state bit for bit
+
+  template <bool Friction> void pair_forces(double dt_history);
   void predict();
   void correct();
   void move_walls();
+  void move_walls_to_state();
+  void measure_walls();
   void rebuild();
   void wrap_grains();
   void sort_grains();
-  void check_health();
+  void check_overlap();
+  [[noreturn]] void report_non_finite();
 
   Grains g_;
   Domain dom_;
@@ -177,6 +189,8 @@ private:
   Walls walls_;
   LinearSpringDashpot law_;
   std::vector<Image> images_;
+  std::vector<std::uint8_t> image_inverse_;
+  double zeta_ = 0;
   std::vector<Pair> pairs_;
   std::vector<double> x_at_build_, y_at_build_;
   double dt_ = 0, time_ = 0, tc_min_ = 0, d_mean_ = 1, cutoff_pad_ = 0;
@@ -184,6 +198,7 @@ private:
   std::size_t max_overlap_pair_ = 0;
   std::uint64_t step_ = 0, rebuilds_ = 0;
   bool need_rebuild_ = true;
+  bool forces_valid_ = false; // accelerations of the current state are known
 };
 
 } // namespace couette

@@ -1,0 +1,502 @@
+#include "sim/world.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <sstream>
+
+namespace couette {
+
+// ---------------------------------------------------------------------------------------------
+// Grains
+
+std::size_t Grains::add(double px, double py, double radius, GrainKind k) {
+  if (k == GrainKind::Free && n_free != size())
+    throw std::logic_error("Grains::add: free grains must be added before wall grains");
+  const std::size_t n = size();
+  resize(n + 1);
+  x[n] = px;
+  y[n] = py;
+  r[n] = radius;
+  // Mass proportional to area with a grain of diameter 1 of mass 1; disk inertia m d^2 / 8.
+  const double d = 2.0 * radius;
+  m[n] = d * d;
+  const bool wall = k != GrainKind::Free;
+  inv_m[n] = wall ? 0.0 : 1.0 / m[n];
+  inv_I[n] = wall ? 0.0 : 8.0 / (m[n] * d * d);
+  kind[n] = k;
+  id[n] = static_cast<std::uint32_t>(n);
+  wall_phi[n] = std::atan2(py, px);
+  if (!wall) ++n_free;
+  return n;
+}
+
+void Grains::resize(std::size_t n) {
+  for (auto* v : {&x, &y, &vx, &vy, &ax, &ay, &bx, &by, &th, &w, &wa, &wb, &fx, &fy, &tq, &r, &m,
+                  &inv_m, &inv_I, &wall_phi})
+    v->resize(n, 0.0);
+  kind.resize(n, GrainKind::Free);
+  id.resize(n, 0);
+}
+
+void Grains::permute(const std::vector<std::uint32_t>& new_to_old) {
+  auto apply = [&](auto& v) {
+    auto copy = v;
+    for (std::size_t k = 0; k < new_to_old.size(); ++k) v[k] = copy[new_to_old[k]];
+  };
+  for (auto* v : {&x, &y, &vx, &vy, &ax, &ay, &bx, &by, &th, &w, &wa, &wb, &fx, &fy, &tq, &r, &m,
+                  &inv_m, &inv_I, &wall_phi})
+    apply(*v);
+  apply(kind);
+  apply(id);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Domain
+
+int Domain::box_image_index(int kx, int ky) {
+  // images() lists (kx, ky) in lexicographic order over {-1,0,1}^2, skipping (0, 0).
+  const int lex = (kx + 1) * 3 + (ky + 1);
+  return lex - (lex > 4 ? 1 : 0) + 1;
+}
+
+bool Domain::full_ring() const { return theta >= 2.0 * std::numbers::pi - 1e-12; }
+
+std::vector<Image> Domain::images() const {
+  std::vector<Image> out{Image{}};
+  if (kind == Kind::PeriodicBox) {
+    for (int kx = -1; kx <= 1; ++kx)
+      for (int ky = -1; ky <= 1; ++ky)
+        if (kx || ky) out.push_back(Image{1, 0, kx * Lx, ky * Ly});
+  } else if (kind == Kind::Sector && !full_ring()) {
+    out.push_back(Image{std::cos(theta), std::sin(theta), 0, 0});   // 1: rotate by +Theta
+    out.push_back(Image{std::cos(theta), -std::sin(theta), 0, 0});  // 2: rotate by -Theta
+  }
+  return out;
+}
+
+int Domain::wrap_index(double px, double py) const {
+  if (kind == Kind::PeriodicBox) {
+    const int kx = px < 0 ? 1 : (px >= Lx ? -1 : 0);
+    const int ky = py < 0 ? 1 : (py >= Ly ? -1 : 0);
+    return (kx || ky) ? box_image_index(kx, ky) : 0;
+  } else if (kind == Kind::Sector && !full_ring()) {
+    // Centre the angle range on the sector so that points just outside either edge are
+    // classified by the nearer edge, whatever Theta is.
+    double a = std::atan2(py, px);
+    const double mid = 0.5 * theta;
+    while (a < mid - std::numbers::pi) a += 2 * std::numbers::pi;
+    while (a >= mid + std::numbers::pi) a -= 2 * std::numbers::pi;
+    if (a < 0) return 1;
+    if (a >= theta) return 2;
+  }
+  return 0;
+}
+
+// ---------------------------------------------------------------------------------------------
+// World
+
+double World::max_dt_over_tc(Integrator integ, const Material& mat) {
+  const double z = damping_ratio(mat.e);
+  // omega0 dt = dt_over_tc * tc * omega0 = dt_over_tc * pi / sqrt(1 - zeta^2) for the same pair.
+  const double to_ratio = std::sqrt(1.0 - z * z) / std::numbers::pi;
+  double limit = stability_limit_omega_dt(integ, mat.e) * to_ratio;
+  if (mat.mu > 0) {
+    // A sticking contact is an undamped spring on the tangential mode; for disks its reduced
+    // mass is m_ij / 3 (lever arms r, inertia m r^2 / 2), so omega_t = sqrt(3 kt/kn) omega0.
+    const double ratio = std::sqrt(3.0 * mat.kt_over_kn);
+    limit = std::min(limit, stability_limit_omega_dt(integ, 1.0) / ratio * to_ratio);
+  }
+  return limit;
+}
+
+World::World(Grains grains, Domain domain, WorldConfig config, Walls walls)
+    : g_(std::move(grains)), dom_(domain), cfg_(config), walls_(walls) {
+  law_ = LinearSpringDashpot{cfg_.material.kn(), cfg_.material.kt(), cfg_.material.mu};
+  images_ = dom_.images();
+  image_inverse_.resize(images_.size());
+  for (std::size_t a = 0; a < images_.size(); ++a)
+    for (std::size_t b = 0; b < images_.size(); ++b) {
+      // (R, t)^-1 = (R^T, -R^T t)
+      Image inv{images_[a].c, -images_[a].s, 0, 0};
+      double tx = -images_[a].tx, ty = -images_[a].ty;
+      inv.rotate(tx, ty);
+      const Image& o = images_[b];
+      if (std::abs(o.c - inv.c) + std::abs(o.s - inv.s) + std::abs(o.tx - tx) + std::abs(o.ty - ty) < 1e-9)
+        image_inverse_[a] = static_cast<std::uint8_t>(b);
+    }
+  zeta_ = damping_ratio(cfg_.material.e);
+  const std::size_t n = g_.size();
+  double dsum = 0, mmin = std::numeric_limits<double>::infinity(), mmin2 = mmin;
+  for (std::size_t i = 0; i < n; ++i) {
+    dsum += 2 * g_.r[i];
+    if (i < g_.n_free) {
+      if (g_.m[i] < mmin) { mmin2 = mmin; mmin = g_.m[i]; }
+      else if (g_.m[i] < mmin2) mmin2 = g_.m[i];
+    }
+  }
+  d_mean_ = n ? dsum / n : 1.0;
+  // The stiffest pair sets the contact time: two lightest free grains, or the lightest one
+  // against a wall grain (infinite mass, m_ij = m_i) when there is no second free grain.
+  double mij = 0.5;
+  if (std::isfinite(mmin2)) mij = mmin * mmin2 / (mmin + mmin2);
+  else if (std::isfinite(mmin)) mij = mmin;
+  tc_min_ = contact_time(cfg_.material.kn(), mij, cfg_.material.e);
+  dt_ = cfg_.dt > 0 ? cfg_.dt : cfg_.dt_over_tc * tc_min_;
+  if (walls_.present) move_walls_to_state();
+}
+
+void World::set_friction(double mu) {
+  cfg_.material.mu = mu;
+  law_.mu = mu;
+}
+
+std::size_t World::contact_count() const {
+  std::size_t c = 0;
+  for (const auto& p : pairs_) c += p.touching;
+  return c;
+}
+
+ContactGeometry World::geometry(const Pair& p) const {
+  ContactGeometry c;
+  c.xi = g_.x[p.i];
+  c.yi = g_.y[p.i];
+  c.xj = g_.x[p.j];
+  c.yj = g_.y[p.j];
+  if (p.image) images_[p.image].apply(c.xj, c.yj);
+  const double dx = c.xj - c.xi, dy = c.yj - c.yi;
+  c.dist = std::sqrt(dx * dx + dy * dy);
+  c.nx = dx / c.dist;
+  c.ny = dy / c.dist;
+  c.h = g_.r[p.i] + g_.r[p.j] - c.dist;
+  c.bi = g_.r[p.i] - 0.5 * c.h;
+  c.bj = g_.r[p.j] - 0.5 * c.h;
+  return c;
+}
+
+double World::kinetic_energy() const {
+  double e = 0;
+  for (std::size_t i = 0; i < g_.n_free; ++i)
+    e += 0.5 * g_.m[i] * (g_.vx[i] * g_.vx[i] + g_.vy[i] * g_.vy[i]) +
+         0.5 * g_.w[i] * g_.w[i] / g_.inv_I[i];
+  return e;
+}
+
+double World::elastic_energy() const {
+  double e = 0;
+  for (const auto& p : pairs_) {
+    if (!p.touching) continue;
+    const auto c = geometry(p);
+    if (c.h > 0) e += 0.5 * law_.kn * c.h * c.h;
+    e += 0.5 * law_.kt * p.ut * p.ut;
+  }
+  return e;
+}
+
+// The one pair loop. Friction is a template switch so that a frictionless scene (preparation)
+// pays nothing for tangential history, lever arms or torques.
+template <bool Friction> void World::pair_forces(double dt_history) {
+  double* __restrict fx = g_.fx.data();
+  double* __restrict fy = g_.fy.data();
+  double* __restrict tq = g_.tq.data();
+  const double* __restrict x = g_.x.data();
+  const double* __restrict y = g_.y.data();
+  const double* __restrict vx = g_.vx.data();
+  const double* __restrict vy = g_.vy.data();
+  const double* __restrict w = g_.w.data();
+  const double* __restrict r = g_.r.data();
+  const double kn = law_.kn, dt = dt_history;
+  double hmax = 0;
+  std::size_t kmax = 0;
+  Pair* pairs = pairs_.data();
+  const std::size_t np = pairs_.size();
+  for (std::size_t k = 0; k < np; ++k) {
+    Pair& p = pairs[k];
+    const std::uint32_t i = p.i, j = p.j;
+    double xj = x[j], yj = y[j], vxj = vx[j], vyj = vy[j];
+    if (p.image) {
+      const Image& im = images_[p.image];
+      im.apply(xj, yj);
+      im.rotate(vxj, vyj);
+    }
+    const double dx = xj - x[i], dy = yj - y[i];
+    const double rs = r[i] + r[j];
+    const double d2 = dx * dx + dy * dy;
+    if (d2 >= rs * rs) {
+      if (p.touching) {
+        // A contact that opens forgets its history: the next touch starts from ut = 0.
+        p.touching = p.sliding = false;
+        p.ut = p.fn = p.ft = 0;
+      }
+      continue;
+    }
+    const double dist = std::sqrt(d2);
+    const double inv = 1.0 / dist;
+    const double nx = dx * inv, ny = dy * inv;
+    const double h = rs - dist;
+    if (h > hmax) { hmax = h; kmax = k; }
+    const double dvx = vx[i] - vxj, dvy = vy[i] - vyj;
+    const double hdot = dvx * nx + dvy * ny;
+    const double fn = LinearSpringDashpot::normal(kn, p.gn, h, hdot);
+    double Fx = -fn * nx, Fy = -fn * ny;
+    p.touching = true;
+    p.fn = fn;
+    if constexpr (Friction) {
+      const double bi = r[i] - 0.5 * h, bj = r[j] - 0.5 * h;
+      // Velocity of i's contact point relative to j's, along t = n rotated by +90 degrees.
+      const double vt = -dvx * ny + dvy * nx + w[i] * bi + w[j] * bj;
+      bool sliding;
+      const double ft = law_.tangential(p.ut, vt, dt, fn, sliding);
+      p.sliding = sliding;
+      p.ft = ft;
+      Fx -= ft * ny;
+      Fy += ft * nx;
+      tq[i] += bi * ft;
+      tq[j] += bj * ft;
+    }
+    fx[i] += Fx;
+    fy[i] += Fy;
+    double Gx = -Fx, Gy = -Fy;
+    if (p.image) images_[p.image].rotate_back(Gx, Gy);
+    fx[j] += Gx;
+    fy[j] += Gy;
+  }
+  max_overlap_step_ = hmax;
+  max_overlap_pair_ = kmax;
+}
+
+void World::compute_forces(bool advance_history) {
+  if (need_rebuild_) rebuild();
+  const double dth = advance_history ? dt_ : 0.0;
+  std::fill(g_.fx.begin(), g_.fx.end(), 0.0);
+  std::fill(g_.fy.begin(), g_.fy.end(), 0.0);
+  std::fill(g_.tq.begin(), g_.tq.end(), 0.0);
+  if (law_.mu > 0) pair_forces<true>(dth);
+  else pair_forces<false>(dth);
+  if (walls_.present) measure_walls();
+}
+
+void World::measure_walls() {
+  double torque = 0, radial = 0;
+  for (std::size_t i = g_.n_free; i < g_.size(); ++i) {
+    if (g_.kind[i] == GrainKind::InnerWall) {
+      torque += g_.x[i] * g_.fy[i] - g_.y[i] * g_.fx[i] + g_.tq[i];
+    } else {
+      const double rr = std::hypot(g_.x[i], g_.y[i]);
+      radial += (g_.x[i] * g_.fx[i] + g_.y[i] * g_.fy[i]) / rr;
+    }
+  }
+  walls_.inner_torque = torque;
+  walls_.outer_radial_force = radial;
+  walls_.sigma_rr_outer = radial / (dom_.theta * walls_.Ro);
+}
+
+void World::predict() {
+  const double dt = dt_, dt2 = dt * dt / 2, dt3 = dt * dt * dt / 6;
+  const std::size_t n = g_.n_free;
+  double* __restrict x = g_.x.data();
+  double* __restrict y = g_.y.data();
+  double* __restrict vx = g_.vx.data();
+  double* __restrict vy = g_.vy.data();
+  double* __restrict ax = g_.ax.data();
+  double* __restrict ay = g_.ay.data();
+  double* __restrict th = g_.th.data();
+  double* __restrict w = g_.w.data();
+  double* __restrict wa = g_.wa.data();
+  const double* __restrict x0 = x_at_build_.data();
+  const double* __restrict y0 = y_at_build_.data();
+  double disp2 = 0;
+  if (cfg_.integrator == Integrator::Gear) {
+    const double* __restrict bx = g_.bx.data();
+    const double* __restrict by = g_.by.data();
+    const double* __restrict wb = g_.wb.data();
+    for (std::size_t i = 0; i < n; ++i) {
+      x[i] += vx[i] * dt + ax[i] * dt2 + bx[i] * dt3;
+      y[i] += vy[i] * dt + ay[i] * dt2 + by[i] * dt3;
+      vx[i] += ax[i] * dt + bx[i] * dt2;
+      vy[i] += ay[i] * dt + by[i] * dt2;
+      ax[i] += bx[i] * dt;
+      ay[i] += by[i] * dt;
+      th[i] += w[i] * dt + wa[i] * dt2 + wb[i] * dt3;
+      w[i] += wa[i] * dt + wb[i] * dt2;
+      wa[i] += wb[i] * dt;
+      const double ddx = x[i] - x0[i], ddy = y[i] - y0[i];
+      disp2 = std::max(disp2, ddx * ddx + ddy * ddy);
+    }
+  } else {
+    // Velocity Verlet, first half kick and drift; the dashpot then sees the half-step velocity.
+    const double h = dt / 2;
+    for (std::size_t i = 0; i < n; ++i) {
+      vx[i] += ax[i] * h;
+      vy[i] += ay[i] * h;
+      x[i] += vx[i] * dt;
+      y[i] += vy[i] * dt;
+      w[i] += wa[i] * h;
+      th[i] += w[i] * dt;
+      const double ddx = x[i] - x0[i], ddy = y[i] - y0[i];
+      disp2 = std::max(disp2, ddx * ddx + ddy * ddy);
+    }
+  }
+  const double half_skin = 0.5 * cfg_.skin * d_mean_;
+  if (disp2 > half_skin * half_skin) need_rebuild_ = true;
+}
+
+void World::correct() {
+  const std::size_t n = g_.n_free;
+  const double dt = dt_;
+  double* __restrict x = g_.x.data();
+  double* __restrict y = g_.y.data();
+  double* __restrict vx = g_.vx.data();
+  double* __restrict vy = g_.vy.data();
+  double* __restrict ax = g_.ax.data();
+  double* __restrict ay = g_.ay.data();
+  double* __restrict th = g_.th.data();
+  double* __restrict w = g_.w.data();
+  double* __restrict wa = g_.wa.data();
+  const double* __restrict fx = g_.fx.data();
+  const double* __restrict fy = g_.fy.data();
+  const double* __restrict tq = g_.tq.data();
+  const double* __restrict im = g_.inv_m.data();
+  const double* __restrict iI = g_.inv_I.data();
+  double check = 0;
+  if (cfg_.integrator == Integrator::Gear) {
+    // Four-value Gear corrector for a second-order equation (Allen & Tildesley):
+    // c0..c3 = 1/6, 5/6, 1, 1/3 applied to the scaled correction (a - a_p) dt^2 / 2.
+    double* __restrict bx = g_.bx.data();
+    double* __restrict by = g_.by.data();
+    double* __restrict wb = g_.wb.data();
+    const double c0 = dt * dt / 12, c1 = 5.0 * dt / 12, c3 = 1.0 / dt;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double dax = fx[i] * im[i] - ax[i];
+      const double day = fy[i] * im[i] - ay[i];
+      const double dwa = tq[i] * iI[i] - wa[i];
+      x[i] += c0 * dax;
+      y[i] += c0 * day;
+      vx[i] += c1 * dax;
+      vy[i] += c1 * day;
+      ax[i] += dax;
+      ay[i] += day;
+      bx[i] += c3 * dax;
+      by[i] += c3 * day;
+      th[i] += c0 * dwa;
+      w[i] += c1 * dwa;
+      wa[i] += dwa;
+      wb[i] += c3 * dwa;
+      check += dax + day + dwa;
+    }
+  } else {
+    const double h = dt / 2;
+    for (std::size_t i = 0; i < n; ++i) {
+      ax[i] = fx[i] * im[i];
+      ay[i] = fy[i] * im[i];
+      wa[i] = tq[i] * iI[i];
+      vx[i] += ax[i] * h;
+      vy[i] += ay[i] * h;
+      w[i] += wa[i] * h;
+      check += ax[i] + ay[i] + wa[i];
+    }
+  }
+  // One sum over everything the step produced: a NaN or an infinity anywhere poisons it, so
+  // health costs one add per grain and the search for the culprit runs only on failure.
+  if (!std::isfinite(check)) report_non_finite();
+}
+
+void World::report_non_finite() {
+  for (std::size_t i = 0; i < g_.size(); ++i) {
+    const double vals[] = {g_.x[i], g_.y[i], g_.vx[i], g_.vy[i], g_.w[i], g_.fx[i], g_.fy[i], g_.tq[i]};
+    const char* names[] = {"x", "y", "vx", "vy", "spin", "fx", "fy", "torque"};
+    for (int k = 0; k < 8; ++k)
+      if (!std::isfinite(vals[k])) {
+        std::ostringstream os;
+        os << "blow-up at step " << step_ << ": grain " << g_.id[i] << " has non-finite " << names[k]
+           << " (" << vals[k] << ")";
+        throw BlowUp(os.str(), step_, g_.id[i], vals[k]);
+      }
+  }
+  std::ostringstream os;
+  os << "blow-up at step " << step_ << ": non-finite acceleration";
+  throw BlowUp(os.str(), step_, 0, std::numeric_limits<double>::quiet_NaN());
+}
+
+void World::check_overlap() {
+  const double rel = max_overlap_step_ / d_mean_;
+  max_overlap_seen_ = std::max(max_overlap_seen_, rel);
+  if (!(rel <= cfg_.max_overlap)) {
+    const Pair& p = pairs_[max_overlap_pair_];
+    std::ostringstream os;
+    os << "blow-up at step " << step_ << ": overlap " << rel << " d between grains " << g_.id[p.i]
+       << " and " << g_.id[p.j] << " exceeds run.max_overlap = " << cfg_.max_overlap
+       << " (time step too large or stiffness too low?)";
+    throw BlowUp(os.str(), step_, g_.id[p.i], rel);
+  }
+}
+
+// Wall grains follow the rigid motion of their ring exactly; they are never integrated.
+void World::move_walls_to_state() {
+  const double Ri = walls_.Ri, Ro = walls_.Ro, W = walls_.Omega, a = walls_.inner_angle;
+  const double vr = walls_.Ro_rate;
+  for (std::size_t i = g_.n_free; i < g_.size(); ++i) {
+    const double phi = g_.wall_phi[i] + (g_.kind[i] == GrainKind::InnerWall ? a : 0.0);
+    const double c = std::cos(phi), s = std::sin(phi);
+    if (g_.kind[i] == GrainKind::InnerWall) {
+      g_.x[i] = Ri * c;
+      g_.y[i] = Ri * s;
+      g_.vx[i] = -W * Ri * s;
+      g_.vy[i] = W * Ri * c;
+      g_.w[i] = W;
+    } else {
+      g_.x[i] = Ro * c;
+      g_.y[i] = Ro * s;
+      g_.vx[i] = vr * c;
+      g_.vy[i] = vr * s;
+      g_.w[i] = 0;
+    }
+  }
+}
+
+void World::move_walls() {
+  walls_.inner_angle += walls_.Omega * dt_;
+  if (walls_.pressure_control) {
+    // gp dRo/dt = sigma_rr(Ro) - P, explicit in the stress of the last evaluation: the wall's
+    // relaxation time gp Ro / kn is hundreds of steps, so one step of lag is harmless.
+    walls_.Ro_rate = (walls_.sigma_rr_outer - walls_.P) / walls_.gp;
+    walls_.Ro += walls_.Ro_rate * dt_;
+  } else {
+    walls_.Ro_rate = 0;
+  }
+  move_walls_to_state();
+  if (!need_rebuild_ && !x_at_build_.empty()) {
+    const double half_skin = 0.5 * cfg_.skin * d_mean_;
+    for (std::size_t i = g_.n_free; i < g_.size(); ++i) {
+      const double ddx = g_.x[i] - x_at_build_[i], ddy = g_.y[i] - y_at_build_[i];
+      if (ddx * ddx + ddy * ddy > half_skin * half_skin) {
+        need_rebuild_ = true;
+        break;
+      }
+    }
+  }
+}
+
+void World::step() {
+  if (need_rebuild_ || x_at_build_.size() != g_.size()) rebuild();
+  if (!forces_valid_) {
+    // The integrators need the acceleration of the initial state.
+    compute_forces(false);
+    for (std::size_t i = 0; i < g_.n_free; ++i) {
+      g_.ax[i] = g_.fx[i] * g_.inv_m[i];
+      g_.ay[i] = g_.fy[i] * g_.inv_m[i];
+      g_.wa[i] = g_.tq[i] * g_.inv_I[i];
+    }
+    forces_valid_ = true;
+  }
+  predict();
+  if (walls_.present) move_walls();
+  compute_forces(true);
+  check_overlap();
+  correct();
+  time_ += dt_;
+  ++step_;
+}
+
+} // namespace couette
