@@ -3,6 +3,8 @@ add_library(couette_sim STATIC
   contact_law.cpp
   neighbours.cpp
   world.cpp
+  scene.cpp
+  builders.cpp
 )
 target_include_directories(couette_sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(couette_sim PUBLIC Eigen3::Eigen tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json Threads::Threads)

@@ -145,6 +145,10 @@ World::World(Grains grains, Domain domain, WorldConfig config, Walls walls)
   tc_min_ = contact_time(cfg_.material.kn(), mij, cfg_.material.e);
   dt_ = cfg_.dt > 0 ? cfg_.dt : cfg_.dt_over_tc * tc_min_;
   if (walls_.present) move_walls_to_state();
+  // Pairs and forces are valid from construction on, so energies and contacts can be read
+  // before the first step.
+  rebuild();
+  compute_forces(false);
 }
 
 void World::set_friction(double mu) {

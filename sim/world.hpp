@@ -153,8 +153,9 @@ public:
 
   // Friction can be switched (preparation is frictionless, shear is not).
   void set_friction(double mu);
-  // Forces a neighbour rebuild at the next step (after editing grains from outside).
-  void invalidate() { need_rebuild_ = true; }
+  // After editing grains from outside: rebuilds the neighbour list and re-evaluates the
+  // accelerations of the edited state before the next step.
+  void invalidate() { need_rebuild_ = true; forces_valid_ = false; }
   // Recomputes forces at the current state. With advance_history false (tests, measurements)
   // the tangential displacements are not advanced, so calling it leaves the dynamics unchanged.
   void compute_forces(bool advance_history = false);

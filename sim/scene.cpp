@@ -1,0 +1,293 @@
+#include "sim/scene.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include <toml++/toml.h>
+
+#include "sim/world.hpp"
+
+namespace couette {
+
+const std::vector<SceneKey>& scene_schema() {
+  using S = std::string;
+  static const std::vector<SceneKey> schema = {
+      {"scene.type", S("couette"), "what to build: \"couette\" (annular cell), \"box\" (grains in a box), \"collision\" (two grains, or a grain and a wall grain)"},
+      {"scene.name", S(""), "label used in outputs and the window title"},
+      {"grains.n", 400LL, "box: number of grains"},
+      {"grains.d_min", 0.8, "smallest diameter (diameters uniform in [d_min, d_max], in mean diameters)"},
+      {"grains.d_max", 1.2, "largest diameter"},
+      {"grains.seed", 1LL, "random seed for sizes and positions"},
+      {"material.mu", 0.4, "Coulomb friction coefficient (>= 0)"},
+      {"material.e", 0.1, "normal restitution of the unclipped law, in (0, 1]"},
+      {"material.kt_over_kn", 0.5, "tangential over normal stiffness (>= 0)"},
+      {"material.kappa", 1e4, "stiffness number kn / P (> 0)"},
+      {"cell.Ri", 25.0, "couette: inner wall radius (wall grain centres), in mean diameters"},
+      {"cell.n", 1500LL, "couette: number of flowing grains"},
+      {"cell.sector", 0.25, "couette: simulated sector Theta / 2 pi, in (0, 1]; 1 is the whole ring"},
+      {"cell.Ro_over_Ri", 2.0, "couette: outer over inner wall radius at rest (> 1)"},
+      {"drive.V_theta", 1.0, "couette: inner wall velocity Omega Ri"},
+      {"drive.P", 1.0, "couette: confining pressure on the outer wall (> 0)"},
+      {"drive.gp", 10.0, "couette: outer wall damping, gp dRo/dt = sigma_rr(Ro) - P (> 0)"},
+      {"box.phi", 0.5, "box: solid fraction of the initial random placement, in (0, 0.75]"},
+      {"box.periodic", true, "box: periodic in x and y (false: the grains fly in the open plane)"},
+      {"box.speed", 1.0, "box: rms initial translational speed"},
+      {"box.spin", 0.0, "box: rms initial spin"},
+      {"collision.speed", 1.0, "collision: approach speed"},
+      {"collision.angle", 0.0, "collision: impact angle from the normal, degrees in [0, 90)"},
+      {"collision.spin", 0.0, "collision: initial spin of the incoming grain"},
+      {"collision.d1", 1.0, "collision: diameter of the incoming grain"},
+      {"collision.d2", 1.0, "collision: diameter of the target"},
+      {"collision.target", S("grain"), "collision: \"grain\" (free, at rest) or \"wall\" (a glued grain of infinite mass)"},
+      {"run.integrator", S("gear"), "\"gear\" (four-value predictor-corrector) or \"verlet\" (velocity Verlet)"},
+      {"run.dt_over_tc", 0.02, "time step over the smallest contact time; at most the integrator's stability limit"},
+      {"run.steps", 0LL, "number of steps (0: use run.time, or the scene's own default)"},
+      {"run.time", 0.0, "simulated time to run (used when run.steps is 0)"},
+      {"run.skin", 0.3, "Verlet skin of the neighbour list, in mean diameters (> 0)"},
+      {"run.max_overlap", 0.1, "blow-up threshold: largest overlap over mean diameter, in (0, 1]"},
+      {"run.sort_every", 50LL, "renumber grains along the cells every this many neighbour rebuilds (0: never)"},
+      {"output.dir", S("out"), "output folder (overridden by --out)"},
+      {"output.checkpoint_every", 0LL, "write a checkpoint every this many steps (0: only at the end and at a blow-up)"},
+      {"output.progress_every", 2.0, "seconds between progress lines"},
+  };
+  return schema;
+}
+
+namespace {
+const SceneKey* find_key(const std::string& k) {
+  for (const auto& s : scene_schema())
+    if (s.name == k) return &s;
+  return nullptr;
+}
+
+std::string type_name(const SceneValue& v) {
+  switch (v.index()) {
+    case 0: return "a boolean";
+    case 1: return "an integer";
+    case 2: return "a number";
+    default: return "a string";
+  }
+}
+
+// Converts a TOML node to the key's type, or says why it cannot.
+SceneValue coerce(const SceneKey& key, const toml::node& node, const std::string& where) {
+  const SceneError mismatch(where + ": " + key.name + ": expected " + type_name(key.fallback));
+  switch (key.fallback.index()) {
+    case 0:
+      if (auto b = node.value_exact<bool>()) return *b;
+      throw mismatch;
+    case 1:
+      if (auto i = node.value_exact<long long>()) return *i;
+      if (auto d = node.value_exact<double>()) {
+        if (std::floor(*d) == *d && std::fabs(*d) < 9e15) return static_cast<long long>(*d);
+      }
+      throw mismatch;
+    case 2:
+      if (auto d = node.value_exact<double>()) return *d;
+      if (auto i = node.value_exact<long long>()) return static_cast<double>(*i);
+      throw mismatch;
+    default:
+      if (auto s = node.value_exact<std::string>()) return *s;
+      throw mismatch;
+  }
+}
+} // namespace
+
+Scene default_scene() {
+  Scene s;
+  for (const auto& k : scene_schema()) s.values[k.name] = k.fallback;
+  return s;
+}
+
+double Scene::num(const std::string& key) const {
+  const auto it = values.find(key);
+  if (it == values.end()) throw std::logic_error("no scene key " + key);
+  if (const auto* d = std::get_if<double>(&it->second)) return *d;
+  if (const auto* i = std::get_if<long long>(&it->second)) return static_cast<double>(*i);
+  throw std::logic_error("scene key " + key + " is not a number");
+}
+long long Scene::integer(const std::string& key) const {
+  const auto it = values.find(key);
+  if (it == values.end() || !std::holds_alternative<long long>(it->second))
+    throw std::logic_error("no integer scene key " + key);
+  return std::get<long long>(it->second);
+}
+bool Scene::flag(const std::string& key) const {
+  const auto it = values.find(key);
+  if (it == values.end() || !std::holds_alternative<bool>(it->second))
+    throw std::logic_error("no boolean scene key " + key);
+  return std::get<bool>(it->second);
+}
+const std::string& Scene::str(const std::string& key) const {
+  const auto it = values.find(key);
+  if (it == values.end() || !std::holds_alternative<std::string>(it->second))
+    throw std::logic_error("no string scene key " + key);
+  return std::get<std::string>(it->second);
+}
+
+Material Scene::material() const {
+  Material m;
+  m.mu = num("material.mu");
+  m.e = num("material.e");
+  m.kt_over_kn = num("material.kt_over_kn");
+  m.kappa = num("material.kappa");
+  return m;
+}
+
+Integrator Scene::integrator() const {
+  return str("run.integrator") == "verlet" ? Integrator::Verlet : Integrator::Gear;
+}
+
+void Scene::validate() const {
+  const auto bad = [&](const std::string& key, const std::string& why) {
+    throw SceneError(source + ": " + key + ": " + why);
+  };
+  const auto positive = [&](const std::string& key) {
+    const double v = num(key);
+    if (!(v > 0) || !std::isfinite(v)) bad(key, "must be positive (got " + std::to_string(v) + ")");
+  };
+  const auto non_negative = [&](const std::string& key) {
+    const double v = num(key);
+    if (!(v >= 0) || !std::isfinite(v)) bad(key, "must be >= 0 (got " + std::to_string(v) + ")");
+  };
+  const auto one_of = [&](const std::string& key, std::initializer_list<const char*> allowed) {
+    std::string list;
+    for (const char* a : allowed) {
+      if (str(key) == a) return;
+      list += std::string(list.empty() ? "" : ", ") + "\"" + a + "\"";
+    }
+    bad(key, "must be one of " + list + " (got \"" + str(key) + "\")");
+  };
+  one_of("scene.type", {"couette", "box", "collision"});
+  one_of("run.integrator", {"gear", "verlet"});
+  one_of("collision.target", {"grain", "wall"});
+  non_negative("material.mu");
+  const double e = num("material.e");
+  if (!(e > 0 && e <= 1)) bad("material.e", "must be in (0, 1] (got " + std::to_string(e) + ")");
+  non_negative("material.kt_over_kn");
+  positive("material.kappa");
+  positive("grains.d_min");
+  positive("grains.d_max");
+  if (num("grains.d_max") < num("grains.d_min")) bad("grains.d_max", "must be >= grains.d_min");
+  if (integer("grains.n") < 1) bad("grains.n", "must be at least 1");
+  positive("cell.Ri");
+  if (integer("cell.n") < 1) bad("cell.n", "must be at least 1");
+  const double sector = num("cell.sector");
+  if (!(sector > 0 && sector <= 1)) bad("cell.sector", "must be in (0, 1] (got " + std::to_string(sector) + ")");
+  if (!(num("cell.Ro_over_Ri") > 1)) bad("cell.Ro_over_Ri", "must be > 1");
+  if (!std::isfinite(num("drive.V_theta"))) bad("drive.V_theta", "must be finite");
+  positive("drive.P");
+  positive("drive.gp");
+  const double phi = num("box.phi");
+  if (!(phi > 0 && phi <= 0.75)) bad("box.phi", "must be in (0, 0.75] (got " + std::to_string(phi) + ")");
+  non_negative("box.speed");
+  non_negative("box.spin");
+  positive("collision.speed");
+  const double angle = num("collision.angle");
+  if (!(angle >= 0 && angle < 90)) bad("collision.angle", "must be in [0, 90) degrees");
+  if (!std::isfinite(num("collision.spin"))) bad("collision.spin", "must be finite");
+  positive("collision.d1");
+  positive("collision.d2");
+  positive("run.dt_over_tc");
+  const double limit = World::max_dt_over_tc(integrator(), material());
+  if (num("run.dt_over_tc") > limit) {
+    std::ostringstream os;
+    os << "must not exceed the stability limit of the " << str("run.integrator") << " integrator for e = "
+       << e << (material().mu > 0 ? " with friction" : "") << ", " << limit << " (got " << num("run.dt_over_tc") << ")";
+    bad("run.dt_over_tc", os.str());
+  }
+  if (integer("run.steps") < 0) bad("run.steps", "must be >= 0");
+  non_negative("run.time");
+  positive("run.skin");
+  const double mo = num("run.max_overlap");
+  if (!(mo > 0 && mo <= 1)) bad("run.max_overlap", "must be in (0, 1]");
+  if (integer("run.sort_every") < 0) bad("run.sort_every", "must be >= 0");
+  if (integer("output.checkpoint_every") < 0) bad("output.checkpoint_every", "must be >= 0");
+  positive("output.progress_every");
+}
+
+void Scene::set_value(const std::string& key, SceneValue v) {
+  const SceneKey* k = find_key(key);
+  if (!k) throw SceneError(source + ": unknown key '" + key + "'");
+  if (v.index() == 1 && k->fallback.index() == 2) v = static_cast<double>(std::get<long long>(v));
+  if (v.index() != k->fallback.index())
+    throw SceneError(source + ": " + key + ": expected " + type_name(k->fallback));
+  auto previous = values[key];
+  values[key] = std::move(v);
+  try {
+    validate();
+  } catch (...) {
+    values[key] = previous;
+    throw;
+  }
+}
+
+void Scene::set(const std::string& assignment) {
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw SceneError("--set " + assignment + ": expected section.key=value");
+  const std::string key = assignment.substr(0, eq), text = assignment.substr(eq + 1);
+  const SceneKey* k = find_key(key);
+  if (!k) throw SceneError("--set: unknown key '" + key + "'");
+  toml::table t;
+  try {
+    t = toml::parse("v = " + text);
+  } catch (const toml::parse_error&) {
+    t = toml::table{{"v", text}}; // a bare word: take it as a string
+  }
+  set_value(key, coerce(*k, *t.get("v"), "--set " + key));
+}
+
+Scene parse_scene(const std::string& text, const std::string& source) {
+  Scene s = default_scene();
+  s.source = source;
+  toml::table root;
+  try {
+    root = toml::parse(text, source);
+  } catch (const toml::parse_error& err) {
+    const auto& b = err.source().begin;
+    throw SceneError(source + ":" + std::to_string(b.line) + ":" + std::to_string(b.column) +
+                     ": malformed TOML: " + std::string(err.description()));
+  }
+  for (const auto& [section, node] : root) {
+    const std::string sec(section.str());
+    const toml::table* tab = node.as_table();
+    if (!tab) throw SceneError(source + ": '" + sec + "' must be a [section], not a top-level key");
+    for (const auto& [key, value] : *tab) {
+      const std::string full = sec + "." + std::string(key.str());
+      const SceneKey* k = find_key(full);
+      if (!k) throw SceneError(source + ": unknown key '" + full + "'");
+      s.values[full] = coerce(*k, value, source);
+    }
+  }
+  s.validate();
+  return s;
+}
+
+Scene load_scene(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw SceneError(path + ": cannot open scene file");
+  std::ostringstream os;
+  os << in.rdbuf();
+  return parse_scene(os.str(), path);
+}
+
+std::string describe_schema() {
+  std::ostringstream os;
+  for (const auto& k : scene_schema()) {
+    os << k.name << " = ";
+    std::visit(
+        [&](const auto& v) {
+          using T = std::decay_t<decltype(v)>;
+          if constexpr (std::is_same_v<T, std::string>) os << '"' << v << '"';
+          else if constexpr (std::is_same_v<T, bool>) os << (v ? "true" : "false");
+          else os << v;
+        },
+        k.fallback);
+    os << "\n    " << k.doc << "\n";
+  }
+  return os.str();
+}
+
+} // namespace couette
