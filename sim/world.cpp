@@ -294,6 +294,27 @@ void World::measure_walls() {
   walls_.inner_torque = torque;
   walls_.outer_radial_force = radial;
   walls_.sigma_rr_outer = radial / (dom_.theta * walls_.Ro);
+  if (!walls_.pressure_control) return;
+  // Sensitivity of sigma_rr(Ro) to the wall's speed through the dashpots of its contacts: an
+  // unclipped contact with normal n pushes the wall outward with fn (n . e_r), and fn contains
+  // -gn Ro_rate (n . e_r). The list of outer-wall pairs is refreshed at each rebuild.
+  if (outer_pairs_rebuild_ != rebuilds_) {
+    outer_pairs_.clear();
+    for (std::size_t k = 0; k < pairs_.size(); ++k)
+      if (g_.kind[pairs_[k].j] == GrainKind::OuterWall) outer_pairs_.push_back(static_cast<std::uint32_t>(k));
+    outer_pairs_rebuild_ = rebuilds_;
+  }
+  double c = 0;
+  for (std::uint32_t k : outer_pairs_) {
+    const Pair& p = pairs_[k];
+    if (!p.touching || !(p.fn > 0)) continue;
+    const ContactGeometry cg = geometry(p);
+    double ex = cg.xj, ey = cg.yj; // the wall grain (at its image): e_r there
+    const double rr = std::hypot(ex, ey);
+    const double ne = (cg.nx * ex + cg.ny * ey) / rr;
+    c += p.gn * ne * ne;
+  }
+  walls_.outer_damping = c / (dom_.theta * walls_.Ro);
 }
 
 void World::predict() {
@@ -462,12 +483,19 @@ void World::move_walls_to_state() {
 void World::move_walls() {
   walls_.inner_angle += walls_.Omega * dt_;
   if (walls_.pressure_control) {
-    // gp dRo/dt = sigma_rr(Ro) - P, explicit in the stress of the last evaluation: the wall's
-    // relaxation time gp Ro / kn is hundreds of steps, so one step of lag is harmless.
-    walls_.Ro_rate = (walls_.sigma_rr_outer - walls_.P) / walls_.gp;
+    // gp dRo/dt = sigma_rr(Ro) - P. The elastic part of sigma_rr is taken from the last
+    // evaluation (explicit; its relaxation time gp / (kn per unit length) is a few steps). The
+    // dashpot part depends on dRo/dt itself, sigma = sigma_0 - c dRo/dt with c = outer_damping:
+    // taken explicitly it feeds the speed back with gain c / gp (about 18 for the SPEC's gp and
+    // e = 0.1) and the wall chatters on and off its grains; taken implicitly,
+    // dRo/dt = (sigma_rr + c dRo/dt_old - P) / (gp + c), it is stable and has the same fixed point.
+    const double c = walls_.outer_damping;
+    walls_.Ro_rate = (walls_.sigma_rr_outer + c * walls_.Ro_rate - walls_.P) / (walls_.gp + c);
     walls_.Ro += walls_.Ro_rate * dt_;
   } else {
-    walls_.Ro_rate = 0;
+    // Without pressure control the outer wall moves at the prescribed Ro_rate (0: fixed),
+    // e.g. the approach of a preparation.
+    walls_.Ro += walls_.Ro_rate * dt_;
   }
   move_walls_to_state();
   if (!need_rebuild_ && !x_at_build_.empty()) {

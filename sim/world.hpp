@@ -104,13 +104,16 @@ struct Walls {
   double Ri = 0, Ro = 0;
   double Omega = 0;           // inner wall rotation rate
   double P = 1, gp = 10;
-  bool pressure_control = true;
+  bool pressure_control = true; // false: the outer wall moves at the prescribed Ro_rate
   double inner_angle = 0;     // accumulated rotation of the inner wall
-  double Ro_rate = 0;         // dRo/dt of the last step
+  double Ro_rate = 0;         // dRo/dt of the last step (prescribed when pressure_control is off)
   // measured on the last force evaluation
   double inner_torque = 0;    // torque of the grains on the inner wall about the centre
   double outer_radial_force = 0; // total outward radial force of the grains on the outer wall
   double sigma_rr_outer = 0;  // outer_radial_force / (Theta Ro)
+  // -d sigma_rr(Ro) / d(dRo/dt) at the last evaluation: the dashpots of the contacts on the
+  // outer wall make its stress depend on its own speed; move_walls treats that part implicitly.
+  double outer_damping = 0;
 };
 
 // Thrown when a step produces a non-finite value or an overlap past WorldConfig::max_overlap.
@@ -193,6 +196,8 @@ private:
   std::vector<std::uint8_t> image_inverse_;
   double zeta_ = 0;
   std::vector<Pair> pairs_;
+  std::vector<std::uint32_t> outer_pairs_;     // indices in pairs_ of pairs with an outer wall grain
+  std::uint64_t outer_pairs_rebuild_ = ~0ull;  // rebuild count that list was made for
   std::vector<double> x_at_build_, y_at_build_;
   double dt_ = 0, time_ = 0, tc_min_ = 0, d_mean_ = 1, cutoff_pad_ = 0;
   double max_overlap_step_ = 0, max_overlap_seen_ = 0;
