@@ -1,2 +1,2 @@
-add_executable(couette main.cpp)
+add_executable(couette main.cpp couette_commands.cpp)
 target_link_libraries(couette PRIVATE couette_sim CLI11::CLI11)

@@ -2,13 +2,17 @@
 #include <CLI/CLI.hpp>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <sstream>
 
 #include <nlohmann/json.hpp>
 
+#include "app/couette_commands.hpp"
+#include "sim/checkpoint.hpp"
 #include "sim/builders.hpp"
 #include "sim/scene.hpp"
 #include "sim/world.hpp"
@@ -30,7 +34,22 @@ struct RunOptions {
   long long steps = -1;
   double time = -1;
   bool quiet = false;
+  std::string from;         // couette: checkpoint to start from
+  bool until_steady = false;
 };
+
+couette::app::CouetteOptions couette_options(const RunOptions& o) {
+  couette::app::CouetteOptions c;
+  c.scene_path = o.scene_path;
+  c.sets = o.sets;
+  c.out = o.out;
+  c.steps = o.steps;
+  c.time = o.time;
+  c.quiet = o.quiet;
+  c.from = o.from;
+  c.until_steady = o.until_steady;
+  return c;
+}
 
 Scene load_with_overrides(const RunOptions& o) {
   Scene s = o.scene_path.empty() ? couette::default_scene() : couette::load_scene(o.scene_path);
@@ -83,11 +102,8 @@ int run_command(const RunOptions& o) {
   Scene scene = load_with_overrides(o);
   const fs::path out = o.out.empty() ? fs::path(scene.str("output.dir")) : fs::path(o.out);
   const std::string type = scene.type();
+  if (type == "couette") return couette::app::couette_run(couette_options(o));
   couette::World world = type == "collision" ? couette::build_collision(scene) : couette::build_box(scene);
-  if (type == "couette") {
-    std::fprintf(stderr, "couette: %s: scene.type \"couette\" is not available yet\n", scene.source.c_str());
-    return kExitBadInput;
-  }
   const auto t0 = std::chrono::steady_clock::now();
   auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
   json extra;
@@ -145,7 +161,32 @@ int main(int argc, char** argv) {
   auto* steps_opt = run->add_option("--steps", ro.steps, "number of steps");
   run->add_option("--time", ro.time, "simulated time")->excludes(steps_opt);
   run->add_flag("--quiet", ro.quiet, "print nothing but errors");
+  run->add_option("--from", ro.from, "couette: start from this checkpoint (default: prepare first)");
+  run->add_flag("--until-steady", ro.until_steady,
+                "couette: transient (wall travel steady.transient_travel) then measurement (steady.samples samples over steady.measure_travel); the default when neither --steps nor --time is given");
   auto* keys = app.add_subcommand("keys", "list every scene key with its default and meaning");
+
+  couette::app::CouetteOptions po;
+  auto* prep = app.add_subcommand("prepare", "couette: deposit and compress frictionless grains to equilibrium at P; writes DIR/prepared.ckpt and DIR/summary.json");
+  prep->add_option("scene", po.scene_path, "couette scene file (TOML)")->required();
+  prep->add_option("--set", po.sets, "override a scene key: section.key=value (repeatable)");
+  prep->add_option("--out", po.out, "output folder (default: the scene's output.dir)");
+  prep->add_flag("--quiet", po.quiet, "print nothing but errors");
+
+  couette::app::CouetteOptions so;
+  std::string v_list;
+  auto* sweep = app.add_subcommand("sweep", "couette: steady states for decreasing V_theta, each from the previous one; DIR/V_<v>/ per value and DIR/sweep.csv");
+  sweep->add_option("scene", so.scene_path, "couette scene file (TOML)")->required();
+  sweep->add_option("--V", v_list, "comma-separated V_theta values, e.g. 2.5,1.0,0.25 (run from the highest down)")->required();
+  sweep->add_option("--set", so.sets, "override a scene key: section.key=value (repeatable)");
+  sweep->add_option("--out", so.out, "output folder (default: the scene's output.dir)");
+  sweep->add_option("--from", so.from, "start from this checkpoint (default: prepare first)");
+  sweep->add_flag("--quiet", so.quiet, "print nothing but errors");
+
+  std::string cmp_a, cmp_b;
+  auto* cmp = app.add_subcommand("compare-sectors", "couette: Appendix A error indicator epsilon between runs at Theta and 2 Theta");
+  cmp->add_option("A", cmp_a, "run folder (summary.json, profiles.csv)")->required();
+  cmp->add_option("B", cmp_b, "run folder at the other sector")->required();
 
   try {
     app.parse(argc, argv);
@@ -154,12 +195,28 @@ int main(int argc, char** argv) {
   }
   try {
     if (*run) return run_command(ro);
+    if (*prep) return couette::app::couette_prepare(po);
+    if (*sweep) {
+      std::stringstream ss(v_list);
+      std::string item;
+      while (std::getline(ss, item, ',')) {
+        char* end = nullptr;
+        const double v = std::strtod(item.c_str(), &end);
+        if (item.empty() || end != item.c_str() + item.size()) throw SceneError("--V: not a number: '" + item + "'");
+        so.V.push_back(v);
+      }
+      return couette::app::couette_sweep(so);
+    }
+    if (*cmp) return couette::app::couette_compare_sectors(cmp_a, cmp_b);
     if (*keys) {
       std::printf("%s", couette::describe_schema().c_str());
       return 0;
     }
     std::printf("%s", app.help().c_str());
     return 0;
+  } catch (const couette::CheckpointError& e) {
+    std::fprintf(stderr, "couette: %s\n", e.what());
+    return kExitBadInput;
   } catch (const SceneError& e) {
     std::fprintf(stderr, "couette: %s\n", e.what());
     return kExitBadInput;

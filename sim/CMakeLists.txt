@@ -5,6 +5,10 @@ add_library(couette_sim STATIC
   world.cpp
   scene.cpp
   builders.cpp
+  annulus.cpp
+  profiles.cpp
+  checkpoint.cpp
+  protocol.cpp
 )
 target_include_directories(couette_sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(couette_sim PUBLIC Eigen3::Eigen tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json Threads::Threads)

@@ -30,6 +30,20 @@ const std::vector<SceneKey>& scene_schema() {
       {"drive.V_theta", 1.0, "couette: inner wall velocity Omega Ri"},
       {"drive.P", 1.0, "couette: confining pressure on the outer wall (> 0)"},
       {"drive.gp", 10.0, "couette: outer wall damping, gp dRo/dt = sigma_rr(Ro) - P (> 0)"},
+      {"prepare.approach_speed", 1.0, "couette preparation: inward speed of the outer wall while the deposit is loose (> 0)"},
+      {"prepare.approach_fraction", 0.8, "couette preparation: the wall approach hands over to pressure control at this solid fraction of the deposit, in (0, 0.84) (below jamming)"},
+      {"prepare.ke_per_grain", 1e-5, "couette preparation: equilibrium needs kinetic energy per grain below this (P d^2, > 0)"},
+      {"prepare.wall_speed", 5e-4, "couette preparation: equilibrium needs |dRo/dt| below this (> 0)"},
+      {"prepare.stress_tol", 0.01, "couette preparation: equilibrium needs |sigma_rr(Ro)/P - 1| below this, in (0, 1)"},
+      {"prepare.window", 2.0, "couette preparation: the conditions must hold at every check (every 0.1) for this long (> 0)"},
+      {"prepare.damping_time", 1.0, "couette preparation: velocities of the flowing grains decay as exp(-t / this) on top of the contacts (>= 0; 0: no drag)"},
+      {"prepare.max_time", 2000.0, "couette preparation: give up (error) after this simulated time (> 0)"},
+      {"steady.transient_travel", 100.0, "couette steady state: inner wall travel V_theta t before measuring (>= 0)"},
+      {"steady.measure_travel", 200.0, "couette steady state: inner wall travel over which the samples are spread (> 0)"},
+      {"steady.samples", 200LL, "couette steady state: number of profile samples (>= 1)"},
+      {"profile.dr_fine", 0.1, "couette profiles: spacing of the raw profile profiles_fine.csv, in (0, 0.5]"},
+      {"profile.smooth", 3.0, "couette profiles: width of the central moving average of profiles.csv (>= profile.dr_fine)"},
+      {"profile.dr_out", 0.5, "couette profiles: bin spacing of profiles.csv (>= profile.dr_fine)"},
       {"box.phi", 0.5, "box: solid fraction of the initial random placement, in (0, 0.75]"},
       {"box.periodic", true, "box: periodic in x and y (false: the grains fly in the open plane)"},
       {"box.speed", 1.0, "box: rms initial translational speed"},
@@ -179,6 +193,23 @@ void Scene::validate() const {
   if (!std::isfinite(num("drive.V_theta"))) bad("drive.V_theta", "must be finite");
   positive("drive.P");
   positive("drive.gp");
+  positive("prepare.approach_speed");
+  const double af = num("prepare.approach_fraction");
+  if (!(af > 0 && af < 0.84)) bad("prepare.approach_fraction", "must be in (0, 0.84): below the jamming fraction of the deposit");
+  positive("prepare.ke_per_grain");
+  positive("prepare.wall_speed");
+  const double tol = num("prepare.stress_tol");
+  if (!(tol > 0 && tol < 1)) bad("prepare.stress_tol", "must be in (0, 1)");
+  positive("prepare.window");
+  positive("prepare.max_time");
+  non_negative("prepare.damping_time");
+  non_negative("steady.transient_travel");
+  positive("steady.measure_travel");
+  if (integer("steady.samples") < 1) bad("steady.samples", "must be at least 1");
+  const double drf = num("profile.dr_fine");
+  if (!(drf > 0 && drf <= 0.5)) bad("profile.dr_fine", "must be in (0, 0.5] (the wall layering needs bins of 0.5 d or finer)");
+  if (!(num("profile.smooth") >= drf)) bad("profile.smooth", "must be >= profile.dr_fine");
+  if (!(num("profile.dr_out") >= drf)) bad("profile.dr_out", "must be >= profile.dr_fine");
   const double phi = num("box.phi");
   if (!(phi > 0 && phi <= 0.75)) bad("box.phi", "must be in (0, 0.75] (got " + std::to_string(phi) + ")");
   non_negative("box.speed");

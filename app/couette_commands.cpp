@@ -1,0 +1,439 @@
+#include "app/couette_commands.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <optional>
+#include <sstream>
+
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+
+#include "sim/annulus.hpp"
+#include "sim/builders.hpp"
+#include "sim/checkpoint.hpp"
+#include "sim/profiles.hpp"
+#include "sim/protocol.hpp"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace couette::app {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+std::string hms(double s) {
+  if (!std::isfinite(s) || s < 0) return "?";
+  char buf[32];
+  const long t = std::lround(s);
+  if (t >= 3600) std::snprintf(buf, sizeof buf, "%ldh%02ldm", t / 3600, (t / 60) % 60);
+  else if (t >= 60) std::snprintf(buf, sizeof buf, "%ldm%02lds", t / 60, t % 60);
+  else std::snprintf(buf, sizeof buf, "%lds", t);
+  return buf;
+}
+
+// Progress of a long command on stderr: one line rewritten in place on a terminal, plain
+// periodic lines otherwise (logs, pipes), nothing with --quiet.
+class Progress {
+public:
+  Progress(bool quiet, double every) : quiet_(quiet), tty_(::isatty(2) == 1), every_(every) {}
+  void update(const std::string& label, const char* phase, double fraction, double travel, double steps_per_s,
+              double eta, double extra = NAN, const char* extra_name = nullptr) {
+    if (quiet_) return;
+    const double now = since(start_);
+    if (now - last_ < (tty_ ? 0.25 : every_)) return;
+    last_ = now;
+    char line[256];
+    int n = std::snprintf(line, sizeof line, "%s%s%s %5.1f%%  travel %.1f  %.0f steps/s  left %s", label.c_str(),
+                          label.empty() ? "" : " ", phase, 100 * fraction, travel, steps_per_s, hms(eta).c_str());
+    if (extra_name && std::isfinite(extra) && n > 0 && n < static_cast<int>(sizeof line))
+      std::snprintf(line + n, sizeof line - n, "  %s %.4g", extra_name, extra);
+    if (tty_) std::fprintf(stderr, "\r%s\033[K", line);
+    else std::fprintf(stderr, "%s\n", line);
+    std::fflush(stderr);
+    dirty_ = tty_;
+  }
+  void done() {
+    if (dirty_) std::fprintf(stderr, "\n");
+    dirty_ = false;
+  }
+  void note(const std::string& s) {
+    if (quiet_) return;
+    done();
+    std::fprintf(stderr, "%s\n", s.c_str());
+  }
+
+private:
+  bool quiet_, tty_;
+  double every_;
+  Clock::time_point start_ = Clock::now();
+  double last_ = -1e9;
+  bool dirty_ = false;
+};
+
+void write_json(const fs::path& path, const json& j) { write_text_atomic(path.string(), j.dump(2) + "\n"); }
+
+json base_summary(const Scene& s, const World& w, double wall_seconds, std::uint64_t steps) {
+  json j;
+  j["scene"] = s.source;
+  j["type"] = "couette";
+  j["n_grains"] = w.grains().n_free;
+  j["n_wall_grains"] = w.grains().size() - w.grains().n_free;
+  j["steps"] = steps;
+  j["total_steps"] = w.step_count();
+  j["sim_time"] = w.time();
+  j["dt"] = w.dt();
+  j["dt_over_tc"] = w.dt() / w.smallest_contact_time();
+  j["integrator"] = to_string(w.config().integrator);
+  j["wall_seconds"] = wall_seconds;
+  j["particle_steps_per_second"] = wall_seconds > 0 ? static_cast<double>(w.grains().n_free) * steps / wall_seconds : 0.0;
+  j["max_overlap"] = w.max_overlap_seen();
+  j["neighbour_rebuilds"] = w.rebuilds();
+  j["mu"] = w.config().material.mu;
+  j["Ro"] = w.walls().Ro;
+  j["status"] = "ok";
+  return j;
+}
+
+// What a long stage needs around it: progress, periodic checkpoints, a copy of the last good
+// state in memory for a blow-up.
+struct Driver {
+  Driver(World& w_, const Scene& s_, fs::path out_, Progress& p_, std::string label_)
+      : w(w_), scene(s_), out(std::move(out_)), progress(p_), label(std::move(label_)) {}
+  World& w;
+  const Scene& scene;
+  fs::path out;
+  Progress& progress;
+  std::string label;
+  std::string last_good; // serialized state of the last chunk that completed
+  std::uint64_t checkpoint_every = 0, last_checkpoint = 0;
+  std::string meta;
+
+  Checkpoint info() const { return Checkpoint{scene, meta}; }
+
+  template <class Stage, class Status> void drive(Stage& st, Status status) {
+    const auto t0 = Clock::now();
+    const std::uint64_t s0 = w.step_count();
+    last_checkpoint = s0;
+    const std::uint64_t chunk = 200;
+    last_good = CheckpointIO::serialize(w, info());
+    std::uint64_t chunks = 0;
+    while (!st.done()) {
+      st.advance(chunk);
+      // Every 25 chunks (5000 steps) a copy of the state stays in memory for a blow-up report.
+      if (++chunks % 25 == 0) last_good = CheckpointIO::serialize(w, info());
+      const double el = since(t0);
+      const double rate = el > 0 ? (w.step_count() - s0) / el : 0;
+      const double f = st.fraction();
+      status(el, rate, f);
+      if (checkpoint_every && w.step_count() - last_checkpoint >= checkpoint_every) {
+        CheckpointIO::save(w, info(), (out / "checkpoint.ckpt").string());
+        last_checkpoint = w.step_count();
+      }
+    }
+  }
+};
+
+void check_compatible(const Scene& scene, const Checkpoint& ck, const std::string& path) {
+  // The geometry and the time step live in the checkpoint's state; a scene asking for others
+  // cannot be honoured by continuing from it.
+  for (const char* k : {"cell.n", "cell.Ri", "cell.sector", "run.dt_over_tc", "run.integrator", "grains.d_min", "grains.d_max",
+                        "material.kappa", "material.e", "material.kt_over_kn"}) {
+    if (scene.values.at(k) != ck.scene.values.at(k)) {
+      std::ostringstream os;
+      os << scene.source << ": " << k << " differs from the checkpoint " << path << "'s value; a run from a checkpoint keeps its geometry, material stiffness and time step";
+      throw SceneError(os.str());
+    }
+  }
+}
+
+// Preparation with progress; returns its report. Throws what the world throws.
+PrepareReport prepare_world(World& w, const Scene& scene, Progress& pr, const fs::path& out, const std::string& label) {
+  Preparation prep(w, prepare_params(scene));
+  Driver d(w, scene, out, pr, label);
+  d.meta = R"({"stage":"preparation"})";
+  d.drive(prep, [&](double el, double rate, double f) {
+    pr.update(label, prep.phase(), f, 0.0, rate, f > 0.05 ? el * (1 - f) / f : NAN, w.walls().sigma_rr_outer / w.walls().P,
+              "sigma_rr(Ro)/P");
+  });
+  pr.done();
+  return prep.report();
+}
+
+void apply_drive(World& w, const Scene& s) {
+  Walls& wl = w.walls_mut();
+  wl.P = s.num("drive.P");
+  wl.gp = s.num("drive.gp");
+}
+
+ProfileOptions profile_options(const Scene& s) {
+  ProfileOptions o;
+  o.dr_fine = s.num("profile.dr_fine");
+  o.smooth = s.num("profile.smooth");
+  o.dr_out = s.num("profile.dr_out");
+  return o;
+}
+
+bool all_finite(const SnapshotProfiles& p) {
+  for (const auto& c : p.columns)
+    for (double v : c)
+      if (!std::isfinite(v)) return false;
+  return true;
+}
+
+std::uint64_t fixed_steps(const CouetteOptions& o, const Scene& s, const World& w) {
+  if (o.until_steady) return 0;
+  if (s.integer("run.steps") > 0) return static_cast<std::uint64_t>(s.integer("run.steps"));
+  if (s.num("run.time") > 0) return static_cast<std::uint64_t>(std::ceil(s.num("run.time") / w.dt()));
+  return 0; // nothing asked: the steady-state protocol
+}
+
+struct ShearOutcome {
+  int code = kExitOk;
+  json summary;
+};
+
+// One shear run at the scene's V_theta from the world's state, writing everything into `out`.
+ShearOutcome shear(World& w, const Scene& scene, const CouetteOptions& o, const fs::path& out, Progress& pr,
+                   const std::string& label, const json& pre) {
+  fs::create_directories(out);
+  apply_drive(w, scene);
+  const auto t0 = Clock::now();
+  const std::uint64_t s0 = w.step_count();
+  ShearRun run(w, shear_params(scene, o.until_steady, fixed_steps(o, scene, w)), profile_options(scene));
+  Driver d(w, scene, out, pr, label);
+  d.checkpoint_every = static_cast<std::uint64_t>(scene.integer("output.checkpoint_every"));
+  std::ostringstream meta;
+  meta << R"({"stage":"shear","V_theta":)" << scene.num("drive.V_theta") << "}";
+  d.meta = meta.str();
+  ShearOutcome res;
+  auto finish = [&](const std::string& status) {
+    json j = base_summary(scene, w, since(t0), w.step_count() - s0);
+    j.update(pre);
+    if (run.profiles().samples() > 0) {
+      j.update(write_shear_outputs(out.string(), run, w));
+      const auto r = run.result();
+      if (!all_finite(r.smooth) || !all_finite(r.fine)) {
+        j["status"] = "non-finite value in the profiles";
+        res.code = kExitBlowUp;
+      }
+    } else {
+      j["samples"] = 0;
+      j["S"] = run.S_now();
+    }
+    j["phase"] = run.phase();
+    if (!status.empty()) j["status"] = status;
+    write_json(out / "summary.json", j);
+    res.summary = j;
+  };
+  try {
+    d.drive(run, [&](double el, double rate, double f) {
+      pr.update(label, run.phase(), f, run.wall_travel(), rate, f > 0 ? el * (1 - f) / f : NAN, run.S_mean(), "S");
+    });
+    pr.done();
+  } catch (const BlowUp& b) {
+    pr.done();
+    std::fprintf(stderr, "couette: %s\n", b.what());
+    write_text_atomic((out / "last_good.ckpt").string(), d.last_good);
+    res.code = kExitBlowUp;
+    finish(b.what());
+    res.summary["blow_up"] = {{"step", b.step}, {"grain", b.grain}, {"value", b.value}, {"last_good_checkpoint", (out / "last_good.ckpt").string()}};
+    write_json(out / "summary.json", res.summary);
+    return res;
+  }
+  CheckpointIO::save(w, d.info(), (out / "final.ckpt").string());
+  finish("");
+  res.summary["checkpoint"] = (out / "final.ckpt").string();
+  write_json(out / "summary.json", res.summary);
+  return res;
+}
+
+// The world a run or sweep starts from: a checkpoint, or a fresh preparation (saved in out).
+World start_world(const CouetteOptions& o, const Scene& scene, const fs::path& out, Progress& pr, json& pre) {
+  if (!o.from.empty()) {
+    Checkpoint ck;
+    World w = CheckpointIO::load(o.from, &ck);
+    check_compatible(scene, ck, o.from);
+    if (!w.walls().present) throw SceneError(o.from + ": checkpoint holds no annular cell");
+    pre["from"] = o.from;
+    return w;
+  }
+  AnnulusLayout lay;
+  World w = build_annulus(scene, &lay);
+  const auto t0 = Clock::now();
+  const auto rep = prepare_world(w, scene, pr, out, "");
+  pre["preparation"] = rep.to_json();
+  pre["preparation"]["wall_seconds"] = since(t0);
+  CheckpointIO::save(w, Checkpoint{scene, R"({"stage":"prepared"})"}, (out / "prepared.ckpt").string());
+  pre["from"] = (out / "prepared.ckpt").string();
+  return w;
+}
+
+std::string fmt_V(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
+} // namespace
+
+Scene load_couette_scene(const CouetteOptions& o) {
+  Scene s = o.scene_path.empty() ? default_scene() : load_scene(o.scene_path);
+  for (const auto& a : o.sets) s.set(a);
+  if (o.steps >= 0) s.set_value("run.steps", static_cast<long long>(o.steps));
+  if (o.time >= 0) s.set_value("run.time", o.time);
+  if (s.type() != "couette") throw SceneError(s.source + ": scene.type: this command needs a \"couette\" scene (got \"" + s.type() + "\")");
+  return s;
+}
+
+int couette_prepare(const CouetteOptions& o) {
+  const Scene scene = load_couette_scene(o);
+  const fs::path out = o.out.empty() ? fs::path(scene.str("output.dir")) : fs::path(o.out);
+  Progress pr(o.quiet, scene.num("output.progress_every"));
+  AnnulusLayout lay;
+  World w = build_annulus(scene, &lay);
+  const auto t0 = Clock::now();
+  const std::uint64_t s0 = w.step_count();
+  json j;
+  try {
+    const auto rep = prepare_world(w, scene, pr, out, "");
+    j = base_summary(scene, w, since(t0), w.step_count() - s0);
+    j.update(rep.to_json());
+    j["R_i"] = w.walls().Ri;
+    j["sector"] = scene.num("cell.sector");
+    j["Ro_rest"] = lay.Ro_rest;
+    j["inner_wall_grains"] = lay.inner_grains;
+    j["outer_wall_grains"] = lay.outer_grains;
+    j["deposit_solid_fraction"] = lay.deposit_fraction;
+    const fs::path ck = out / "prepared.ckpt";
+    CheckpointIO::save(w, Checkpoint{scene, R"({"stage":"prepared"})"}, ck.string());
+    j["checkpoint"] = ck.string();
+    write_json(out / "summary.json", j);
+    if (!o.quiet) std::printf("%s\n", j.dump(2).c_str());
+    return kExitOk;
+  } catch (const BlowUp& b) {
+    pr.done();
+    std::fprintf(stderr, "couette: %s\n", b.what());
+    j = base_summary(scene, w, since(t0), w.step_count() - s0);
+    j["status"] = b.what();
+    write_json(out / "summary.json", j);
+    return kExitBlowUp;
+  }
+}
+
+int couette_run(const CouetteOptions& o) {
+  const Scene scene = load_couette_scene(o);
+  const fs::path out = o.out.empty() ? fs::path(scene.str("output.dir")) : fs::path(o.out);
+  Progress pr(o.quiet, scene.num("output.progress_every"));
+  json pre;
+  std::optional<World> w;
+  try {
+    w.emplace(start_world(o, scene, out, pr, pre));
+  } catch (const BlowUp& b) {
+    pr.done();
+    std::fprintf(stderr, "couette: %s (during preparation)\n", b.what());
+    write_json(out / "summary.json", json{{"type", "couette"}, {"scene", scene.source}, {"status", b.what()}, {"phase", "preparation"}});
+    return kExitBlowUp;
+  }
+  const auto res = shear(*w, scene, o, out, pr, "", pre);
+  if (!o.quiet && res.code == kExitOk) std::printf("%s\n", res.summary.dump(2).c_str());
+  return res.code;
+}
+
+int couette_sweep(const CouetteOptions& o) {
+  Scene scene = load_couette_scene(o);
+  if (o.V.empty()) throw SceneError("--V: give at least one V_theta value");
+  for (double v : o.V)
+    if (!(v > 0) || !std::isfinite(v)) throw SceneError("--V: values must be positive (got " + fmt_V(v) + ")");
+  // SPEC protocol: from the highest V_theta down, each run from the previous steady state.
+  std::vector<double> V = o.V;
+  std::sort(V.begin(), V.end(), std::greater<>());
+  const fs::path out = o.out.empty() ? fs::path(scene.str("output.dir")) : fs::path(o.out);
+  Progress pr(o.quiet, scene.num("output.progress_every"));
+  json pre;
+  std::optional<World> w;
+  try {
+    w.emplace(start_world(o, scene, out, pr, pre));
+  } catch (const BlowUp& b) {
+    pr.done();
+    std::fprintf(stderr, "couette: %s (during preparation)\n", b.what());
+    write_json(out / "summary.json", json{{"type", "couette"}, {"scene", scene.source}, {"status", b.what()}, {"phase", "preparation"}});
+    return kExitBlowUp;
+  }
+  CouetteOptions so = o;
+  so.until_steady = true;
+  std::string table = "V_theta,S,S_profile,V_plus,S_predicted,lambda_loc,lambda_in,R_o_mean,mu_min,b,nu_max,a,fit_points,samples,status\n";
+  json runs = json::array();
+  int code = kExitOk;
+  for (std::size_t k = 0; k < V.size(); ++k) {
+    scene.set_value("drive.V_theta", V[k]);
+    const fs::path dir = out / ("V_" + fmt_V(V[k]));
+    char label[64];
+    std::snprintf(label, sizeof label, "[%zu/%zu V=%s]", k + 1, V.size(), fmt_V(V[k]).c_str());
+    const auto res = shear(*w, scene, so, dir, pr, label, pre);
+    pre = json{{"from", k == 0 ? pre.value("from", std::string()) : (out / ("V_" + fmt_V(V[k - 1])) / "final.ckpt").string()}};
+    const json& j = res.summary;
+    auto g = [&](const char* key) { return j.contains(key) && j[key].is_number() ? j[key].get<double>() : 0.0; };
+    char row[512];
+    std::snprintf(row, sizeof row, "%s,%.8g,%.8g,%.8g,%.8g,%.8g,%.8g,%.8g,%.8g,%.8g,%.8g,%.8g,%d,%d,%s\n", fmt_V(V[k]).c_str(),
+                  g("S"), g("S_profile"), g("V_plus"), g("S_predicted"), g("lambda_loc"), g("lambda_in"), g("R_o_mean"),
+                  g("mu_min"), g("b"), g("nu_max"), g("a"), j.contains("fit") ? j["fit"]["points"].get<int>() : 0,
+                  static_cast<int>(g("samples")), j["status"] == "ok" ? "ok" : "error");
+    table += row;
+    write_text_atomic((out / "sweep.csv").string(), table);
+    runs.push_back({{"V_theta", V[k]}, {"dir", dir.string()}, {"S", g("S")}, {"status", j["status"]}});
+    if (res.code != kExitOk) {
+      code = res.code;
+      break;
+    }
+  }
+  json s{{"type", "couette"}, {"scene", scene.source}, {"sweep", runs}, {"table", (out / "sweep.csv").string()},
+         {"status", code == kExitOk ? "ok" : "error in a run of the sweep"}};
+  write_json(out / "summary.json", s);
+  if (!o.quiet) std::printf("%s", table.c_str());
+  return code;
+}
+
+int couette_compare_sectors(const std::string& a, const std::string& b) {
+  auto load = [](const std::string& dir, double& V, double& theta) {
+    const fs::path d(dir);
+    std::ifstream in(d / "summary.json");
+    if (!in) throw SceneError(dir + ": no summary.json (not a couette run folder?)");
+    json j;
+    try {
+      in >> j;
+    } catch (const std::exception&) {
+      throw SceneError((d / "summary.json").string() + ": malformed JSON");
+    }
+    if (!j.contains("V_theta") || !j.contains("Theta")) throw SceneError((d / "summary.json").string() + ": not the summary of a couette shear run");
+    V = j["V_theta"].get<double>();
+    theta = j["Theta"].get<double>();
+    if (!fs::exists(d / "profiles.csv")) throw SceneError(dir + ": no profiles.csv");
+    try {
+      return read_csv((d / "profiles.csv").string());
+    } catch (const std::runtime_error& e) {
+      throw SceneError(e.what());
+    }
+  };
+  double Va, Vb, Ta, Tb;
+  const auto pa = load(a, Va, Ta), pb = load(b, Vb, Tb);
+  if (!pa.column("v_theta") || !pb.column("v_theta")) throw SceneError("profiles.csv lacks a v_theta column");
+  // Appendix A: the error of the smaller sector against the larger one (the reference).
+  const bool a_small = Ta <= Tb;
+  const double eps = a_small ? sector_error(pa, Va, pb, Vb) : sector_error(pb, Vb, pa, Va);
+  std::printf("epsilon = %.6g  (Theta %s = %.6g vs Theta %s = %.6g, V_theta %.6g / %.6g; relative L1 error of V_theta - v_theta(r))\n",
+              eps, a_small ? a.c_str() : b.c_str(), std::min(Ta, Tb), a_small ? b.c_str() : a.c_str(), std::max(Ta, Tb), Va, Vb);
+  if (std::fabs(Va - Vb) > 1e-12 * std::max(1.0, std::fabs(Va)))
+    std::fprintf(stderr, "couette: warning: the two runs have different V_theta\n");
+  return kExitOk;
+}
+
+} // namespace couette::app

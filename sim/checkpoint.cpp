@@ -1,0 +1,337 @@
+#include "sim/checkpoint.hpp"
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <type_traits>
+
+#include <unistd.h>
+#include <fcntl.h>
+
+namespace couette {
+
+namespace {
+// Magic, then version, payload length, payload, and an FNV-1a checksum of the payload.
+constexpr char kMagic[8] = {'C', 'O', 'U', 'E', 'T', 'T', 'E', '\x1a'};
+
+std::uint64_t fnv1a(const char* p, std::size_t n) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (std::size_t k = 0; k < n; ++k) {
+    h ^= static_cast<unsigned char>(p[k]);
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+struct Writer {
+  std::string buf;
+  template <class T> void pod(const T& v) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    buf.append(reinterpret_cast<const char*>(&v), sizeof(T));
+  }
+  void str(const std::string& s) {
+    pod<std::uint64_t>(s.size());
+    buf.append(s);
+  }
+  template <class T> void vec(const std::vector<T>& v) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    pod<std::uint64_t>(v.size());
+    if (!v.empty()) buf.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
+  }
+};
+
+struct Reader {
+  const std::string& buf;
+  std::size_t pos;
+  std::size_t end;
+  const std::string& name;
+  void need(std::size_t n, const char* what) const {
+    if (n > end - pos) throw CheckpointError(name + ": checkpoint is truncated or corrupt (reading " + what + ")");
+  }
+  template <class T> T pod(const char* what) {
+    need(sizeof(T), what);
+    T v;
+    std::memcpy(&v, buf.data() + pos, sizeof(T));
+    pos += sizeof(T);
+    return v;
+  }
+  std::string str(const char* what) {
+    const auto n = pod<std::uint64_t>(what);
+    need(n, what);
+    std::string s = buf.substr(pos, n);
+    pos += n;
+    return s;
+  }
+  template <class T> std::vector<T> vec(const char* what) {
+    const auto n = pod<std::uint64_t>(what);
+    if (n > (end - pos) / sizeof(T)) need(end - pos + 1, what);
+    std::vector<T> v(n);
+    if (n) std::memcpy(v.data(), buf.data() + pos, n * sizeof(T));
+    pos += n * sizeof(T);
+    return v;
+  }
+};
+
+void write_scene(Writer& w, const Scene& s) {
+  w.pod<std::uint64_t>(s.values.size());
+  for (const auto& [k, v] : s.values) {
+    w.str(k);
+    w.pod<std::uint8_t>(static_cast<std::uint8_t>(v.index()));
+    std::visit([&](const auto& x) {
+      using T = std::decay_t<decltype(x)>;
+      if constexpr (std::is_same_v<T, std::string>) w.str(x);
+      else w.pod(x);
+    }, v);
+  }
+}
+
+Scene read_scene(Reader& r) {
+  Scene s = default_scene();
+  s.source = r.name;
+  const auto n = r.pod<std::uint64_t>("scene");
+  for (std::uint64_t k = 0; k < n; ++k) {
+    const std::string key = r.str("scene key");
+    const auto type = r.pod<std::uint8_t>("scene value");
+    SceneValue v;
+    switch (type) {
+      case 0: v = r.pod<bool>("scene value"); break;
+      case 1: v = r.pod<long long>("scene value"); break;
+      case 2: v = r.pod<double>("scene value"); break;
+      case 3: v = r.str("scene value"); break;
+      default: throw CheckpointError(r.name + ": checkpoint is corrupt (scene value type)");
+    }
+    // A key this build does not know (or of another type) is dropped: the defaults stand.
+    const auto it = s.values.find(key);
+    if (it != s.values.end() && it->second.index() == v.index()) it->second = v;
+  }
+  return s;
+}
+
+#define COUETTE_GRAIN_VECTORS(X) \
+  X(x) X(y) X(vx) X(vy) X(ax) X(ay) X(bx) X(by) X(th) X(w) X(wa) X(wb) X(fx) X(fy) X(tq) X(r) X(m) \
+  X(inv_m) X(inv_I) X(kind) X(id) X(wall_phi)
+} // namespace
+
+std::string CheckpointIO::serialize(const World& w, const Checkpoint& info) {
+  Writer out;
+  write_scene(out, info.scene);
+  out.str(info.meta);
+  // Grains
+  const Grains& g = w.g_;
+  out.pod<std::uint64_t>(g.n_free);
+#define X(f) out.vec(g.f);
+  COUETTE_GRAIN_VECTORS(X)
+#undef X
+  // Domain, configuration, walls
+  out.pod(static_cast<std::int32_t>(w.dom_.kind));
+  out.pod(w.dom_.Lx);
+  out.pod(w.dom_.Ly);
+  out.pod(w.dom_.theta);
+  const WorldConfig& c = w.cfg_;
+  out.pod(c.material);
+  out.pod(static_cast<std::int32_t>(c.integrator));
+  out.pod(c.dt);
+  out.pod(c.dt_over_tc);
+  out.pod(c.skin);
+  out.pod(c.max_overlap);
+  out.pod(static_cast<std::int32_t>(c.sort_every));
+  const Walls& wl = w.walls_;
+  out.pod(wl.present);
+  out.pod(wl.Ri);
+  out.pod(wl.Ro);
+  out.pod(wl.Omega);
+  out.pod(wl.P);
+  out.pod(wl.gp);
+  out.pod(wl.pressure_control);
+  out.pod(wl.inner_angle);
+  out.pod(wl.Ro_rate);
+  out.pod(wl.inner_torque);
+  out.pod(wl.outer_radial_force);
+  out.pod(wl.sigma_rr_outer);
+  out.pod(wl.outer_damping);
+  // Neighbour list, field by field (no struct padding in the file)
+  out.pod<std::uint64_t>(w.pairs_.size());
+  for (const Pair& p : w.pairs_) {
+    out.pod(p.i);
+    out.pod(p.j);
+    out.pod(p.image);
+    out.pod(p.touching);
+    out.pod(p.sliding);
+    out.pod(p.gn);
+    out.pod(p.ut);
+    out.pod(p.fn);
+    out.pod(p.ft);
+  }
+  // Private state
+  out.vec(w.x_at_build_);
+  out.vec(w.y_at_build_);
+  out.pod(w.law_.mu);
+  out.pod(w.dt_);
+  out.pod(w.time_);
+  out.pod(w.tc_min_);
+  out.pod(w.d_mean_);
+  out.pod(w.cutoff_pad_);
+  out.pod(w.max_overlap_step_);
+  out.pod(w.max_overlap_seen_);
+  out.pod<std::uint64_t>(w.max_overlap_pair_);
+  out.pod(w.step_);
+  out.pod(w.rebuilds_);
+  out.pod(w.need_rebuild_);
+  out.pod(w.forces_valid_);
+
+  Writer file;
+  file.buf.append(kMagic, sizeof kMagic);
+  file.pod(kCheckpointVersion);
+  file.pod<std::uint32_t>(0x01020304u); // byte order probe
+  file.pod<std::uint64_t>(out.buf.size());
+  file.buf.append(out.buf);
+  file.pod(fnv1a(out.buf.data(), out.buf.size()));
+  return std::move(file.buf);
+}
+
+World CheckpointIO::deserialize(const std::string& bytes, const std::string& name, Checkpoint* info) {
+  if (bytes.size() < sizeof kMagic || std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0)
+    throw CheckpointError(name + ": not a couette checkpoint");
+  Reader hdr{bytes, sizeof kMagic, bytes.size(), name};
+  const auto version = hdr.pod<std::uint32_t>("header");
+  if (version != kCheckpointVersion)
+    throw CheckpointError(name + ": checkpoint version " + std::to_string(version) + ", this build reads version " +
+                          std::to_string(kCheckpointVersion));
+  if (hdr.pod<std::uint32_t>("header") != 0x01020304u)
+    throw CheckpointError(name + ": checkpoint written on a machine of another byte order");
+  const auto len = hdr.pod<std::uint64_t>("header");
+  const std::size_t start = hdr.pos;
+  if (len > bytes.size() - start || bytes.size() - start - len < sizeof(std::uint64_t))
+    throw CheckpointError(name + ": checkpoint is truncated (" + std::to_string(bytes.size()) + " bytes, expected " +
+                          std::to_string(start + len + sizeof(std::uint64_t)) + ")");
+  std::uint64_t sum;
+  std::memcpy(&sum, bytes.data() + start + len, sizeof sum);
+  if (sum != fnv1a(bytes.data() + start, len)) throw CheckpointError(name + ": checkpoint is corrupt (checksum mismatch)");
+
+  Reader in{bytes, start, start + len, name};
+  Checkpoint ck;
+  ck.scene = read_scene(in);
+  ck.meta = in.str("metadata");
+  Grains g;
+  g.n_free = in.pod<std::uint64_t>("grains");
+#define X(f) g.f = in.vec<std::decay_t<decltype(g.f)>::value_type>("grains");
+  COUETTE_GRAIN_VECTORS(X)
+#undef X
+  const std::size_t n = g.x.size();
+  bool consistent = g.n_free <= n;
+#define X(f) consistent = consistent && g.f.size() == n;
+  COUETTE_GRAIN_VECTORS(X)
+#undef X
+  if (!consistent) throw CheckpointError(name + ": checkpoint is corrupt (grain arrays of unequal length)");
+  Domain dom;
+  dom.kind = static_cast<Domain::Kind>(in.pod<std::int32_t>("domain"));
+  dom.Lx = in.pod<double>("domain");
+  dom.Ly = in.pod<double>("domain");
+  dom.theta = in.pod<double>("domain");
+  WorldConfig c;
+  c.material = in.pod<Material>("config");
+  c.integrator = static_cast<Integrator>(in.pod<std::int32_t>("config"));
+  c.dt = in.pod<double>("config");
+  c.dt_over_tc = in.pod<double>("config");
+  c.skin = in.pod<double>("config");
+  c.max_overlap = in.pod<double>("config");
+  c.sort_every = in.pod<std::int32_t>("config");
+  Walls wl;
+  wl.present = in.pod<bool>("walls");
+  wl.Ri = in.pod<double>("walls");
+  wl.Ro = in.pod<double>("walls");
+  wl.Omega = in.pod<double>("walls");
+  wl.P = in.pod<double>("walls");
+  wl.gp = in.pod<double>("walls");
+  wl.pressure_control = in.pod<bool>("walls");
+  wl.inner_angle = in.pod<double>("walls");
+  wl.Ro_rate = in.pod<double>("walls");
+  wl.inner_torque = in.pod<double>("walls");
+  wl.outer_radial_force = in.pod<double>("walls");
+  wl.sigma_rr_outer = in.pod<double>("walls");
+  wl.outer_damping = in.pod<double>("walls");
+  const auto np = in.pod<std::uint64_t>("pairs");
+  if (np > (in.end - in.pos) / 35) in.need(in.end - in.pos + 1, "pairs");
+  std::vector<Pair> pairs(np);
+  for (auto& p : pairs) {
+    p.i = in.pod<std::uint32_t>("pairs");
+    p.j = in.pod<std::uint32_t>("pairs");
+    p.image = in.pod<std::uint8_t>("pairs");
+    p.touching = in.pod<bool>("pairs");
+    p.sliding = in.pod<bool>("pairs");
+    p.gn = in.pod<double>("pairs");
+    p.ut = in.pod<double>("pairs");
+    p.fn = in.pod<double>("pairs");
+    p.ft = in.pod<double>("pairs");
+    if (p.i >= n || p.j >= n) throw CheckpointError(name + ": checkpoint is corrupt (pair index out of range)");
+  }
+  auto xb = in.vec<double>("neighbour state");
+  auto yb = in.vec<double>("neighbour state");
+  const double law_mu = in.pod<double>("state");
+  const double dt = in.pod<double>("state"), time = in.pod<double>("state"), tc = in.pod<double>("state");
+  const double dmean = in.pod<double>("state"), pad = in.pod<double>("state");
+  const double mo_step = in.pod<double>("state"), mo_seen = in.pod<double>("state");
+  const auto mo_pair = in.pod<std::uint64_t>("state");
+  const auto step = in.pod<std::uint64_t>("state"), rebuilds = in.pod<std::uint64_t>("state");
+  const bool need_rebuild = in.pod<bool>("state"), forces_valid = in.pod<bool>("state");
+  if (in.pos != in.end) throw CheckpointError(name + ": checkpoint is corrupt (trailing data)");
+
+  // The constructor derives the law, images and damping from the configuration; everything it
+  // computes from the state (wrap, sort, pairs, forces) is then replaced by the saved values.
+  Grains saved = g;
+  World w(std::move(g), dom, c, wl);
+  w.g_ = std::move(saved);
+  w.walls_ = wl;
+  w.pairs_ = std::move(pairs);
+  w.x_at_build_ = std::move(xb);
+  w.y_at_build_ = std::move(yb);
+  w.law_.mu = law_mu;
+  w.dt_ = dt;
+  w.time_ = time;
+  w.tc_min_ = tc;
+  w.d_mean_ = dmean;
+  w.cutoff_pad_ = pad;
+  w.max_overlap_step_ = mo_step;
+  w.max_overlap_seen_ = mo_seen;
+  w.max_overlap_pair_ = mo_pair;
+  w.step_ = step;
+  w.rebuilds_ = rebuilds;
+  w.need_rebuild_ = need_rebuild;
+  w.forces_valid_ = forces_valid;
+  if (info) *info = std::move(ck);
+  return w;
+}
+
+void CheckpointIO::save(const World& w, const Checkpoint& info, const std::string& path) {
+  namespace fs = std::filesystem;
+  const std::string bytes = serialize(w, info);
+  const fs::path p(path);
+  if (p.has_parent_path()) fs::create_directories(p.parent_path());
+  const std::string tmp = path + ".tmp";
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  if (fd < 0) throw CheckpointError(path + ": cannot write checkpoint");
+  std::size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t k = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (k <= 0) {
+      ::close(fd);
+      throw CheckpointError(path + ": cannot write checkpoint (disk full?)");
+    }
+    done += static_cast<std::size_t>(k);
+  }
+  // Data on disk before the rename makes it visible: a crash leaves the old file or the new one.
+  ::fsync(fd);
+  ::close(fd);
+  fs::rename(tmp, p);
+}
+
+World CheckpointIO::load(const std::string& path, Checkpoint* info) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw CheckpointError(path + ": cannot open checkpoint");
+  std::ostringstream os;
+  os << in.rdbuf();
+  return deserialize(os.str(), path, info);
+}
+
+} // namespace couette

@@ -1,0 +1,286 @@
+#include "sim/protocol.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+
+namespace couette {
+
+PrepareParams prepare_params(const Scene& s) {
+  PrepareParams p;
+  p.approach_speed = s.num("prepare.approach_speed");
+  p.approach_fraction = s.num("prepare.approach_fraction");
+  p.ke_per_grain = s.num("prepare.ke_per_grain");
+  p.wall_speed = s.num("prepare.wall_speed");
+  p.stress_tol = s.num("prepare.stress_tol");
+  p.window = s.num("prepare.window");
+  p.damping_time = s.num("prepare.damping_time");
+  p.max_time = s.num("prepare.max_time");
+  return p;
+}
+
+nlohmann::json PrepareReport::to_json() const {
+  return {{"equilibrium", equilibrium}, {"prepare_time", time},          {"prepare_steps", steps},
+          {"Ro_start", Ro_start},       {"Ro", Ro},                      {"kinetic_energy_per_grain", kinetic_per_grain},
+          {"wall_speed", wall_speed},   {"sigma_rr_outer_over_P", sigma_rr}, {"solid_fraction", solid_fraction}};
+}
+
+Preparation::Preparation(World& w, PrepareParams p) : w_(&w), p_(p) {
+  w.set_friction(0.0);
+  Walls& wl = w.walls_mut();
+  wl.Omega = 0;
+  wl.pressure_control = false;
+  wl.Ro_rate = -p_.approach_speed;
+  t0_ = w.time();
+  step0_ = w.step_count();
+  Ro0_ = wl.Ro;
+  next_check_ = t0_;
+  for (std::size_t i = 0; i < w.grains().n_free; ++i) area_ += std::numbers::pi * w.grains().r[i] * w.grains().r[i];
+}
+
+void Preparation::advance(std::uint64_t max_steps) {
+  World& w = *w_;
+  // Viscous drag on the flowing grains, preparation only: the frictionless packing otherwise
+  // creeps for hundreds of time units with kinetic energy ~1e-5 per grain before it comes to
+  // rest. Velocities and spins decay as exp(-t / damping_time) on top of the contact forces;
+  // the prepared state is a static packing, so how it came to rest does not enter the physics.
+  const double f = p_.damping_time > 0 ? std::exp(-w.dt() / p_.damping_time) : 1.0;
+  for (std::uint64_t k = 0; k < max_steps && !done_; ++k) {
+    w.step();
+    if (f < 1) {
+      Grains& g = w.grains_mut();
+      for (std::size_t i = 0; i < g.n_free; ++i) {
+        g.vx[i] *= f;
+        g.vy[i] *= f;
+        g.w[i] *= f;
+      }
+    }
+    Walls& wl = w.walls_mut();
+    sig_sum_ += wl.sigma_rr_outer;
+    ++sig_n_;
+    if (w.time() >= next_check_) {
+      if (approach_) {
+        // Loose deposit: the wall sweeps in at a set speed (an explicit gp control would creep
+        // at P/gp); the grains it meets are pushed at that speed and pile up against the inner
+        // wall. Before the deposit can jam (solid fraction about 0.84), the control takes over.
+        // (The wall stress is no signal here: sweeping loose grains costs rho v^2 already.)
+        if (solid_fraction() >= p_.approach_fraction || wl.Ro <= wl.Ri + 1.0) {
+          approach_ = false;
+          wl.pressure_control = true;
+          held_since_ = -1;
+        }
+      }
+      next_check_ = w.time() + 0.1;
+      check();
+    }
+  }
+}
+
+double Preparation::solid_fraction() const {
+  const Walls& wl = w_->walls();
+  const double ri = wl.Ri + 0.5, ro = wl.Ro - 0.5; // between the wall grain surfaces
+  return area_ / (0.5 * w_->domain().theta * (ro * ro - ri * ri));
+}
+
+void Preparation::check() {
+  World& w = *w_;
+  const Walls& wl = w.walls();
+  const double n = static_cast<double>(std::max<std::size_t>(1, w.grains().n_free));
+  ke_ = w.kinetic_energy() / n;
+  if (ke0_ == 0 && !approach_) ke0_ = std::max(ke_, 10 * p_.ke_per_grain);
+  // sigma_rr(Ro) averaged since the last check: the instantaneous value rattles with the
+  // contacts; the conditions are those of a state at rest, so every check must pass them.
+  sig_ = sig_n_ ? sig_sum_ / sig_n_ / wl.P : wl.sigma_rr_outer / wl.P;
+  sig_sum_ = 0;
+  sig_n_ = 0;
+  const bool ok = !approach_ && ke_ < p_.ke_per_grain && std::fabs(wl.Ro_rate) < p_.wall_speed &&
+                  std::fabs(sig_ - 1) < p_.stress_tol;
+  if (!ok) held_since_ = -1;
+  else if (held_since_ < 0) held_since_ = w.time();
+  if (ok && w.time() - held_since_ >= p_.window) done_ = true;
+  if (!done_ && w.time() - t0_ > p_.max_time) {
+    std::ostringstream os;
+    os << "preparation found no equilibrium within prepare.max_time = " << p_.max_time
+       << " (kinetic energy per grain " << ke_ << ", wall speed " << wl.Ro_rate << ", sigma_rr(Ro)/P " << sig_ << ")";
+    throw std::runtime_error(os.str());
+  }
+}
+
+double Preparation::fraction() const {
+  if (done_) return 1;
+  const Walls& wl = w_->walls();
+  if (approach_) {
+    const double Ro_end = std::sqrt((wl.Ri + 0.5) * (wl.Ri + 0.5) + 2 * area_ / p_.approach_fraction / w_->domain().theta) + 0.5;
+    return 0.3 * std::clamp((Ro0_ - wl.Ro) / std::max(1e-9, Ro0_ - Ro_end), 0.0, 1.0);
+  }
+  double settle = 0;
+  if (ke0_ > 0 && ke_ > 0) settle = std::clamp(std::log(ke0_ / ke_) / std::log(ke0_ / p_.ke_per_grain), 0.0, 1.0);
+  const double held = held_since_ >= 0 ? std::clamp((w_->time() - held_since_) / p_.window, 0.0, 1.0) : 0.0;
+  return 0.3 + 0.6 * settle + 0.1 * held;
+}
+
+PrepareReport Preparation::report() const {
+  const World& w = *w_;
+  const Walls& wl = w.walls();
+  PrepareReport r;
+  r.equilibrium = done_;
+  r.time = w.time() - t0_;
+  r.steps = w.step_count() - step0_;
+  r.Ro_start = Ro0_;
+  r.Ro = wl.Ro;
+  r.kinetic_per_grain = w.kinetic_energy() / std::max<std::size_t>(1, w.grains().n_free);
+  r.wall_speed = wl.Ro_rate;
+  r.sigma_rr = sig_;
+  double area = 0;
+  for (std::size_t i = 0; i < w.grains().n_free; ++i) area += std::numbers::pi * w.grains().r[i] * w.grains().r[i];
+  r.solid_fraction = area / (0.5 * w.domain().theta * (wl.Ro * wl.Ro - wl.Ri * wl.Ri));
+  return r;
+}
+
+// ---------------------------------------------------------------------------------------------
+
+ShearParams shear_params(const Scene& s, bool until_steady, std::uint64_t fixed_steps) {
+  ShearParams p;
+  p.V_theta = s.num("drive.V_theta");
+  p.mu = s.num("material.mu");
+  p.transient_travel = s.num("steady.transient_travel");
+  p.measure_travel = s.num("steady.measure_travel");
+  p.samples = static_cast<int>(s.integer("steady.samples"));
+  p.fixed_steps = until_steady ? 0 : fixed_steps;
+  return p;
+}
+
+ShearRun::ShearRun(World& w, ShearParams p, ProfileOptions opt)
+    : w_(&w), p_(p), acc_(ProfileAccumulator::for_world(w, opt)) {
+  if (!w.walls().present) throw std::invalid_argument("ShearRun: the world has no annular cell");
+  if (p_.fixed_steps == 0 && !(std::fabs(p_.V_theta) > 0))
+    throw SceneError("drive.V_theta: a steady-state run needs a moving inner wall (got 0)");
+  w.set_friction(p_.mu);
+  Walls& wl = w.walls_mut();
+  wl.Omega = p_.V_theta / wl.Ri;
+  wl.pressure_control = true;
+  angle0_ = wl.inner_angle;
+  if (p_.fixed_steps > 0) {
+    transient_steps_ = 0;
+    measure_steps_ = p_.fixed_steps;
+  } else {
+    const double v = std::fabs(p_.V_theta) * w.dt();
+    transient_steps_ = static_cast<std::uint64_t>(std::ceil(p_.transient_travel / v));
+    measure_steps_ = static_cast<std::uint64_t>(std::ceil(p_.measure_travel / v));
+  }
+  const auto samples = static_cast<std::uint64_t>(std::max(1, p_.samples));
+  sample_every_ = std::max<std::uint64_t>(1, measure_steps_ / samples);
+  // Exactly `samples` samples (fewer only if there are fewer steps), the last one at the end.
+  measure_steps_ = std::max(measure_steps_, sample_every_ * std::min<std::uint64_t>(samples, measure_steps_));
+}
+
+void ShearRun::advance(std::uint64_t max_steps) {
+  World& w = *w_;
+  const double norm = 1.0 / (w.domain().theta * w.walls().Ri * w.walls().Ri);
+  for (std::uint64_t k = 0; k < max_steps && !done(); ++k) {
+    w.step();
+    ++step_;
+    if (step_ > transient_steps_) {
+      // The torque of the grains on the wall resists the drive: S is the stress the wall exerts.
+      S_sum_ += -w.walls().inner_torque * norm;
+      Ro_sum_ += w.walls().Ro;
+      ++n_sum_;
+      const std::uint64_t m = step_ - transient_steps_;
+      if (m % sample_every_ == 0 && acc_.samples() < p_.samples) acc_.sample(w);
+    }
+  }
+}
+
+double ShearRun::fraction() const { return static_cast<double>(step_) / static_cast<double>(std::max<std::uint64_t>(1, total_steps())); }
+double ShearRun::wall_travel() const { return (w_->walls().inner_angle - angle0_) * w_->walls().Ri; }
+double ShearRun::S_mean() const { return n_sum_ ? S_sum_ / n_sum_ : S_now(); }
+double ShearRun::S_now() const { return -w_->walls().inner_torque / (w_->domain().theta * w_->walls().Ri * w_->walls().Ri); }
+double ShearRun::Ro_mean() const { return n_sum_ ? Ro_sum_ / n_sum_ : w_->walls().Ro; }
+
+CellParams ShearRun::cell() const {
+  CellParams c;
+  c.Ri = w_->walls().Ri;
+  c.Ro = Ro_mean();
+  c.V_theta = p_.V_theta;
+  c.P = w_->walls().P;
+  return c;
+}
+
+ShearRun::Result ShearRun::result() const {
+  Result r;
+  r.smooth = acc_.smoothed();
+  r.fine = acc_.fine();
+  const CellParams c = cell();
+  if (r.smooth.columns.empty() || r.smooth.columns[0].empty()) return r;
+  r.analysis = analyse_profiles(r.smooth, c, S_mean());
+  r.reference = reference_profiles(r.smooth, c, S_mean(), r.analysis.V_plus, r.analysis.fit.law());
+  r.law = law_table(r.smooth, c);
+  return r;
+}
+
+void write_text_atomic(const std::string& path, const std::string& text) {
+  namespace fs = std::filesystem;
+  const fs::path p(path);
+  if (p.has_parent_path()) fs::create_directories(p.parent_path());
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    out << text;
+    if (!out) throw std::runtime_error("cannot write " + tmp);
+  }
+  fs::rename(tmp, p);
+}
+
+nlohmann::json write_shear_outputs(const std::string& dir, const ShearRun& run, const World& w) {
+  namespace fs = std::filesystem;
+  const auto res = run.result();
+  const fs::path d(dir);
+  write_text_atomic((d / "profiles.csv").string(), to_csv(res.smooth));
+  write_text_atomic((d / "profiles_fine.csv").string(), to_csv(res.fine));
+  write_text_atomic((d / "law.csv").string(), to_csv(res.law));
+  write_text_atomic((d / "reference.csv").string(), to_csv(res.reference));
+  const auto& a = res.analysis;
+  const CellParams c = run.cell();
+  nlohmann::json j;
+  j["V_theta"] = run.params().V_theta;
+  j["R_i"] = c.Ri;
+  j["R_o_mean"] = c.Ro;
+  j["sector"] = w.domain().theta / (2 * std::numbers::pi);
+  j["Theta"] = w.domain().theta;
+  j["S"] = run.S_mean();
+  j["S_profile"] = a.S_profile;
+  j["S_profile_over_S"] = run.S_mean() != 0 ? a.S_profile / run.S_mean() : 0.0;
+  j["sigma_rt_r2_spread"] = a.S_profile_spread;
+  j["sigma_rr_bulk_mean"] = a.sigma_rr_mean;
+  j["sigma_rr_bulk_spread"] = a.sigma_rr_spread;
+  j["bulk_range"] = {a.bulk_r_min, a.bulk_r_max};
+  j["bulk_points"] = a.bulk_points;
+  j["samples"] = run.profiles().samples();
+  j["wall_travel"] = run.wall_travel();
+  j["measured_wall_travel"] = std::max(0.0, run.wall_travel() - (run.params().fixed_steps ? 0.0 : run.params().transient_travel));
+  j["lambda_loc"] = a.lambda_loc;
+  j["mu_min"] = a.fit.mu.intercept;
+  j["b"] = a.fit.mu.slope;
+  j["nu_max"] = a.fit.nu.intercept;
+  j["a"] = -a.fit.nu.slope;
+  j["fit"] = {{"points", a.fit.points},
+              {"I_range", {a.fit.I_min, a.fit.I_max}},
+              {"r_range", {a.fit.r_min, a.fit.r_max}},
+              {"mu_min_err", a.fit.mu.intercept_err},
+              {"b_err", a.fit.mu.slope_err},
+              {"nu_max_err", a.fit.nu.intercept_err},
+              {"a_err", a.fit.nu.slope_err},
+              {"layers_excluded", 5},
+              {"I_above", 0.02},
+              {"note", "bins of 0.5 d of a profile smoothed over 3 d: neighbouring points are correlated; errors are least-squares standard errors"}};
+  j["V_plus"] = a.V_plus;
+  j["S_predicted"] = a.S_predicted;
+  j["lambda_in"] = a.lambda_in;
+  j["profile_grain_samples_clipped"] = run.profiles().clipped();
+  return j;
+}
+
+} // namespace couette

@@ -1,0 +1,124 @@
+#pragma once
+// The protocol of the SPEC for steady shear states: preparation (frictionless deposition and
+// compression through the outer wall to equilibrium at P), then shear at V_theta with a
+// transient (wall travel >= 100) and a measurement (200 samples over wall travel >= 200); a
+// sweep runs decreasing V_theta values, each from the previous steady state.
+//
+// Both stages are state machines advanced in chunks (`advance(max_steps)`), so that the command
+// line and a GUI thread drive them the same way and can read progress and profiles in between.
+#include <cstdint>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "sim/profiles.hpp"
+#include "sim/scene.hpp"
+#include "sim/world.hpp"
+
+namespace couette {
+
+// Thresholds of "equilibrium" for the prepared state (scene keys prepare.*).
+struct PrepareParams {
+  double approach_speed = 1.0;  // outer wall speed while the deposit is loose (sqrt(P/m))
+  double approach_fraction = 0.75; // pressure control takes over at this solid fraction of the deposit
+  double ke_per_grain = 1e-8;   // kinetic energy per grain below this (P d^2) ...
+  double wall_speed = 1e-4;     // ... and |dRo/dt| below this (d sqrt(P/m)) ...
+  double stress_tol = 0.01;     // ... and |sigma_rr(Ro) / P - 1| below this ...
+  double window = 2.0;          // ... at every check over this much time (checks every 0.1)
+  double max_time = 2000;       // no equilibrium by then: an error
+  double damping_time = 1.0;    // viscous drag on the flowing grains while preparing (0: none)
+};
+PrepareParams prepare_params(const Scene&);
+
+struct PrepareReport {
+  bool equilibrium = false;
+  double time = 0;            // simulated time spent
+  std::uint64_t steps = 0;
+  double Ro_start = 0, Ro = 0;
+  double kinetic_per_grain = 0, wall_speed = 0, sigma_rr = 0;
+  double solid_fraction = 0;  // flowing grain area over the area between the wall grain centres
+  nlohmann::json to_json() const;
+};
+
+class Preparation {
+public:
+  // Switches friction off and stops the inner wall; the outer wall approaches at
+  // approach_speed, then follows gp dRo/dt = sigma_rr(Ro) - P.
+  Preparation(World& w, PrepareParams p);
+  void advance(std::uint64_t max_steps);
+  bool done() const { return done_; }
+  const char* phase() const { return done_ ? "prepared" : (approach_ ? "approach" : "compress"); }
+  double fraction() const; // rough 0..1 progress estimate
+  PrepareReport report() const;
+  // Throws std::runtime_error when max_time passed without equilibrium.
+
+private:
+  void check();
+  double solid_fraction() const; // flowing grain area over the area between the wall surfaces
+  World* w_;
+  double area_ = 0;
+  PrepareParams p_;
+  bool approach_ = true, done_ = false;
+  double t0_ = 0, Ro0_ = 0, held_since_ = -1, next_check_ = 0, ke0_ = 0;
+  double ke_ = 0, sig_ = 0;
+  std::uint64_t step0_ = 0;
+  double sig_sum_ = 0;
+  std::uint64_t sig_n_ = 0;
+};
+
+struct ShearParams {
+  double V_theta = 1.0;
+  double mu = 0.4;
+  double transient_travel = 100; // wall travel V_theta * t before measuring
+  double measure_travel = 200;   // wall travel over which the samples are spread
+  int samples = 200;
+  // > 0: a fixed number of steps, measured from the start (no transient), samples spread over it.
+  std::uint64_t fixed_steps = 0;
+};
+ShearParams shear_params(const Scene&, bool until_steady, std::uint64_t fixed_steps);
+
+class ShearRun {
+public:
+  // Sets friction and the inner wall rate Omega = V_theta / Ri; the outer wall under pressure control.
+  ShearRun(World& w, ShearParams p, ProfileOptions opt = {});
+  void advance(std::uint64_t max_steps);
+  bool done() const { return step_ >= transient_steps_ + measure_steps_; }
+  const char* phase() const { return done() ? "done" : (step_ < transient_steps_ ? "transient" : "measuring"); }
+  double fraction() const;
+  double wall_travel() const; // since the start of this run
+  std::uint64_t total_steps() const { return transient_steps_ + measure_steps_; }
+  std::uint64_t steps_done() const { return step_; }
+
+  const ProfileAccumulator& profiles() const { return acc_; }
+  double S_mean() const;      // -torque / (Theta Ri^2), averaged over the measurement steps
+  double S_now() const;       // from the last step's torque
+  double Ro_mean() const;
+  const ShearParams& params() const { return p_; }
+  CellParams cell() const;
+
+  // Everything measured: analysis of the smoothed profile, reference columns, law table.
+  struct Result {
+    SnapshotProfiles smooth, fine, reference, law;
+    ProfileAnalysis analysis;
+  };
+  Result result() const;
+
+private:
+  World* w_;
+  ShearParams p_;
+  ProfileAccumulator acc_;
+  std::uint64_t transient_steps_ = 0, measure_steps_ = 0, sample_every_ = 1, step_ = 0;
+  double angle0_ = 0;
+  double S_sum_ = 0, Ro_sum_ = 0;
+  std::uint64_t n_sum_ = 0;
+};
+
+// Output files of a shear run in DIR: profiles.csv, profiles_fine.csv, law.csv, reference.csv;
+// returns the summary.json additions (V_theta, R_i, R_o_mean, sector, S, S_profile, samples,
+// wall_travel, lambda_loc, the inertial fit with its range and point count, ...).
+nlohmann::json write_shear_outputs(const std::string& dir, const ShearRun& run, const World& w);
+
+// Writes text atomically (temporary file, then rename).
+void write_text_atomic(const std::string& path, const std::string& text);
+
+} // namespace couette
