@@ -205,6 +205,9 @@ World CheckpointIO::deserialize(const std::string& bytes, const std::string& nam
   if (len > bytes.size() - start || bytes.size() - start - len < sizeof(std::uint64_t))
     throw CheckpointError(name + ": checkpoint is truncated (" + std::to_string(bytes.size()) + " bytes, expected " +
                           std::to_string(start + len + sizeof(std::uint64_t)) + ")");
+  if (bytes.size() != start + len + sizeof(std::uint64_t))
+    throw CheckpointError(name + ": checkpoint is corrupt (" + std::to_string(bytes.size() - start - len - sizeof(std::uint64_t)) +
+                          " bytes past its end)");
   std::uint64_t sum;
   std::memcpy(&sum, bytes.data() + start + len, sizeof sum);
   if (sum != fnv1a(bytes.data() + start, len)) throw CheckpointError(name + ": checkpoint is corrupt (checksum mismatch)");

@@ -25,7 +25,8 @@ PrepareParams prepare_params(const Scene& s) {
 nlohmann::json PrepareReport::to_json() const {
   return {{"equilibrium", equilibrium}, {"prepare_time", time},          {"prepare_steps", steps},
           {"Ro_start", Ro_start},       {"Ro", Ro},                      {"kinetic_energy_per_grain", kinetic_per_grain},
-          {"wall_speed", wall_speed},   {"sigma_rr_outer_over_P", sigma_rr}, {"solid_fraction", solid_fraction}};
+          {"wall_speed", wall_speed},   {"sigma_rr_outer_over_P", sigma_rr}, {"solid_fraction", solid_fraction},
+          {"torque_imbalance", torque_imbalance}};
 }
 
 Preparation::Preparation(World& w, PrepareParams p) : w_(&w), p_(p) {
@@ -79,6 +80,14 @@ void Preparation::advance(std::uint64_t max_steps) {
   }
 }
 
+double Preparation::net_torque() const {
+  // Minus the torque of the grains on both walls (forces of the last evaluation).
+  const Grains& g = w_->grains();
+  double t = 0;
+  for (std::size_t i = g.n_free; i < g.size(); ++i) t -= g.x[i] * g.fy[i] - g.y[i] * g.fx[i] + g.tq[i];
+  return t;
+}
+
 double Preparation::solid_fraction() const {
   const Walls& wl = w_->walls();
   const double ri = wl.Ri + 0.5, ro = wl.Ro - 0.5; // between the wall grain surfaces
@@ -96,15 +105,20 @@ void Preparation::check() {
   sig_ = sig_n_ ? sig_sum_ / sig_n_ / wl.P : wl.sigma_rr_outer / wl.P;
   sig_sum_ = 0;
   sig_n_ = 0;
+  // Net torque of the walls on the grains, over the torque scale Theta Ri^2 P: a packing at rest
+  // holds no net torque. (Without this condition a slowly rotating packing, its contact torque
+  // balanced by the drag, passes for one at rest.)
+  imbalance_ = net_torque() / (w.domain().theta * wl.Ri * wl.Ri * wl.P);
   const bool ok = !approach_ && ke_ < p_.ke_per_grain && std::fabs(wl.Ro_rate) < p_.wall_speed &&
-                  std::fabs(sig_ - 1) < p_.stress_tol;
+                  std::fabs(sig_ - 1) < p_.stress_tol && std::fabs(imbalance_) < p_.stress_tol;
   if (!ok) held_since_ = -1;
   else if (held_since_ < 0) held_since_ = w.time();
   if (ok && w.time() - held_since_ >= p_.window) done_ = true;
   if (!done_ && w.time() - t0_ > p_.max_time) {
     std::ostringstream os;
     os << "preparation found no equilibrium within prepare.max_time = " << p_.max_time
-       << " (kinetic energy per grain " << ke_ << ", wall speed " << wl.Ro_rate << ", sigma_rr(Ro)/P " << sig_ << ")";
+       << " (kinetic energy per grain " << ke_ << ", wall speed " << wl.Ro_rate << ", sigma_rr(Ro)/P " << sig_
+       << ", net torque on the grains / (Theta Ri^2 P) " << imbalance_ << ")";
     throw std::runtime_error(os.str());
   }
 }
@@ -134,6 +148,7 @@ PrepareReport Preparation::report() const {
   r.kinetic_per_grain = w.kinetic_energy() / std::max<std::size_t>(1, w.grains().n_free);
   r.wall_speed = wl.Ro_rate;
   r.sigma_rr = sig_;
+  r.torque_imbalance = imbalance_;
   double area = 0;
   for (std::size_t i = 0; i < w.grains().n_free; ++i) area += std::numbers::pi * w.grains().r[i] * w.grains().r[i];
   r.solid_fraction = area / (0.5 * w.domain().theta * (wl.Ro * wl.Ro - wl.Ri * wl.Ri));

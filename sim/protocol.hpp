@@ -20,10 +20,11 @@ namespace couette {
 // Thresholds of "equilibrium" for the prepared state (scene keys prepare.*).
 struct PrepareParams {
   double approach_speed = 1.0;  // outer wall speed while the deposit is loose (sqrt(P/m))
-  double approach_fraction = 0.75; // pressure control takes over at this solid fraction of the deposit
-  double ke_per_grain = 1e-8;   // kinetic energy per grain below this (P d^2) ...
-  double wall_speed = 1e-4;     // ... and |dRo/dt| below this (d sqrt(P/m)) ...
-  double stress_tol = 0.01;     // ... and |sigma_rr(Ro) / P - 1| below this ...
+  double approach_fraction = 0.8;  // pressure control takes over at this solid fraction of the deposit
+  double ke_per_grain = 1e-6;   // kinetic energy per grain below this (P d^2) ...
+  double wall_speed = 5e-4;     // ... and |dRo/dt| below this (d sqrt(P/m)) ...
+  double stress_tol = 0.01;     // ... and |sigma_rr(Ro) / P - 1| and the net torque on the grains
+                                //     over Theta Ri^2 P below this ...
   double window = 2.0;          // ... at every check over this much time (checks every 0.1)
   double max_time = 2000;       // no equilibrium by then: an error
   double damping_time = 1.0;    // viscous drag on the flowing grains while preparing (0: none)
@@ -37,6 +38,7 @@ struct PrepareReport {
   double Ro_start = 0, Ro = 0;
   double kinetic_per_grain = 0, wall_speed = 0, sigma_rr = 0;
   double solid_fraction = 0;  // flowing grain area over the area between the wall grain centres
+  double torque_imbalance = 0; // net torque of the walls on the grains / (Theta Ri^2 P)
   nlohmann::json to_json() const;
 };
 
@@ -55,6 +57,8 @@ public:
 private:
   void check();
   double solid_fraction() const; // flowing grain area over the area between the wall surfaces
+  double net_torque() const;     // torque of both walls on the grains
+  double imbalance_ = 0;
   World* w_;
   double area_ = 0;
   PrepareParams p_;

@@ -32,7 +32,7 @@ const std::vector<SceneKey>& scene_schema() {
       {"drive.gp", 10.0, "couette: outer wall damping, gp dRo/dt = sigma_rr(Ro) - P (> 0)"},
       {"prepare.approach_speed", 1.0, "couette preparation: inward speed of the outer wall while the deposit is loose (> 0)"},
       {"prepare.approach_fraction", 0.8, "couette preparation: the wall approach hands over to pressure control at this solid fraction of the deposit, in (0, 0.84) (below jamming)"},
-      {"prepare.ke_per_grain", 1e-5, "couette preparation: equilibrium needs kinetic energy per grain below this (P d^2, > 0)"},
+      {"prepare.ke_per_grain", 1e-6, "couette preparation: equilibrium needs kinetic energy per grain below this (P d^2, > 0)"},
       {"prepare.wall_speed", 5e-4, "couette preparation: equilibrium needs |dRo/dt| below this (> 0)"},
       {"prepare.stress_tol", 0.01, "couette preparation: equilibrium needs |sigma_rr(Ro)/P - 1| below this, in (0, 1)"},
       {"prepare.window", 2.0, "couette preparation: the conditions must hold at every check (every 0.1) for this long (> 0)"},

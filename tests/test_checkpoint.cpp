@@ -1,0 +1,134 @@
+// Checkpoints: a run that stops, saves, loads and continues is the same run, bit for bit; a
+// file that is not a whole checkpoint of this version is refused with a reason.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+
+#include "sim/annulus.hpp"
+#include "sim/checkpoint.hpp"
+#include "sim/protocol.hpp"
+
+using namespace couette;
+namespace fs = std::filesystem;
+
+namespace {
+// A small cell in a lively state: the deposit part-compressed, then friction on and the inner
+// wall turning, so the state has wall motion, sliding and sticking contacts with history,
+// seam pairs, and renumbering (sort every 3 rebuilds) within the compared window.
+World lively_world(Integrator integ) {
+  AnnulusSpec a;
+  a.Ri = 10;
+  a.sector = 0.25;
+  a.n = 200;
+  WorldConfig c;
+  c.integrator = integ;
+  c.sort_every = 3;
+  World w = build_annulus(a, c);
+  Preparation prep(w, PrepareParams{});
+  prep.advance(12000);
+  w.set_friction(0.4);
+  w.walls_mut().Omega = 1.0 / a.Ri;
+  w.walls_mut().pressure_control = true;
+  w.run(3000);
+  return w;
+}
+
+std::string temp_path(const std::string& name) {
+  return (fs::temp_directory_path() / ("couette_test_" + std::to_string(::getpid()) + "_" + name)).string();
+}
+} // namespace
+
+// N steps + save + load + N steps == 2N steps: every byte of the state, private neighbour
+// state included (serialized forms compared), and the grain arrays compared exactly.
+class CheckpointRoundTrip : public ::testing::TestWithParam<Integrator> {};
+
+TEST_P(CheckpointRoundTrip, ContinuesBitForBit) {
+  World a = lively_world(GetParam());
+  const Checkpoint info{default_scene(), R"({"stage":"test"})"};
+  const std::string path = temp_path("roundtrip.ckpt");
+  CheckpointIO::save(a, info, path);
+  EXPECT_FALSE(fs::exists(path + ".tmp"));
+  Checkpoint back;
+  World b = CheckpointIO::load(path, &back);
+  EXPECT_EQ(back.meta, info.meta);
+  EXPECT_EQ(CheckpointIO::serialize(a, info), CheckpointIO::serialize(b, info));
+  const std::uint64_t rebuilds0 = a.rebuilds();
+  a.run(2000);
+  b.run(2000);
+  EXPECT_GT(a.rebuilds(), rebuilds0 + 3) << "the window should include rebuilds and a renumbering";
+  EXPECT_EQ(CheckpointIO::serialize(a, info), CheckpointIO::serialize(b, info));
+  const Grains& ga = a.grains();
+  const Grains& gb = b.grains();
+  ASSERT_EQ(ga.size(), gb.size());
+  EXPECT_EQ(0, std::memcmp(ga.x.data(), gb.x.data(), ga.size() * sizeof(double)));
+  EXPECT_EQ(0, std::memcmp(ga.vy.data(), gb.vy.data(), ga.size() * sizeof(double)));
+  EXPECT_EQ(0, std::memcmp(ga.wb.data(), gb.wb.data(), ga.size() * sizeof(double)));
+  EXPECT_EQ(a.walls().Ro, b.walls().Ro);
+  EXPECT_EQ(a.walls().inner_torque, b.walls().inner_torque);
+  EXPECT_EQ(a.step_count(), b.step_count());
+  EXPECT_EQ(a.time(), b.time());
+  fs::remove(path);
+}
+
+INSTANTIATE_TEST_SUITE_P(BothIntegrators, CheckpointRoundTrip, ::testing::Values(Integrator::Gear, Integrator::Verlet),
+                         [](const auto& i) { return std::string(to_string(i.param)); });
+
+// Scene values travel with the checkpoint.
+TEST(Checkpoint, KeepsTheScene) {
+  AnnulusSpec a;
+  a.Ri = 8;
+  a.n = 60;
+  World w = build_annulus(a, WorldConfig{});
+  Scene s = default_scene();
+  s.set("drive.V_theta=0.25");
+  s.set("cell.n=60");
+  Checkpoint back;
+  World r = CheckpointIO::deserialize(CheckpointIO::serialize(w, Checkpoint{s, "{}"}), "mem", &back);
+  EXPECT_EQ(back.scene.num("drive.V_theta"), 0.25);
+  EXPECT_EQ(back.scene.integer("cell.n"), 60);
+  EXPECT_EQ(r.grains().size(), w.grains().size());
+}
+
+// Truncated at any length, one flipped byte, another version, or not a checkpoint at all:
+// each refused with a one-line reason that names the file.
+TEST(Checkpoint, RejectsTruncatedCorruptForeignAndOtherVersions) {
+  AnnulusSpec a;
+  a.Ri = 8;
+  a.n = 60;
+  World w = build_annulus(a, WorldConfig{});
+  const std::string bytes = CheckpointIO::serialize(w, Checkpoint{default_scene(), "{}"});
+  auto reason = [](const std::string& data) -> std::string {
+    try {
+      CheckpointIO::deserialize(data, "file.ckpt");
+    } catch (const CheckpointError& e) {
+      return e.what();
+    }
+    return "accepted";
+  };
+  for (std::size_t len : {std::size_t{0}, std::size_t{5}, std::size_t{12}, std::size_t{24}, bytes.size() / 2, bytes.size() - 1}) {
+    const std::string r = reason(bytes.substr(0, len));
+    EXPECT_NE(r, "accepted") << "length " << len;
+    EXPECT_EQ(r.find('\n'), std::string::npos);
+    EXPECT_EQ(r.rfind("file.ckpt: ", 0), 0u) << r;
+    if (len >= 24) {
+      EXPECT_NE(r.find("truncated"), std::string::npos) << r;
+    }
+  }
+  EXPECT_NE(reason("[scene]\ntype = \"couette\"\n").find("not a couette checkpoint"), std::string::npos);
+  std::string flipped = bytes;
+  flipped[bytes.size() / 2] ^= 0x40;
+  EXPECT_NE(reason(flipped).find("checksum"), std::string::npos);
+  std::string other = bytes;
+  other[8] = static_cast<char>(kCheckpointVersion + 1);
+  EXPECT_NE(reason(other).find("version"), std::string::npos);
+  std::string longer = bytes + "x";
+  EXPECT_NE(reason(longer), "accepted"); // trailing bytes: not the file that was written
+  // Through the file system too.
+  const std::string path = temp_path("trunc.ckpt");
+  { std::ofstream(path, std::ios::binary) << bytes.substr(0, bytes.size() - 3); }
+  EXPECT_THROW(CheckpointIO::load(path), CheckpointError);
+  fs::remove(path);
+  EXPECT_THROW(CheckpointIO::load(temp_path("does_not_exist.ckpt")), CheckpointError);
+}
