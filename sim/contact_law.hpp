@@ -44,6 +44,11 @@ struct LinearSpringDashpot {
     const double f = kn_ * h + gn * hdot;
     return f > 0.0 ? f : 0.0;
   }
+  // Same with a floor: 0 for the SPEC's clipped law, -infinity for the bare (unclipped) law.
+  static inline double normal(double kn_, double gn, double h, double hdot, double floor) {
+    const double f = kn_ * h + gn * hdot;
+    return f > floor ? f : floor;
+  }
   // Advances the elastic tangential displacement by vt*dt, caps it, returns Ft = -kt ut.
   // `sliding` is set when the Coulomb cap was reached.
   inline double tangential(double& ut, double vt, double dt, double fn, bool& sliding) const {

@@ -211,6 +211,7 @@ template <bool Friction> void World::pair_forces(double dt_history) {
   const double* __restrict w = g_.w.data();
   const double* __restrict r = g_.r.data();
   const double kn = law_.kn, dt = dt_history;
+  const double fn_floor = cfg_.clip_normal ? 0.0 : -std::numeric_limits<double>::infinity();
   double hmax = 0;
   std::size_t kmax = 0;
   Pair* pairs = pairs_.data();
@@ -242,7 +243,7 @@ template <bool Friction> void World::pair_forces(double dt_history) {
     if (h > hmax) { hmax = h; kmax = k; }
     const double dvx = vx[i] - vxj, dvy = vy[i] - vyj;
     const double hdot = dvx * nx + dvy * ny;
-    const double fn = LinearSpringDashpot::normal(kn, p.gn, h, hdot);
+    const double fn = LinearSpringDashpot::normal(kn, p.gn, h, hdot, fn_floor);
     double Fx = -fn * nx, Fy = -fn * ny;
     p.touching = true;
     p.fn = fn;
@@ -278,6 +279,11 @@ void World::compute_forces(bool advance_history) {
   std::fill(g_.tq.begin(), g_.tq.end(), 0.0);
   if (law_.mu > 0) pair_forces<true>(dth);
   else pair_forces<false>(dth);
+  if (cfg_.gravity_x != 0 || cfg_.gravity_y != 0)
+    for (std::size_t i = 0; i < g_.n_free; ++i) {
+      g_.fx[i] += g_.m[i] * cfg_.gravity_x;
+      g_.fy[i] += g_.m[i] * cfg_.gravity_y;
+    }
   if (walls_.present) measure_walls();
 }
 

@@ -95,6 +95,12 @@ struct WorldConfig {
   double skin = 0.3;      // Verlet skin, in mean diameters
   double max_overlap = 0.1; // blow-up threshold: overlap over mean diameter
   int sort_every = 50;    // renumber grains along the cells every this many rebuilds (0: never)
+  // Tests of the bare law: false lets Fn go negative (the unclipped spring-dashpot, which
+  // restitutes exactly e). Read once per force evaluation; costs nothing in the pair loop.
+  bool clip_normal = true;
+  // Uniform body acceleration on free grains (0: none, and no work). Used to hold a contact
+  // loaded for as long as a test needs (a grain resting on a wall grain).
+  double gravity_x = 0, gravity_y = 0;
 };
 
 // Rigid walls made of glued grains: inner ring rotating at Omega, outer ring of radius Ro
