@@ -94,9 +94,13 @@ Collision collision_spec(const Scene& s) {
 World build_collision(const Collision& c, const WorldConfig& cfg) {
   Grains g;
   // The incoming grain starts just out of reach, moving along +x (normal) and +y (tangential).
+  // It is set back along its own velocity from the touching position (-(d1 + d2)/2, 0), so that
+  // the contact closes there, with n = +x: the impact angle at contact is exactly collision.angle
+  // (set back along x only, an oblique grain would meet the target off the x axis, at a larger
+  // angle, and miss it altogether near 90 degrees).
   const double gap = 1e-3 * (c.d1 + c.d2);
   const double a = c.angle_deg * std::numbers::pi / 180.0;
-  const std::size_t i = g.add(-(c.d1 + c.d2) / 2 - gap, 0.0, c.d1 / 2);
+  const std::size_t i = g.add(-(c.d1 + c.d2) / 2 - gap, -gap * std::tan(a), c.d1 / 2);
   g.vx[i] = c.speed * std::cos(a);
   g.vy[i] = c.speed * std::sin(a);
   g.w[i] = c.spin;
