@@ -1,0 +1,36 @@
+#pragma once
+// Small helpers shared by the DEM-core verification tests.
+#include <cmath>
+#include <numbers>
+#include <vector>
+
+#include "sim/builders.hpp"
+#include "sim/world.hpp"
+
+namespace couette::testing {
+
+inline const char* name(Integrator i) { return to_string(i); }
+
+// Least-squares slope of log(y) against log(x).
+inline double loglog_slope(const std::vector<double>& x, const std::vector<double>& y) {
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  const double n = static_cast<double>(x.size());
+  for (std::size_t k = 0; k < x.size(); ++k) {
+    const double lx = std::log(x[k]), ly = std::log(y[k]);
+    sx += lx; sy += ly; sxx += lx * lx; sxy += lx * ly;
+  }
+  return (n * sxy - sx * sy) / (n * sxx - sx * sx);
+}
+
+// The free damped oscillator of the unclipped law, h(0) = 0, dh/dt(0) = v0 (approach speed):
+// h = v0/wd exp(-zeta w0 t) sin(wd t).
+struct DampedContact {
+  double w0, zeta, v0;
+  double wd() const { return w0 * std::sqrt(1 - zeta * zeta); }
+  double h(double t) const { return v0 / wd() * std::exp(-zeta * w0 * t) * std::sin(wd() * t); }
+  double hdot(double t) const {
+    return v0 * std::exp(-zeta * w0 * t) * (std::cos(wd() * t) - zeta * w0 / wd() * std::sin(wd() * t));
+  }
+};
+
+} // namespace couette::testing
