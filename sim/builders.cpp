@@ -28,20 +28,38 @@ Grains box_grains(const BoxSpec& b, double& Lx, double& Ly) {
     di = random_diameter(rng, b.d_min, b.d_max);
     area += std::numbers::pi * di * di / 4;
   }
-  // Triangular lattice of nx x ny sites in a box of aspect close to 1.
-  const double L = std::sqrt(area / b.phi);
-  const auto nx = static_cast<std::size_t>(std::ceil(std::sqrt(b.n * 2 / std::sqrt(3.0))));
-  const std::size_t ny = (b.n + nx - 1) / nx;
-  Lx = L;
-  Ly = area / b.phi / L;
-  const double ax = Lx / nx, ay = Ly / ny;
+  // Triangular lattice of nx x ny sites, spacing a, rows a sqrt(3)/2 apart. ny is even so that
+  // the lattice also closes across a periodic boundary in y (rows alternate their offset); among
+  // the layouts with a box aspect in [2/3, 3/2], the one with the fewest sites (then the aspect
+  // closest to 1), since the spacing shrinks as the sites outnumber the grains. The spacing is
+  // the one that gives the solid fraction phi on the whole box; it clears the largest grain up to
+  // phi of about 0.6.
+  const double row = std::sqrt(3.0) / 2;
+  std::size_t nx = b.n, ny = 2;
+  double best_aspect = 1e300;
+  for (std::size_t cy = 2; cy <= 2 * b.n + 2; cy += 2) {
+    const std::size_t cx = (b.n + cy - 1) / cy;
+    const double aspect = static_cast<double>(cx) / (static_cast<double>(cy) * row);
+    if (aspect < 2.0 / 3.0) break;
+    if (aspect > 1.5) continue;
+    const double off = std::fabs(std::log(aspect));
+    if (cx * cy < nx * ny || (cx * cy == nx * ny && off < best_aspect)) {
+      nx = cx;
+      ny = cy;
+      best_aspect = off;
+    }
+  }
+  const double a = std::sqrt(area / b.phi / (static_cast<double>(nx * ny) * row));
+  Lx = nx * a;
+  Ly = ny * a * row;
+  const double ax = a, ay = a * row;
   std::normal_distribution<double> gauss(0.0, 1.0);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
   Grains g;
   double px = 0, py = 0;
   for (std::size_t k = 0; k < b.n; ++k) {
     const std::size_t ix = k % nx, iy = k / nx;
-    const double gap = std::max(0.0, std::min(ax, ay) - b.d_max) * 0.5;
+    const double gap = std::max(0.0, a - b.d_max) * 0.5;
     const double x = (ix + 0.5 + (iy % 2 ? 0.25 : -0.25)) * ax + gap * 0.5 * unit(rng);
     const double y = (iy + 0.5) * ay + gap * 0.5 * unit(rng);
     const std::size_t i = g.add(x, y, d[k] / 2);
