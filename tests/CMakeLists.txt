@@ -6,7 +6,9 @@ add_executable(couette_tests
   # DEM-core verification suite (issue 2)
   test_collisions.cpp
   test_oblique.cpp
+  test_conservation.cpp
   test_integrators.cpp
+  test_neighbours.cpp
 )
 target_link_libraries(couette_tests PRIVATE couette_sim GTest::gtest GTest::gtest_main)
 # The CLI tests run the built `couette`; the regression test reads its stored reference.
