@@ -211,6 +211,11 @@ template <bool Friction> void World::pair_forces(double dt_history) {
   const double* __restrict w = g_.w.data();
   const double* __restrict r = g_.r.data();
   const double kn = law_.kn, dt = dt_history;
+  // A measurement (dt_history = 0: compute_forces(false)) reports fn, ft and sliding at the
+  // current state but must not touch the history (ut, and the reset of an opening contact): the
+  // state it sees is not the one the step evaluated (Gear's corrected positions, Verlet's
+  // full-step velocities), so a Coulomb cap or an opening seen here is not the dynamics'.
+  const bool advance = dt_history > 0;
   const double fn_floor = cfg_.clip_normal ? 0.0 : -std::numeric_limits<double>::infinity();
   double hmax = 0;
   std::size_t kmax = 0;
@@ -231,8 +236,12 @@ template <bool Friction> void World::pair_forces(double dt_history) {
     if (d2 >= rs * rs) {
       if (p.touching) {
         // A contact that opens forgets its history: the next touch starts from ut = 0.
-        p.touching = p.sliding = false;
-        p.ut = p.fn = p.ft = 0;
+        p.sliding = false;
+        p.fn = p.ft = 0;
+        if (advance) {
+          p.touching = false;
+          p.ut = 0;
+        }
       }
       continue;
     }
@@ -252,7 +261,9 @@ template <bool Friction> void World::pair_forces(double dt_history) {
       // Velocity of i's contact point relative to j's, along t = n rotated by +90 degrees.
       const double vt = -dvx * ny + dvy * nx + w[i] * bi + w[j] * bj;
       bool sliding;
-      const double ft = law_.tangential(p.ut, vt, dt, fn, sliding);
+      double ut = p.ut;
+      const double ft = law_.tangential(ut, vt, dt, fn, sliding);
+      if (advance) p.ut = ut;
       p.sliding = sliding;
       p.ft = ft;
       Fx -= ft * ny;
