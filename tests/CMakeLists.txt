@@ -8,6 +8,8 @@ add_executable(couette_tests
   test_oblique.cpp
   test_conservation.cpp
   test_integrators.cpp
+  test_frame.cpp
+  test_regression.cpp
   test_neighbours.cpp
 )
 target_link_libraries(couette_tests PRIVATE couette_sim GTest::gtest GTest::gtest_main)
@@ -18,3 +20,7 @@ target_compile_definitions(couette_tests PRIVATE
   COUETTE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   COUETTE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 gtest_discover_tests(couette_tests DISCOVERY_TIMEOUT 60)
+
+# Writes tests/data/regression_packing.txt (run by hand, once; see the file's header).
+add_executable(couette_gen_regression EXCLUDE_FROM_ALL data/gen_regression.cpp)
+target_link_libraries(couette_gen_regression PRIVATE couette_sim)

@@ -84,10 +84,8 @@ Stats check_run(World& w, int steps) {
       for (const Key& c : brute_force(w, 0.0)) EXPECT_TRUE(all.count(c)) << "contact missing at step " << k;
     }
     if (k % 100 == 50) {
-      // History by stable identity, then a rebuild at the same state. The forces are first
-      // re-evaluated at this state without a rebuild, so that both sides have their Coulomb cap
-      // applied with the same Fn (the step evaluated Fn at the predicted state).
-      w.compute_forces(false);
+      // History by stable identity, then a rebuild at the same state (a measurement: it must
+      // not touch the history either).
       std::map<std::pair<std::uint32_t, std::uint32_t>, double> before;
       const auto& id = w.grains().id;
       for (const Pair& p : w.pairs())
@@ -104,9 +102,8 @@ Stats check_run(World& w, int steps) {
         const auto it = before.find({std::min(id[p.i], id[p.j]), std::max(id[p.i], id[p.j])});
         if (it == before.end()) continue;
         ++seen;
-        // Same contact, same state: ut unchanged, up to the rounding of a wrap (a rotation of
-        // the coordinates moves Fn, hence a Coulomb cap, by ~1e-16 relative).
-        EXPECT_NEAR(p.ut, it->second, 1e-12 * std::fabs(it->second) + 1e-300) << "step " << k;
+        // Same contact, same state: ut copied bit for bit.
+        EXPECT_EQ(p.ut, it->second) << "step " << k;
       }
       EXPECT_EQ(seen, before.size()) << "a contact was lost by a rebuild at step " << k;
     }
