@@ -11,6 +11,7 @@ add_executable(couette_tests
   test_frame.cpp
   test_regression.cpp
   test_neighbours.cpp
+  test_cli.cpp
 )
 target_link_libraries(couette_tests PRIVATE couette_sim GTest::gtest GTest::gtest_main)
 # The CLI tests run the built `couette`; the regression test reads its stored reference.
