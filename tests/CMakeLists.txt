@@ -6,3 +6,13 @@ add_executable(couette_tests
 )
 target_link_libraries(couette_tests PRIVATE couette_sim GTest::gtest GTest::gtest_main)
 gtest_discover_tests(couette_tests DISCOVERY_TIMEOUT 60)
+
+# --- Rendering (render/): offscreen pixels, PNG, movie --------------------------------------
+add_executable(couette_render_tests test_render.cpp)
+target_link_libraries(couette_render_tests PRIVATE couette_render GTest::gtest GTest::gtest_main)
+target_include_directories(couette_render_tests PRIVATE ${PROJECT_SOURCE_DIR})
+gtest_discover_tests(couette_render_tests DISCOVERY_TIMEOUT 60)
+
+# Preview pictures of synthetic snapshots, for looking at the output (not a test).
+add_executable(render_preview render_preview.cpp)
+target_link_libraries(render_preview PRIVATE couette_render)

@@ -1,0 +1,86 @@
+#include "render/frame.hpp"
+
+#include <imgui_impl_opengl3.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "render/gl_loader.hpp"
+
+namespace couette {
+
+FrameComposer::FrameComposer(int frame_height) : renderer_(std::make_unique<Renderer>()) {
+  // Remember whoever's context was current (the GUI's): this one must not replace it.
+  ImGuiContext* previous = ImGui::GetCurrentContext();
+  imgui_ = ImGui::CreateContext();
+  ImGui::SetCurrentContext(imgui_);
+  ImGuiIO& io = ImGui::GetIO();
+  io.IniFilename = nullptr; // a headless frame has no layout to remember
+  io.LogFilename = nullptr;
+  style_ = load_plot_font(std::clamp(frame_height / 45.0f, 12.0f, 40.0f));
+  const bool ok = ImGui_ImplOpenGL3_Init("#version 330 core");
+  ImGui::SetCurrentContext(previous);
+  if (!ok) {
+    ImGui::DestroyContext(imgui_);
+    throw std::runtime_error("the ImGui OpenGL3 backend does not start on this context");
+  }
+}
+
+FrameComposer::~FrameComposer() {
+  ImGuiContext* previous = ImGui::GetCurrentContext();
+  ImGui::SetCurrentContext(imgui_);
+  ImGui_ImplOpenGL3_Shutdown();
+  ImGui::DestroyContext(imgui_);
+  ImGui::SetCurrentContext(previous == imgui_ ? nullptr : previous);
+}
+
+void FrameComposer::draw(const Snapshot& s, const FrameOptions& o, int width, int height) {
+  const int plots_w = o.plots ? int(std::lround(width * std::clamp(o.plots_fraction, 0.1f, 0.8f))) : 0;
+  const int grains_w = width - plots_w;
+  const float fs = style_.font_size;
+  const int caption_h = o.caption ? int(std::ceil(1.6f * fs)) : 0;
+  // Grains on the left below the caption, GL coordinates (origin lower left).
+  const int gh = std::max(1, height - caption_h);
+  const View view = o.inner_wall_zoom ? inner_wall_view(s, 0, 0, grains_w, gh, o.layers)
+                                      : fit_view(s, 0, 0, grains_w, gh, o.draw.replicate);
+  glViewport(0, 0, width, height);
+  glDisable(GL_SCISSOR_TEST);
+  glClearColor(0.90f, 0.90f, 0.89f, 1);
+  glClear(GL_COLOR_BUFFER_BIT);
+  renderer_->draw(s, view, o.draw);
+
+  ImGuiContext* previous = ImGui::GetCurrentContext();
+  ImGui::SetCurrentContext(imgui_);
+  ImGuiIO& io = ImGui::GetIO();
+  io.DisplaySize = ImVec2(float(width), float(height));
+  io.DisplayFramebufferScale = ImVec2(1, 1);
+  io.DeltaTime = 1.0f / 30.0f;
+  ImGui_ImplOpenGL3_NewFrame();
+  ImGui::NewFrame();
+  ImDrawList* dl = ImGui::GetBackgroundDrawList();
+  if (o.caption) {
+    std::string cap = caption(s, style_.unicode);
+    if (!o.title.empty()) cap = o.title + "   " + cap;
+    dl->AddRectFilled(ImVec2(0, 0), ImVec2(float(grains_w), float(caption_h)), IM_COL32(255, 255, 255, 255));
+    dl->AddText(style_.font, fs, ImVec2(0.6f * fs, 0.3f * fs), style_.text, cap.c_str());
+  }
+  if (o.legend) {
+    const float lw = std::min(float(grains_w) - 1.2f * fs, 26.0f * fs), lh = 4.3f * fs;
+    // The zoomed view has the wall at the bottom: the legend goes to the top there.
+    const float ly = o.inner_wall_zoom ? float(caption_h) + 0.6f * fs : float(height) - lh - 0.6f * fs;
+    draw_legend(dl, ImVec2(0.6f * fs, ly), ImVec2(lw, lh), renderer_->legend(), style_);
+  }
+  if (o.plots) {
+    const float x0 = float(grains_w);
+    dl->AddRectFilled(ImVec2(x0, 0), ImVec2(float(width), float(height)), IM_COL32(232, 232, 228, 255));
+    const float m = 0.5f * fs;
+    draw_profile_panels(dl, ImVec2(x0 + m, m), ImVec2(float(plots_w) - 2 * m, float(height) - 2 * m), s, o.profile,
+                        style_, plots_w > 900 ? 3 : 2);
+  }
+  ImGui::Render();
+  ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+  ImGui::SetCurrentContext(previous);
+}
+
+} // namespace couette

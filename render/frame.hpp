@@ -1,0 +1,47 @@
+#pragma once
+// A whole picture for a movie frame or screenshot: the grains, their colour legend, a caption
+// and, optionally, the profile plots panel beside them. Runs its own ImGui context on whatever
+// GL context is current (OSMesa headless), so headless frames look like the GUI.
+#include <memory>
+#include <string>
+
+#include "render/image_io.hpp"
+#include "render/plots.hpp"
+#include "render/renderer.hpp"
+
+struct ImGuiContext;
+
+namespace couette {
+
+struct FrameOptions {
+  DrawOptions draw;
+  bool plots = true;            // the profiles panel on the right
+  float plots_fraction = 0.42f; // of the frame width
+  bool legend = true;
+  bool caption = true;
+  std::string title;            // e.g. the scene name, first in the caption
+  bool inner_wall_zoom = false; // frame the first layers at the inner wall instead of the cell
+  double layers = 8;
+  ProfilePlotOptions profile;
+};
+
+class FrameComposer {
+public:
+  // Needs a current GL 3.3 context with GL loaded. Font size scales with the frame height
+  // (given here because the font atlas is built once).
+  explicit FrameComposer(int frame_height = 720);
+  ~FrameComposer();
+  FrameComposer(const FrameComposer&) = delete;
+  FrameComposer& operator=(const FrameComposer&) = delete;
+
+  // Draws the frame into the current framebuffer, of the given size.
+  void draw(const Snapshot&, const FrameOptions&, int width, int height);
+  Renderer& renderer() { return *renderer_; }
+
+private:
+  std::unique_ptr<Renderer> renderer_;
+  ImGuiContext* imgui_ = nullptr;
+  PlotStyle style_;
+};
+
+} // namespace couette

@@ -1,0 +1,71 @@
+#pragma once
+// Radial-profile plots, colour legends and captions drawn with ImGui draw lists. They need a
+// current ImGui context but no window: the GUI draws them inside ImGui windows, headless frames
+// draw them onto the background list of an ImGui context running on the OSMesa context.
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <imgui.h>
+
+#include "render/renderer.hpp"
+#include "sim/snapshot.hpp"
+
+namespace couette {
+
+struct PlotStyle {
+  ImFont* font = nullptr;   // nullptr: the context's default font
+  float font_size = 14;
+  bool unicode = false;     // the font has Greek letters and sub/superscripts
+  ImU32 text = IM_COL32(30, 30, 34, 255);
+  ImU32 axis = IM_COL32(70, 70, 76, 255);
+  ImU32 grid = IM_COL32(0, 0, 0, 26);
+  ImU32 panel = IM_COL32(255, 255, 255, 255);
+};
+
+// Loads DejaVu Sans (Debian's fonts-dejavu-core) at `pixels` with Greek and sub/superscripts
+// into the current context's atlas and returns it with style.unicode set; falls back to
+// ImGui's built-in ASCII font when the file is not there.
+PlotStyle load_plot_font(float pixels);
+
+struct Series {
+  std::vector<double> x, y;
+  ImU32 colour = IM_COL32(0, 0, 0, 255);
+  float thickness = 2;
+  bool dashed = false;
+  bool markers = false; // points instead of a line (mu* against I is a cloud, not a curve)
+  std::string label;    // shown in the plot's key when not empty
+};
+
+struct PlotSpec {
+  std::string title, xlabel, ylabel;
+  bool logx = false, logy = false;
+  // Axis limits; NaN: from the data (with a little margin).
+  double xmin = std::numeric_limits<double>::quiet_NaN(), xmax = xmin, ymin = xmin, ymax = xmin;
+  std::vector<Series> series;
+  std::string empty_note = "no data yet";
+};
+
+// One plot with axes, ticks, labels and a key, in the rectangle [p0, p0 + size].
+void draw_plot(ImDrawList*, ImVec2 p0, ImVec2 size, const PlotSpec&, const PlotStyle&);
+
+struct ProfilePlotOptions {
+  bool nu_first_layers = false; // nu on the fine bins over the first layers only
+  double first_layers = 6;      // how many diameters "the first layers" are
+};
+
+// The live radial profiles with the SPEC's reference relations beside them:
+// v_theta/V_theta (log), nu (smooth and fine), sigma_rr and sigma_rt with S (Ri/r)^2,
+// mu* against I with mu*_min + b I, Z, and M. Six panels in a grid filling the rectangle.
+std::vector<PlotSpec> profile_plots(const Snapshot&, const ProfilePlotOptions&, bool unicode);
+void draw_profile_panels(ImDrawList*, ImVec2 p0, ImVec2 size, const Snapshot&,
+                         const ProfilePlotOptions&, const PlotStyle&, int columns = 2);
+
+// A horizontal colour bar with ticks and its title, in [p0, p0 + size].
+void draw_legend(ImDrawList*, ImVec2 p0, ImVec2 size, const Legend&, const PlotStyle&);
+
+// A one-line summary of the state (time, wall travel, V_theta, S, R_o, ...).
+std::string caption(const Snapshot&, bool unicode);
+
+} // namespace couette
