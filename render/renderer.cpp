@@ -442,7 +442,7 @@ void Renderer::draw(const Snapshot& s, const View& v, const DrawOptions& o) {
       const float u = std::clamp(q / legend_.hi, 0.0f, 1.0f);
       const Rgb col = sample(legend_.map, legend_.t_lo + (legend_.t_hi - legend_.t_lo) * u);
       // Width grows with the force, so chains stand out by shape as well as by shade.
-      const float hw = std::clamp(0.03f + 0.07f * q, 0.03f, 0.3f);
+      const float hw = std::clamp(0.025f + 0.05f * q, 0.025f, 0.2f);
       push_seg(c->x0, c->y0, c->x1, c->y1, hw, pack_rgba(col, 0.3f + 0.7f * std::min(q, 1.0f)));
     }
   } else if (o.colouring == Colouring::Mobilisation) {
