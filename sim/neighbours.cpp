@@ -126,7 +126,10 @@ void World::sort_grains() {
 
 void World::rebuild() {
   wrap_grains();
-  if (cfg_.sort_every > 0 && rebuilds_ % static_cast<std::uint64_t>(cfg_.sort_every) == 0) sort_grains();
+  // Never at the first build: a freshly built world keeps the builder's numbering, which
+  // callers may rely on; afterwards indices change, and Grains::id is the stable identity.
+  if (cfg_.sort_every > 0 && rebuilds_ > 0 && rebuilds_ % static_cast<std::uint64_t>(cfg_.sort_every) == 0)
+    sort_grains();
 
   const std::size_t n = g_.size(), nf = g_.n_free;
   double rmax = 0;
