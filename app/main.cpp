@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "app/gui.hpp"
 #include "sim/builders.hpp"
 #include "sim/scene.hpp"
 #include "sim/world.hpp"
@@ -146,6 +147,12 @@ int main(int argc, char** argv) {
   run->add_option("--time", ro.time, "simulated time")->excludes(steps_opt);
   run->add_flag("--quiet", ro.quiet, "print nothing but errors");
   auto* keys = app.add_subcommand("keys", "list every scene key with its default and meaning");
+  couette::GuiOptions go;
+  auto* gui = app.add_subcommand("gui", "show a scene live in a window");
+  gui->add_option("scene", go.scene_path, "scene file (TOML)");
+  gui->add_option("--set", go.sets, "override a scene key: section.key=value (repeatable)");
+  gui->add_option("--screenshot", go.screenshot, "write a PNG of the window after the last frame");
+  gui->add_option("--exit-after", go.exit_after, "run this many frames, then exit");
 
   try {
     app.parse(argc, argv);
@@ -154,6 +161,7 @@ int main(int argc, char** argv) {
   }
   try {
     if (*run) return run_command(ro);
+    if (*gui) return couette::run_gui(go);
     if (*keys) {
       std::printf("%s", couette::describe_schema().c_str());
       return 0;

@@ -19,7 +19,7 @@ namespace fs = std::filesystem;
 
 // libpng's simplified API (1.6) reports errors in png_image::message instead of longjmp, which
 // keeps C++ objects and C error handling apart.
-void write_png(const fs::path& path, const Image& img) {
+void write_png(const fs::path& path, const RgbImage& img) {
   if (img.width <= 0 || img.height <= 0 || img.rgb.size() != std::size_t(img.width) * img.height * 3)
     throw std::runtime_error("cannot write " + path.string() + ": empty or inconsistent image");
   png_image pi;
@@ -35,7 +35,7 @@ void write_png(const fs::path& path, const Image& img) {
   }
 }
 
-Image read_png(const fs::path& path) {
+RgbImage read_png(const fs::path& path) {
   png_image pi;
   std::memset(&pi, 0, sizeof pi);
   pi.version = PNG_IMAGE_VERSION;
@@ -45,7 +45,7 @@ Image read_png(const fs::path& path) {
     throw std::runtime_error("cannot read " + path.string() + ": " + why);
   }
   pi.format = PNG_FORMAT_RGB;
-  Image img(int(pi.width), int(pi.height));
+  RgbImage img(int(pi.width), int(pi.height));
   // Composite any alpha over white, the background a viewer shows.
   png_color white{255, 255, 255};
   if (!png_image_finish_read(&pi, &white, img.rgb.data(), 0, nullptr)) {
@@ -68,7 +68,7 @@ fs::path PngSequence::frame_path(const fs::path& dir, int index) {
   return dir / "frames" / name;
 }
 
-fs::path PngSequence::write(const Image& img) {
+fs::path PngSequence::write(const RgbImage& img) {
   const fs::path p = frame_path(dir_, next_);
   write_png(p, img);
   ++next_;
@@ -139,7 +139,7 @@ MovieWriter::MovieWriter(const fs::path& out, int width, int height, double fps)
   pid_ = pid;
 }
 
-void MovieWriter::write(const Image& img) {
+void MovieWriter::write(const RgbImage& img) {
   if (pid_ <= 0) throw std::runtime_error("movie " + out_.string() + " is not open");
   if (img.width != width_ || img.height != height_)
     throw std::runtime_error("movie frame is " + std::to_string(img.width) + "x" + std::to_string(img.height) +

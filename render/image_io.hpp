@@ -8,28 +8,28 @@
 
 namespace couette {
 
-struct Image {
+struct RgbImage {
   int width = 0, height = 0;
   std::vector<std::uint8_t> rgb; // width * height * 3, top row first
 
-  Image() = default;
-  Image(int w, int h) : width(w), height(h), rgb(std::size_t(w) * std::size_t(h) * 3, 0) {}
+  RgbImage() = default;
+  RgbImage(int w, int h) : width(w), height(h), rgb(std::size_t(w) * std::size_t(h) * 3, 0) {}
   const std::uint8_t* pixel(int x, int y) const { return &rgb[(std::size_t(y) * width + x) * 3]; }
   std::uint8_t* pixel(int x, int y) { return &rgb[(std::size_t(y) * width + x) * 3]; }
 };
 
 // Throws std::runtime_error("cannot write PATH: reason") on failure.
-void write_png(const std::filesystem::path&, const Image&);
+void write_png(const std::filesystem::path&, const RgbImage&);
 // Reads any 8-bit or 16-bit PNG (grey, palette, RGB, with or without alpha) as 8-bit RGB; alpha
 // is dropped. Throws std::runtime_error("cannot read PATH: reason") on failure.
-Image read_png(const std::filesystem::path&);
+RgbImage read_png(const std::filesystem::path&);
 
 // DIR/frames/frame_000000.png, ...: numbered from 0 in the order they are written.
 class PngSequence {
 public:
   // Creates DIR/frames; throws if it cannot.
   explicit PngSequence(const std::filesystem::path& dir);
-  std::filesystem::path write(const Image&); // returns the file written
+  std::filesystem::path write(const RgbImage&); // returns the file written
   int count() const { return next_; }
   static std::filesystem::path frame_path(const std::filesystem::path& dir, int index);
 
@@ -55,7 +55,7 @@ public:
   MovieWriter& operator=(const MovieWriter&) = delete;
 
   bool is_open() const { return pid_ > 0; }
-  void write(const Image&); // throws if ffmpeg died or the size is wrong
+  void write(const RgbImage&); // throws if ffmpeg died or the size is wrong
   // Waits for ffmpeg; throws if it failed. Returns the number of frames written.
   int close();
   int frames() const { return frames_; }

@@ -46,10 +46,10 @@ void OffscreenContext::resize(int width, int height) {
   make_current();
 }
 
-Image OffscreenContext::read() const { return read_framebuffer(0, 0, width_, height_); }
+RgbImage OffscreenContext::read() const { return read_framebuffer(0, 0, width_, height_); }
 
-Image read_framebuffer(int x, int y, int width, int height) {
-  Image img(width, height);
+RgbImage read_framebuffer(int x, int y, int width, int height) {
+  RgbImage img(width, height);
   std::vector<std::uint8_t> rows(img.rgb.size());
   glFinish();
   glPixelStorei(GL_PACK_ALIGNMENT, 1);

@@ -24,7 +24,7 @@ public:
   // Changes the framebuffer size; its content is then undefined.
   void resize(int width, int height);
   // The framebuffer as RGB, top row first (GL's rows run bottom up; flipped here).
-  Image read() const;
+  RgbImage read() const;
 
 private:
   void* ctx_ = nullptr; // OSMesaContext, kept opaque so callers need no OSMesa header
@@ -34,6 +34,6 @@ private:
 
 // Reads a rectangle of the current framebuffer (GL coordinates: origin lower left) as RGB,
 // top row first.
-Image read_framebuffer(int x, int y, int width, int height);
+RgbImage read_framebuffer(int x, int y, int width, int height);
 
 } // namespace couette

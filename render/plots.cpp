@@ -309,7 +309,9 @@ std::vector<PlotSpec> profile_plots(const Snapshot& s, const ProfilePlotOptions&
     p.xlabel = "I";
     p.logx = true;
     p.series.push_back({col(s.profiles, "I"), col(s.profiles, "mu_eff"), c_data, 3.0f, false, true, "data"});
-    if (has(s.reference, "I") && has(s.reference, "mu_eff")) {
+    if (!has(s.profiles, "mu_eff")) {
+      // No data: no reference either, the panel says so.
+    } else if (has(s.reference, "I") && has(s.reference, "mu_eff")) {
       p.series.push_back({col(s.reference, "I"), col(s.reference, "mu_eff"), c_ref, 1.6f, true, false,
                           L("\u03bc*_min + b I", "mu*_min + b I")});
     } else {

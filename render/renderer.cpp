@@ -192,15 +192,16 @@ std::vector<std::uint32_t> Renderer::grain_colours(const Snapshot& s, const Draw
   case Colouring::Velocity: {
     const bool theta = o.velocity_theta && s.annular;
     double V = std::fabs(s.V_theta);
-    if (V <= 0 && has(s.vx) && has(s.vy)) {
+    const bool by_max = V <= 0;
+    if (by_max && has(s.vx) && has(s.vy)) {
       // No wall drive (e.g. a box scene): scale by the fastest grain instead.
       for (std::size_t i = 0; i < n; ++i) V = std::max<double>(V, std::hypot(s.vx[i], s.vy[i]));
     }
     if (V <= 0) V = 1;
     const float dec = std::max(o.log_decades, 0.5f);
     lg.map = ColorMap::Viridis;
-    lg.title = theta ? "v_theta / V_theta" : "|v| / V_theta";
-    lg.title_unicode = theta ? "v\u03b8 / V\u03b8" : "|v| / V\u03b8";
+    lg.title = theta ? "v_theta / V_theta" : by_max ? "|v| / max |v|" : "|v| / V_theta";
+    lg.title_unicode = theta ? "v\u03b8 / V\u03b8" : by_max ? "|v| / max |v|" : "|v| / V\u03b8";
     lg.log = o.velocity_log;
     lg.lo = o.velocity_log ? -dec : 0.0f;
     lg.hi = o.velocity_log ? 0.0f : 1.0f;
@@ -254,9 +255,10 @@ std::vector<std::uint32_t> Renderer::grain_colours(const Snapshot& s, const Draw
     break;
   }
   }
+  lg.wall_swatch = false;
   if (s.kind.size() == n)
     for (std::size_t i = 0; i < n; ++i)
-      if (s.kind[i] != GrainKind::Free) out[i] = pack_rgba(wall_colour);
+      if (s.kind[i] != GrainKind::Free) out[i] = pack_rgba(wall_colour), lg.wall_swatch = true;
   if (legend_out) *legend_out = lg;
   return out;
 }

@@ -48,7 +48,7 @@ View fixed_view(int w, int h) {
 }
 
 // Pixel of the image (top row first) that world point (x, y) falls on under fixed_view.
-const std::uint8_t* at(const Image& img, const View& v, double x, double y) {
+const std::uint8_t* at(const RgbImage& img, const View& v, double x, double y) {
   const int px = int(std::floor(0.5 * v.width + x * v.pixels_per_unit));
   const int py = int(std::floor(0.5 * v.height - y * v.pixels_per_unit));
   return img.pixel(px, py);
@@ -77,7 +77,7 @@ TEST(Offscreen, GrainCentreBackgroundAndWallPixels) {
   const View v = fixed_view(W, H);
   DrawOptions o; // velocity colouring; no V_theta, so |v| / fastest grain: the free grain is at 1
   r.draw(s, v, o);
-  const Image img = ctx.read();
+  const RgbImage img = ctx.read();
   ASSERT_EQ(img.width, W);
   ASSERT_EQ(img.height, H);
   expect_rgb(at(img, v, -1.5, 0), sample(ColorMap::Viridis, 1.0f), "free grain centre, top of viridis");
@@ -98,7 +98,7 @@ TEST(Offscreen, SpinColouringUsesTheDivergingMap) {
   o.colouring = Colouring::Spin;
   o.spin_range = 2; // the grain spins at +2: the red end
   r.draw(s, v, o);
-  const Image img = ctx.read();
+  const RgbImage img = ctx.read();
   expect_rgb(at(img, v, -1.5, 0), sample(ColorMap::CoolWarm, 1.0f), "spin +range is the warm end");
   EXPECT_EQ(r.legend().lo, -2);
   EXPECT_EQ(r.legend().hi, 2);
@@ -121,7 +121,7 @@ TEST(Offscreen, ReplicatedSectorDrawsRotatedCopies) {
   o.sector_edges = false;
   o.replicate = false;
   r.draw(s, v, o);
-  Image img = ctx.read();
+  RgbImage img = ctx.read();
   expect_rgb(at(img, v, 3 * std::cos(a), 3 * std::sin(a)), Rgb{0, 0, 0}, "the grain itself");
   expect_rgb(at(img, v, 3 * std::cos(a + std::numbers::pi / 2), 3 * std::sin(a + std::numbers::pi / 2)),
              o.background, "no copy without replication");
@@ -149,7 +149,7 @@ TEST(Offscreen, ContactsAreDrawnInForceChainColouring) {
   DrawOptions o;
   o.colouring = Colouring::ForceChains;
   r.draw(s, v, o);
-  const Image img = ctx.read();
+  const RgbImage img = ctx.read();
   // The gap between the disks (x = 0) is covered by the segment: the mean force maps to one
   // third of the way along the legend's map range, drawn at alpha 1 for Fn >= <Fn>.
   const Legend& lg = r.legend();
@@ -159,7 +159,7 @@ TEST(Offscreen, ContactsAreDrawnInForceChainColouring) {
 
 TEST(Png, RoundTripKeepsSizeAndBytes) {
   const fs::path d = temp_dir("png");
-  Image img(37, 23); // odd sizes catch row-stride mistakes
+  RgbImage img(37, 23); // odd sizes catch row-stride mistakes
   for (int y = 0; y < img.height; ++y)
     for (int x = 0; x < img.width; ++x) {
       std::uint8_t* p = img.pixel(x, y);
@@ -168,7 +168,7 @@ TEST(Png, RoundTripKeepsSizeAndBytes) {
       p[2] = std::uint8_t(x ^ y);
     }
   write_png(d / "a.png", img);
-  const Image back = read_png(d / "a.png");
+  const RgbImage back = read_png(d / "a.png");
   EXPECT_EQ(back.width, 37);
   EXPECT_EQ(back.height, 23);
   EXPECT_EQ(back.rgb, img.rgb); // PNG is lossless: exact
@@ -182,14 +182,14 @@ TEST(Png, ErrorsNameTheFile) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/x.png"), std::string::npos) << e.what();
   }
-  EXPECT_THROW(write_png("/nonexistent/dir/x.png", Image(4, 4)), std::runtime_error);
+  EXPECT_THROW(write_png("/nonexistent/dir/x.png", RgbImage(4, 4)), std::runtime_error);
 }
 
 TEST(Png, SequenceNamesFrames) {
   const fs::path d = temp_dir("seq");
   PngSequence seq(d);
-  seq.write(Image(8, 6));
-  const fs::path p = seq.write(Image(8, 6));
+  seq.write(RgbImage(8, 6));
+  const fs::path p = seq.write(RgbImage(8, 6));
   EXPECT_EQ(p, d / "frames" / "frame_000001.png");
   EXPECT_TRUE(fs::exists(d / "frames" / "frame_000000.png"));
   EXPECT_EQ(read_png(p).width, 8);
@@ -250,8 +250,8 @@ TEST(Movie, MissingFfmpegIsAClearErrorBeforeAnyFrame) {
 TEST(Movie, WrongFrameSizeIsRejected) {
   const fs::path d = temp_dir("size");
   MovieWriter mw(d / "m.mp4", 64, 64);
-  EXPECT_THROW(mw.write(Image(32, 32)), std::runtime_error);
-  mw.write(Image(64, 64));
+  EXPECT_THROW(mw.write(RgbImage(32, 32)), std::runtime_error);
+  mw.write(RgbImage(64, 64));
   EXPECT_EQ(mw.close(), 1);
   fs::remove_all(d);
 }
@@ -265,7 +265,7 @@ TEST(Frame, PlotsPanelIsDrawnOnOSMesa) {
   const Snapshot s = fixtures::synthetic_annulus(10, 0.25);
   FrameOptions o;
   fc.draw(s, o, W, H);
-  const Image img = ctx.read();
+  const RgbImage img = ctx.read();
   int white = 0, total = 0;
   for (int y = 0; y < H; ++y)
     for (int x = W - W * 4 / 10; x < W; ++x, ++total) {

@@ -1,0 +1,67 @@
+#include "app/snapshot_fill.hpp"
+
+#include <cmath>
+#include <numbers>
+
+namespace couette {
+
+void fill_snapshot(const World& w, Snapshot& s) {
+  const Grains& g = w.grains();
+  const std::size_t n = g.size();
+  s.x.resize(n); s.y.resize(n); s.r.resize(n);
+  s.vx.resize(n); s.vy.resize(n); s.spin.resize(n);
+  s.kind.resize(n);
+  s.sliding_fraction.assign(n, 0.0f);
+  for (std::size_t i = 0; i < n; ++i) {
+    s.x[i] = float(g.x[i]); s.y[i] = float(g.y[i]); s.r[i] = float(g.r[i]);
+    s.vx[i] = float(g.vx[i]); s.vy[i] = float(g.vy[i]); s.spin[i] = float(g.w[i]);
+    s.kind[i] = g.kind[i];
+  }
+  const double mu = w.config().material.mu;
+  s.mu = mu;
+  s.contacts.clear();
+  std::vector<std::uint16_t> count(n, 0), sliding(n, 0);
+  for (const Pair& p : w.pairs()) {
+    if (!p.touching) continue;
+    const ContactGeometry c = w.geometry(p);
+    SnapshotContact sc{};
+    sc.x0 = float(c.xi); sc.y0 = float(c.yi); sc.x1 = float(c.xj); sc.y1 = float(c.yj);
+    sc.fn = float(p.fn);
+    sc.ft = float(p.ft);
+    const double cap = mu * p.fn;
+    sc.mobilised = cap > 0 ? float(std::min(1.0, std::fabs(p.ft) / cap)) : 0.0f;
+    sc.sliding = p.sliding;
+    sc.i = p.i;
+    sc.j = p.j;
+    s.contacts.push_back(sc);
+    for (std::uint32_t k : {p.i, p.j}) {
+      ++count[k];
+      if (p.sliding) ++sliding[k];
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i)
+    s.sliding_fraction[i] = count[i] ? float(sliding[i]) / float(count[i]) : 0.0f;
+
+  const Walls& wl = w.walls();
+  const Domain& d = w.domain();
+  s.annular = wl.present;
+  if (wl.present) {
+    s.Ri = wl.Ri;
+    s.Ro = wl.Ro;
+    s.sector = d.kind == Domain::Kind::Sector ? d.theta / (2 * std::numbers::pi) : 1.0;
+    s.V_theta = wl.Omega * wl.Ri;
+    s.P = wl.P;
+    s.wall_travel = wl.inner_angle * wl.Ri;
+    const double Theta = 2 * std::numbers::pi * s.sector;
+    // Instantaneous; the measurement code replaces it with its running average.
+    s.S = wl.Ri > 0 ? wl.inner_torque / (Theta * wl.Ri * wl.Ri) : 0;
+  } else if (d.kind == Domain::Kind::PeriodicBox) {
+    s.xmin = 0; s.xmax = d.Lx; s.ymin = 0; s.ymax = d.Ly;
+  } else {
+    s.xmin = s.xmax = s.ymin = s.ymax = 0; // the renderer frames the grains themselves
+  }
+  s.time = w.time();
+  s.step = w.step_count();
+}
+
+} // namespace couette
