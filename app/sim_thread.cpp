@@ -58,6 +58,7 @@ void SimThread::reset() {
     std::lock_guard lk(m_);
     error_.clear();
     single_steps_ = 0;
+    want_snapshot_ = true; // a paused window must see the reset without asking again
   });
 }
 void SimThread::set_steps_per_frame(int n) {

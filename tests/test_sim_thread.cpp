@@ -111,7 +111,11 @@ TEST(SimThread, PublishesWhenAskedAndAppliesIntents) {
   sim.pause();
   sim.reset();
   sim.request_snapshot();
-  ASSERT_TRUE(wait_for([&] { sim.latest(s, seen); return s.step == 0 && !sim.playing(); }));
+  ASSERT_TRUE(wait_for([&] {
+    sim.request_snapshot(); // as the renderer does every frame
+    sim.latest(s, seen);
+    return s.step == 0 && !sim.playing();
+  }));
   EXPECT_DOUBLE_EQ(s.time, 0.0);
 }
 

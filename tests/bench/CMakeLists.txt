@@ -1,0 +1,5 @@
+# Benchmarks, not tests: built, never run by ctest.
+find_package(benchmark REQUIRED)
+add_executable(couette_bench_render bench_render.cpp)
+target_link_libraries(couette_bench_render PRIVATE couette_render benchmark::benchmark)
+target_include_directories(couette_bench_render PRIVATE ${PROJECT_SOURCE_DIR})
