@@ -25,3 +25,10 @@ target_include_directories(couette_simthread_tests PRIVATE ${PROJECT_SOURCE_DIR}
 gtest_discover_tests(couette_simthread_tests DISCOVERY_TIMEOUT 60)
 
 add_subdirectory(bench)
+
+find_program(XVFB_RUN xvfb-run)
+if(XVFB_RUN)
+  add_test(NAME gui_screenshot_under_xvfb
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/gui_screenshot.sh $<TARGET_FILE:couette>
+                   ${PROJECT_SOURCE_DIR}/assets/scenes/collision.toml ${CMAKE_CURRENT_BINARY_DIR}/gui_screenshot.png)
+endif()
