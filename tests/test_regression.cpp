@@ -79,6 +79,11 @@ World evaluate(const Reference& ref, const std::vector<std::uint32_t>& order, in
   cfg.material = ref.mat;
   cfg.sort_every = sort_every;
   World w(std::move(g), Domain{}, cfg);
+  if (sort_every > 0) {
+    // Renumbering happens at rebuilds after the first: force one (before any history is set).
+    w.invalidate();
+    w.compute_forces(false);
+  }
   const auto& id = w.grains().id;
   std::size_t set = 0;
   for (Pair& p : w.pairs_mut()) {
@@ -152,7 +157,11 @@ TEST(Regression, ClusterForcesMatchStoredReferenceInAnyOrder) {
     std::shuffle(f.begin(), f.end(), rng);
     std::shuffle(wl.begin(), wl.end(), rng);
     expect_matches(ref, evaluate(ref, cat(f, wl), 0, false), "grains shuffled");
-    expect_matches(ref, evaluate(ref, cat(f, wl), 1, false), "grains shuffled, then sorted along the cells");
+    const World sorted = evaluate(ref, cat(f, wl), 1, false);
+    std::size_t moved = 0;
+    for (std::size_t i = 0; i < f.size(); ++i) moved += sorted.grains().id[i] != f[i];
+    EXPECT_GT(moved, 0u); // the cell sort did renumber
+    expect_matches(ref, sorted, "grains shuffled, then sorted along the cells");
     expect_matches(ref, evaluate(ref, cat(f, wl), 0, true), "grains shuffled, pairs reversed and swapped");
   }
   expect_matches(ref, evaluate(ref, cat(free_ids, wall_ids), 0, true), "pairs reversed and swapped");
