@@ -13,6 +13,7 @@
 
 #include "app/couette_commands.hpp"
 #include "sim/checkpoint.hpp"
+#include "app/gui.hpp"
 #include "sim/builders.hpp"
 #include "sim/scene.hpp"
 #include "sim/world.hpp"
@@ -165,6 +166,12 @@ int main(int argc, char** argv) {
   run->add_flag("--until-steady", ro.until_steady,
                 "couette: transient (wall travel steady.transient_travel) then measurement (steady.samples samples over steady.measure_travel); the default when neither --steps nor --time is given");
   auto* keys = app.add_subcommand("keys", "list every scene key with its default and meaning");
+  couette::GuiOptions go;
+  auto* gui = app.add_subcommand("gui", "show a scene live in a window");
+  gui->add_option("scene", go.scene_path, "scene file (TOML)");
+  gui->add_option("--set", go.sets, "override a scene key: section.key=value (repeatable)");
+  gui->add_option("--screenshot", go.screenshot, "write a PNG of the window after the last frame");
+  gui->add_option("--exit-after", go.exit_after, "run this many frames, then exit");
 
   couette::app::CouetteOptions po;
   auto* prep = app.add_subcommand("prepare", "couette: deposit and compress frictionless grains to equilibrium at P; writes DIR/prepared.ckpt and DIR/summary.json");
@@ -208,6 +215,7 @@ int main(int argc, char** argv) {
       return couette::app::couette_sweep(so);
     }
     if (*cmp) return couette::app::couette_compare_sectors(cmp_a, cmp_b);
+    if (*gui) return couette::run_gui(go);
     if (*keys) {
       std::printf("%s", couette::describe_schema().c_str());
       return 0;

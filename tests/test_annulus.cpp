@@ -349,10 +349,10 @@ TEST(Annulus, TorqueShearStressMatchesProfile) {
   EXPECT_NEAR(res.analysis.sigma_rr_mean, 1.0, 0.15);
 }
 
-#ifdef COUETTE_BIN
+#ifdef COUETTE_EXE
 namespace {
 int run_cli(const std::string& args, const std::string& log) {
-  const std::string cmd = std::string(COUETTE_BIN) + " " + args + " > " + log + " 2>&1";
+  const std::string cmd = std::string(COUETTE_EXE) + " " + args + " > " + log + " 2>&1";
   const int status = std::system(cmd.c_str());
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
