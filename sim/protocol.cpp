@@ -43,40 +43,48 @@ Preparation::Preparation(World& w, PrepareParams p) : w_(&w), p_(p) {
 }
 
 void Preparation::advance(std::uint64_t max_steps) {
+  for (std::uint64_t k = 0; k < max_steps && !done_; ++k) {
+    w_->step();
+    after_step();
+  }
+}
+
+void Preparation::after_step() {
+  if (done_) return;
   World& w = *w_;
   // Viscous drag on the flowing grains, preparation only: the frictionless packing otherwise
   // creeps for hundreds of time units with kinetic energy ~1e-5 per grain before it comes to
   // rest. Velocities and spins decay as exp(-t / damping_time) on top of the contact forces;
   // the prepared state is a static packing, so how it came to rest does not enter the physics.
-  const double f = p_.damping_time > 0 ? std::exp(-w.dt() / p_.damping_time) : 1.0;
-  for (std::uint64_t k = 0; k < max_steps && !done_; ++k) {
-    w.step();
-    if (f < 1) {
-      Grains& g = w.grains_mut();
-      for (std::size_t i = 0; i < g.n_free; ++i) {
-        g.vx[i] *= f;
-        g.vy[i] *= f;
-        g.w[i] *= f;
+  if (p_.damping_time > 0) {
+    if (drag_dt_ != w.dt()) {
+      drag_dt_ = w.dt();
+      drag_ = std::exp(-w.dt() / p_.damping_time);
+    }
+    Grains& g = w.grains_mut();
+    for (std::size_t i = 0; i < g.n_free; ++i) {
+      g.vx[i] *= drag_;
+      g.vy[i] *= drag_;
+      g.w[i] *= drag_;
+    }
+  }
+  Walls& wl = w.walls_mut();
+  sig_sum_ += wl.sigma_rr_outer;
+  ++sig_n_;
+  if (w.time() >= next_check_) {
+    if (approach_) {
+      // Loose deposit: the wall sweeps in at a set speed (an explicit gp control would creep
+      // at P/gp); the grains it meets are pushed at that speed and pile up against the inner
+      // wall. Before the deposit can jam (solid fraction about 0.84), the control takes over.
+      // (The wall stress is no signal here: sweeping loose grains costs rho v^2 already.)
+      if (solid_fraction() >= p_.approach_fraction || wl.Ro <= wl.Ri + 1.0) {
+        approach_ = false;
+        wl.pressure_control = true;
+        held_since_ = -1;
       }
     }
-    Walls& wl = w.walls_mut();
-    sig_sum_ += wl.sigma_rr_outer;
-    ++sig_n_;
-    if (w.time() >= next_check_) {
-      if (approach_) {
-        // Loose deposit: the wall sweeps in at a set speed (an explicit gp control would creep
-        // at P/gp); the grains it meets are pushed at that speed and pile up against the inner
-        // wall. Before the deposit can jam (solid fraction about 0.84), the control takes over.
-        // (The wall stress is no signal here: sweeping loose grains costs rho v^2 already.)
-        if (solid_fraction() >= p_.approach_fraction || wl.Ro <= wl.Ri + 1.0) {
-          approach_ = false;
-          wl.pressure_control = true;
-          held_since_ = -1;
-        }
-      }
-      next_check_ = w.time() + 0.1;
-      check();
-    }
+    next_check_ = w.time() + 0.1;
+    check();
   }
 }
 
@@ -193,19 +201,23 @@ ShearRun::ShearRun(World& w, ShearParams p, ProfileOptions opt)
 }
 
 void ShearRun::advance(std::uint64_t max_steps) {
-  World& w = *w_;
-  const double norm = 1.0 / (w.domain().theta * w.walls().Ri * w.walls().Ri);
   for (std::uint64_t k = 0; k < max_steps && !done(); ++k) {
-    w.step();
-    ++step_;
-    if (step_ > transient_steps_) {
-      // The torque of the grains on the wall resists the drive: S is the stress the wall exerts.
-      S_sum_ += -w.walls().inner_torque * norm;
-      Ro_sum_ += w.walls().Ro;
-      ++n_sum_;
-      const std::uint64_t m = step_ - transient_steps_;
-      if (m % sample_every_ == 0 && acc_.samples() < p_.samples) acc_.sample(w);
-    }
+    w_->step();
+    after_step();
+  }
+}
+
+void ShearRun::after_step() {
+  if (done()) return;
+  const World& w = *w_;
+  ++step_;
+  if (step_ > transient_steps_) {
+    // The torque of the grains on the wall resists the drive: S is the stress the wall exerts.
+    S_sum_ += S_now();
+    Ro_sum_ += w.walls().Ro;
+    ++n_sum_;
+    const std::uint64_t m = step_ - transient_steps_;
+    if (m % sample_every_ == 0 && acc_.samples() < p_.samples) acc_.sample(w);
   }
 }
 

@@ -47,7 +47,11 @@ public:
   // Switches friction off and stops the inner wall; the outer wall approaches at
   // approach_speed, then follows gp dRo/dt = sigma_rr(Ro) - P.
   Preparation(World& w, PrepareParams p);
+  // Steps the world (at most max_steps, fewer when done).
   void advance(std::uint64_t max_steps);
+  // The bookkeeping of one step, for a caller that steps the world itself (a GUI's step hook):
+  // `w.step(); prep.after_step();` is what advance(1) does.
+  void after_step();
   bool done() const { return done_; }
   const char* phase() const { return done_ ? "prepared" : (approach_ ? "approach" : "compress"); }
   double fraction() const; // rough 0..1 progress estimate
@@ -64,7 +68,7 @@ private:
   PrepareParams p_;
   bool approach_ = true, done_ = false;
   double t0_ = 0, Ro0_ = 0, held_since_ = -1, next_check_ = 0, ke0_ = 0;
-  double ke_ = 0, sig_ = 0;
+  double ke_ = 0, sig_ = 0, drag_ = 1, drag_dt_ = -1;
   std::uint64_t step0_ = 0;
   double sig_sum_ = 0;
   std::uint64_t sig_n_ = 0;
@@ -86,6 +90,8 @@ public:
   // Sets friction and the inner wall rate Omega = V_theta / Ri; the outer wall under pressure control.
   ShearRun(World& w, ShearParams p, ProfileOptions opt = {});
   void advance(std::uint64_t max_steps);
+  // One step's bookkeeping (torque average, samples) for a caller that steps the world itself.
+  void after_step();
   bool done() const { return step_ >= transient_steps_ + measure_steps_; }
   const char* phase() const { return done() ? "done" : (step_ < transient_steps_ ? "transient" : "measuring"); }
   double fraction() const;
