@@ -146,10 +146,10 @@ void check_compatible(const Scene& scene, const Checkpoint& ck, const std::strin
   // The geometry and the time step live in the checkpoint's state; a scene asking for others
   // cannot be honoured by continuing from it.
   for (const char* k : {"cell.n", "cell.Ri", "cell.sector", "run.dt_over_tc", "run.integrator", "grains.d_min", "grains.d_max",
-                        "material.kappa", "material.e", "material.kt_over_kn"}) {
+                        "material.kappa", "material.e", "material.kt_over_kn", "run.skin", "run.max_overlap", "run.sort_every"}) {
     if (scene.values.at(k) != ck.scene.values.at(k)) {
       std::ostringstream os;
-      os << scene.source << ": " << k << " differs from the checkpoint " << path << "'s value; a run from a checkpoint keeps its geometry, material stiffness and time step";
+      os << scene.source << ": " << k << " differs from the checkpoint " << path << "'s value; a run from a checkpoint keeps its geometry, material stiffness, time step and neighbour settings";
       throw SceneError(os.str());
     }
   }
