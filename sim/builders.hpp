@@ -24,6 +24,33 @@ struct BoxSpec {
 Grains box_grains(const BoxSpec&, double& Lx, double& Ly);
 World build_box(const Scene&);
 
+// A dense random packing: n polydisperse grains at rest in a periodic Lx x Ly box at solid
+// fraction phi (up to about 0.84, frictionless random close packing of these disks).
+// Deterministic from the seed. Grains are placed on the jittered lattice at phi_start, then the
+// box and the positions are shrunk affinely in small increments, each followed by a few steps of
+// frictionless, strongly damped dynamics that remove the overlaps the increment created; a last
+// relaxation leaves overlaps of order 1e-3 d (kinetic energy removed). Costs ~ a few thousand
+// steps: about a second for 15700 grains.
+struct DenseSpec {
+  std::size_t n = 1000;
+  double phi = 0.82, d_min = 0.8, d_max = 1.2;
+  std::uint64_t seed = 1;
+  double phi_start = 0.6;  // lattice placement (must clear the largest grain)
+  int melt_steps = 2000;      // nearly elastic gas at phi_start: forgets the lattice
+  double strain_step = 2e-3; // linear shrink per increment
+  int steps_per_increment = 20;
+  int relax_steps = 4000;    // at most, at the final density
+  double p_final = 0.05;     // relaxed when the contact pressure is below this (P = 1 units)
+};
+Grains dense_box_grains(const DenseSpec&, double& Lx, double& Ly);
+inline Grains dense_box_grains(std::size_t n, double phi, std::uint64_t seed, double& Lx, double& Ly) {
+  DenseSpec s;
+  s.n = n;
+  s.phi = phi;
+  s.seed = seed;
+  return dense_box_grains(s, Lx, Ly);
+}
+
 // Two grains about to collide head-on or obliquely (or a grain and a fixed wall grain).
 struct Collision {
   double speed = 1, angle_deg = 0, spin = 0, d1 = 1, d2 = 1;

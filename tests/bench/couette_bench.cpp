@@ -1,0 +1,193 @@
+// Particle-steps per second of the full DEM step (forces + integration + neighbour maintenance)
+// on dense sheared packings, single thread. The peer is LAMMPS (gran/hooke/history) on the same
+// N; scripts/bench.sh runs both and prints the ratios.
+//
+// The scene. A dense random packing (dense_box_grains, phi = 0.82, d uniform in [0.8, 1.2]) in a
+// periodic box, with the SPEC material: mu = 0.4, e = 0.1, kt/kn = 0.5, kappa = 1e4,
+// dt = tc/50. LAMMPS shears its box with Lees-Edwards boundaries; couette has none, so the
+// shear here is a forced periodic one (a "Kolmogorov" flow with a triangular profile):
+// every `kDriveEvery` steps each grain's x velocity is relaxed by a fraction kDriveAlpha
+// towards U(y) = gd Ly (1/4 - |y/Ly - 1/2|), whose shear rate is +-gd everywhere, gd = 0.05 as
+// in the peer. It acts like a drag towards a steady shear field: contacts open, close and slide
+// and grains change neighbours at a steady rate, so the list is rebuilt at a realistic rate. The
+// drive costs O(n) every kDriveEvery steps and is inside the timing.
+//
+// Counters: contacts_per_grain is z = 2 C / n (as LAMMPS's compute contact/atom), at the end.
+// Each benchmark starts from a copy of a warmed-up world (cached per n and integrator, sheared
+// to a strain of about 0.1 first), then times single steps.
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <map>
+#include <numbers>
+#include <memory>
+#include <random>
+
+#include "sim/builders.hpp"
+
+using namespace couette;
+
+namespace {
+
+double env_or(const char* name, double def) {
+  const char* v = std::getenv(name);
+  return v ? std::atof(v) : def;
+}
+// 0.80, not 0.82: the peer's packed state is at 0.800 (in.prep brings it to P = 1 with friction
+// on). At 0.82 the frictional sheared packing carries P ~ 15-60, i.e. kn/P of a few hundred
+// instead of the SPEC's 1e4. The CB_* variables are for exploring, the defaults are the figures.
+const double kPhi = env_or("CB_PHI", 0.80);
+const double kShearRate = env_or("CB_GD", 0.05);
+constexpr int kDriveEvery = 10;
+const double kDriveAlpha = env_or("CB_ALPHA", 0.02);
+const int kWarmSteps = static_cast<int>(env_or("CB_WARM", 5000));
+
+struct Packing {
+  Grains g;
+  double Lx = 0, Ly = 0;
+};
+
+const Packing& packing(std::size_t n) {
+  static std::map<std::size_t, std::unique_ptr<Packing>> cache;
+  auto& p = cache[n];
+  if (!p) {
+    p = std::make_unique<Packing>();
+    p->g = dense_box_grains(n, kPhi, 1234, p->Lx, p->Ly);
+  }
+  return *p;
+}
+
+// Relaxes vx towards the triangular shear profile (see the header comment).
+void drive(World& w, double Ly) {
+  Grains& g = w.grains_mut();
+  const double inv = 1.0 / Ly;
+  for (std::size_t i = 0; i < g.n_free; ++i) {
+    const double u = g.y[i] * inv - std::floor(g.y[i] * inv);
+    const double U = kShearRate * Ly * (0.25 - std::abs(u - 0.5));
+    g.vx[i] += kDriveAlpha * (U - g.vx[i]);
+  }
+}
+
+WorldConfig bench_config(Integrator integ, double skin) {
+  WorldConfig c;
+  c.material.mu = 0.4;
+  c.material.e = 0.1;
+  c.material.kt_over_kn = 0.5;
+  c.material.kappa = 1e4;
+  c.integrator = integ;
+  c.dt_over_tc = 0.02;
+  if (skin > 0) c.skin = skin;
+  return c;
+}
+
+World make_world(std::size_t n, Integrator integ, double skin) {
+  const Packing& p = packing(n);
+  Grains g = p.g;
+  // Start on the shear profile with a small random velocity on top.
+  std::mt19937_64 rng(42);
+  std::normal_distribution<double> gauss(0.0, 0.01);
+  for (std::size_t i = 0; i < g.n_free; ++i) {
+    const double u = g.y[i] / p.Ly;
+    g.vx[i] = kShearRate * p.Ly * (0.25 - std::abs(u - 0.5)) + gauss(rng);
+    g.vy[i] = gauss(rng);
+  }
+  Domain dom;
+  dom.kind = Domain::Kind::PeriodicBox;
+  dom.Lx = p.Lx;
+  dom.Ly = p.Ly;
+  return World(std::move(g), dom, bench_config(integ, skin));
+}
+
+const World& warmed(std::size_t n, Integrator integ, double skin) {
+  static std::map<std::tuple<std::size_t, int, double>, std::unique_ptr<World>> cache;
+  auto& w = cache[{n, static_cast<int>(integ), skin}];
+  if (!w) {
+    w = std::make_unique<World>(make_world(n, integ, skin));
+    for (int k = 0; k < kWarmSteps; ++k) {
+      w->step();
+      if (w->step_count() % kDriveEvery == 0) drive(*w, packing(n).Ly);
+    }
+  }
+  return *w;
+}
+
+// Mean normal stress (2D: force per length) from the contacts: (1/2A) sum fn |x_j - x_i|.
+double contact_pressure(const World& w) {
+  double s = 0;
+  for (const auto& p : w.pairs())
+    if (p.touching) s += p.fn * w.geometry(p).dist;
+  return s / (2 * w.domain().Lx * w.domain().Ly);
+}
+
+void run_bench(benchmark::State& state, std::size_t n, Integrator integ, double skin) {
+  World w = warmed(n, integ, skin);
+  const double Ly = packing(n).Ly;
+  const auto r0 = w.rebuilds();
+  const auto s0 = w.step_count();
+  for (auto _ : state) {
+    w.step();
+    if (w.step_count() % kDriveEvery == 0) drive(w, Ly);
+  }
+  const double steps = static_cast<double>(w.step_count() - s0);
+  const double nf = static_cast<double>(w.grains().n_free);
+  state.counters["particle_steps_per_second"] =
+      benchmark::Counter(nf * steps, benchmark::Counter::kIsRate);
+  // seconds per (1e-9 particle-steps) = ns per particle-step
+  state.counters["ns_per_particle_step"] =
+      benchmark::Counter(nf * steps * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["contacts_per_grain"] = 2.0 * static_cast<double>(w.contact_count()) / nf;
+  state.counters["pairs_per_grain"] = static_cast<double>(w.pairs().size()) / nf;
+  state.counters["rebuilds_per_1000_steps"] = 1000.0 * static_cast<double>(w.rebuilds() - r0) / steps;
+  state.counters["pressure"] = contact_pressure(w);
+  state.counters["max_overlap"] = w.max_overlap_seen();
+}
+
+void BM_Step(benchmark::State& state) {
+  const auto n = static_cast<std::size_t>(state.range(0));
+  const auto integ = state.range(1) ? Integrator::Verlet : Integrator::Gear;
+  const double skin = static_cast<double>(state.range(2)) / 100.0;
+  state.SetLabel(integ == Integrator::Gear ? "gear" : "verlet");
+  run_bench(state, n, integ, skin);
+}
+
+// Cost and quality of the dense packing builder (one iteration = one packing).
+void BM_Packing(benchmark::State& state) {
+  const auto n = static_cast<std::size_t>(state.range(0));
+  double Lx = 0, Ly = 0;
+  Grains g;
+  for (auto _ : state) g = dense_box_grains(n, kPhi, 1234, Lx, Ly);
+  Domain dom;
+  dom.kind = Domain::Kind::PeriodicBox;
+  dom.Lx = Lx;
+  dom.Ly = Ly;
+  WorldConfig cfg = bench_config(Integrator::Verlet, 0);
+  cfg.material.mu = 0;
+  World w(std::move(g), dom, cfg);
+  double area = 0, hmax = 0;
+  for (std::size_t i = 0; i < w.grains().size(); ++i) area += std::numbers::pi * w.grains().r[i] * w.grains().r[i];
+  for (const auto& p : w.pairs())
+    if (p.touching) hmax = std::max(hmax, w.geometry(p).h);
+  state.counters["phi"] = area / (Lx * Ly);
+  state.counters["contacts_per_grain"] = 2.0 * static_cast<double>(w.contact_count()) / static_cast<double>(n);
+  state.counters["max_overlap"] = hmax / w.mean_diameter();
+  state.counters["pressure"] = contact_pressure(w);
+}
+
+} // namespace
+
+BENCHMARK(BM_Packing)->Arg(1500)->Arg(15700)->Iterations(1)->Unit(benchmark::kSecond);
+
+// Args: n, integrator (0 Gear, 1 Verlet), skin in hundredths of a mean diameter (0: default).
+BENCHMARK(BM_Step)
+    ->ArgNames({"n", "verlet", "skin"})
+    ->ArgsProduct({{1500, 3100, 8000, 15700}, {0, 1}, {0}})
+    ->Unit(benchmark::kMillisecond);
+// Skin scan (run with --benchmark_filter=BM_SkinScan).
+BENCHMARK(BM_Step)
+    ->Name("BM_SkinScan")
+    ->ArgNames({"n", "verlet", "skin"})
+    ->ArgsProduct({{8000}, {0}, {10, 15, 20, 25, 30, 40, 50}})
+    ->Unit(benchmark::kMillisecond);
+
+BENCHMARK_MAIN();
