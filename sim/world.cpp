@@ -310,11 +310,15 @@ void World::predict() {
   double* __restrict wa = g_.wa.data();
   const double* __restrict x0 = x_at_build_.data();
   const double* __restrict y0 = y_at_build_.data();
+  // The loops below are vectorised (SSE2 in a plain build): `omp simd` (-fopenmp-simd, no
+  // OpenMP runtime) allows the reordering of the max and sum reductions only, which changes no
+  // state: the max is exact in any order, and the sum in correct() is only a health check.
   double disp2 = 0;
   if (cfg_.integrator == Integrator::Gear) {
     const double* __restrict bx = g_.bx.data();
     const double* __restrict by = g_.by.data();
     const double* __restrict wb = g_.wb.data();
+#pragma omp simd reduction(max : disp2)
     for (std::size_t i = 0; i < n; ++i) {
       x[i] += vx[i] * dt + ax[i] * dt2 + bx[i] * dt3;
       y[i] += vy[i] * dt + ay[i] * dt2 + by[i] * dt3;
@@ -326,11 +330,13 @@ void World::predict() {
       w[i] += wa[i] * dt + wb[i] * dt2;
       wa[i] += wb[i] * dt;
       const double ddx = x[i] - x0[i], ddy = y[i] - y0[i];
-      disp2 = std::max(disp2, ddx * ddx + ddy * ddy);
+      const double d2 = ddx * ddx + ddy * ddy;
+      disp2 = d2 > disp2 ? d2 : disp2;
     }
   } else {
     // Velocity Verlet, first half kick and drift; the dashpot then sees the half-step velocity.
     const double h = dt / 2;
+#pragma omp simd reduction(max : disp2)
     for (std::size_t i = 0; i < n; ++i) {
       vx[i] += ax[i] * h;
       vy[i] += ay[i] * h;
@@ -339,7 +345,8 @@ void World::predict() {
       w[i] += wa[i] * h;
       th[i] += w[i] * dt;
       const double ddx = x[i] - x0[i], ddy = y[i] - y0[i];
-      disp2 = std::max(disp2, ddx * ddx + ddy * ddy);
+      const double d2 = ddx * ddx + ddy * ddy;
+      disp2 = d2 > disp2 ? d2 : disp2;
     }
   }
   const double half_skin = 0.5 * cfg_.skin * d_mean_;
@@ -371,6 +378,7 @@ void World::correct() {
     double* __restrict by = g_.by.data();
     double* __restrict wb = g_.wb.data();
     const double c0 = dt * dt / 12, c1 = 5.0 * dt / 12, c3 = 1.0 / dt;
+#pragma omp simd reduction(+ : check)
     for (std::size_t i = 0; i < n; ++i) {
       const double dax = fx[i] * im[i] - ax[i];
       const double day = fy[i] * im[i] - ay[i];
@@ -391,6 +399,7 @@ void World::correct() {
     }
   } else {
     const double h = dt / 2;
+#pragma omp simd reduction(+ : check)
     for (std::size_t i = 0; i < n; ++i) {
       ax[i] = fx[i] * im[i];
       ay[i] = fy[i] * im[i];

@@ -18,7 +18,10 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
+#include <cstring>
+#include <string>
 #include <map>
 #include <numbers>
 #include <memory>
@@ -48,13 +51,43 @@ struct Packing {
   double Lx = 0, Ly = 0;
 };
 
+// Packings are cached in memory, and on disk when CB_CACHE_DIR is set (for callgrind runs,
+// where building the packing would dominate).
 const Packing& packing(std::size_t n) {
   static std::map<std::size_t, std::unique_ptr<Packing>> cache;
   auto& p = cache[n];
-  if (!p) {
-    p = std::make_unique<Packing>();
-    p->g = dense_box_grains(n, kPhi, 1234, p->Lx, p->Ly);
+  if (p) return *p;
+  p = std::make_unique<Packing>();
+  const char* dir = std::getenv("CB_CACHE_DIR");
+  const std::string file =
+      dir ? std::string(dir) + "/packing_" + std::to_string(n) + "_" + std::to_string(kPhi) + ".bin" : "";
+  if (!file.empty()) {
+    if (std::FILE* f = std::fopen(file.c_str(), "rb")) {
+      double hdr[2];
+      bool ok = std::fread(hdr, sizeof hdr, 1, f) == 1;
+      p->Lx = hdr[0];
+      p->Ly = hdr[1];
+      for (std::size_t i = 0; ok && i < n; ++i) {
+        double v[3];
+        ok = std::fread(v, sizeof v, 1, f) == 1;
+        if (ok) p->g.add(v[0], v[1], v[2]);
+      }
+      std::fclose(f);
+      if (ok) return *p;
+      p->g = Grains{};
+    }
   }
+  p->g = dense_box_grains(n, kPhi, 1234, p->Lx, p->Ly);
+  if (!file.empty())
+    if (std::FILE* f = std::fopen(file.c_str(), "wb")) {
+      const double hdr[2] = {p->Lx, p->Ly};
+      std::fwrite(hdr, sizeof hdr, 1, f);
+      for (std::size_t i = 0; i < n; ++i) {
+        const double v[3] = {p->g.x[i], p->g.y[i], p->g.r[i]};
+        std::fwrite(v, sizeof v, 1, f);
+      }
+      std::fclose(f);
+    }
   return *p;
 }
 
@@ -67,6 +100,13 @@ void drive(World& w, double Ly) {
     const double U = kShearRate * Ly * (0.25 - std::abs(u - 0.5));
     g.vx[i] += kDriveAlpha * (U - g.vx[i]);
   }
+}
+
+// The timed unit; not inlined so that callgrind can collect it alone
+// (valgrind --tool=callgrind --toggle-collect='*timed_step*').
+[[gnu::noinline]] void timed_step(World& w, double Ly) {
+  w.step();
+  if (w.step_count() % kDriveEvery == 0) drive(w, Ly);
 }
 
 WorldConfig bench_config(Integrator integ, double skin) {
@@ -120,15 +160,28 @@ double contact_pressure(const World& w) {
   return s / (2 * w.domain().Lx * w.domain().Ly);
 }
 
+// FNV-1a over the bits of the state in grain-id order: CB_DIGEST=1 prints it after each run, so
+// an optimisation can be checked to leave the trajectory bit for bit unchanged.
+std::uint64_t digest(const World& w) {
+  const Grains& g = w.grains();
+  std::vector<std::size_t> by_id(g.size());
+  for (std::size_t i = 0; i < g.size(); ++i) by_id[g.id[i]] = i;
+  std::uint64_t h = 1469598103934665603ull;
+  for (std::size_t i : by_id)
+    for (double v : {g.x[i], g.y[i], g.vx[i], g.vy[i], g.w[i], g.ax[i], g.ay[i], g.wa[i]}) {
+      std::uint64_t b;
+      std::memcpy(&b, &v, sizeof b);
+      h = (h ^ b) * 1099511628211ull;
+    }
+  return h;
+}
+
 void run_bench(benchmark::State& state, std::size_t n, Integrator integ, double skin) {
   World w = warmed(n, integ, skin);
   const double Ly = packing(n).Ly;
   const auto r0 = w.rebuilds();
   const auto s0 = w.step_count();
-  for (auto _ : state) {
-    w.step();
-    if (w.step_count() % kDriveEvery == 0) drive(w, Ly);
-  }
+  for (auto _ : state) timed_step(w, Ly);
   const double steps = static_cast<double>(w.step_count() - s0);
   const double nf = static_cast<double>(w.grains().n_free);
   state.counters["particle_steps_per_second"] =
@@ -141,6 +194,10 @@ void run_bench(benchmark::State& state, std::size_t n, Integrator integ, double 
   state.counters["rebuilds_per_1000_steps"] = 1000.0 * static_cast<double>(w.rebuilds() - r0) / steps;
   state.counters["pressure"] = contact_pressure(w);
   state.counters["max_overlap"] = w.max_overlap_seen();
+  if (std::getenv("CB_DIGEST"))
+    std::fprintf(stderr, "digest n=%zu %s steps=%.0f %016llx\n", w.grains().size(),
+                 integ == Integrator::Gear ? "gear" : "verlet", steps,
+                 static_cast<unsigned long long>(digest(w)));
 }
 
 void BM_Step(benchmark::State& state) {
@@ -182,6 +239,13 @@ BENCHMARK(BM_Packing)->Arg(1500)->Arg(15700)->Iterations(1)->Unit(benchmark::kSe
 BENCHMARK(BM_Step)
     ->ArgNames({"n", "verlet", "skin"})
     ->ArgsProduct({{1500, 3100, 8000, 15700}, {0, 1}, {0}})
+    ->Unit(benchmark::kMillisecond);
+// Fixed work for instruction counts (callgrind), n = 3100: run with --benchmark_filter=BM_Profile.
+BENCHMARK(BM_Step)
+    ->Name("BM_Profile")
+    ->ArgNames({"n", "verlet", "skin"})
+    ->ArgsProduct({{3100}, {0, 1}, {0}})
+    ->Iterations(1000)
     ->Unit(benchmark::kMillisecond);
 // Skin scan (run with --benchmark_filter=BM_SkinScan).
 BENCHMARK(BM_Step)
