@@ -48,14 +48,15 @@ struct LinearSpringDashpot {
   // `sliding` is set when the Coulomb cap was reached.
   inline double tangential(double& ut, double vt, double dt, double fn, bool& sliding) const {
     ut += vt * dt;
-    double ft = -kt * ut;
+    const double f = -kt * ut;
     const double cap = mu * fn;
-    sliding = false;
-    if (std::fabs(ft) > cap) {
-      ft = std::copysign(cap, ft);
-      ut = -ft / kt;
-      sliding = true;
-    }
+    // Branch-free on purpose: in a dense flow a third of the contacts slide, at random, and a
+    // mispredicted branch costs more than the division. Same values as
+    // `if (|f| > cap) { ft = copysign(cap, f); ut = -ft / kt; }`, zeros' signs included.
+    sliding = std::fabs(f) > cap;
+    const double ft = f > cap ? cap : (f < -cap ? -cap : f);
+    const double ut_capped = -ft / kt;
+    ut = sliding ? ut_capped : ut;
     return ft;
   }
 };

@@ -212,7 +212,6 @@ template <bool Friction> void World::pair_forces(double dt_history) {
   const double* __restrict r = g_.r.data();
   const double kn = law_.kn, dt = dt_history;
   double hmax = 0;
-  std::size_t kmax = 0;
   Pair* pairs = pairs_.data();
   const std::size_t np = pairs_.size();
   for (std::size_t k = 0; k < np; ++k) {
@@ -239,7 +238,7 @@ template <bool Friction> void World::pair_forces(double dt_history) {
     const double inv = 1.0 / dist;
     const double nx = dx * inv, ny = dy * inv;
     const double h = rs - dist;
-    if (h > hmax) { hmax = h; kmax = k; }
+    hmax = h > hmax ? h : hmax;
     const double dvx = vx[i] - vxj, dvy = vy[i] - vyj;
     const double hdot = dvx * nx + dvy * ny;
     const double fn = LinearSpringDashpot::normal(kn, p.gn, h, hdot);
@@ -267,7 +266,6 @@ template <bool Friction> void World::pair_forces(double dt_history) {
     fy[j] += Gy;
   }
   max_overlap_step_ = hmax;
-  max_overlap_pair_ = kmax;
 }
 
 void World::compute_forces(bool advance_history) {
@@ -436,7 +434,15 @@ void World::check_overlap() {
   const double rel = max_overlap_step_ / d_mean_;
   max_overlap_seen_ = std::max(max_overlap_seen_, rel);
   if (!(rel <= cfg_.max_overlap)) {
-    const Pair& p = pairs_[max_overlap_pair_];
+    // Only now find the pair: the pair loop keeps the largest overlap, not where it was.
+    std::size_t kmax = 0;
+    double hmax = -1;
+    for (std::size_t k = 0; k < pairs_.size(); ++k)
+      if (pairs_[k].touching) {
+        const double h = geometry(pairs_[k]).h;
+        if (!(h <= hmax)) { hmax = h; kmax = k; }
+      }
+    const Pair& p = pairs_[kmax];
     std::ostringstream os;
     os << "blow-up at step " << step_ << ": overlap " << rel << " d between grains " << g_.id[p.i]
        << " and " << g_.id[p.j] << " exceeds run.max_overlap = " << cfg_.max_overlap

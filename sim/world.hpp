@@ -193,10 +193,10 @@ private:
   std::vector<std::uint8_t> image_inverse_;
   double zeta_ = 0;
   std::vector<Pair> pairs_;
+  std::vector<std::uint32_t> touching_; // scratch of pair_forces: indices of touching pairs
   std::vector<double> x_at_build_, y_at_build_;
   double dt_ = 0, time_ = 0, tc_min_ = 0, d_mean_ = 1, cutoff_pad_ = 0;
   double max_overlap_step_ = 0, max_overlap_seen_ = 0;
-  std::size_t max_overlap_pair_ = 0;
   std::uint64_t step_ = 0, rebuilds_ = 0;
   bool need_rebuild_ = true;
   bool forces_valid_ = false; // accelerations of the current state are known
