@@ -1,4 +1,7 @@
-# Google Benchmark programs: not tests, never run by ctest. See tests/bench/RESULTS.md.
+# Benchmarks, not tests: built, never run by ctest. See tests/bench/RESULTS.md.
 find_package(benchmark REQUIRED)
 add_executable(couette_bench couette_bench.cpp)
 target_link_libraries(couette_bench PRIVATE couette_sim benchmark::benchmark)
+add_executable(couette_bench_render bench_render.cpp)
+target_link_libraries(couette_bench_render PRIVATE couette_render benchmark::benchmark)
+target_include_directories(couette_bench_render PRIVATE ${PROJECT_SOURCE_DIR})
