@@ -9,12 +9,6 @@
 namespace couette {
 
 namespace {
-struct Point {
-  double x, y;
-  std::uint32_t src;
-  std::uint8_t image;
-};
-
 // Distance from p to the half-line from the origin along angle a.
 double distance_to_ray(double px, double py, double a) {
   const double ux = std::cos(a), uy = std::sin(a);
@@ -23,26 +17,31 @@ double distance_to_ray(double px, double py, double a) {
   return std::abs(px * uy - py * ux);
 }
 
+// A uniform grid over the points, filled by a counting sort (O(n)); the buffers are the
+// world's scratch, so that a rebuild allocates nothing once they have grown.
 struct Grid {
   double x0 = 0, y0 = 0, cs = 1;
   int nx = 1, ny = 1;
-  std::vector<std::uint32_t> start, order;
+  std::vector<std::uint32_t>& start;
+  std::vector<std::uint32_t>& order;
 
   int cell_x(double x) const { return std::clamp(static_cast<int>((x - x0) / cs), 0, nx - 1); }
   int cell_y(double y) const { return std::clamp(static_cast<int>((y - y0) / cs), 0, ny - 1); }
 
-  void build(const std::vector<Point>& pts, double cutoff) {
+  void build(const std::vector<double>& px, const std::vector<double>& py, double cutoff,
+             std::vector<std::uint32_t>& cell, std::vector<std::uint32_t>& fill) {
+    const std::size_t np = px.size();
     double xmin = 1e300, xmax = -1e300, ymin = 1e300, ymax = -1e300;
-    for (const auto& p : pts) {
-      xmin = std::min(xmin, p.x); xmax = std::max(xmax, p.x);
-      ymin = std::min(ymin, p.y); ymax = std::max(ymax, p.y);
+    for (std::size_t k = 0; k < np; ++k) {
+      xmin = std::min(xmin, px[k]); xmax = std::max(xmax, px[k]);
+      ymin = std::min(ymin, py[k]); ymax = std::max(ymax, py[k]);
     }
-    if (pts.empty()) xmin = xmax = ymin = ymax = 0;
+    if (np == 0) xmin = xmax = ymin = ymax = 0;
     x0 = xmin; y0 = ymin;
     cs = cutoff;
     // Keep the cell count proportional to the number of grains: a dilute or very elongated
     // scene gets larger cells rather than a grid that costs more than the grains.
-    const double cap = 4.0 * static_cast<double>(pts.size()) + 1024.0;
+    const double cap = 4.0 * static_cast<double>(np) + 1024.0;
     for (;;) {
       const double fx = std::floor((xmax - xmin) / cs) + 1, fy = std::floor((ymax - ymin) / cs) + 1;
       if (fx * fy <= cap) { nx = static_cast<int>(fx); ny = static_cast<int>(fy); break; }
@@ -50,15 +49,15 @@ struct Grid {
     }
     const std::size_t nc = static_cast<std::size_t>(nx) * ny;
     start.assign(nc + 1, 0);
-    std::vector<std::uint32_t> cell(pts.size());
-    for (std::size_t k = 0; k < pts.size(); ++k) {
-      cell[k] = static_cast<std::uint32_t>(cell_y(pts[k].y) * nx + cell_x(pts[k].x));
+    cell.resize(np);
+    for (std::size_t k = 0; k < np; ++k) {
+      cell[k] = static_cast<std::uint32_t>(cell_y(py[k]) * nx + cell_x(px[k]));
       ++start[cell[k] + 1];
     }
     std::partial_sum(start.begin(), start.end(), start.begin());
-    order.resize(pts.size());
-    std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
-    for (std::size_t k = 0; k < pts.size(); ++k) order[fill[cell[k]]++] = static_cast<std::uint32_t>(k);
+    order.resize(np);
+    fill.assign(start.begin(), start.end() - 1);
+    for (std::size_t k = 0; k < np; ++k) order[fill[cell[k]]++] = static_cast<std::uint32_t>(k);
   }
 };
 } // namespace
@@ -137,80 +136,95 @@ void World::rebuild() {
   const double skin = cfg_.skin * d_mean_;
   const double cutoff = 2 * rmax + skin;
 
-  std::vector<Point> pts;
-  pts.reserve(n + n / 4);
-  for (std::size_t i = 0; i < n; ++i) pts.push_back({g_.x[i], g_.y[i], static_cast<std::uint32_t>(i), 0});
+  // Points of the grid: the grains, then ghost copies of the grains near an edge, placed where
+  // their images stand beyond the opposite edge: the cell list then finds seam pairs like any
+  // other, in O(n).
+  RebuildScratch& sc = scratch_;
+  std::vector<double>& px = sc.px;
+  std::vector<double>& py = sc.py;
+  std::vector<std::uint32_t>& src = sc.src;
+  std::vector<std::uint8_t>& img = sc.image;
+  px.assign(g_.x.begin(), g_.x.end());
+  py.assign(g_.y.begin(), g_.y.end());
+  src.resize(n);
+  std::iota(src.begin(), src.end(), 0u);
+  img.assign(n, 0);
+  auto add_ghost = [&](std::size_t i, int idx) {
+    double qx = g_.x[i], qy = g_.y[i];
+    images_[idx].apply(qx, qy);
+    px.push_back(qx);
+    py.push_back(qy);
+    src.push_back(static_cast<std::uint32_t>(i));
+    img.push_back(static_cast<std::uint8_t>(idx));
+  };
   if (dom_.periodic()) {
-    // Ghost copies of the grains near an edge, placed where their images stand beyond the
-    // opposite edge: the cell list then finds seam pairs like any other, in O(n).
     for (std::size_t i = 0; i < n; ++i) {
-      const double px = g_.x[i], py = g_.y[i];
+      const double gx = g_.x[i], gy = g_.y[i];
       if (dom_.kind == Domain::Kind::PeriodicBox) {
-        const int sx = px < cutoff ? 1 : (px > dom_.Lx - cutoff ? -1 : 0);
-        const int sy = py < cutoff ? 1 : (py > dom_.Ly - cutoff ? -1 : 0);
+        const int sx = gx < cutoff ? 1 : (gx > dom_.Lx - cutoff ? -1 : 0);
+        const int sy = gy < cutoff ? 1 : (gy > dom_.Ly - cutoff ? -1 : 0);
+        if (!sx && !sy) continue;
         for (int kx = -1; kx <= 1; ++kx)
           for (int ky = -1; ky <= 1; ++ky) {
             if ((!kx && !ky) || (kx && kx != sx) || (ky && ky != sy)) continue;
-            const int idx = Domain::box_image_index(kx, ky);
-            Point q{px, py, static_cast<std::uint32_t>(i), static_cast<std::uint8_t>(idx)};
-            images_[idx].apply(q.x, q.y);
-            pts.push_back(q);
+            add_ghost(i, Domain::box_image_index(kx, ky));
           }
       } else {
-        for (std::uint8_t k : {std::uint8_t{1}, std::uint8_t{2}}) {
+        for (int k : {1, 2}) {
           // Image 1 (rotation by +Theta) of a grain near the edge theta = 0 stands beyond
           // theta = Theta, and image 2 of one near theta = Theta stands below 0.
           const double edge = k == 1 ? 0.0 : dom_.theta;
-          if (distance_to_ray(px, py, edge) >= cutoff) continue;
-          Point q{px, py, static_cast<std::uint32_t>(i), k};
-          images_[k].apply(q.x, q.y);
-          pts.push_back(q);
+          if (distance_to_ray(gx, gy, edge) >= cutoff) continue;
+          add_ghost(i, k);
         }
       }
     }
   }
 
-  Grid grid;
-  grid.build(pts, cutoff);
+  Grid grid{0, 0, 1, 1, 1, sc.cell_start, sc.order};
+  grid.build(px, py, cutoff, sc.cell, sc.cell_fill);
 
   // Old pairs are sorted by i: index them so each new pair finds its history in a few probes.
-  std::vector<std::uint32_t> old_start(nf + 1, 0);
+  std::vector<std::uint32_t>& old_start = sc.old_start;
+  old_start.assign(nf + 1, 0);
   for (const auto& p : pairs_) if (p.i < nf) ++old_start[p.i + 1];
   std::partial_sum(old_start.begin(), old_start.end(), old_start.begin());
 
-  std::vector<Pair> fresh;
+  std::vector<Pair>& fresh = sc.fresh;
+  fresh.clear();
   fresh.reserve(pairs_.size() + n);
   const double kn = cfg_.material.kn();
-  std::vector<std::uint32_t> found;
+  std::vector<std::uint32_t>& found = sc.found;
+  const double* __restrict r = g_.r.data();
   for (std::uint32_t i = 0; i < nf; ++i) {
-    const double xi = g_.x[i], yi = g_.y[i], ri = g_.r[i];
+    const double xi = g_.x[i], yi = g_.y[i], ri = r[i];
     const int cx = grid.cell_x(xi), cy = grid.cell_y(yi);
     found.clear();
     for (int yy = std::max(cy - 1, 0); yy <= std::min(cy + 1, grid.ny - 1); ++yy)
       for (int xx = std::max(cx - 1, 0); xx <= std::min(cx + 1, grid.nx - 1); ++xx) {
         const std::size_t c = static_cast<std::size_t>(yy) * grid.nx + xx;
         for (std::uint32_t q = grid.start[c]; q < grid.start[c + 1]; ++q) {
-          const Point& pt = pts[grid.order[q]];
-          if (pt.src <= i) continue; // each pair once, owned by its smaller (always free) index
-          const double dx = pt.x - xi, dy = pt.y - yi, rc = ri + g_.r[pt.src] + skin;
-          if (dx * dx + dy * dy < rc * rc) found.push_back(grid.order[q]);
+          const std::uint32_t pt = grid.order[q];
+          const std::uint32_t s = src[pt];
+          if (s <= i) continue; // each pair once, owned by its smaller (always free) index
+          const double dx = px[pt] - xi, dy = py[pt] - yi, rc = ri + r[s] + skin;
+          if (dx * dx + dy * dy < rc * rc) found.push_back(pt);
         }
       }
     // Visit partners in index order: the pair list, hence the force sums, do not depend on
     // how the cells happened to be laid out.
     std::sort(found.begin(), found.end(), [&](std::uint32_t a, std::uint32_t b) {
-      return pts[a].src != pts[b].src ? pts[a].src < pts[b].src : pts[a].image < pts[b].image;
+      return src[a] != src[b] ? src[a] < src[b] : img[a] < img[b];
     });
     for (std::uint32_t q : found) {
-      const Point& pt = pts[q];
       Pair p{};
       p.i = i;
-      p.j = pt.src;
-      p.image = pt.image;
-      const double mij = 1.0 / (g_.inv_m[i] + g_.inv_m[pt.src]);
+      p.j = src[q];
+      p.image = img[q];
+      const double mij = 1.0 / (g_.inv_m[i] + g_.inv_m[p.j]);
       p.gn = 2.0 * zeta_ * std::sqrt(mij * kn);
       for (std::uint32_t o = old_start[i]; o < old_start[i + 1]; ++o)
-        if (pairs_[o].j == pt.src) {
+        if (pairs_[o].j == p.j) {
           const Pair& old = pairs_[o];
           p.touching = old.touching;
           p.sliding = old.sliding;
@@ -223,8 +237,8 @@ void World::rebuild() {
     }
   }
   pairs_.swap(fresh);
-  x_at_build_ = g_.x;
-  y_at_build_ = g_.y;
+  x_at_build_.assign(g_.x.begin(), g_.x.end());
+  y_at_build_.assign(g_.y.begin(), g_.y.end());
   ++rebuilds_;
   need_rebuild_ = false;
 }

@@ -193,8 +193,18 @@ private:
   std::vector<std::uint8_t> image_inverse_;
   double zeta_ = 0;
   std::vector<Pair> pairs_;
-  std::vector<std::uint32_t> touching_; // scratch of pair_forces: indices of touching pairs
   std::vector<double> x_at_build_, y_at_build_;
+  // Working buffers of rebuild(), kept between rebuilds so that a rebuild allocates nothing
+  // once they have grown. Not state: a checkpoint need not save them.
+  struct RebuildScratch {
+    std::vector<double> px, py;             // grains and their ghost images
+    std::vector<std::uint32_t> src;         // grain of each point
+    std::vector<std::uint8_t> image;        // image index of each point
+    std::vector<std::uint32_t> cell, cell_start, cell_fill, order; // counting sort by cell
+    std::vector<std::uint32_t> old_start;   // old pairs of grain i: [old_start[i], old_start[i+1])
+    std::vector<std::uint32_t> found;       // candidates of one grain
+    std::vector<Pair> fresh;                // the new list, swapped with pairs_
+  } scratch_;
   double dt_ = 0, time_ = 0, tc_min_ = 0, d_mean_ = 1, cutoff_pad_ = 0;
   double max_overlap_step_ = 0, max_overlap_seen_ = 0;
   std::uint64_t step_ = 0, rebuilds_ = 0;

@@ -244,7 +244,7 @@ BENCHMARK(BM_Step)
 BENCHMARK(BM_Step)
     ->Name("BM_Profile")
     ->ArgNames({"n", "verlet", "skin"})
-    ->ArgsProduct({{3100}, {0, 1}, {0}})
+    ->ArgsProduct({{3100}, {0, 1}, {0, 10}})
     ->Iterations(1000)
     ->Unit(benchmark::kMillisecond);
 // Skin scan (run with --benchmark_filter=BM_SkinScan).
