@@ -44,7 +44,7 @@ const std::vector<SceneKey>& scene_schema() {
       {"run.dt_over_tc", 0.02, "time step over the smallest contact time; at most the integrator's stability limit"},
       {"run.steps", 0LL, "number of steps (0: use run.time, or the scene's own default)"},
       {"run.time", 0.0, "simulated time to run (used when run.steps is 0)"},
-      {"run.skin", 0.3, "Verlet skin of the neighbour list, in mean diameters (> 0)"},
+      {"run.skin", 0.1, "Verlet skin of the neighbour list, in mean diameters (> 0)"},
       {"run.max_overlap", 0.1, "blow-up threshold: largest overlap over mean diameter, in (0, 1]"},
       {"run.sort_every", 50LL, "renumber grains along the cells every this many neighbour rebuilds (0: never)"},
       {"output.dir", S("out"), "output folder (overridden by --out)"},

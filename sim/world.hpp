@@ -92,7 +92,7 @@ struct WorldConfig {
   Integrator integrator = Integrator::Gear;
   double dt = 0;          // if 0: dt_over_tc * smallest contact time
   double dt_over_tc = 0.02;
-  double skin = 0.3;      // Verlet skin, in mean diameters
+  double skin = 0.1;      // Verlet skin, in mean diameters (0.1: fastest in couette_bench, see tests/bench/RESULTS.md)
   double max_overlap = 0.1; // blow-up threshold: overlap over mean diameter
   int sort_every = 50;    // renumber grains along the cells every this many rebuilds (0: never)
 };

@@ -251,7 +251,7 @@ BENCHMARK(BM_Step)
 BENCHMARK(BM_Step)
     ->Name("BM_SkinScan")
     ->ArgNames({"n", "verlet", "skin"})
-    ->ArgsProduct({{8000}, {0}, {10, 15, 20, 25, 30, 40, 50}})
+    ->ArgsProduct({{8000}, {0, 1}, {5, 10, 15, 20, 30, 50}})
     ->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();
