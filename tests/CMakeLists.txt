@@ -30,7 +30,8 @@ target_link_libraries(couette_gen_regression PRIVATE couette_sim)
 add_executable(couette_render_tests test_render.cpp test_headless.cpp)
 target_link_libraries(couette_render_tests PRIVATE couette_app GTest::gtest GTest::gtest_main)
 target_include_directories(couette_render_tests PRIVATE ${PROJECT_SOURCE_DIR})
-gtest_discover_tests(couette_render_tests DISCOVERY_TIMEOUT 60)
+set(COUETTE_GL_TEST_ENV "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
+gtest_discover_tests(couette_render_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${COUETTE_GL_TEST_ENV}")
 
 # Preview pictures of synthetic snapshots, for looking at the output (not a test).
 add_executable(render_preview render_preview.cpp)
@@ -45,9 +46,12 @@ gtest_discover_tests(couette_simthread_tests DISCOVERY_TIMEOUT 60)
 
 add_subdirectory(bench)
 
-find_program(XVFB_RUN xvfb-run)
-if(XVFB_RUN)
-  add_test(NAME gui_screenshot_under_xvfb
-           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/gui_screenshot.sh $<TARGET_FILE:couette>
-                   ${PROJECT_SOURCE_DIR}/assets/scenes/collision.toml ${CMAKE_CURRENT_BINARY_DIR}/gui_screenshot.png)
-endif()
+# The real window under a virtual X server; scripts/install-deps.sh brings xvfb-run.
+find_program(XVFB_RUN xvfb-run REQUIRED)
+add_test(NAME gui_screenshot_under_xvfb
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/gui_screenshot.sh $<TARGET_FILE:couette>
+                 ${PROJECT_SOURCE_DIR}/assets/scenes/collision.toml ${CMAKE_CURRENT_BINARY_DIR}/gui_screenshot.png)
+# GLX loads and unloads its driver with dlopen/dlclose, so LeakSanitizer sees the driver's
+# allocations from an unloaded "<unknown module>" that no suppression can name: leak checking
+# is off for this one process; address and undefined-behaviour checks stay on.
+set_tests_properties(gui_screenshot_under_xvfb PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
