@@ -211,6 +211,12 @@ template <bool Friction> void World::pair_forces(double dt_history) {
   const double* __restrict w = g_.w.data();
   const double* __restrict r = g_.r.data();
   const double kn = law_.kn, dt = dt_history;
+  // A measurement (dt_history = 0: compute_forces(false)) reports fn, ft and sliding at the
+  // current state but must not touch the history (ut, and the reset of an opening contact): the
+  // state it sees is not the one the step evaluated (Gear's corrected positions, Verlet's
+  // full-step velocities), so a Coulomb cap or an opening seen here is not the dynamics'.
+  const bool advance = dt_history > 0;
+  const double fn_floor = cfg_.clip_normal ? 0.0 : -std::numeric_limits<double>::infinity();
   double hmax = 0;
   Pair* pairs = pairs_.data();
   const std::size_t np = pairs_.size();
@@ -229,8 +235,12 @@ template <bool Friction> void World::pair_forces(double dt_history) {
     if (d2 >= rs * rs) {
       if (p.touching) {
         // A contact that opens forgets its history: the next touch starts from ut = 0.
-        p.touching = p.sliding = false;
-        p.ut = p.fn = p.ft = 0;
+        p.sliding = false;
+        p.fn = p.ft = 0;
+        if (advance) {
+          p.touching = false;
+          p.ut = 0;
+        }
       }
       continue;
     }
@@ -241,7 +251,7 @@ template <bool Friction> void World::pair_forces(double dt_history) {
     hmax = h > hmax ? h : hmax;
     const double dvx = vx[i] - vxj, dvy = vy[i] - vyj;
     const double hdot = dvx * nx + dvy * ny;
-    const double fn = LinearSpringDashpot::normal(kn, p.gn, h, hdot);
+    const double fn = LinearSpringDashpot::normal(kn, p.gn, h, hdot, fn_floor);
     double Fx = -fn * nx, Fy = -fn * ny;
     p.touching = true;
     p.fn = fn;
@@ -250,7 +260,9 @@ template <bool Friction> void World::pair_forces(double dt_history) {
       // Velocity of i's contact point relative to j's, along t = n rotated by +90 degrees.
       const double vt = -dvx * ny + dvy * nx + w[i] * bi + w[j] * bj;
       bool sliding;
-      const double ft = law_.tangential(p.ut, vt, dt, fn, sliding);
+      double ut = p.ut;
+      const double ft = law_.tangential(ut, vt, dt, fn, sliding);
+      if (advance) p.ut = ut;
       p.sliding = sliding;
       p.ft = ft;
       Fx -= ft * ny;
@@ -276,6 +288,11 @@ void World::compute_forces(bool advance_history) {
   std::fill(g_.tq.begin(), g_.tq.end(), 0.0);
   if (law_.mu > 0) pair_forces<true>(dth);
   else pair_forces<false>(dth);
+  if (cfg_.gravity_x != 0 || cfg_.gravity_y != 0)
+    for (std::size_t i = 0; i < g_.n_free; ++i) {
+      g_.fx[i] += g_.m[i] * cfg_.gravity_x;
+      g_.fy[i] += g_.m[i] * cfg_.gravity_y;
+    }
   if (walls_.present) measure_walls();
 }
 
