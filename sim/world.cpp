@@ -218,7 +218,6 @@ template <bool Friction> void World::pair_forces(double dt_history) {
   const bool advance = dt_history > 0;
   const double fn_floor = cfg_.clip_normal ? 0.0 : -std::numeric_limits<double>::infinity();
   double hmax = 0;
-  std::size_t kmax = 0;
   Pair* pairs = pairs_.data();
   const std::size_t np = pairs_.size();
   for (std::size_t k = 0; k < np; ++k) {
@@ -249,7 +248,7 @@ template <bool Friction> void World::pair_forces(double dt_history) {
     const double inv = 1.0 / dist;
     const double nx = dx * inv, ny = dy * inv;
     const double h = rs - dist;
-    if (h > hmax) { hmax = h; kmax = k; }
+    hmax = h > hmax ? h : hmax;
     const double dvx = vx[i] - vxj, dvy = vy[i] - vyj;
     const double hdot = dvx * nx + dvy * ny;
     const double fn = LinearSpringDashpot::normal(kn, p.gn, h, hdot, fn_floor);
@@ -279,7 +278,6 @@ template <bool Friction> void World::pair_forces(double dt_history) {
     fy[j] += Gy;
   }
   max_overlap_step_ = hmax;
-  max_overlap_pair_ = kmax;
 }
 
 void World::compute_forces(bool advance_history) {
@@ -348,11 +346,15 @@ void World::predict() {
   double* __restrict wa = g_.wa.data();
   const double* __restrict x0 = x_at_build_.data();
   const double* __restrict y0 = y_at_build_.data();
+  // The loops below are vectorised (SSE2 in a plain build): `omp simd` (-fopenmp-simd, no
+  // OpenMP runtime) allows the reordering of the max and sum reductions only, which changes no
+  // state: the max is exact in any order, and the sum in correct() is only a health check.
   double disp2 = 0;
   if (cfg_.integrator == Integrator::Gear) {
     const double* __restrict bx = g_.bx.data();
     const double* __restrict by = g_.by.data();
     const double* __restrict wb = g_.wb.data();
+#pragma omp simd reduction(max : disp2)
     for (std::size_t i = 0; i < n; ++i) {
       x[i] += vx[i] * dt + ax[i] * dt2 + bx[i] * dt3;
       y[i] += vy[i] * dt + ay[i] * dt2 + by[i] * dt3;
@@ -364,11 +366,13 @@ void World::predict() {
       w[i] += wa[i] * dt + wb[i] * dt2;
       wa[i] += wb[i] * dt;
       const double ddx = x[i] - x0[i], ddy = y[i] - y0[i];
-      disp2 = std::max(disp2, ddx * ddx + ddy * ddy);
+      const double d2 = ddx * ddx + ddy * ddy;
+      disp2 = d2 > disp2 ? d2 : disp2;
     }
   } else {
     // Velocity Verlet, first half kick and drift; the dashpot then sees the half-step velocity.
     const double h = dt / 2;
+#pragma omp simd reduction(max : disp2)
     for (std::size_t i = 0; i < n; ++i) {
       vx[i] += ax[i] * h;
       vy[i] += ay[i] * h;
@@ -377,7 +381,8 @@ void World::predict() {
       w[i] += wa[i] * h;
       th[i] += w[i] * dt;
       const double ddx = x[i] - x0[i], ddy = y[i] - y0[i];
-      disp2 = std::max(disp2, ddx * ddx + ddy * ddy);
+      const double d2 = ddx * ddx + ddy * ddy;
+      disp2 = d2 > disp2 ? d2 : disp2;
     }
   }
   const double half_skin = 0.5 * cfg_.skin * d_mean_;
@@ -409,6 +414,7 @@ void World::correct() {
     double* __restrict by = g_.by.data();
     double* __restrict wb = g_.wb.data();
     const double c0 = dt * dt / 12, c1 = 5.0 * dt / 12, c3 = 1.0 / dt;
+#pragma omp simd reduction(+ : check)
     for (std::size_t i = 0; i < n; ++i) {
       const double dax = fx[i] * im[i] - ax[i];
       const double day = fy[i] * im[i] - ay[i];
@@ -429,6 +435,7 @@ void World::correct() {
     }
   } else {
     const double h = dt / 2;
+#pragma omp simd reduction(+ : check)
     for (std::size_t i = 0; i < n; ++i) {
       ax[i] = fx[i] * im[i];
       ay[i] = fy[i] * im[i];
@@ -465,7 +472,15 @@ void World::check_overlap() {
   const double rel = max_overlap_step_ / d_mean_;
   max_overlap_seen_ = std::max(max_overlap_seen_, rel);
   if (!(rel <= cfg_.max_overlap)) {
-    const Pair& p = pairs_[max_overlap_pair_];
+    // Only now find the pair: the pair loop keeps the largest overlap, not where it was.
+    std::size_t kmax = 0;
+    double hmax = -1;
+    for (std::size_t k = 0; k < pairs_.size(); ++k)
+      if (pairs_[k].touching) {
+        const double h = geometry(pairs_[k]).h;
+        if (!(h <= hmax)) { hmax = h; kmax = k; }
+      }
+    const Pair& p = pairs_[kmax];
     std::ostringstream os;
     os << "blow-up at step " << step_ << ": overlap " << rel << " d between grains " << g_.id[p.i]
        << " and " << g_.id[p.j] << " exceeds run.max_overlap = " << cfg_.max_overlap

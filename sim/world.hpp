@@ -92,7 +92,7 @@ struct WorldConfig {
   Integrator integrator = Integrator::Gear;
   double dt = 0;          // if 0: dt_over_tc * smallest contact time
   double dt_over_tc = 0.02;
-  double skin = 0.3;      // Verlet skin, in mean diameters
+  double skin = 0.1;      // Verlet skin, in mean diameters (0.1: fastest in couette_bench, see tests/bench/RESULTS.md)
   double max_overlap = 0.1; // blow-up threshold: overlap over mean diameter
   int sort_every = 50;    // renumber grains along the cells every this many rebuilds (0: never)
   // Tests of the bare law: false lets Fn go negative (the unclipped spring-dashpot, which
@@ -205,9 +205,19 @@ private:
   std::vector<std::uint32_t> outer_pairs_;     // indices in pairs_ of pairs with an outer wall grain
   std::uint64_t outer_pairs_rebuild_ = ~0ull;  // rebuild count that list was made for
   std::vector<double> x_at_build_, y_at_build_;
+  // Working buffers of rebuild(), kept between rebuilds so that a rebuild allocates nothing
+  // once they have grown. Not state: a checkpoint need not save them.
+  struct RebuildScratch {
+    std::vector<double> px, py;             // grains and their ghost images
+    std::vector<std::uint32_t> src;         // grain of each point
+    std::vector<std::uint8_t> image;        // image index of each point
+    std::vector<std::uint32_t> cell, cell_start, cell_fill, order; // counting sort by cell
+    std::vector<std::uint32_t> old_start;   // old pairs of grain i: [old_start[i], old_start[i+1])
+    std::vector<std::uint32_t> found;       // candidates of one grain
+    std::vector<Pair> fresh;                // the new list, swapped with pairs_
+  } scratch_;
   double dt_ = 0, time_ = 0, tc_min_ = 0, d_mean_ = 1, cutoff_pad_ = 0;
   double max_overlap_step_ = 0, max_overlap_seen_ = 0;
-  std::size_t max_overlap_pair_ = 0;
   std::uint64_t step_ = 0, rebuilds_ = 0;
   bool need_rebuild_ = true;
   bool forces_valid_ = false; // accelerations of the current state are known
