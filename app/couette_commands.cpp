@@ -382,12 +382,20 @@ int couette_sweep(const CouetteOptions& o) {
     pre = json{{"from", k == 0 ? pre.value("from", std::string()) : (out / ("V_" + fmt_V(V[k - 1])) / "final.ckpt").string()}};
     const json& j = res.summary;
     auto g = [&](const char* key) { return j.contains(key) && j[key].is_number() ? j[key].get<double>() : 0.0; };
-    char row[512];
-    std::snprintf(row, sizeof row, "%s,%.8g,%.8g,%.8g,%.8g,%.8g,%.8g,%.8g,%.8g,%.8g,%.8g,%.8g,%d,%d,%s\n", fmt_V(V[k]).c_str(),
-                  g("S"), g("S_profile"), g("V_plus"), g("S_predicted"), g("lambda_loc"), g("lambda_in"), g("R_o_mean"),
-                  g("mu_min"), g("b"), g("nu_max"), g("a"), j.contains("fit") ? j["fit"]["points"].get<int>() : 0,
-                  static_cast<int>(g("samples")), j["status"] == "ok" ? "ok" : "error");
-    table += row;
+    // Empty field where the summary has null (no fit, no crossing of V/10).
+    auto field = [&](const char* key) -> std::string {
+      if (!j.contains(key) || !j[key].is_number()) return "";
+      char b[32];
+      std::snprintf(b, sizeof b, "%.8g", j[key].get<double>());
+      return b;
+    };
+    std::ostringstream row;
+    row << fmt_V(V[k]);
+    for (const char* key : {"S", "S_profile", "V_plus", "S_predicted", "lambda_loc", "lambda_in", "R_o_mean", "mu_min", "b", "nu_max", "a"})
+      row << ',' << field(key);
+    row << ',' << (j.contains("fit") ? j["fit"]["points"].get<int>() : 0) << ',' << static_cast<int>(g("samples")) << ','
+        << (j["status"] == "ok" ? "ok" : "error") << '\n';
+    table += row.str();
     write_text_atomic((out / "sweep.csv").string(), table);
     runs.push_back({{"V_theta", V[k]}, {"dir", dir.string()}, {"S", g("S")}, {"status", j["status"]}});
     if (res.code != kExitOk) {

@@ -136,6 +136,9 @@ std::string CheckpointIO::serialize(const World& w, const Checkpoint& info) {
   out.pod(c.skin);
   out.pod(c.max_overlap);
   out.pod(static_cast<std::int32_t>(c.sort_every));
+  out.pod(c.clip_normal);
+  out.pod(c.gravity_x);
+  out.pod(c.gravity_y);
   const Walls& wl = w.walls_;
   out.pod(wl.present);
   out.pod(wl.Ri);
@@ -174,7 +177,6 @@ std::string CheckpointIO::serialize(const World& w, const Checkpoint& info) {
   out.pod(w.cutoff_pad_);
   out.pod(w.max_overlap_step_);
   out.pod(w.max_overlap_seen_);
-  out.pod<std::uint64_t>(w.max_overlap_pair_);
   out.pod(w.step_);
   out.pod(w.rebuilds_);
   out.pod(w.need_rebuild_);
@@ -240,6 +242,9 @@ World CheckpointIO::deserialize(const std::string& bytes, const std::string& nam
   c.skin = in.pod<double>("config");
   c.max_overlap = in.pod<double>("config");
   c.sort_every = in.pod<std::int32_t>("config");
+  c.clip_normal = in.pod<bool>("config");
+  c.gravity_x = in.pod<double>("config");
+  c.gravity_y = in.pod<double>("config");
   Walls wl;
   wl.present = in.pod<bool>("walls");
   wl.Ri = in.pod<double>("walls");
@@ -275,7 +280,6 @@ World CheckpointIO::deserialize(const std::string& bytes, const std::string& nam
   const double dt = in.pod<double>("state"), time = in.pod<double>("state"), tc = in.pod<double>("state");
   const double dmean = in.pod<double>("state"), pad = in.pod<double>("state");
   const double mo_step = in.pod<double>("state"), mo_seen = in.pod<double>("state");
-  const auto mo_pair = in.pod<std::uint64_t>("state");
   const auto step = in.pod<std::uint64_t>("state"), rebuilds = in.pod<std::uint64_t>("state");
   const bool need_rebuild = in.pod<bool>("state"), forces_valid = in.pod<bool>("state");
   if (in.pos != in.end) throw CheckpointError(name + ": checkpoint is corrupt (trailing data)");
@@ -297,7 +301,6 @@ World CheckpointIO::deserialize(const std::string& bytes, const std::string& nam
   w.cutoff_pad_ = pad;
   w.max_overlap_step_ = mo_step;
   w.max_overlap_seen_ = mo_seen;
-  w.max_overlap_pair_ = mo_pair;
   w.step_ = step;
   w.rebuilds_ = rebuilds;
   w.need_rebuild_ = need_rebuild;

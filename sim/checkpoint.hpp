@@ -18,7 +18,8 @@ struct CheckpointError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-inline constexpr std::uint32_t kCheckpointVersion = 1;
+// 2: WorldConfig's clip_normal and gravity; no max-overlap pair index.
+inline constexpr std::uint32_t kCheckpointVersion = 2;
 
 struct Checkpoint {
   Scene scene;          // the scene the state was made with (source: the checkpoint path)

@@ -288,23 +288,27 @@ nlohmann::json write_shear_outputs(const std::string& dir, const ShearRun& run, 
   j["samples"] = run.profiles().samples();
   j["wall_travel"] = run.wall_travel();
   j["measured_wall_travel"] = std::max(0.0, run.wall_travel() - (run.params().fixed_steps ? 0.0 : run.params().transient_travel));
-  j["lambda_loc"] = a.lambda_loc;
-  j["mu_min"] = a.fit.mu.intercept;
-  j["b"] = a.fit.mu.slope;
-  j["nu_max"] = a.fit.nu.intercept;
-  j["a"] = -a.fit.nu.slope;
+  j["lambda_loc"] = a.lambda_loc >= 0 ? nlohmann::json(a.lambda_loc) : nlohmann::json(nullptr); // null: v never drops to V/10
+  // Fewer than 3 bins in the inertial zone (slow shear: I < 0.02 beyond the wall layers): no
+  // fit, and null rather than a number that looks like one.
+  const bool fitted = a.fit.mu.ok() && a.fit.nu.ok();
+  auto num_or_null = [&](double v) { return fitted ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  j["mu_min"] = num_or_null(a.fit.mu.intercept);
+  j["b"] = num_or_null(a.fit.mu.slope);
+  j["nu_max"] = num_or_null(a.fit.nu.intercept);
+  j["a"] = num_or_null(-a.fit.nu.slope);
   j["fit"] = {{"points", a.fit.points},
               {"I_range", {a.fit.I_min, a.fit.I_max}},
               {"r_range", {a.fit.r_min, a.fit.r_max}},
-              {"mu_min_err", a.fit.mu.intercept_err},
-              {"b_err", a.fit.mu.slope_err},
-              {"nu_max_err", a.fit.nu.intercept_err},
-              {"a_err", a.fit.nu.slope_err},
+              {"mu_min_err", num_or_null(a.fit.mu.intercept_err)},
+              {"b_err", num_or_null(a.fit.mu.slope_err)},
+              {"nu_max_err", num_or_null(a.fit.nu.intercept_err)},
+              {"a_err", num_or_null(a.fit.nu.slope_err)},
               {"layers_excluded", 5},
               {"I_above", 0.02},
               {"note", "bins of 0.5 d of a profile smoothed over 3 d: neighbouring points are correlated; errors are least-squares standard errors"}};
-  j["V_plus"] = a.V_plus;
-  j["S_predicted"] = a.S_predicted;
+  j["V_plus"] = num_or_null(a.V_plus);
+  j["S_predicted"] = num_or_null(a.S_predicted);
   j["lambda_in"] = a.lambda_in;
   j["profile_grain_samples_clipped"] = run.profiles().clipped();
   return j;
