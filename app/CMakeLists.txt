@@ -1,6 +1,6 @@
 # The simulation thread and the snapshot hand-off: no GL, so the ThreadSanitizer test links
 # only this and the core.
-add_library(couette_simthread STATIC sim_thread.cpp snapshot_fill.cpp)
+add_library(couette_simthread STATIC sim_thread.cpp snapshot_fill.cpp live_couette.cpp)
 target_link_libraries(couette_simthread PUBLIC couette_sim Threads::Threads)
 
 # Window (GLFW + ImGui) and headless recording: what `couette gui` and `couette run --frames`
@@ -16,3 +16,5 @@ target_link_libraries(couette_app PUBLIC couette_simthread couette_render couett
 
 add_executable(couette main.cpp couette_commands.cpp)
 target_link_libraries(couette PRIVATE couette_app couette_sim CLI11::CLI11)
+# The default command finds assets/scenes/couette_R25.toml here when not run from a checkout.
+target_compile_definitions(couette PRIVATE COUETTE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

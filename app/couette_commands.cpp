@@ -14,6 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "app/live_couette.hpp"
 #include "sim/annulus.hpp"
 #include "sim/builders.hpp"
 #include "sim/checkpoint.hpp"
@@ -116,6 +117,10 @@ struct Driver {
   std::string last_good; // serialized state of the last chunk that completed
   std::uint64_t checkpoint_every = 0, last_checkpoint = 0;
   std::string meta;
+  // Frames: frame() at the start and after every frame_every steps of the stage (chunks end
+  // there, so frames are evenly spaced in steps whatever the chunk size).
+  std::uint64_t frame_every = 0;
+  std::function<void()> frame;
 
   Checkpoint info() const { return Checkpoint{scene, meta}; }
 
@@ -125,11 +130,22 @@ struct Driver {
     last_checkpoint = s0;
     const std::uint64_t chunk = 200;
     last_good = CheckpointIO::serialize(w, info());
-    std::uint64_t chunks = 0;
+    std::uint64_t good_step = s0;
+    std::uint64_t next_frame = frame_every;
+    if (frame_every && frame) frame();
     while (!st.done()) {
-      st.advance(chunk);
-      // Every 25 chunks (5000 steps) a copy of the state stays in memory for a blow-up report.
-      if (++chunks % 25 == 0) last_good = CheckpointIO::serialize(w, info());
+      std::uint64_t n = chunk;
+      if (frame_every && frame) n = std::min(n, next_frame - (w.step_count() - s0));
+      st.advance(n);
+      if (frame_every && frame && w.step_count() - s0 >= next_frame) {
+        frame();
+        next_frame += frame_every;
+      }
+      // Every 5000 steps a copy of the state stays in memory for a blow-up report.
+      if (w.step_count() - good_step >= 5000) {
+        last_good = CheckpointIO::serialize(w, info());
+        good_step = w.step_count();
+      }
       const double el = since(t0);
       const double rate = el > 0 ? (w.step_count() - s0) / el : 0;
       const double f = st.fraction();
@@ -214,6 +230,17 @@ ShearOutcome shear(World& w, const Scene& scene, const CouetteOptions& o, const 
   std::ostringstream meta;
   meta << R"({"stage":"shear","V_theta":)" << scene.num("drive.V_theta") << "}";
   d.meta = meta.str();
+  Snapshot snap;
+  if (o.on_frame && o.frame_every) {
+    d.frame_every = o.frame_every;
+    d.frame = [&] {
+      fill_shear_snapshot(w, run, snap);
+      const double el = since(t0);
+      snap.steps_per_second = el > 0 ? double(w.step_count() - s0) / el : 0;
+      snap.particle_steps_per_second = snap.steps_per_second * double(w.grains().n_free);
+      o.on_frame(snap);
+    };
+  }
   ShearOutcome res;
   auto finish = [&](const std::string& status) {
     json j = base_summary(scene, w, since(t0), w.step_count() - s0);
@@ -266,6 +293,17 @@ World start_world(const CouetteOptions& o, const Scene& scene, const fs::path& o
     pre["from"] = o.from;
     return w;
   }
+  fs::path cache;
+  if (!o.cache_dir.empty()) {
+    cache = prepared_cache_path(scene, o.cache_dir);
+    std::string why;
+    if (auto c = load_prepared(scene, cache, &why)) {
+      pr.note("couette: prepared state from the cache " + cache.string());
+      pre["from"] = cache.string();
+      pre["from_cache"] = true;
+      return std::move(*c);
+    }
+  }
   AnnulusLayout lay;
   World w = build_annulus(scene, &lay);
   const auto t0 = Clock::now();
@@ -274,6 +312,14 @@ World start_world(const CouetteOptions& o, const Scene& scene, const fs::path& o
   pre["preparation"]["wall_seconds"] = since(t0);
   CheckpointIO::save(w, Checkpoint{scene, R"({"stage":"prepared"})"}, (out / "prepared.ckpt").string());
   pre["from"] = (out / "prepared.ckpt").string();
+  if (!cache.empty()) {
+    try {
+      save_prepared(w, scene, cache);
+      pre["cached_as"] = cache.string();
+    } catch (const std::exception& e) {
+      pr.note(std::string("couette: warning: cannot cache the prepared state: ") + e.what());
+    }
+  }
   return w;
 }
 

@@ -1,10 +1,14 @@
 #pragma once
 // The annular-cell commands of `couette`: prepare, run (from a checkpoint or after preparing),
 // sweep, compare-sectors. Parsing stays in main.cpp; these return the process exit code.
+#include <cstdint>
+#include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
 #include "sim/scene.hpp"
+#include "sim/snapshot.hpp"
 
 namespace couette::app {
 
@@ -22,6 +26,13 @@ struct CouetteOptions {
   std::string from;          // checkpoint to start from
   bool until_steady = false; // run the transient then the measurement of the SPEC
   std::vector<double> V;     // sweep values
+  // Prepared-state cache (app/live_couette.hpp): a run without --from loads the state from
+  // there when it matches the scene, and stores a fresh preparation there. Empty: no cache.
+  std::filesystem::path cache_dir;
+  // Frames of the shear: on_frame gets a snapshot (grains, S, profiles so far) at its start and
+  // every frame_every steps; it runs on the stepping thread, so it should hand the drawing off.
+  std::uint64_t frame_every = 0;
+  std::function<void(const Snapshot&)> on_frame;
 };
 
 Scene load_couette_scene(const CouetteOptions& o); // scene file + --set, validated

@@ -15,25 +15,21 @@
 #include <cstdio>
 #include <memory>
 #include <optional>
+#include <thread>
 
-#include "app/snapshot_fill.hpp"
+#include "app/live_couette.hpp"
+#include "app/sim_thread.hpp"
 #include "render/image_io.hpp"
 #include "render/offscreen.hpp"
 #include "render/plots.hpp"
-#include "sim/builders.hpp"
+#include "sim/checkpoint.hpp"
+#include "sim/scene.hpp"
 
 namespace couette {
 
 namespace fs = std::filesystem;
 
 namespace {
-
-World default_build(const Scene& s) {
-  const std::string t = s.type();
-  if (t == "box") return build_box(s);
-  if (t == "collision") return build_collision(s);
-  throw SceneError(s.source + ": scene.type \"" + t + "\" has no builder in this build yet");
-}
 
 std::vector<fs::path> list_scenes(const fs::path& dir) {
   std::vector<fs::path> out;
@@ -76,21 +72,38 @@ struct Ui {
   int screenshots = 0, movies = 0, checkpoints = 0;
 };
 
+// One scene running: its simulation thread and, for the annular cell, the protocol that the
+// thread drives (prepare or load, then shear and measure). The UI reaches `live` only through
+// tasks queued on the thread.
+struct Session {
+  Scene scene;
+  std::string name;
+  std::shared_ptr<app::LiveCouette> live;
+  std::unique_ptr<SimThread> sim;
+};
+
+// Labels the shortcuts in the controls, so the keys are discoverable where the buttons are.
+bool key_pressed(const ImGuiIO& io, int glfw_key) { return !io.WantCaptureKeyboard && ImGui::IsKeyPressed(glfw_key, false); }
+
 } // namespace
 
 int run_gui(const GuiOptions& opt) {
   try {
     // The scene and its world first: a bad scene is reported before any window appears.
     const std::vector<fs::path> scenes = list_scenes(opt.scenes_dir);
-    auto build = opt.build ? opt.build : default_build;
     Ui ui;
     ui.draw.colouring = opt.colouring;
-    std::string scene_name;
+    ui.steps_per_frame = opt.steps_per_frame;
+    app::LiveOptions live_opt;
+    live_opt.cache_dir = opt.cache_dir;
     auto load = [&](const std::string& path, const std::vector<std::string>& sets) {
-      Scene s = path.empty() ? default_scene() : load_scene(path);
-      for (const auto& a : sets) s.set(a);
-      scene_name = path.empty() ? "default scene" : fs::path(path).stem().string();
-      return std::make_unique<SimThread>(build(s), opt.fill, opt.after_step);
+      Session ss;
+      ss.scene = path.empty() ? default_scene() : load_scene(path);
+      for (const auto& a : sets) ss.scene.set(a);
+      ss.name = path.empty() ? "default scene" : fs::path(path).stem().string();
+      ss.sim = app::start_simulation(ss.scene, live_opt, ss.live);
+      ss.sim->set_steps_per_frame(ui.steps_per_frame);
+      return ss;
     };
     std::string first = opt.scene_path;
     if (first.empty() && !scenes.empty()) first = scenes.front().string();
@@ -98,16 +111,25 @@ int run_gui(const GuiOptions& opt) {
       std::error_code ec;
       if (!first.empty() && fs::equivalent(scenes[k], first, ec)) ui.scene_index = int(k);
     }
-    std::unique_ptr<SimThread> sim = load(first, opt.sets);
+    Session cur = load(first, opt.sets);
+    // References into `cur`, which a scene change move-assigns: they follow it.
+    std::string& scene_name = cur.name;
+    std::unique_ptr<SimThread>& sim = cur.sim;
 
     GlfwSession glfw;
-    if (!glfw.ok) throw std::runtime_error("cannot open a window (no display?); use the headless run instead");
+    if (!glfw.ok) {
+      std::fprintf(stderr, "couette: cannot open a window (no display?); `couette --headless` or `couette run --frames` draw offscreen\n");
+      return kExitNoWindow;
+    }
     glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
     glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
     glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
     glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
     GLFWwindow* win = glfwCreateWindow(opt.width, opt.height, "couette", nullptr, nullptr);
-    if (!win) throw std::runtime_error("cannot create a GL 3.3 core window");
+    if (!win) {
+      std::fprintf(stderr, "couette: cannot create a GL 3.3 core window; `couette --headless` draws offscreen\n");
+      return kExitNoWindow;
+    }
     glfwMakeContextCurrent(win);
     glfwSwapInterval(opt.exit_after > 0 ? 0 : 1); // a scripted run need not wait for vsync
     load_gl(reinterpret_cast<GLADloadfunc>(glfwGetProcAddress));
@@ -137,6 +159,12 @@ int run_gui(const GuiOptions& opt) {
       bool dragging = false;
       double last_x = 0, last_y = 0;
 
+      int shear_frames = 0; // frames drawn since the cell was ready (exit_after counts these)
+      const auto t_start = std::chrono::steady_clock::now();
+      std::chrono::steady_clock::time_point t_counted{};
+      std::uint64_t step_counted = 0;
+      auto next_frame = std::chrono::steady_clock::now();
+
       while (!glfwWindowShouldClose(win)) {
         glfwPollEvents();
         sim->request_snapshot();
@@ -144,6 +172,16 @@ int run_gui(const GuiOptions& opt) {
           first_snapshot = false;
           if (snap.annular) ui.V_theta = float(snap.V_theta), ui.P = float(snap.P);
         }
+        // A couette scene is "ready" once prepared (or loaded); a box or collision at once.
+        const bool ready = !cur.live || (snap.phase.rfind("preparing", 0) != 0 && snap.phase != "starting" && !first_snapshot);
+        auto set_V = [&](double V) {
+          if (cur.live) sim->run_task([L = cur.live, V](World& w) { L->set_V_theta(w, V); });
+          else sim->set_V_theta(V);
+        };
+        auto set_P = [&](double P) {
+          if (cur.live) sim->run_task([L = cur.live, P](World& w) { L->set_P(w, P); });
+          else sim->set_P(P);
+        };
         int fbw, fbh, ww, wh;
         glfwGetFramebufferSize(win, &fbw, &fbh);
         glfwGetWindowSize(win, &ww, &wh);
@@ -171,19 +209,22 @@ int run_gui(const GuiOptions& opt) {
         if (ImGui::SliderInt("steps/frame", &ui.steps_per_frame, 0, 2000, ui.steps_per_frame == 0 ? "free" : "%d"))
           sim->set_steps_per_frame(ui.steps_per_frame);
         if (snap.annular) {
-          if (ImGui::SliderFloat("V_theta", &ui.V_theta, 0.00025f, 2.5f, "%.5g", ImGuiSliderFlags_Logarithmic))
-            sim->set_V_theta(ui.V_theta);
-          if (ImGui::SliderFloat("P", &ui.P, 0.1f, 10.0f, "%.3g", ImGuiSliderFlags_Logarithmic)) sim->set_P(ui.P);
+          // Applied on release: each change restarts the steady-state measurement.
+          ImGui::SliderFloat("V_theta", &ui.V_theta, 0.00025f, 2.5f, "%.5g", ImGuiSliderFlags_Logarithmic);
+          if (ImGui::IsItemDeactivatedAfterEdit()) set_V(ui.V_theta);
+          ImGui::SliderFloat("P", &ui.P, 0.1f, 10.0f, "%.3g", ImGuiSliderFlags_Logarithmic);
+          if (ImGui::IsItemDeactivatedAfterEdit()) set_P(ui.P);
         }
         if (!scenes.empty()) {
-          const std::string cur = ui.scene_index >= 0 ? scenes[std::size_t(ui.scene_index)].stem().string() : scene_name;
-          if (ImGui::BeginCombo("scene", cur.c_str())) {
+          const std::string label = ui.scene_index >= 0 ? scenes[std::size_t(ui.scene_index)].stem().string() : scene_name;
+          if (ImGui::BeginCombo("scene", label.c_str())) {
             for (std::size_t k = 0; k < scenes.size(); ++k) {
               if (ImGui::Selectable(scenes[k].stem().string().c_str(), int(k) == ui.scene_index)) {
                 try {
-                  auto next = load(scenes[k].string(), {});
+                  Session next = load(scenes[k].string(), {});
                   movie.reset();
-                  sim = std::move(next);
+                  cur = std::move(next);
+                  shear_frames = 0;
                   ui.scene_index = int(k);
                   seen = 0;
                   first_snapshot = true;
@@ -235,6 +276,17 @@ int run_gui(const GuiOptions& opt) {
         };
         bool want_shot = false;
         if (ImGui::Button("Screenshot")) want_shot = true;
+        // Shortcuts (not while a text field or slider has the keyboard).
+        if (key_pressed(io, GLFW_KEY_SPACE)) sim->playing() ? sim->pause() : sim->play();
+        if (key_pressed(io, GLFW_KEY_S)) sim->step_once();
+        if (key_pressed(io, GLFW_KEY_R)) sim->reset();
+        for (int k = 0; k < 4; ++k)
+          if (key_pressed(io, GLFW_KEY_1 + k)) ui.draw.colouring = Colouring(k);
+        if (key_pressed(io, GLFW_KEY_F)) ui.framing = Ui::Framing::Fit;
+        if (key_pressed(io, GLFW_KEY_I)) ui.framing = Ui::Framing::InnerWall;
+        if (key_pressed(io, GLFW_KEY_P)) ui.show_plots = !ui.show_plots;
+        if (key_pressed(io, GLFW_KEY_A) && cur.live) sim->run_task([L = cur.live](World&) { L->reset_averages(); });
+        if (key_pressed(io, GLFW_KEY_C)) want_shot = true;
         ImGui::SameLine();
         if (!movie) {
           if (ImGui::Button("Record movie")) {
@@ -257,28 +309,41 @@ int run_gui(const GuiOptions& opt) {
           }
           movie.reset();
         }
-        ImGui::BeginDisabled(!opt.save_checkpoint);
         ImGui::SameLine();
         if (ImGui::Button("Checkpoint")) {
           const fs::path p = stamp("checkpoint", ui.checkpoints++, ".ckpt");
-          auto save = opt.save_checkpoint;
-          sim->run_task([save, p](World& w) { save(w, p); });
+          // Saved on the simulation thread between steps: the state is consistent.
+          if (cur.live) {
+            sim->run_task([L = cur.live, p](World& w) { L->save_checkpoint(w, p); });
+          } else {
+            sim->run_task([sc = cur.scene, p](World& w) { CheckpointIO::save(w, Checkpoint{sc, R"({"source":"gui"})"}, p.string()); });
+          }
           ui.message = "checkpoint " + p.string();
         }
+        ImGui::BeginDisabled(!cur.live);
+        if (ImGui::Button("Reset averages")) sim->run_task([L = cur.live](World&) { L->reset_averages(); });
         ImGui::EndDisabled();
-        ImGui::BeginDisabled(!opt.reset_averages);
-        if (ImGui::Button("Reset averages")) sim->run_task(opt.reset_averages);
-        ImGui::EndDisabled();
+        ImGui::TextDisabled("keys: space play/pause, S step, R reset,\n1-4 colouring, F fit, I inner wall, P plots,\nA reset averages, C screenshot");
 
         section("Status");
-        ImGui::Text("%s   t = %.3f   step %llu", snap.phase.c_str(), snap.time, static_cast<unsigned long long>(snap.step));
+        ImGui::Text("%s%s", snap.phase.c_str(), sim->playing() || !ready ? "" : "  (paused)");
+        ImGui::Text("t = %.3f   step %llu", snap.time, static_cast<unsigned long long>(snap.step));
         if (snap.annular) {
-          ImGui::Text("wall travel %.2f   S = %.4f   Ro = %.3f", snap.wall_travel, snap.S, snap.Ro);
-          ImGui::ProgressBar(float(std::clamp(snap.steady_progress, 0.0, 1.0)), ImVec2(-1, 0), "steady state");
+          const bool preparing = !ready;
+          ImGui::ProgressBar(float(std::clamp(snap.steady_progress, 0.0, 1.0)), ImVec2(-1, 0),
+                             preparing ? "preparation" : "steady state (transient, then measurement)");
+          if (!preparing) {
+            ImGui::Text("wall travel %.2f   V_theta %.4g", snap.wall_travel, snap.V_theta);
+            ImGui::Text("S = %.4f   Ro = %.3f", snap.S, snap.Ro);
+            ImGui::TextDisabled("S: inner-wall torque, mean since reset");
+            ImGui::Text("%d profile samples", snap.profiles.samples);
+          } else {
+            ImGui::Text("Ro = %.3f   P = %.3g", snap.Ro, snap.P);
+          }
         }
         ImGui::Text("%.0f steps/s   %.3g particle-steps/s", snap.steps_per_second, snap.particle_steps_per_second);
-        ImGui::Text("%zu grains, %zu contacts", snap.x.size(), snap.contacts.size());
-        ImGui::Text("%.0f fps", io.Framerate);
+        ImGui::Text("%zu grains, %zu contacts   %.0f fps", snap.x.size(), snap.contacts.size(), io.Framerate);
+        if (!snap.note.empty()) ImGui::TextWrapped("%s", snap.note.c_str());
         const std::string err = sim->error();
         if (!err.empty()) ImGui::TextColored(ImVec4(0.8f, 0.1f, 0.1f, 1), "%s", err.c_str());
         if (!ui.message.empty()) ImGui::TextWrapped("%s", ui.message.c_str());
@@ -335,7 +400,17 @@ int run_gui(const GuiOptions& opt) {
         ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
 
         ++frame;
-        const bool last = opt.exit_after > 0 && frame >= opt.exit_after;
+        if (ready) {
+          if (shear_frames == 0) t_counted = std::chrono::steady_clock::now(), step_counted = snap.step;
+          ++shear_frames;
+        }
+        const bool last = opt.exit_after > 0 && shear_frames >= opt.exit_after;
+        if (opt.exit_after > 0 && !sim->error().empty()) {
+          // A scripted run (CI) must end, not wait for a user to read the error.
+          std::fprintf(stderr, "couette: %s\n", sim->error().c_str());
+          result = 1;
+          break;
+        }
         if (movie) {
           if (fbw != movie_w || fbh != movie_h) {
             ui.message = "window resized: movie stopped";
@@ -358,7 +433,23 @@ int run_gui(const GuiOptions& opt) {
           }
         }
         glfwSwapBuffers(win);
-        if (last) break;
+        if (opt.max_fps > 0) {
+          next_frame += std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(1.0 / opt.max_fps));
+          const auto now = std::chrono::steady_clock::now();
+          if (next_frame > now) std::this_thread::sleep_until(next_frame);
+          else next_frame = now; // late: no burst of frames to catch up
+        }
+        if (last) {
+          // The window path's figures for the benchmarks (tests/bench/RESULTS.md): frames per
+          // second and the simulation's rate while drawing, over the counted frames.
+          const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_counted).count();
+          const std::size_t n_free = std::size_t(std::count(snap.kind.begin(), snap.kind.end(), GrainKind::Free));
+          const double sps = el > 0 ? double(snap.step - step_counted) / el : 0;
+          std::fprintf(stderr, "couette: %d frames in %.2f s: %.1f fps; simulation %.0f steps/s, %.3g particle-steps/s (%zu grains); %.1f s in all\n",
+                       shear_frames, el, el > 0 ? (shear_frames - 1) / el : 0.0, sps, sps * double(n_free), n_free,
+                       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count());
+          break;
+        }
       }
       if (movie) movie->close();
     } // GL objects go before the context

@@ -1,40 +1,39 @@
 #pragma once
 // The interactive window: GLFW + Dear ImGui around the Renderer, driving a SimThread.
 #include <filesystem>
-#include <functional>
 #include <string>
 #include <vector>
 
-#include "app/sim_thread.hpp"
 #include "render/renderer.hpp"
-#include "sim/scene.hpp"
-#include "sim/world.hpp"
 
 namespace couette {
+
+// run_gui's exit code when no window can be opened (no display, no GL 3.3): the default
+// command then runs headless instead.
+inline constexpr int kExitNoWindow = 4;
 
 struct GuiOptions {
   std::string scene_path;                  // empty: the first scene of scenes_dir, else defaults
   std::vector<std::string> sets;           // "section.key=value" overrides for the first scene
   std::filesystem::path scenes_dir = "assets/scenes"; // what the scene picker offers
   std::filesystem::path out_dir = "out";   // screenshots, movies and checkpoints from the UI
+  std::filesystem::path cache_dir = "out/cache"; // prepared states of couette scenes
   std::filesystem::path screenshot;        // with exit_after: written after the last frame
-  int exit_after = 0;                      // frames to run before exiting; 0: until closed
+  // Frames to run before exiting; 0: until closed. For a couette scene the count starts once
+  // the cell is prepared (or loaded from the cache), so the picture shows the shear.
+  int exit_after = 0;
   int width = 1600, height = 900;
+  // Frames per second at most (0: no limit). A software GL (llvmpipe, Xvfb) has no vsync and
+  // would otherwise draw as fast as it can, taking the cores the simulation needs.
+  double max_fps = 60;
   bool start_playing = true;
+  int steps_per_frame = 0;                 // 0: as fast as the simulation goes
   Colouring colouring = Colouring::Velocity;
-  // How a scene becomes a World (default: the box and collision builders of sim/builders.hpp).
-  std::function<World(const Scene&)> build;
-  // How a snapshot is made (default: fill_snapshot; the measurement code adds profiles).
-  SimThread::SnapshotFn fill;
-  SimThread::StepHook after_step;
-  // Runs on the simulation thread when "reset averages" is pressed; empty: button disabled.
-  SimThread::Task reset_averages;
-  // Saves a checkpoint of the world to the path; empty: button disabled.
-  std::function<void(const World&, const std::filesystem::path&)> save_checkpoint;
 };
 
 // Opens the window and runs until it is closed (or exit_after frames). Returns the process
-// exit code: 0, or 1 after printing a one-line error (no display, no GL 3.3, bad scene, ...).
+// exit code: 0; kExitNoWindow; or 1 after printing a one-line error (bad scene, blow-up in a
+// scripted run, ...).
 int run_gui(const GuiOptions&);
 
 } // namespace couette

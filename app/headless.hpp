@@ -1,10 +1,17 @@
 #pragma once
 // Frames and movies without a display: the window's renderer and shaders on an OSMesa context.
+#include <condition_variable>
+#include <deque>
+#include <exception>
 #include <filesystem>
+#include <future>
 #include <memory>
+#include <mutex>
 #include <optional>
+#include <thread>
 
 #include "render/frame.hpp"
+#include "sim/snapshot.hpp"
 #include "render/image_io.hpp"
 #include "render/offscreen.hpp"
 
@@ -21,6 +28,12 @@ struct RecordOptions {
 
 // True when a window can be opened (DISPLAY or WAYLAND_DISPLAY is set).
 bool display_available();
+
+// Mesa's software rasteriser (llvmpipe, used by OSMesa and under Xvfb) starts one thread per
+// core; the simulation thread then competes with it for every core. Unless LP_NUM_THREADS is
+// already set, this leaves one core to the simulation (at least one for drawing). Must run
+// before any GL library creates a context.
+void share_cores_with_software_gl();
 
 class HeadlessRecorder {
 public:
@@ -43,6 +56,39 @@ private:
   std::unique_ptr<FrameComposer> composer_;
   std::optional<PngSequence> pngs_;
   int frames_ = 0;
+};
+
+// A HeadlessRecorder on a thread of its own: the stepping thread hands a snapshot over and goes
+// on stepping while earlier frames are drawn and encoded, so on two cores the drawing costs the
+// simulation little. Every frame is kept: when `depth` snapshots are waiting, add() waits.
+class AsyncRecorder {
+public:
+  // Starts the drawing thread and waits until its recorder exists: whatever HeadlessRecorder's
+  // constructor throws (ffmpeg missing, no OSMesa) is thrown here, before the run starts.
+  explicit AsyncRecorder(const RecordOptions&, std::size_t depth = 2);
+  ~AsyncRecorder(); // finishes, reporting a late error on stderr only
+  AsyncRecorder(const AsyncRecorder&) = delete;
+  AsyncRecorder& operator=(const AsyncRecorder&) = delete;
+
+  // Queues a copy of the snapshot. Throws the error the drawing thread met, if any.
+  void add(const Snapshot&);
+  // Waits until every queued frame is written, closes the movie; returns the frame count.
+  // Throws the drawing thread's error, if any.
+  int finish();
+  // Seconds the drawing thread spent drawing and writing frames (not waiting).
+  double busy_seconds() const;
+
+private:
+  void loop(const RecordOptions&, std::promise<void>& ready);
+  std::size_t depth_;
+  mutable std::mutex m_;
+  std::condition_variable cv_;
+  std::deque<Snapshot> queue_;
+  bool closing_ = false, finished_ = false;
+  std::exception_ptr error_;
+  int frames_ = 0;
+  double busy_ = 0;
+  std::thread thread_;
 };
 
 } // namespace couette

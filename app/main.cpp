@@ -7,13 +7,17 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
 
 #include "app/couette_commands.hpp"
-#include "sim/checkpoint.hpp"
 #include "app/gui.hpp"
+#include "app/headless.hpp"
+#include "app/snapshot_fill.hpp"
+#include "sim/checkpoint.hpp"
+#include "sim/annulus.hpp"
 #include "sim/builders.hpp"
 #include "sim/scene.hpp"
 #include "sim/world.hpp"
@@ -37,7 +41,43 @@ struct RunOptions {
   bool quiet = false;
   std::string from;         // couette: checkpoint to start from
   bool until_steady = false;
+  std::string cache;        // couette: prepared-state cache folder
+  // frames and movie
+  long long frames = 0;     // draw every this many steps (PNG frames unless only --movie)
+  std::string movie;
+  std::string colouring = "velocity";
+  std::string size = "1280x720";
+  bool plots = false;
+  bool inner_wall = false;
 };
+
+// The frame options of `run`, checked before anything runs (exit 2 on a bad value).
+std::optional<couette::RecordOptions> record_options(const RunOptions& o, const fs::path& out, const std::string& title) {
+  if (o.frames <= 0 && o.movie.empty()) return std::nullopt;
+  if (o.frames < 0) throw SceneError("--frames: must be a positive number of steps");
+  couette::RecordOptions r;
+  r.out_dir = out;
+  r.frames = o.frames > 0;
+  r.movie = o.movie;
+  int w = 0, h = 0;
+  char x = 0;
+  std::istringstream ss(o.size);
+  if (!(ss >> w >> x >> h) || x != 'x' || !ss.eof() || w < 16 || h < 16 || w > 8192 || h > 8192)
+    throw SceneError("--size: expected WIDTHxHEIGHT between 16 and 8192, e.g. 1280x720 (got '" + o.size + "')");
+  r.width = w;
+  r.height = h;
+  try {
+    r.frame.draw.colouring = couette::colouring_from_string(o.colouring);
+  } catch (const std::runtime_error& e) {
+    throw SceneError(std::string("--colouring: ") + e.what());
+  }
+  r.frame.plots = o.plots;
+  r.frame.inner_wall_zoom = o.inner_wall;
+  r.frame.title = title;
+  return r;
+}
+
+std::uint64_t frame_interval(const RunOptions& o) { return o.frames > 0 ? static_cast<std::uint64_t>(o.frames) : 100; }
 
 couette::app::CouetteOptions couette_options(const RunOptions& o) {
   couette::app::CouetteOptions c;
@@ -49,6 +89,7 @@ couette::app::CouetteOptions couette_options(const RunOptions& o) {
   c.quiet = o.quiet;
   c.from = o.from;
   c.until_steady = o.until_steady;
+  c.cache_dir = o.cache;
   return c;
 }
 
@@ -103,8 +144,48 @@ int run_command(const RunOptions& o) {
   Scene scene = load_with_overrides(o);
   const fs::path out = o.out.empty() ? fs::path(scene.str("output.dir")) : fs::path(o.out);
   const std::string type = scene.type();
-  if (type == "couette") return couette::app::couette_run(couette_options(o));
+  // The recorder exists before the run starts: a missing ffmpeg or OSMesa stops it here.
+  const auto rec_opt = record_options(o, out, scene.str("scene.name").empty() ? fs::path(o.scene_path).stem().string() : scene.str("scene.name"));
+  std::unique_ptr<couette::AsyncRecorder> rec;
+  if (rec_opt) rec = std::make_unique<couette::AsyncRecorder>(*rec_opt);
+  auto finish_frames = [&] {
+    if (!rec) return;
+    const int n = rec->finish();
+    if (!o.quiet) {
+      std::fprintf(stderr, "couette: %d frames", n);
+      if (rec_opt->frames) std::fprintf(stderr, " in %s", (out / "frames").string().c_str());
+      if (!o.movie.empty()) std::fprintf(stderr, "%s%s", rec_opt->frames ? " and " : " in ", o.movie.c_str());
+      std::fprintf(stderr, " (drawing took %.1f s on its own thread)\n", rec->busy_seconds());
+    }
+  };
+  if (type == "couette") {
+    auto c = couette_options(o);
+    if (rec) {
+      c.frame_every = frame_interval(o);
+      c.on_frame = [&](const couette::Snapshot& s) { rec->add(s); };
+    }
+    const int code = couette::app::couette_run(c);
+    finish_frames();
+    return code;
+  }
   couette::World world = type == "collision" ? couette::build_collision(scene) : couette::build_box(scene);
+  couette::Snapshot snap;
+  auto frame = [&](const couette::World& w) {
+    couette::fill_snapshot(w, snap);
+    snap.phase = "running";
+    rec->add(snap);
+  };
+  // Steps `n` with a frame every frame_interval steps (and one of the start).
+  auto run_with_frames = [&](couette::World& w, std::uint64_t n) {
+    const std::uint64_t every = frame_interval(o);
+    frame(w);
+    for (std::uint64_t done = 0; done < n;) {
+      const std::uint64_t k = std::min(every, n - done);
+      w.run(k);
+      done += k;
+      frame(w);
+    }
+  };
   const auto t0 = std::chrono::steady_clock::now();
   auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
   json extra;
@@ -113,7 +194,15 @@ int run_command(const RunOptions& o) {
     if (type == "collision") {
       const auto c = couette::collision_spec(scene);
       const std::uint64_t cap = scene.integer("run.steps") > 0 ? static_cast<std::uint64_t>(scene.integer("run.steps")) : 0;
+      // With frames, the collision is replayed: run_collision decides how many steps it takes
+      // (until the grains separate), then a copy of the start takes them with frames. The
+      // dynamics is deterministic, so the frames show the run that is measured.
+      const couette::World start = world;
       const auto res = couette::run_collision(world, cap);
+      if (rec) {
+        couette::World replay = start;
+        run_with_frames(replay, res.steps);
+      }
       extra["restitution"] = res.restitution;
       extra["contact_duration"] = res.contact_duration;
       extra["contact_duration_over_tc"] = res.contact_duration / world.smallest_contact_time();
@@ -127,7 +216,8 @@ int run_command(const RunOptions& o) {
     } else {
       const std::uint64_t n = steps_for(scene, world, 1000);
       const double e0 = world.kinetic_energy() + world.elastic_energy();
-      world.run(n);
+      if (rec) run_with_frames(world, n);
+      else world.run(n);
       extra["energy_initial"] = e0;
       extra["energy_final"] = world.kinetic_energy() + world.elastic_energy();
       extra["contacts"] = world.contact_count();
@@ -140,18 +230,83 @@ int run_command(const RunOptions& o) {
     j["status"] = b.what();
     j.update(extra);
     write_json(out / "summary.json", j);
+    finish_frames();
     return code;
   }
   json j = base_summary(scene, world, seconds());
   j.update(extra);
   write_json(out / "summary.json", j);
+  finish_frames();
   if (!o.quiet) std::printf("%s", j.dump(2).append("\n").c_str());
+  return code;
+}
+
+#ifndef COUETTE_SOURCE_DIR
+#define COUETTE_SOURCE_DIR "."
+#endif
+
+// The default scene: under the working directory first (a checkout), then under the source
+// tree this binary was built from (baked in at build time), so `./build/app/couette` works
+// from anywhere.
+fs::path find_default_scene() {
+  const fs::path rel = fs::path("assets") / "scenes" / "couette_R25.toml";
+  for (const fs::path& base : {fs::current_path(), fs::path(COUETTE_SOURCE_DIR)}) {
+    std::error_code ec;
+    if (fs::exists(base / rel, ec)) return base / rel;
+  }
+  throw SceneError("cannot find " + rel.string() + " under the working directory or " COUETTE_SOURCE_DIR);
+}
+
+// The headless demo: prepare (or load the cache), shear a few wall travels, frames + movie with
+// the plots beside the grains, profiles and summary in out/.
+int headless_demo(const std::string& scene_path, const std::vector<std::string>& sets, const std::string& out_dir) {
+  RunOptions ro;
+  ro.scene_path = scene_path;
+  ro.sets = sets;
+  ro.out = out_dir;
+  ro.cache = (fs::path(out_dir) / "cache").string();
+  ro.plots = true;
+  const fs::path out(out_dir);
+  Scene scene = load_with_overrides(ro);
+  try {
+    couette::find_ffmpeg();
+    ro.movie = (out / "movie.mp4").string();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "couette: %s: writing PNG frames only\n", e.what());
+  }
+  constexpr int kFrames = 300; // 10 s of movie at 30 fps
+  if (scene.type() == "couette") {
+    // A few wall travels: the velocity profile forms and localises at the inner wall, and the
+    // profiles have some hundred samples. About a minute on two cores for R25, most of it drawing.
+    const double travel = 60;
+    const couette::World w = couette::build_annulus(scene);
+    const double V = scene.num("drive.V_theta") > 0 ? scene.num("drive.V_theta") : 1.0;
+    const auto steps = static_cast<long long>(std::ceil(travel / (V * w.dt())));
+    ro.steps = steps;
+    ro.frames = std::max(1LL, steps / kFrames);
+  } else {
+    const couette::World w = scene.type() == "collision" ? couette::build_collision(scene) : couette::build_box(scene);
+    const long long steps = static_cast<long long>(steps_for(scene, w, 3000));
+    ro.steps = steps;
+    ro.frames = std::max(1LL, steps / kFrames);
+  }
+  std::fprintf(stderr, "couette: headless run of %s: frames every %lld steps into %s\n", scene_path.c_str(), ro.frames,
+               (out / "frames").string().c_str());
+  const int code = run_command(ro);
+  if (code == 0) {
+    std::printf("couette: wrote\n  %s/frame_*.png\n", (out / "frames").string().c_str());
+    if (!ro.movie.empty()) std::printf("  %s\n", ro.movie.c_str());
+    for (const char* f : {"profiles.csv", "profiles_fine.csv", "summary.json"})
+      if (fs::exists(out / f)) std::printf("  %s\n", (out / f).string().c_str());
+    std::printf("a live window: ./build/app/couette gui (with a display)\n");
+  }
   return code;
 }
 
 } // namespace
 
 int main(int argc, char** argv) {
+  couette::share_cores_with_software_gl(); // before GLFW or OSMesa load Mesa
   CLI::App app{"couette: 2D DEM of dense granular shear in an annular Couette cell"};
   app.require_subcommand(0, 1);
   RunOptions ro;
@@ -166,12 +321,30 @@ int main(int argc, char** argv) {
   run->add_flag("--until-steady", ro.until_steady,
                 "couette: transient (wall travel steady.transient_travel) then measurement (steady.samples samples over steady.measure_travel); the default when neither --steps nor --time is given");
   auto* keys = app.add_subcommand("keys", "list every scene key with its default and meaning");
+  run->add_option("--cache", ro.cache, "couette: prepared-state cache folder (load the preparation from there if it matches, else store it there)");
+  run->add_option("--frames", ro.frames, "draw a frame every EVERY steps (offscreen) into DIR/frames/frame_000000.png ...")->check(CLI::PositiveNumber);
+  run->add_option("--movie", ro.movie, "stream the frames to ffmpeg into this .mp4 (alone: a frame every 100 steps, no PNGs)");
+  run->add_option("--colouring", ro.colouring, "velocity, forces, mobilisation or spin (default velocity)");
+  run->add_option("--size", ro.size, "frame size WIDTHxHEIGHT (default 1280x720)");
+  run->add_flag("--plots", ro.plots, "compose the radial-profile plots next to the grains");
+  run->add_flag("--inner-wall", ro.inner_wall, "frame the first layers at the inner wall instead of the whole cell");
+
   couette::GuiOptions go;
-  auto* gui = app.add_subcommand("gui", "show a scene live in a window");
-  gui->add_option("scene", go.scene_path, "scene file (TOML)");
+  bool gui_headless = false;
+  std::string gui_colouring = "velocity";
+  auto* gui = app.add_subcommand("gui", "show a scene live in a window (the default command, with the default scene)");
+  gui->add_option("scene", go.scene_path, "scene file (TOML); default assets/scenes/couette_R25.toml");
   gui->add_option("--set", go.sets, "override a scene key: section.key=value (repeatable)");
   gui->add_option("--screenshot", go.screenshot, "write a PNG of the window after the last frame");
-  gui->add_option("--exit-after", go.exit_after, "run this many frames, then exit");
+  gui->add_option("--exit-after", go.exit_after, "run this many frames (of the shear, for a couette scene), then exit");
+  gui->add_option("--out", go.out_dir, "folder for screenshots, movies and checkpoints saved from the UI (default out)");
+  gui->add_option("--cache", go.cache_dir, "prepared-state cache folder (default out/cache)");
+  gui->add_option("--max-fps", go.max_fps, "frames per second at most (default 60; 0: no limit)");
+  gui->add_option("--steps-per-frame", go.steps_per_frame, "simulation steps per drawn frame (default 0: as fast as it goes)");
+  gui->add_option("--colouring", gui_colouring, "velocity, forces, mobilisation or spin");
+  gui->add_flag("--headless", gui_headless, "no window: the headless run of the scene (frames, movie, profiles in --out)");
+  bool top_headless = false;
+  app.add_flag("--headless", top_headless, "with no command: run the default scene offscreen even where a display exists");
 
   couette::app::CouetteOptions po;
   auto* prep = app.add_subcommand("prepare", "couette: deposit and compress frictionless grains to equilibrium at P; writes DIR/prepared.ckpt and DIR/summary.json");
@@ -215,13 +388,34 @@ int main(int argc, char** argv) {
       return couette::app::couette_sweep(so);
     }
     if (*cmp) return couette::app::couette_compare_sectors(cmp_a, cmp_b);
-    if (*gui) return couette::run_gui(go);
+    if (*gui) {
+      if (go.scene_path.empty()) go.scene_path = find_default_scene().string();
+      try {
+        go.colouring = couette::colouring_from_string(gui_colouring);
+      } catch (const std::runtime_error& e) {
+        throw SceneError(std::string("--colouring: ") + e.what());
+      }
+      if (gui_headless) return headless_demo(go.scene_path, go.sets, go.out_dir.string());
+      if (go.scenes_dir == "assets/scenes" && !fs::exists(go.scenes_dir))
+        go.scenes_dir = fs::path(go.scene_path).parent_path(); // the picker offers the shipped scenes
+      const int code = couette::run_gui(go);
+      return code == couette::kExitNoWindow ? 1 : code;
+    }
     if (*keys) {
       std::printf("%s", couette::describe_schema().c_str());
       return 0;
     }
-    std::printf("%s", app.help().c_str());
-    return 0;
+    // No command: the default scene, in a window where one can be opened, else headless.
+    const fs::path scene = find_default_scene();
+    if (!top_headless && couette::display_available()) {
+      couette::GuiOptions d;
+      d.scene_path = scene.string();
+      d.scenes_dir = scene.parent_path();
+      const int code = couette::run_gui(d);
+      if (code != couette::kExitNoWindow) return code;
+      std::fprintf(stderr, "couette: no window; running headless instead\n");
+    }
+    return headless_demo(scene.string(), {}, "out");
   } catch (const couette::CheckpointError& e) {
     std::fprintf(stderr, "couette: %s\n", e.what());
     return kExitBadInput;

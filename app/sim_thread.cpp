@@ -6,8 +6,9 @@
 
 namespace couette {
 
-SimThread::SimThread(World initial, SnapshotFn fill, StepHook after_step)
-    : world_(initial), initial_(std::move(initial)), fill_(std::move(fill)), after_step_(std::move(after_step)) {
+SimThread::SimThread(World initial, SnapshotFn fill, StepHook after_step, ResetHook on_reset)
+    : world_(initial), initial_(std::move(initial)), fill_(std::move(fill)), after_step_(std::move(after_step)),
+      on_reset_(std::move(on_reset)) {
   if (!fill_) fill_ = fill_snapshot;
   rate_t0_ = std::chrono::steady_clock::now();
   make_snapshot(); // there is a picture before the first step
@@ -52,6 +53,7 @@ void SimThread::reset() {
   queue([this](World& w) {
     playing_ = false;
     w = initial_;
+    if (on_reset_) on_reset_(w);
     rate_steps_ = 0;
     rate_t0_ = std::chrono::steady_clock::now();
     steps_per_second_ = 0;
@@ -94,10 +96,12 @@ std::string SimThread::error() const {
 }
 
 void SimThread::make_snapshot() {
+  // A protocol's fill names its phase ("preparing: compress", ...); a bare world has none.
+  building_.phase.clear();
   fill_(world_, building_);
   building_.steps_per_second = steps_per_second_;
   building_.particle_steps_per_second = steps_per_second_ * double(world_.grains().n_free);
-  building_.phase = playing_ ? "running" : "paused";
+  if (building_.phase.empty()) building_.phase = playing_ ? "running" : "paused";
   {
     std::lock_guard lk(m_);
     building_.status = error_.empty() ? "ok" : error_;

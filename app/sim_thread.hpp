@@ -25,9 +25,13 @@ public:
   using StepHook = std::function<void(World&)>;
   // Something to do with the world between steps (save a checkpoint, ...).
   using Task = std::function<void(World&)>;
+  // Runs on the simulation thread after reset() has put the initial state back: a protocol
+  // restarts there, and may replace the state (the annular cell returns to its prepared state,
+  // which did not exist yet when the thread started).
+  using ResetHook = std::function<void(World&)>;
 
   // `initial` is kept as the state that reset() returns to. The thread starts paused.
-  explicit SimThread(World initial, SnapshotFn fill = {}, StepHook after_step = {});
+  explicit SimThread(World initial, SnapshotFn fill = {}, StepHook after_step = {}, ResetHook on_reset = {});
   ~SimThread(); // stops the thread and joins it
   SimThread(const SimThread&) = delete;
   SimThread& operator=(const SimThread&) = delete;
@@ -36,7 +40,7 @@ public:
   void play();
   void pause();
   void step_once();             // one step, then paused
-  void reset();                 // back to the initial state, paused
+  void reset();                 // back to the initial state (then the reset hook), paused
   void set_steps_per_frame(int n); // 0: run freely; n > 0: n steps per requested snapshot
   void set_V_theta(double V);   // inner-wall speed, Omega = V / Ri
   void set_P(double P);         // confining pressure of the outer wall
@@ -62,6 +66,7 @@ private:
   World world_, initial_;
   SnapshotFn fill_;
   StepHook after_step_;
+  ResetHook on_reset_;
   SnapshotExchange exchange_;
   Snapshot building_; // only the simulation thread touches it
 

@@ -28,6 +28,10 @@ void write_png(const fs::path& path, const RgbImage& img) {
   pi.width = png_uint_32(img.width);
   pi.height = png_uint_32(img.height);
   pi.format = PNG_FORMAT_RGB;
+  // Speed over size: a movie's frames are written while the simulation waits for them, and the
+  // default compression took 85 ms of a 1280x720 frame against 3 ms to draw it (and ~35 ms for
+  // llvmpipe to finish it); the files come out about a quarter larger.
+  pi.flags = PNG_IMAGE_FLAG_FAST;
   if (!png_image_write_to_file(&pi, path.c_str(), 0, img.rgb.data(), 0, nullptr)) {
     const std::string why = pi.message[0] ? pi.message : std::strerror(errno);
     png_image_free(&pi);

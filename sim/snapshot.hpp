@@ -54,6 +54,7 @@ struct Snapshot {
   double steady_progress = 0; // 0..1 of transient + measurement
   std::string phase; // "paused", "transient", "measuring", ...
   std::string status = "ok";
+  std::string note;  // a line from the protocol for the UI (e.g. where the prepared state came from)
   // running radial profiles (smoothed and fine), and the reference relations on the same r
   SnapshotProfiles profiles, profiles_fine, reference;
 };

@@ -52,9 +52,12 @@ add_subdirectory(bench)
 
 # The real window under a virtual X server; scripts/install-deps.sh brings xvfb-run.
 find_program(XVFB_RUN xvfb-run REQUIRED)
+add_executable(couette_check_screenshot check_screenshot.cpp)
+target_link_libraries(couette_check_screenshot PRIVATE couette_render)
 add_test(NAME gui_screenshot_under_xvfb
-         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/gui_screenshot.sh $<TARGET_FILE:couette>
-                 ${PROJECT_SOURCE_DIR}/assets/scenes/collision.toml ${CMAKE_CURRENT_BINARY_DIR}/gui_screenshot.png)
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/gui_screenshot.sh $<TARGET_FILE:couette> $<TARGET_FILE:couette_check_screenshot>
+                 ${PROJECT_SOURCE_DIR}/assets/scenes/couette_R25.toml ${CMAKE_CURRENT_BINARY_DIR}/gui_screenshot.png
+                 ${CMAKE_CURRENT_BINARY_DIR}/cache)
 # GLX loads and unloads its driver with dlopen/dlclose, so LeakSanitizer sees the driver's
 # allocations from an unloaded "<unknown module>" that no suppression can name: leak checking
 # is off for this one process; address and undefined-behaviour checks stay on.

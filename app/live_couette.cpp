@@ -1,0 +1,332 @@
+#include "app/live_couette.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <string_view>
+
+#include "app/snapshot_fill.hpp"
+#include "sim/annulus.hpp"
+#include "sim/builders.hpp"
+#include "sim/checkpoint.hpp"
+
+namespace fs = std::filesystem;
+
+namespace couette::app {
+
+namespace {
+
+double clock_seconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+// The keys a prepared state depends on. Not in it: drive.V_theta (shear only), steady.*,
+// profile.* (measurement), run.steps / run.time, output.*, scene.name, box.* and collision.*.
+bool affects_preparation(const std::string& k) {
+  for (const char* p : {"grains.", "material.", "cell.", "prepare."})
+    if (k.rfind(p, 0) == 0) return k != "grains.n";
+  for (const char* e : {"scene.type", "drive.P", "drive.gp", "run.integrator", "run.dt_over_tc", "run.skin",
+                        "run.max_overlap", "run.sort_every"})
+    if (k == e) return true;
+  return false;
+}
+
+std::string value_text(const SceneValue& v) {
+  char b[64];
+  switch (v.index()) {
+    case 0: return std::get<bool>(v) ? "true" : "false";
+    case 1: return std::to_string(std::get<long long>(v));
+    case 2: std::snprintf(b, sizeof b, "%.17g", std::get<double>(v)); return b;
+    default: return std::get<std::string>(v);
+  }
+}
+
+ProfileOptions profile_options(const Scene& s) {
+  ProfileOptions o;
+  o.dr_fine = s.num("profile.dr_fine");
+  o.smooth = s.num("profile.smooth");
+  o.dr_out = s.num("profile.dr_out");
+  return o;
+}
+
+double mean_or(double sum, std::uint64_t n, double fallback) { return n ? sum / double(n) : fallback; }
+
+} // namespace
+
+std::string preparation_hash(const Scene& s) {
+  std::string text = "checkpoint v" + std::to_string(kCheckpointVersion) + "\n";
+  for (const auto& [k, v] : s.values) // std::map: sorted, so the text is canonical
+    if (affects_preparation(k)) text += k + "=" + value_text(v) + "\n";
+  std::uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : text) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  char b[17];
+  std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(h));
+  return b;
+}
+
+fs::path prepared_cache_path(const Scene& s, const fs::path& dir) {
+  std::string name = s.str("scene.name");
+  if (name.empty()) name = fs::path(s.source).stem().string();
+  if (name.empty() || name == "<defaults>") name = "scene";
+  for (char& c : name)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_')) c = '_';
+  return dir / (name + "-" + preparation_hash(s) + ".ckpt");
+}
+
+std::optional<World> load_prepared(const Scene& s, const fs::path& file, std::string* why) {
+  auto fail = [&](const std::string& w) -> std::optional<World> {
+    if (why) *why = w;
+    return std::nullopt;
+  };
+  std::error_code ec;
+  if (!fs::exists(file, ec)) return fail("no cached state " + file.string());
+  try {
+    Checkpoint info;
+    World w = CheckpointIO::load(file.string(), &info);
+    for (const auto& [k, v] : s.values)
+      if (affects_preparation(k) && info.scene.values.at(k) != v)
+        return fail(file.string() + ": made with another " + k + "; preparing again");
+    if (!w.walls().present) return fail(file.string() + ": holds no annular cell; preparing again");
+    return w;
+  } catch (const std::exception& e) {
+    return fail(std::string(e.what()) + "; preparing again");
+  }
+}
+
+void save_prepared(const World& w, const Scene& s, const fs::path& file) {
+  if (file.has_parent_path()) fs::create_directories(file.parent_path());
+  CheckpointIO::save(w, Checkpoint{s, R"({"stage":"prepared"})"}, file.string());
+}
+
+double wall_shear_stress(const World& w) {
+  const Walls& wl = w.walls();
+  const double Theta = w.domain().kind == Domain::Kind::Sector ? w.domain().theta : 2 * std::numbers::pi;
+  return wl.present && wl.Ri > 0 ? -wl.inner_torque / (Theta * wl.Ri * wl.Ri) : 0.0;
+}
+
+void fill_profiles(Snapshot& s, const ProfileAccumulator& acc, const CellParams& cell, double S) {
+  s.profiles = SnapshotProfiles{};
+  s.profiles_fine = SnapshotProfiles{};
+  s.reference = SnapshotProfiles{};
+  if (acc.samples() == 0) return;
+  s.profiles = acc.smoothed();
+  s.profiles_fine = acc.fine();
+  if (s.profiles.columns.empty() || s.profiles.columns[0].empty()) return;
+  const ProfileAnalysis a = analyse_profiles(s.profiles, cell, S);
+  const InertialLaw law = a.fit.law();
+  const SnapshotProfiles ref = reference_profiles(s.profiles, cell, S, a.V_plus, law);
+  // reference_profiles names its columns for reference.csv; the plots want the quantity's name.
+  SnapshotProfiles& out = s.reference;
+  out.samples = ref.samples;
+  auto copy = [&](const char* from, const char* to) {
+    if (const auto* c = ref.column(from)) {
+      out.names.push_back(to);
+      out.columns.push_back(*c);
+    }
+  };
+  copy("r", "r");
+  copy("sigma_rt_ref", "sigma_rt");
+  copy("sigma_rr_ref", "sigma_rr");
+  copy("v_theta_fitv", "v_theta");
+  copy("nu_ref", "nu");
+  // mu* = mu_min + b I is a straight line in I: drawn over the I of the data, in ascending
+  // order (the bins' I is not monotonic in r), so that the dashed line is one stroke.
+  if (const auto* I = s.profiles.column("I")) {
+    std::vector<double> Is = *I, mu;
+    std::sort(Is.begin(), Is.end());
+    for (double i : Is) mu.push_back(law.mu_min + law.b * i);
+    out.names.push_back("I");
+    out.columns.push_back(std::move(Is));
+    out.names.push_back("mu_eff");
+    out.columns.push_back(std::move(mu));
+  }
+}
+
+void fill_shear_snapshot(const World& w, const ShearRun& run, Snapshot& s) {
+  fill_snapshot(w, s);
+  s.S = run.S_mean();
+  s.V_theta = run.params().V_theta;
+  s.wall_travel = run.wall_travel();
+  s.steady_progress = run.fraction();
+  s.phase = run.phase();
+  fill_profiles(s, run.profiles(), run.cell(), s.S);
+}
+
+// ---------------------------------------------------------------------------------------------
+
+LiveCouette::LiveCouette(Scene scene, LiveOptions opt)
+    : scene_(std::move(scene)), opt_(std::move(opt)), V_theta_(scene_.num("drive.V_theta")), P_(scene_.num("drive.P")) {
+  if (scene_.type() != "couette") throw SceneError(scene_.source + ": scene.type: not a couette scene");
+  if (!(V_theta_ > 0)) V_theta_ = 1; // a live view needs a moving wall; the slider changes it
+  opt_.sample_every = std::max<std::uint64_t>(1, opt_.sample_every);
+}
+
+World LiveCouette::initial_world() const { return build_annulus(scene_); }
+
+void LiveCouette::start(World& w) {
+  run_.reset();
+  live_.reset();
+  prep_.reset();
+  if (prepared_state_) { // a reset after preparation: shear again from the prepared state
+    w = *prepared_state_;
+    begin_shear(w);
+    return;
+  }
+  if (!opt_.cache_dir.empty()) {
+    const fs::path file = prepared_cache_path(scene_, opt_.cache_dir);
+    std::string why;
+    if (auto c = load_prepared(scene_, file, &why)) {
+      w = std::move(*c);
+      prepared_state_ = std::make_unique<World>(w);
+      note_ = "loaded the prepared state from " + file.string();
+      begin_shear(w);
+      return;
+    }
+    note_ = why;
+  }
+  prep_ = std::make_unique<Preparation>(w, prepare_params(scene_));
+  prep_t0_ = clock_seconds();
+}
+
+void LiveCouette::begin_shear(World& w) {
+  Walls& wl = w.walls_mut();
+  wl.P = P_;
+  wl.gp = scene_.num("drive.gp");
+  Scene s = scene_;
+  s.set_value("drive.V_theta", V_theta_);
+  run_ = std::make_unique<ShearRun>(w, shear_params(s, true, 0), profile_options(scene_));
+  live_ = std::make_unique<ProfileAccumulator>(ProfileAccumulator::for_world(w, profile_options(scene_)));
+  steps_since_sample_ = 0;
+  S_sum_ = Ro_sum_ = 0;
+  S_n_ = 0;
+  cached_samples_ = -1;
+}
+
+void LiveCouette::after_step(World& w) {
+  if (prep_) {
+    prep_->after_step(); // throws when max_time passes: SimThread shows the error and pauses
+    if (!prep_->done()) return;
+    prep_.reset();
+    prepared_state_ = std::make_unique<World>(w);
+    char b[64];
+    std::snprintf(b, sizeof b, "prepared in %.1f s", clock_seconds() - prep_t0_);
+    note_ = b;
+    if (!opt_.cache_dir.empty()) {
+      const fs::path file = prepared_cache_path(scene_, opt_.cache_dir);
+      try {
+        save_prepared(w, scene_, file);
+        note_ += ", saved " + file.string();
+      } catch (const std::exception& e) {
+        note_ += std::string("; cannot cache it: ") + e.what();
+      }
+    }
+    begin_shear(w);
+    return;
+  }
+  if (!run_) return;
+  const bool transient = std::string_view(run_->phase()) == "transient";
+  run_->after_step();
+  // The start-up of the shear (dilation, the velocity profile forming) is no part of a steady
+  // state: when the transient of the SPEC ends, the live averages start again, as the
+  // measurement does.
+  if (transient && std::string_view(run_->phase()) != "transient") {
+    reset_averages();
+    note_ = "transient over (wall travel " + std::to_string(int(std::lround(run_->wall_travel()))) + "): averages restarted";
+  }
+  S_sum_ += wall_shear_stress(w);
+  Ro_sum_ += w.walls().Ro;
+  ++S_n_;
+  if (++steps_since_sample_ >= opt_.sample_every) {
+    live_->sample(w);
+    steps_since_sample_ = 0;
+  }
+}
+
+void LiveCouette::fill(const World& w, Snapshot& s) {
+  fill_snapshot(w, s);
+  s.V_theta = V_theta_;
+  s.P = P_;
+  s.note = note_;
+  if (prep_ || !run_) {
+    s.phase = prep_ ? std::string("preparing: ") + prep_->phase() : "starting";
+    s.steady_progress = prep_ ? prep_->fraction() : 0.0;
+    s.S = 0;
+    s.wall_travel = 0;
+    s.profiles = s.profiles_fine = s.reference = SnapshotProfiles{};
+    return;
+  }
+  s.phase = run_->done() ? "steady" : std::string("shearing: ") + run_->phase();
+  s.steady_progress = run_->fraction();
+  s.wall_travel = run_->wall_travel();
+  s.S = mean_or(S_sum_, S_n_, wall_shear_stress(w));
+  // The profiles change only with a new sample: recompute them then, copy them otherwise.
+  if (live_->samples() != cached_samples_) {
+    CellParams c;
+    c.Ri = w.walls().Ri;
+    c.Ro = mean_or(Ro_sum_, S_n_, w.walls().Ro);
+    c.V_theta = V_theta_;
+    c.P = P_;
+    fill_profiles(cached_, *live_, c, s.S);
+    cached_samples_ = live_->samples();
+  }
+  s.profiles = cached_.profiles;
+  s.profiles_fine = cached_.profiles_fine;
+  s.reference = cached_.reference;
+}
+
+void LiveCouette::on_reset(World& w) { start(w); }
+
+void LiveCouette::set_V_theta(World& w, double V) {
+  if (!(V > 0) || !std::isfinite(V)) return;
+  V_theta_ = V;
+  if (run_) begin_shear(w);
+}
+
+void LiveCouette::set_P(World& w, double P) {
+  if (!(P > 0) || !std::isfinite(P)) return;
+  P_ = P;
+  if (run_) begin_shear(w);
+}
+
+void LiveCouette::reset_averages() {
+  if (!live_) return;
+  live_->clear();
+  S_sum_ = Ro_sum_ = 0;
+  S_n_ = 0;
+  steps_since_sample_ = 0;
+  cached_samples_ = -1;
+}
+
+void LiveCouette::save_checkpoint(const World& w, const fs::path& path) const {
+  Scene s = scene_;
+  s.set_value("drive.V_theta", V_theta_);
+  s.set_value("drive.P", P_);
+  const std::string stage = prep_ ? "preparation" : "shear";
+  CheckpointIO::save(w, Checkpoint{s, "{\"stage\":\"" + stage + "\",\"source\":\"gui\"}"}, path.string());
+}
+
+std::unique_ptr<SimThread> start_simulation(const Scene& scene, const LiveOptions& opt, std::shared_ptr<LiveCouette>& live) {
+  live.reset();
+  const std::string t = scene.type();
+  if (t == "box") return std::make_unique<SimThread>(build_box(scene));
+  if (t == "collision") return std::make_unique<SimThread>(build_collision(scene));
+  if (t != "couette") throw SceneError(scene.source + ": scene.type \"" + t + "\" has no builder");
+  auto L = std::make_shared<LiveCouette>(scene, opt);
+  live = L;
+  auto sim = std::make_unique<SimThread>(
+      L->initial_world(), [L](const World& w, Snapshot& s) { L->fill(w, s); }, [L](World& w) { L->after_step(w); },
+      [L](World& w) { L->on_reset(w); });
+  // The cache load (or the start of preparation) runs on the simulation thread: the window is
+  // up and drawing meanwhile.
+  sim->run_task([L](World& w) { L->start(w); });
+  sim->request_snapshot();
+  return sim;
+}
+
+} // namespace couette::app

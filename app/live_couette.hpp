@@ -1,0 +1,102 @@
+#pragma once
+// The annular cell as the window and the headless recorder run it: preparation (or the cached
+// prepared state), then shear with live measurement, all on the simulation thread. No GL here,
+// so the ThreadSanitizer test links it with the core only.
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "app/sim_thread.hpp"
+#include "sim/profiles.hpp"
+#include "sim/protocol.hpp"
+#include "sim/scene.hpp"
+#include "sim/snapshot.hpp"
+#include "sim/world.hpp"
+
+namespace couette::app {
+
+// ---- the prepared-state cache ---------------------------------------------------------------
+// A prepared state depends on the geometry, material, time step, neighbour settings, P, gp and
+// the prepare.* thresholds, not on V_theta or what is measured afterwards. The cache file is
+// DIR/<scene.name>-<16 hex digits of FNV-1a over those keys and the checkpoint version>.ckpt.
+std::string preparation_hash(const Scene&);
+std::filesystem::path prepared_cache_path(const Scene&, const std::filesystem::path& dir);
+// The cached state, or nothing when the file is absent, unreadable, of another version or made
+// with other preparation keys (a hash collision or a hand-copied file: the keys are compared).
+// `why` says which, for a message.
+std::optional<World> load_prepared(const Scene&, const std::filesystem::path& file, std::string* why = nullptr);
+// Atomic (CheckpointIO): a run killed while saving leaves no half file behind.
+void save_prepared(const World&, const Scene&, const std::filesystem::path& file);
+
+// ---- measurement into a snapshot -------------------------------------------------------------
+// Fills the profiles (smoothed and fine), and the reference relations under the column names the
+// plots read (render/plots.cpp): sigma_rt = S (Ri/r)^2, sigma_rr = P, v_theta = Eq. fitv with
+// the fitted V+, nu = nu_max - a I, and the mu*(I) line as columns I (ascending) and mu_eff.
+// Leaves the profiles empty when the accumulator has no sample yet.
+void fill_profiles(Snapshot&, const ProfileAccumulator&, const CellParams&, double S);
+
+// The whole measurement view of a ShearRun (headless frames): grains from the world, S from the
+// torque averaged over the run, its profiles, phase and progress.
+void fill_shear_snapshot(const World&, const ShearRun&, Snapshot&);
+
+// S of the paper's convention (positive when the inner wall drives the grains forward):
+// -torque of the grains on the inner wall / (Theta Ri^2).
+double wall_shear_stress(const World&);
+
+// ---- the live cell ----------------------------------------------------------------------------
+struct LiveOptions {
+  std::filesystem::path cache_dir = "out/cache"; // empty: prepare every time, save nothing
+  std::uint64_t sample_every = 100;              // steps between samples of the live profiles
+};
+
+// Everything below runs on the simulation thread (through SimThread's hooks and tasks), so it
+// needs no lock: the UI sees it only through the snapshots it fills.
+class LiveCouette {
+public:
+  LiveCouette(Scene scene, LiveOptions opt = {});
+
+  // The world the thread starts with (the cell as built, before preparation). Cheap.
+  World initial_world() const;
+  // Loads the cached prepared state into `w`, or starts preparing it.
+  void start(World& w);
+  void after_step(World& w);
+  void fill(const World& w, Snapshot& s);
+  // After SimThread::reset put the initial world back: the prepared state if there is one
+  // (shear restarts from it), else preparation starts again.
+  void on_reset(World& w);
+  // Drive changes restart the steady-state measurement (and the live averages): a steady state
+  // belongs to one V_theta and one P. Before the cell is prepared they are only remembered.
+  void set_V_theta(World& w, double V);
+  void set_P(World& w, double P);
+  void reset_averages();
+  void save_checkpoint(const World& w, const std::filesystem::path& path) const;
+
+  bool prepared() const { return prepared_state_ != nullptr; }
+  const Scene& scene() const { return scene_; }
+
+private:
+  void begin_shear(World& w);
+  Scene scene_;
+  LiveOptions opt_;
+  double V_theta_, P_;
+  std::unique_ptr<Preparation> prep_;
+  std::unique_ptr<World> prepared_state_;
+  std::unique_ptr<ShearRun> run_;   // steady-state progress (transient, then measurement)
+  std::unique_ptr<ProfileAccumulator> live_; // the plots: sampled from the start, resettable
+  std::uint64_t steps_since_sample_ = 0;
+  double S_sum_ = 0, Ro_sum_ = 0;
+  std::uint64_t S_n_ = 0;
+  int cached_samples_ = -1;         // live_->samples() when cached_ was computed
+  Snapshot cached_;                 // profiles part only
+  std::string note_;                // what happened to the cache; the UI reads it in Snapshot::note
+  double prep_t0_ = 0;              // steady_clock seconds at the start of preparation
+};
+
+// A SimThread for any scene: the box and collision builders as they are, the annular cell
+// through a LiveCouette (returned in `live`, null for other scenes) with its start queued.
+std::unique_ptr<SimThread> start_simulation(const Scene& scene, const LiveOptions& opt,
+                                            std::shared_ptr<LiveCouette>& live);
+
+} // namespace couette::app
