@@ -390,7 +390,7 @@ int couette_run(const CouetteOptions& o) {
     return kExitBlowUp;
   }
   const auto res = shear(*w, scene, o, out, pr, "", pre);
-  if (!o.quiet && res.code == kExitOk) std::printf("%s\n", res.summary.dump(2).c_str());
+  if (!o.quiet && o.print_summary && res.code == kExitOk) std::printf("%s\n", res.summary.dump(2).c_str());
   return res.code;
 }
 

@@ -23,6 +23,7 @@ struct CouetteOptions {
   long long steps = -1;
   double time = -1;
   bool quiet = false;
+  bool print_summary = true; // summary.json on stdout at the end (unless quiet)
   std::string from;          // checkpoint to start from
   bool until_steady = false; // run the transient then the measurement of the SPEC
   std::vector<double> V;     // sweep values

@@ -166,6 +166,7 @@ int run_gui(const GuiOptions& opt) {
       auto next_frame = std::chrono::steady_clock::now();
 
       while (!glfwWindowShouldClose(win)) {
+        const auto frame_start = std::chrono::steady_clock::now();
         glfwPollEvents();
         sim->request_snapshot();
         if (sim->latest(snap, seen) && first_snapshot) {
@@ -388,7 +389,10 @@ int run_gui(const GuiOptions& opt) {
         const float fs = style.font_size;
         draw_legend(bg, ImVec2(gx0 + 0.6f * fs, H - 5.0f * fs), ImVec2(std::min(26.0f * fs, gx1 - gx0 - 1.2f * fs), 4.3f * fs),
                     renderer.legend(), style);
-        const std::string cap = scene_name + "   " + caption(snap, style.unicode);
+        // The phase is in the status panel; without it the caption fits over the grains.
+        std::string cap = scene_name + "   " + caption(snap, style.unicode);
+        if (!snap.phase.empty() && cap.size() > snap.phase.size() && cap.ends_with(snap.phase))
+          cap.erase(cap.size() - snap.phase.size());
         bg->AddText(style.font, fs, ImVec2(gx0 + 0.6f * fs, 0.4f * fs), style.text, cap.c_str());
 
         ImGui::Render();
@@ -434,10 +438,14 @@ int run_gui(const GuiOptions& opt) {
         }
         glfwSwapBuffers(win);
         if (opt.max_fps > 0) {
+          // At most max_fps, and idle at least as long as the frame took: with a software
+          // rasteriser a frame costs ~100 ms of CPU, and drawing flat out took ~40 % of the
+          // simulation's rate on two cores (the idle half gives it back); on a GPU a frame
+          // costs a millisecond or two and only the max_fps cap matters.
           next_frame += std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(1.0 / opt.max_fps));
           const auto now = std::chrono::steady_clock::now();
-          if (next_frame > now) std::this_thread::sleep_until(next_frame);
-          else next_frame = now; // late: no burst of frames to catch up
+          next_frame = std::max(next_frame, now + (now - frame_start));
+          std::this_thread::sleep_until(next_frame);
         }
         if (last) {
           // The window path's figures for the benchmarks (tests/bench/RESULTS.md): frames per

@@ -17,8 +17,11 @@ bool display_available() {
 }
 
 void share_cores_with_software_gl() {
+  // 0 makes llvmpipe rasterise on the drawing thread itself (no workers): on two cores the
+  // drawing then stays on one and the simulation keeps the other; measured on this 2-core
+  // machine it was also a little faster than one worker (8.7 s against 10.2 s for 101 frames).
   const unsigned n = std::thread::hardware_concurrency();
-  const std::string threads = std::to_string(n > 2 ? n - 1 : 1);
+  const std::string threads = std::to_string(n > 2 ? n - 1 : 0);
   setenv("LP_NUM_THREADS", threads.c_str(), 0); // 0: a value the user set stays
 }
 

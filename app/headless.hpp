@@ -31,8 +31,8 @@ bool display_available();
 
 // Mesa's software rasteriser (llvmpipe, used by OSMesa and under Xvfb) starts one thread per
 // core; the simulation thread then competes with it for every core. Unless LP_NUM_THREADS is
-// already set, this leaves one core to the simulation (at least one for drawing). Must run
-// before any GL library creates a context.
+// already set, this leaves one core to the simulation. Must run before any GL library creates
+// a context.
 void share_cores_with_software_gl();
 
 class HeadlessRecorder {

@@ -164,7 +164,6 @@ LiveCouette::LiveCouette(Scene scene, LiveOptions opt)
     : scene_(std::move(scene)), opt_(std::move(opt)), V_theta_(scene_.num("drive.V_theta")), P_(scene_.num("drive.P")) {
   if (scene_.type() != "couette") throw SceneError(scene_.source + ": scene.type: not a couette scene");
   if (!(V_theta_ > 0)) V_theta_ = 1; // a live view needs a moving wall; the slider changes it
-  opt_.sample_every = std::max<std::uint64_t>(1, opt_.sample_every);
 }
 
 World LiveCouette::initial_world() const { return build_annulus(scene_); }
@@ -203,6 +202,8 @@ void LiveCouette::begin_shear(World& w) {
   run_ = std::make_unique<ShearRun>(w, shear_params(s, true, 0), profile_options(scene_));
   live_ = std::make_unique<ProfileAccumulator>(ProfileAccumulator::for_world(w, profile_options(scene_)));
   steps_since_sample_ = 0;
+  const double per_step = std::fabs(V_theta_) * w.dt();
+  sample_every_ = std::max<std::uint64_t>(opt_.min_sample_steps, static_cast<std::uint64_t>(std::llround(opt_.sample_travel / per_step)));
   S_sum_ = Ro_sum_ = 0;
   S_n_ = 0;
   cached_samples_ = -1;
@@ -242,7 +243,7 @@ void LiveCouette::after_step(World& w) {
   S_sum_ += wall_shear_stress(w);
   Ro_sum_ += w.walls().Ro;
   ++S_n_;
-  if (++steps_since_sample_ >= opt_.sample_every) {
+  if (++steps_since_sample_ >= sample_every_) {
     live_->sample(w);
     steps_since_sample_ = 0;
   }

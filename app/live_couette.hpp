@@ -48,7 +48,11 @@ double wall_shear_stress(const World&);
 // ---- the live cell ----------------------------------------------------------------------------
 struct LiveOptions {
   std::filesystem::path cache_dir = "out/cache"; // empty: prepare every time, save nothing
-  std::uint64_t sample_every = 100;              // steps between samples of the live profiles
+  // Live profile samples every this much wall travel (in steps: at least min_sample_steps).
+  // A sample costs some tens of steps (psi weights of every grain on the fine grid); one per
+  // half wall travel keeps that to a few percent and still fills the plots within seconds.
+  double sample_travel = 0.5;
+  std::uint64_t min_sample_steps = 200;
 };
 
 // Everything below runs on the simulation thread (through SimThread's hooks and tasks), so it
@@ -85,7 +89,7 @@ private:
   std::unique_ptr<World> prepared_state_;
   std::unique_ptr<ShearRun> run_;   // steady-state progress (transient, then measurement)
   std::unique_ptr<ProfileAccumulator> live_; // the plots: sampled from the start, resettable
-  std::uint64_t steps_since_sample_ = 0;
+  std::uint64_t steps_since_sample_ = 0, sample_every_ = 1;
   double S_sum_ = 0, Ro_sum_ = 0;
   std::uint64_t S_n_ = 0;
   int cached_samples_ = -1;         // live_->samples() when cached_ was computed

@@ -39,6 +39,7 @@ struct RunOptions {
   long long steps = -1;
   double time = -1;
   bool quiet = false;
+  bool print_summary = true;
   std::string from;         // couette: checkpoint to start from
   bool until_steady = false;
   std::string cache;        // couette: prepared-state cache folder
@@ -87,6 +88,7 @@ couette::app::CouetteOptions couette_options(const RunOptions& o) {
   c.steps = o.steps;
   c.time = o.time;
   c.quiet = o.quiet;
+  c.print_summary = o.print_summary;
   c.from = o.from;
   c.until_steady = o.until_steady;
   c.cache_dir = o.cache;
@@ -237,7 +239,7 @@ int run_command(const RunOptions& o) {
   j.update(extra);
   write_json(out / "summary.json", j);
   finish_frames();
-  if (!o.quiet) std::printf("%s", j.dump(2).append("\n").c_str());
+  if (!o.quiet && o.print_summary) std::printf("%s", j.dump(2).append("\n").c_str());
   return code;
 }
 
@@ -266,6 +268,7 @@ int headless_demo(const std::string& scene_path, const std::vector<std::string>&
   ro.out = out_dir;
   ro.cache = (fs::path(out_dir) / "cache").string();
   ro.plots = true;
+  ro.print_summary = false; // a few lines below instead of the whole summary.json
   const fs::path out(out_dir);
   Scene scene = load_with_overrides(ro);
   try {
@@ -294,6 +297,16 @@ int headless_demo(const std::string& scene_path, const std::vector<std::string>&
                (out / "frames").string().c_str());
   const int code = run_command(ro);
   if (code == 0) {
+    try {
+      std::ifstream in(out / "summary.json");
+      const json j = json::parse(in);
+      if (j.contains("S") && j["S"].is_number())
+        std::printf("couette: %s sheared over a wall travel of %.1f: S = %.3f (inner-wall torque), R_o = %.2f, %.3g particle-steps/s with drawing\n",
+                    fs::path(scene_path).stem().c_str(), j.value("wall_travel", 0.0), j["S"].get<double>(), j.value("R_o_mean", 0.0),
+                    j.value("particle_steps_per_second", 0.0));
+    } catch (const std::exception&) {
+      // The summary is a nicety here; the files list below is what matters.
+    }
     std::printf("couette: wrote\n  %s/frame_*.png\n", (out / "frames").string().c_str());
     if (!ro.movie.empty()) std::printf("  %s\n", ro.movie.c_str());
     for (const char* f : {"profiles.csv", "profiles_fine.csv", "summary.json"})

@@ -117,7 +117,7 @@ MovieWriter::MovieWriter(const fs::path& out, int width, int height, double fps)
       ffmpeg.string(), "-hide_banner", "-loglevel", "error", "-y",
       "-f", "rawvideo", "-pix_fmt", "rgb24", "-video_size", size, "-framerate", rate, "-i", "pipe:0",
       // yuv420p (what every player decodes) needs even sizes.
-      "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-c:v", "libx264", "-preset", "fast", "-crf", "18",
+      "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-c:v", "libx264", "-preset", "veryfast", "-crf", "18",
       "-pix_fmt", "yuv420p", "-movflags", "+faststart", out.string()};
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());

@@ -46,6 +46,7 @@ target_link_libraries(render_preview PRIVATE couette_render)
 add_executable(couette_simthread_tests test_sim_thread.cpp)
 target_link_libraries(couette_simthread_tests PRIVATE couette_simthread GTest::gtest GTest::gtest_main)
 target_include_directories(couette_simthread_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(couette_simthread_tests PRIVATE COUETTE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(couette_simthread_tests DISCOVERY_TIMEOUT 60)
 
 add_subdirectory(bench)

@@ -7,7 +7,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 
@@ -189,3 +191,92 @@ TEST(DoneWhen, ObliqueCollisionSummaryHasTangentialFigures) {
 }
 
 } // namespace
+
+// ---- frames and movies of `couette run` (offscreen) -------------------------------------------
+
+namespace {
+// Width and height from a PNG's IHDR chunk (bytes 16..23, big-endian), 0x0 if not a PNG.
+std::pair<int, int> png_size(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  unsigned char b[24] = {};
+  in.read(reinterpret_cast<char*>(b), 24);
+  if (!in || b[1] != 'P' || b[2] != 'N' || b[3] != 'G') return {0, 0};
+  auto be = [&](int k) { return int(b[k]) << 24 | int(b[k + 1]) << 16 | int(b[k + 2]) << 8 | int(b[k + 3]); };
+  return {be(16), be(20)};
+}
+// The couette binary (a plain `couette(...)` is ambiguous out here with the namespace).
+Run cli(const std::string& args) { return couette(args); }
+fs::path frame(const fs::path& dir, int k) {
+  char name[32];
+  std::snprintf(name, sizeof name, "frame_%06d.png", k);
+  return dir / "frames" / name;
+}
+} // namespace
+
+TEST(Frames, BoxRunDrawsAFrameEveryNStepsAtTheGivenSize) {
+  const fs::path d = scratch();
+  const std::string scene = write_scene(d, "box.toml", "[scene]\ntype = \"box\"\n[grains]\nn = 60\n[run]\nsteps = 100\n");
+  const auto r = cli("run " + q(scene) + " --frames 25 --size 160x120 --colouring spin --quiet --out " + q(d.string()));
+  ASSERT_EQ(r.code, 0) << r.out;
+  for (int k = 0; k <= 4; ++k) EXPECT_EQ(png_size(frame(d, k)), std::make_pair(160, 120)) << k; // the start + 4
+  EXPECT_FALSE(fs::exists(frame(d, 5)));
+  EXPECT_TRUE(fs::exists(d / "summary.json"));
+}
+
+TEST(Frames, CollisionFramesReplayTheMeasuredRun) {
+  const fs::path d = scratch();
+  const auto r = cli("run " + q(std::string(COUETTE_SOURCE_DIR) + "/assets/scenes/collision.toml") +
+                        " --frames 20 --size 64x48 --quiet --out " + q(d.string()));
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(png_size(frame(d, 0)), std::make_pair(64, 48));
+  EXPECT_TRUE(fs::exists(frame(d, 1)));
+}
+
+TEST(Frames, CouetteMovieHasOneFramePerIntervalAndTheStart) {
+  if (std::system("command -v ffprobe > /dev/null 2>&1") != 0) GTEST_SKIP() << "no ffprobe";
+  const fs::path d = scratch();
+  // A small cell (seconds to prepare), 400 steps of shear, a frame every 100: 5 frames.
+  const auto r = cli("run " + q(std::string(COUETTE_SOURCE_DIR) + "/assets/scenes/couette_R25.toml") +
+                        " --set cell.Ri=8 --set cell.n=120 --steps 400 --frames 100 --movie " + q((d / "m.mp4").string()) +
+                        " --plots --size 320x180 --quiet --out " + q(d.string()));
+  ASSERT_EQ(r.code, 0) << r.out;
+  FILE* f = ::popen(("ffprobe -v error -count_frames -select_streams v:0 -show_entries stream=nb_read_frames,width,height -of csv=p=0 " +
+                     q((d / "m.mp4").string())).c_str(), "r");
+  ASSERT_NE(f, nullptr);
+  char buf[256] = {};
+  const bool got = std::fgets(buf, sizeof buf, f) != nullptr;
+  ::pclose(f);
+  ASSERT_TRUE(got);
+  EXPECT_EQ(std::string(buf), "320,180,5\n");
+  EXPECT_EQ(png_size(frame(d, 4)), std::make_pair(320, 180));
+  EXPECT_TRUE(fs::exists(d / "profiles.csv"));
+}
+
+TEST(Frames, MissingFfmpegStopsTheRunBeforeItStarts) {
+  const fs::path d = scratch();
+  // Through the environment, as a machine without ffmpeg would be.
+  const std::string cmd = "COUETTE_FFMPEG=/nonexistent/ffmpeg " + std::string(COUETTE_EXE) + " run " +
+                          q(std::string(COUETTE_SOURCE_DIR) + "/assets/scenes/collision.toml") + " --movie " +
+                          q((d / "m2.mp4").string()) + " --out " + q((d / "o2").string()) + " 2>&1";
+  FILE* f = ::popen(cmd.c_str(), "r");
+  ASSERT_NE(f, nullptr);
+  std::string out;
+  char buf[512];
+  while (std::fgets(buf, sizeof buf, f)) out += buf;
+  const int status = ::pclose(f);
+  EXPECT_NE(WEXITSTATUS(status), 0);
+  EXPECT_NE(out.find("ffmpeg"), std::string::npos) << out;
+  EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;
+  EXPECT_FALSE(fs::exists(d / "o2" / "summary.json")); // nothing ran
+}
+
+TEST(Frames, BadFrameOptionsExitWithCode2) {
+  const fs::path d = scratch();
+  const std::string scene = q(std::string(COUETTE_SOURCE_DIR) + "/assets/scenes/collision.toml");
+  const auto a = cli("run " + scene + " --frames 10 --size 12x5 --out " + q(d.string()));
+  EXPECT_EQ(a.code, 2) << a.out;
+  EXPECT_NE(a.out.find("--size"), std::string::npos) << a.out;
+  const auto b = cli("run " + scene + " --frames 10 --colouring rainbow --out " + q(d.string()));
+  EXPECT_EQ(b.code, 2) << b.out;
+  EXPECT_NE(b.out.find("--colouring"), std::string::npos) << b.out;
+}

@@ -5,8 +5,11 @@
 
 #include <atomic>
 #include <chrono>
+#include <filesystem>
+#include <unistd.h>
 #include <thread>
 
+#include "app/live_couette.hpp"
 #include "app/sim_thread.hpp"
 #include "app/snapshot_exchange.hpp"
 #include "sim/builders.hpp"
@@ -148,4 +151,87 @@ TEST(SimThread, TasksRunOnTheSimulationThreadBetweenSteps) {
   sim.run_task([](World&) { throw std::runtime_error("disk full"); });
   ASSERT_TRUE(wait_for([&] { return !sim.error().empty(); }));
   EXPECT_EQ(sim.error(), "disk full");
+}
+
+// ---- the annular cell on the simulation thread (what the window runs) ------------------------
+
+namespace {
+// A cell small enough to prepare in about a second (a fraction of one without ThreadSanitizer).
+Scene small_cell() {
+  Scene s = load_scene(std::string(COUETTE_SOURCE_DIR) + "/assets/scenes/couette_R25.toml");
+  s.set("cell.Ri=8");
+  s.set("cell.n=120");
+  return s;
+}
+} // namespace
+
+TEST(PreparedCache, HashCoversPreparationKeysOnly) {
+  const Scene a = small_cell();
+  Scene b = a;
+  b.set("drive.V_theta=0.25"); // shear only
+  b.set("steady.samples=10");
+  EXPECT_EQ(app::preparation_hash(a), app::preparation_hash(b));
+  Scene c = a;
+  c.set("drive.P=2");
+  EXPECT_NE(app::preparation_hash(a), app::preparation_hash(c));
+  Scene d = a;
+  d.set("cell.n=121");
+  EXPECT_NE(app::preparation_hash(a), app::preparation_hash(d));
+  EXPECT_EQ(app::prepared_cache_path(a, "cache").parent_path(), std::filesystem::path("cache"));
+  EXPECT_EQ(app::prepared_cache_path(a, "cache").extension(), ".ckpt");
+}
+
+TEST(LiveCouette, PreparesCachesShearsMeasuresAndResets) {
+  namespace fs = std::filesystem;
+  const fs::path cache = fs::temp_directory_path() / ("couette_live_" + std::to_string(::getpid()));
+  fs::remove_all(cache);
+  app::LiveOptions opt;
+  opt.cache_dir = cache;
+  const Scene scene = small_cell();
+  Snapshot s;
+  std::uint64_t seen = 0, prepared_step = 0;
+  {
+    std::shared_ptr<app::LiveCouette> live;
+    auto sim = app::start_simulation(scene, opt, live);
+    ASSERT_TRUE(live);
+    sim->play();
+    auto phase_is = [&](const char* p) {
+      sim->request_snapshot();
+      sim->latest(s, seen);
+      return s.phase.rfind(p, 0) == 0;
+    };
+    ASSERT_TRUE(wait_for([&] { return phase_is("preparing"); }, 10s)) << s.phase;
+    EXPECT_GE(s.steady_progress, 0.0);
+    ASSERT_TRUE(wait_for([&] { return phase_is("shearing"); }, 120s)) << s.phase << " " << sim->error();
+    EXPECT_NE(s.note.find("saved"), std::string::npos) << s.note;
+    EXPECT_TRUE(fs::exists(app::prepared_cache_path(scene, cache)));
+    prepared_step = s.step;
+    // The plots fill in, and S has the paper's sign (the wall drives the grains forward).
+    ASSERT_TRUE(wait_for([&] { sim->request_snapshot(); sim->latest(s, seen); return s.profiles.samples >= 3; }, 120s));
+    EXPECT_GT(s.S, 0.0);
+    EXPECT_GT(s.wall_travel, 0.0);
+    ASSERT_NE(s.profiles.column("v_theta"), nullptr);
+    ASSERT_NE(s.reference.column("sigma_rt"), nullptr);
+    EXPECT_EQ(s.reference.column("sigma_rt")->size(), s.profiles.column("r")->size());
+    // Reset: back to the prepared state, not to the unprepared cell.
+    sim->reset();
+    ASSERT_TRUE(wait_for([&] { sim->request_snapshot(); sim->latest(s, seen); return s.step == prepared_step; }, 20s)) << s.step;
+    EXPECT_EQ(s.phase.rfind("shearing", 0), 0u) << s.phase;
+    EXPECT_EQ(s.profiles.samples, 0);
+  }
+  { // A second start loads the cache instead of preparing.
+    std::shared_ptr<app::LiveCouette> live;
+    auto sim = app::start_simulation(scene, opt, live);
+    seen = 0;
+    ASSERT_TRUE(wait_for([&] { sim->request_snapshot(); sim->latest(s, seen); return s.phase.rfind("shearing", 0) == 0; }, 20s)) << s.phase;
+    EXPECT_NE(s.note.find("loaded"), std::string::npos) << s.note;
+    EXPECT_EQ(s.step, prepared_step);
+  }
+  // A cache file of another scene is refused (and names why).
+  Scene other = scene;
+  other.set("drive.P=2");
+  std::string why;
+  EXPECT_FALSE(app::load_prepared(other, app::prepared_cache_path(scene, cache), &why));
+  EXPECT_NE(why.find("drive.P"), std::string::npos) << why;
+  fs::remove_all(cache);
 }
