@@ -1,0 +1,61 @@
+#!/usr/bin/env bash
+# Rendering costs, in one command (figures in tests/bench/RESULTS.md, "The app"):
+#   scripts/bench_app.sh               # R25 and R200, build/ as it is
+#   SCENES=R25 B=build scripts/bench_app.sh
+# For each real cell (prepared once, kept in $B/bench-cache):
+#   - simulation alone: `couette run --steps N` (no frames): particle-steps/s;
+#   - offscreen path at 1280x720: `couette run --frames K --plots --size 1280x720` (OSMesa,
+#     llvmpipe): frames per second of the drawing thread, and the simulation's rate meanwhile;
+#   - window path under Xvfb (1600x900): `couette gui --max-fps 0 --exit-after F`: frames per
+#     second flat out, and with the default cap (60 fps, at most half the time drawing), the
+#     simulation's rate while the window draws.
+# R200 is prepared with looser equilibrium thresholds than the SPEC's (stress 3 %, kinetic
+# energy 1e-5 per grain, wall speed 2e-3, over 1 time unit): the same cell and packing, minutes
+# instead of tens of minutes on two cores; it is a real sheared R200 state for drawing.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+B=${B:-build}
+SCENES=${SCENES:-"R25 R200"}
+C="$B/app/couette"
+CACHE="$B/bench-cache"
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+[ -x "$C" ] || { echo "build first: cmake --build $B -j 2"; exit 1; }
+json() { python3 -c "import json,sys; print(json.load(open(sys.argv[1]))[sys.argv[2]])" "$1" "$2"; }
+
+echo "== machine: $(lscpu | sed -n 's/^Model name: *//p'), $(nproc) cores; load: $(cut -d' ' -f1-3 /proc/loadavg); $(date -u +%FT%TZ)"
+echo "== LP_NUM_THREADS=${LP_NUM_THREADS:-(couette's default)}"
+for s in $SCENES; do
+  scene=assets/scenes/couette_$s.toml
+  sets=()
+  steps=20000 every=200 frames=100
+  if [ "$s" = R200 ]; then
+    sets=(--set prepare.stress_tol=0.03 --set prepare.ke_per_grain=1e-5 --set prepare.wall_speed=2e-3 --set prepare.window=1)
+    steps=3000 every=100 frames=30
+  fi
+  echo "== $s: preparing or loading $CACHE"
+  "$C" run "$scene" "${sets[@]}" --cache "$CACHE" --steps 1 --out "$T/prep" --quiet
+  "$C" run "$scene" "${sets[@]}" --cache "$CACHE" --steps "$steps" --out "$T/plain" --quiet
+  plain=$(json "$T/plain/summary.json" particle_steps_per_second)
+  log=$("$C" run "$scene" "${sets[@]}" --cache "$CACHE" --steps "$steps" --frames "$every" --plots --size 1280x720 --out "$T/frames" 2>&1 >/dev/null | grep 'drawing took')
+  nframes=$(echo "$log" | sed -n 's/^couette: \([0-9]*\) frames.*/\1/p')
+  busy=$(echo "$log" | sed -n 's/.*drawing took \([0-9.]*\) s.*/\1/p')
+  framed=$(json "$T/frames/summary.json" particle_steps_per_second)
+  win_free=$(xvfb-run -a -s "-screen 0 1920x1080x24" "$C" gui "$scene" "${sets[@]}" --cache "$CACHE" --out "$T" --max-fps 0 --exit-after "$frames" 2>&1 | grep 'frames in')
+  win_cap=$(xvfb-run -a -s "-screen 0 1920x1080x24" "$C" gui "$scene" "${sets[@]}" --cache "$CACHE" --out "$T" --exit-after "$frames" 2>&1 | grep 'frames in')
+  python3 - "$s" "$plain" "$nframes" "$busy" "$framed" "$win_free" "$win_cap" <<'PY'
+import re, sys
+s, plain, n, busy, framed, free, cap = sys.argv[1:]
+plain, framed = float(plain), float(framed)
+def parse(line):
+    fps = float(re.search(r"([0-9.]+) fps", line).group(1))
+    ps = float(re.search(r"steps/s, ([0-9.e+]+) particle", line).group(1))
+    return fps, ps
+ff, fps_free = parse(free)
+cf, fps_cap = parse(cap)
+print(f"{s}: simulation alone            {plain:.3g} particle-steps/s")
+print(f"{s}: offscreen 1280x720 + plots  {int(n)/float(busy):.1f} fps (drawing thread); simulation meanwhile {framed:.3g} ({100*(framed/plain-1):+.0f} %)")
+print(f"{s}: window 1600x900, no cap     {ff:.1f} fps; simulation meanwhile {fps_free:.3g} ({100*(fps_free/plain-1):+.0f} %)")
+print(f"{s}: window, default cap         {cf:.1f} fps; simulation meanwhile {fps_cap:.3g} ({100*(fps_cap/plain-1):+.0f} %)")
+PY
+done
