@@ -467,6 +467,9 @@ int run_gui(const GuiOptions& opt) {
     ImGui::DestroyContext();
     glfwDestroyWindow(win);
     return result;
+  } catch (const SceneError& e) {
+    std::fprintf(stderr, "couette: %s\n", e.what());
+    return 2; // bad input, as for every command
   } catch (const std::exception& e) {
     std::fprintf(stderr, "couette: %s\n", e.what());
     return 1;

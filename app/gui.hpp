@@ -32,8 +32,8 @@ struct GuiOptions {
 };
 
 // Opens the window and runs until it is closed (or exit_after frames). Returns the process
-// exit code: 0; kExitNoWindow; or 1 after printing a one-line error (bad scene, blow-up in a
-// scripted run, ...).
+// exit code: 0; kExitNoWindow; 2 after a one-line error about the scene; 1 after one about
+// anything else (a blow-up in a scripted run, no GL 3.3, ...).
 int run_gui(const GuiOptions&);
 
 } // namespace couette

@@ -58,8 +58,8 @@ AsyncRecorder::AsyncRecorder(const RecordOptions& o, std::size_t depth) : depth_
   std::promise<void> ready;
   auto started = ready.get_future();
   // The GL context is made and used on the drawing thread only (a context is current in one
-  // thread at a time).
-  thread_ = std::thread([this, o, &ready] { loop(o, ready); });
+  // thread at a time). The promise moves into the thread: it must outlive its set_value().
+  thread_ = std::thread([this, o, p = std::move(ready)]() mutable { loop(o, p); });
   try {
     started.get();
   } catch (...) {
@@ -84,7 +84,7 @@ void AsyncRecorder::loop(const RecordOptions& o, std::promise<void>& ready) {
     ready.set_exception(std::current_exception());
     return;
   }
-  ready.set_value(); // `ready` and `o` belong to the constructor's frame: not used after this
+  ready.set_value();
   Snapshot s;
   for (;;) {
     {

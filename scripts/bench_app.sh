@@ -17,21 +17,23 @@ cd "$(dirname "$0")/.."
 B=${B:-build}
 SCENES=${SCENES:-"R25 R200"}
 C="$B/app/couette"
-CACHE="$B/bench-cache"
+CACHE=${CACHE:-"$B/bench-cache"}
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
 [ -x "$C" ] || { echo "build first: cmake --build $B -j 2"; exit 1; }
 json() { python3 -c "import json,sys; print(json.load(open(sys.argv[1]))[sys.argv[2]])" "$1" "$2"; }
 
 echo "== machine: $(lscpu | sed -n 's/^Model name: *//p'), $(nproc) cores; load: $(cut -d' ' -f1-3 /proc/loadavg); $(date -u +%FT%TZ)"
-echo "== LP_NUM_THREADS=${LP_NUM_THREADS:-(couette's default)}"
+echo "== LP_NUM_THREADS=${LP_NUM_THREADS:-unset (couette sets its default)}"
 for s in $SCENES; do
   scene=assets/scenes/couette_$s.toml
   sets=()
-  steps=20000 every=200 frames=100
+  # every: frames as fast as they can be drawn (fps); sparse: a frame interval the drawing
+  # thread keeps up with, i.e. what a movie of a long run costs the simulation.
+  steps=20000 every=200 sparse=2000 frames=100
   if [ "$s" = R200 ]; then
     sets=(--set prepare.stress_tol=0.03 --set prepare.ke_per_grain=1e-5 --set prepare.wall_speed=2e-3 --set prepare.window=1)
-    steps=3000 every=100 frames=30
+    steps=3000 every=100 sparse=500 frames=30
   fi
   echo "== $s: preparing or loading $CACHE"
   "$C" run "$scene" "${sets[@]}" --cache "$CACHE" --steps 1 --out "$T/prep" --quiet
@@ -41,12 +43,14 @@ for s in $SCENES; do
   nframes=$(echo "$log" | sed -n 's/^couette: \([0-9]*\) frames.*/\1/p')
   busy=$(echo "$log" | sed -n 's/.*drawing took \([0-9.]*\) s.*/\1/p')
   framed=$(json "$T/frames/summary.json" particle_steps_per_second)
+  "$C" run "$scene" "${sets[@]}" --cache "$CACHE" --steps "$steps" --frames "$sparse" --plots --size 1280x720 --out "$T/sparse" --quiet
+  sparse_rate=$(json "$T/sparse/summary.json" particle_steps_per_second)
   win_free=$(xvfb-run -a -s "-screen 0 1920x1080x24" "$C" gui "$scene" "${sets[@]}" --cache "$CACHE" --out "$T" --max-fps 0 --exit-after "$frames" 2>&1 | grep 'frames in')
   win_cap=$(xvfb-run -a -s "-screen 0 1920x1080x24" "$C" gui "$scene" "${sets[@]}" --cache "$CACHE" --out "$T" --exit-after "$frames" 2>&1 | grep 'frames in')
-  python3 - "$s" "$plain" "$nframes" "$busy" "$framed" "$win_free" "$win_cap" <<'PY'
+  python3 - "$s" "$plain" "$nframes" "$busy" "$framed" "$win_free" "$win_cap" "$every" "$sparse" "$sparse_rate" <<'PY'
 import re, sys
-s, plain, n, busy, framed, free, cap = sys.argv[1:]
-plain, framed = float(plain), float(framed)
+s, plain, n, busy, framed, free, cap, every, sparse, sparse_rate = sys.argv[1:]
+plain, framed, sparse_rate = float(plain), float(framed), float(sparse_rate)
 def parse(line):
     fps = float(re.search(r"([0-9.]+) fps", line).group(1))
     ps = float(re.search(r"steps/s, ([0-9.e+]+) particle", line).group(1))
@@ -54,7 +58,8 @@ def parse(line):
 ff, fps_free = parse(free)
 cf, fps_cap = parse(cap)
 print(f"{s}: simulation alone            {plain:.3g} particle-steps/s")
-print(f"{s}: offscreen 1280x720 + plots  {int(n)/float(busy):.1f} fps (drawing thread); simulation meanwhile {framed:.3g} ({100*(framed/plain-1):+.0f} %)")
+print(f"{s}: offscreen 1280x720 + plots  {int(n)/float(busy):.1f} fps (drawing thread); simulation with a frame every {every} steps {framed:.3g} ({100*(framed/plain-1):+.0f} %: waits for the drawing)")
+print(f"{s}: offscreen, sparse frames    a frame every {sparse} steps: simulation {sparse_rate:.3g} ({100*(sparse_rate/plain-1):+.0f} %)")
 print(f"{s}: window 1600x900, no cap     {ff:.1f} fps; simulation meanwhile {fps_free:.3g} ({100*(fps_free/plain-1):+.0f} %)")
 print(f"{s}: window, default cap         {cf:.1f} fps; simulation meanwhile {fps_cap:.3g} ({100*(fps_cap/plain-1):+.0f} %)")
 PY

@@ -51,3 +51,26 @@ TEST(HeadlessRecorder, MissingFfmpegFailsBeforeAnyFrame) {
   EXPECT_FALSE(fs::exists(PngSequence::frame_path(d, 0)));
   fs::remove_all(d);
 }
+
+TEST(AsyncRecorder, KeepsEveryFrameInOrderAndReportsSetupErrorsAtOnce) {
+  const fs::path d = fs::temp_directory_path() / ("couette_async_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  RecordOptions o;
+  o.out_dir = d;
+  o.width = 96;
+  o.height = 64;
+  Snapshot s = fixtures::synthetic_annulus(8, 0.25);
+  {
+    AsyncRecorder rec(o, 1); // a queue of one: the producer waits, no frame is dropped
+    for (int k = 0; k < 6; ++k) rec.add(s);
+    EXPECT_EQ(rec.finish(), 6);
+    EXPECT_GT(rec.busy_seconds(), 0.0);
+  }
+  for (int k = 0; k < 6; ++k) EXPECT_EQ(read_png(PngSequence::frame_path(d, k)).width, 96);
+  EXPECT_FALSE(fs::exists(PngSequence::frame_path(d, 6)));
+  o.movie = d / "m.mp4";
+  setenv("COUETTE_FFMPEG", "/nonexistent/ffmpeg", 1);
+  EXPECT_THROW(AsyncRecorder rec(o), std::runtime_error);
+  unsetenv("COUETTE_FFMPEG");
+  fs::remove_all(d);
+}
