@@ -322,6 +322,8 @@ int main(int argc, char** argv) {
   couette::share_cores_with_software_gl(); // before GLFW or OSMesa load Mesa
   CLI::App app{"couette: 2D DEM of dense granular shear in an annular Couette cell"};
   app.require_subcommand(0, 1);
+  app.footer("With no command: the default scene (assets/scenes/couette_R25.toml) in a window where a display exists,\n"
+             "else offscreen: frames, movie, profiles and summary in out/ (prepared state cached in out/cache/).");
   RunOptions ro;
   auto* run = app.add_subcommand("run", "run a scene and write DIR/summary.json");
   run->add_option("scene", ro.scene_path, "scene file (TOML)")->required();

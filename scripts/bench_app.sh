@@ -9,9 +9,10 @@
 #   - window path under Xvfb (1600x900): `couette gui --max-fps 0 --exit-after F`: frames per
 #     second flat out, and with the default cap (60 fps, at most half the time drawing), the
 #     simulation's rate while the window draws.
-# R200 is prepared with looser equilibrium thresholds than the SPEC's (stress 3 %, kinetic
-# energy 1e-5 per grain, wall speed 2e-3, over 1 time unit): the same cell and packing, minutes
-# instead of tens of minutes on two cores; it is a real sheared R200 state for drawing.
+# R200 is prepared with looser equilibrium thresholds than the SPEC's (stress 6 %, kinetic
+# energy 1e-5 per grain, wall speed 2e-3, over 1 time unit; approach at 2): the same cell and
+# packing, a quarter of an hour instead of much longer on two loaded cores (at 3 % it hovered
+# at sigma_rr(Ro)/P = 0.955 for a quarter of an hour); a real R200 state for drawing.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 B=${B:-build}
@@ -32,7 +33,7 @@ for s in $SCENES; do
   # thread keeps up with, i.e. what a movie of a long run costs the simulation.
   steps=20000 every=200 sparse=2000 frames=100
   if [ "$s" = R200 ]; then
-    sets=(--set prepare.stress_tol=0.03 --set prepare.ke_per_grain=1e-5 --set prepare.wall_speed=2e-3 --set prepare.window=1)
+    sets=(--set prepare.stress_tol=0.06 --set prepare.ke_per_grain=1e-5 --set prepare.wall_speed=2e-3 --set prepare.window=1 --set prepare.approach_speed=2)
     steps=3000 every=100 sparse=500 frames=30
   fi
   echo "== $s: preparing or loading $CACHE"
