@@ -375,20 +375,27 @@ int couette_prepare(const CouetteOptions& o) {
   }
 }
 
+// The prepared world, or nothing after a blow-up during preparation, reported on stderr and
+// in summary.json (so a sweep or run that dies early still leaves its status behind).
+static std::optional<World> start_or_report(const CouetteOptions& o, const Scene& scene, const fs::path& out,
+                                     Progress& pr, json& pre) {
+  try {
+    return start_world(o, scene, out, pr, pre);
+  } catch (const BlowUp& b) {
+    pr.done();
+    std::fprintf(stderr, "couette: %s (during preparation)\n", b.what());
+    write_json(out / "summary.json", json{{"type", "couette"}, {"scene", scene.source}, {"status", b.what()}, {"phase", "preparation"}});
+    return std::nullopt;
+  }
+}
+
 int couette_run(const CouetteOptions& o) {
   const Scene scene = load_couette_scene(o);
   const fs::path out = o.out.empty() ? fs::path(scene.str("output.dir")) : fs::path(o.out);
   Progress pr(o.quiet, scene.num("output.progress_every"));
   json pre;
-  std::optional<World> w;
-  try {
-    w.emplace(start_world(o, scene, out, pr, pre));
-  } catch (const BlowUp& b) {
-    pr.done();
-    std::fprintf(stderr, "couette: %s (during preparation)\n", b.what());
-    write_json(out / "summary.json", json{{"type", "couette"}, {"scene", scene.source}, {"status", b.what()}, {"phase", "preparation"}});
-    return kExitBlowUp;
-  }
+  std::optional<World> w = start_or_report(o, scene, out, pr, pre);
+  if (!w) return kExitBlowUp;
   const auto res = shear(*w, scene, o, out, pr, "", pre);
   if (!o.quiet && o.print_summary && res.code == kExitOk) std::printf("%s\n", res.summary.dump(2).c_str());
   return res.code;
@@ -405,15 +412,8 @@ int couette_sweep(const CouetteOptions& o) {
   const fs::path out = o.out.empty() ? fs::path(scene.str("output.dir")) : fs::path(o.out);
   Progress pr(o.quiet, scene.num("output.progress_every"));
   json pre;
-  std::optional<World> w;
-  try {
-    w.emplace(start_world(o, scene, out, pr, pre));
-  } catch (const BlowUp& b) {
-    pr.done();
-    std::fprintf(stderr, "couette: %s (during preparation)\n", b.what());
-    write_json(out / "summary.json", json{{"type", "couette"}, {"scene", scene.source}, {"status", b.what()}, {"phase", "preparation"}});
-    return kExitBlowUp;
-  }
+  std::optional<World> w = start_or_report(o, scene, out, pr, pre);
+  if (!w) return kExitBlowUp;
   CouetteOptions so = o;
   so.until_steady = true;
   std::string table = "V_theta,S,S_profile,V_plus,S_predicted,lambda_loc,lambda_in,R_o_mean,mu_min,b,nu_max,a,fit_points,samples,status\n";

@@ -29,8 +29,8 @@ using nlohmann::json;
 
 namespace {
 
-constexpr int kExitBadInput = 2;
-constexpr int kExitBlowUp = 3;
+using couette::app::kExitBadInput;
+using couette::app::kExitBlowUp;
 
 struct RunOptions {
   std::string scene_path;
