@@ -190,14 +190,6 @@ void apply_drive(World& w, const Scene& s) {
   wl.gp = s.num("drive.gp");
 }
 
-ProfileOptions profile_options(const Scene& s) {
-  ProfileOptions o;
-  o.dr_fine = s.num("profile.dr_fine");
-  o.smooth = s.num("profile.smooth");
-  o.dr_out = s.num("profile.dr_out");
-  return o;
-}
-
 bool all_finite(const SnapshotProfiles& p) {
   for (const auto& c : p.columns)
     for (double v : c)

@@ -44,14 +44,6 @@ std::string value_text(const SceneValue& v) {
   }
 }
 
-ProfileOptions profile_options(const Scene& s) {
-  ProfileOptions o;
-  o.dr_fine = s.num("profile.dr_fine");
-  o.smooth = s.num("profile.smooth");
-  o.dr_out = s.num("profile.dr_out");
-  return o;
-}
-
 double mean_or(double sum, std::uint64_t n, double fallback) { return n ? sum / double(n) : fallback; }
 
 } // namespace

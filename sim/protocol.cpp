@@ -165,6 +165,14 @@ PrepareReport Preparation::report() const {
 
 // ---------------------------------------------------------------------------------------------
 
+ProfileOptions profile_options(const Scene& s) {
+  ProfileOptions o;
+  o.dr_fine = s.num("profile.dr_fine");
+  o.smooth = s.num("profile.smooth");
+  o.dr_out = s.num("profile.dr_out");
+  return o;
+}
+
 ShearParams shear_params(const Scene& s, bool until_steady, std::uint64_t fixed_steps) {
   ShearParams p;
   p.V_theta = s.num("drive.V_theta");

@@ -84,6 +84,8 @@ struct ShearParams {
   std::uint64_t fixed_steps = 0;
 };
 ShearParams shear_params(const Scene&, bool until_steady, std::uint64_t fixed_steps);
+// Profile binning and smoothing of a scene (keys profile.*).
+ProfileOptions profile_options(const Scene&);
 
 class ShearRun {
 public:
