@@ -80,8 +80,6 @@ private:
   bool dirty_ = false;
 };
 
-void write_json(const fs::path& path, const json& j) { write_text_atomic(path.string(), j.dump(2) + "\n"); }
-
 json base_summary(const Scene& s, const World& w, double wall_seconds, std::uint64_t steps) {
   json j;
   j["scene"] = s.source;
@@ -323,11 +321,18 @@ std::string fmt_V(double v) {
 
 } // namespace
 
-Scene load_couette_scene(const CouetteOptions& o) {
+void write_json(const fs::path& path, const json& j) { write_text_atomic(path.string(), j.dump(2) + "\n"); }
+
+Scene load_scene_with_overrides(const CouetteOptions& o) {
   Scene s = o.scene_path.empty() ? default_scene() : load_scene(o.scene_path);
   for (const auto& a : o.sets) s.set(a);
   if (o.steps >= 0) s.set_value("run.steps", static_cast<long long>(o.steps));
   if (o.time >= 0) s.set_value("run.time", o.time);
+  return s;
+}
+
+Scene load_couette_scene(const CouetteOptions& o) {
+  Scene s = load_scene_with_overrides(o);
   if (s.type() != "couette") throw SceneError(s.source + ": scene.type: this command needs a \"couette\" scene (got \"" + s.type() + "\")");
   return s;
 }

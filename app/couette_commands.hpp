@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "sim/scene.hpp"
 #include "sim/snapshot.hpp"
 
@@ -36,7 +38,12 @@ struct CouetteOptions {
   std::function<void(const Snapshot&)> on_frame;
 };
 
-Scene load_couette_scene(const CouetteOptions& o); // scene file + --set, validated
+// The scene file (or the defaults) with --set, --steps and --time applied, validated.
+Scene load_scene_with_overrides(const CouetteOptions& o);
+Scene load_couette_scene(const CouetteOptions& o); // the same, and it must be a couette scene
+// summary.json and friends: written atomically (temporary file, then rename), so that a reader
+// never sees half a file.
+void write_json(const std::filesystem::path& path, const nlohmann::json& j);
 
 int couette_prepare(const CouetteOptions& o);
 int couette_run(const CouetteOptions& o);

@@ -32,17 +32,9 @@ namespace {
 using couette::app::kExitBadInput;
 using couette::app::kExitBlowUp;
 
-struct RunOptions {
-  std::string scene_path;
-  std::vector<std::string> sets;
-  std::string out;
-  long long steps = -1;
-  double time = -1;
-  bool quiet = false;
-  bool print_summary = true;
-  std::string from;         // couette: checkpoint to start from
-  bool until_steady = false;
-  std::string cache;        // couette: prepared-state cache folder
+// `couette run`: the options shared with the annular-cell commands, plus frames and movie.
+struct RunOptions : couette::app::CouetteOptions {
+  std::string cache;        // couette: prepared-state cache folder (CLI11 binds a string)
   // frames and movie
   long long frames = 0;     // draw every this many steps (PNG frames unless only --movie)
   std::string movie;
@@ -81,39 +73,9 @@ std::optional<couette::RecordOptions> record_options(const RunOptions& o, const 
 std::uint64_t frame_interval(const RunOptions& o) { return o.frames > 0 ? static_cast<std::uint64_t>(o.frames) : 100; }
 
 couette::app::CouetteOptions couette_options(const RunOptions& o) {
-  couette::app::CouetteOptions c;
-  c.scene_path = o.scene_path;
-  c.sets = o.sets;
-  c.out = o.out;
-  c.steps = o.steps;
-  c.time = o.time;
-  c.quiet = o.quiet;
-  c.print_summary = o.print_summary;
-  c.from = o.from;
-  c.until_steady = o.until_steady;
+  couette::app::CouetteOptions c = o;
   c.cache_dir = o.cache;
   return c;
-}
-
-Scene load_with_overrides(const RunOptions& o) {
-  Scene s = o.scene_path.empty() ? couette::default_scene() : couette::load_scene(o.scene_path);
-  for (const auto& a : o.sets) s.set(a);
-  if (o.steps >= 0) s.set_value("run.steps", static_cast<long long>(o.steps));
-  if (o.time >= 0) s.set_value("run.time", o.time);
-  return s;
-}
-
-// summary.json is written atomically (temporary file, then rename) so that a reader never sees
-// half a file, and it is written on every exit path that has something measured.
-void write_json(const fs::path& path, const json& j) {
-  fs::create_directories(path.parent_path());
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp);
-    out << j.dump(2) << "\n";
-    if (!out) throw std::runtime_error("cannot write " + tmp.string());
-  }
-  fs::rename(tmp, path);
 }
 
 std::uint64_t steps_for(const Scene& s, const couette::World& w, std::uint64_t fallback) {
@@ -143,7 +105,7 @@ json base_summary(const Scene& s, const couette::World& w, double wall_seconds) 
 }
 
 int run_command(const RunOptions& o) {
-  Scene scene = load_with_overrides(o);
+  Scene scene = couette::app::load_scene_with_overrides(o);
   const fs::path out = o.out.empty() ? fs::path(scene.str("output.dir")) : fs::path(o.out);
   const std::string type = scene.type();
   // The recorder exists before the run starts: a missing ffmpeg or OSMesa stops it here.
@@ -231,13 +193,13 @@ int run_command(const RunOptions& o) {
     json j = base_summary(scene, world, seconds());
     j["status"] = b.what();
     j.update(extra);
-    write_json(out / "summary.json", j);
+    couette::app::write_json(out / "summary.json", j);
     finish_frames();
     return code;
   }
   json j = base_summary(scene, world, seconds());
   j.update(extra);
-  write_json(out / "summary.json", j);
+  couette::app::write_json(out / "summary.json", j);
   finish_frames();
   if (!o.quiet && o.print_summary) std::printf("%s", j.dump(2).append("\n").c_str());
   return code;
@@ -270,7 +232,7 @@ int headless_demo(const std::string& scene_path, const std::vector<std::string>&
   ro.plots = true;
   ro.print_summary = false; // a few lines below instead of the whole summary.json
   const fs::path out(out_dir);
-  Scene scene = load_with_overrides(ro);
+  Scene scene = couette::app::load_scene_with_overrides(ro);
   try {
     couette::find_ffmpeg();
     ro.movie = (out / "movie.mp4").string();
