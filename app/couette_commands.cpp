@@ -92,6 +92,7 @@ json base_summary(const Scene& s, const World& w, double wall_seconds, std::uint
   j["dt"] = w.dt();
   j["dt_over_tc"] = w.dt() / w.smallest_contact_time();
   j["integrator"] = to_string(w.config().integrator);
+  j["threads"] = w.threads();
   j["wall_seconds"] = wall_seconds;
   j["particle_steps_per_second"] = wall_seconds > 0 ? static_cast<double>(w.grains().n_free) * steps / wall_seconds : 0.0;
   j["max_overlap"] = w.max_overlap_seen();
@@ -280,6 +281,7 @@ World start_world(const CouetteOptions& o, const Scene& scene, const fs::path& o
     World w = CheckpointIO::load(o.from, &ck);
     check_compatible(scene, ck, o.from);
     if (!w.walls().present) throw SceneError(o.from + ": checkpoint holds no annular cell");
+    w.set_threads(static_cast<int>(scene.integer("run.threads"))); // a speed, not part of the state
     pre["from"] = o.from;
     return w;
   }
@@ -350,6 +352,10 @@ int couette_prepare(const CouetteOptions& o) {
     const auto rep = prepare_world(w, scene, pr, out, "");
     j = base_summary(scene, w, since(t0), w.step_count() - s0);
     j.update(rep.to_json());
+    const PrepareParams pp = prepare_params(scene);
+    // What "equilibrium" was held to (the scene's prepare.* thresholds), beside what was reached.
+    j["equilibrium_criteria"] = {{"kinetic_energy_per_grain_below", pp.ke_per_grain}, {"wall_speed_below", pp.wall_speed},
+                                 {"stress_and_torque_tol", pp.stress_tol}, {"held_for", pp.window}};
     j["R_i"] = w.walls().Ri;
     j["sector"] = scene.num("cell.sector");
     j["Ro_rest"] = lay.Ro_rest;

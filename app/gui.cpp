@@ -22,6 +22,7 @@
 #include "render/image_io.hpp"
 #include "render/offscreen.hpp"
 #include "render/plots.hpp"
+#include "sim/threads.hpp"
 #include "sim/checkpoint.hpp"
 #include "sim/scene.hpp"
 
@@ -100,6 +101,9 @@ int run_gui(const GuiOptions& opt) {
       Session ss;
       ss.scene = path.empty() ? default_scene() : load_scene(path);
       for (const auto& a : sets) ss.scene.set(a);
+      // The window draws on one core; the simulation gets the others (at least one).
+      if (ss.scene.integer("run.threads") == 0)
+        ss.scene.set("run.threads=" + std::to_string(std::max(1, default_threads() - 1)));
       ss.name = path.empty() ? "default scene" : fs::path(path).stem().string();
       ss.sim = app::start_simulation(ss.scene, live_opt, ss.live);
       ss.sim->set_steps_per_frame(ui.steps_per_frame);
@@ -257,7 +261,7 @@ int run_gui(const GuiOptions& opt) {
         }
         if (ui.draw.colouring == Colouring::Spin)
           ImGui::SliderFloat("spin range", &ui.draw.spin_range, 0.0f, 2.0f, ui.draw.spin_range <= 0 ? "auto" : "%.3f");
-        if (snap.annular && snap.sector < 0.999) {
+        if (snap.annular && !is_full_ring(snap.sector)) {
           ImGui::Checkbox("whole ring", &ui.draw.replicate);
           ImGui::SameLine();
           ImGui::Checkbox("seams", &ui.draw.sector_edges);

@@ -85,6 +85,7 @@ std::optional<World> load_prepared(const Scene& s, const fs::path& file, std::st
       if (affects_preparation(k) && info.scene.values.at(k) != v)
         return fail(file.string() + ": made with another " + k + "; preparing again");
     if (!w.walls().present) return fail(file.string() + ": holds no annular cell; preparing again");
+    w.set_threads(static_cast<int>(s.integer("run.threads"))); // a speed, not part of the state
     return w;
   } catch (const std::exception& e) {
     return fail(std::string(e.what()) + "; preparing again");
@@ -94,12 +95,6 @@ std::optional<World> load_prepared(const Scene& s, const fs::path& file, std::st
 void save_prepared(const World& w, const Scene& s, const fs::path& file) {
   if (file.has_parent_path()) fs::create_directories(file.parent_path());
   CheckpointIO::save(w, Checkpoint{s, R"({"stage":"prepared"})"}, file.string());
-}
-
-double wall_shear_stress(const World& w) {
-  const Walls& wl = w.walls();
-  const double Theta = w.domain().kind == Domain::Kind::Sector ? w.domain().theta : 2 * std::numbers::pi;
-  return wl.present && wl.Ri > 0 ? -wl.inner_torque / (Theta * wl.Ri * wl.Ri) : 0.0;
 }
 
 void fill_profiles(Snapshot& s, const ProfileAccumulator& acc, const CellParams& cell, double S) {
@@ -232,7 +227,7 @@ void LiveCouette::after_step(World& w) {
     reset_averages();
     note_ = "transient over (wall travel " + std::to_string(int(std::lround(run_->wall_travel()))) + "): averages restarted";
   }
-  S_sum_ += wall_shear_stress(w);
+  S_sum_ += inner_wall_shear_stress(w);
   Ro_sum_ += w.walls().Ro;
   ++S_n_;
   if (++steps_since_sample_ >= sample_every_) {
@@ -257,7 +252,7 @@ void LiveCouette::fill(const World& w, Snapshot& s) {
   s.phase = run_->done() ? "steady" : std::string("shearing: ") + run_->phase();
   s.steady_progress = run_->fraction();
   s.wall_travel = run_->wall_travel();
-  s.S = mean_or(S_sum_, S_n_, wall_shear_stress(w));
+  s.S = mean_or(S_sum_, S_n_, inner_wall_shear_stress(w));
   // The profiles change only with a new sample: recompute them then, copy them otherwise.
   if (live_->samples() != cached_samples_) {
     CellParams c;

@@ -41,10 +41,6 @@ void fill_profiles(Snapshot&, const ProfileAccumulator&, const CellParams&, doub
 // torque averaged over the run, its profiles, phase and progress.
 void fill_shear_snapshot(const World&, const ShearRun&, Snapshot&);
 
-// S of the paper's convention (positive when the inner wall drives the grains forward):
-// -torque of the grains on the inner wall / (Theta Ri^2).
-double wall_shear_stress(const World&);
-
 // ---- the live cell ----------------------------------------------------------------------------
 struct LiveOptions {
   std::filesystem::path cache_dir = "out/cache"; // empty: prepare every time, save nothing

@@ -48,14 +48,12 @@ void fill_snapshot(const World& w, Snapshot& s) {
   if (wl.present) {
     s.Ri = wl.Ri;
     s.Ro = wl.Ro;
-    s.sector = d.kind == Domain::Kind::Sector ? d.theta / (2 * std::numbers::pi) : 1.0;
+    s.sector = d.sector();
     s.V_theta = wl.Omega * wl.Ri;
     s.P = wl.P;
     s.wall_travel = wl.inner_angle * wl.Ri;
-    const double Theta = 2 * std::numbers::pi * s.sector;
-    // Instantaneous; the measurement code replaces it with its running average. The paper's
-    // sign: the torque of the grains on the driving wall resists it, S is what the wall exerts.
-    s.S = wl.Ri > 0 ? -wl.inner_torque / (Theta * wl.Ri * wl.Ri) : 0;
+    // Instantaneous; the measurement code replaces it with its running average.
+    s.S = inner_wall_shear_stress(w);
   } else if (d.kind == Domain::Kind::PeriodicBox) {
     s.xmin = 0; s.xmax = d.Lx; s.ymin = 0; s.ymax = d.Ly;
   } else {

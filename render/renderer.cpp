@@ -88,7 +88,7 @@ double sector_angle(const Snapshot& s) {
   return 2 * std::numbers::pi * (s.sector > 0 && s.sector <= 1 ? s.sector : 1.0);
 }
 bool whole_ring_shown(const Snapshot& s, bool replicate) {
-  return replicate || s.sector >= 0.999;
+  return replicate || is_full_ring(s.sector);
 }
 } // namespace
 
@@ -152,7 +152,7 @@ View inner_wall_view(const Snapshot& s, int x, int y, int width, int height, dou
   v.y = y;
   v.width = std::max(width, 1);
   v.height = std::max(height, 1);
-  const double mid = s.sector >= 0.999 ? std::numbers::pi / 2 : sector_angle(s) / 2;
+  const double mid = is_full_ring(s.sector) ? std::numbers::pi / 2 : sector_angle(s) / 2;
   v.rotation = std::numbers::pi / 2 - mid; // radial direction straight up
   // From just inside the wall grains (Ri - 1/2) to `layers` diameters out.
   const double r0 = s.Ri - 1.0, r1 = s.Ri + layers;
@@ -459,7 +459,7 @@ void Renderer::draw(const Snapshot& s, const View& v, const DrawOptions& o) {
       }
   }
   const std::size_t n_contact_segs = seg_buf_.size() / seg_floats;
-  if (o.sector_edges && s.annular && s.sector < 0.999 && s.Ro > 0) {
+  if (o.sector_edges && s.annular && !is_full_ring(s.sector) && s.Ro > 0) {
     const double th = sector_angle(s);
     for (double a : {0.0, th}) {
       const float c = float(std::cos(a)), sn = float(std::sin(a));
@@ -478,7 +478,7 @@ void Renderer::draw(const Snapshot& s, const View& v, const DrawOptions& o) {
   glEnable(GL_BLEND);
   glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
 
-  const bool ring = s.annular && s.sector < 0.999 && o.replicate;
+  const bool ring = s.annular && !is_full_ring(s.sector) && o.replicate;
   const int copies = ring ? std::max(1, int(std::lround(1.0 / s.sector))) : 1;
   const double th = sector_angle(s);
   float m[9];

@@ -1,33 +1,51 @@
 #!/usr/bin/env bash
 # The speed comparison of couette against LAMMPS, in one command (see tests/bench/RESULTS.md):
-#   scripts/bench.sh                 # N = 1500 3100 8000 15700, 5 repetitions each
-#   NS="3100 8000" REPS=3 scripts/bench.sh
-# Builds couette_bench in Release (plain, as CI; COUETTE_NATIVE=ON to tune for this CPU) in
-# build-bench/, runs the full step on the dense sheared packings (both integrators, single
-# thread), then the LAMMPS peer (/work/shared/peers/lammps or $PEER) on the same N, one core,
-# and prints medians and the ratio couette / LAMMPS. LAMMPS packings are prepared once
-# (in.prep, 10 s to 3 min per N) and kept in build-bench/lammps/.
+#   scripts/bench.sh                 # N = 1500 3100 8000 15700, 5 repetitions, then end to end
+#   QUICK=1 scripts/bench.sh         # N = 1500 8000, 3 repetitions, end to end R25 only
+#   NS="3100 8000" REPS=3 E2E="R25 R100" scripts/bench.sh
+# Builds couette_bench and couette in Release (plain, as CI; COUETTE_NATIVE=ON to tune for this
+# CPU) in build-bench/, runs the full step on the dense sheared packings (both integrators, 1 and
+# 2 threads), then the LAMMPS peer (../shared/peers/lammps from the project root, or $PEER) on the
+# same N, serial and with 2 MPI ranks, and prints medians, ns per particle-step and the ratios
+# couette / LAMMPS (1 thread / serial, 2 threads / 2 ranks) and 2 threads / 1 thread. LAMMPS
+# packings are prepared once (in.prep, 10 s to 3 min per N) and kept in build-bench/lammps/.
+# Last, end to end: `couette prepare` of the E2E cells (R25 R100 R200) and the R25 steady run at
+# V_theta = 2.5 from its prepared state, wall seconds from their summary.json.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+if [ -n "${QUICK:-}" ]; then
+  NS=${NS:-"1500 8000"}; REPS=${REPS:-3}; E2E=${E2E:-"R25"}
+fi
 NS=${NS:-"1500 3100 8000 15700"}
 REPS=${REPS:-5}
-PEER=${PEER:-/work/shared/peers/lammps}
+E2E=${E2E-"R25 R100 R200"}
+PEER=${PEER:-$(cd .. && pwd)/shared/peers/lammps}
+if ! command -v lmp > /dev/null; then
+  echo "bench.sh: LAMMPS (lmp) not found; install Debian's: apt-get install lammps" >&2
+  exit 2
+fi
+[ -f "$PEER/in.shear" ] || { echo "bench.sh: no LAMMPS inputs in $PEER (set PEER)" >&2; exit 2; }
+MPIRUN="mpirun -np 2"
+[ "$(id -u)" -eq 0 ] && MPIRUN="mpirun --allow-run-as-root -np 2"
+T0=$(date +%s)
 NATIVE=${COUETTE_NATIVE:-OFF}
 B=build-bench
-mkdir -p "$B/lammps" "$B/cache"
+mkdir -p "$B/lammps" "$B/cache" "$B/e2e"
 
 echo "== machine: $(lscpu | sed -n 's/^Model name: *//p'), $(nproc) cores; load: $(cut -d' ' -f1-3 /proc/loadavg); $(date -u +%FT%TZ)"
 echo "== build: Release, COUETTE_NATIVE=$NATIVE"
 cmake -S . -B "$B" -DCMAKE_BUILD_TYPE=Release -DCOUETTE_NATIVE="$NATIVE" > "$B/cmake.log"
-cmake --build "$B" -j "$(nproc)" --target couette_bench > "$B/build.log"
+cmake --build "$B" -j "$(nproc)" --target couette_bench couette > "$B/build.log"
 
-filter="BM_Step/n:($(echo $NS | tr ' ' '|'))/"
+# Google Benchmark's filter: threads:1 and threads:2 of every N and both integrators.
+filter="BM_Step/n:($(echo $NS | tr ' ' '|'))/verlet:[01]/skin:0/threads:[12]/"
 echo "== couette: $B/tests/bench/couette_bench --benchmark_filter='$filter' --benchmark_repetitions=$REPS"
 CB_CACHE_DIR="$B/cache" "$B/tests/bench/couette_bench" --benchmark_filter="$filter" \
   --benchmark_repetitions="$REPS" --benchmark_min_time=1 --benchmark_report_aggregates_only=true \
   --benchmark_out="$B/couette.json" --benchmark_out_format=json > "$B/couette.txt"
+echo "   load: $(cut -d' ' -f1-3 /proc/loadavg)"
 
-echo "== LAMMPS: $(lmp -h | sed -n 's/^Large-scale Atomic.Molecular Massively Parallel Simulator - //p') from $PEER"
+echo "== LAMMPS: $(lmp -h | sed -n 's/^Large-scale Atomic.Molecular Massively Parallel Simulator - //p') from $PEER; serial and $MPIRUN"
 cp "$PEER"/{common.in,gen_data.py,in.prep,in.shear} "$B/lammps/"
 : > "$B/lammps/runs.tsv"
 for N in $NS; do
@@ -38,17 +56,22 @@ for N in $NS; do
       echo "   preparing packed_$N.data (in.prep, Lf=$Lf)"
       lmp -in in.prep -var data "init_$N.data" -var Lf "$Lf" -var out "packed_$N.data" -log "log.prep_$N" -screen none
     fi
-    # About 2 s of loop time per run whatever N.
+    # About 2 s of loop time per serial run whatever N.
     steps=$(( 40000000 / N / 100 * 100 ))
-    for r in $(seq "$REPS"); do
-      lmp -in in.shear -var data "packed_$N.data" -var nsteps "$steps" -log "log.shear_${N}_$r" -screen none
-      loop=$(grep "Loop time" "log.shear_${N}_$r" | tail -1 | awk '{print $4}')
-      builds=$(grep "Neighbor list builds" "log.shear_${N}_$r" | tail -1 | awk '{print $NF}')
-      z=$(awk -v n="$N" '$2 == n && NF == 6 {z = $6} END {print z}' "log.shear_${N}_$r")
-      echo -e "$N\t$steps\t$loop\t$builds\t$z" >> runs.tsv
+    for np in 1 2; do
+      run=(lmp); [ "$np" -gt 1 ] && run=($MPIRUN lmp)
+      for r in $(seq "$REPS"); do
+        log="log.shear_${N}_np${np}_$r"
+        "${run[@]}" -in in.shear -var data "packed_$N.data" -var nsteps "$steps" -log "$log" -screen none
+        loop=$(grep "Loop time" "$log" | tail -1 | awk '{print $4}')
+        builds=$(grep "Neighbor list builds" "$log" | tail -1 | awk '{print $NF}')
+        z=$(awk -v n="$N" '$2 == n && NF == 6 {z = $6} END {print z}' "$log")
+        echo -e "$N\t$np\t$steps\t$loop\t$builds\t$z" >> runs.tsv
+      done
     done
   )
 done
+echo "   load: $(cut -d' ' -f1-3 /proc/loadavg)"
 
 python3 - "$B/couette.json" "$B/lammps/runs.tsv" <<'PY'
 import json, statistics, sys
@@ -61,26 +84,79 @@ for b in bench["benchmarks"]:
         continue
     if b.get("run_type") == "iteration" and b.get("repetitions", 1) > 1:
         continue
-    n = int(b["run_name"].split("n:")[1].split("/")[0])
-    integ = "verlet" if "/verlet:1/" in b["run_name"] else "gear"
-    rows[(n, integ)] = b
+    name = b["run_name"]
+    n = int(name.split("n:")[1].split("/")[0])
+    integ = "verlet" if "/verlet:1/" in name else "gear"
+    threads = int(name.split("threads:")[1].split("/")[0]) if "threads:" in name else 1
+    rows[(n, integ, threads)] = b
 lmp = defaultdict(list)
 for line in open(sys.argv[2]):
-    N, steps, loop, builds, z = line.split("\t")
-    lmp[int(N)].append((int(N) * int(steps) / float(loop), 1000 * int(builds) / int(steps), float(z)))
+    N, np, steps, loop, builds, z = line.split("\t")
+    lmp[(int(N), int(np))].append((int(N) * int(steps) / float(loop), 1000 * int(builds) / int(steps), float(z)))
+def med(runs, k):
+    return statistics.median(r[k] for r in runs) if runs else float("nan")
 print()
-print("| N | integrator | couette particle-steps/s | ns/particle-step | z | rebuilds/1000 steps "
-      "| LAMMPS particle-steps/s | LAMMPS z | LAMMPS builds/1000 steps | couette/LAMMPS |")
-print("|---|---|---|---|---|---|---|---|---|---|")
-for (n, integ), b in sorted(rows.items()):
-    runs = lmp.get(n)
-    lp = statistics.median(r[0] for r in runs) if runs else float("nan")
-    lb = statistics.median(r[1] for r in runs) if runs else float("nan")
-    lz = statistics.median(r[2] for r in runs) if runs else float("nan")
+print("| N | integrator | threads | couette particle-steps/s | ns/particle-step | z | rebuilds/1000 steps "
+      "| LAMMPS ranks | LAMMPS particle-steps/s | LAMMPS z | LAMMPS builds/1000 steps | couette/LAMMPS | 2 threads/1 |")
+print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+ns_at = {}
+for (n, integ, threads), b in sorted(rows.items()):
+    runs = lmp.get((n, threads))
+    lp, lb, lz = med(runs, 0), med(runs, 1), med(runs, 2)
     ps = b["particle_steps_per_second"]
-    print(f"| {n} | {integ} | {ps:.3e} | {b['ns_per_particle_step']:.1f} | {b['contacts_per_grain']:.2f} "
-          f"| {b['rebuilds_per_1000_steps']:.1f} | {lp:.3e} | {lz:.2f} | {lb:.1f} | {ps / lp:.2f} |")
-print(f"\n(couette: median of the repetitions; LAMMPS: median of {max(len(v) for v in lmp.values()) if lmp else 0} runs;"
-      " z = 2 x contacts / N for both)")
+    ns_at[(n, integ, threads)] = b["ns_per_particle_step"]
+    one = rows.get((n, integ, 1))
+    speedup = f"{ps / one['particle_steps_per_second']:.2f}" if threads == 2 and one else ""
+    print(f"| {n} | {integ} | {threads} | {ps:.3e} | {b['ns_per_particle_step']:.1f} | {b['contacts_per_grain']:.2f} "
+          f"| {b['rebuilds_per_1000_steps']:.1f} | {threads} | {lp:.3e} | {lz:.2f} | {lb:.1f} | {ps / lp:.2f} | {speedup} |")
+ns = sorted({k[0] for k in rows})
+if len(ns) > 1:
+    for integ in ("gear", "verlet"):
+        for t in (1, 2):
+            a, b = ns_at.get((ns[0], integ, t)), ns_at.get((ns[-1], integ, t))
+            if a and b:
+                print(f"ns/particle-step N={ns[-1]} over N={ns[0]}, {integ}, {t} thread(s): {b / a:.2f}")
+nrep = max((len(v) for v in lmp.values()), default=0)
+print(f"\n(couette: median of the repetitions, wall clock; LAMMPS: median of {nrep} runs, 1 and 2 MPI ranks;"
+      " z = 2 x contacts / N for both; couette/LAMMPS compares 1 thread with 1 rank, 2 threads with 2 ranks)")
 PY
-echo "== load after: $(cut -d' ' -f1-3 /proc/loadavg)"
+
+# End to end: the prepare command on each cell, and the R25 steady run at V_theta = 2.5 from its
+# prepared state (wall seconds as the commands report them in summary.json).
+if [ -n "$E2E" ]; then
+  echo
+  echo "== end to end ($B/app/couette, run.threads = 0: every core; load: $(cut -d' ' -f1-3 /proc/loadavg))"
+  echo "| command | wall s | simulated | equilibrium / samples |"
+  echo "|---|---|---|---|"
+  for cell in $E2E; do
+    out="$B/e2e/prepare_$cell"
+    rm -rf "$out"
+    "$B/app/couette" prepare "assets/scenes/couette_$cell.toml" --out "$out" > "$out.log" 2>&1 || echo "   (prepare $cell failed: $out.log)"
+    python3 - "$out/summary.json" "prepare $cell" <<'PY'
+import json, sys
+try:
+    j = json.load(open(sys.argv[1]))
+except Exception as e:
+    print(f"| {sys.argv[2]} | failed ({e}) | | |"); sys.exit()
+p = j.get("preparation", j)
+print(f"| {sys.argv[2]} | {p.get('wall_seconds', j.get('wall_seconds', float('nan'))):.1f} | t = {p.get('prepare_time', float('nan')):.1f} "
+      f"| equilibrium: {str(p.get('equilibrium')).lower()} |")
+PY
+  done
+  case " $E2E " in *" R25 "*)
+    out="$B/e2e/steady_R25"
+    rm -rf "$out"
+    "$B/app/couette" run assets/scenes/couette_R25.toml --from "$B/e2e/prepare_R25/prepared.ckpt" \
+      --set drive.V_theta=2.5 --until-steady --out "$out" > "$out.log" 2>&1 || echo "   (steady R25 failed: $out.log)"
+    python3 - "$out/summary.json" <<'PY'
+import json, sys
+try:
+    j = json.load(open(sys.argv[1]))
+except Exception as e:
+    print(f"| run R25 V=2.5 --until-steady | failed ({e}) | | |"); sys.exit()
+print(f"| run R25 V=2.5 --until-steady | {j.get('wall_seconds', float('nan')):.1f} | travel {j.get('wall_travel', float('nan')):.0f} "
+      f"| samples: {j.get('samples')} |")
+PY
+  ;; esac
+fi
+echo "== load after: $(cut -d' ' -f1-3 /proc/loadavg); bench.sh took $(( $(date +%s) - T0 )) s"

@@ -9,10 +9,21 @@ add_library(couette_sim STATIC
   profiles.cpp
   checkpoint.cpp
   protocol.cpp
+  threads.cpp
 )
 target_include_directories(couette_sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(couette_sim PUBLIC Eigen3::Eigen tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json Threads::Threads)
-# -fopenmp-simd: `#pragma omp simd` in the integrators (vectorised reductions), no OpenMP
-# runtime linked. -fno-math-errno: sqrt becomes one instruction, without the errno branch
-# (nothing here reads errno); values are unchanged.
-target_compile_options(couette_sim PRIVATE -fopenmp-simd -fno-math-errno)
+# OpenMP (GCC's libgomp, a Debian package that comes with the compiler): the step's loops are
+# plain `parallel for` over independent pairs and grains with static schedules, which is what
+# OpenMP does with no code of ours (a persistent, spinning team; no pool or barrier to write).
+# Under ThreadSanitizer it is left out (libgomp is not instrumented, so TSan would report its
+# own barriers): the pragmas then compile to the serial loops, and `omp simd` still applies.
+# -fno-math-errno: sqrt becomes one instruction, without the errno branch (nothing here reads
+# errno); values are unchanged.
+if(COUETTE_TSAN)
+  target_compile_options(couette_sim PRIVATE -fopenmp-simd -fno-math-errno)
+else()
+  find_package(OpenMP REQUIRED COMPONENTS CXX)
+  target_link_libraries(couette_sim PRIVATE OpenMP::OpenMP_CXX)
+  target_compile_options(couette_sim PRIVATE -fno-math-errno)
+endif()

@@ -15,6 +15,7 @@ WorldConfig world_config(const Scene& s) {
   c.skin = s.num("run.skin");
   c.max_overlap = s.num("run.max_overlap");
   c.sort_every = static_cast<int>(s.integer("run.sort_every"));
+  c.threads = static_cast<int>(s.integer("run.threads"));
   return c;
 }
 

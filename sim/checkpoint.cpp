@@ -108,9 +108,6 @@ Scene read_scene(Reader& r) {
   return s;
 }
 
-#define COUETTE_GRAIN_VECTORS(X) \
-  X(x) X(y) X(vx) X(vy) X(ax) X(ay) X(bx) X(by) X(th) X(w) X(wa) X(wb) X(fx) X(fy) X(tq) X(r) X(m) \
-  X(inv_m) X(inv_I) X(kind) X(id) X(wall_phi)
 } // namespace
 
 std::string CheckpointIO::serialize(const World& w, const Checkpoint& info) {
@@ -120,9 +117,7 @@ std::string CheckpointIO::serialize(const World& w, const Checkpoint& info) {
   // Grains
   const Grains& g = w.g_;
   out.pod<std::uint64_t>(g.n_free);
-#define X(f) out.vec(g.f);
-  COUETTE_GRAIN_VECTORS(X)
-#undef X
+  g.each_field([&](const auto& v) { out.vec(v); });
   // Domain, configuration, walls
   out.pod(static_cast<std::int32_t>(w.dom_.kind));
   out.pod(w.dom_.Lx);
@@ -153,6 +148,8 @@ std::string CheckpointIO::serialize(const World& w, const Checkpoint& info) {
   out.pod(wl.outer_radial_force);
   out.pod(wl.sigma_rr_outer);
   out.pod(wl.outer_damping);
+  out.pod(w.drive_.sigma_rr_outer);
+  out.pod(w.drive_.outer_damping);
   // Neighbour list, field by field (no struct padding in the file)
   out.pod<std::uint64_t>(w.pairs_.size());
   for (const Pair& p : w.pairs_) {
@@ -174,7 +171,6 @@ std::string CheckpointIO::serialize(const World& w, const Checkpoint& info) {
   out.pod(w.time_);
   out.pod(w.tc_min_);
   out.pod(w.d_mean_);
-  out.pod(w.cutoff_pad_);
   out.pod(w.max_overlap_step_);
   out.pod(w.max_overlap_seen_);
   out.pod(w.step_);
@@ -220,14 +216,10 @@ World CheckpointIO::deserialize(const std::string& bytes, const std::string& nam
   ck.meta = in.str("metadata");
   Grains g;
   g.n_free = in.pod<std::uint64_t>("grains");
-#define X(f) g.f = in.vec<std::decay_t<decltype(g.f)>::value_type>("grains");
-  COUETTE_GRAIN_VECTORS(X)
-#undef X
+  g.each_field([&](auto& v) { v = in.vec<typename std::decay_t<decltype(v)>::value_type>("grains"); });
   const std::size_t n = g.x.size();
   bool consistent = g.n_free <= n;
-#define X(f) consistent = consistent && g.f.size() == n;
-  COUETTE_GRAIN_VECTORS(X)
-#undef X
+  g.each_field([&](const auto& v) { consistent = consistent && v.size() == n; });
   if (!consistent) throw CheckpointError(name + ": checkpoint is corrupt (grain arrays of unequal length)");
   Domain dom;
   dom.kind = static_cast<Domain::Kind>(in.pod<std::int32_t>("domain"));
@@ -259,6 +251,9 @@ World CheckpointIO::deserialize(const std::string& bytes, const std::string& nam
   wl.outer_radial_force = in.pod<double>("walls");
   wl.sigma_rr_outer = in.pod<double>("walls");
   wl.outer_damping = in.pod<double>("walls");
+  WallDrive drive;
+  drive.sigma_rr_outer = in.pod<double>("walls");
+  drive.outer_damping = in.pod<double>("walls");
   const auto np = in.pod<std::uint64_t>("pairs");
   if (np > (in.end - in.pos) / 35) in.need(in.end - in.pos + 1, "pairs");
   std::vector<Pair> pairs(np);
@@ -278,7 +273,7 @@ World CheckpointIO::deserialize(const std::string& bytes, const std::string& nam
   auto yb = in.vec<double>("neighbour state");
   const double law_mu = in.pod<double>("state");
   const double dt = in.pod<double>("state"), time = in.pod<double>("state"), tc = in.pod<double>("state");
-  const double dmean = in.pod<double>("state"), pad = in.pod<double>("state");
+  const double dmean = in.pod<double>("state");
   const double mo_step = in.pod<double>("state"), mo_seen = in.pod<double>("state");
   const auto step = in.pod<std::uint64_t>("state"), rebuilds = in.pod<std::uint64_t>("state");
   const bool need_rebuild = in.pod<bool>("state"), forces_valid = in.pod<bool>("state");
@@ -290,7 +285,9 @@ World CheckpointIO::deserialize(const std::string& bytes, const std::string& nam
   World w(std::move(g), dom, c, wl);
   w.g_ = std::move(saved);
   w.walls_ = wl;
+  w.drive_ = drive;
   w.pairs_ = std::move(pairs);
+  w.gather_valid_ = false;
   w.x_at_build_ = std::move(xb);
   w.y_at_build_ = std::move(yb);
   w.law_.mu = law_mu;
@@ -298,7 +295,6 @@ World CheckpointIO::deserialize(const std::string& bytes, const std::string& nam
   w.time_ = time;
   w.tc_min_ = tc;
   w.d_mean_ = dmean;
-  w.cutoff_pad_ = pad;
   w.max_overlap_step_ = mo_step;
   w.max_overlap_seen_ = mo_seen;
   w.step_ = step;

@@ -19,7 +19,8 @@ struct CheckpointError : std::runtime_error {
 };
 
 // 2: WorldConfig's clip_normal and gravity; no max-overlap pair index.
-inline constexpr std::uint32_t kCheckpointVersion = 2;
+// 3: the wall control's inputs (WallDrive) apart from the measured Walls; no cutoff pad.
+inline constexpr std::uint32_t kCheckpointVersion = 3;
 
 struct Checkpoint {
   Scene scene;          // the scene the state was made with (source: the checkpoint path)

@@ -4,6 +4,10 @@
 #include <cmath>
 #include <numeric>
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 #include "sim/world.hpp"
 
 namespace couette {
@@ -190,57 +194,74 @@ void World::rebuild() {
   for (const auto& p : pairs_) if (p.i < nf) ++old_start[p.i + 1];
   std::partial_sum(old_start.begin(), old_start.end(), old_start.begin());
 
-  std::vector<Pair>& fresh = sc.fresh;
-  fresh.clear();
-  fresh.reserve(pairs_.size() + n);
+  // Each thread finds the pairs of a contiguous range of grains into its own part; the parts
+  // are then joined in range order, so the list is the same for every thread count.
+  const int nt = team();
+  if (sc.parts.size() < static_cast<std::size_t>(nt)) sc.parts.resize(nt);
   const double kn = cfg_.material.kn();
-  std::vector<std::uint32_t>& found = sc.found;
   const double* __restrict r = g_.r.data();
-  for (std::uint32_t i = 0; i < nf; ++i) {
-    const double xi = g_.x[i], yi = g_.y[i], ri = r[i];
-    const int cx = grid.cell_x(xi), cy = grid.cell_y(yi);
-    found.clear();
-    for (int yy = std::max(cy - 1, 0); yy <= std::min(cy + 1, grid.ny - 1); ++yy)
-      for (int xx = std::max(cx - 1, 0); xx <= std::min(cx + 1, grid.nx - 1); ++xx) {
-        const std::size_t c = static_cast<std::size_t>(yy) * grid.nx + xx;
-        for (std::uint32_t q = grid.start[c]; q < grid.start[c + 1]; ++q) {
-          const std::uint32_t pt = grid.order[q];
-          const std::uint32_t s = src[pt];
-          if (s <= i) continue; // each pair once, owned by its smaller (always free) index
-          const double dx = px[pt] - xi, dy = py[pt] - yi, rc = ri + r[s] + skin;
-          if (dx * dx + dy * dy < rc * rc) found.push_back(pt);
+#pragma omp parallel num_threads(nt) if (nt > 1)
+  {
+#ifdef _OPENMP
+    const int t = omp_get_thread_num();
+#else
+    const int t = 0;
+#endif
+    RebuildScratch::Part& part = sc.parts[t];
+    const auto lo = static_cast<std::uint32_t>(nf * t / nt), hi = static_cast<std::uint32_t>(nf * (t + 1) / nt);
+    std::vector<std::uint32_t>& found = part.found;
+    std::vector<Pair>& out = part.pairs;
+    out.clear();
+    for (std::uint32_t i = lo; i < hi; ++i) {
+      const double xi = g_.x[i], yi = g_.y[i], ri = r[i];
+      const int cx = grid.cell_x(xi), cy = grid.cell_y(yi);
+      found.clear();
+      for (int yy = std::max(cy - 1, 0); yy <= std::min(cy + 1, grid.ny - 1); ++yy)
+        for (int xx = std::max(cx - 1, 0); xx <= std::min(cx + 1, grid.nx - 1); ++xx) {
+          const std::size_t c = static_cast<std::size_t>(yy) * grid.nx + xx;
+          for (std::uint32_t q = grid.start[c]; q < grid.start[c + 1]; ++q) {
+            const std::uint32_t pt = grid.order[q];
+            const std::uint32_t s = src[pt];
+            if (s <= i) continue; // each pair once, owned by its smaller (always free) index
+            const double dx = px[pt] - xi, dy = py[pt] - yi, rc = ri + r[s] + skin;
+            if (dx * dx + dy * dy < rc * rc) found.push_back(pt);
+          }
         }
+      // Visit partners in index order: the pair list, hence the force sums, do not depend on
+      // how the cells happened to be laid out.
+      std::sort(found.begin(), found.end(), [&](std::uint32_t a, std::uint32_t b) {
+        return src[a] != src[b] ? src[a] < src[b] : img[a] < img[b];
+      });
+      for (std::uint32_t q : found) {
+        Pair p{};
+        p.i = i;
+        p.j = src[q];
+        p.image = img[q];
+        const double mij = 1.0 / (g_.inv_m[i] + g_.inv_m[p.j]);
+        p.gn = 2.0 * zeta_ * std::sqrt(mij * kn);
+        for (std::uint32_t o = old_start[i]; o < old_start[i + 1]; ++o)
+          if (pairs_[o].j == p.j) {
+            const Pair& old = pairs_[o];
+            p.touching = old.touching;
+            p.sliding = old.sliding;
+            p.ut = old.ut;
+            p.fn = old.fn;
+            p.ft = old.ft;
+            break;
+          }
+        out.push_back(p);
       }
-    // Visit partners in index order: the pair list, hence the force sums, do not depend on
-    // how the cells happened to be laid out.
-    std::sort(found.begin(), found.end(), [&](std::uint32_t a, std::uint32_t b) {
-      return src[a] != src[b] ? src[a] < src[b] : img[a] < img[b];
-    });
-    for (std::uint32_t q : found) {
-      Pair p{};
-      p.i = i;
-      p.j = src[q];
-      p.image = img[q];
-      const double mij = 1.0 / (g_.inv_m[i] + g_.inv_m[p.j]);
-      p.gn = 2.0 * zeta_ * std::sqrt(mij * kn);
-      for (std::uint32_t o = old_start[i]; o < old_start[i + 1]; ++o)
-        if (pairs_[o].j == p.j) {
-          const Pair& old = pairs_[o];
-          p.touching = old.touching;
-          p.sliding = old.sliding;
-          p.ut = old.ut;
-          p.fn = old.fn;
-          p.ft = old.ft;
-          break;
-        }
-      fresh.push_back(p);
     }
   }
+  std::vector<Pair>& fresh = sc.fresh;
+  fresh.clear();
+  for (int t = 0; t < nt; ++t) fresh.insert(fresh.end(), sc.parts[t].pairs.begin(), sc.parts[t].pairs.end());
   pairs_.swap(fresh);
   x_at_build_.assign(g_.x.begin(), g_.x.end());
   y_at_build_.assign(g_.y.begin(), g_.y.end());
   ++rebuilds_;
   need_rebuild_ = false;
+  gather_valid_ = false;
 }
 
 } // namespace couette

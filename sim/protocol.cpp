@@ -232,7 +232,7 @@ void ShearRun::after_step() {
 double ShearRun::fraction() const { return static_cast<double>(step_) / static_cast<double>(std::max<std::uint64_t>(1, total_steps())); }
 double ShearRun::wall_travel() const { return (w_->walls().inner_angle - angle0_) * w_->walls().Ri; }
 double ShearRun::S_mean() const { return n_sum_ ? S_sum_ / n_sum_ : S_now(); }
-double ShearRun::S_now() const { return -w_->walls().inner_torque / (w_->domain().theta * w_->walls().Ri * w_->walls().Ri); }
+double ShearRun::S_now() const { return inner_wall_shear_stress(*w_); }
 double ShearRun::Ro_mean() const { return n_sum_ ? Ro_sum_ / n_sum_ : w_->walls().Ro; }
 
 CellParams ShearRun::cell() const {
@@ -283,7 +283,7 @@ nlohmann::json write_shear_outputs(const std::string& dir, const ShearRun& run, 
   j["V_theta"] = run.params().V_theta;
   j["R_i"] = c.Ri;
   j["R_o_mean"] = c.Ro;
-  j["sector"] = w.domain().theta / (2 * std::numbers::pi);
+  j["sector"] = w.domain().sector();
   j["Theta"] = w.domain().theta;
   j["S"] = run.S_mean();
   j["S_profile"] = a.S_profile;

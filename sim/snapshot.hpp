@@ -7,6 +7,10 @@
 
 namespace couette {
 
+// The one test of "this sector is the whole ring" (sector = Theta / 2 pi, in (0, 1]): within
+// round-off of 1. The simulation (no seam) and the drawing (no sector edges) both use it.
+constexpr bool is_full_ring(double sector) { return sector >= 1.0 - 1e-9; }
+
 enum class GrainKind : std::uint8_t { Free = 0, InnerWall = 1, OuterWall = 2 };
 
 struct SnapshotContact {

@@ -1,5 +1,7 @@
 #include "sim/world.hpp"
 
+#include "sim/threads.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -33,23 +35,15 @@ std::size_t Grains::add(double px, double py, double radius, GrainKind k) {
 }
 
 void Grains::resize(std::size_t n) {
-  for (auto* v : {&x, &y, &vx, &vy, &ax, &ay, &bx, &by, &th, &w, &wa, &wb, &fx, &fy, &tq, &r, &m,
-                  &inv_m, &inv_I, &wall_phi})
-    v->resize(n, 0.0);
-  kind.resize(n, GrainKind::Free);
-  id.resize(n, 0);
+  // Value-initialised: zeros, GrainKind::Free, id 0.
+  each_field([n](auto& v) { v.resize(n, {}); });
 }
 
 void Grains::permute(const std::vector<std::uint32_t>& new_to_old) {
-  auto apply = [&](auto& v) {
+  each_field([&](auto& v) {
     auto copy = v;
     for (std::size_t k = 0; k < new_to_old.size(); ++k) v[k] = copy[new_to_old[k]];
-  };
-  for (auto* v : {&x, &y, &vx, &vy, &ax, &ay, &bx, &by, &th, &w, &wa, &wb, &fx, &fy, &tq, &r, &m,
-                  &inv_m, &inv_I, &wall_phi})
-    apply(*v);
-  apply(kind);
-  apply(id);
+  });
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -61,7 +55,14 @@ int Domain::box_image_index(int kx, int ky) {
   return lex - (lex > 4 ? 1 : 0) + 1;
 }
 
-bool Domain::full_ring() const { return theta >= 2.0 * std::numbers::pi - 1e-12; }
+double Domain::sector() const { return kind == Kind::Sector ? theta / (2.0 * std::numbers::pi) : 1.0; }
+double Domain::sector_angle() const { return kind == Kind::Sector ? theta : 2.0 * std::numbers::pi; }
+
+double inner_wall_shear_stress(const World& w) {
+  const Walls& wl = w.walls();
+  if (!wl.present || !(wl.Ri > 0)) return 0.0;
+  return -wl.inner_torque / (w.domain().sector_angle() * wl.Ri * wl.Ri);
+}
 
 std::vector<Image> Domain::images() const {
   std::vector<Image> out{Image{}};
@@ -114,6 +115,7 @@ double World::max_dt_over_tc(Integrator integ, const Material& mat) {
 World::World(Grains grains, Domain domain, WorldConfig config, Walls walls)
     : g_(std::move(grains)), dom_(domain), cfg_(config), walls_(walls) {
   law_ = LinearSpringDashpot{cfg_.material.kn(), cfg_.material.kt(), cfg_.material.mu};
+  threads_ = resolve_threads(cfg_.threads);
   images_ = dom_.images();
   image_inverse_.resize(images_.size());
   for (std::size_t a = 0; a < images_.size(); ++a)
@@ -149,6 +151,13 @@ World::World(Grains grains, Domain domain, WorldConfig config, Walls walls)
   // before the first step.
   rebuild();
   compute_forces(false);
+}
+
+void World::set_threads(int n) { threads_ = resolve_threads(n); }
+
+int World::team() const {
+  const auto useful = std::max<std::size_t>(1, g_.n_free / kMinGrainsPerThread);
+  return static_cast<int>(std::min<std::size_t>(useful, static_cast<std::size_t>(threads_)));
 }
 
 void World::set_friction(double mu) {
@@ -199,11 +208,11 @@ double World::elastic_energy() const {
 }
 
 // The one pair loop. Friction is a template switch so that a frictionless scene (preparation)
-// pays nothing for tangential history, lever arms or torques.
+// pays nothing for tangential history, lever arms or torques. Pass 1 evaluates each pair into
+// its own slot of pair_force_ (pairs are independent: any thread may take any pair); pass 2
+// sums them per grain in pair order. Both passes share one parallel region, and nothing is
+// written by two threads, so the step needs no lock and gives the same bits at any count.
 template <bool Friction> void World::pair_forces(double dt_history) {
-  double* __restrict fx = g_.fx.data();
-  double* __restrict fy = g_.fy.data();
-  double* __restrict tq = g_.tq.data();
   const double* __restrict x = g_.x.data();
   const double* __restrict y = g_.y.data();
   const double* __restrict vx = g_.vx.data();
@@ -217,75 +226,127 @@ template <bool Friction> void World::pair_forces(double dt_history) {
   // full-step velocities), so a Coulomb cap or an opening seen here is not the dynamics'.
   const bool advance = dt_history > 0;
   const double fn_floor = cfg_.clip_normal ? 0.0 : -std::numeric_limits<double>::infinity();
-  double hmax = 0;
+  const LinearSpringDashpot law = law_;
+  const Image* images = images_.data();
   Pair* pairs = pairs_.data();
-  const std::size_t np = pairs_.size();
-  for (std::size_t k = 0; k < np; ++k) {
-    Pair& p = pairs[k];
-    const std::uint32_t i = p.i, j = p.j;
-    double xj = x[j], yj = y[j], vxj = vx[j], vyj = vy[j];
-    if (p.image) {
-      const Image& im = images_[p.image];
-      im.apply(xj, yj);
-      im.rotate(vxj, vyj);
+  PairForce* __restrict pf = pair_force_.data();
+  const std::size_t np = pairs_.size(), n = g_.size();
+  double* __restrict fx = g_.fx.data();
+  double* __restrict fy = g_.fy.data();
+  double* __restrict tq = g_.tq.data();
+  const std::uint32_t* __restrict gstart = gather_start_.data();
+  const std::uint32_t* __restrict gather = gather_.data();
+  double hmax = 0;
+  const int nt = team();
+#pragma omp parallel num_threads(nt) if (nt > 1)
+  {
+#pragma omp for schedule(static) reduction(max : hmax)
+    for (std::size_t k = 0; k < np; ++k) {
+      Pair& p = pairs[k];
+      const std::uint32_t i = p.i, j = p.j;
+      double xj = x[j], yj = y[j], vxj = vx[j], vyj = vy[j];
+      if (p.image) {
+        const Image& im = images[p.image];
+        im.apply(xj, yj);
+        im.rotate(vxj, vyj);
+      }
+      const double dx = xj - x[i], dy = yj - y[i];
+      const double rs = r[i] + r[j];
+      const double d2 = dx * dx + dy * dy;
+      if (d2 >= rs * rs) {
+        if (p.touching) {
+          // A contact that opens forgets its history: the next touch starts from ut = 0.
+          p.sliding = false;
+          p.fn = p.ft = 0;
+          if (advance) {
+            p.touching = false;
+            p.ut = 0;
+          }
+        }
+        pf[k] = PairForce{0, 0, 0, 0};
+        continue;
+      }
+      const double dist = std::sqrt(d2);
+      const double inv = 1.0 / dist;
+      const double nx = dx * inv, ny = dy * inv;
+      const double h = rs - dist;
+      hmax = h > hmax ? h : hmax;
+      const double dvx = vx[i] - vxj, dvy = vy[i] - vyj;
+      const double hdot = dvx * nx + dvy * ny;
+      const double fn = LinearSpringDashpot::normal(kn, p.gn, h, hdot, fn_floor);
+      PairForce f{-fn * nx, -fn * ny, 0, 0};
+      p.touching = true;
+      p.fn = fn;
+      if constexpr (Friction) {
+        const double bi = r[i] - 0.5 * h, bj = r[j] - 0.5 * h;
+        // Velocity of i's contact point relative to j's, along t = n rotated by +90 degrees.
+        const double vt = -dvx * ny + dvy * nx + w[i] * bi + w[j] * bj;
+        bool sliding;
+        double ut = p.ut;
+        const double ft = law.tangential(ut, vt, dt, fn, sliding);
+        if (advance) p.ut = ut;
+        p.sliding = sliding;
+        p.ft = ft;
+        f.fx -= ft * ny;
+        f.fy += ft * nx;
+        f.ti = bi * ft;
+        f.tj = bj * ft;
+      }
+      pf[k] = f;
     }
-    const double dx = xj - x[i], dy = yj - y[i];
-    const double rs = r[i] + r[j];
-    const double d2 = dx * dx + dy * dy;
-    if (d2 >= rs * rs) {
-      if (p.touching) {
-        // A contact that opens forgets its history: the next touch starts from ut = 0.
-        p.sliding = false;
-        p.fn = p.ft = 0;
-        if (advance) {
-          p.touching = false;
-          p.ut = 0;
+    // Pass 2: the same additions, in the same order, as a serial scatter over the pairs.
+#pragma omp for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+      double sx = 0, sy = 0, st = 0;
+      for (std::uint32_t q = gstart[i]; q < gstart[i + 1]; ++q) {
+        const std::uint32_t e = gather[q];
+        const PairForce& f = pf[e >> 2];
+        if (!(e & 2)) {
+          sx += f.fx;
+          sy += f.fy;
+          if constexpr (Friction) st += f.ti;
+        } else {
+          double Gx = -f.fx, Gy = -f.fy;
+          if (e & 1) images[pairs[e >> 2].image].rotate_back(Gx, Gy);
+          sx += Gx;
+          sy += Gy;
+          if constexpr (Friction) st += f.tj;
         }
       }
-      continue;
+      fx[i] = sx;
+      fy[i] = sy;
+      tq[i] = st;
     }
-    const double dist = std::sqrt(d2);
-    const double inv = 1.0 / dist;
-    const double nx = dx * inv, ny = dy * inv;
-    const double h = rs - dist;
-    hmax = h > hmax ? h : hmax;
-    const double dvx = vx[i] - vxj, dvy = vy[i] - vyj;
-    const double hdot = dvx * nx + dvy * ny;
-    const double fn = LinearSpringDashpot::normal(kn, p.gn, h, hdot, fn_floor);
-    double Fx = -fn * nx, Fy = -fn * ny;
-    p.touching = true;
-    p.fn = fn;
-    if constexpr (Friction) {
-      const double bi = r[i] - 0.5 * h, bj = r[j] - 0.5 * h;
-      // Velocity of i's contact point relative to j's, along t = n rotated by +90 degrees.
-      const double vt = -dvx * ny + dvy * nx + w[i] * bi + w[j] * bj;
-      bool sliding;
-      double ut = p.ut;
-      const double ft = law_.tangential(ut, vt, dt, fn, sliding);
-      if (advance) p.ut = ut;
-      p.sliding = sliding;
-      p.ft = ft;
-      Fx -= ft * ny;
-      Fy += ft * nx;
-      tq[i] += bi * ft;
-      tq[j] += bj * ft;
-    }
-    fx[i] += Fx;
-    fy[i] += Fy;
-    double Gx = -Fx, Gy = -Fy;
-    if (p.image) images_[p.image].rotate_back(Gx, Gy);
-    fx[j] += Gx;
-    fy[j] += Gy;
   }
   max_overlap_step_ = hmax;
+}
+
+// The per-grain index of pass 2: for each grain, its pairs in increasing pair index.
+void World::build_gather() {
+  const std::size_t n = g_.size(), np = pairs_.size();
+  gather_start_.assign(n + 1, 0);
+  for (const Pair& p : pairs_) {
+    ++gather_start_[p.i + 1];
+    ++gather_start_[p.j + 1];
+  }
+  for (std::size_t i = 0; i < n; ++i) gather_start_[i + 1] += gather_start_[i];
+  gather_.resize(2 * np);
+  scratch_.cell_fill.assign(gather_start_.begin(), gather_start_.end() - 1);
+  std::uint32_t* fill = scratch_.cell_fill.data();
+  for (std::size_t k = 0; k < np; ++k) {
+    const Pair& p = pairs_[k];
+    const auto e = static_cast<std::uint32_t>(k << 2);
+    gather_[fill[p.i]++] = e;
+    gather_[fill[p.j]++] = e | 2u | (p.image ? 1u : 0u);
+  }
+  pair_force_.resize(np);
+  gather_valid_ = true;
 }
 
 void World::compute_forces(bool advance_history) {
   if (need_rebuild_) rebuild();
   const double dth = advance_history ? dt_ : 0.0;
-  std::fill(g_.fx.begin(), g_.fx.end(), 0.0);
-  std::fill(g_.fy.begin(), g_.fy.end(), 0.0);
-  std::fill(g_.tq.begin(), g_.tq.end(), 0.0);
+  if (!gather_valid_ || pair_force_.size() != pairs_.size()) build_gather();
   if (law_.mu > 0) pair_forces<true>(dth);
   else pair_forces<false>(dth);
   if (cfg_.gravity_x != 0 || cfg_.gravity_y != 0)
@@ -293,10 +354,12 @@ void World::compute_forces(bool advance_history) {
       g_.fx[i] += g_.m[i] * cfg_.gravity_x;
       g_.fy[i] += g_.m[i] * cfg_.gravity_y;
     }
-  if (walls_.present) measure_walls();
+  if (walls_.present) measure_walls(advance_history || !forces_valid_);
 }
 
-void World::measure_walls() {
+// drive: this evaluation is the dynamics' (the step's, or the initial state's), so the wall
+// control reads it next; a measurement only refreshes the reported Walls fields.
+void World::measure_walls(bool drive) {
   double torque = 0, radial = 0;
   for (std::size_t i = g_.n_free; i < g_.size(); ++i) {
     if (g_.kind[i] == GrainKind::InnerWall) {
@@ -309,7 +372,10 @@ void World::measure_walls() {
   walls_.inner_torque = torque;
   walls_.outer_radial_force = radial;
   walls_.sigma_rr_outer = radial / (dom_.theta * walls_.Ro);
-  if (!walls_.pressure_control) return;
+  if (!walls_.pressure_control) {
+    if (drive) drive_.sigma_rr_outer = walls_.sigma_rr_outer;
+    return;
+  }
   // Sensitivity of sigma_rr(Ro) to the wall's speed through the dashpots of its contacts: an
   // unclipped contact with normal n pushes the wall outward with fn (n . e_r), and fn contains
   // -gn Ro_rate (n . e_r). The list of outer-wall pairs is refreshed at each rebuild.
@@ -330,6 +396,7 @@ void World::measure_walls() {
     c += p.gn * ne * ne;
   }
   walls_.outer_damping = c / (dom_.theta * walls_.Ro);
+  if (drive) drive_ = WallDrive{walls_.sigma_rr_outer, walls_.outer_damping};
 }
 
 void World::predict() {
@@ -346,15 +413,16 @@ void World::predict() {
   double* __restrict wa = g_.wa.data();
   const double* __restrict x0 = x_at_build_.data();
   const double* __restrict y0 = y_at_build_.data();
-  // The loops below are vectorised (SSE2 in a plain build): `omp simd` (-fopenmp-simd, no
-  // OpenMP runtime) allows the reordering of the max and sum reductions only, which changes no
+  // The loops below are vectorised (SSE2 in a plain build) and split over the threads; each
+  // grain is updated alone, so only the max and sum reductions are reordered, which changes no
   // state: the max is exact in any order, and the sum in correct() is only a health check.
+  const int nt = team();
   double disp2 = 0;
   if (cfg_.integrator == Integrator::Gear) {
     const double* __restrict bx = g_.bx.data();
     const double* __restrict by = g_.by.data();
     const double* __restrict wb = g_.wb.data();
-#pragma omp simd reduction(max : disp2)
+#pragma omp parallel for simd num_threads(nt) if (nt > 1) schedule(static) reduction(max : disp2)
     for (std::size_t i = 0; i < n; ++i) {
       x[i] += vx[i] * dt + ax[i] * dt2 + bx[i] * dt3;
       y[i] += vy[i] * dt + ay[i] * dt2 + by[i] * dt3;
@@ -372,7 +440,7 @@ void World::predict() {
   } else {
     // Velocity Verlet, first half kick and drift; the dashpot then sees the half-step velocity.
     const double h = dt / 2;
-#pragma omp simd reduction(max : disp2)
+#pragma omp parallel for simd num_threads(nt) if (nt > 1) schedule(static) reduction(max : disp2)
     for (std::size_t i = 0; i < n; ++i) {
       vx[i] += ax[i] * h;
       vy[i] += ay[i] * h;
@@ -407,6 +475,7 @@ void World::correct() {
   const double* __restrict im = g_.inv_m.data();
   const double* __restrict iI = g_.inv_I.data();
   double check = 0;
+  const int nt = team();
   if (cfg_.integrator == Integrator::Gear) {
     // Four-value Gear corrector for a second-order equation (Allen & Tildesley):
     // c0..c3 = 1/6, 5/6, 1, 1/3 applied to the scaled correction (a - a_p) dt^2 / 2.
@@ -414,7 +483,7 @@ void World::correct() {
     double* __restrict by = g_.by.data();
     double* __restrict wb = g_.wb.data();
     const double c0 = dt * dt / 12, c1 = 5.0 * dt / 12, c3 = 1.0 / dt;
-#pragma omp simd reduction(+ : check)
+#pragma omp parallel for simd num_threads(nt) if (nt > 1) schedule(static) reduction(+ : check)
     for (std::size_t i = 0; i < n; ++i) {
       const double dax = fx[i] * im[i] - ax[i];
       const double day = fy[i] * im[i] - ay[i];
@@ -435,7 +504,7 @@ void World::correct() {
     }
   } else {
     const double h = dt / 2;
-#pragma omp simd reduction(+ : check)
+#pragma omp parallel for simd num_threads(nt) if (nt > 1) schedule(static) reduction(+ : check)
     for (std::size_t i = 0; i < n; ++i) {
       ax[i] = fx[i] * im[i];
       ay[i] = fy[i] * im[i];
@@ -521,8 +590,8 @@ void World::move_walls() {
     // taken explicitly it feeds the speed back with gain c / gp (about 18 for the SPEC's gp and
     // e = 0.1) and the wall chatters on and off its grains; taken implicitly,
     // dRo/dt = (sigma_rr + c dRo/dt_old - P) / (gp + c), it is stable and has the same fixed point.
-    const double c = walls_.outer_damping;
-    walls_.Ro_rate = (walls_.sigma_rr_outer + c * walls_.Ro_rate - walls_.P) / (walls_.gp + c);
+    const double c = drive_.outer_damping;
+    walls_.Ro_rate = (drive_.sigma_rr_outer + c * walls_.Ro_rate - walls_.P) / (walls_.gp + c);
     walls_.Ro += walls_.Ro_rate * dt_;
   } else {
     // Without pressure control the outer wall moves at the prescribed Ro_rate (0: fixed),

@@ -32,6 +32,16 @@ struct Grains {
   void resize(std::size_t n);
   // Puts grain i's full state into slot j (used by renumbering and checkpoints).
   void permute(const std::vector<std::uint32_t>& new_to_old);
+  // The one list of per-grain arrays: resize, permute and the checkpoint all walk it, so a
+  // field added here is carried everywhere. f(vector&) is called in a fixed order.
+  template <class F> void each_field(F&& f) { fields(*this, f); }
+  template <class F> void each_field(F&& f) const { fields(*this, f); }
+
+private:
+  template <class G, class F> static void fields(G& g, F& f) {
+    f(g.x); f(g.y); f(g.vx); f(g.vy); f(g.ax); f(g.ay); f(g.bx); f(g.by); f(g.th); f(g.w); f(g.wa); f(g.wb);
+    f(g.fx); f(g.fy); f(g.tq); f(g.r); f(g.m); f(g.inv_m); f(g.inv_I); f(g.kind); f(g.id); f(g.wall_phi);
+  }
 };
 
 // A rigid transformation, used for periodic images: p' = R p + t, v' = R v, f_back = R^T f.
@@ -58,7 +68,11 @@ struct Domain {
   double Lx = 0, Ly = 0;
   double theta = 0;
   bool periodic() const { return kind != Kind::Open && !(kind == Kind::Sector && full_ring()); }
-  bool full_ring() const;
+  bool full_ring() const { return is_full_ring(sector()); }
+  // Theta / 2 pi: the fraction of the ring this domain holds (1 for a domain that is no sector).
+  double sector() const;
+  // Theta: the angle of the sector (2 pi for a domain that is no sector).
+  double sector_angle() const;
   // images[0] is the identity; the others are the periodic copies a pair may involve.
   std::vector<Image> images() const;
   // Brings a point back into the primary domain; returns the image index that was applied
@@ -101,6 +115,8 @@ struct WorldConfig {
   // Uniform body acceleration on free grains (0: none, and no work). Used to hold a contact
   // loaded for as long as a test needs (a grain resting on a wall grain).
   double gravity_x = 0, gravity_y = 0;
+  // Threads of the step (0: default_threads(), sim/threads.hpp). Results do not depend on it.
+  int threads = 0;
 };
 
 // Rigid walls made of glued grains: inner ring rotating at Omega, outer ring of radius Ro
@@ -122,6 +138,13 @@ struct Walls {
   double outer_damping = 0;
 };
 
+// What the outer wall's pressure control reads from the last evaluation of the step (not of a
+// measurement: compute_forces(false) sees another state, and must leave the dynamics unchanged).
+struct WallDrive {
+  double sigma_rr_outer = 0;
+  double outer_damping = 0;
+};
+
 // Thrown when a step produces a non-finite value or an overlap past WorldConfig::max_overlap.
 struct BlowUp : std::runtime_error {
   std::uint64_t step;
@@ -130,6 +153,11 @@ struct BlowUp : std::runtime_error {
   BlowUp(const std::string& what, std::uint64_t s, std::size_t g, double v)
       : std::runtime_error(what), step(s), grain(g), value(v) {}
 };
+
+// The inner wall's shear stress S = -torque / (Theta Ri^2) of the last evaluation: the paper's
+// sign (the grains' torque resists the wall; S is what the wall exerts). 0 without walls.
+class World;
+double inner_wall_shear_stress(const World&);
 
 class World {
 public:
@@ -146,13 +174,12 @@ public:
   const Walls& walls() const { return walls_; }
   Walls& walls_mut() { return walls_; }
   const std::vector<Pair>& pairs() const { return pairs_; }
-  std::vector<Pair>& pairs_mut() { return pairs_; } // checkpoint restore only
+  std::vector<Pair>& pairs_mut() { gather_valid_ = false; return pairs_; } // tests only
   ContactGeometry geometry(const Pair& p) const;
   const std::vector<Image>& images() const { return images_; }
 
   double dt() const { return dt_; }
   double time() const { return time_; }
-  void set_time(double t, std::uint64_t s) { time_ = t; step_ = s; }
   std::uint64_t step_count() const { return step_; }
   double smallest_contact_time() const { return tc_min_; }
   double max_overlap_seen() const { return max_overlap_seen_; } // over mean diameter
@@ -162,11 +189,15 @@ public:
 
   // Friction can be switched (preparation is frictionless, shear is not).
   void set_friction(double mu);
+  // Threads of the step (0: default_threads()); the trajectory is the same for every count.
+  void set_threads(int n);
+  int threads() const { return threads_; }
   // After editing grains from outside: rebuilds the neighbour list and re-evaluates the
   // accelerations of the edited state before the next step.
   void invalidate() { need_rebuild_ = true; forces_valid_ = false; }
   // Recomputes forces at the current state. With advance_history false (tests, measurements)
-  // the tangential displacements are not advanced, so calling it leaves the dynamics unchanged.
+  // neither the tangential displacements nor what the wall control reads (WallDrive) change,
+  // so calling it leaves the dynamics unchanged; it does refresh walls() and the pairs' fn, ft.
   void compute_forces(bool advance_history = false);
   // Kinetic energy of free grains (translation + rotation).
   double kinetic_energy() const;
@@ -182,11 +213,12 @@ private:
   friend struct CheckpointIO; // saves and restores the private neighbour state bit for bit
 
   template <bool Friction> void pair_forces(double dt_history);
+  void build_gather();
   void predict();
   void correct();
   void move_walls();
   void move_walls_to_state();
-  void measure_walls();
+  void measure_walls(bool drive);
   void rebuild();
   void wrap_grains();
   void sort_grains();
@@ -197,11 +229,25 @@ private:
   Domain dom_;
   WorldConfig cfg_;
   Walls walls_;
+  WallDrive drive_;
   LinearSpringDashpot law_;
   std::vector<Image> images_;
   std::vector<std::uint8_t> image_inverse_;
   double zeta_ = 0;
   std::vector<Pair> pairs_;
+  // The pair loop writes each pair's forces into pair_force_ (pass 1, no two pairs share a
+  // slot), then each grain sums its pairs' entries in pair order (pass 2, gather_ lists them
+  // per grain: k << 2 | (grain is j) << 1 | (j at an image)). The sums are the serial scatter's,
+  // term for term, so the trajectory is the same for any thread count. Rebuilt with pairs_.
+  struct PairForce { double fx, fy, ti, tj; }; // on i (i's frame); torques on i and on j
+  std::vector<PairForce> pair_force_;
+  std::vector<std::uint32_t> gather_start_, gather_;
+  bool gather_valid_ = false;
+  int threads_ = 1;
+  // Threads that pay: a team costs a few microseconds per loop, which a small world (the
+  // collision tests: a few grains, ~100 ns a step) would spend many times over.
+  static constexpr std::size_t kMinGrainsPerThread = 500;
+  int team() const;
   std::vector<std::uint32_t> outer_pairs_;     // indices in pairs_ of pairs with an outer wall grain
   std::uint64_t outer_pairs_rebuild_ = ~0ull;  // rebuild count that list was made for
   std::vector<double> x_at_build_, y_at_build_;
@@ -213,10 +259,15 @@ private:
     std::vector<std::uint8_t> image;        // image index of each point
     std::vector<std::uint32_t> cell, cell_start, cell_fill, order; // counting sort by cell
     std::vector<std::uint32_t> old_start;   // old pairs of grain i: [old_start[i], old_start[i+1])
-    std::vector<std::uint32_t> found;       // candidates of one grain
     std::vector<Pair> fresh;                // the new list, swapped with pairs_
+    // One per thread, each on its own cache lines: the pairs of a contiguous range of grains.
+    struct alignas(64) Part {
+      std::vector<std::uint32_t> found;     // candidates of one grain
+      std::vector<Pair> pairs;
+    };
+    std::vector<Part> parts;
   } scratch_;
-  double dt_ = 0, time_ = 0, tc_min_ = 0, d_mean_ = 1, cutoff_pad_ = 0;
+  double dt_ = 0, time_ = 0, tc_min_ = 0, d_mean_ = 1;
   double max_overlap_step_ = 0, max_overlap_seen_ = 0;
   std::uint64_t step_ = 0, rebuilds_ = 0;
   bool need_rebuild_ = true;

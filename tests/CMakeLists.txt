@@ -16,6 +16,8 @@ add_executable(couette_tests
   test_annulus.cpp
   test_profiles.cpp
   test_checkpoint.cpp
+  # threads of the step (issue 7)
+  test_threads.cpp
 )
 target_link_libraries(couette_tests PRIVATE couette_sim GTest::gtest GTest::gtest_main)
 # The CLI tests run the built `couette`; the regression test reads its stored reference.

@@ -12,6 +12,7 @@
 #include <random>
 #include <sstream>
 
+#include "sim/annulus.hpp"
 #include "test_util.hpp"
 
 using namespace couette;
@@ -187,6 +188,41 @@ TEST(Regression, MeasuringForcesLeavesTheDynamicsUnchanged) {
       measured.step();
       measured.compute_forces(false);
     }
+    std::size_t differ = 0;
+    for (std::size_t i = 0; i < plain.grains().size(); ++i)
+      differ += plain.grains().x[i] != measured.grains().x[i] || plain.grains().w[i] != measured.grains().w[i];
+    EXPECT_EQ(differ, 0u) << to_string(integ) << ": the measurement changed the trajectory of " << differ << " grains";
+  }
+}
+
+// The same contract with walls: the outer wall under pressure control reads sigma_rr(Ro) and
+// its dashpot sensitivity from the step's own evaluation (Gear's predicted state). A
+// measurement at the corrected state must not replace them, or the wall, and through it every
+// grain, drifts off the unmeasured trajectory. The cell is compressed (wall on its grains) and
+// sheared with friction, so both the wall control and the tangential history are exercised.
+TEST(Regression, MeasuringForcesLeavesTheWalledDynamicsUnchanged) {
+  for (auto integ : {Integrator::Gear, Integrator::Verlet}) {
+    AnnulusSpec a;
+    a.Ri = 8;
+    a.sector = 0.25;
+    a.n = 120;
+    a.Ro_over_Ri = 2.0; // the deposit reaches about 2.2 Ri: the outer ring starts just outside it
+    WorldConfig cfg;
+    cfg.integrator = integ;
+    World plain = build_annulus(a, cfg);
+    plain.walls_mut().P = 5; // a strong push: the wall reaches the grains within the run
+    plain.walls_mut().Omega = 0.1;
+    World measured = plain;
+    std::size_t wall_contacts = 0;
+    for (int k = 0; k < 4000; ++k) {
+      plain.step();
+      measured.step();
+      measured.compute_forces(false);
+    }
+    for (const Pair& p : plain.pairs())
+      wall_contacts += p.touching && plain.grains().kind[p.j] == GrainKind::OuterWall;
+    EXPECT_GT(wall_contacts, 0u) << "the outer wall never touched a grain: the test checks nothing";
+    EXPECT_EQ(plain.walls().Ro, measured.walls().Ro) << to_string(integ);
     std::size_t differ = 0;
     for (std::size_t i = 0; i < plain.grains().size(); ++i)
       differ += plain.grains().x[i] != measured.grains().x[i] || plain.grains().w[i] != measured.grains().w[i];

@@ -176,8 +176,9 @@ std::uint64_t digest(const World& w) {
   return h;
 }
 
-void run_bench(benchmark::State& state, std::size_t n, Integrator integ, double skin) {
+void run_bench(benchmark::State& state, std::size_t n, Integrator integ, double skin, int threads) {
   World w = warmed(n, integ, skin);
+  w.set_threads(threads); // the trajectory is the same for any count: one warmed state serves all
   const double Ly = packing(n).Ly;
   const auto r0 = w.rebuilds();
   const auto s0 = w.step_count();
@@ -204,8 +205,9 @@ void BM_Step(benchmark::State& state) {
   const auto n = static_cast<std::size_t>(state.range(0));
   const auto integ = state.range(1) ? Integrator::Verlet : Integrator::Gear;
   const double skin = static_cast<double>(state.range(2)) / 100.0;
+  const int threads = state.range(3) > 0 ? static_cast<int>(state.range(3)) : 1;
   state.SetLabel(integ == Integrator::Gear ? "gear" : "verlet");
-  run_bench(state, n, integ, skin);
+  run_bench(state, n, integ, skin, threads);
 }
 
 // Cost and quality of the dense packing builder (one iteration = one packing).
@@ -235,23 +237,26 @@ void BM_Packing(benchmark::State& state) {
 
 BENCHMARK(BM_Packing)->Arg(1500)->Arg(15700)->Iterations(1)->Unit(benchmark::kSecond);
 
-// Args: n, integrator (0 Gear, 1 Verlet), skin in hundredths of a mean diameter (0: default).
+// Args: n, integrator (0 Gear, 1 Verlet), skin in hundredths of a mean diameter (0: default),
+// threads of the step. Wall-clock time (UseRealTime): the step's other threads are not the
+// benchmark's, so CPU time of the calling thread would flatter them.
 BENCHMARK(BM_Step)
-    ->ArgNames({"n", "verlet", "skin"})
-    ->ArgsProduct({{1500, 3100, 8000, 15700}, {0, 1}, {0}})
+    ->ArgNames({"n", "verlet", "skin", "threads"})
+    ->ArgsProduct({{1500, 3100, 8000, 15700}, {0, 1}, {0}, {1, 2}})
+    ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 // Fixed work for instruction counts (callgrind), n = 3100: run with --benchmark_filter=BM_Profile.
 BENCHMARK(BM_Step)
     ->Name("BM_Profile")
-    ->ArgNames({"n", "verlet", "skin"})
-    ->ArgsProduct({{3100}, {0, 1}, {0, 10}})
+    ->ArgNames({"n", "verlet", "skin", "threads"})
+    ->ArgsProduct({{3100}, {0, 1}, {0, 10}, {1}})
     ->Iterations(1000)
     ->Unit(benchmark::kMillisecond);
 // Skin scan (run with --benchmark_filter=BM_SkinScan).
 BENCHMARK(BM_Step)
     ->Name("BM_SkinScan")
-    ->ArgNames({"n", "verlet", "skin"})
-    ->ArgsProduct({{8000}, {0, 1}, {5, 10, 15, 20, 30, 50}})
+    ->ArgNames({"n", "verlet", "skin", "threads"})
+    ->ArgsProduct({{8000}, {0, 1}, {5, 10, 15, 20, 30, 50}, {1}})
     ->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();
