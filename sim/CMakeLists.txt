@@ -7,6 +7,7 @@ add_library(couette_sim STATIC
   builders.cpp
   annulus.cpp
   profiles.cpp
+  contact_census.cpp
   checkpoint.cpp
   protocol.cpp
 )

@@ -1,5 +1,7 @@
 #include "sim/profiles.hpp"
 
+#include "sim/contact_census.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -49,25 +51,21 @@ void ProfileAccumulator::sample(const World& w) {
   const Grains& g = w.grains();
   const std::size_t nf = g.n_free;
   txx_.assign(nf, 0); txy_.assign(nf, 0); tyx_.assign(nf, 0); tyy_.assign(nf, 0);
-  z_.assign(nf, 0); zs_.assign(nf, 0);
+  count_contacts(w, z_, zs_);
   // Contact part of the Moreau stress: T = sum_c F_c (x) b_c per grain (sigma = -(T - kinetic)/A).
   const auto& images = w.images();
   for (const Pair& p : w.pairs()) {
-    if (!p.touching || !(p.fn > 0)) continue;
+    if (!is_contact(p)) continue;
     const ContactGeometry c = w.geometry(p);
     const double nx = c.nx, ny = c.ny;
     const double Fx = -p.fn * nx - p.ft * ny, Fy = -p.fn * ny + p.ft * nx; // force on i
     const double bx = c.bi * nx, by = c.bi * ny;
     txx_[p.i] += Fx * bx; txy_[p.i] += Fx * by; tyx_[p.i] += Fy * bx; tyy_[p.i] += Fy * by;
-    z_[p.i] += 1;
-    zs_[p.i] += p.sliding;
     if (p.j < nf) {
       // On j: force -F at lever -bj n, both in the image frame; rotate back to j's own frame.
       double Gx = -Fx, Gy = -Fy, cx = -c.bj * nx, cy = -c.bj * ny;
       if (p.image) { images[p.image].rotate_back(Gx, Gy); images[p.image].rotate_back(cx, cy); }
       txx_[p.j] += Gx * cx; txy_[p.j] += Gx * cy; tyx_[p.j] += Gy * cx; tyy_[p.j] += Gy * cy;
-      z_[p.j] += 1;
-      zs_[p.j] += p.sliding;
     }
   }
   auto& A = acc_;
@@ -92,12 +90,20 @@ void ProfileAccumulator::sample(const World& w) {
       const double chord = psi >= two_pi ? 0.0 : 2 * std::sin(0.5 * psi);
       const double vt = chord * (ut - om * rc) + om * r * psi; // integral of the rigid-body field . e_theta
       const double vr = chord * ur;                           // the spin adds nothing along e_r
+      const double dl = rc - r;
       A[Psi][k] += psi;
       A[Vt][k] += vt;
       A[Vr][k] += vr;
       A[W][k] += psi * om;
-      A[Vt2][k] += vt * vt / psi;
-      A[Vr2][k] += vr * vr / psi;
+      A[D1][k] += psi * dl;
+      A[D2][k] += psi * dl * dl;
+      A[Ut][k] += psi * ut;
+      A[UtD][k] += psi * ut * dl;
+      A[Ut2][k] += psi * ut * ut;
+      A[Ur][k] += psi * ur;
+      A[UrD][k] += psi * ur * dl;
+      A[Ur2][k] += psi * ur * ur;
+      A[WD][k] += psi * om * dl;
       A[W2][k] += psi * om * om;
     }
   }
@@ -152,32 +158,57 @@ void ProfileAccumulator::sample(const World& w) {
   }
 }
 
+std::vector<std::vector<double>> ProfileAccumulator::residual_sums() const {
+  std::vector<std::vector<double>> res(3, std::vector<double>(nk_, 0.0));
+  const int q1[3] = {Ut, Ur, W}, qd[3] = {UtD, UrD, WD}, q2[3] = {Ut2, Ur2, W2};
+  for (std::size_t k = 0; k < nk_; ++k) {
+    const double s0 = acc_[Psi][k];
+    if (!(s0 > 0)) continue;
+    const double md = acc_[D1][k] / s0, vd = acc_[D2][k] / s0 - md * md;
+    for (int c = 0; c < 3; ++c) {
+      const double mq = acc_[q1[c]][k] / s0;
+      const double vq = acc_[q2[c]][k] / s0 - mq * mq;
+      const double cov = acc_[qd[c]][k] / s0 - mq * md;
+      // Residual of the weighted linear fit q ~ q(r) + q'(r) dl; a bin whose grains all sit at
+      // one radius (a single ring) has no width to fit a gradient across.
+      const double explained = vd > 1e-12 ? cov * cov / vd : 0.0;
+      res[c][k] = s0 * std::max(0.0, vq - explained);
+    }
+  }
+  return res;
+}
+
 SnapshotProfiles ProfileAccumulator::fine() const {
   std::vector<double> r(nk_);
   for (std::size_t k = 0; k < nk_; ++k) r[k] = r0_ + k * dr_;
-  return build(acc_, r);
+  return build(acc_, residual_sums(), r);
 }
 
 SnapshotProfiles ProfileAccumulator::smoothed() const {
   const auto half = static_cast<std::ptrdiff_t>(std::lround(0.5 * opt_.smooth / dr_));
   const auto stride = std::max<std::ptrdiff_t>(1, std::lround(opt_.dr_out / dr_));
   std::vector<std::vector<double>> out(NAcc);
+  const std::vector<std::vector<double>> res = residual_sums();
+  std::vector<std::vector<double>> res_out(res.size());
   std::vector<double> r;
   const auto nk = static_cast<std::ptrdiff_t>(nk_);
+  auto window = [&](const std::vector<double>& a, std::ptrdiff_t lo, std::ptrdiff_t hi) {
+    double s = 0;
+    for (std::ptrdiff_t q = lo; q < hi; ++q) s += a[q];
+    return s / static_cast<double>(hi - lo);
+  };
   for (std::ptrdiff_t k = 0; k < nk; k += stride) {
     // Central moving average of the sums; at the ends of the grid the window is truncated.
     const std::ptrdiff_t lo = std::max<std::ptrdiff_t>(0, k - half), hi = std::min(nk, k + half + 1);
     r.push_back(r0_ + k * dr_);
-    for (int a = 0; a < NAcc; ++a) {
-      double s = 0;
-      for (std::ptrdiff_t q = lo; q < hi; ++q) s += acc_[a][q];
-      out[a].push_back(s / static_cast<double>(hi - lo));
-    }
+    for (int a = 0; a < NAcc; ++a) out[a].push_back(window(acc_[a], lo, hi));
+    for (std::size_t c = 0; c < res.size(); ++c) res_out[c].push_back(window(res[c], lo, hi));
   }
-  return build(out, r);
+  return build(out, res_out, r);
 }
 
-SnapshotProfiles ProfileAccumulator::build(const std::vector<std::vector<double>>& acc, const std::vector<double>& r) const {
+SnapshotProfiles ProfileAccumulator::build(const std::vector<std::vector<double>>& acc,
+                                           const std::vector<std::vector<double>>& res, const std::vector<double>& r) const {
   SnapshotProfiles p;
   p.names = profile_columns();
   p.columns.assign(p.names.size(), {});
@@ -191,12 +222,12 @@ SnapshotProfiles ProfileAccumulator::build(const std::vector<std::vector<double>
   for (std::size_t k = 0; k < r.size(); ++k) {
     const double w = acc[Psi][k];
     if (!(w > 1e-9 * wmax)) continue;
-    auto sd = [&](double q2, double q) { return std::sqrt(std::max(0.0, q2 / w - q * q)); };
+    auto sd = [&](int c) { return std::sqrt(std::max(0.0, res[c][k] / w)); };
     const double vt = acc[Vt][k] / w, vr = acc[Vr][k] / w, om = acc[W][k] / w;
     const double z = acc[Zc][k] / w;
     const double row[] = {r[k], w * norm, vt, vr, om, acc[Srr][k] * norm, acc[Stt][k] * norm, acc[Srt][k] * norm, z,
-                          acc[Zc][k] > 0 ? acc[Zs][k] / acc[Zc][k] : 0.0, sd(acc[Vt2][k], vt), sd(acc[Vr2][k], vr),
-                          sd(acc[W2][k], om), 0.0, 0.0, 0.0};
+                          acc[Zc][k] > 0 ? acc[Zs][k] / acc[Zc][k] : 0.0, sd(0), sd(1),
+                          sd(2), 0.0, 0.0, 0.0};
     for (std::size_t c = 0; c < p.names.size(); ++c) p.columns[c].push_back(row[c]);
   }
   derive_columns(p);
@@ -371,10 +402,16 @@ ProfileAnalysis analyse_profiles(const SnapshotProfiles& p, const CellParams& ce
   return a;
 }
 
+// At I <= 0 (a bin whose measured shear rate is noise) the limits I -> 0+.
+double paper_Z(double I) { return I > 0 ? 2.95 - 7.65 * std::pow(I, 0.65) : 2.95; }
+double paper_M(double I) { return I > 0 ? 0.73 * std::pow(I, 0.29) : 0.0; }
+double paper_dv_over_gamma_dot(double I) { return I > 0 ? 1 + 0.07 * std::pow(I, -0.7) : 0.0; }
+
 SnapshotProfiles reference_profiles(const SnapshotProfiles& p, const CellParams& cell, double S, double V_plus,
                                     const InertialLaw& law) {
   SnapshotProfiles o;
-  o.names = {"r", "sigma_rt_ref", "sigma_rr_ref", "omega_ref", "omega_half_vorticity", "v_theta_fitv", "mu_eff_ref", "nu_ref"};
+  o.names = {"r", "sigma_rt_ref", "sigma_rr_ref", "omega_ref", "omega_half_vorticity", "v_theta_fitv", "mu_eff_ref", "nu_ref",
+             "Z_ref", "M_ref"};
   o.columns.assign(o.names.size(), {});
   o.samples = p.samples;
   const auto& r = column(p, "r");
@@ -387,7 +424,7 @@ SnapshotProfiles reference_profiles(const SnapshotProfiles& p, const CellParams&
     // Eq. fitv holds in the inertial zone; beyond it the reference velocity is 0.
     const double vf = r[k] <= r_in ? std::max(0.0, fitv(r[k], V_plus, cell.Ri, S, law, cell.P)) : 0.0;
     const double row[] = {r[k], S * q * q, cell.P, -0.5 * gd[k], v[k] / r[k] - 0.5 * gd[k], vf,
-                          law.mu_min + law.b * I[k], law.nu_max - law.a * I[k]};
+                          law.mu_min + law.b * I[k], law.nu_max - law.a * I[k], paper_Z(I[k]), paper_M(I[k])};
     for (std::size_t c = 0; c < o.names.size(); ++c) o.columns[c].push_back(row[c]);
   }
   return o;

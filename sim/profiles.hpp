@@ -33,12 +33,19 @@ struct ProfileOptions {
 //   field v_i + omega_i e_z x (x - x_i), whose closed form is 2 sin(psi/2) (u_theta - omega_i r_i)
 //   + omega_i r psi for the e_theta part: a ring in rigid rotation then gives v_theta = Omega r
 //   exactly. (The centre velocity alone gives Omega r_i 2 sin(psi/2)/psi, off by O(d^2/r^2).)
-// - Fluctuations: q_i(r) is the arc mean of that field (or the spin), dq^2 = <q^2>' - <q>'^2
-//   over all samples together (so slow drifts of the mean count as fluctuation too).
+// - Fluctuations (Appendix C, dq^2 = <q^2>' - q(r)^2 over the long-time average, so slow
+//   drifts of the mean count too): q_i is the grain's own value (centre velocity in the polar
+//   basis at theta_i, or spin), as G^i of Appendix B, without the spin's share of the rigid
+//   field (a spin fluctuation is not a velocity fluctuation). At each fine r the mean is taken
+//   linear across the grains that cover r, q = q(r) + q'(r) (r_i - r), fitted by weighted least
+//   squares over all samples, and dq^2 is the residual variance: the mean gradient across a
+//   grain's own width is not a fluctuation. The 3 d smoothing averages the residual sums, not
+//   <q^2>' and <q>' separately (that would add the mean's variation across the window,
+//   (gamma_dot * 3 d)^2 / 12). docs/fidelity.md measures what each of these changes.
 // - The kinetic part of the Moreau stress uses dv_i = v_i minus the running time-averaged
 //   velocity profile (smoothed over 3 d) at r_i, the current sample included.
 // - Stress and coordination use the contact forces of the last force evaluation (the one that
-//   moved the grains to this state); contacts count when they carry a normal force.
+//   moved the grains to this state); what counts as a contact is sim/contact_census.hpp's.
 // - Sums, not ratios, are smoothed: v_theta = smooth(sum psi v) / smooth(sum psi).
 class ProfileAccumulator {
 public:
@@ -61,8 +68,13 @@ public:
   const ProfileOptions& options() const { return opt_; }
 
 private:
-  enum Acc { Psi, Vt, Vr, W, Vt2, Vr2, W2, Srr, Stt, Srt, Zc, Zs, NAcc };
-  SnapshotProfiles build(const std::vector<std::vector<double>>& acc, const std::vector<double>& r) const;
+  // Per fine bin, psi-weighted sums. Fluctuations: D1, D2 = sums of psi dl, psi dl^2 with
+  // dl = r_i - r; Uq, UqD, Uq2 = sums of psi q, psi q dl, psi q^2 for q = u_theta, u_r, omega.
+  enum Acc { Psi, Vt, Vr, W, Srr, Stt, Srt, Zc, Zs, D1, D2, Ut, UtD, Ut2, Ur, UrD, Ur2, WD, W2, NAcc };
+  // Residual sums psi * var of the fluctuations on the fine grid, in the order u_theta, u_r, omega.
+  std::vector<std::vector<double>> residual_sums() const;
+  SnapshotProfiles build(const std::vector<std::vector<double>>& acc, const std::vector<std::vector<double>>& res,
+                         const std::vector<double>& r) const;
   double r0_, dr_, theta_;
   ProfileOptions opt_;
   std::size_t nk_;
@@ -129,10 +141,18 @@ double predicted_S(double V_plus, double Ri, const InertialLaw& law);
 // Inertial zone width lambda_in = (sqrt(S/mu_min) - 1) Ri.
 double inertial_width(double S, double Ri, const InertialLaw& law);
 
+// The paper's fits of the internal variables against I (Figs. 19-21, all cells at V = 2.5),
+// for I > 0 (dv: 0 at I <= 0): Z = 2.95 - 7.65 I^0.65, M = 0.73 I^0.29 (approached as Ri grows),
+// dv_theta / (gamma_dot d) = 1 + 0.07 I^-0.7.
+double paper_Z(double I);
+double paper_M(double I);
+double paper_dv_over_gamma_dot(double I);
+
 // The reference relations on the r of a smoothed profile, as columns: sigma_rt_ref = S(Ri/r)^2,
 // sigma_rr_ref = P, omega_ref = -gamma_dot/2 (SPEC), omega_half_vorticity = v/r - gamma_dot/2
 // (the exact kinematic value, -gamma_dot/2 where v/r is small), v_theta_fitv (Eq. fitv with
-// V_plus), mu_eff_ref = mu_min + b I, nu_ref = nu_max - a I.
+// V_plus), mu_eff_ref = mu_min + b I, nu_ref = nu_max - a I, Z_ref, M_ref (the paper's fits at
+// the measured I; their I -> 0+ limits where I <= 0).
 SnapshotProfiles reference_profiles(const SnapshotProfiles& smooth, const CellParams& cell, double S,
                                     double V_plus, const InertialLaw& law);
 

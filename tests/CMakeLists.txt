@@ -16,6 +16,8 @@ add_executable(couette_tests
   test_annulus.cpp
   test_profiles.cpp
   test_checkpoint.cpp
+  # internal variables against the paper (issue 9)
+  test_internal_variables.cpp
 )
 target_link_libraries(couette_tests PRIVATE couette_sim GTest::gtest GTest::gtest_main)
 # The CLI tests run the built `couette`; the regression test reads its stored reference.
