@@ -12,6 +12,24 @@ double damping_ratio(double e) {
   return -l / std::sqrt(std::numbers::pi * std::numbers::pi + l * l);
 }
 
+const char* to_string(NormalLaw l) {
+  return l == NormalLaw::Clipped ? "clipped" : (l == NormalLaw::Unclipped ? "unclipped" : "clipped_e");
+}
+
+bool clips(NormalLaw l) { return l != NormalLaw::Unclipped; }
+
+double bare_restitution(NormalLaw l, double e_law) {
+  if (l != NormalLaw::ClippedE || e_law >= 1) return e_law;
+  // clipped_restitution grows monotonically from 0 (e -> 0, zeta -> 1) to 1 (e = 1): bisect
+  // in log e, where it is smooth.
+  double lo = -60.0, hi = 0.0;
+  for (int it = 0; it < 200; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (clipped_restitution(std::exp(mid)) < e_law ? lo : hi) = mid;
+  }
+  return std::exp(0.5 * (lo + hi));
+}
+
 double contact_time(double kn, double m, double e) {
   const double z = damping_ratio(e);
   return std::numbers::pi / (std::sqrt(kn / m) * std::sqrt(1.0 - z * z));

@@ -17,6 +17,17 @@ struct Material {
 };
 
 enum class Integrator { Gear, Verlet };
+
+// Normal force law of a scene (material.normal). Clipped: the SPEC's, Fn = max(0, kn h + gn hdot)
+// with gn from e through the unclipped relation (it restitutes clipped_restitution(e), 0.25 for
+// e = 0.1). Unclipped: the bare spring-dashpot, attractive at the end of a contact, restitutes e.
+// ClippedE: clipped, damped so that the clipped contact itself restitutes e.
+enum class NormalLaw { Clipped, Unclipped, ClippedE };
+const char* to_string(NormalLaw);
+bool clips(NormalLaw l);
+// The e of the bare relation zeta(e) that gives a law the restitution e_law: e_law itself
+// except for ClippedE, where it inverts clipped_restitution.
+double bare_restitution(NormalLaw l, double e_law);
 const char* to_string(Integrator);
 
 // zeta = -ln e / sqrt(pi^2 + ln^2 e): the damping ratio that makes the unclipped law restitute e.
@@ -54,7 +65,9 @@ struct LinearSpringDashpot {
   inline double tangential(double& ut, double vt, double dt, double fn, bool& sliding) const {
     ut += vt * dt;
     const double f = -kt * ut;
-    const double cap = mu * fn;
+    // A contact in tension (the unclipped law's end of contact) has nothing to mobilise:
+    // with mu fn < 0 as the cap, the clamp below would push along -t whatever the motion.
+    const double cap = mu * (fn > 0.0 ? fn : 0.0);
     // Branch-free on purpose: in a dense flow a third of the contacts slide, at random, and a
     // mispredicted branch costs more than the division. Same values as
     // `if (|f| > cap) { ft = copysign(cap, f); ut = -ft / kt; }`, zeros' signs included.

@@ -77,6 +77,9 @@ private:
 struct ShearParams {
   double V_theta = 1.0;
   double mu = 0.4;
+  // Normal law of the shear (material.normal): clipping and bare e; e_bare 0 keeps the world's.
+  bool clip_normal = true;
+  double e_bare = 0;
   double transient_travel = 100; // wall travel V_theta * t before measuring
   double measure_travel = 200;   // wall travel over which the samples are spread
   int samples = 200;

@@ -20,7 +20,8 @@ const std::vector<SceneKey>& scene_schema() {
       {"grains.d_max", 1.2, "largest diameter"},
       {"grains.seed", 1LL, "random seed for sizes and positions"},
       {"material.mu", 0.4, "Coulomb friction coefficient (>= 0)"},
-      {"material.e", 0.1, "normal restitution of the unclipped law, in (0, 1]"},
+      {"material.e", 0.1, "normal restitution of the unclipped law, in (0, 1] (of the clipped contact itself for material.normal = \"clipped_e\")"},
+      {"material.normal", S("clipped"), "normal force law: \"clipped\" (SPEC: Fn >= 0, damping from e by the unclipped relation, restitutes 0.25 at e = 0.1), \"unclipped\" (bare spring-dashpot, restitutes e), \"clipped_e\" (Fn >= 0, damped to restitute e); docs/fidelity.md"},
       {"material.kt_over_kn", 0.5, "tangential over normal stiffness (>= 0)"},
       {"material.kappa", 1e4, "stiffness number kn / P (> 0)"},
       {"cell.Ri", 25.0, "couette: inner wall radius (wall grain centres), in mean diameters"},
@@ -143,10 +144,15 @@ const std::string& Scene::str(const std::string& key) const {
 Material Scene::material() const {
   Material m;
   m.mu = num("material.mu");
-  m.e = num("material.e");
+  m.e = bare_restitution(normal_law(), num("material.e"));
   m.kt_over_kn = num("material.kt_over_kn");
   m.kappa = num("material.kappa");
   return m;
+}
+
+NormalLaw Scene::normal_law() const {
+  const std::string& l = str("material.normal");
+  return l == "unclipped" ? NormalLaw::Unclipped : (l == "clipped_e" ? NormalLaw::ClippedE : NormalLaw::Clipped);
 }
 
 Integrator Scene::integrator() const {
@@ -175,6 +181,7 @@ void Scene::validate() const {
   };
   one_of("scene.type", {"couette", "box", "collision"});
   one_of("run.integrator", {"gear", "verlet"});
+  one_of("material.normal", {"clipped", "unclipped", "clipped_e"});
   one_of("collision.target", {"grain", "wall"});
   non_negative("material.mu");
   const double e = num("material.e");
@@ -221,11 +228,11 @@ void Scene::validate() const {
   positive("collision.d1");
   positive("collision.d2");
   positive("run.dt_over_tc");
-  const double limit = World::max_dt_over_tc(integrator(), material());
+  const double limit = World::max_dt_over_tc(integrator(), material(), normal_law() == NormalLaw::ClippedE ? e : 0.0);
   if (num("run.dt_over_tc") > limit) {
     std::ostringstream os;
     os << "must not exceed the stability limit of the " << str("run.integrator") << " integrator for e = "
-       << e << (material().mu > 0 ? " with friction" : "") << ", " << limit << " (got " << num("run.dt_over_tc") << ")";
+       << e << " (" << str("material.normal") << " law)" << (material().mu > 0 ? " with friction" : "") << ", " << limit << " (got " << num("run.dt_over_tc") << ")";
     bad("run.dt_over_tc", os.str());
   }
   if (integer("run.steps") < 0) bad("run.steps", "must be >= 0");

@@ -44,7 +44,8 @@ struct Scene {
 
   // Derived views
   std::string type() const { return str("scene.type"); }
-  Material material() const;
+  Material material() const; // e is the bare relation's (bare_restitution of material.normal)
+  NormalLaw normal_law() const;
   Integrator integrator() const;
 
   // Checks every range and cross-key rule; throws SceneError naming the key.

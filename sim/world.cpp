@@ -97,18 +97,33 @@ int Domain::wrap_index(double px, double py) const {
 // ---------------------------------------------------------------------------------------------
 // World
 
-double World::max_dt_over_tc(Integrator integ, const Material& mat) {
-  const double z = damping_ratio(mat.e);
-  // omega0 dt = dt_over_tc * tc * omega0 = dt_over_tc * pi / sqrt(1 - zeta^2) for the same pair.
-  const double to_ratio = std::sqrt(1.0 - z * z) / std::numbers::pi;
-  double limit = stability_limit_omega_dt(integ, mat.e) * to_ratio;
+double World::max_omega_dt(Integrator integ, const Material& mat) {
+  double limit = stability_limit_omega_dt(integ, mat.e);
   if (mat.mu > 0) {
     // A sticking contact is an undamped spring on the tangential mode; for disks its reduced
     // mass is m_ij / 3 (lever arms r, inertia m r^2 / 2), so omega_t = sqrt(3 kt/kn) omega0.
     const double ratio = std::sqrt(3.0 * mat.kt_over_kn);
-    limit = std::min(limit, stability_limit_omega_dt(integ, 1.0) / ratio * to_ratio);
+    limit = std::min(limit, stability_limit_omega_dt(integ, 1.0) / ratio);
   }
   return limit;
+}
+
+double World::max_dt_over_tc(Integrator integ, const Material& mat, double e_time_step) {
+  const double z = damping_ratio(e_time_step > 0 ? e_time_step : mat.e);
+  // omega0 dt = dt_over_tc * tc * omega0 = dt_over_tc * pi / sqrt(1 - zeta^2) for the same pair.
+  return max_omega_dt(integ, mat) * std::sqrt(1.0 - z * z) / std::numbers::pi;
+}
+
+double World::stiffest_reduced_mass() const {
+  // Two lightest free grains, or the lightest one against a wall grain (infinite mass,
+  // m_ij = m_i) when there is no second free grain.
+  double mmin = std::numeric_limits<double>::infinity(), mmin2 = mmin;
+  for (std::size_t i = 0; i < g_.n_free; ++i) {
+    if (g_.m[i] < mmin) { mmin2 = mmin; mmin = g_.m[i]; }
+    else if (g_.m[i] < mmin2) mmin2 = g_.m[i];
+  }
+  if (std::isfinite(mmin2)) return mmin * mmin2 / (mmin + mmin2);
+  return std::isfinite(mmin) ? mmin : 0.5;
 }
 
 World::World(Grains grains, Domain domain, WorldConfig config, Walls walls)
@@ -128,21 +143,12 @@ World::World(Grains grains, Domain domain, WorldConfig config, Walls walls)
     }
   zeta_ = damping_ratio(cfg_.material.e);
   const std::size_t n = g_.size();
-  double dsum = 0, mmin = std::numeric_limits<double>::infinity(), mmin2 = mmin;
-  for (std::size_t i = 0; i < n; ++i) {
-    dsum += 2 * g_.r[i];
-    if (i < g_.n_free) {
-      if (g_.m[i] < mmin) { mmin2 = mmin; mmin = g_.m[i]; }
-      else if (g_.m[i] < mmin2) mmin2 = g_.m[i];
-    }
-  }
+  double dsum = 0;
+  for (std::size_t i = 0; i < n; ++i) dsum += 2 * g_.r[i];
   d_mean_ = n ? dsum / n : 1.0;
-  // The stiffest pair sets the contact time: two lightest free grains, or the lightest one
-  // against a wall grain (infinite mass, m_ij = m_i) when there is no second free grain.
-  double mij = 0.5;
-  if (std::isfinite(mmin2)) mij = mmin * mmin2 / (mmin + mmin2);
-  else if (std::isfinite(mmin)) mij = mmin;
-  tc_min_ = contact_time(cfg_.material.kn(), mij, cfg_.material.e);
+  // The stiffest pair sets the contact time.
+  tc_min_ = contact_time(cfg_.material.kn(), stiffest_reduced_mass(),
+                         cfg_.e_time_step > 0 ? cfg_.e_time_step : cfg_.material.e);
   dt_ = cfg_.dt > 0 ? cfg_.dt : cfg_.dt_over_tc * tc_min_;
   if (walls_.present) move_walls_to_state();
   // Pairs and forces are valid from construction on, so energies and contacts can be read
@@ -154,6 +160,19 @@ World::World(Grains grains, Domain domain, WorldConfig config, Walls walls)
 void World::set_friction(double mu) {
   cfg_.material.mu = mu;
   law_.mu = mu;
+}
+
+void World::set_normal_law(bool clip, double e_bare) {
+  Material m = cfg_.material;
+  m.e = e_bare;
+  const double w_dt = std::sqrt(cfg_.material.kn() / stiffest_reduced_mass()) * dt_;
+  if (w_dt > max_omega_dt(cfg_.integrator, m) * (1 + 1e-12))
+    throw std::invalid_argument("normal law: the time step " + std::to_string(dt_) + " is past the " +
+                                to_string(cfg_.integrator) + " stability limit for the bare e = " + std::to_string(e_bare));
+  cfg_.material.e = e_bare;
+  cfg_.clip_normal = clip;
+  zeta_ = damping_ratio(e_bare);
+  for (Pair& p : pairs_) p.gn = 2.0 * zeta_ * std::sqrt(cfg_.material.kn() / (g_.inv_m[p.i] + g_.inv_m[p.j]));
 }
 
 std::size_t World::contact_count() const {

@@ -98,6 +98,10 @@ struct WorldConfig {
   // Tests of the bare law: false lets Fn go negative (the unclipped spring-dashpot, which
   // restitutes exactly e). Read once per force evaluation; costs nothing in the pair loop.
   bool clip_normal = true;
+  // e of the contact time tc that dt_over_tc refers to (0: material.e). A law damped harder
+  // than the SPEC's relation (material.normal = "clipped_e") keeps the SPEC's tc, so that one
+  // dt_over_tc is one time step under every law. Not in checkpoints (they store dt and tc).
+  double e_time_step = 0;
   // Uniform body acceleration on free grains (0: none, and no work). Used to hold a contact
   // loaded for as long as a test needs (a grain resting on a wall grain).
   double gravity_x = 0, gravity_y = 0;
@@ -162,6 +166,10 @@ public:
 
   // Friction can be switched (preparation is frictionless, shear is not).
   void set_friction(double mu);
+  // The normal law can be switched too (a shear run from a state prepared with another law):
+  // clipping and the bare e of the damping; the time step and tc stay. Throws std::invalid_argument
+  // when that step is past the integrator's stability limit for the new damping.
+  void set_normal_law(bool clip, double e_bare);
   // After editing grains from outside: rebuilds the neighbour list and re-evaluates the
   // accelerations of the edited state before the next step.
   void invalidate() { need_rebuild_ = true; forces_valid_ = false; }
@@ -176,7 +184,9 @@ public:
 
   // Largest stable dt_over_tc for an integrator and material (scene validation uses it): the
   // damped normal mode and, with friction, the undamped tangential mode of the stiffest pair.
-  static double max_dt_over_tc(Integrator, const Material&);
+  static double max_dt_over_tc(Integrator, const Material&, double e_time_step = 0);
+  // The same limit as omega0 dt, omega0 = sqrt(kn / m_ij) of the stiffest pair.
+  static double max_omega_dt(Integrator, const Material&);
 
 private:
   friend struct CheckpointIO; // saves and restores the private neighbour state bit for bit
@@ -192,6 +202,7 @@ private:
   void sort_grains();
   void check_overlap();
   [[noreturn]] void report_non_finite();
+  double stiffest_reduced_mass() const;
 
   Grains g_;
   Domain dom_;
