@@ -127,6 +127,8 @@ void fill_profiles(Snapshot& s, const ProfileAccumulator& acc, const CellParams&
   copy("sigma_rr_ref", "sigma_rr");
   copy("v_theta_fitv", "v_theta");
   copy("nu_ref", "nu");
+  copy("Z_ref", "Z");
+  copy("M_ref", "M");
   // mu* = mu_min + b I is a straight line in I: drawn over the I of the data, in ascending
   // order (the bins' I is not monotonic in r), so that the dashed line is one stroke.
   if (const auto* I = s.profiles.column("I")) {

@@ -337,6 +337,8 @@ std::vector<PlotSpec> profile_plots(const Snapshot& s, const ProfilePlotOptions&
     p.title = L("coordination Z", "coordination Z");
     p.xlabel = xl;
     p.series.push_back({x, col(s.profiles, "Z"), c_data, 2.2f, false, false, ""});
+    if (has(s.reference, "Z"))
+      p.series.push_back({xr, col(s.reference, "Z"), c_ref, 1.6f, true, false, L("2.95 \u2212 7.65 I^0.65 (paper)", "2.95 - 7.65 I^0.65 (paper)")});
     p.ymin = 0;
     out.push_back(std::move(p));
   }
@@ -345,6 +347,8 @@ std::vector<PlotSpec> profile_plots(const Snapshot& s, const ProfilePlotOptions&
     p.title = L("sliding contacts M = Z\u209b / Z", "sliding contacts M = Zs/Z");
     p.xlabel = xl;
     p.series.push_back({x, col(s.profiles, "M"), c_data2, 2.2f, false, false, ""});
+    if (has(s.reference, "M"))
+      p.series.push_back({xr, col(s.reference, "M"), c_ref, 1.6f, true, false, L("0.73 I^0.29 (paper)", "0.73 I^0.29 (paper)")});
     p.ymin = 0;
     out.push_back(std::move(p));
   }
