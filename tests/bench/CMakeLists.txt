@@ -5,3 +5,6 @@ target_link_libraries(couette_bench PRIVATE couette_sim benchmark::benchmark)
 add_executable(couette_bench_render bench_render.cpp)
 target_link_libraries(couette_bench_render PRIVATE couette_render benchmark::benchmark)
 target_include_directories(couette_bench_render PRIVATE ${PROJECT_SOURCE_DIR})
+# Contact census of a sheared checkpoint (docs/fidelity.md): a measuring tool, built on demand.
+add_executable(contact_census EXCLUDE_FROM_ALL contact_census.cpp)
+target_link_libraries(contact_census PRIVATE couette_sim)
