@@ -21,12 +21,15 @@ enum class Integrator { Gear, Verlet };
 // Normal force law of a scene (material.normal). Clipped: the SPEC's, Fn = max(0, kn h + gn hdot)
 // with gn from e through the unclipped relation (it restitutes clipped_restitution(e), 0.25 for
 // e = 0.1). Unclipped: the bare spring-dashpot, attractive at the end of a contact, restitutes e.
-// ClippedE: clipped, damped so that the clipped contact itself restitutes e.
+// ClippedE: clipped, damped so that the clipped contact itself restitutes e; possible only for
+// e > exp(-2) = 0.1353, the restitution of the critically damped clipped contact (below it the
+// dashpot would have to be overdamped, zeta > 1, which a damping set through e cannot be).
 enum class NormalLaw { Clipped, Unclipped, ClippedE };
 const char* to_string(NormalLaw);
 bool clips(NormalLaw l);
 // The e of the bare relation zeta(e) that gives a law the restitution e_law: e_law itself
-// except for ClippedE, where it inverts clipped_restitution.
+// except for ClippedE, where it inverts clipped_restitution (saturating at exp(-60), zeta =
+// 0.9986, for e_law at or below exp(-2)).
 double bare_restitution(NormalLaw l, double e_law);
 const char* to_string(Integrator);
 

@@ -21,7 +21,7 @@ const std::vector<SceneKey>& scene_schema() {
       {"grains.seed", 1LL, "random seed for sizes and positions"},
       {"material.mu", 0.4, "Coulomb friction coefficient (>= 0)"},
       {"material.e", 0.1, "normal restitution of the unclipped law, in (0, 1] (of the clipped contact itself for material.normal = \"clipped_e\")"},
-      {"material.normal", S("clipped"), "normal force law: \"clipped\" (SPEC: Fn >= 0, damping from e by the unclipped relation, restitutes 0.25 at e = 0.1), \"unclipped\" (bare spring-dashpot, restitutes e), \"clipped_e\" (Fn >= 0, damped to restitute e); docs/fidelity.md"},
+      {"material.normal", S("clipped"), "normal force law: \"clipped\" (SPEC: Fn >= 0, damping from e by the unclipped relation, restitutes 0.25 at e = 0.1), \"unclipped\" (bare spring-dashpot, restitutes e), \"clipped_e\" (Fn >= 0, damped to restitute e, for e > 0.1353); docs/fidelity.md"},
       {"material.kt_over_kn", 0.5, "tangential over normal stiffness (>= 0)"},
       {"material.kappa", 1e4, "stiffness number kn / P (> 0)"},
       {"cell.Ri", 25.0, "couette: inner wall radius (wall grain centres), in mean diameters"},
@@ -186,6 +186,10 @@ void Scene::validate() const {
   non_negative("material.mu");
   const double e = num("material.e");
   if (!(e > 0 && e <= 1)) bad("material.e", "must be in (0, 1] (got " + std::to_string(e) + ")");
+  if (normal_law() == NormalLaw::ClippedE && !(std::fabs(clipped_restitution(bare_restitution(NormalLaw::ClippedE, e)) - e) < 1e-6 * e))
+    bad("material.e", "the clipped_e law cannot restitute " + std::to_string(e) +
+                          ": an underdamped clipped dashpot restitutes at least exp(-2) = 0.1353 (critical damping); "
+                          "less needs an overdamped contact (zeta = 1.24 for 0.1), which the damping from e cannot express");
   non_negative("material.kt_over_kn");
   positive("material.kappa");
   positive("grains.d_min");

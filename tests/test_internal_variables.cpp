@@ -9,25 +9,18 @@
 #include <random>
 
 #include "sim/contact_census.hpp"
+#include "sim/builders.hpp"
 #include "sim/profiles.hpp"
+#include "sim/scene.hpp"
 #include "sim/world.hpp"
+#include "test_util.hpp"
 
 using namespace couette;
 
 namespace {
 constexpr double kPi = std::numbers::pi;
 
-World sector_world(const std::vector<std::array<double, 3>>& xyr, double Theta, double mu = 0.4) {
-  Grains g;
-  for (const auto& p : xyr) g.add(p[0], p[1], p[2]);
-  Domain d;
-  d.kind = Domain::Kind::Sector;
-  d.theta = Theta;
-  WorldConfig c;
-  c.material.mu = mu;
-  c.sort_every = 0;
-  return World(std::move(g), d, c);
-}
+using couette::testing::sector_world;
 } // namespace
 
 // Grains placed uniformly over an annulus, redrawn at every sample like a flowing material,
@@ -178,5 +171,59 @@ TEST(InternalVariables, ContactCountsOfAHandBuiltPacking) {
       const double zc = zA * pa + pb + zC * pc;
       if (zc > 0) EXPECT_NEAR((*f.column("M"))[k], (pa + pb) / zc, 1e-9) << "r = " << r[k];
     }
+  }
+}
+
+// material.normal = "clipped_e": the clipped law damped so that the contact itself restitutes
+// e (e > exp(-2): below, the dashpot would be overdamped; the scene refuses e = 0.1). A head-on impact of two free grains (mu = 0) at dt = tc / 50000 must restitute e; the
+// error budget is test_collisions' (first order in dt with a dashpot, 1e-4 rms at this step),
+// so the same 1e-3 relative tolerance. The time step keeps the SPEC's tc as unit.
+TEST(NormalLaw, ClippedELawRestitutesE) {
+  for (double e : {0.2, 0.5}) {
+    Scene s = default_scene();
+    s.set("scene.type=\"collision\"");
+    s.set("material.mu=0");
+    s.set("material.e=" + std::to_string(e));
+    s.set("material.normal=\"clipped_e\"");
+    s.set("run.dt_over_tc=2e-5");
+    const WorldConfig cfg = world_config(s);
+    EXPECT_TRUE(cfg.clip_normal);
+    EXPECT_NEAR(clipped_restitution(cfg.material.e), e, 1e-9 * e);
+    World w = build_collision(Collision{}, cfg);
+    EXPECT_NEAR(w.smallest_contact_time(), contact_time(1e4, 0.5, e), 1e-12) << "tc stays the SPEC's";
+    const CollisionResult r = run_collision(w);
+    ASSERT_TRUE(r.separated);
+    EXPECT_NEAR(r.restitution, e, 1e-3 * e) << "e = " << e;
+  }
+}
+
+// The key is checked, and the stability gate uses the chosen law's damping: the R25 scene's
+// dt_over_tc = 0.02 is within every law's limit, and clipped_e's (near-critical) damping lowers it.
+TEST(NormalLaw, SceneKeyAndStabilityGate) {
+  Scene s = default_scene();
+  EXPECT_THROW(s.set("material.normal=\"sticky\""), SceneError);
+  EXPECT_THROW(s.set("material.normal=\"clipped_e\""), SceneError) << "e = 0.1 is below exp(-2)";
+  EXPECT_EQ(s.normal_law(), NormalLaw::Clipped);
+  s.set("material.e=0.2");
+  const double clipped = World::max_dt_over_tc(Integrator::Gear, s.material());
+  s.set("material.normal=\"unclipped\"");
+  EXPECT_FALSE(world_config(s).clip_normal);
+  EXPECT_EQ(World::max_dt_over_tc(Integrator::Gear, s.material()), clipped); // same damping, same limit
+  s.set("material.normal=\"clipped_e\"");
+  const double ce = World::max_dt_over_tc(Integrator::Gear, s.material(), s.num("material.e"));
+  EXPECT_LT(ce, clipped);
+  EXPECT_GT(ce, 0.02);
+  EXPECT_THROW(s.set("run.dt_over_tc=" + std::to_string(1.01 * ce)), SceneError);
+}
+
+// A shear from a state prepared under another law switches the law of every pair.
+TEST(NormalLaw, SwitchingTheLawRedampsEveryPair) {
+  Packing p = hand_packing(true);
+  const double e_bare = bare_restitution(NormalLaw::ClippedE, 0.2);
+  p.w.set_normal_law(true, e_bare);
+  EXPECT_DOUBLE_EQ(p.w.config().material.e, e_bare);
+  for (const Pair& q : p.w.pairs()) {
+    const double mij = 1.0 / (p.w.grains().inv_m[q.i] + p.w.grains().inv_m[q.j]);
+    EXPECT_NEAR(q.gn, 2 * damping_ratio(e_bare) * std::sqrt(mij * 1e4), 1e-9 * q.gn);
   }
 }

@@ -8,24 +8,14 @@
 
 #include "sim/profiles.hpp"
 #include "sim/world.hpp"
+#include "test_util.hpp"
 
 using namespace couette;
 
 namespace {
 constexpr double kPi = std::numbers::pi;
 
-// A world with the given free grains in a periodic sector of angle Theta (no walls).
-World sector_world(const std::vector<std::array<double, 3>>& xyr, double Theta, double mu = 0.4) {
-  Grains g;
-  for (const auto& p : xyr) g.add(p[0], p[1], p[2]);
-  Domain d;
-  d.kind = Domain::Kind::Sector;
-  d.theta = Theta;
-  WorldConfig c;
-  c.material.mu = mu;
-  c.sort_every = 0;
-  return World(std::move(g), d, c);
-}
+using couette::testing::sector_world;
 
 // Quadrature along the circle of radius r over the part inside the disk (centre c, radius a):
 // returns the covered angle and the integrals of f(phi) over it, with 2e5 midpoints.

@@ -1,5 +1,6 @@
 #pragma once
 // Small helpers shared by the DEM-core verification tests.
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <vector>
@@ -10,6 +11,19 @@
 namespace couette::testing {
 
 inline const char* name(Integrator i) { return to_string(i); }
+
+// A world with the given free grains {x, y, radius} in a periodic sector of angle Theta (no walls).
+inline World sector_world(const std::vector<std::array<double, 3>>& xyr, double Theta, double mu = 0.4) {
+  Grains g;
+  for (const auto& p : xyr) g.add(p[0], p[1], p[2]);
+  Domain d;
+  d.kind = Domain::Kind::Sector;
+  d.theta = Theta;
+  WorldConfig c;
+  c.material.mu = mu;
+  c.sort_every = 0;
+  return World(std::move(g), d, c);
+}
 
 // Least-squares slope of log(y) against log(x).
 inline double loglog_slope(const std::vector<double>& x, const std::vector<double>& y) {
