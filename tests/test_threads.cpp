@@ -26,6 +26,7 @@ World sheared_box(Integrator integ, int threads) {
   WorldConfig cfg;
   cfg.integrator = integ;
   cfg.sort_every = 1;
+  cfg.skin = 0.02; // a rebuild every few tens of steps: many rebuilds in a short run
   cfg.threads = threads;
   return World(std::move(g), dom, cfg);
 }
@@ -40,6 +41,7 @@ World walled_sector(Integrator integ, int threads) {
   WorldConfig cfg;
   cfg.integrator = integ;
   cfg.sort_every = 1;
+  cfg.skin = 0.02;
   cfg.threads = threads;
   World w = build_annulus(a, cfg);
   w.walls_mut().P = 5;
@@ -105,9 +107,9 @@ template <class Make> void check_counts(Make make, int steps, const char* scene)
   }
 }
 
-TEST(Threads, BoxIsBitIdenticalAcrossRunsAndThreadCounts) { check_counts(sheared_box, 600, "box"); }
+TEST(Threads, BoxIsBitIdenticalAcrossRunsAndThreadCounts) { check_counts(sheared_box, 250, "box"); }
 
-TEST(Threads, WalledSectorIsBitIdenticalAcrossRunsAndThreadCounts) { check_counts(walled_sector, 600, "sector"); }
+TEST(Threads, WalledSectorIsBitIdenticalAcrossRunsAndThreadCounts) { check_counts(walled_sector, 250, "sector"); }
 
 // A thread count set after construction (a checkpoint loaded, the window) takes effect.
 TEST(Threads, SetThreadsResolvesZeroToTheDefault) {
