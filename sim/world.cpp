@@ -2,6 +2,10 @@
 
 #include "sim/threads.hpp"
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -399,31 +403,42 @@ void World::measure_walls(bool drive) {
   if (drive) drive_ = WallDrive{walls_.sigma_rr_outer, walls_.outer_damping};
 }
 
-void World::predict() {
-  const double dt = dt_, dt2 = dt * dt / 2, dt3 = dt * dt * dt / 6;
-  const std::size_t n = g_.n_free;
-  double* __restrict x = g_.x.data();
-  double* __restrict y = g_.y.data();
-  double* __restrict vx = g_.vx.data();
-  double* __restrict vy = g_.vy.data();
-  double* __restrict ax = g_.ax.data();
-  double* __restrict ay = g_.ay.data();
-  double* __restrict th = g_.th.data();
-  double* __restrict w = g_.w.data();
-  double* __restrict wa = g_.wa.data();
-  const double* __restrict x0 = x_at_build_.data();
-  const double* __restrict y0 = y_at_build_.data();
-  // The loops below are vectorised (SSE2 in a plain build) and split over the threads; each
-  // grain is updated alone, so only the max and sum reductions are reordered, which changes no
-  // state: the max is exact in any order, and the sum in correct() is only a health check.
-  const int nt = team();
+namespace {
+// This thread's share [lo, hi) of n grains in a team (all of them outside a parallel region).
+void thread_range(std::size_t n, std::size_t& lo, std::size_t& hi) {
+#ifdef _OPENMP
+  const auto t = static_cast<std::size_t>(omp_get_thread_num()), nt = static_cast<std::size_t>(omp_get_num_threads());
+#else
+  const std::size_t t = 0, nt = 1;
+#endif
+  lo = n * t / nt;
+  hi = n * (t + 1) / nt;
+}
+
+// The integrator sweeps over one thread's range. Separate functions with their own restrict
+// pointers, so that each range is vectorised as the serial loop was (a `parallel for simd`
+// outlined by OpenMP loses the restrict qualifiers and, measured with callgrind, the vectors).
+// `omp simd` reorders only the max and sum reductions, which changes no state: the max is exact
+// in any order, and the sum in correct() is only a health check.
+double predict_range(Grains& g, const double* __restrict x0, const double* __restrict y0, double dt, bool gear,
+                     std::size_t lo, std::size_t hi) {
+  const double dt2 = dt * dt / 2, dt3 = dt * dt * dt / 6;
+  double* __restrict x = g.x.data();
+  double* __restrict y = g.y.data();
+  double* __restrict vx = g.vx.data();
+  double* __restrict vy = g.vy.data();
+  double* __restrict ax = g.ax.data();
+  double* __restrict ay = g.ay.data();
+  double* __restrict th = g.th.data();
+  double* __restrict w = g.w.data();
+  double* __restrict wa = g.wa.data();
   double disp2 = 0;
-  if (cfg_.integrator == Integrator::Gear) {
-    const double* __restrict bx = g_.bx.data();
-    const double* __restrict by = g_.by.data();
-    const double* __restrict wb = g_.wb.data();
-#pragma omp parallel for simd num_threads(nt) if (nt > 1) schedule(static) reduction(max : disp2)
-    for (std::size_t i = 0; i < n; ++i) {
+  if (gear) {
+    const double* __restrict bx = g.bx.data();
+    const double* __restrict by = g.by.data();
+    const double* __restrict wb = g.wb.data();
+#pragma omp simd reduction(max : disp2)
+    for (std::size_t i = lo; i < hi; ++i) {
       x[i] += vx[i] * dt + ax[i] * dt2 + bx[i] * dt3;
       y[i] += vy[i] * dt + ay[i] * dt2 + by[i] * dt3;
       vx[i] += ax[i] * dt + bx[i] * dt2;
@@ -440,8 +455,8 @@ void World::predict() {
   } else {
     // Velocity Verlet, first half kick and drift; the dashpot then sees the half-step velocity.
     const double h = dt / 2;
-#pragma omp parallel for simd num_threads(nt) if (nt > 1) schedule(static) reduction(max : disp2)
-    for (std::size_t i = 0; i < n; ++i) {
+#pragma omp simd reduction(max : disp2)
+    for (std::size_t i = lo; i < hi; ++i) {
       vx[i] += ax[i] * h;
       vy[i] += ay[i] * h;
       x[i] += vx[i] * dt;
@@ -453,38 +468,34 @@ void World::predict() {
       disp2 = d2 > disp2 ? d2 : disp2;
     }
   }
-  const double half_skin = 0.5 * cfg_.skin * d_mean_;
-  if (disp2 > half_skin * half_skin) need_rebuild_ = true;
+  return disp2;
 }
 
-void World::correct() {
-  const std::size_t n = g_.n_free;
-  const double dt = dt_;
-  double* __restrict x = g_.x.data();
-  double* __restrict y = g_.y.data();
-  double* __restrict vx = g_.vx.data();
-  double* __restrict vy = g_.vy.data();
-  double* __restrict ax = g_.ax.data();
-  double* __restrict ay = g_.ay.data();
-  double* __restrict th = g_.th.data();
-  double* __restrict w = g_.w.data();
-  double* __restrict wa = g_.wa.data();
-  const double* __restrict fx = g_.fx.data();
-  const double* __restrict fy = g_.fy.data();
-  const double* __restrict tq = g_.tq.data();
-  const double* __restrict im = g_.inv_m.data();
-  const double* __restrict iI = g_.inv_I.data();
+double correct_range(Grains& g, double dt, bool gear, std::size_t lo, std::size_t hi) {
+  double* __restrict x = g.x.data();
+  double* __restrict y = g.y.data();
+  double* __restrict vx = g.vx.data();
+  double* __restrict vy = g.vy.data();
+  double* __restrict ax = g.ax.data();
+  double* __restrict ay = g.ay.data();
+  double* __restrict th = g.th.data();
+  double* __restrict w = g.w.data();
+  double* __restrict wa = g.wa.data();
+  const double* __restrict fx = g.fx.data();
+  const double* __restrict fy = g.fy.data();
+  const double* __restrict tq = g.tq.data();
+  const double* __restrict im = g.inv_m.data();
+  const double* __restrict iI = g.inv_I.data();
   double check = 0;
-  const int nt = team();
-  if (cfg_.integrator == Integrator::Gear) {
+  if (gear) {
     // Four-value Gear corrector for a second-order equation (Allen & Tildesley):
     // c0..c3 = 1/6, 5/6, 1, 1/3 applied to the scaled correction (a - a_p) dt^2 / 2.
-    double* __restrict bx = g_.bx.data();
-    double* __restrict by = g_.by.data();
-    double* __restrict wb = g_.wb.data();
+    double* __restrict bx = g.bx.data();
+    double* __restrict by = g.by.data();
+    double* __restrict wb = g.wb.data();
     const double c0 = dt * dt / 12, c1 = 5.0 * dt / 12, c3 = 1.0 / dt;
-#pragma omp parallel for simd num_threads(nt) if (nt > 1) schedule(static) reduction(+ : check)
-    for (std::size_t i = 0; i < n; ++i) {
+#pragma omp simd reduction(+ : check)
+    for (std::size_t i = lo; i < hi; ++i) {
       const double dax = fx[i] * im[i] - ax[i];
       const double day = fy[i] * im[i] - ay[i];
       const double dwa = tq[i] * iI[i] - wa[i];
@@ -504,8 +515,8 @@ void World::correct() {
     }
   } else {
     const double h = dt / 2;
-#pragma omp parallel for simd num_threads(nt) if (nt > 1) schedule(static) reduction(+ : check)
-    for (std::size_t i = 0; i < n; ++i) {
+#pragma omp simd reduction(+ : check)
+    for (std::size_t i = lo; i < hi; ++i) {
       ax[i] = fx[i] * im[i];
       ay[i] = fy[i] * im[i];
       wa[i] = tq[i] * iI[i];
@@ -514,6 +525,34 @@ void World::correct() {
       w[i] += wa[i] * h;
       check += ax[i] + ay[i] + wa[i];
     }
+  }
+  return check;
+}
+} // namespace
+
+void World::predict() {
+  const bool gear = cfg_.integrator == Integrator::Gear;
+  const int nt = team();
+  double disp2 = 0;
+#pragma omp parallel num_threads(nt) if (nt > 1) reduction(max : disp2)
+  {
+    std::size_t lo, hi;
+    thread_range(g_.n_free, lo, hi);
+    disp2 = predict_range(g_, x_at_build_.data(), y_at_build_.data(), dt_, gear, lo, hi);
+  }
+  const double half_skin = 0.5 * cfg_.skin * d_mean_;
+  if (disp2 > half_skin * half_skin) need_rebuild_ = true;
+}
+
+void World::correct() {
+  const bool gear = cfg_.integrator == Integrator::Gear;
+  const int nt = team();
+  double check = 0;
+#pragma omp parallel num_threads(nt) if (nt > 1) reduction(+ : check)
+  {
+    std::size_t lo, hi;
+    thread_range(g_.n_free, lo, hi);
+    check = correct_range(g_, dt_, gear, lo, hi);
   }
   // One sum over everything the step produced: a NaN or an infinity anywhere poisons it, so
   // health costs one add per grain and the search for the culprit runs only on failure.
