@@ -61,7 +61,7 @@ const std::vector<SceneKey>& scene_schema() {
       {"run.skin", 0.1, "Verlet skin of the neighbour list, in mean diameters (> 0)"},
       {"run.max_overlap", 0.1, "blow-up threshold: largest overlap over mean diameter, in (0, 1]"},
       {"run.sort_every", 50LL, "renumber grains along the cells every this many neighbour rebuilds (0: never)"},
-      {"run.threads", 0LL, "threads of the step (0: every core, or COUETTE_THREADS when set); results are the same for any count"},
+      {"run.threads", 0LL, "threads of the step (0: every idle core, i.e. cores minus the load average, or COUETTE_THREADS when set); results are the same for any count"},
       {"output.dir", S("out"), "output folder (overridden by --out)"},
       {"output.checkpoint_every", 0LL, "write a checkpoint every this many steps (0: only at the end and at a blow-up)"},
       {"output.progress_every", 2.0, "seconds between progress lines"},

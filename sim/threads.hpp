@@ -4,7 +4,8 @@
 namespace couette {
 
 // The count that run.threads = 0 means: COUETTE_THREADS when set (CI runs the suite at 1 and
-// at 2 threads with it), else every core of the machine.
+// at 2 threads with it), else every core of the machine that other processes leave idle (the
+// cores minus the 1-minute load average, rounded down, at least 1), read when a World is made.
 int default_threads();
 // A requested count (0: default_threads()) made concrete, at least 1.
 int resolve_threads(int requested);
