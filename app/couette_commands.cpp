@@ -14,12 +14,14 @@
 
 #include <nlohmann/json.hpp>
 
+#include "app/interrupt.hpp"
 #include "app/live_couette.hpp"
 #include "sim/annulus.hpp"
 #include "sim/builders.hpp"
 #include "sim/checkpoint.hpp"
 #include "sim/profiles.hpp"
 #include "sim/protocol.hpp"
+#include "sim/run_state.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -113,8 +115,31 @@ struct Driver {
   Progress& progress;
   std::string label;
   std::string last_good; // serialized state of the last chunk that completed
+  // Periodic checkpoints (out/checkpoint.ckpt, what --resume continues from): every
+  // checkpoint_every steps and every checkpoint_seconds of wall-clock time, at chunk ends.
   std::uint64_t checkpoint_every = 0, last_checkpoint = 0;
+  double checkpoint_seconds = 0;
+  Clock::time_point last_checkpoint_time = Clock::now();
   std::string meta;
+  // The protocol state a periodic checkpoint carries: `context` (command, options, what came
+  // before this stage), the stage's own state, and the wall-clock seconds spent so far.
+  nlohmann::json context;
+  std::function<nlohmann::json()> stage_state;
+  double prior_seconds = 0; // spent before a --resume
+  Clock::time_point t_start = Clock::now();
+
+  void save_periodic() {
+    Checkpoint ck = info();
+    if (stage_state) {
+      json st = context;
+      st["stage_state"] = stage_state();
+      st["wall_seconds"] = prior_seconds + since(t_start);
+      ck.state = encode_run_state(st);
+    }
+    CheckpointIO::save(w, ck, (out / "checkpoint.ckpt").string());
+    last_checkpoint = w.step_count();
+    last_checkpoint_time = Clock::now();
+  }
   // Frames: frame() at the start and after every frame_every steps of the stage (chunks end
   // there, so frames are evenly spaced in steps whatever the chunk size).
   std::uint64_t frame_every = 0;
@@ -148,9 +173,13 @@ struct Driver {
       const double rate = el > 0 ? (w.step_count() - s0) / el : 0;
       const double f = st.fraction();
       status(el, rate, f);
-      if (checkpoint_every && w.step_count() - last_checkpoint >= checkpoint_every) {
-        CheckpointIO::save(w, info(), (out / "checkpoint.ckpt").string());
-        last_checkpoint = w.step_count();
+      if ((checkpoint_every && w.step_count() - last_checkpoint >= checkpoint_every) ||
+          (checkpoint_seconds > 0 && since(last_checkpoint_time) >= checkpoint_seconds))
+        save_periodic();
+      if (interrupt_signal()) {
+        // A whole chunk of steps is done: the state is a consistent one to continue from.
+        save_periodic();
+        throw Interrupted(interrupt_signal());
       }
     }
   }
@@ -169,10 +198,32 @@ void check_compatible(const Scene& scene, const Checkpoint& ck, const std::strin
   }
 }
 
-// Preparation with progress; returns its report. Throws what the world throws.
-PrepareReport prepare_world(World& w, const Scene& scene, Progress& pr, const fs::path& out, const std::string& label) {
+void report_interrupt(const Interrupted& e, const World& w, const fs::path& out) {
+  std::fprintf(stderr, "couette: %s at step %llu; state saved in %s (continue with: couette run --resume %s)\n", e.what(),
+               static_cast<unsigned long long>(w.step_count()), (out / "checkpoint.ckpt").c_str(), out.c_str());
+}
+
+void set_checkpoint_cadence(Driver& d, const Scene& scene) {
+  d.checkpoint_every = static_cast<std::uint64_t>(scene.integer("output.checkpoint_every"));
+  d.checkpoint_seconds = scene.num("output.checkpoint_seconds");
+}
+
+// Preparation with progress; returns its report. Throws what the world throws. `context`: what
+// a periodic checkpoint needs to resume the command; `resumed`: the state of such a checkpoint.
+PrepareReport prepare_world(World& w, const Scene& scene, Progress& pr, const fs::path& out, const std::string& label,
+                            json context, const json* resumed = nullptr, const std::string& resumed_from = "") {
+  const Walls walls = w.walls();
   Preparation prep(w, prepare_params(scene));
   Driver d(w, scene, out, pr, label);
+  if (resumed) {
+    w.walls_mut() = walls; // the constructor's start of the approach is not where it stopped
+    RunStateIO::restore(prep, resumed->at("stage_state"), resumed_from);
+    d.prior_seconds = resumed->value("wall_seconds", 0.0);
+  }
+  set_checkpoint_cadence(d, scene);
+  context["stage"] = "preparation";
+  d.context = std::move(context);
+  d.stage_state = [&] { return RunStateIO::save(prep); };
   d.meta = R"({"stage":"preparation"})";
   d.drive(prep, [&](double el, double rate, double f) {
     pr.update(label, prep.phase(), f, 0.0, rate, f > 0.05 ? el * (1 - f) / f : NAN, w.walls().sigma_rr_outer / w.walls().P,
@@ -208,15 +259,37 @@ struct ShearOutcome {
 };
 
 // One shear run at the scene's V_theta from the world's state, writing everything into `out`.
+// `context` and `resumed` as for prepare_world.
 ShearOutcome shear(World& w, const Scene& scene, const CouetteOptions& o, const fs::path& out, Progress& pr,
-                   const std::string& label, const json& pre) {
+                   const std::string& label, const json& pre, json context = {}, const json* resumed = nullptr,
+                   const std::string& resumed_from = "") {
   fs::create_directories(out);
   apply_drive(w, scene);
   const auto t0 = Clock::now();
-  const std::uint64_t s0 = w.step_count();
-  ShearRun run(w, shear_params(scene, o.until_steady, fixed_steps(o, scene, w)), profile_options(scene));
+  std::uint64_t s0 = w.step_count();
+  double prior_seconds = 0;
+  const ShearParams sp = resumed ? RunStateIO::shear_params(resumed->at("stage_state").at("params"), resumed_from)
+                                 : shear_params(scene, o.until_steady, fixed_steps(o, scene, w));
+  const ProfileOptions popt =
+      resumed ? RunStateIO::profile_options(resumed->at("stage_state").at("profiles").at("options"), resumed_from)
+              : profile_options(scene);
+  ShearRun run(w, sp, popt);
+  if (resumed) {
+    RunStateIO::restore(run, resumed->at("stage_state"), resumed_from);
+    s0 = resumed->at("steps0").get<std::uint64_t>();
+    prior_seconds = resumed->value("wall_seconds", 0.0);
+  }
+  auto seconds = [&] { return prior_seconds + since(t0); };
   Driver d(w, scene, out, pr, label);
-  d.checkpoint_every = static_cast<std::uint64_t>(scene.integer("output.checkpoint_every"));
+  set_checkpoint_cadence(d, scene);
+  d.prior_seconds = prior_seconds;
+  if (!context.is_null()) {
+    context["stage"] = "shear";
+    context["steps0"] = s0;
+    context["pre"] = pre;
+    d.context = std::move(context);
+    d.stage_state = [&] { return RunStateIO::save(run); };
+  }
   std::ostringstream meta;
   meta << R"({"stage":"shear","V_theta":)" << scene.num("drive.V_theta") << "}";
   d.meta = meta.str();
@@ -225,7 +298,7 @@ ShearOutcome shear(World& w, const Scene& scene, const CouetteOptions& o, const 
     d.frame_every = o.frame_every;
     d.frame = [&] {
       fill_shear_snapshot(w, run, snap);
-      const double el = since(t0);
+      const double el = seconds();
       snap.steps_per_second = el > 0 ? double(w.step_count() - s0) / el : 0;
       snap.particle_steps_per_second = snap.steps_per_second * double(w.grains().n_free);
       o.on_frame(snap);
@@ -233,7 +306,7 @@ ShearOutcome shear(World& w, const Scene& scene, const CouetteOptions& o, const 
   }
   ShearOutcome res;
   auto finish = [&](const std::string& status) {
-    json j = base_summary(scene, w, since(t0), w.step_count() - s0);
+    json j = base_summary(scene, w, seconds(), w.step_count() - s0);
     j.update(pre);
     if (run.profiles().samples() > 0) {
       j.update(write_shear_outputs(out.string(), run, w));
@@ -256,6 +329,15 @@ ShearOutcome shear(World& w, const Scene& scene, const CouetteOptions& o, const 
       pr.update(label, run.phase(), f, run.wall_travel(), rate, f > 0 ? el * (1 - f) / f : NAN, run.S_mean(), "S");
     });
     pr.done();
+  } catch (const Interrupted& e) {
+    pr.done();
+    report_interrupt(e, w, out);
+    res.code = e.exit_code();
+    finish("interrupted");
+    res.summary["checkpoint"] = (out / "checkpoint.ckpt").string();
+    res.summary["signal"] = e.signal;
+    write_json(out / "summary.json", res.summary);
+    return res;
   } catch (const BlowUp& b) {
     pr.done();
     std::fprintf(stderr, "couette: %s\n", b.what());
@@ -270,8 +352,20 @@ ShearOutcome shear(World& w, const Scene& scene, const CouetteOptions& o, const 
   finish("");
   res.summary["checkpoint"] = (out / "final.ckpt").string();
   write_json(out / "summary.json", res.summary);
+  // The run is complete: final.ckpt holds its end, and a resume has nothing left to continue.
+  std::error_code ec;
+  fs::remove(out / "checkpoint.ckpt", ec);
   return res;
 }
+
+// What a periodic checkpoint of `run` needs besides the stage's state to resume the command.
+json run_context(const CouetteOptions& o, const Scene& scene) {
+  return {{"command", "run"}, {"scene_source", scene.source}, {"until_steady", o.until_steady},
+          {"cache", o.cache_dir.string()}};
+}
+
+void finish_preparation(World& w, const Scene& scene, const fs::path& out, const PrepareReport& rep, double seconds,
+                        const fs::path& cache, Progress& pr, json& pre);
 
 // The world a run or sweep starts from: a checkpoint, or a fresh preparation (saved in out).
 World start_world(const CouetteOptions& o, const Scene& scene, const fs::path& out, Progress& pr, json& pre) {
@@ -297,9 +391,15 @@ World start_world(const CouetteOptions& o, const Scene& scene, const fs::path& o
   AnnulusLayout lay;
   World w = build_annulus(scene, &lay);
   const auto t0 = Clock::now();
-  const auto rep = prepare_world(w, scene, pr, out, "");
+  const auto rep = prepare_world(w, scene, pr, out, "", run_context(o, scene));
+  finish_preparation(w, scene, out, rep, since(t0), cache, pr, pre);
+  return w;
+}
+
+void finish_preparation(World& w, const Scene& scene, const fs::path& out, const PrepareReport& rep, double seconds,
+                        const fs::path& cache, Progress& pr, json& pre) {
   pre["preparation"] = rep.to_json();
-  pre["preparation"]["wall_seconds"] = since(t0);
+  pre["preparation"]["wall_seconds"] = seconds;
   CheckpointIO::save(w, Checkpoint{scene, R"({"stage":"prepared"})"}, (out / "prepared.ckpt").string());
   pre["from"] = (out / "prepared.ckpt").string();
   if (!cache.empty()) {
@@ -310,7 +410,6 @@ World start_world(const CouetteOptions& o, const Scene& scene, const fs::path& o
       pr.note(std::string("couette: warning: cannot cache the prepared state: ") + e.what());
     }
   }
-  return w;
 }
 
 std::string fmt_V(double v) {
@@ -337,38 +436,65 @@ Scene load_couette_scene(const CouetteOptions& o) {
   return s;
 }
 
+static int prepare_body(World& w, const Scene& scene, const CouetteOptions& o, const fs::path& out, Progress& pr,
+                        const json& layout, const json* resumed, const std::string& resumed_from);
+
+static json layout_json(const AnnulusLayout& lay) {
+  return {{"Ro_rest", lay.Ro_rest}, {"inner_wall_grains", lay.inner_grains}, {"outer_wall_grains", lay.outer_grains},
+          {"deposit_solid_fraction", lay.deposit_fraction}};
+}
+
 int couette_prepare(const CouetteOptions& o) {
   const Scene scene = load_couette_scene(o);
   const fs::path out = o.out.empty() ? fs::path(scene.str("output.dir")) : fs::path(o.out);
   Progress pr(o.quiet, scene.num("output.progress_every"));
   AnnulusLayout lay;
   World w = build_annulus(scene, &lay);
+  return prepare_body(w, scene, o, out, pr, layout_json(lay), nullptr, "");
+}
+
+// The prepare command from a built world, or from a periodic checkpoint's state (`resumed`).
+static int prepare_body(World& w, const Scene& scene, const CouetteOptions& o, const fs::path& out, Progress& pr,
+                        const json& layout, const json* resumed, const std::string& resumed_from) {
   const auto t0 = Clock::now();
-  const std::uint64_t s0 = w.step_count();
+  const std::uint64_t s0 = resumed ? resumed->at("steps0").get<std::uint64_t>() : w.step_count();
+  const double prior = resumed ? resumed->value("wall_seconds", 0.0) : 0.0;
+  json ctx{{"command", "prepare"}, {"scene_source", scene.source}, {"steps0", s0}, {"layout", layout}};
   json j;
   try {
-    const auto rep = prepare_world(w, scene, pr, out, "");
-    j = base_summary(scene, w, since(t0), w.step_count() - s0);
+    const auto rep = prepare_world(w, scene, pr, out, "", ctx, resumed, resumed_from);
+    j = base_summary(scene, w, prior + since(t0), w.step_count() - s0);
     j.update(rep.to_json());
     j["R_i"] = w.walls().Ri;
     j["sector"] = scene.num("cell.sector");
-    j["Ro_rest"] = lay.Ro_rest;
-    j["inner_wall_grains"] = lay.inner_grains;
-    j["outer_wall_grains"] = lay.outer_grains;
-    j["deposit_solid_fraction"] = lay.deposit_fraction;
+    j.update(layout);
     const fs::path ck = out / "prepared.ckpt";
     CheckpointIO::save(w, Checkpoint{scene, R"({"stage":"prepared"})"}, ck.string());
     j["checkpoint"] = ck.string();
     write_json(out / "summary.json", j);
+    std::error_code ec;
+    fs::remove(out / "checkpoint.ckpt", ec); // done: prepared.ckpt holds the end
+
     if (!o.quiet) std::printf("%s\n", j.dump(2).c_str());
     return kExitOk;
   } catch (const BlowUp& b) {
     pr.done();
     std::fprintf(stderr, "couette: %s\n", b.what());
-    j = base_summary(scene, w, since(t0), w.step_count() - s0);
+    j = base_summary(scene, w, prior + since(t0), w.step_count() - s0);
     j["status"] = b.what();
     write_json(out / "summary.json", j);
     return kExitBlowUp;
+  } catch (const Interrupted& e) {
+    pr.done();
+    std::fprintf(stderr, "couette: %s at step %llu; state saved in %s (continue with: couette prepare --resume %s)\n", e.what(),
+                 static_cast<unsigned long long>(w.step_count()), (out / "checkpoint.ckpt").c_str(), out.c_str());
+    j = base_summary(scene, w, prior + since(t0), w.step_count() - s0);
+    j["status"] = "interrupted";
+    j["phase"] = "preparation";
+    j["signal"] = e.signal;
+    j["checkpoint"] = (out / "checkpoint.ckpt").string();
+    write_json(out / "summary.json", j);
+    return e.exit_code();
   }
 }
 
@@ -386,14 +512,90 @@ static std::optional<World> start_or_report(const CouetteOptions& o, const Scene
   }
 }
 
+// summary.json of a run interrupted while preparing; returns the exit code.
+static int interrupted_in_preparation(const Interrupted& e, const Scene& scene, const fs::path& out) {
+  std::fprintf(stderr, "couette: %s during the preparation; state saved in %s (continue with: couette run --resume %s)\n",
+               e.what(), (out / "checkpoint.ckpt").c_str(), out.c_str());
+  write_json(out / "summary.json", json{{"type", "couette"}, {"scene", scene.source}, {"status", "interrupted"}, {"phase", "preparation"},
+                                        {"signal", e.signal}, {"checkpoint", (out / "checkpoint.ckpt").string()}});
+  return e.exit_code();
+}
+
 int couette_run(const CouetteOptions& o) {
   const Scene scene = load_couette_scene(o);
   const fs::path out = o.out.empty() ? fs::path(scene.str("output.dir")) : fs::path(o.out);
   Progress pr(o.quiet, scene.num("output.progress_every"));
   json pre;
-  std::optional<World> w = start_or_report(o, scene, out, pr, pre);
+  std::optional<World> w;
+  try {
+    w = start_or_report(o, scene, out, pr, pre);
+  } catch (const Interrupted& e) {
+    pr.done();
+    return interrupted_in_preparation(e, scene, out);
+  }
   if (!w) return kExitBlowUp;
-  const auto res = shear(*w, scene, o, out, pr, "", pre);
+  const auto res = shear(*w, scene, o, out, pr, "", pre, run_context(o, scene));
+  if (!o.quiet && o.print_summary && res.code == kExitOk) std::printf("%s\n", res.summary.dump(2).c_str());
+  return res.code;
+}
+
+int couette_resume(const CouetteOptions& o) {
+  const fs::path dir(o.resume);
+  const fs::path file = dir / "checkpoint.ckpt";
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) throw SceneError(dir.string() + ": --resume needs the output folder of a run (no such folder)");
+  if (!fs::exists(file, ec)) {
+    std::string status;
+    try {
+      std::ifstream in(dir / "summary.json");
+      status = json::parse(in).value("status", std::string());
+    } catch (const std::exception&) {
+    }
+    throw SceneError(file.string() + ": no periodic checkpoint to resume from" +
+                     (status.empty() ? std::string() : " (the run in this folder ended with status \"" + status + "\")"));
+  }
+  Checkpoint ck;
+  World w = CheckpointIO::load(file.string(), &ck);
+  const std::string name = file.string();
+  const json st = decode_run_state(ck.state, name);
+  const std::string command = st.value("command", std::string()), stage = st.value("stage", std::string());
+  Scene scene = ck.scene;
+  scene.source = st.value("scene_source", name);
+  try {
+    scene.validate();
+  } catch (const SceneError& e) {
+    throw CheckpointError(name + ": checkpoint's scene is invalid (" + e.what() + ")");
+  }
+  if (!w.walls().present) throw CheckpointError(name + ": checkpoint holds no annular cell");
+  Progress pr(o.quiet, scene.num("output.progress_every"));
+  if (!o.quiet) pr.note("couette: resuming " + command + " (" + stage + ") from " + name + " at step " + std::to_string(w.step_count()));
+  if (command == "prepare" && stage == "preparation")
+    return prepare_body(w, scene, o, dir, pr, st.value("layout", json::object()), &st, name);
+  if (command != "run" || (stage != "preparation" && stage != "shear"))
+    throw CheckpointError(name + ": checkpoint's protocol state is of an unknown command or stage");
+  CouetteOptions ro = o;
+  ro.until_steady = st.value("until_steady", false);
+  ro.cache_dir = st.value("cache", std::string());
+  json pre;
+  if (stage == "preparation") {
+    try {
+      const auto rep = prepare_world(w, scene, pr, dir, "", run_context(ro, scene), &st, name);
+      const fs::path cache = ro.cache_dir.empty() ? fs::path() : prepared_cache_path(scene, ro.cache_dir);
+      finish_preparation(w, scene, dir, rep, st.value("wall_seconds", 0.0), cache, pr, pre);
+    } catch (const BlowUp& b) {
+      pr.done();
+      std::fprintf(stderr, "couette: %s (during preparation)\n", b.what());
+      write_json(dir / "summary.json", json{{"type", "couette"}, {"scene", scene.source}, {"status", b.what()}, {"phase", "preparation"}});
+      return kExitBlowUp;
+    } catch (const Interrupted& e) {
+      pr.done();
+      return interrupted_in_preparation(e, scene, dir);
+    }
+  } else {
+    pre = st.value("pre", json::object());
+  }
+  const auto res = stage == "shear" ? shear(w, scene, ro, dir, pr, "", pre, run_context(ro, scene), &st, name)
+                                    : shear(w, scene, ro, dir, pr, "", pre, run_context(ro, scene));
   if (!o.quiet && o.print_summary && res.code == kExitOk) std::printf("%s\n", res.summary.dump(2).c_str());
   return res.code;
 }
@@ -409,7 +611,13 @@ int couette_sweep(const CouetteOptions& o) {
   const fs::path out = o.out.empty() ? fs::path(scene.str("output.dir")) : fs::path(o.out);
   Progress pr(o.quiet, scene.num("output.progress_every"));
   json pre;
-  std::optional<World> w = start_or_report(o, scene, out, pr, pre);
+  std::optional<World> w;
+  try {
+    w = start_or_report(o, scene, out, pr, pre);
+  } catch (const Interrupted& e) {
+    pr.done();
+    return interrupted_in_preparation(e, scene, out);
+  }
   if (!w) return kExitBlowUp;
   CouetteOptions so = o;
   so.until_steady = true;
@@ -447,7 +655,7 @@ int couette_sweep(const CouetteOptions& o) {
     }
   }
   json s{{"type", "couette"}, {"scene", scene.source}, {"sweep", runs}, {"table", (out / "sweep.csv").string()},
-         {"status", code == kExitOk ? "ok" : "error in a run of the sweep"}};
+         {"status", code == kExitOk ? "ok" : code > 128 ? "interrupted" : "error in a run of the sweep"}};
   write_json(out / "summary.json", s);
   if (!o.quiet) std::printf("%s", table.c_str());
   return code;

@@ -27,6 +27,7 @@ struct CouetteOptions {
   bool quiet = false;
   bool print_summary = true; // summary.json on stdout at the end (unless quiet)
   std::string from;          // checkpoint to start from
+  std::string resume;        // output folder of an interrupted run: continue from its checkpoint.ckpt
   bool until_steady = false; // run the transient then the measurement of the SPEC
   std::vector<double> V;     // sweep values
   // Prepared-state cache (app/live_couette.hpp): a run without --from loads the state from
@@ -47,6 +48,9 @@ void write_json(const std::filesystem::path& path, const nlohmann::json& j);
 
 int couette_prepare(const CouetteOptions& o);
 int couette_run(const CouetteOptions& o);
+// Continues the run or preparation in o.resume from its periodic checkpoint, into that folder;
+// ends with the numbers of a run that never stopped, bit for bit.
+int couette_resume(const CouetteOptions& o);
 int couette_sweep(const CouetteOptions& o);
 int couette_compare_sectors(const std::string& a, const std::string& b);
 

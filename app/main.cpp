@@ -15,7 +15,10 @@
 #include "app/couette_commands.hpp"
 #include "app/gui.hpp"
 #include "app/headless.hpp"
+#include "app/interrupt.hpp"
+#include "app/box_steps.hpp"
 #include "app/snapshot_fill.hpp"
+#include "sim/atomic_file.hpp"
 #include "sim/checkpoint.hpp"
 #include "sim/annulus.hpp"
 #include "sim/builders.hpp"
@@ -181,14 +184,25 @@ int run_command(const RunOptions& o) {
       const std::uint64_t n = steps_for(scene, world, 1000);
       const double e0 = world.kinetic_energy() + world.elastic_energy();
       if (rec) run_with_frames(world, n);
-      else world.run(n);
+      else couette::app::run_box_steps(world, scene, n, out, o.quiet);
       extra["energy_initial"] = e0;
       extra["energy_final"] = world.kinetic_energy() + world.elastic_energy();
       extra["contacts"] = world.contact_count();
     }
+  } catch (const couette::app::Interrupted& e) {
+    json j = base_summary(scene, world, seconds());
+    j["status"] = "interrupted";
+    j["signal"] = e.signal;
+    j["checkpoint"] = (out / "checkpoint.ckpt").string();
+    couette::app::write_json(out / "summary.json", j);
+    std::fprintf(stderr, "couette: %s at step %llu; state saved in %s\n", e.what(),
+                 static_cast<unsigned long long>(world.step_count()), (out / "checkpoint.ckpt").c_str());
+    finish_frames();
+    return e.exit_code();
   } catch (const couette::BlowUp& b) {
     std::fprintf(stderr, "couette: %s\n", b.what());
     extra["blow_up"] = {{"step", b.step}, {"grain", b.grain}, {"value", b.value}};
+    if (fs::exists(out / "last_good.ckpt")) extra["blow_up"]["last_good_checkpoint"] = (out / "last_good.ckpt").string();
     code = kExitBlowUp;
     json j = base_summary(scene, world, seconds());
     j["status"] = b.what();
@@ -203,6 +217,28 @@ int run_command(const RunOptions& o) {
   finish_frames();
   if (!o.quiet && o.print_summary) std::printf("%s", j.dump(2).append("\n").c_str());
   return code;
+}
+
+// --resume DIR: everything the run needs is in DIR's checkpoint; options that would change it
+// are refused rather than ignored.
+int resume_command(const couette::app::CouetteOptions& o) {
+  const auto refuse = [](bool given, const char* what) {
+    if (given) throw SceneError(std::string("--resume: ") + what + " cannot be given (the run continues with the scene, options and folder it was started with)");
+  };
+  refuse(!o.scene_path.empty(), "a scene file");
+  refuse(!o.sets.empty(), "--set");
+  refuse(!o.out.empty(), "--out");
+  refuse(o.steps >= 0, "--steps");
+  refuse(o.time >= 0, "--time");
+  refuse(!o.from.empty(), "--from");
+  refuse(o.until_steady, "--until-steady");
+  return couette::app::couette_resume(o);
+}
+
+int resume_command(const RunOptions& o) {
+  if (o.frames > 0 || !o.movie.empty()) throw SceneError("--resume: --frames and --movie cannot be given (a resumed run draws no frames)");
+  if (!o.cache.empty()) throw SceneError("--resume: --cache cannot be given (the run keeps the cache it was started with)");
+  return resume_command(static_cast<const couette::app::CouetteOptions&>(o));
 }
 
 #ifndef COUETTE_SOURCE_DIR
@@ -288,13 +324,14 @@ int main(int argc, char** argv) {
              "else offscreen: frames, movie, profiles and summary in out/ (prepared state cached in out/cache/).");
   RunOptions ro;
   auto* run = app.add_subcommand("run", "run a scene and write DIR/summary.json");
-  run->add_option("scene", ro.scene_path, "scene file (TOML)")->required();
+  run->add_option("scene", ro.scene_path, "scene file (TOML); not with --resume");
   run->add_option("--set", ro.sets, "override a scene key: section.key=value (repeatable)");
   run->add_option("--out", ro.out, "output folder (default: the scene's output.dir)");
   auto* steps_opt = run->add_option("--steps", ro.steps, "number of steps");
   run->add_option("--time", ro.time, "simulated time")->excludes(steps_opt);
   run->add_flag("--quiet", ro.quiet, "print nothing but errors");
   run->add_option("--from", ro.from, "couette: start from this checkpoint (default: prepare first)");
+  run->add_option("--resume", ro.resume, "couette: continue the interrupted run in this output folder from its checkpoint.ckpt (bit for bit as if never stopped)");
   run->add_flag("--until-steady", ro.until_steady,
                 "couette: transient (wall travel steady.transient_travel) then measurement (steady.samples samples over steady.measure_travel); the default when neither --steps nor --time is given");
   auto* keys = app.add_subcommand("keys", "list every scene key with its default and meaning");
@@ -325,7 +362,8 @@ int main(int argc, char** argv) {
 
   couette::app::CouetteOptions po;
   auto* prep = app.add_subcommand("prepare", "couette: deposit and compress frictionless grains to equilibrium at P; writes DIR/prepared.ckpt and DIR/summary.json");
-  prep->add_option("scene", po.scene_path, "couette scene file (TOML)")->required();
+  prep->add_option("scene", po.scene_path, "couette scene file (TOML); not with --resume");
+  prep->add_option("--resume", po.resume, "continue the interrupted preparation in this output folder from its checkpoint.ckpt");
   prep->add_option("--set", po.sets, "override a scene key: section.key=value (repeatable)");
   prep->add_option("--out", po.out, "output folder (default: the scene's output.dir)");
   prep->add_flag("--quiet", po.quiet, "print nothing but errors");
@@ -350,9 +388,12 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : kExitBadInput;
   }
+  if (*run || *prep || *sweep) couette::app::install_interrupt_handlers();
   try {
-    if (*run) return run_command(ro);
-    if (*prep) return couette::app::couette_prepare(po);
+    if ((*run && ro.resume.empty() && ro.scene_path.empty()) || (*prep && po.resume.empty() && po.scene_path.empty()))
+      throw SceneError("scene: a scene file is required (or --resume DIR)");
+    if (*run) return ro.resume.empty() ? run_command(ro) : resume_command(ro);
+    if (*prep) return po.resume.empty() ? couette::app::couette_prepare(po) : resume_command(po);
     if (*sweep) {
       std::stringstream ss(v_list);
       std::string item;
@@ -395,6 +436,12 @@ int main(int argc, char** argv) {
     return headless_demo(scene.string(), {}, "out");
   } catch (const couette::CheckpointError& e) {
     std::fprintf(stderr, "couette: %s\n", e.what());
+    return kExitBadInput;
+  } catch (const couette::OutputError& e) {
+    std::fprintf(stderr, "couette: %s\n", e.what());
+    return kExitBadInput;
+  } catch (const fs::filesystem_error& e) {
+    std::fprintf(stderr, "couette: %s: %s\n", e.path1().c_str(), e.code().message().c_str());
     return kExitBadInput;
   } catch (const SceneError& e) {
     std::fprintf(stderr, "couette: %s\n", e.what());

@@ -1,13 +1,13 @@
 #include "sim/checkpoint.hpp"
 
+#include "sim/atomic_file.hpp"
+
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <type_traits>
 
-#include <unistd.h>
-#include <fcntl.h>
 
 namespace couette {
 
@@ -51,10 +51,17 @@ struct Reader {
   }
   template <class T> T pod(const char* what) {
     need(sizeof(T), what);
-    T v;
-    std::memcpy(&v, buf.data() + pos, sizeof(T));
-    pos += sizeof(T);
-    return v;
+    if constexpr (std::is_same_v<T, bool>) {
+      // Any byte but 0 or 1 read as a bool is undefined behaviour: refuse it (found by fuzzing).
+      const auto b = static_cast<unsigned char>(buf[pos++]);
+      if (b > 1) throw CheckpointError(name + ": checkpoint is corrupt (reading " + what + ")");
+      return b == 1;
+    } else {
+      T v;
+      std::memcpy(&v, buf.data() + pos, sizeof(T));
+      pos += sizeof(T);
+      return v;
+    }
   }
   std::string str(const char* what) {
     const auto n = pod<std::uint64_t>(what);
@@ -117,6 +124,7 @@ std::string CheckpointIO::serialize(const World& w, const Checkpoint& info) {
   Writer out;
   write_scene(out, info.scene);
   out.str(info.meta);
+  out.str(info.state);
   // Grains
   const Grains& g = w.g_;
   out.pod<std::uint64_t>(g.n_free);
@@ -218,6 +226,7 @@ World CheckpointIO::deserialize(const std::string& bytes, const std::string& nam
   Checkpoint ck;
   ck.scene = read_scene(in);
   ck.meta = in.str("metadata");
+  ck.state = in.str("protocol state");
   Grains g;
   g.n_free = in.pod<std::uint64_t>("grains");
 #define X(f) g.f = in.vec<std::decay_t<decltype(g.f)>::value_type>("grains");
@@ -310,26 +319,7 @@ World CheckpointIO::deserialize(const std::string& bytes, const std::string& nam
 }
 
 void CheckpointIO::save(const World& w, const Checkpoint& info, const std::string& path) {
-  namespace fs = std::filesystem;
-  const std::string bytes = serialize(w, info);
-  const fs::path p(path);
-  if (p.has_parent_path()) fs::create_directories(p.parent_path());
-  const std::string tmp = path + ".tmp";
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  if (fd < 0) throw CheckpointError(path + ": cannot write checkpoint");
-  std::size_t done = 0;
-  while (done < bytes.size()) {
-    const ssize_t k = ::write(fd, bytes.data() + done, bytes.size() - done);
-    if (k <= 0) {
-      ::close(fd);
-      throw CheckpointError(path + ": cannot write checkpoint (disk full?)");
-    }
-    done += static_cast<std::size_t>(k);
-  }
-  // Data on disk before the rename makes it visible: a crash leaves the old file or the new one.
-  ::fsync(fd);
-  ::close(fd);
-  fs::rename(tmp, p);
+  write_file_atomic(path, serialize(w, info));
 }
 
 World CheckpointIO::load(const std::string& path, Checkpoint* info) {

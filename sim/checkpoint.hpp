@@ -19,11 +19,13 @@ struct CheckpointError : std::runtime_error {
 };
 
 // 2: WorldConfig's clip_normal and gravity; no max-overlap pair index.
-inline constexpr std::uint32_t kCheckpointVersion = 2;
+// 3: the protocol state (`state`, sim/run_state.hpp) after the metadata, for --resume.
+inline constexpr std::uint32_t kCheckpointVersion = 3;
 
 struct Checkpoint {
   Scene scene;          // the scene the state was made with (source: the checkpoint path)
   std::string meta;     // protocol metadata (JSON text), e.g. what phase produced the state
+  std::string state = {}; // protocol state for --resume (sim/run_state.hpp); empty: none
 };
 
 struct CheckpointIO {

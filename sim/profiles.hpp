@@ -41,6 +41,7 @@ struct ProfileOptions {
 //   moved the grains to this state); contacts count when they carry a normal force.
 // - Sums, not ratios, are smoothed: v_theta = smooth(sum psi v) / smooth(sum psi).
 class ProfileAccumulator {
+  friend struct RunStateIO; // --resume: saves and restores the sums bit for bit
 public:
   ProfileAccumulator(double r_min, double r_max, double Theta, ProfileOptions opt = {});
   // Grid for a cell: from Ri to beyond the outer wall with room for dilation.

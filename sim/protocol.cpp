@@ -1,5 +1,7 @@
 #include "sim/protocol.hpp"
 
+#include "sim/atomic_file.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -256,18 +258,7 @@ ShearRun::Result ShearRun::result() const {
   return r;
 }
 
-void write_text_atomic(const std::string& path, const std::string& text) {
-  namespace fs = std::filesystem;
-  const fs::path p(path);
-  if (p.has_parent_path()) fs::create_directories(p.parent_path());
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    out << text;
-    if (!out) throw std::runtime_error("cannot write " + tmp);
-  }
-  fs::rename(tmp, p);
-}
+void write_text_atomic(const std::string& path, const std::string& text) { write_file_atomic(path, text); }
 
 nlohmann::json write_shear_outputs(const std::string& dir, const ShearRun& run, const World& w) {
   namespace fs = std::filesystem;

@@ -43,6 +43,7 @@ struct PrepareReport {
 };
 
 class Preparation {
+  friend struct RunStateIO; // --resume: saves and restores the private state bit for bit
 public:
   // Switches friction off and stops the inner wall; the outer wall approaches at
   // approach_speed, then follows gp dRo/dt = sigma_rr(Ro) - P.
@@ -88,6 +89,7 @@ ShearParams shear_params(const Scene&, bool until_steady, std::uint64_t fixed_st
 ProfileOptions profile_options(const Scene&);
 
 class ShearRun {
+  friend struct RunStateIO; // --resume: saves and restores the private state bit for bit
 public:
   // Sets friction and the inner wall rate Omega = V_theta / Ri; the outer wall under pressure control.
   ShearRun(World& w, ShearParams p, ProfileOptions opt = {});
@@ -130,7 +132,7 @@ private:
 // wall_travel, lambda_loc, the inertial fit with its range and point count, ...).
 nlohmann::json write_shear_outputs(const std::string& dir, const ShearRun& run, const World& w);
 
-// Writes text atomically (temporary file, then rename).
+// Writes text atomically (sim/atomic_file.hpp: temporary file, fsync, rename, fsync of the folder).
 void write_text_atomic(const std::string& path, const std::string& text);
 
 } // namespace couette

@@ -62,7 +62,8 @@ const std::vector<SceneKey>& scene_schema() {
       {"run.max_overlap", 0.1, "blow-up threshold: largest overlap over mean diameter, in (0, 1]"},
       {"run.sort_every", 50LL, "renumber grains along the cells every this many neighbour rebuilds (0: never)"},
       {"output.dir", S("out"), "output folder (overridden by --out)"},
-      {"output.checkpoint_every", 0LL, "write a checkpoint every this many steps (0: only at the end and at a blow-up)"},
+      {"output.checkpoint_every", 0LL, "couette: write DIR/checkpoint.ckpt (what --resume continues) every this many steps (0: by output.checkpoint_seconds only)"},
+      {"output.checkpoint_seconds", 60.0, "couette: write DIR/checkpoint.ckpt every this many seconds of wall-clock time (0: by output.checkpoint_every only); a kill loses at most this much"},
       {"output.progress_every", 2.0, "seconds between progress lines"},
   };
   return schema;
@@ -235,6 +236,7 @@ void Scene::validate() const {
   if (!(mo > 0 && mo <= 1)) bad("run.max_overlap", "must be in (0, 1]");
   if (integer("run.sort_every") < 0) bad("run.sort_every", "must be >= 0");
   if (integer("output.checkpoint_every") < 0) bad("output.checkpoint_every", "must be >= 0");
+  non_negative("output.checkpoint_seconds");
   positive("output.progress_every");
 }
 

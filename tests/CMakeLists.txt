@@ -50,6 +50,7 @@ target_compile_definitions(couette_simthread_tests PRIVATE COUETTE_SOURCE_DIR="$
 gtest_discover_tests(couette_simthread_tests DISCOVERY_TIMEOUT 60)
 
 add_subdirectory(bench)
+add_subdirectory(fuzz)
 
 # The real window under a virtual X server; scripts/install-deps.sh brings xvfb-run.
 find_program(XVFB_RUN xvfb-run REQUIRED)

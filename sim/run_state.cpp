@@ -1,0 +1,139 @@
+#include "sim/run_state.hpp"
+
+namespace couette {
+
+using nlohmann::json;
+
+namespace {
+// Reads a member of the saved state, turning a missing or mistyped one into a CheckpointError.
+template <class T> T get(const json& j, const char* key, const std::string& name) {
+  try {
+    return j.at(key).get<T>();
+  } catch (const json::exception&) {
+    throw CheckpointError(name + ": checkpoint's protocol state lacks a valid '" + key + "'");
+  }
+}
+} // namespace
+
+std::string encode_run_state(const json& j) {
+  const auto bytes = json::to_cbor(j);
+  return std::string(bytes.begin(), bytes.end());
+}
+
+json decode_run_state(const std::string& bytes, const std::string& name) {
+  if (bytes.empty()) throw CheckpointError(name + ": checkpoint holds no protocol state (not a periodic checkpoint of a run)");
+  json j;
+  try {
+    j = json::from_cbor(bytes);
+  } catch (const json::exception&) {
+    throw CheckpointError(name + ": checkpoint's protocol state is corrupt");
+  }
+  if (!j.is_object()) throw CheckpointError(name + ": checkpoint's protocol state is corrupt");
+  return j;
+}
+
+json RunStateIO::params(const ShearParams& p) {
+  return {{"V_theta", p.V_theta},
+          {"mu", p.mu},
+          {"transient_travel", p.transient_travel},
+          {"measure_travel", p.measure_travel},
+          {"samples", p.samples},
+          {"fixed_steps", p.fixed_steps}};
+}
+
+ShearParams RunStateIO::shear_params(const json& j, const std::string& name) {
+  ShearParams p;
+  p.V_theta = get<double>(j, "V_theta", name);
+  p.mu = get<double>(j, "mu", name);
+  p.transient_travel = get<double>(j, "transient_travel", name);
+  p.measure_travel = get<double>(j, "measure_travel", name);
+  p.samples = get<int>(j, "samples", name);
+  p.fixed_steps = get<std::uint64_t>(j, "fixed_steps", name);
+  return p;
+}
+
+json RunStateIO::options(const ProfileOptions& o) { return {{"dr_fine", o.dr_fine}, {"smooth", o.smooth}, {"dr_out", o.dr_out}}; }
+
+ProfileOptions RunStateIO::profile_options(const json& j, const std::string& name) {
+  ProfileOptions o;
+  o.dr_fine = get<double>(j, "dr_fine", name);
+  o.smooth = get<double>(j, "smooth", name);
+  o.dr_out = get<double>(j, "dr_out", name);
+  return o;
+}
+
+json RunStateIO::save(const Preparation& p) {
+  return {{"imbalance", p.imbalance_}, {"area", p.area_},       {"approach", p.approach_}, {"done", p.done_},
+          {"t0", p.t0_},               {"Ro0", p.Ro0_},         {"held_since", p.held_since_},
+          {"next_check", p.next_check_}, {"ke0", p.ke0_},       {"ke", p.ke_},             {"sig", p.sig_},
+          {"drag", p.drag_},           {"drag_dt", p.drag_dt_}, {"step0", p.step0_},       {"sig_sum", p.sig_sum_},
+          {"sig_n", p.sig_n_}};
+}
+
+void RunStateIO::restore(Preparation& p, const json& j, const std::string& n) {
+  p.imbalance_ = get<double>(j, "imbalance", n);
+  p.area_ = get<double>(j, "area", n);
+  p.approach_ = get<bool>(j, "approach", n);
+  p.done_ = get<bool>(j, "done", n);
+  p.t0_ = get<double>(j, "t0", n);
+  p.Ro0_ = get<double>(j, "Ro0", n);
+  p.held_since_ = get<double>(j, "held_since", n);
+  p.next_check_ = get<double>(j, "next_check", n);
+  p.ke0_ = get<double>(j, "ke0", n);
+  p.ke_ = get<double>(j, "ke", n);
+  p.sig_ = get<double>(j, "sig", n);
+  p.drag_ = get<double>(j, "drag", n);
+  p.drag_dt_ = get<double>(j, "drag_dt", n);
+  p.step0_ = get<std::uint64_t>(j, "step0", n);
+  p.sig_sum_ = get<double>(j, "sig_sum", n);
+  p.sig_n_ = get<std::uint64_t>(j, "sig_n", n);
+}
+
+json RunStateIO::save(const ShearRun& r) {
+  return {{"params", params(r.p_)},
+          {"profiles", save(r.acc_)},
+          {"transient_steps", r.transient_steps_},
+          {"measure_steps", r.measure_steps_},
+          {"sample_every", r.sample_every_},
+          {"step", r.step_},
+          {"angle0", r.angle0_},
+          {"S_sum", r.S_sum_},
+          {"Ro_sum", r.Ro_sum_},
+          {"n_sum", r.n_sum_}};
+}
+
+void RunStateIO::restore(ShearRun& r, const json& j, const std::string& n) {
+  restore(r.acc_, get<json>(j, "profiles", n), n);
+  r.transient_steps_ = get<std::uint64_t>(j, "transient_steps", n);
+  r.measure_steps_ = get<std::uint64_t>(j, "measure_steps", n);
+  r.sample_every_ = get<std::uint64_t>(j, "sample_every", n);
+  if (r.sample_every_ == 0) throw CheckpointError(n + ": checkpoint's protocol state is corrupt (sample_every 0)");
+  r.step_ = get<std::uint64_t>(j, "step", n);
+  r.angle0_ = get<double>(j, "angle0", n);
+  r.S_sum_ = get<double>(j, "S_sum", n);
+  r.Ro_sum_ = get<double>(j, "Ro_sum", n);
+  r.n_sum_ = get<std::uint64_t>(j, "n_sum", n);
+}
+
+json RunStateIO::save(const ProfileAccumulator& a) {
+  return {{"r0", a.r0_},           {"dr", a.dr_},           {"theta", a.theta_}, {"options", options(a.opt_)},
+          {"nk", a.nk_},           {"acc", a.acc_},         {"samples", a.samples_}, {"clipped", a.clipped_}};
+}
+
+void RunStateIO::restore(ProfileAccumulator& a, const json& j, const std::string& n) {
+  const auto acc = get<std::vector<std::vector<double>>>(j, "acc", n);
+  const auto nk = get<std::size_t>(j, "nk", n);
+  bool ok = acc.size() == ProfileAccumulator::NAcc;
+  for (const auto& c : acc) ok = ok && c.size() == nk;
+  if (!ok) throw CheckpointError(n + ": checkpoint's profile sums are corrupt (unequal lengths)");
+  a.r0_ = get<double>(j, "r0", n);
+  a.dr_ = get<double>(j, "dr", n);
+  a.theta_ = get<double>(j, "theta", n);
+  a.opt_ = profile_options(get<json>(j, "options", n), n);
+  a.nk_ = nk;
+  a.acc_ = acc;
+  a.samples_ = get<int>(j, "samples", n);
+  a.clipped_ = get<std::size_t>(j, "clipped", n);
+}
+
+} // namespace couette
