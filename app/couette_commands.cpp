@@ -151,11 +151,22 @@ struct Driver {
     const auto t0 = Clock::now();
     const std::uint64_t s0 = w.step_count();
     last_checkpoint = s0;
-    const std::uint64_t chunk = 200;
     last_good = CheckpointIO::serialize(w, info());
     std::uint64_t good_step = s0;
     std::uint64_t next_frame = frame_every;
     if (frame_every && frame) frame();
+    try {
+      loop(st, status, t0, s0, good_step, next_frame);
+    } catch (const BlowUp&) {
+      // The contract: the last good state is saved, whatever stage blew up.
+      write_text_atomic((out / "last_good.ckpt").string(), last_good);
+      throw;
+    }
+  }
+
+  template <class Stage, class Status>
+  void loop(Stage& st, Status& status, Clock::time_point t0, std::uint64_t s0, std::uint64_t& good_step, std::uint64_t& next_frame) {
+    const std::uint64_t chunk = 200;
     while (!st.done()) {
       std::uint64_t n = chunk;
       if (frame_every && frame) n = std::min(n, next_frame - (w.step_count() - s0));
@@ -341,7 +352,6 @@ ShearOutcome shear(World& w, const Scene& scene, const CouetteOptions& o, const 
   } catch (const BlowUp& b) {
     pr.done();
     std::fprintf(stderr, "couette: %s\n", b.what());
-    write_text_atomic((out / "last_good.ckpt").string(), d.last_good);
     res.code = kExitBlowUp;
     finish(b.what());
     res.summary["blow_up"] = {{"step", b.step}, {"grain", b.grain}, {"value", b.value}, {"last_good_checkpoint", (out / "last_good.ckpt").string()}};
@@ -420,6 +430,17 @@ std::string fmt_V(double v) {
 
 } // namespace
 
+void clear_stale_outputs(const fs::path& out, const std::string& keep) {
+  std::error_code ec;
+  const fs::path kept = keep.empty() ? fs::path() : fs::weakly_canonical(keep, ec);
+  for (const char* f : {"summary.json", "final.ckpt", "checkpoint.ckpt", "last_good.ckpt", "prepared.ckpt", "profiles.csv",
+                        "profiles_fine.csv", "law.csv", "reference.csv", "sweep.csv"}) {
+    const fs::path p = out / f;
+    if (!kept.empty() && fs::weakly_canonical(p, ec) == kept) continue;
+    fs::remove(p, ec);
+  }
+}
+
 void write_json(const fs::path& path, const json& j) { write_text_atomic(path.string(), j.dump(2) + "\n"); }
 
 Scene load_scene_with_overrides(const CouetteOptions& o) {
@@ -447,6 +468,7 @@ static json layout_json(const AnnulusLayout& lay) {
 int couette_prepare(const CouetteOptions& o) {
   const Scene scene = load_couette_scene(o);
   const fs::path out = o.out.empty() ? fs::path(scene.str("output.dir")) : fs::path(o.out);
+  clear_stale_outputs(out, "");
   Progress pr(o.quiet, scene.num("output.progress_every"));
   AnnulusLayout lay;
   World w = build_annulus(scene, &lay);
@@ -524,6 +546,7 @@ static int interrupted_in_preparation(const Interrupted& e, const Scene& scene, 
 int couette_run(const CouetteOptions& o) {
   const Scene scene = load_couette_scene(o);
   const fs::path out = o.out.empty() ? fs::path(scene.str("output.dir")) : fs::path(o.out);
+  clear_stale_outputs(out, o.from);
   Progress pr(o.quiet, scene.num("output.progress_every"));
   json pre;
   std::optional<World> w;
@@ -609,6 +632,7 @@ int couette_sweep(const CouetteOptions& o) {
   std::vector<double> V = o.V;
   std::sort(V.begin(), V.end(), std::greater<>());
   const fs::path out = o.out.empty() ? fs::path(scene.str("output.dir")) : fs::path(o.out);
+  clear_stale_outputs(out, o.from);
   Progress pr(o.quiet, scene.num("output.progress_every"));
   json pre;
   std::optional<World> w;

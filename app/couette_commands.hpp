@@ -45,6 +45,10 @@ Scene load_couette_scene(const CouetteOptions& o); // the same, and it must be a
 // summary.json and friends: written atomically (temporary file, then rename), so that a reader
 // never sees half a file.
 void write_json(const std::filesystem::path& path, const nlohmann::json& j);
+// Removes the outputs an earlier run left in `out` (summary, checkpoints, profiles), so that a
+// new run that fails leaves no older results beside its summary; `keep` (e.g. the --from
+// checkpoint) stays.
+void clear_stale_outputs(const std::filesystem::path& out, const std::string& keep);
 
 int couette_prepare(const CouetteOptions& o);
 int couette_run(const CouetteOptions& o);

@@ -112,9 +112,23 @@ int run_command(const RunOptions& o) {
   const fs::path out = o.out.empty() ? fs::path(scene.str("output.dir")) : fs::path(o.out);
   const std::string type = scene.type();
   // The recorder exists before the run starts: a missing ffmpeg or OSMesa stops it here.
+  if (type != "couette") {
+    // These belong to the annular-cell protocol; silently ignoring them would run something else.
+    if (!o.from.empty()) throw SceneError("--from: only a couette scene starts from a checkpoint (this scene is of type \"" + type + "\")");
+    if (o.until_steady) throw SceneError("--until-steady: only a couette scene has a steady state (this scene is of type \"" + type + "\")");
+    if (!o.cache.empty()) throw SceneError("--cache: only a couette scene has a prepared state to cache (this scene is of type \"" + type + "\")");
+    couette::app::clear_stale_outputs(out, "");
+  }
   const auto rec_opt = record_options(o, out, scene.str("scene.name").empty() ? fs::path(o.scene_path).stem().string() : scene.str("scene.name"));
   std::unique_ptr<couette::AsyncRecorder> rec;
-  if (rec_opt) rec = std::make_unique<couette::AsyncRecorder>(*rec_opt);
+  try {
+    if (rec_opt) rec = std::make_unique<couette::AsyncRecorder>(*rec_opt);
+  } catch (const SceneError&) {
+    throw;
+  } catch (const std::runtime_error& e) {
+    // ffmpeg missing, an output folder that cannot be made, no OSMesa: nothing has run yet.
+    throw couette::OutputError(e.what());
+  }
   auto finish_frames = [&] {
     if (!rec) return;
     const int n = rec->finish();
@@ -328,7 +342,7 @@ int main(int argc, char** argv) {
   run->add_option("--set", ro.sets, "override a scene key: section.key=value (repeatable)");
   run->add_option("--out", ro.out, "output folder (default: the scene's output.dir)");
   auto* steps_opt = run->add_option("--steps", ro.steps, "number of steps");
-  run->add_option("--time", ro.time, "simulated time")->excludes(steps_opt);
+  auto* time_opt = run->add_option("--time", ro.time, "simulated time")->excludes(steps_opt);
   run->add_flag("--quiet", ro.quiet, "print nothing but errors");
   run->add_option("--from", ro.from, "couette: start from this checkpoint (default: prepare first)");
   run->add_option("--resume", ro.resume, "couette: continue the interrupted run in this output folder from its checkpoint.ckpt (bit for bit as if never stopped)");
@@ -336,7 +350,8 @@ int main(int argc, char** argv) {
                 "couette: transient (wall travel steady.transient_travel) then measurement (steady.samples samples over steady.measure_travel); the default when neither --steps nor --time is given");
   auto* keys = app.add_subcommand("keys", "list every scene key with its default and meaning");
   run->add_option("--cache", ro.cache, "couette: prepared-state cache folder (load the preparation from there if it matches, else store it there)");
-  run->add_option("--frames", ro.frames, "draw a frame every EVERY steps (offscreen) into DIR/frames/frame_000000.png ...")->check(CLI::PositiveNumber);
+  run->add_option("--frames", ro.frames, "draw a frame every EVERY steps (offscreen) into DIR/frames/frame_000000.png ...")
+      ->check(CLI::Validator([](std::string& v) { return std::atoll(v.c_str()) > 0 ? std::string() : "must be a positive number of steps (got " + v + ")"; }, "STEPS"));
   run->add_option("--movie", ro.movie, "stream the frames to ffmpeg into this .mp4 (alone: a frame every 100 steps, no PNGs)");
   run->add_option("--colouring", ro.colouring, "velocity, forces, mobilisation or spin (default velocity)");
   run->add_option("--size", ro.size, "frame size WIDTHxHEIGHT (default 1280x720)");
@@ -392,6 +407,8 @@ int main(int argc, char** argv) {
   try {
     if ((*run && ro.resume.empty() && ro.scene_path.empty()) || (*prep && po.resume.empty() && po.scene_path.empty()))
       throw SceneError("scene: a scene file is required (or --resume DIR)");
+    if (steps_opt->count() && ro.steps < 0) throw SceneError("--steps: must be >= 0 (got " + std::to_string(ro.steps) + ")");
+    if (time_opt->count() && !(ro.time >= 0 && std::isfinite(ro.time))) throw SceneError("--time: must be a finite time >= 0 (got " + std::to_string(ro.time) + ")");
     if (*run) return ro.resume.empty() ? run_command(ro) : resume_command(ro);
     if (*prep) return po.resume.empty() ? couette::app::couette_prepare(po) : resume_command(po);
     if (*sweep) {
@@ -417,7 +434,7 @@ int main(int argc, char** argv) {
       if (go.scenes_dir == "assets/scenes" && !fs::exists(go.scenes_dir))
         go.scenes_dir = fs::path(go.scene_path).parent_path(); // the picker offers the shipped scenes
       const int code = couette::run_gui(go);
-      return code == couette::kExitNoWindow ? 1 : code;
+      return code == couette::kExitNoWindow ? kExitBadInput : code;
     }
     if (*keys) {
       std::printf("%s", couette::describe_schema().c_str());

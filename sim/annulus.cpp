@@ -160,7 +160,13 @@ World build_annulus(const AnnulusSpec& a, const WorldConfig& cfg, AnnulusLayout*
 }
 
 World build_annulus(const Scene& s, AnnulusLayout* layout) {
-  return build_annulus(annulus_spec(s), world_config(s), layout);
+  try {
+    return build_annulus(annulus_spec(s), world_config(s), layout);
+  } catch (const SceneError& e) {
+    // The geometry's reasons name the key; the file they came from is the scene's.
+    if (s.source.empty() || std::string(e.what()).rfind(s.source, 0) == 0) throw;
+    throw SceneError(s.source + ": " + e.what());
+  }
 }
 
 } // namespace couette

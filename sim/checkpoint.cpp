@@ -323,6 +323,8 @@ void CheckpointIO::save(const World& w, const Checkpoint& info, const std::strin
 }
 
 World CheckpointIO::load(const std::string& path, Checkpoint* info) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw CheckpointError(path + ": is a folder, not a checkpoint");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw CheckpointError(path + ": cannot open checkpoint");
   std::ostringstream os;

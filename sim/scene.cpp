@@ -1,6 +1,7 @@
 #include "sim/scene.hpp"
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -174,6 +175,28 @@ void Scene::validate() const {
     }
     bad(key, "must be one of " + list + " (got \"" + str(key) + "\")");
   };
+  // Upper bounds keep a run possible on one machine (memory and time): past them a value is a
+  // typo or a unit mistake, and a clear refusal beats bad_alloc or a run with no end.
+  const auto at_most = [&](const std::string& key, double hi) {
+    const double v = num(key);
+    if (!(v <= hi)) {
+      std::ostringstream os;
+      os << "must be at most " << hi << " (got ";
+      if (std::holds_alternative<long long>(values.at(key))) os << integer(key) << ")";
+      else os << v << ")";
+      bad(key, os.str());
+    }
+  };
+  const auto at_least = [&](const std::string& key, double lo) {
+    const double v = num(key);
+    if (!(v >= lo)) {
+      std::ostringstream os;
+      os << "must be at least " << lo << " (got " << v << ")";
+      bad(key, os.str());
+    }
+  };
+  for (const auto& k : scene_schema())
+    if (k.fallback.index() == 2 && !std::isfinite(num(k.name))) bad(k.name, "must be a finite number (got " + std::to_string(num(k.name)) + ")");
   one_of("scene.type", {"couette", "box", "collision"});
   one_of("run.integrator", {"gear", "verlet"});
   one_of("collision.target", {"grain", "wall"});
@@ -182,45 +205,73 @@ void Scene::validate() const {
   if (!(e > 0 && e <= 1)) bad("material.e", "must be in (0, 1] (got " + std::to_string(e) + ")");
   non_negative("material.kt_over_kn");
   positive("material.kappa");
+  // kappa = kn / P: below 10 grains overlap by a tenth of a diameter under P alone.
+  at_least("material.kappa", 10);
+  at_most("material.kappa", 1e12);
+  at_most("material.mu", 100);
+  at_most("material.kt_over_kn", 10);
   positive("grains.d_min");
   positive("grains.d_max");
   if (num("grains.d_max") < num("grains.d_min")) bad("grains.d_max", "must be >= grains.d_min");
+  at_most("grains.d_max", 100);
   if (integer("grains.n") < 1) bad("grains.n", "must be at least 1");
+  at_most("grains.n", 1e6);
   positive("cell.Ri");
+  at_least("cell.Ri", 1);
+  at_most("cell.Ri", 1e4);
   if (integer("cell.n") < 1) bad("cell.n", "must be at least 1");
+  at_most("cell.n", 1e6);
   const double sector = num("cell.sector");
   if (!(sector > 0 && sector <= 1)) bad("cell.sector", "must be in (0, 1] (got " + std::to_string(sector) + ")");
   if (!(num("cell.Ro_over_Ri") > 1)) bad("cell.Ro_over_Ri", "must be > 1");
-  if (!std::isfinite(num("drive.V_theta"))) bad("drive.V_theta", "must be finite");
+  at_most("cell.Ro_over_Ri", 10);
+  if (!(std::fabs(num("drive.V_theta")) <= 100)) bad("drive.V_theta", "must be in [-100, 100] (sqrt(P/m) units)");
   positive("drive.P");
+  at_most("drive.P", 1e6);
   positive("drive.gp");
+  at_most("drive.gp", 1e9);
   positive("prepare.approach_speed");
+  at_most("prepare.approach_speed", 100);
   const double af = num("prepare.approach_fraction");
   if (!(af > 0 && af < 0.84)) bad("prepare.approach_fraction", "must be in (0, 0.84): below the jamming fraction of the deposit");
   positive("prepare.ke_per_grain");
   positive("prepare.wall_speed");
+  at_most("prepare.ke_per_grain", 1e6);
+  at_most("prepare.wall_speed", 100);
   const double tol = num("prepare.stress_tol");
   if (!(tol > 0 && tol < 1)) bad("prepare.stress_tol", "must be in (0, 1)");
   positive("prepare.window");
   positive("prepare.max_time");
+  at_most("prepare.max_time", 1e7);
+  at_most("prepare.window", 1e6);
   non_negative("prepare.damping_time");
   non_negative("steady.transient_travel");
   positive("steady.measure_travel");
+  at_most("steady.transient_travel", 1e7);
+  at_most("steady.measure_travel", 1e7);
   if (integer("steady.samples") < 1) bad("steady.samples", "must be at least 1");
+  at_most("steady.samples", 1e6);
   const double drf = num("profile.dr_fine");
-  if (!(drf > 0 && drf <= 0.5)) bad("profile.dr_fine", "must be in (0, 0.5] (the wall layering needs bins of 0.5 d or finer)");
+  if (!(drf >= 0.01 && drf <= 0.5)) bad("profile.dr_fine", "must be in [0.01, 0.5] (the wall layering needs bins of 0.5 d or finer)");
   if (!(num("profile.smooth") >= drf)) bad("profile.smooth", "must be >= profile.dr_fine");
   if (!(num("profile.dr_out") >= drf)) bad("profile.dr_out", "must be >= profile.dr_fine");
+  at_most("profile.smooth", 1000);
+  at_most("profile.dr_out", 1000);
   const double phi = num("box.phi");
   if (!(phi > 0 && phi <= 0.75)) bad("box.phi", "must be in (0, 0.75] (got " + std::to_string(phi) + ")");
   non_negative("box.speed");
   non_negative("box.spin");
+  at_most("box.speed", 1e3);
+  at_most("box.spin", 1e3);
   positive("collision.speed");
+  at_most("collision.speed", 1e3);
   const double angle = num("collision.angle");
   if (!(angle >= 0 && angle < 90)) bad("collision.angle", "must be in [0, 90) degrees");
-  if (!std::isfinite(num("collision.spin"))) bad("collision.spin", "must be finite");
+  if (!(std::fabs(num("collision.spin")) <= 1e3)) bad("collision.spin", "must be in [-1000, 1000]");
   positive("collision.d1");
   positive("collision.d2");
+  at_most("collision.d1", 100);
+  at_most("collision.d2", 100);
   positive("run.dt_over_tc");
   const double limit = World::max_dt_over_tc(integrator(), material());
   if (num("run.dt_over_tc") > limit) {
@@ -230,14 +281,21 @@ void Scene::validate() const {
     bad("run.dt_over_tc", os.str());
   }
   if (integer("run.steps") < 0) bad("run.steps", "must be >= 0");
+  at_most("run.steps", 1e12);
   non_negative("run.time");
+  at_most("run.time", 1e9);
   positive("run.skin");
+  at_most("run.skin", 10);
   const double mo = num("run.max_overlap");
   if (!(mo > 0 && mo <= 1)) bad("run.max_overlap", "must be in (0, 1]");
   if (integer("run.sort_every") < 0) bad("run.sort_every", "must be >= 0");
+  at_most("run.sort_every", 1e9); // the configuration holds it in 32 bits
   if (integer("output.checkpoint_every") < 0) bad("output.checkpoint_every", "must be >= 0");
+  at_most("output.checkpoint_every", 1e12);
   non_negative("output.checkpoint_seconds");
+  at_most("output.checkpoint_seconds", 1e9);
   positive("output.progress_every");
+  at_most("output.progress_every", 1e6);
 }
 
 void Scene::set_value(const std::string& key, SceneValue v) {
@@ -299,6 +357,8 @@ Scene parse_scene(const std::string& text, const std::string& source) {
 }
 
 Scene load_scene(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw SceneError(path + ": is a folder, not a scene file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw SceneError(path + ": cannot open scene file");
   std::ostringstream os;

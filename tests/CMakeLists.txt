@@ -12,6 +12,7 @@ add_executable(couette_tests
   test_regression.cpp
   test_neighbours.cpp
   test_cli.cpp
+  test_bad_input.cpp
   # annular cell (issue 3)
   test_annulus.cpp
   test_profiles.cpp
@@ -64,3 +65,11 @@ add_test(NAME gui_screenshot_under_xvfb
 # allocations from an unloaded "<unknown module>" that no suppression can name: leak checking
 # is off for this one process; address and undefined-behaviour checks stay on.
 set_tests_properties(gui_screenshot_under_xvfb PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+
+# Faults survived (issue 12): the real binary killed, interrupted, out of disk, fed damaged
+# checkpoints. Seconds each; the mount tests skip where tmpfs cannot be mounted.
+add_executable(couette_fault_tests test_faults.cpp)
+target_link_libraries(couette_fault_tests PRIVATE couette_sim GTest::gtest GTest::gtest_main)
+add_dependencies(couette_fault_tests couette)
+target_compile_definitions(couette_fault_tests PRIVATE COUETTE_EXE="$<TARGET_FILE:couette>" COUETTE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(couette_fault_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS faults TIMEOUT 300)

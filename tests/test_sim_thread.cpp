@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cmath>
+#include <random>
 #include <chrono>
 #include <filesystem>
 #include <unistd.h>
@@ -13,6 +15,7 @@
 #include "app/sim_thread.hpp"
 #include "app/snapshot_exchange.hpp"
 #include "sim/builders.hpp"
+#include "sim/checkpoint.hpp"
 
 using namespace couette;
 using namespace std::chrono_literals;
@@ -234,4 +237,63 @@ TEST(LiveCouette, PreparesCachesShearsMeasuresAndResets) {
   EXPECT_FALSE(app::load_prepared(other, app::prepared_cache_path(scene, cache), &why));
   EXPECT_NE(why.find("drive.P"), std::string::npos) << why;
   fs::remove_all(cache);
+}
+
+// ---- a storm of intents (issue 12): what a restless user does to the window ------------------
+
+namespace {
+// A world is valid when every grain has finite position, velocity and spin.
+bool valid(const World& w) {
+  const Grains& g = w.grains();
+  for (std::size_t i = 0; i < g.size(); ++i)
+    if (!std::isfinite(g.x[i]) || !std::isfinite(g.y[i]) || !std::isfinite(g.vx[i]) || !std::isfinite(g.vy[i]) || !std::isfinite(g.w[i]))
+      return false;
+  return true;
+}
+} // namespace
+
+// 10^4 intents in random order (play, pause, step, reset, V_theta, P, steps per frame, snapshot
+// requests, checkpoint tasks, and scene switches that replace the thread), with the world checked
+// on the simulation thread after every hundred: no error, no invalid state, no deadlock (every
+// wait is bounded), and under -DCOUETTE_TSAN=ON no data race report.
+TEST(SimThreadStorm, TenThousandRandomIntentsLeaveAValidWorld) {
+  std::mt19937 rng(12);
+  auto make_sim = [] { return std::make_unique<SimThread>(small_box()); };
+  auto sim = make_sim();
+  std::atomic<int> checked{0}, invalid{0};
+  std::atomic<std::size_t> checkpoint_bytes{0};
+  Snapshot s;
+  std::uint64_t seen = 0;
+  for (int k = 0; k < 10000; ++k) {
+    switch (rng() % 11) {
+      case 0: sim->play(); break;
+      case 1: sim->pause(); break;
+      case 2: sim->step_once(); break;
+      case 3: sim->reset(); break;
+      case 4: sim->set_V_theta(std::uniform_real_distribution<double>(-3, 3)(rng)); break;
+      case 5: sim->set_P(std::uniform_real_distribution<double>(0.5, 2)(rng)); break;
+      case 6: sim->set_steps_per_frame(int(rng() % 4)); break;
+      case 7: sim->request_snapshot(); break;
+      case 8: sim->latest(s, seen); break;
+      case 9:
+        sim->run_task([&](World& w) { checkpoint_bytes += CheckpointIO::serialize(w, Checkpoint{}).size(); });
+        break;
+      case 10:
+        if (rng() % 50 == 0) { // a scene switch: the window replaces the thread
+          sim = make_sim();
+          seen = 0;
+        }
+        break;
+    }
+    if (k % 100 == 99) sim->run_task([&](World& w) { ++checked; if (!valid(w)) ++invalid; });
+    ASSERT_TRUE(sim->error().empty()) << sim->error();
+  }
+  // Everything queued on the last thread is applied: its last check arrives (no deadlock).
+  const int before = checked.load();
+  sim->run_task([&](World& w) { ++checked; if (!valid(w)) ++invalid; });
+  ASSERT_TRUE(wait_for([&] { return checked.load() > before; }, 60s)) << "the simulation thread stopped answering";
+  EXPECT_EQ(invalid.load(), 0);
+  EXPECT_GT(checked.load(), 10);
+  EXPECT_GT(checkpoint_bytes.load(), 0u);
+  EXPECT_TRUE(sim->error().empty()) << sim->error();
 }

@@ -1,0 +1,164 @@
+// Issue 12, "found by trying it": what a careless user typed, each answered by one line naming
+// the problem (the file, the key or the option) and exit code 2, before anything is allocated or
+// run; plus the exits that must leave the right files behind (blow-up, stale outputs).
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "cli_util.hpp"
+#include "sim/checkpoint.hpp"
+#include "sim/scene.hpp"
+
+using namespace couette_test;
+
+namespace {
+const std::string kCell = std::string(COUETTE_SOURCE_DIR) + "/assets/scenes/couette_R25.toml";
+const std::string kCollision = std::string(COUETTE_SOURCE_DIR) + "/assets/scenes/collision.toml";
+
+struct Case {
+  std::string args;   // after `couette`
+  std::string expect; // in the one line
+};
+
+void expect_refused(const Case& c) {
+  const auto r = couette(c.args);
+  EXPECT_EQ(r.code, 2) << c.args << "\n" << r.out;
+  EXPECT_NE(r.out.find(c.expect), std::string::npos) << c.args << "\n" << r.out;
+  EXPECT_LE(lines(r.out), 2) << c.args << "\n" << r.out; // CLI11 adds "Run with --help" to its own errors
+}
+} // namespace
+
+TEST(FoundByTrying, EveryNumericKeyIsFiniteAndBounded) {
+  const fs::path d = scratch("couette_bad_");
+  const std::string o = " --out " + q((d / "o").string());
+  for (const Case& c : std::vector<Case>{
+           {"prepare " + q(kCell) + " --set cell.Ro_over_Ri=inf" + o, "cell.Ro_over_Ri: must be a finite number"},
+           {"run " + q(kCell) + " --set steady.samples=9223372036854775807" + o, "steady.samples: must be at most"},
+           {"run " + q(kCell) + " --set steady.samples=4294967297" + o, "steady.samples: must be at most"},
+           {"run " + q(kCell) + " --set run.sort_every=4294967296" + o, "run.sort_every: must be at most"},
+           {"run " + q(kCell) + " --set grains.n=1000000000" + o, "grains.n: must be at most"},
+           {"run " + q(kCell) + " --set cell.n=1000000000" + o, "cell.n: must be at most"},
+           {"run " + q(kCell) + " --set profile.dr_fine=1e-9" + o, "profile.dr_fine"},
+           {"run " + q(kCell) + " --set profile.dr_fine=1e-6" + o, "profile.dr_fine"},
+           {"run " + q(kCell) + " --set cell.Ri=1e12" + o, "cell.Ri: must be at most"},
+           {"run " + q(kCell) + " --set cell.Ro_over_Ri=1e6" + o, "cell.Ro_over_Ri: must be at most"},
+           {"run " + q(kCollision) + " --set material.kappa=1e-300" + o, "material.kappa: must be at least"},
+           {"run " + q(kCell) + " --set profile.smooth=inf" + o, "profile.smooth: must be a finite number"},
+           {"run " + q(kCell) + " --set drive.V_theta=nan" + o, "drive.V_theta: must be a finite number"},
+       })
+    expect_refused(c);
+  // Every number key of the schema refuses inf, and its upper bound (if any) refuses 1e300.
+  for (const auto& k : couette::scene_schema()) {
+    if (k.fallback.index() != 2) continue;
+    couette::Scene s = couette::default_scene();
+    EXPECT_THROW(s.set(k.name + "=inf"), couette::SceneError) << k.name;
+    EXPECT_THROW(s.set(k.name + "=1e300"), couette::SceneError) << k.name;
+    EXPECT_THROW(s.set(k.name + "=nan"), couette::SceneError) << k.name;
+  }
+  fs::remove_all(d);
+}
+
+TEST(FoundByTrying, OptionsThatDoNotApplyAreRefusedNotIgnored) {
+  const fs::path d = scratch("couette_bad_");
+  const std::string o = " --out " + q((d / "o").string());
+  for (const Case& c : std::vector<Case>{
+           {"run " + q(kCollision) + " --from " + q((d / "nope.ckpt").string()) + o, "--from: only a couette scene"},
+           {"run " + q(kCollision) + " --until-steady" + o, "--until-steady: only a couette scene"},
+           {"run " + q(kCollision) + " --cache " + q(d.string()) + o, "--cache: only a couette scene"},
+           {"run " + q(kCell) + " --from " + q((d / "nope.ckpt").string()) + o, "nope.ckpt: cannot open checkpoint"},
+           {"run " + q(kCell) + " --from " + q(d.string()) + o, "is a folder, not a checkpoint"},
+           {"run " + q(d.string()) + o, "is a folder, not a scene file"},
+           {"run " + q(kCollision) + " --steps -5" + o, "--steps: must be >= 0"},
+           {"run " + q(kCollision) + " --time nan" + o, "--time: must be a finite time"},
+           {"run " + q(kCollision) + " --frames 0" + o, "--frames: must be a positive number of steps (got 0)"},
+           {"run --resume " + q((d / "none").string()), "no such folder"},
+           {"run --resume " + q(d.string()) + " --set cell.n=10", "--resume: --set cannot be given"},
+           {"run", "a scene file is required"},
+       })
+    expect_refused(c);
+  fs::remove_all(d);
+}
+
+TEST(FoundByTrying, FileSystemErrorsExit2NamingTheFile) {
+  const fs::path d = scratch("couette_bad_");
+  std::ofstream(d / "afile") << "x";
+  const std::string longpath = "/" + std::string(5000, 'a');
+  for (const Case& c : std::vector<Case>{
+           {"run " + q(kCollision) + " --out " + q((d / "afile").string()), (d / "afile").string()},
+           {"run " + q(kCollision) + " --out " + q((d / "afile" / "sub").string()), (d / "afile").string()},
+           {"run " + q(kCollision) + " --out " + q(longpath), "aaaa"},
+           {"run " + q(kCollision) + " --movie " + q((d / "afile" / "m" / "x.mp4").string()) + " --out " + q((d / "o").string()), "afile"},
+       })
+    expect_refused(c);
+  // No display: the window cannot open; exit 2 with a hint, not 1.
+  const auto g = couette("gui " + q(kCollision) + " --exit-after 1", "env -u DISPLAY -u WAYLAND_DISPLAY");
+  EXPECT_EQ(g.code, 2) << g.out;
+  EXPECT_NE(g.out.find("no display"), std::string::npos) << g.out;
+  fs::remove_all(d);
+}
+
+TEST(FoundByTrying, BuilderErrorsNameTheSceneFile) {
+  const auto r = couette("prepare " + q(kCell) + " --set cell.sector=0.001 --out /tmp/couette_never");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_EQ(r.out.find("couette: " + kCell + ": cell.sector"), 0u) << r.out;
+}
+
+TEST(FoundByTrying, BoxBlowUpSavesTheLastGoodState) {
+  const fs::path d = scratch("couette_bad_");
+  const auto r = couette("run " + q(kCollision) + " --set scene.type=box --set grains.n=50 --set run.max_overlap=0.001 --steps 20000 --out " + q(d.string()));
+  EXPECT_EQ(r.code, 3) << r.out;
+  ASSERT_TRUE(fs::exists(d / "last_good.ckpt")) << r.out;
+  couette::Checkpoint info;
+  const couette::World w = couette::CheckpointIO::load((d / "last_good.ckpt").string(), &info);
+  EXPECT_EQ(w.grains().n_free, 50u);
+  const auto j = nlohmann::json::parse(slurp(d / "summary.json"));
+  EXPECT_EQ(j["blow_up"]["last_good_checkpoint"], (d / "last_good.ckpt").string());
+  fs::remove_all(d);
+}
+
+// A failed run into a folder that holds an older run leaves none of the older results beside
+// its own summary.
+TEST(FoundByTrying, StaleOutputsOfAnOlderRunAreRemoved) {
+  const fs::path d = scratch("couette_bad_");
+  for (const char* f : {"final.ckpt", "profiles.csv", "profiles_fine.csv", "law.csv", "checkpoint.ckpt"}) std::ofstream(d / f) << "old";
+  const auto r = couette("run " + q(kCollision) + " --set run.max_overlap=0.001 --out " + q(d.string()));
+  EXPECT_EQ(r.code, 3) << r.out;
+  for (const char* f : {"final.ckpt", "profiles.csv", "profiles_fine.csv", "law.csv", "checkpoint.ckpt"})
+    EXPECT_FALSE(fs::exists(d / f)) << f << " of the older run is still there";
+  EXPECT_TRUE(fs::exists(d / "summary.json"));
+  fs::remove_all(d);
+}
+
+TEST(FoundByTrying, LongBoxRunPrintsProgress) {
+  const fs::path d = scratch("couette_bad_");
+  const auto r = couette("run " + q(kCollision) + " --set scene.type=box --set grains.n=200 --set output.progress_every=0.01 --steps 6000 --out " + q(d.string()));
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("box "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("steps/s"), std::string::npos) << r.out;
+  fs::remove_all(d);
+}
+
+// TOML edge cases: duplicate keys, non-UTF-8 bytes, inline tables of the wrong type, a scene
+// path and an output folder with spaces and non-ASCII characters.
+TEST(FoundByTrying, TomlEdgeCases) {
+  const fs::path d = scratch("couette_bad_");
+  auto scene = [&](const std::string& name, const std::string& text) {
+    std::ofstream(d / name, std::ios::binary) << text;
+    return q((d / name).string());
+  };
+  expect_refused({"run " + scene("dup.toml", "[material]\nmu = 0.4\nmu = 0.5\n"), "dup.toml:3"});
+  expect_refused({"run " + scene("dupsec.toml", "[material]\nmu = 0.4\n[material]\ne = 0.5\n"), "dupsec.toml:3"});
+  expect_refused({"run " + scene("utf8.toml", "[scene]\nname = \"\xff\xfe\"\n"), "utf8.toml:2"});
+  expect_refused({"run " + scene("nan.toml", "[material]\nkappa = nan\n"), "material.kappa"});
+  expect_refused({"run " + scene("inf.toml", "[drive]\nP = inf\n"), "drive.P"});
+  expect_refused({"run " + scene("huge.toml", "[cell]\nn = 99999999999999999999\n"), "huge.toml"});
+  expect_refused({"run " + scene("float_n.toml", "[cell]\nn = 1e9\n"), "cell.n: must be at most"});
+  // Spaces and non-ASCII in the paths work.
+  const std::string odd = (d / "dossier é ☃").string();
+  fs::create_directories(odd);
+  std::ofstream(odd + "/scène 1.toml") << "[scene]\ntype = \"collision\"\nname = \"caf\xc3\xa9\"\n";
+  const auto r = couette("run " + q(odd + "/scène 1.toml") + " --quiet --out " + q(odd + "/sortie ü"));
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_TRUE(fs::exists(odd + "/sortie ü/summary.json"));
+  fs::remove_all(d);
+}

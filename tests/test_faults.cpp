@@ -1,0 +1,257 @@
+// Faults survived, nothing lost (ctest label `faults`): the real `couette` binary killed with
+// SIGKILL at a random moment and resumed, interrupted by SIGINT/SIGTERM, writing into a full,
+// read-only or vanished folder, and fed damaged checkpoints. Every failure is one line naming
+// the file with a non-zero exit; a resumed run ends bit for bit where an uninterrupted one does.
+#include <gtest/gtest.h>
+
+#include <sys/mount.h>
+
+#include <chrono>
+#include <random>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "cli_util.hpp"
+#include "sim/checkpoint.hpp"
+
+using namespace couette_test;
+using nlohmann::json;
+using namespace std::chrono_literals;
+
+namespace {
+
+const std::string kScene = std::string(COUETTE_SOURCE_DIR) + "/assets/scenes/couette_R25.toml";
+// A small cell: about 40 000 steps of preparation and 54 000 of shear, seconds in all.
+const std::string kSmall = "--set cell.Ri=6 --set cell.n=60 --set steady.transient_travel=20 --set steady.measure_travel=40 "
+                           "--set steady.samples=20 --set output.checkpoint_every=400 --quiet";
+
+// Every output a finished run leaves whose bytes must not depend on having been interrupted.
+const char* kExact[] = {"profiles.csv", "profiles_fine.csv", "law.csv", "reference.csv", "final.ckpt", "prepared.ckpt"};
+
+// summary.json without what depends on the clock or the folder's name.
+json comparable(const fs::path& summary) {
+  json j = json::parse(slurp(summary));
+  for (const char* k : {"wall_seconds", "particle_steps_per_second", "checkpoint", "from"}) j.erase(k);
+  if (j.contains("preparation")) j["preparation"].erase("wall_seconds");
+  return j;
+}
+
+double seconds_of(const std::function<void()>& f) {
+  const auto t0 = std::chrono::steady_clock::now();
+  f();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+std::mt19937 seeded_rng() {
+  const unsigned seed = std::random_device{}();
+  std::printf("random seed %u\n", seed); // a failure can be replayed
+  return std::mt19937(seed);
+}
+
+// Kills `args` with SIGKILL after a random delay in (0.05, 0.95) of `reference_s`, then
+// continues it as a user would: --resume where a periodic checkpoint exists, else the same
+// command again. Returns the continuation's exit code.
+int kill_and_continue(const std::string& args, const std::string& resume, const fs::path& dir, double reference_s, std::mt19937& rng) {
+  const double delay = std::uniform_real_distribution<double>(0.05, 0.95)(rng) * reference_s;
+  const pid_t pid = spawn(args, dir / "killed.log");
+  std::this_thread::sleep_for(std::chrono::duration<double>(delay));
+  ::kill(pid, SIGKILL);
+  const int code = wait_child(pid);
+  if (code != 128 + SIGKILL) std::printf("the run ended (exit %d) before the kill at %.2f s\n", code, delay);
+  else std::printf("killed after %.2f s of %.2f s\n", delay, reference_s);
+  if (fs::exists(dir / "checkpoint.ckpt")) return couette(resume + " --quiet").code;
+  return couette(args).code;
+}
+
+} // namespace
+
+TEST(Faults, KillMinus9DuringRunUntilSteadyThenResumeIsBitIdentical) {
+  const fs::path d = scratch("couette_faults_");
+  auto rng = seeded_rng();
+  const std::string base = "run " + q(kScene) + " " + kSmall + " --until-steady --out ";
+  int ref_code = -1;
+  const double T = seconds_of([&] { ref_code = couette(base + q((d / "ref").string())).code; });
+  ASSERT_EQ(ref_code, 0);
+  for (int trial = 0; trial < 2; ++trial) {
+    const fs::path k = d / ("killed" + std::to_string(trial));
+    ASSERT_EQ(kill_and_continue(base + q(k.string()), "run --resume " + q(k.string()), d, T, rng), 0);
+    for (const char* f : kExact) EXPECT_EQ(slurp(d / "ref" / f), slurp(k / f)) << f << " differs after kill -9 and resume";
+    EXPECT_EQ(comparable(d / "ref" / "summary.json"), comparable(k / "summary.json"));
+    EXPECT_FALSE(fs::exists(k / "checkpoint.ckpt")) << "a finished run leaves no checkpoint to resume";
+  }
+  fs::remove_all(d);
+}
+
+TEST(Faults, KillMinus9DuringPrepareThenResumeIsBitIdentical) {
+  const fs::path d = scratch("couette_faults_");
+  auto rng = seeded_rng();
+  const std::string base = "prepare " + q(kScene) + " " + kSmall + " --out ";
+  int ref_code = -1;
+  const double T = seconds_of([&] { ref_code = couette(base + q((d / "ref").string())).code; });
+  ASSERT_EQ(ref_code, 0);
+  const fs::path k = d / "killed";
+  ASSERT_EQ(kill_and_continue(base + q(k.string()), "prepare --resume " + q(k.string()), d, T, rng), 0);
+  EXPECT_EQ(slurp(d / "ref" / "prepared.ckpt"), slurp(k / "prepared.ckpt"));
+  EXPECT_EQ(comparable(d / "ref" / "summary.json"), comparable(k / "summary.json"));
+  fs::remove_all(d);
+}
+
+// With a checkpoint at every chunk the writer is busy most of the time: kills land during
+// writes too, and whatever checkpoint.ckpt is there afterwards loads (the previous one or the
+// new one, never half of one).
+TEST(Faults, KillDuringCheckpointWritesLeavesAValidCheckpoint) {
+  const fs::path d = scratch("couette_faults_");
+  auto rng = seeded_rng();
+  const std::string args = "run " + q(kScene) + " " + kSmall + " --set output.checkpoint_every=200 --until-steady --out " + q((d / "k").string());
+  int kills = 0;
+  for (int trial = 0; trial < 6; ++trial) {
+    const pid_t pid = spawn(args, d / "log");
+    std::this_thread::sleep_for(std::chrono::milliseconds(300 + rng() % 700));
+    ::kill(pid, SIGKILL);
+    kills += wait_child(pid) == 128 + SIGKILL;
+    if (!fs::exists(d / "k" / "checkpoint.ckpt")) continue;
+    couette::Checkpoint info;
+    EXPECT_NO_THROW(couette::CheckpointIO::load((d / "k" / "checkpoint.ckpt").string(), &info)) << "trial " << trial;
+    EXPECT_FALSE(info.state.empty());
+  }
+  EXPECT_GT(kills, 0);
+  fs::remove_all(d);
+}
+
+TEST(Faults, SigintAndSigtermSaveWriteInterruptedAndResume) {
+  const fs::path d = scratch("couette_faults_");
+  const std::string base = "run " + q(kScene) + " " + kSmall + " --until-steady --out ";
+  ASSERT_EQ(couette(base + q((d / "ref").string())).code, 0);
+  for (const int sig : {SIGINT, SIGTERM}) {
+    const fs::path k = d / ("sig" + std::to_string(sig));
+    const pid_t pid = spawn(base + q(k.string()), d / "log");
+    std::this_thread::sleep_for(800ms);
+    ::kill(pid, sig);
+    ASSERT_EQ(wait_child(pid), 128 + sig) << slurp(d / "log");
+    const json j = json::parse(slurp(k / "summary.json"));
+    EXPECT_EQ(j["status"], "interrupted");
+    ASSERT_TRUE(fs::exists(k / "checkpoint.ckpt"));
+    EXPECT_NE(slurp(d / "log").find("--resume"), std::string::npos) << slurp(d / "log");
+    ASSERT_EQ(couette("run --resume " + q(k.string()) + " --quiet").code, 0);
+    for (const char* f : kExact) EXPECT_EQ(slurp(d / "ref" / f), slurp(k / f)) << f;
+  }
+  fs::remove_all(d);
+}
+
+// A file that cannot be written mid-run (here profiles.csv's temporary file is /dev/full):
+// one line naming it, exit 2, and what was written before it is intact.
+TEST(Faults, FullDiskForOneFileNamesItAndKeepsEarlierOutputs) {
+  const fs::path d = scratch("couette_faults_");
+  const fs::path o = d / "o";
+  fs::create_directories(o);
+  fs::create_symlink("/dev/full", o / "profiles.csv.tmp");
+  const auto r = couette("run " + q(kScene) + " " + kSmall + " --steps 400 --out " + q(o.string()));
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("profiles.csv"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("No space left"), std::string::npos) << r.out;
+  EXPECT_EQ(lines(r.out), 1) << r.out;
+  EXPECT_NO_THROW(couette::CheckpointIO::load((o / "prepared.ckpt").string()));
+  fs::remove_all(d);
+}
+
+namespace {
+// A small tmpfs at `dir` (root in a mount namespace that allows it), or false.
+bool mount_tmpfs(const fs::path& dir, const char* options, unsigned long flags = 0) {
+  return ::mount("tmpfs", dir.c_str(), "tmpfs", flags, options) == 0;
+}
+} // namespace
+
+// The whole output folder on a file system that fills up during the run.
+TEST(Faults, FullFileSystemMidRunIsOneLineExit2) {
+  const fs::path d = scratch("couette_faults_");
+  const fs::path m = d / "small";
+  fs::create_directories(m);
+  if (!mount_tmpfs(m, "size=64k")) GTEST_SKIP() << "cannot mount a tmpfs here (needs root and CAP_SYS_ADMIN)";
+  const auto r = couette("run " + q(kScene) + " " + kSmall + " --steps 400 --out " + q((m / "o").string()));
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find((m / "o").string()), std::string::npos) << r.out;
+  EXPECT_EQ(lines(r.out), 1) << r.out;
+  for (const auto& e : fs::directory_iterator(m / "o")) {
+    EXPECT_NE(e.path().extension(), ".tmp") << "a temporary file was left behind: " << e.path();
+    if (e.path().extension() == ".ckpt") EXPECT_NO_THROW(couette::CheckpointIO::load(e.path().string())) << e.path();
+  }
+  ::umount(m.c_str());
+  fs::remove_all(d);
+}
+
+TEST(Faults, ReadOnlyOutputFolderIsOneLineExit2) {
+  const fs::path d = scratch("couette_faults_");
+  const fs::path m = d / "ro";
+  fs::create_directories(m);
+  if (!mount_tmpfs(m, "size=64k", MS_RDONLY)) GTEST_SKIP() << "cannot mount a read-only tmpfs here (root ignores permissions)";
+  const auto r = couette("run " + q(kScene) + " " + kSmall + " --steps 400 --out " + q((m / "o").string()));
+  ::umount(m.c_str());
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("Read-only"), std::string::npos) << r.out;
+  EXPECT_EQ(lines(r.out), 1) << r.out;
+  fs::remove_all(d);
+}
+
+// The output folder deleted while the run goes on: the writer makes it again, so the rest of
+// the run's outputs (summary, profiles, final state) are still saved and whole.
+TEST(Faults, OutputFolderDeletedMidRunIsRemadeAndTheEndSaved) {
+  const fs::path d = scratch("couette_faults_");
+  const fs::path o = d / "o";
+  const pid_t pid = spawn("run " + q(kScene) + " " + kSmall + " --until-steady --out " + q(o.string()), d / "log");
+  for (int k = 0; k < 4000 && !fs::exists(o / "prepared.ckpt"); ++k) std::this_thread::sleep_for(5ms);
+  std::error_code ec;
+  fs::remove_all(o, ec);
+  const int code = wait_child(pid);
+  const std::string log = slurp(d / "log");
+  if (code == 0) {
+    EXPECT_NO_THROW(couette::CheckpointIO::load((o / "final.ckpt").string()));
+    EXPECT_EQ(json::parse(slurp(o / "summary.json"))["status"], "ok");
+  } else {
+    // The folder vanished between a write and its rename: one line naming the file, exit 2.
+    EXPECT_EQ(code, 2) << log;
+    EXPECT_NE(log.find(o.string()), std::string::npos) << log;
+    EXPECT_EQ(lines(log), 1) << log;
+  }
+  fs::remove_all(d);
+}
+
+// Damaged checkpoints given to --from and to --resume: one line each, exit 2.
+TEST(Faults, DamagedCheckpointsAreOneLineExit2) {
+  const fs::path d = scratch("couette_faults_");
+  const pid_t pid = spawn("run " + q(kScene) + " " + kSmall + " --until-steady --out " + q((d / "k").string()), d / "log");
+  for (int k = 0; k < 4000 && !fs::exists(d / "k" / "prepared.ckpt"); ++k) std::this_thread::sleep_for(5ms);
+  std::this_thread::sleep_for(300ms);
+  ::kill(pid, SIGKILL);
+  wait_child(pid);
+  ASSERT_TRUE(fs::exists(d / "k" / "checkpoint.ckpt"));
+  const std::string good = slurp(d / "k" / "checkpoint.ckpt");
+  auto write = [&](const std::string& name, const std::string& bytes) {
+    fs::create_directories(d / name);
+    std::ofstream(d / name / "checkpoint.ckpt", std::ios::binary) << bytes;
+    return d / name;
+  };
+  std::string flipped = good;
+  flipped[good.size() / 2] ^= 0x04;
+  std::string version = good;
+  version[8] = 2;
+  struct Case { const char* name; std::string bytes; const char* reason; };
+  for (const Case& c : {Case{"truncated", good.substr(0, good.size() / 3), "truncated"}, Case{"flipped", flipped, "checksum"},
+                        Case{"version", version, "version 2"}, Case{"text", "[scene]\ntype = \"box\"\n", "not a couette checkpoint"}}) {
+    const fs::path dir = write(c.name, c.bytes);
+    for (const std::string& cmd : {"run --resume " + q(dir.string()),
+                                   "run " + q(kScene) + " " + kSmall + " --steps 10 --from " + q((dir / "checkpoint.ckpt").string()) + " --out " + q((dir / "o").string())}) {
+      const auto r = couette(cmd);
+      EXPECT_EQ(r.code, 2) << c.name << ": " << r.out;
+      EXPECT_NE(r.out.find(c.reason), std::string::npos) << c.name << ": " << r.out;
+      EXPECT_NE(r.out.find("checkpoint.ckpt"), std::string::npos) << c.name << ": " << r.out;
+      EXPECT_EQ(lines(r.out), 1) << c.name << ": " << r.out;
+    }
+  }
+  // A checkpoint of another scene (another cell size) given to --from.
+  const auto other = couette("run " + q(kScene) + " " + kSmall + " --set cell.n=61 --steps 10 --from " + q((d / "k" / "checkpoint.ckpt").string()) + " --out " + q((d / "o2").string()));
+  EXPECT_EQ(other.code, 2) << other.out;
+  EXPECT_NE(other.out.find("cell.n differs"), std::string::npos) << other.out;
+  EXPECT_EQ(lines(other.out), 1) << other.out;
+  fs::remove_all(d);
+}
