@@ -19,8 +19,9 @@ struct CheckpointError : std::runtime_error {
 };
 
 // 2: WorldConfig's clip_normal and gravity; no max-overlap pair index.
-// 3: the protocol state (`state`, sim/run_state.hpp) after the metadata, for --resume.
-inline constexpr std::uint32_t kCheckpointVersion = 3;
+// 3: the wall control's inputs (WallDrive) apart from the measured Walls; no cutoff pad.
+// 4: the protocol state (`state`, sim/run_state.hpp) after the metadata, for --resume.
+inline constexpr std::uint32_t kCheckpointVersion = 4;
 
 struct Checkpoint {
   Scene scene;          // the scene the state was made with (source: the checkpoint path)

@@ -62,6 +62,7 @@ const std::vector<SceneKey>& scene_schema() {
       {"run.skin", 0.1, "Verlet skin of the neighbour list, in mean diameters (> 0)"},
       {"run.max_overlap", 0.1, "blow-up threshold: largest overlap over mean diameter, in (0, 1]"},
       {"run.sort_every", 50LL, "renumber grains along the cells every this many neighbour rebuilds (0: never)"},
+      {"run.threads", 0LL, "threads of the step (0: every core, or COUETTE_THREADS when set); results are the same for any count"},
       {"output.dir", S("out"), "output folder (overridden by --out)"},
       {"output.checkpoint_every", 0LL, "couette: write DIR/checkpoint.ckpt (what --resume continues) every this many steps (0: by output.checkpoint_seconds only)"},
       {"output.checkpoint_seconds", 60.0, "couette: write DIR/checkpoint.ckpt every this many seconds of wall-clock time (0: by output.checkpoint_every only); a kill loses at most this much"},
@@ -290,6 +291,7 @@ void Scene::validate() const {
   if (!(mo > 0 && mo <= 1)) bad("run.max_overlap", "must be in (0, 1]");
   if (integer("run.sort_every") < 0) bad("run.sort_every", "must be >= 0");
   at_most("run.sort_every", 1e9); // the configuration holds it in 32 bits
+  if (integer("run.threads") < 0 || integer("run.threads") > 1024) bad("run.threads", "must be in [0, 1024]");
   if (integer("output.checkpoint_every") < 0) bad("output.checkpoint_every", "must be >= 0");
   at_most("output.checkpoint_every", 1e12);
   non_negative("output.checkpoint_seconds");
