@@ -12,7 +12,6 @@ add_executable(couette_tests
   test_regression.cpp
   test_neighbours.cpp
   test_cli.cpp
-  test_bad_input.cpp
   # annular cell (issue 3)
   test_annulus.cpp
   test_profiles.cpp
@@ -70,6 +69,13 @@ set_tests_properties(gui_screenshot_under_xvfb PROPERTIES ENVIRONMENT "ASAN_OPTI
 
 # Faults survived (issue 12): the real binary killed, interrupted, out of disk, fed damaged
 # checkpoints. Seconds each; the mount tests skip where tmpfs cannot be mounted.
+# "Found by trying it" (issue 12): the bad inputs a careless user typed, through the binary.
+add_executable(couette_bad_input_tests test_bad_input.cpp)
+target_link_libraries(couette_bad_input_tests PRIVATE couette_sim GTest::gtest GTest::gtest_main)
+add_dependencies(couette_bad_input_tests couette)
+target_compile_definitions(couette_bad_input_tests PRIVATE COUETTE_EXE="$<TARGET_FILE:couette>" COUETTE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(couette_bad_input_tests DISCOVERY_TIMEOUT 60)
+
 add_executable(couette_fault_tests test_faults.cpp)
 target_link_libraries(couette_fault_tests PRIVATE couette_sim GTest::gtest GTest::gtest_main)
 add_dependencies(couette_fault_tests couette)
