@@ -246,6 +246,7 @@ void Scene::validate() const {
   at_most("prepare.max_time", 1e7);
   at_most("prepare.window", 1e6);
   non_negative("prepare.damping_time");
+  at_most("prepare.damping_time", 1e6);
   non_negative("steady.transient_travel");
   positive("steady.measure_travel");
   at_most("steady.transient_travel", 1e7);

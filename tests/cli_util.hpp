@@ -32,7 +32,7 @@ struct Run {
 };
 
 // `couette ARGS` through the shell (ARGS quoted by the caller), stdout and stderr together.
-inline Run couette(const std::string& args, const std::string& env = "") {
+inline Run run_couette(const std::string& args, const std::string& env = "") {
   const std::string cmd = env + " " + std::string(COUETTE_EXE) + " " + args + " 2>&1";
   FILE* f = ::popen(cmd.c_str(), "r");
   EXPECT_NE(f, nullptr);

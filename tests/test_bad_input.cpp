@@ -21,7 +21,7 @@ struct Case {
 };
 
 void expect_refused(const Case& c) {
-  const auto r = couette(c.args);
+  const auto r = run_couette(c.args);
   EXPECT_EQ(r.code, 2) << c.args << "\n" << r.out;
   EXPECT_NE(r.out.find(c.expect), std::string::npos) << c.args << "\n" << r.out;
   EXPECT_LE(lines(r.out), 2) << c.args << "\n" << r.out; // CLI11 adds "Run with --help" to its own errors
@@ -91,21 +91,21 @@ TEST(FoundByTrying, FileSystemErrorsExit2NamingTheFile) {
        })
     expect_refused(c);
   // No display: the window cannot open; exit 2 with a hint, not 1.
-  const auto g = couette("gui " + q(kCollision) + " --exit-after 1", "env -u DISPLAY -u WAYLAND_DISPLAY");
+  const auto g = run_couette("gui " + q(kCollision) + " --exit-after 1", "env -u DISPLAY -u WAYLAND_DISPLAY");
   EXPECT_EQ(g.code, 2) << g.out;
   EXPECT_NE(g.out.find("no display"), std::string::npos) << g.out;
   fs::remove_all(d);
 }
 
 TEST(FoundByTrying, BuilderErrorsNameTheSceneFile) {
-  const auto r = couette("prepare " + q(kCell) + " --set cell.sector=0.001 --out /tmp/couette_never");
+  const auto r = run_couette("prepare " + q(kCell) + " --set cell.sector=0.001 --out /tmp/couette_never");
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_EQ(r.out.find("couette: " + kCell + ": cell.sector"), 0u) << r.out;
 }
 
 TEST(FoundByTrying, BoxBlowUpSavesTheLastGoodState) {
   const fs::path d = scratch("couette_bad_");
-  const auto r = couette("run " + q(kCollision) + " --set scene.type=box --set grains.n=50 --set run.max_overlap=0.001 --steps 20000 --out " + q(d.string()));
+  const auto r = run_couette("run " + q(kCollision) + " --set scene.type=box --set grains.n=50 --set run.max_overlap=0.001 --steps 20000 --out " + q(d.string()));
   EXPECT_EQ(r.code, 3) << r.out;
   ASSERT_TRUE(fs::exists(d / "last_good.ckpt")) << r.out;
   couette::Checkpoint info;
@@ -121,7 +121,7 @@ TEST(FoundByTrying, BoxBlowUpSavesTheLastGoodState) {
 TEST(FoundByTrying, StaleOutputsOfAnOlderRunAreRemoved) {
   const fs::path d = scratch("couette_bad_");
   for (const char* f : {"final.ckpt", "profiles.csv", "profiles_fine.csv", "law.csv", "checkpoint.ckpt"}) std::ofstream(d / f) << "old";
-  const auto r = couette("run " + q(kCollision) + " --set run.max_overlap=0.001 --out " + q(d.string()));
+  const auto r = run_couette("run " + q(kCollision) + " --set run.max_overlap=0.001 --out " + q(d.string()));
   EXPECT_EQ(r.code, 3) << r.out;
   for (const char* f : {"final.ckpt", "profiles.csv", "profiles_fine.csv", "law.csv", "checkpoint.ckpt"})
     EXPECT_FALSE(fs::exists(d / f)) << f << " of the older run is still there";
@@ -131,7 +131,7 @@ TEST(FoundByTrying, StaleOutputsOfAnOlderRunAreRemoved) {
 
 TEST(FoundByTrying, LongBoxRunPrintsProgress) {
   const fs::path d = scratch("couette_bad_");
-  const auto r = couette("run " + q(kCollision) + " --set scene.type=box --set grains.n=200 --set output.progress_every=0.01 --steps 6000 --out " + q(d.string()));
+  const auto r = run_couette("run " + q(kCollision) + " --set scene.type=box --set grains.n=200 --set output.progress_every=0.01 --steps 6000 --out " + q(d.string()));
   EXPECT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("box "), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("steps/s"), std::string::npos) << r.out;
@@ -157,7 +157,7 @@ TEST(FoundByTrying, TomlEdgeCases) {
   const std::string odd = (d / "dossier é ☃").string();
   fs::create_directories(odd);
   std::ofstream(odd + "/scène 1.toml") << "[scene]\ntype = \"collision\"\nname = \"caf\xc3\xa9\"\n";
-  const auto r = couette("run " + q(odd + "/scène 1.toml") + " --quiet --out " + q(odd + "/sortie ü"));
+  const auto r = run_couette("run " + q(odd + "/scène 1.toml") + " --quiet --out " + q(odd + "/sortie ü"));
   EXPECT_EQ(r.code, 0) << r.out;
   EXPECT_TRUE(fs::exists(odd + "/sortie ü/summary.json"));
   fs::remove_all(d);

@@ -60,8 +60,8 @@ int kill_and_continue(const std::string& args, const std::string& resume, const 
   const int code = wait_child(pid);
   if (code != 128 + SIGKILL) std::printf("the run ended (exit %d) before the kill at %.2f s\n", code, delay);
   else std::printf("killed after %.2f s of %.2f s\n", delay, reference_s);
-  if (fs::exists(dir / "checkpoint.ckpt")) return couette(resume + " --quiet").code;
-  return couette(args).code;
+  if (fs::exists(dir / "checkpoint.ckpt")) return run_couette(resume + " --quiet").code;
+  return run_couette(args).code;
 }
 
 } // namespace
@@ -71,7 +71,7 @@ TEST(Faults, KillMinus9DuringRunUntilSteadyThenResumeIsBitIdentical) {
   auto rng = seeded_rng();
   const std::string base = "run " + q(kScene) + " " + kSmall + " --until-steady --out ";
   int ref_code = -1;
-  const double T = seconds_of([&] { ref_code = couette(base + q((d / "ref").string())).code; });
+  const double T = seconds_of([&] { ref_code = run_couette(base + q((d / "ref").string())).code; });
   ASSERT_EQ(ref_code, 0);
   for (int trial = 0; trial < 2; ++trial) {
     const fs::path k = d / ("killed" + std::to_string(trial));
@@ -88,7 +88,7 @@ TEST(Faults, KillMinus9DuringPrepareThenResumeIsBitIdentical) {
   auto rng = seeded_rng();
   const std::string base = "prepare " + q(kScene) + " " + kSmall + " --out ";
   int ref_code = -1;
-  const double T = seconds_of([&] { ref_code = couette(base + q((d / "ref").string())).code; });
+  const double T = seconds_of([&] { ref_code = run_couette(base + q((d / "ref").string())).code; });
   ASSERT_EQ(ref_code, 0);
   const fs::path k = d / "killed";
   ASSERT_EQ(kill_and_continue(base + q(k.string()), "prepare --resume " + q(k.string()), d, T, rng), 0);
@@ -122,7 +122,7 @@ TEST(Faults, KillDuringCheckpointWritesLeavesAValidCheckpoint) {
 TEST(Faults, SigintAndSigtermSaveWriteInterruptedAndResume) {
   const fs::path d = scratch("couette_faults_");
   const std::string base = "run " + q(kScene) + " " + kSmall + " --until-steady --out ";
-  ASSERT_EQ(couette(base + q((d / "ref").string())).code, 0);
+  ASSERT_EQ(run_couette(base + q((d / "ref").string())).code, 0);
   for (const int sig : {SIGINT, SIGTERM}) {
     const fs::path k = d / ("sig" + std::to_string(sig));
     const pid_t pid = spawn(base + q(k.string()), d / "log");
@@ -133,7 +133,7 @@ TEST(Faults, SigintAndSigtermSaveWriteInterruptedAndResume) {
     EXPECT_EQ(j["status"], "interrupted");
     ASSERT_TRUE(fs::exists(k / "checkpoint.ckpt"));
     EXPECT_NE(slurp(d / "log").find("--resume"), std::string::npos) << slurp(d / "log");
-    ASSERT_EQ(couette("run --resume " + q(k.string()) + " --quiet").code, 0);
+    ASSERT_EQ(run_couette("run --resume " + q(k.string()) + " --quiet").code, 0);
     for (const char* f : kExact) EXPECT_EQ(slurp(d / "ref" / f), slurp(k / f)) << f;
   }
   fs::remove_all(d);
@@ -146,7 +146,7 @@ TEST(Faults, FullDiskForOneFileNamesItAndKeepsEarlierOutputs) {
   const fs::path o = d / "o";
   fs::create_directories(o);
   fs::create_symlink("/dev/full", o / "profiles.csv.tmp");
-  const auto r = couette("run " + q(kScene) + " " + kSmall + " --steps 400 --out " + q(o.string()));
+  const auto r = run_couette("run " + q(kScene) + " " + kSmall + " --steps 400 --out " + q(o.string()));
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find("profiles.csv"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("No space left"), std::string::npos) << r.out;
@@ -168,7 +168,7 @@ TEST(Faults, FullFileSystemMidRunIsOneLineExit2) {
   const fs::path m = d / "small";
   fs::create_directories(m);
   if (!mount_tmpfs(m, "size=64k")) GTEST_SKIP() << "cannot mount a tmpfs here (needs root and CAP_SYS_ADMIN)";
-  const auto r = couette("run " + q(kScene) + " " + kSmall + " --steps 400 --out " + q((m / "o").string()));
+  const auto r = run_couette("run " + q(kScene) + " " + kSmall + " --steps 400 --out " + q((m / "o").string()));
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find((m / "o").string()), std::string::npos) << r.out;
   EXPECT_EQ(lines(r.out), 1) << r.out;
@@ -185,7 +185,7 @@ TEST(Faults, ReadOnlyOutputFolderIsOneLineExit2) {
   const fs::path m = d / "ro";
   fs::create_directories(m);
   if (!mount_tmpfs(m, "size=64k", MS_RDONLY)) GTEST_SKIP() << "cannot mount a read-only tmpfs here (root ignores permissions)";
-  const auto r = couette("run " + q(kScene) + " " + kSmall + " --steps 400 --out " + q((m / "o").string()));
+  const auto r = run_couette("run " + q(kScene) + " " + kSmall + " --steps 400 --out " + q((m / "o").string()));
   ::umount(m.c_str());
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find("Read-only"), std::string::npos) << r.out;
@@ -241,7 +241,7 @@ TEST(Faults, DamagedCheckpointsAreOneLineExit2) {
     const fs::path dir = write(c.name, c.bytes);
     for (const std::string& cmd : {"run --resume " + q(dir.string()),
                                    "run " + q(kScene) + " " + kSmall + " --steps 10 --from " + q((dir / "checkpoint.ckpt").string()) + " --out " + q((dir / "o").string())}) {
-      const auto r = couette(cmd);
+      const auto r = run_couette(cmd);
       EXPECT_EQ(r.code, 2) << c.name << ": " << r.out;
       EXPECT_NE(r.out.find(c.reason), std::string::npos) << c.name << ": " << r.out;
       EXPECT_NE(r.out.find("checkpoint.ckpt"), std::string::npos) << c.name << ": " << r.out;
@@ -249,7 +249,7 @@ TEST(Faults, DamagedCheckpointsAreOneLineExit2) {
     }
   }
   // A checkpoint of another scene (another cell size) given to --from.
-  const auto other = couette("run " + q(kScene) + " " + kSmall + " --set cell.n=61 --steps 10 --from " + q((d / "k" / "checkpoint.ckpt").string()) + " --out " + q((d / "o2").string()));
+  const auto other = run_couette("run " + q(kScene) + " " + kSmall + " --set cell.n=61 --steps 10 --from " + q((d / "k" / "checkpoint.ckpt").string()) + " --out " + q((d / "o2").string()));
   EXPECT_EQ(other.code, 2) << other.out;
   EXPECT_NE(other.out.find("cell.n differs"), std::string::npos) << other.out;
   EXPECT_EQ(lines(other.out), 1) << other.out;
