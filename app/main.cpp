@@ -15,7 +15,10 @@
 #include "app/couette_commands.hpp"
 #include "app/gui.hpp"
 #include "app/headless.hpp"
+#include "app/interrupt.hpp"
+#include "app/box_steps.hpp"
 #include "app/snapshot_fill.hpp"
+#include "sim/atomic_file.hpp"
 #include "sim/checkpoint.hpp"
 #include "sim/annulus.hpp"
 #include "sim/builders.hpp"
@@ -109,9 +112,23 @@ int run_command(const RunOptions& o) {
   const fs::path out = o.out.empty() ? fs::path(scene.str("output.dir")) : fs::path(o.out);
   const std::string type = scene.type();
   // The recorder exists before the run starts: a missing ffmpeg or OSMesa stops it here.
+  if (type != "couette") {
+    // These belong to the annular-cell protocol; silently ignoring them would run something else.
+    if (!o.from.empty()) throw SceneError("--from: only a couette scene starts from a checkpoint (this scene is of type \"" + type + "\")");
+    if (o.until_steady) throw SceneError("--until-steady: only a couette scene has a steady state (this scene is of type \"" + type + "\")");
+    if (!o.cache.empty()) throw SceneError("--cache: only a couette scene has a prepared state to cache (this scene is of type \"" + type + "\")");
+    couette::app::clear_stale_outputs(out, "");
+  }
   const auto rec_opt = record_options(o, out, scene.str("scene.name").empty() ? fs::path(o.scene_path).stem().string() : scene.str("scene.name"));
   std::unique_ptr<couette::AsyncRecorder> rec;
-  if (rec_opt) rec = std::make_unique<couette::AsyncRecorder>(*rec_opt);
+  try {
+    if (rec_opt) rec = std::make_unique<couette::AsyncRecorder>(*rec_opt);
+  } catch (const SceneError&) {
+    throw;
+  } catch (const std::runtime_error& e) {
+    // ffmpeg missing, an output folder that cannot be made, no OSMesa: nothing has run yet.
+    throw couette::OutputError(e.what());
+  }
   auto finish_frames = [&] {
     if (!rec) return;
     const int n = rec->finish();
@@ -181,14 +198,25 @@ int run_command(const RunOptions& o) {
       const std::uint64_t n = steps_for(scene, world, 1000);
       const double e0 = world.kinetic_energy() + world.elastic_energy();
       if (rec) run_with_frames(world, n);
-      else world.run(n);
+      else couette::app::run_box_steps(world, scene, n, out, o.quiet);
       extra["energy_initial"] = e0;
       extra["energy_final"] = world.kinetic_energy() + world.elastic_energy();
       extra["contacts"] = world.contact_count();
     }
+  } catch (const couette::app::Interrupted& e) {
+    json j = base_summary(scene, world, seconds());
+    j["status"] = "interrupted";
+    j["signal"] = e.signal;
+    j["checkpoint"] = (out / "checkpoint.ckpt").string();
+    couette::app::write_json(out / "summary.json", j);
+    std::fprintf(stderr, "couette: %s at step %llu; state saved in %s\n", e.what(),
+                 static_cast<unsigned long long>(world.step_count()), (out / "checkpoint.ckpt").c_str());
+    finish_frames();
+    return e.exit_code();
   } catch (const couette::BlowUp& b) {
     std::fprintf(stderr, "couette: %s\n", b.what());
     extra["blow_up"] = {{"step", b.step}, {"grain", b.grain}, {"value", b.value}};
+    if (fs::exists(out / "last_good.ckpt")) extra["blow_up"]["last_good_checkpoint"] = (out / "last_good.ckpt").string();
     code = kExitBlowUp;
     json j = base_summary(scene, world, seconds());
     j["status"] = b.what();
@@ -203,6 +231,28 @@ int run_command(const RunOptions& o) {
   finish_frames();
   if (!o.quiet && o.print_summary) std::printf("%s", j.dump(2).append("\n").c_str());
   return code;
+}
+
+// --resume DIR: everything the run needs is in DIR's checkpoint; options that would change it
+// are refused rather than ignored.
+int resume_command(const couette::app::CouetteOptions& o) {
+  const auto refuse = [](bool given, const char* what) {
+    if (given) throw SceneError(std::string("--resume: ") + what + " cannot be given (the run continues with the scene, options and folder it was started with)");
+  };
+  refuse(!o.scene_path.empty(), "a scene file");
+  refuse(!o.sets.empty(), "--set");
+  refuse(!o.out.empty(), "--out");
+  refuse(o.steps >= 0, "--steps");
+  refuse(o.time >= 0, "--time");
+  refuse(!o.from.empty(), "--from");
+  refuse(o.until_steady, "--until-steady");
+  return couette::app::couette_resume(o);
+}
+
+int resume_command(const RunOptions& o) {
+  if (o.frames > 0 || !o.movie.empty()) throw SceneError("--resume: --frames and --movie cannot be given (a resumed run draws no frames)");
+  if (!o.cache.empty()) throw SceneError("--resume: --cache cannot be given (the run keeps the cache it was started with)");
+  return resume_command(static_cast<const couette::app::CouetteOptions&>(o));
 }
 
 #ifndef COUETTE_SOURCE_DIR
@@ -288,18 +338,20 @@ int main(int argc, char** argv) {
              "else offscreen: frames, movie, profiles and summary in out/ (prepared state cached in out/cache/).");
   RunOptions ro;
   auto* run = app.add_subcommand("run", "run a scene and write DIR/summary.json");
-  run->add_option("scene", ro.scene_path, "scene file (TOML)")->required();
+  run->add_option("scene", ro.scene_path, "scene file (TOML); not with --resume");
   run->add_option("--set", ro.sets, "override a scene key: section.key=value (repeatable)");
   run->add_option("--out", ro.out, "output folder (default: the scene's output.dir)");
   auto* steps_opt = run->add_option("--steps", ro.steps, "number of steps");
-  run->add_option("--time", ro.time, "simulated time")->excludes(steps_opt);
+  auto* time_opt = run->add_option("--time", ro.time, "simulated time")->excludes(steps_opt);
   run->add_flag("--quiet", ro.quiet, "print nothing but errors");
   run->add_option("--from", ro.from, "couette: start from this checkpoint (default: prepare first)");
+  run->add_option("--resume", ro.resume, "couette: continue the interrupted run in this output folder from its checkpoint.ckpt (bit for bit as if never stopped)");
   run->add_flag("--until-steady", ro.until_steady,
                 "couette: transient (wall travel steady.transient_travel) then measurement (steady.samples samples over steady.measure_travel); the default when neither --steps nor --time is given");
   auto* keys = app.add_subcommand("keys", "list every scene key with its default and meaning");
   run->add_option("--cache", ro.cache, "couette: prepared-state cache folder (load the preparation from there if it matches, else store it there)");
-  run->add_option("--frames", ro.frames, "draw a frame every EVERY steps (offscreen) into DIR/frames/frame_000000.png ...")->check(CLI::PositiveNumber);
+  run->add_option("--frames", ro.frames, "draw a frame every EVERY steps (offscreen) into DIR/frames/frame_000000.png ...")
+      ->check(CLI::Validator([](std::string& v) { return std::atoll(v.c_str()) > 0 ? std::string() : "must be a positive number of steps (got " + v + ")"; }, "STEPS"));
   run->add_option("--movie", ro.movie, "stream the frames to ffmpeg into this .mp4 (alone: a frame every 100 steps, no PNGs)");
   run->add_option("--colouring", ro.colouring, "velocity, forces, mobilisation or spin (default velocity)");
   run->add_option("--size", ro.size, "frame size WIDTHxHEIGHT (default 1280x720)");
@@ -325,7 +377,8 @@ int main(int argc, char** argv) {
 
   couette::app::CouetteOptions po;
   auto* prep = app.add_subcommand("prepare", "couette: deposit and compress frictionless grains to equilibrium at P; writes DIR/prepared.ckpt and DIR/summary.json");
-  prep->add_option("scene", po.scene_path, "couette scene file (TOML)")->required();
+  prep->add_option("scene", po.scene_path, "couette scene file (TOML); not with --resume");
+  prep->add_option("--resume", po.resume, "continue the interrupted preparation in this output folder from its checkpoint.ckpt");
   prep->add_option("--set", po.sets, "override a scene key: section.key=value (repeatable)");
   prep->add_option("--out", po.out, "output folder (default: the scene's output.dir)");
   prep->add_flag("--quiet", po.quiet, "print nothing but errors");
@@ -350,9 +403,14 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : kExitBadInput;
   }
+  if (*run || *prep || *sweep) couette::app::install_interrupt_handlers();
   try {
-    if (*run) return run_command(ro);
-    if (*prep) return couette::app::couette_prepare(po);
+    if ((*run && ro.resume.empty() && ro.scene_path.empty()) || (*prep && po.resume.empty() && po.scene_path.empty()))
+      throw SceneError("scene: a scene file is required (or --resume DIR)");
+    if (steps_opt->count() && ro.steps < 0) throw SceneError("--steps: must be >= 0 (got " + std::to_string(ro.steps) + ")");
+    if (time_opt->count() && !(ro.time >= 0 && std::isfinite(ro.time))) throw SceneError("--time: must be a finite time >= 0 (got " + std::to_string(ro.time) + ")");
+    if (*run) return ro.resume.empty() ? run_command(ro) : resume_command(ro);
+    if (*prep) return po.resume.empty() ? couette::app::couette_prepare(po) : resume_command(po);
     if (*sweep) {
       std::stringstream ss(v_list);
       std::string item;
@@ -376,7 +434,7 @@ int main(int argc, char** argv) {
       if (go.scenes_dir == "assets/scenes" && !fs::exists(go.scenes_dir))
         go.scenes_dir = fs::path(go.scene_path).parent_path(); // the picker offers the shipped scenes
       const int code = couette::run_gui(go);
-      return code == couette::kExitNoWindow ? 1 : code;
+      return code == couette::kExitNoWindow ? kExitBadInput : code;
     }
     if (*keys) {
       std::printf("%s", couette::describe_schema().c_str());
@@ -395,6 +453,12 @@ int main(int argc, char** argv) {
     return headless_demo(scene.string(), {}, "out");
   } catch (const couette::CheckpointError& e) {
     std::fprintf(stderr, "couette: %s\n", e.what());
+    return kExitBadInput;
+  } catch (const couette::OutputError& e) {
+    std::fprintf(stderr, "couette: %s\n", e.what());
+    return kExitBadInput;
+  } catch (const fs::filesystem_error& e) {
+    std::fprintf(stderr, "couette: %s: %s\n", e.path1().c_str(), e.code().message().c_str());
     return kExitBadInput;
   } catch (const SceneError& e) {
     std::fprintf(stderr, "couette: %s\n", e.what());

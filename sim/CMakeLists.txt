@@ -10,6 +10,8 @@ add_library(couette_sim STATIC
   contact_census.cpp
   checkpoint.cpp
   protocol.cpp
+  run_state.cpp
+  atomic_file.cpp
   threads.cpp
 )
 target_include_directories(couette_sim PUBLIC ${PROJECT_SOURCE_DIR})

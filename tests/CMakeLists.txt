@@ -54,6 +54,7 @@ target_compile_definitions(couette_simthread_tests PRIVATE COUETTE_SOURCE_DIR="$
 gtest_discover_tests(couette_simthread_tests DISCOVERY_TIMEOUT 60)
 
 add_subdirectory(bench)
+add_subdirectory(fuzz)
 
 # The real window under a virtual X server; scripts/install-deps.sh brings xvfb-run.
 find_program(XVFB_RUN xvfb-run REQUIRED)
@@ -67,3 +68,18 @@ add_test(NAME gui_screenshot_under_xvfb
 # allocations from an unloaded "<unknown module>" that no suppression can name: leak checking
 # is off for this one process; address and undefined-behaviour checks stay on.
 set_tests_properties(gui_screenshot_under_xvfb PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+
+# Faults survived (issue 12): the real binary killed, interrupted, out of disk, fed damaged
+# checkpoints. Seconds each; the mount tests skip where tmpfs cannot be mounted.
+# "Found by trying it" (issue 12): the bad inputs a careless user typed, through the binary.
+add_executable(couette_bad_input_tests test_bad_input.cpp)
+target_link_libraries(couette_bad_input_tests PRIVATE couette_sim GTest::gtest GTest::gtest_main)
+add_dependencies(couette_bad_input_tests couette)
+target_compile_definitions(couette_bad_input_tests PRIVATE COUETTE_EXE="$<TARGET_FILE:couette>" COUETTE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(couette_bad_input_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(couette_fault_tests test_faults.cpp)
+target_link_libraries(couette_fault_tests PRIVATE couette_sim GTest::gtest GTest::gtest_main)
+add_dependencies(couette_fault_tests couette)
+target_compile_definitions(couette_fault_tests PRIVATE COUETTE_EXE="$<TARGET_FILE:couette>" COUETTE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(couette_fault_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS faults TIMEOUT 300)
