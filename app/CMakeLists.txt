@@ -14,7 +14,12 @@ target_link_libraries(couette_imgui_glfw PUBLIC couette_imgui_gl3 PkgConfig::GLF
 add_library(couette_app STATIC gui.cpp headless.cpp)
 target_link_libraries(couette_app PUBLIC couette_simthread couette_render couette_imgui_glfw)
 
-add_executable(couette main.cpp couette_commands.cpp)
-target_link_libraries(couette PRIVATE couette_app couette_sim CLI11::CLI11)
+# Campaign files: the parser alone, so a fuzz harness can link it.
+add_library(couette_campaign_file STATIC campaign_file.cpp)
+target_include_directories(couette_campaign_file PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(couette_campaign_file PUBLIC couette_sim tomlplusplus::tomlplusplus)
+
+add_executable(couette main.cpp couette_commands.cpp campaign_command.cpp campaign_state.cpp campaign_report.cpp)
+target_link_libraries(couette PRIVATE couette_app couette_sim couette_campaign_file CLI11::CLI11)
 # The default command finds assets/scenes/couette_R25.toml here when not run from a checkout.
 target_compile_definitions(couette PRIVATE COUETTE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

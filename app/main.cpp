@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "app/campaign_command.hpp"
 #include "app/couette_commands.hpp"
 #include "app/gui.hpp"
 #include "app/headless.hpp"
@@ -345,6 +346,21 @@ int main(int argc, char** argv) {
   cmp->add_option("A", cmp_a, "run folder (summary.json, profiles.csv)")->required();
   cmp->add_option("B", cmp_b, "run folder at the other sector")->required();
 
+  couette::app::CampaignOptions co;
+  auto* camp = app.add_subcommand("campaign", "couette: every chain of a campaign file (scenes x wall speeds), resumable, here or on Slurm; DIR/report/ at the end");
+  camp->add_option("file", co.file, "campaign file (TOML), e.g. assets/campaigns/quick.toml")->required();
+  camp->add_option("--out", co.out, "output folder (default: the campaign's campaign.out)");
+  camp->add_option("--jobs", co.jobs, "runs at once on this machine (default: the cores available)")->check(CLI::PositiveNumber);
+  camp->add_flag("--status", co.status, "print the state of every run (whichever mode ran it) and exit");
+  camp->add_flag("--report", co.report, "(re)write DIR/report/ from the runs done so far and exit");
+  camp->add_flag("--slurm", co.slurm, "submit one Slurm job per run, chained with --dependency=afterok, instead of running here");
+  camp->add_flag("--dry-run", co.dry_run, "with --slurm: write the job scripts and print the sbatch commands only");
+  camp->add_option("--partition", co.partition, "with --slurm: partition (default: the campaign's slurm.partition)");
+  camp->add_option("--time", co.time, "with --slurm: time limit of each job, HH:MM:SS (default: slurm.time)");
+  camp->add_option("--sbatch", co.sbatch, "with --slurm: a further sbatch option for every job, e.g. --sbatch=--account=X (repeatable)");
+  camp->add_option("--one", co.one, "run only CHAIN/V_x (what each local child and each Slurm job executes)");
+  camp->add_flag("--quiet", co.quiet, "print nothing but errors");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -365,6 +381,7 @@ int main(int argc, char** argv) {
       return couette::app::couette_sweep(so);
     }
     if (*cmp) return couette::app::couette_compare_sectors(cmp_a, cmp_b);
+    if (*camp) return couette::app::couette_campaign(co);
     if (*gui) {
       if (go.scene_path.empty()) go.scene_path = find_default_scene().string();
       try {

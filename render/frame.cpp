@@ -83,4 +83,28 @@ void FrameComposer::draw(const Snapshot& s, const FrameOptions& o, int width, in
   ImGui::SetCurrentContext(previous);
 }
 
+void FrameComposer::draw_plots(const std::vector<PlotSpec>& panels, const std::string& title, int columns, int width,
+                               int height) {
+  glViewport(0, 0, width, height);
+  glDisable(GL_SCISSOR_TEST);
+  glClearColor(0.91f, 0.91f, 0.89f, 1);
+  glClear(GL_COLOR_BUFFER_BIT);
+  ImGuiContext* previous = ImGui::GetCurrentContext();
+  ImGui::SetCurrentContext(imgui_);
+  ImGuiIO& io = ImGui::GetIO();
+  io.DisplaySize = ImVec2(float(width), float(height));
+  io.DisplayFramebufferScale = ImVec2(1, 1);
+  io.DeltaTime = 1.0f / 30.0f;
+  ImGui_ImplOpenGL3_NewFrame();
+  ImGui::NewFrame();
+  ImDrawList* dl = ImGui::GetBackgroundDrawList();
+  const float fs = style_.font_size, m = 0.6f * fs;
+  const float title_h = title.empty() ? 0 : 1.6f * fs;
+  if (!title.empty()) dl->AddText(style_.font, fs * 1.05f, ImVec2(m, 0.35f * fs), style_.text, title.c_str());
+  draw_plot_grid(dl, ImVec2(m, title_h + m), ImVec2(float(width) - 2 * m, float(height) - title_h - 2 * m), panels, style_, columns);
+  ImGui::Render();
+  ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+  ImGui::SetCurrentContext(previous);
+}
+
 } // namespace couette

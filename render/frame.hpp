@@ -36,6 +36,9 @@ public:
 
   // Draws the frame into the current framebuffer, of the given size.
   void draw(const Snapshot&, const FrameOptions&, int width, int height);
+  // A figure of plots only (campaign reports): a title line and the panels in a grid.
+  void draw_plots(const std::vector<PlotSpec>& panels, const std::string& title, int columns, int width, int height);
+  bool unicode() const { return style_.unicode; }
   Renderer& renderer() { return *renderer_; }
 
 private:

@@ -353,7 +353,11 @@ std::vector<PlotSpec> profile_plots(const Snapshot& s, const ProfilePlotOptions&
 
 void draw_profile_panels(ImDrawList* dl, ImVec2 p0, ImVec2 size, const Snapshot& s,
                          const ProfilePlotOptions& o, const PlotStyle& st, int columns) {
-  const std::vector<PlotSpec> plots = profile_plots(s, o, st.unicode);
+  draw_plot_grid(dl, p0, size, profile_plots(s, o, st.unicode), st, columns);
+}
+
+void draw_plot_grid(ImDrawList* dl, ImVec2 p0, ImVec2 size, const std::vector<PlotSpec>& plots, const PlotStyle& st,
+                    int columns) {
   columns = std::max(1, columns);
   const int rows = int((plots.size() + std::size_t(columns) - 1) / std::size_t(columns));
   const float gap = 0.5f * st.font_size;

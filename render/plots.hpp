@@ -62,6 +62,9 @@ std::vector<PlotSpec> profile_plots(const Snapshot&, const ProfilePlotOptions&, 
 void draw_profile_panels(ImDrawList*, ImVec2 p0, ImVec2 size, const Snapshot&,
                          const ProfilePlotOptions&, const PlotStyle&, int columns = 2);
 
+// Plots in a grid of `columns` filling the rectangle, row by row.
+void draw_plot_grid(ImDrawList*, ImVec2 p0, ImVec2 size, const std::vector<PlotSpec>&, const PlotStyle&, int columns);
+
 // A horizontal colour bar with ticks and its title, in [p0, p0 + size].
 void draw_legend(ImDrawList*, ImVec2 p0, ImVec2 size, const Legend&, const PlotStyle&);
 
