@@ -153,7 +153,7 @@ double left_in(const std::string& line) {
 Tally print_status(const Campaign& c, const fs::path& out, int parallel, FILE* f, bool per_run) {
   const auto chains = campaign_runs(c, out);
   Tally t;
-  double pss_sum = 0;
+  double pss_sum = 0, any_dt = 0;
   int pss_n = 0;
   std::vector<std::vector<RunStatus>> st;
   for (const auto& ch : chains) {
@@ -164,6 +164,7 @@ Tally print_status(const Campaign& c, const fs::path& out, int parallel, FILE* f
       if (st.back().back().state == RunState::Done && s.value("particle_steps_per_second", 0.0) > 0) {
         pss_sum += s["particle_steps_per_second"].get<double>();
         ++pss_n;
+        any_dt = s.value("dt", 0.0); // the same material and dt/tc give the same dt elsewhere
       }
     }
   }
@@ -172,7 +173,7 @@ Tally print_status(const Campaign& c, const fs::path& out, int parallel, FILE* f
   for (std::size_t i = 0; i < chains.size(); ++i) {
     RateModel m;
     m.pss = pss_n ? pss_sum / pss_n : 0;
-    double sim = 0, wall = 0, dt = 0;
+    double sim = 0, wall = 0, dt = any_dt;
     const double n = static_cast<double>(chain_scene(c, c.chains[i], chains[i][0].V).integer("cell.n"));
     for (std::size_t k = 0; k < chains[i].size(); ++k) {
       const json& s = st[i][k].summary;
@@ -341,9 +342,9 @@ std::string job_script(const Campaign& c, const CampaignOptions& o, const fs::pa
   for (const auto& e : s.extra) js << "#SBATCH " << e << "\n";
   for (const auto& e : o.sbatch) js << "#SBATCH " << e << "\n";
   js << "set -e\n";
-  std::string cmd;
-  for (const auto& a : one_command(fs::absolute(c.source), out, r.id)) cmd += (cmd.empty() ? "" : " ") + shell_quote(a);
-  js << "exec " << cmd << "\n";
+  js << "exec";
+  for (const auto& a : one_command(fs::absolute(c.source), out, r.id)) js << ' ' << shell_quote(a);
+  js << "\n";
   return js.str();
 }
 
@@ -366,9 +367,11 @@ int run_slurm(const Campaign& c, const CampaignOptions& o, const fs::path& out) 
       fs::create_directories(r.dir);
       const fs::path script = scripts / (c.chains[r.chain].name + "_" + run_folder(r.V) + ".sbatch");
       write_text_atomic(script.string(), job_script(c, o, out, r));
-      std::string cmd = "sbatch --parsable";
-      if (!prev_job.empty()) cmd += " --dependency=afterok:" + prev_job;
-      cmd += " " + shell_quote(script.string());
+      std::ostringstream line;
+      line << "sbatch --parsable";
+      if (!prev_job.empty()) line << " --dependency=afterok:" << prev_job;
+      line << ' ' << shell_quote(script.string());
+      const std::string cmd = line.str();
       if (o.dry_run) {
         std::printf("%s\n", cmd.c_str());
         prev_job = "$JOB_" + std::to_string(submitted);

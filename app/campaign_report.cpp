@@ -145,7 +145,7 @@ struct Labels {
   std::string mu, nu, lambda, sigma_rr, gamma, theta;
   explicit Labels(bool unicode)
       : u(unicode), mu(u ? "μ*" : "mu*"), nu(u ? "ν" : "nu"), lambda(u ? "λ_loc" : "lambda_loc"),
-        sigma_rr(u ? "σ_rr" : "sigma_rr"), gamma(u ? "γ̇" : "gamma_dot"), theta(u ? "v_θ" : "v_theta") {}
+        sigma_rr(u ? "σ_rr" : "sigma_rr"), gamma(u ? "γ_dot" : "gamma_dot"), theta(u ? "v_θ" : "v_theta") {}
 };
 
 using Runs = std::vector<RunData>;
@@ -157,14 +157,29 @@ std::vector<std::string> chain_names(const Runs& runs) {
   return n;
 }
 
+double min_V(const Runs& runs) {
+  double v = INFINITY;
+  for (const auto& r : runs) v = std::min(v, r.V);
+  return v;
+}
+double max_V(const Runs& runs) {
+  double v = 0;
+  for (const auto& r : runs) v = std::max(v, r.V);
+  return v;
+}
+
 // A per-geometry series of a summary figure against V.
 Figure against_V(const Runs& runs, const std::string& name, const std::string& title, const std::string& key, const std::string& ylabel) {
-  Figure f{name, title};
+  Figure f;
+  f.name = name;
+  f.title = title;
   f.table.names = {"chain", "V_theta", key};
   PlotSpec p; // one panel: the figure's title says what it is
   p.xlabel = "V_theta (wall speed, d sqrt(P/m))";
   p.ylabel = ylabel;
   p.logx = true;
+  p.xmin = min_V(runs) / 1.6; // room for the end markers
+  p.xmax = max_V(runs) * 1.6;
   const auto names = chain_names(runs);
   for (std::size_t i = 0; i < names.size(); ++i) {
     Series s;
@@ -190,17 +205,6 @@ Figure against_V(const Runs& runs, const std::string& name, const std::string& t
   return f;
 }
 
-double min_V(const Runs& runs) {
-  double v = INFINITY;
-  for (const auto& r : runs) v = std::min(v, r.V);
-  return v;
-}
-double max_V(const Runs& runs) {
-  double v = 0;
-  for (const auto& r : runs) v = std::max(v, r.V);
-  return v;
-}
-
 Figure s_vs_v(const Runs& runs, const Labels& L) {
   Figure f = against_V(runs, "S_vs_V", "Wall shear stress S against the wall speed, per geometry", "S", "S (inner-wall torque)");
   // The SPEC's relation for R50, over a decade around the data.
@@ -208,7 +212,7 @@ Figure s_vs_v(const Runs& runs, const Labels& L) {
   ref.label = L.u ? "S(V) = 0.26 + 0.13 V^0.57 (R50, paper)" : "S(V) = 0.26 + 0.13 V^0.57 (R50, paper)";
   ref.colour = IM_COL32(20, 20, 20, 220);
   ref.dashed = true;
-  const double lo = std::log10(min_V(runs)) - 0.3, hi = std::log10(max_V(runs)) + 0.3;
+  const double lo = std::log10(f.panels[0].xmin), hi = std::log10(f.panels[0].xmax);
   for (int k = 0; k <= 60; ++k) {
     const double V = std::pow(10.0, lo + (hi - lo) * k / 60);
     ref.x.push_back(V);
@@ -224,7 +228,9 @@ Figure s_vs_v(const Runs& runs, const Labels& L) {
 template <class Pick>
 Figure per_geometry(const Runs& runs, const std::string& name, const std::string& title, const std::string& xname,
                     const std::string& yname, Pick pick, std::function<void(PlotSpec&, const std::string&)> style) {
-  Figure f{name, title};
+  Figure f;
+  f.name = name;
+  f.title = title;
   f.table.names = {"chain", "V_theta", xname, yname};
   const auto names = chain_names(runs);
   f.columns = names.size() > 2 ? 2 : int(names.size());
@@ -310,7 +316,9 @@ Figure inner_wall(const Runs& runs, const Labels& L) {
         p.xmax = 6;
       });
   // Geometry columns, the two kinds of panel in rows.
-  Figure f{gap.name, gap.title};
+  Figure f;
+  f.name = gap.name;
+  f.title = gap.title;
   f.columns = int(gap.panels.size());
   for (const auto& p : gap.panels) f.panels.push_back(p);
   for (const auto& p : fine.panels) f.panels.push_back(p);
@@ -325,13 +333,16 @@ Figure inner_wall(const Runs& runs, const Labels& L) {
 // A collapse against I: law.csv of every run, one colour per geometry, the SPEC's relation
 // where there is one.
 Figure collapse(const Runs& runs, const std::string& name, const std::string& column, const std::string& ylabel,
-                const std::string& title, std::function<double(double)> ref, const std::string& ref_label) {
-  Figure f{name, title};
+                const std::string& title, std::function<double(double)> ref, const std::string& ref_label, bool logy = false) {
+  Figure f;
+  f.name = name;
+  f.title = title;
   f.table.names = {"chain", "V_theta", "I", column};
   PlotSpec p;
   p.xlabel = "I (inertial number)";
   p.ylabel = ylabel;
   p.logx = true;
+  p.logy = logy;
   const auto names = chain_names(runs);
   double Imin = INFINITY, Imax = 0;
   for (std::size_t i = 0; i < names.size(); ++i) {
@@ -360,7 +371,8 @@ Figure collapse(const Runs& runs, const std::string& name, const std::string& co
     line.colour = IM_COL32(20, 20, 20, 230);
     line.dashed = true;
     line.thickness = 2.2f;
-    const double lo = std::log10(Imin), hi = std::log10(Imax);
+    // The SPEC's relations hold in the inertial regime (I >~ 0.02): drawn from I = 0.01.
+    const double lo = std::log10(std::max(Imin, 0.01)), hi = std::log10(std::max(Imax, 0.02));
     for (int k = 0; k <= 60; ++k) {
       const double I = std::pow(10.0, lo + (hi - lo) * k / 60);
       line.x.push_back(I);
@@ -375,8 +387,8 @@ Figure collapse(const Runs& runs, const std::string& name, const std::string& co
 std::vector<Figure> collapses(const Runs& runs, const Labels& L) {
   const InertialLaw law; // the SPEC's values
   std::ostringstream mu, nu;
-  mu << L.mu << " = " << law.mu_min << " + " << law.b << " I (SPEC)";
-  nu << L.nu << " = " << law.nu_max << " - " << law.a << " I (SPEC)";
+  mu << L.mu << " = " << law.mu_min << " + " << law.b << " I (SPEC, I >~ 0.02)";
+  nu << L.nu << " = " << law.nu_max << " - " << law.a << " I (SPEC, I >~ 0.02)";
   return {collapse(runs, "collapse_mu_I", "mu_eff", L.mu + " = sigma_rt / sigma_rr", "Effective friction against I, all geometries and speeds",
                    [law](double I) { return law.mu_min + law.b * I; }, mu.str()),
           collapse(runs, "collapse_nu_I", "nu", L.nu, "Solid fraction against I, all geometries and speeds",
@@ -384,11 +396,13 @@ std::vector<Figure> collapses(const Runs& runs, const Labels& L) {
           collapse(runs, "collapse_Z_I", "Z", "Z (contacts per grain)", "Coordination number against I (the SPEC gives no relation)", nullptr, ""),
           collapse(runs, "collapse_M_I", "M", "M (fraction of sliding contacts)", "Mobilisation against I (the SPEC gives no relation)", nullptr, ""),
           collapse(runs, "collapse_dv_I", "dv_theta_over_gamma_dot", "d" + L.theta + " / (" + L.gamma + " d)",
-                   "Velocity fluctuation over shear rate against I (the SPEC gives no relation)", nullptr, "")};
+                   "Velocity fluctuation over shear rate against I (the SPEC gives no relation)", nullptr, "", true)};
 }
 
 Figure consistency(const Runs& runs, const Labels& L) {
-  Figure f{"consistency", "Consistency of every run: S from the torque against S from the stress profile; " + L.sigma_rr + " / P in the bulk"};
+  Figure f;
+  f.name = "consistency";
+  f.title = "Consistency of every run: S from the torque against S from the stress profile; " + L.sigma_rr + " / P in the bulk";
   f.columns = 2;
   f.width = 1600;
   f.table.names = {"chain", "V_theta", "S_torque", "S_profile", "sigma_rr_bulk_over_P"};

@@ -26,6 +26,22 @@ target_compile_definitions(couette_tests PRIVATE
   COUETTE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 gtest_discover_tests(couette_tests DISCOVERY_TIMEOUT 60)
 
+# Campaign files and `couette campaign` (issue 8).
+add_executable(couette_campaign_tests test_campaign.cpp)
+target_link_libraries(couette_campaign_tests PRIVATE couette_campaign_file GTest::gtest GTest::gtest_main)
+add_dependencies(couette_campaign_tests couette)
+target_compile_definitions(couette_campaign_tests PRIVATE
+  COUETTE_EXE="$<TARGET_FILE:couette>"
+  COUETTE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  COUETTE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+gtest_discover_tests(couette_campaign_tests DISCOVERY_TIMEOUT 60)
+# The same tiny campaign through a one-node Slurm started by scripts/slurm-local.sh (root,
+# slurm-wlm, munge); skipped (exit 77) where that cannot start.
+add_test(NAME campaign_slurm_matches_local
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm_campaign.sh $<TARGET_FILE:couette> ${CMAKE_CURRENT_SOURCE_DIR}/data/campaign_tiny.toml
+                 ${PROJECT_SOURCE_DIR}/scripts/slurm-local.sh ${CMAKE_CURRENT_BINARY_DIR}/slurm_campaign)
+set_tests_properties(campaign_slurm_matches_local PROPERTIES LABELS slurm SKIP_RETURN_CODE 77 TIMEOUT 300 RUN_SERIAL TRUE)
+
 # Writes tests/data/regression_packing.txt (run by hand, once; see the file's header).
 add_executable(couette_gen_regression EXCLUDE_FROM_ALL data/gen_regression.cpp)
 target_link_libraries(couette_gen_regression PRIVATE couette_sim)
