@@ -23,6 +23,7 @@
 #include "app/campaign_file.hpp"
 #include "app/campaign_state.hpp"
 #include "app/couette_commands.hpp"
+#include "sim/checkpoint.hpp"
 #include "sim/protocol.hpp"
 
 namespace fs = std::filesystem;
@@ -94,8 +95,8 @@ int run_one(const Campaign& c, const fs::path& out, const std::string& id) {
   if (!r->prev.empty() && !run_complete(r->prev))
     throw CampaignError(c.source + ": " + id + ": its predecessor " + r->prev.string() + " is not complete");
   fs::create_directories(r->dir);
-  // A restarted run starts over from its predecessor's state: stale outputs must not look
-  // like this run's.
+  // An unfinished run's summary (interrupted, or a blow-up being retried) must not look like
+  // this attempt's.
   fs::remove(r->dir / "summary.json");
   json started{{"host", hostname()}, {"pid", static_cast<long>(::getpid())}, {"mode", std::getenv("SLURM_JOB_ID") ? "slurm" : "local"}};
   if (const char* job = std::getenv("SLURM_JOB_ID")) started["job"] = job;
@@ -110,6 +111,20 @@ int run_one(const Campaign& c, const fs::path& out, const std::string& id) {
   o.until_steady = true;
   o.print_summary = false;
   if (!r->prev.empty()) o.from = (r->prev / "final.ckpt").string();
+  // An interrupted run continues from its periodic checkpoint (`couette run --resume`, bit for
+  // bit); one that cannot be read starts over (deterministic too, only slower).
+  if (fs::exists(r->dir / "checkpoint.ckpt")) {
+    CouetteOptions ro;
+    ro.resume = r->dir.string();
+    ro.print_summary = false;
+    std::fprintf(stderr, "couette: campaign run %s continues from %s\n", id.c_str(), (r->dir / "checkpoint.ckpt").string().c_str());
+    try {
+      return couette_resume(ro);
+    } catch (const CheckpointError& e) {
+      std::fprintf(stderr, "couette: %s; starting the run over\n", e.what());
+      fs::remove(r->dir / "checkpoint.ckpt");
+    }
+  }
   std::fprintf(stderr, "couette: campaign run %s (%s)\n", id.c_str(), o.from.empty() ? "preparing first" : ("from " + o.from).c_str());
   return couette_run(o);
 }
@@ -355,14 +370,22 @@ int run_slurm(const Campaign& c, const CampaignOptions& o, const fs::path& out) 
   int submitted = 0;
   for (const auto& ch : chains) {
     std::string prev_job;
+    bool resubmitted = false; // a run of this chain was submitted anew by this command
     for (const auto& r : ch) {
       const RunStatus st = run_status(r);
       if (st.state == RunState::Done) continue;
-      if (st.state == RunState::Running || st.state == RunState::Submitted) {
-        // Already in Slurm's hands: chain the rest after it.
-        const json sub = read_json_or_null(r.dir / "submitted.json");
-        prev_job = sub.is_object() ? sub.value("job", "") : "";
-        if (!prev_job.empty()) continue;
+      const json sub = read_json_or_null(r.dir / "submitted.json");
+      const std::string old_job = sub.is_object() ? sub.value("job", "") : "";
+      if ((st.state == RunState::Running || st.state == RunState::Submitted) && !old_job.empty()) {
+        if (!resubmitted) {
+          // Already in Slurm's hands: chain the rest after it.
+          prev_job = old_job;
+          continue;
+        }
+        // It waits on a job that failed or was interrupted (its afterok can never hold): it
+        // goes, and comes back after the new submission.
+        int status = 0;
+        if (!o.dry_run) run_command_output("scancel " + old_job + " 2>&1", status);
       }
       fs::create_directories(r.dir);
       const fs::path script = scripts / (c.chains[r.chain].name + "_" + run_folder(r.V) + ".sbatch");
@@ -374,6 +397,7 @@ int run_slurm(const Campaign& c, const CampaignOptions& o, const fs::path& out) 
       const std::string cmd = line.str();
       if (o.dry_run) {
         std::printf("%s\n", cmd.c_str());
+        resubmitted = true;
         prev_job = "$JOB_" + std::to_string(submitted);
         ++submitted;
         continue;
@@ -386,6 +410,7 @@ int run_slurm(const Campaign& c, const CampaignOptions& o, const fs::path& out) 
       write_json(r.dir / "submitted.json", json{{"job", job}, {"script", script.string()}, {"after", prev_job}});
       if (!o.quiet) std::fprintf(stderr, "couette: %s: job %s%s\n", r.id.c_str(), job.c_str(), prev_job.empty() ? "" : (" after " + prev_job).c_str());
       prev_job = job;
+      resubmitted = true;
       ++submitted;
     }
   }

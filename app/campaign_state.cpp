@@ -108,7 +108,8 @@ RunStatus run_status(const CampaignRun& r) {
   const json started = read_json_or_null(r.dir / "started.json");
   const json submitted = read_json_or_null(r.dir / "submitted.json");
   const std::string job = submitted.is_object() ? submitted.value("job", "") : "";
-  if (st.summary.is_object() && st.summary.value("status", "ok") != "ok" && !started.is_object()) {
+  const bool interrupted = st.summary.is_object() && st.summary.value("status", "") == "interrupted";
+  if (st.summary.is_object() && st.summary.value("status", "ok") != "ok" && !interrupted && !started.is_object()) {
     st.state = RunState::Failed;
     st.detail = st.summary.value("status", "");
     return st;
@@ -123,8 +124,9 @@ RunStatus run_status(const CampaignRun& r) {
       st.detail = last_line(r.dir / "log.txt");
       return st;
     }
-    st.state = st.summary.is_object() ? RunState::Failed : RunState::Interrupted;
-    st.detail = st.summary.is_object() ? st.summary.value("status", "") : "stopped before the end; rerun continues it";
+    const bool failed = st.summary.is_object() && !interrupted;
+    st.state = failed ? RunState::Failed : RunState::Interrupted;
+    st.detail = failed ? st.summary.value("status", "") : "stopped before the end; a rerun continues it";
     return st;
   }
   if (!job.empty()) {
