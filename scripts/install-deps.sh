@@ -8,6 +8,10 @@ pkgs=(
   libgtest-dev libbenchmark-dev
   libosmesa6-dev libglfw3-dev libimgui-dev libpng-dev python3-glad
   ffmpeg xvfb xauth
+  # The campaign's Slurm test (scripts/slurm-local.sh): a one-node cluster on localhost. About
+  # 80 s to install on a loaded 2-core machine; the packages start nothing in a container
+  # (no init), and the test starts and stops its own daemons under a temporary folder.
+  slurm-wlm munge
 )
 missing=()
 for p in "${pkgs[@]}"; do
