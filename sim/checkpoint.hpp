@@ -19,8 +19,11 @@ struct CheckpointError : std::runtime_error {
 };
 
 // 2: WorldConfig's clip_normal and gravity; no max-overlap pair index.
-// 3: the protocol state (`state`, sim/run_state.hpp) after the metadata, for --resume.
-inline constexpr std::uint32_t kCheckpointVersion = 3;
+// 3: (branch reliability) the protocol state; (branch main) the wall control's inputs (WallDrive),
+//    no cutoff pad: two different files under one number.
+// 4: both: the protocol state (`state`, sim/run_state.hpp) after the metadata, for --resume,
+//    and the wall control's inputs apart from the measured Walls; no cutoff pad.
+inline constexpr std::uint32_t kCheckpointVersion = 4;
 
 struct Checkpoint {
   Scene scene;          // the scene the state was made with (source: the checkpoint path)
