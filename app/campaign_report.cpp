@@ -23,17 +23,21 @@ namespace couette::app {
 
 namespace {
 
-// The summary figures of every run, in runs.csv's order; the last two are measured times, not
-// results (they differ between two identical campaigns).
+// The summary figures of every run, in runs.csv's order; the last three are measured times,
+// not results (they differ between two identical campaigns). "preparation.wall_seconds": a
+// key inside an object of summary.json (only the first run of a chain prepares).
 const std::vector<std::string>& run_columns() {
   static const std::vector<std::string> c = {
       "S", "S_profile", "S_profile_over_S", "sigma_rr_bulk_mean", "sigma_rr_bulk_spread", "sigma_rt_r2_spread", "lambda_loc",
       "lambda_in", "V_plus", "S_predicted", "mu_min", "b", "nu_max", "a", "R_o_mean", "samples", "steps", "n_grains",
-      "wall_seconds", "particle_steps_per_second"};
+      "preparation.wall_seconds", "wall_seconds", "particle_steps_per_second"};
   return c;
 }
 
 std::string field(const json& j, const std::string& key) {
+  const auto dot = key.find('.');
+  if (dot != std::string::npos)
+    return j.is_object() && j.contains(key.substr(0, dot)) ? field(j[key.substr(0, dot)], key.substr(dot + 1)) : "";
   if (!j.is_object() || !j.contains(key) || !j[key].is_number()) return "";
   char b[40];
   std::snprintf(b, sizeof b, "%.10g", j[key].get<double>());

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The tiny two-chain campaign through a real one-node Slurm (scripts/slurm-local.sh) and on
-# this machine: the runs.csv figures (all but wall time and particle-steps/s) must be equal.
+# this machine: the runs.csv figures (all but the wall times and particle-steps/s) must be equal.
 # Exit 77 (ctest: skipped) when the cluster cannot start here.
 #   slurm_campaign.sh COUETTE CAMPAIGN SLURM_LOCAL_SH WORKDIR
 set -uo pipefail
@@ -29,7 +29,7 @@ echo "$st"
 echo "$st" | grep -q "4 done" || fail "jobs did not finish in time: $st"
 grep -q "slurm" "$work/slurm/a/V_0.5/started.json" || fail "the run was not started by a Slurm job"
 "$exe" campaign "$campaign" --out "$work/slurm" --report --quiet || fail "report"
-results() { awk -F, 'BEGIN{OFS=","} {NF-=2; print}' "$1"; }
+results() { awk -F, 'BEGIN{OFS=","} {NF-=3; print}' "$1"; }
 if ! diff <(results "$work/slurm/report/runs.csv") <(results "$work/local/report/runs.csv"); then
   fail "Slurm and local runs.csv differ"
 fi

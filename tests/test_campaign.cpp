@@ -169,13 +169,13 @@ std::string read(const fs::path& p) {
   return ss.str();
 }
 
-// runs.csv without its last two columns (wall time and particle-steps/s: measurements of the
-// machine, not results).
+// runs.csv without its last three columns (preparation and run wall times, particle-steps/s:
+// measurements of the machine, not results).
 std::string results_of(const fs::path& runs_csv) {
   std::istringstream in(read(runs_csv));
   std::string line, out;
   while (std::getline(in, line)) {
-    for (int k = 0; k < 2; ++k) line = line.substr(0, line.rfind(','));
+    for (int k = 0; k < 3; ++k) line = line.substr(0, line.rfind(','));
     out += line + "\n";
   }
   return out;
