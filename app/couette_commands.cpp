@@ -156,18 +156,6 @@ struct Driver {
   }
 };
 
-void check_compatible(const Scene& scene, const Checkpoint& ck, const std::string& path) {
-  // The geometry and the time step live in the checkpoint's state; a scene asking for others
-  // cannot be honoured by continuing from it.
-  for (const char* k : {"cell.n", "cell.Ri", "cell.sector", "run.dt_over_tc", "run.integrator", "grains.d_min", "grains.d_max",
-                        "material.kappa", "material.e", "material.kt_over_kn", "run.skin", "run.max_overlap", "run.sort_every"}) {
-    if (scene.values.at(k) != ck.scene.values.at(k)) {
-      std::ostringstream os;
-      os << scene.source << ": " << k << " differs from the checkpoint " << path << "'s value; a run from a checkpoint keeps its geometry, material stiffness, time step and neighbour settings";
-      throw SceneError(os.str());
-    }
-  }
-}
 
 // Preparation with progress; returns its report. Throws what the world throws.
 PrepareReport prepare_world(World& w, const Scene& scene, Progress& pr, const fs::path& out, const std::string& label) {
@@ -207,6 +195,42 @@ struct ShearOutcome {
   json summary;
 };
 
+// The energy ledger of a shear run (run.energy_ledger): restarted at its start, a row of
+// DIR/energy.csv after every chunk of steps, the totals in summary.json.
+class EnergySeries {
+public:
+  EnergySeries(World& w, bool on, double V) : w_(w), on_(on), V_(V), t0_(w.time()) {
+    if (on_) w_.set_energy_ledger(true);
+  }
+  void row() {
+    if (!on_) return;
+    const EnergyLedger& l = w_.ledger();
+    char b[256];
+    std::snprintf(b, sizeof b, "%.8g,%.6g,%.10g,%.10g,%.10g,%.10g,%.10g,%.6g\n", w_.time() - t0_, std::fabs(V_) * (w_.time() - t0_),
+                  l.work_in(), l.dissipated_normal, l.dissipated_friction, l.stored_change(), l.residual(),
+                  l.work_in() != 0 ? l.residual() / l.work_in() : 0.0);
+    csv_ += b;
+  }
+  void finish(const fs::path& out, json& j) {
+    if (!on_) return;
+    row();
+    write_text_atomic((out / "energy.csv").string(),
+                      "time,wall_travel,work_in,dissipated_normal,dissipated_friction,stored_change,residual,residual_over_work_in\n" + csv_);
+    const EnergyLedger& l = w_.ledger();
+    j["energy_ledger"] = {{"work_in", l.work_in()}, {"work_inner_wall", l.work_inner}, {"work_outer_wall", l.work_outer},
+                          {"pressure_work", l.pressure_work}, {"dissipated_normal", l.dissipated_normal},
+                          {"dissipated_friction", l.dissipated_friction}, {"stored_change", l.stored_change()},
+                          {"residual", l.residual()}, {"residual_over_work_in", l.work_in() != 0 ? l.residual() / l.work_in() : 0.0},
+                          {"series", (out / "energy.csv").string()}};
+  }
+
+private:
+  World& w_;
+  bool on_;
+  double V_, t0_;
+  std::string csv_;
+};
+
 // One shear run at the scene's V_theta from the world's state, writing everything into `out`.
 ShearOutcome shear(World& w, const Scene& scene, const CouetteOptions& o, const fs::path& out, Progress& pr,
                    const std::string& label, const json& pre) {
@@ -232,9 +256,11 @@ ShearOutcome shear(World& w, const Scene& scene, const CouetteOptions& o, const 
     };
   }
   ShearOutcome res;
+  EnergySeries energy(w, scene.flag("run.energy_ledger"), run.params().V_theta);
   auto finish = [&](const std::string& status) {
     json j = base_summary(scene, w, since(t0), w.step_count() - s0);
     j.update(pre);
+    energy.finish(out, j);
     if (run.profiles().samples() > 0) {
       j.update(write_shear_outputs(out.string(), run, w));
       const auto r = run.result();
@@ -254,6 +280,7 @@ ShearOutcome shear(World& w, const Scene& scene, const CouetteOptions& o, const 
   try {
     d.drive(run, [&](double el, double rate, double f) {
       pr.update(label, run.phase(), f, run.wall_travel(), rate, f > 0 ? el * (1 - f) / f : NAN, run.S_mean(), "S");
+      energy.row();
     });
     pr.done();
   } catch (const BlowUp& b) {
@@ -276,10 +303,7 @@ ShearOutcome shear(World& w, const Scene& scene, const CouetteOptions& o, const 
 // The world a run or sweep starts from: a checkpoint, or a fresh preparation (saved in out).
 World start_world(const CouetteOptions& o, const Scene& scene, const fs::path& out, Progress& pr, json& pre) {
   if (!o.from.empty()) {
-    Checkpoint ck;
-    World w = CheckpointIO::load(o.from, &ck);
-    check_compatible(scene, ck, o.from);
-    if (!w.walls().present) throw SceneError(o.from + ": checkpoint holds no annular cell");
+    World w = continue_from_checkpoint(scene, o.from);
     pre["from"] = o.from;
     return w;
   }
@@ -320,6 +344,29 @@ std::string fmt_V(double v) {
 }
 
 } // namespace
+
+static void check_compatible(const Scene& scene, const Checkpoint& ck, const std::string& path) {
+  // The geometry and the material live in the checkpoint's state; a scene asking for others
+  // cannot be honoured by continuing from it. The integrator, the time step and the skin can:
+  // continue_from_checkpoint switches them (CheckpointIO::change_stepping).
+  for (const char* k : {"cell.n", "cell.Ri", "cell.sector", "grains.d_min", "grains.d_max", "material.kappa", "material.e",
+                        "material.kt_over_kn", "run.max_overlap", "run.sort_every"}) {
+    if (scene.values.at(k) != ck.scene.values.at(k)) {
+      std::ostringstream os;
+      os << scene.source << ": " << k << " differs from the checkpoint " << path << "'s value; a run from a checkpoint keeps its geometry, material stiffness and neighbour settings";
+      throw SceneError(os.str());
+    }
+  }
+}
+
+World continue_from_checkpoint(const Scene& scene, const std::string& path) {
+  Checkpoint ck;
+  World w = CheckpointIO::load(path, &ck);
+  check_compatible(scene, ck, path);
+  if (!w.walls().present) throw SceneError(path + ": checkpoint holds no annular cell");
+  CheckpointIO::change_stepping(w, scene.integrator(), scene.num("run.dt_over_tc"), scene.num("run.skin"));
+  return w;
+}
 
 void write_json(const fs::path& path, const json& j) { write_text_atomic(path.string(), j.dump(2) + "\n"); }
 

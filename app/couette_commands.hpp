@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "sim/scene.hpp"
+#include "sim/world.hpp"
 #include "sim/snapshot.hpp"
 
 namespace couette::app {
@@ -44,6 +45,11 @@ Scene load_couette_scene(const CouetteOptions& o); // the same, and it must be a
 // summary.json and friends: written atomically (temporary file, then rename), so that a reader
 // never sees half a file.
 void write_json(const std::filesystem::path& path, const nlohmann::json& j);
+
+// A couette state from a checkpoint for this scene: the geometry, material and neighbour
+// settings must be the checkpoint's (SceneError naming the key otherwise); the integrator, dt
+// and skin are switched to the scene's.
+World continue_from_checkpoint(const Scene& scene, const std::string& path);
 
 int couette_prepare(const CouetteOptions& o);
 int couette_run(const CouetteOptions& o);

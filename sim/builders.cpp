@@ -15,6 +15,7 @@ WorldConfig world_config(const Scene& s) {
   c.skin = s.num("run.skin");
   c.max_overlap = s.num("run.max_overlap");
   c.sort_every = static_cast<int>(s.integer("run.sort_every"));
+  c.energy_ledger = s.flag("run.energy_ledger");
   return c;
 }
 
@@ -242,8 +243,12 @@ CollisionResult run_collision(World& w, std::uint64_t max_steps) {
     vn = dvx * nx + dvy * ny;
     vt = -dvx * ny + dvy * nx + g.w[0] * g.r[0] + g.w[1] * g.r[1];
   };
+  // Incoming velocities on the line of centres of the last state before the contact: an oblique
+  // grain starts set back along its velocity, off the contact normal by gap tan(angle), and the
+  // initial line of centres would misproject the approach speed (6 % at 80 degrees).
   double vn0, vt0;
   relative(vn0, vt0);
+  double vn_prev = vn0, vt_prev = vt0;
   if (max_steps == 0) max_steps = static_cast<std::uint64_t>(200.0 * w.smallest_contact_time() / w.dt()) + 1000;
   bool touched = false;
   double t_first = 0, t_last = 0;
@@ -253,7 +258,11 @@ CollisionResult run_collision(World& w, std::uint64_t max_steps) {
     const auto& pairs = w.pairs();
     const bool touching = !pairs.empty() && pairs[0].touching;
     if (touching) {
-      if (!touched) t_first = w.time() - w.dt();
+      if (!touched) {
+        t_first = w.time() - w.dt();
+        vn0 = vn_prev;
+        vt0 = vt_prev;
+      }
       touched = true;
       t_last = w.time();
       const auto& p = pairs[0];
@@ -261,6 +270,8 @@ CollisionResult run_collision(World& w, std::uint64_t max_steps) {
     } else if (touched) {
       res.separated = true;
       break;
+    } else {
+      relative(vn_prev, vt_prev);
     }
   }
   double vn1, vt1;

@@ -340,4 +340,26 @@ World CheckpointIO::load(const std::string& path, Checkpoint* info) {
   return deserialize(os.str(), path, info);
 }
 
+void CheckpointIO::change_stepping(World& w, Integrator integrator, double dt_over_tc, double skin) {
+  const bool same_dt = w.cfg_.dt == 0 && w.cfg_.dt_over_tc == dt_over_tc;
+  if (integrator == w.cfg_.integrator && same_dt && skin == w.cfg_.skin) return;
+  if (integrator != w.cfg_.integrator) {
+    // Gear's third derivatives have no meaning for Verlet, and Verlet has none to give Gear.
+    std::fill(w.g_.bx.begin(), w.g_.bx.end(), 0.0);
+    std::fill(w.g_.by.begin(), w.g_.by.end(), 0.0);
+    std::fill(w.g_.wb.begin(), w.g_.wb.end(), 0.0);
+    w.cfg_.integrator = integrator;
+    w.forces_valid_ = false; // accelerations from the forces of the current state
+  }
+  if (!same_dt) {
+    w.cfg_.dt = 0;
+    w.cfg_.dt_over_tc = dt_over_tc;
+    w.dt_ = dt_over_tc * w.tc_min_;
+  }
+  if (skin != w.cfg_.skin) {
+    w.cfg_.skin = skin;
+    w.need_rebuild_ = true;
+  }
+}
+
 } // namespace couette

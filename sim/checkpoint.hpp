@@ -33,6 +33,12 @@ struct CheckpointIO {
   // In-memory forms (tests, and the GUI's undo-free "save state now").
   static std::string serialize(const World& w, const Checkpoint& info);
   static World deserialize(const std::string& bytes, const std::string& name, Checkpoint* info = nullptr);
+  // Continues a state with another integrator, time step or skin. A Gear state becomes a Verlet
+  // one by dropping its third derivatives; a Verlet state starts Gear's at zero, and both take
+  // the accelerations of the current forces before the next step. A new dt changes no stored
+  // quantity (derivatives are stored unscaled), a new skin only the next neighbour list (a
+  // rebuild keeps the contact histories). Nothing changes when all three are the state's own.
+  static void change_stepping(World& w, Integrator integrator, double dt_over_tc, double skin);
 };
 
 inline void save_checkpoint(const World& w, const Checkpoint& info, const std::string& path) {

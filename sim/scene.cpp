@@ -60,6 +60,7 @@ const std::vector<SceneKey>& scene_schema() {
       {"run.time", 0.0, "simulated time to run (used when run.steps is 0)"},
       {"run.skin", 0.1, "Verlet skin of the neighbour list, in mean diameters (> 0)"},
       {"run.max_overlap", 0.1, "blow-up threshold: largest overlap over mean diameter, in (0, 1]"},
+      {"run.energy_ledger", false, "account wall work, contact dissipation and stored energy every step; residual in summary.json and energy.csv (costs nothing when false)"},
       {"run.sort_every", 50LL, "renumber grains along the cells every this many neighbour rebuilds (0: never)"},
       {"output.dir", S("out"), "output folder (overridden by --out)"},
       {"output.checkpoint_every", 0LL, "write a checkpoint every this many steps (0: only at the end and at a blow-up)"},

@@ -149,6 +149,7 @@ World::World(Grains grains, Domain domain, WorldConfig config, Walls walls)
   // before the first step.
   rebuild();
   compute_forces(false);
+  if (cfg_.energy_ledger) set_energy_ledger(true);
 }
 
 void World::set_friction(double mu) {
@@ -200,7 +201,7 @@ double World::elastic_energy() const {
 
 // The one pair loop. Friction is a template switch so that a frictionless scene (preparation)
 // pays nothing for tangential history, lever arms or torques.
-template <bool Friction> void World::pair_forces(double dt_history) {
+template <bool Friction, bool Ledger> void World::pair_forces(double dt_history) {
   double* __restrict fx = g_.fx.data();
   double* __restrict fy = g_.fy.data();
   double* __restrict tq = g_.tq.data();
@@ -218,6 +219,7 @@ template <bool Friction> void World::pair_forces(double dt_history) {
   const bool advance = dt_history > 0;
   const double fn_floor = cfg_.clip_normal ? 0.0 : -std::numeric_limits<double>::infinity();
   double hmax = 0;
+  double ledger_normal = 0, ledger_friction = 0; // dissipated this step (Ledger only)
   Pair* pairs = pairs_.data();
   const std::size_t np = pairs_.size();
   for (std::size_t k = 0; k < np; ++k) {
@@ -255,6 +257,7 @@ template <bool Friction> void World::pair_forces(double dt_history) {
     double Fx = -fn * nx, Fy = -fn * ny;
     p.touching = true;
     p.fn = fn;
+    if constexpr (Ledger) ledger_normal += (fn - kn * h) * hdot * dt;
     if constexpr (Friction) {
       const double bi = r[i] - 0.5 * h, bj = r[j] - 0.5 * h;
       // Velocity of i's contact point relative to j's, along t = n rotated by +90 degrees.
@@ -262,6 +265,8 @@ template <bool Friction> void World::pair_forces(double dt_history) {
       bool sliding;
       double ut = p.ut;
       const double ft = law_.tangential(ut, vt, dt, fn, sliding);
+      if constexpr (Ledger)
+        if (sliding) ledger_friction += -ft * vt * dt - 0.5 * law_.kt * (ut * ut - p.ut * p.ut);
       if (advance) p.ut = ut;
       p.sliding = sliding;
       p.ft = ft;
@@ -278,6 +283,10 @@ template <bool Friction> void World::pair_forces(double dt_history) {
     fy[j] += Gy;
   }
   max_overlap_step_ = hmax;
+  if constexpr (Ledger) {
+    ledger_.dissipated_normal += ledger_normal;
+    ledger_.dissipated_friction += ledger_friction;
+  }
 }
 
 void World::compute_forces(bool advance_history) {
@@ -286,8 +295,10 @@ void World::compute_forces(bool advance_history) {
   std::fill(g_.fx.begin(), g_.fx.end(), 0.0);
   std::fill(g_.fy.begin(), g_.fy.end(), 0.0);
   std::fill(g_.tq.begin(), g_.tq.end(), 0.0);
-  if (law_.mu > 0) pair_forces<true>(dth);
-  else pair_forces<false>(dth);
+  // The ledger books only a step's own evaluation (dth > 0), never a measurement.
+  const bool ledger = cfg_.energy_ledger && advance_history;
+  if (law_.mu > 0) ledger ? pair_forces<true, true>(dth) : pair_forces<true, false>(dth);
+  else ledger ? pair_forces<false, true>(dth) : pair_forces<false, false>(dth);
   if (cfg_.gravity_x != 0 || cfg_.gravity_y != 0)
     for (std::size_t i = 0; i < g_.n_free; ++i) {
       g_.fx[i] += g_.m[i] * cfg_.gravity_x;
@@ -350,11 +361,12 @@ void World::predict() {
   // OpenMP runtime) allows the reordering of the max and sum reductions only, which changes no
   // state: the max is exact in any order, and the sum in correct() is only a health check.
   double disp2 = 0;
+  double health = 0; // sum of the displacements: a NaN entering here is caught on its own grain
   if (cfg_.integrator == Integrator::Gear) {
     const double* __restrict bx = g_.bx.data();
     const double* __restrict by = g_.by.data();
     const double* __restrict wb = g_.wb.data();
-#pragma omp simd reduction(max : disp2)
+#pragma omp simd reduction(max : disp2) reduction(+ : health)
     for (std::size_t i = 0; i < n; ++i) {
       x[i] += vx[i] * dt + ax[i] * dt2 + bx[i] * dt3;
       y[i] += vy[i] * dt + ay[i] * dt2 + by[i] * dt3;
@@ -368,11 +380,12 @@ void World::predict() {
       const double ddx = x[i] - x0[i], ddy = y[i] - y0[i];
       const double d2 = ddx * ddx + ddy * ddy;
       disp2 = d2 > disp2 ? d2 : disp2;
+      health += d2;
     }
   } else {
     // Velocity Verlet, first half kick and drift; the dashpot then sees the half-step velocity.
     const double h = dt / 2;
-#pragma omp simd reduction(max : disp2)
+#pragma omp simd reduction(max : disp2) reduction(+ : health)
     for (std::size_t i = 0; i < n; ++i) {
       vx[i] += ax[i] * h;
       vy[i] += ay[i] * h;
@@ -383,8 +396,11 @@ void World::predict() {
       const double ddx = x[i] - x0[i], ddy = y[i] - y0[i];
       const double d2 = ddx * ddx + ddy * ddy;
       disp2 = d2 > disp2 ? d2 : disp2;
+      health += d2;
     }
   }
+  // Before the forces spread it to the neighbours, a non-finite state is still one grain's.
+  if (!std::isfinite(health)) report_non_finite();
   const double half_skin = 0.5 * cfg_.skin * d_mean_;
   if (disp2 > half_skin * half_skin) need_rebuild_ = true;
 }
@@ -558,9 +574,30 @@ void World::step() {
   if (walls_.present) move_walls();
   compute_forces(true);
   check_overlap();
+  if (cfg_.energy_ledger) ledger_after_forces();
   correct();
   time_ += dt_;
   ++step_;
+  if (cfg_.energy_ledger) ledger_.stored = kinetic_energy() + elastic_energy();
+}
+
+// The walls' work over this step, at the forces the step evaluated (the pair loop booked the
+// dissipation at the same state).
+void World::ledger_after_forces() {
+  if (walls_.present) {
+    ledger_.work_inner += -walls_.inner_torque * walls_.Omega * dt_;
+    ledger_.work_outer += -walls_.outer_radial_force * walls_.Ro_rate * dt_;
+    ledger_.pressure_work += -walls_.P * dom_.theta * walls_.Ro * walls_.Ro_rate * dt_;
+  }
+  if (cfg_.gravity_x != 0 || cfg_.gravity_y != 0)
+    for (std::size_t i = 0; i < g_.n_free; ++i)
+      ledger_.work_body += g_.m[i] * (cfg_.gravity_x * g_.vx[i] + cfg_.gravity_y * g_.vy[i]) * dt_;
+}
+
+void World::set_energy_ledger(bool on) {
+  cfg_.energy_ledger = on;
+  ledger_ = EnergyLedger{};
+  ledger_.stored0 = ledger_.stored = kinetic_energy() + elastic_energy();
 }
 
 } // namespace couette

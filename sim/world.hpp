@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "sim/contact_law.hpp"
+#include "sim/energy_ledger.hpp"
 #include "sim/snapshot.hpp"
 
 namespace couette {
@@ -101,6 +102,8 @@ struct WorldConfig {
   // Uniform body acceleration on free grains (0: none, and no work). Used to hold a contact
   // loaded for as long as a test needs (a grain resting on a wall grain).
   double gravity_x = 0, gravity_y = 0;
+  // Energy ledger (sim/energy_ledger.hpp); off: the pair loop compiles it away.
+  bool energy_ledger = false;
 };
 
 // Rigid walls made of glued grains: inner ring rotating at Omega, outer ring of radius Ro
@@ -174,6 +177,11 @@ public:
   // Elastic energy stored in the contacts: sum of kn h^2 / 2 + kt ut^2 / 2.
   double elastic_energy() const;
 
+  // The energy ledger, accumulated by step() while WorldConfig::energy_ledger is on.
+  const EnergyLedger& ledger() const { return ledger_; }
+  // Switches the ledger on or off; on: restarts it from the current state.
+  void set_energy_ledger(bool on);
+
   // Largest stable dt_over_tc for an integrator and material (scene validation uses it): the
   // damped normal mode and, with friction, the undamped tangential mode of the stiffest pair.
   static double max_dt_over_tc(Integrator, const Material&);
@@ -181,7 +189,8 @@ public:
 private:
   friend struct CheckpointIO; // saves and restores the private neighbour state bit for bit
 
-  template <bool Friction> void pair_forces(double dt_history);
+  template <bool Friction, bool Ledger> void pair_forces(double dt_history);
+  void ledger_after_forces();
   void predict();
   void correct();
   void move_walls();
@@ -221,6 +230,7 @@ private:
   std::uint64_t step_ = 0, rebuilds_ = 0;
   bool need_rebuild_ = true;
   bool forces_valid_ = false; // accelerations of the current state are known
+  EnergyLedger ledger_;
 };
 
 } // namespace couette

@@ -132,3 +132,47 @@ TEST(Checkpoint, RejectsTruncatedCorruptForeignAndOtherVersions) {
   fs::remove(path);
   EXPECT_THROW(CheckpointIO::load(temp_path("does_not_exist.ckpt")), CheckpointError);
 }
+
+// A checkpoint continues with another integrator or time step (couette converge, run --from):
+// Gear -> Verlet drops the third derivatives, Verlet -> Gear starts them at zero, a new dt
+// changes only the step. Checked against a world built with the target settings from the same
+// positions and velocities: after the switch the continuation is that world's dynamics, not the
+// old one's, and stays bounded (kinetic energy within a factor 2 of the unswitched run over a
+// short window: a wrong dt or stale derivatives would blow up or freeze the flow).
+TEST(Checkpoint, ContinuesWithAnotherIntegratorOrTimeStep) {
+  const World gear = lively_world(Integrator::Gear);
+  const Checkpoint info{default_scene(), "{}"};
+  const std::string bytes = CheckpointIO::serialize(gear, info);
+  {
+    World same = CheckpointIO::deserialize(bytes, "same");
+    CheckpointIO::change_stepping(same, Integrator::Gear, gear.config().dt_over_tc, gear.config().skin);
+    EXPECT_EQ(CheckpointIO::serialize(same, info), bytes) << "no change asked: nothing changes";
+  }
+  World v = CheckpointIO::deserialize(bytes, "to_verlet");
+  CheckpointIO::change_stepping(v, Integrator::Verlet, 0.01, gear.config().skin);
+  EXPECT_EQ(v.config().integrator, Integrator::Verlet);
+  EXPECT_DOUBLE_EQ(v.dt(), 0.01 * v.smallest_contact_time());
+  for (std::size_t i = 0; i < v.grains().n_free; ++i) ASSERT_EQ(v.grains().bx[i], 0.0);
+  // Back to Gear at a doubled dt, from the Verlet state.
+  World g2 = CheckpointIO::deserialize(CheckpointIO::serialize(v, info), "to_gear");
+  CheckpointIO::change_stepping(g2, Integrator::Gear, 0.04, 0.2);
+  EXPECT_DOUBLE_EQ(g2.dt(), 0.04 * g2.smallest_contact_time());
+  EXPECT_EQ(g2.config().skin, 0.2);
+  World ref = CheckpointIO::deserialize(bytes, "ref");
+  const double t_end = gear.time() + 400 * gear.dt();
+  while (ref.time() < t_end) ref.step();
+  while (v.time() < t_end) v.step();
+  while (g2.time() < t_end) g2.step();
+  EXPECT_NEAR(v.time(), t_end, v.dt());
+  const double ke = ref.kinetic_energy();
+  ASSERT_GT(ke, 0);
+  for (const World* w : {&v, &g2}) {
+    EXPECT_GT(w->kinetic_energy(), 0.5 * ke);
+    EXPECT_LT(w->kinetic_energy(), 2.0 * ke);
+    EXPECT_LT(w->max_overlap_seen(), 0.05);
+  }
+  // The Gear continuation has derivatives again (its corrector rebuilt them from zero).
+  double b = 0;
+  for (std::size_t i = 0; i < g2.grains().n_free; ++i) b += std::fabs(g2.grains().bx[i]);
+  EXPECT_GT(b, 0);
+}
