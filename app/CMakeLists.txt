@@ -14,7 +14,7 @@ target_link_libraries(couette_imgui_glfw PUBLIC couette_imgui_gl3 PkgConfig::GLF
 add_library(couette_app STATIC gui.cpp headless.cpp)
 target_link_libraries(couette_app PUBLIC couette_simthread couette_render couette_imgui_glfw)
 
-add_executable(couette main.cpp couette_commands.cpp)
+add_executable(couette main.cpp couette_commands.cpp converge_command.cpp)
 target_link_libraries(couette PRIVATE couette_app couette_sim CLI11::CLI11)
 # The default command finds assets/scenes/couette_R25.toml here when not run from a checkout.
 target_compile_definitions(couette PRIVATE COUETTE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

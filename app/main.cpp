@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "app/converge_command.hpp"
 #include "app/couette_commands.hpp"
 #include "app/gui.hpp"
 #include "app/headless.hpp"
@@ -340,6 +341,16 @@ int main(int argc, char** argv) {
   sweep->add_option("--from", so.from, "start from this checkpoint (default: prepare first)");
   sweep->add_flag("--quiet", so.quiet, "print nothing but errors");
 
+  couette::app::ConvergeOptions cvo;
+  auto* conv = app.add_subcommand("converge", "speed against error: every combination of the --vary lists from one start; DIR/converge.{csv,json,png}");
+  conv->add_option("scene", cvo.scene_path, "collision or couette scene file (TOML)")->required();
+  conv->add_option("--from", cvo.from, "couette: the checkpoint every variant starts from");
+  conv->add_option("--vary", cvo.vary, "section.key=a,b,c (repeatable; the cross product runs), e.g. run.dt_over_tc=0.01,0.02,0.04")->required();
+  conv->add_option("--set", cvo.sets, "override a scene key for every variant: section.key=value (repeatable)");
+  conv->add_option("--out", cvo.out, "output folder (default: the scene's output.dir/converge)");
+  conv->add_option("--batches", cvo.batches, "couette: batches of the measurement for the scatter (default 4)");
+  conv->add_flag("--quiet", cvo.quiet, "print nothing but errors");
+
   std::string cmp_a, cmp_b;
   auto* cmp = app.add_subcommand("compare-sectors", "couette: Appendix A error indicator epsilon between runs at Theta and 2 Theta");
   cmp->add_option("A", cmp_a, "run folder (summary.json, profiles.csv)")->required();
@@ -365,6 +376,7 @@ int main(int argc, char** argv) {
       return couette::app::couette_sweep(so);
     }
     if (*cmp) return couette::app::couette_compare_sectors(cmp_a, cmp_b);
+    if (*conv) return couette::app::couette_converge(cvo);
     if (*gui) {
       if (go.scene_path.empty()) go.scene_path = find_default_scene().string();
       try {

@@ -187,6 +187,19 @@ void draw_plot(ImDrawList* dl, ImVec2 p0, ImVec2 size, const PlotSpec& spec, con
 
   // Series, clipped to the plot box.
   dl->PushClipRect(a, b, true);
+  if (ok_y(spec.band_top)) dl->AddRectFilled(ImVec2(a.x, Y(spec.band_top)), b, spec.band_colour);
+  for (const ErrorBars& s : spec.error_bars) {
+    const std::size_t n = std::min({s.x.size(), s.y.size(), s.err.size()});
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!ok_x(s.x[i]) || !ok_y(s.y[i]) || !finite(s.err[i])) continue;
+      const double lo = s.y[i] - s.err[i], hi = s.y[i] + s.err[i];
+      // On a log axis an error bar reaching zero runs off the bottom of the plot.
+      const float ylo = ok_y(lo) ? Y(lo) : b.y, yhi = Y(hi), px = X(s.x[i]), cap = 0.25f * fs;
+      dl->AddLine(ImVec2(px, ylo), ImVec2(px, yhi), s.colour, 1.2f);
+      dl->AddLine(ImVec2(px - cap, yhi), ImVec2(px + cap, yhi), s.colour, 1.2f);
+      if (ok_y(lo)) dl->AddLine(ImVec2(px - cap, ylo), ImVec2(px + cap, ylo), s.colour, 1.2f);
+    }
+  }
   std::vector<ImVec2> pts;
   for (const Series& s : spec.series) {
     pts.clear();

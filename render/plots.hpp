@@ -38,13 +38,24 @@ struct Series {
   std::string label;    // shown in the plot's key when not empty
 };
 
+// Vertical error bars y +/- err at the points (x, y).
+struct ErrorBars {
+  std::vector<double> x, y, err;
+  ImU32 colour = IM_COL32(0, 0, 0, 255);
+};
+
 struct PlotSpec {
   std::string title, xlabel, ylabel;
   bool logx = false, logy = false;
   // Axis limits; NaN: from the data (with a little margin).
   double xmin = std::numeric_limits<double>::quiet_NaN(), xmax = xmin, ymin = xmin, ymax = xmin;
   std::vector<Series> series;
+  std::vector<ErrorBars> error_bars;
   std::string empty_note = "no data yet";
+  // Optional shaded band from the bottom of the plot up to band_top (e.g. a noise level below
+  // which differences are not resolved); NaN: none.
+  double band_top = std::numeric_limits<double>::quiet_NaN();
+  ImU32 band_colour = IM_COL32(120, 160, 220, 60);
 };
 
 // One plot with axes, ticks, labels and a key, in the rectangle [p0, p0 + size].
