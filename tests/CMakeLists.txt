@@ -16,6 +16,8 @@ add_executable(couette_tests
   test_annulus.cpp
   test_profiles.cpp
   test_checkpoint.cpp
+  # speed against error (issue 11)
+  test_converge.cpp
 )
 target_link_libraries(couette_tests PRIVATE couette_sim GTest::gtest GTest::gtest_main)
 # The CLI tests run the built `couette`; the regression test reads its stored reference.
@@ -25,6 +27,15 @@ target_compile_definitions(couette_tests PRIVATE
   COUETTE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   COUETTE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 gtest_discover_tests(couette_tests DISCOVERY_TIMEOUT 60)
+
+# Numerical stability on hard cases (issue 11): `ctest -L hard`, under two minutes in all.
+add_executable(couette_hard_tests test_hard_cases.cpp)
+target_link_libraries(couette_hard_tests PRIVATE couette_sim GTest::gtest GTest::gtest_main)
+add_dependencies(couette_hard_tests couette)
+target_compile_definitions(couette_hard_tests PRIVATE
+  COUETTE_EXE="$<TARGET_FILE:couette>"
+  COUETTE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(couette_hard_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS hard)
 
 # Writes tests/data/regression_packing.txt (run by hand, once; see the file's header).
 add_executable(couette_gen_regression EXCLUDE_FROM_ALL data/gen_regression.cpp)
