@@ -64,6 +64,13 @@ struct Variant {
     return s.empty() ? "(scene as given)" : s;
   }
   double cost_per_time() const { return sim_time > 0 ? wall_s / sim_time : kNaN; }
+  // The cost the front is drawn and chosen against: steps per unit of wall travel (couette) or of
+  // simulated time (collision). Deterministic, unlike wall seconds on a shared machine (those
+  // are in the CSV and JSON); Gear's step costs a little more than Verlet's, so it favours Gear.
+  double step_cost(bool couette) const {
+    const double per = couette ? travel : sim_time;
+    return per > 0 ? steps / per : kNaN;
+  }
   double cost_per_travel() const { return travel > 0 ? wall_s / travel : kNaN; }
   double particle_steps_per_s() const { return wall_s > 0 ? n_free * steps / wall_s : kNaN; }
   double worst_ratio() const {
@@ -413,7 +420,8 @@ json to_json(const Variant& v) {
   auto n = [](double x) { return std::isfinite(x) ? json(x) : json(nullptr); };
   j["cost"] = {{"steps", v.steps}, {"sim_time", n(v.sim_time)}, {"wall_seconds", n(v.wall_s)},
                {"wall_seconds_per_unit_time", n(v.cost_per_time())}, {"wall_seconds_per_unit_travel", n(v.cost_per_travel())},
-               {"particle_steps_per_second", n(v.particle_steps_per_s())}, {"neighbour_rebuilds", v.rebuilds}};
+               {"particle_steps_per_second", n(v.particle_steps_per_s())}, {"neighbour_rebuilds", v.rebuilds},
+               {"steps_per_unit_travel", n(v.travel > 0 ? v.steps / v.travel : kNaN)}};
   for (const auto& [k, m] : v.obs) j["observables"][k] = {{"value", n(m.value)}, {"standard_error", n(m.se)}};
   for (const auto& [k, e] : v.err)
     j["errors"][k] = {{"error", n(e.error)}, {"sigma", n(e.sigma)}, {"ratio", n(e.ratio())},
@@ -442,8 +450,8 @@ void draw_png(const fs::path& png, const std::vector<Variant>& vs, bool couette,
   const auto groups = curves(vs);
   const ImU32 colours[] = {IM_COL32(31, 90, 180, 255), IM_COL32(220, 110, 20, 255), IM_COL32(40, 150, 60, 255),
                            IM_COL32(150, 50, 160, 255), IM_COL32(180, 40, 40, 255)};
-  auto cost = [&](const Variant& v) { return couette ? v.cost_per_travel() : v.cost_per_time(); };
-  const std::string xlabel = couette ? "wall s per unit wall travel" : "wall s per unit simulated time";
+  auto cost = [&](const Variant& v) { return v.step_cost(couette); };
+  const std::string xlabel = couette ? "steps per unit wall travel" : "steps per unit simulated time";
   auto panel = [&](const std::string& ptitle, const std::string& ylabel, auto value, auto sigma, double band) {
     PlotSpec p;
     p.title = ptitle;
@@ -493,11 +501,21 @@ void draw_png(const fs::path& png, const std::vector<Variant>& vs, bool couette,
       p.ymin = lo / 3;
       p.ymax = hi * 3;
     }
+    double x0 = 1e300, x1 = -1e300;
+    for (const auto& v : vs)
+      if (v.ran && std::isfinite(cost(v))) {
+        x0 = std::min(x0, cost(v));
+        x1 = std::max(x1, cost(v));
+      }
+    if (x0 < x1) {
+      p.xmin = x0 / 1.5;
+      p.xmax = x1 * 1.5;
+    }
     return p;
   };
   std::vector<PlotSpec> plots;
   if (couette)
-    plots.push_back(panel("worst error / uncertainty", "band: not resolved (< 2)",
+    plots.push_back(panel("worst error / uncertainty", "band: < 2",
                           [](const Variant& v) { return v.worst_ratio(); }, [](const Variant&) { return kNaN; }, kResolved));
   for (const auto& n : names) {
     // The band: errors below twice the typical uncertainty are not resolved.
@@ -505,7 +523,8 @@ void draw_png(const fs::path& png, const std::vector<Variant>& vs, bool couette,
     for (const auto& v : vs)
       if (auto it = v.err.find(n); it != v.err.end() && std::isfinite(it->second.sigma)) sig.push_back(it->second.sigma);
     double band = kNaN;
-    if (!sig.empty()) {
+    // A collision's restitution and spin are deterministic: their uncertainty is round-off, no band.
+    if (!sig.empty() && (couette || n == "contact_duration")) {
       std::nth_element(sig.begin(), sig.begin() + sig.size() / 2, sig.end());
       band = kResolved * sig[sig.size() / 2];
     }
@@ -593,8 +612,7 @@ int couette_converge(const ConvergeOptions& o) {
   const Variant* cheapest = nullptr;
   for (const auto& v : vs) {
     if (!v.ran || v.status != "ok" || v.any_resolved() || (couette && v.err.empty() && !v.reference)) continue;
-    const double c = couette ? v.cost_per_travel() : v.cost_per_time();
-    if (!cheapest || c < (couette ? cheapest->cost_per_travel() : cheapest->cost_per_time())) cheapest = &v;
+    if (!cheapest || v.step_cost(couette) < cheapest->step_cost(couette)) cheapest = &v;
   }
 
   write_text_atomic((out / "converge.csv").string(), csv(vs, keys));
