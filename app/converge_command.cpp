@@ -557,6 +557,7 @@ int couette_converge(const ConvergeOptions& o) {
   std::vector<std::string> keys;
   for (const auto& [k, vals] : lists) {
     if (std::find(keys.begin(), keys.end(), k) != keys.end()) throw SceneError("--vary: " + k + " given twice");
+    if (!base.values.count(k)) throw SceneError("--vary: unknown key '" + k + "' (couette keys lists them)");
     keys.push_back(k);
   }
   std::vector<Variant> vs = cross_product(base, lists);

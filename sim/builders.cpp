@@ -16,6 +16,7 @@ WorldConfig world_config(const Scene& s) {
   c.max_overlap = s.num("run.max_overlap");
   c.sort_every = static_cast<int>(s.integer("run.sort_every"));
   c.energy_ledger = s.flag("run.energy_ledger");
+  c.threads = static_cast<int>(s.integer("run.threads"));
   return c;
 }
 

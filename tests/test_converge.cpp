@@ -36,7 +36,8 @@ const std::string kScenes = std::string(COUETTE_SOURCE_DIR) + "/assets/scenes/";
 
 TEST(Converge, CollisionFrontAgainstClosedForms) {
   const fs::path d = temp_dir("collision");
-  ASSERT_EQ(run_cli("converge " + kScenes + "collision.toml --set collision.speed=0.01 --set collision.angle=80"
+  // Elastic (e = 1), oblique and slow: the rebound spin of gross sliding has an exact closed form.
+  ASSERT_EQ(run_cli("converge " + kScenes + "collision.toml --set collision.speed=0.01 --set collision.angle=80 --set material.e=1"
                     " --vary run.integrator=gear,verlet --vary run.dt_over_tc=0.005,0.02,0.08,0.5 --quiet --out " + d.string(),
                     d / "log"),
             0)
