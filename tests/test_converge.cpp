@@ -38,7 +38,7 @@ TEST(Converge, CollisionFrontAgainstClosedForms) {
   const fs::path d = temp_dir("collision");
   // Elastic (e = 1), oblique and slow: the rebound spin of gross sliding has an exact closed form.
   ASSERT_EQ(run_cli("converge " + kScenes + "collision.toml --set collision.speed=0.01 --set collision.angle=80 --set material.e=1"
-                    " --vary run.integrator=gear,verlet --vary run.dt_over_tc=0.005,0.02,0.08,0.5 --quiet --out " + d.string(),
+                    " --vary run.integrator=gear,verlet --vary run.dt_over_tc=0.005,0.02,0.08,0.6 --quiet --out " + d.string(),
                     d / "log"),
             0)
       << slurp(d / "log");
@@ -47,7 +47,7 @@ TEST(Converge, CollisionFrontAgainstClosedForms) {
   ASSERT_EQ(j["variants"].size(), 8u);
   int not_run = 0;
   for (const auto& v : j["variants"]) {
-    if (v["keys"]["run.dt_over_tc"] == "0.5") {
+    if (v["keys"]["run.dt_over_tc"] == "0.6") {
       // Past both integrators' limits: refused by the gate with its message, not run.
       EXPECT_NE(v["status"].get<std::string>().find("stability limit"), std::string::npos) << v.dump();
       EXPECT_FALSE(v.contains("cost"));
