@@ -19,7 +19,7 @@ add_library(couette_campaign_file STATIC campaign_file.cpp)
 target_include_directories(couette_campaign_file PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(couette_campaign_file PUBLIC couette_sim tomlplusplus::tomlplusplus)
 
-add_executable(couette main.cpp couette_commands.cpp interrupt.cpp box_steps.cpp campaign_command.cpp campaign_state.cpp campaign_report.cpp)
+add_executable(couette main.cpp couette_commands.cpp interrupt.cpp box_steps.cpp campaign_command.cpp campaign_state.cpp campaign_report.cpp converge_command.cpp)
 target_link_libraries(couette PRIVATE couette_app couette_sim couette_campaign_file CLI11::CLI11)
 # The default command finds assets/scenes/couette_R25.toml here when not run from a checkout.
 target_compile_definitions(couette PRIVATE COUETTE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

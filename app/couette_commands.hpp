@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "sim/scene.hpp"
+#include "sim/world.hpp"
 #include "sim/snapshot.hpp"
 
 namespace couette::app {
@@ -49,6 +50,11 @@ void write_json(const std::filesystem::path& path, const nlohmann::json& j);
 // new run that fails leaves no older results beside its summary; `keep` (e.g. the --from
 // checkpoint) stays.
 void clear_stale_outputs(const std::filesystem::path& out, const std::string& keep);
+
+// A couette state from a checkpoint for this scene: the geometry, material and neighbour
+// settings must be the checkpoint's (SceneError naming the key otherwise); the integrator, dt
+// and skin are switched to the scene's.
+World continue_from_checkpoint(const Scene& scene, const std::string& path);
 
 int couette_prepare(const CouetteOptions& o);
 int couette_run(const CouetteOptions& o);

@@ -161,6 +161,7 @@ World::World(Grains grains, Domain domain, WorldConfig config, Walls walls)
   // before the first step.
   rebuild();
   compute_forces(false);
+  if (cfg_.energy_ledger) set_energy_ledger(true);
 }
 
 void World::set_threads(int n) { threads_ = resolve_threads(n); }
@@ -235,7 +236,7 @@ double World::elastic_energy() const {
 // its own slot of pair_force_ (pairs are independent: any thread may take any pair); pass 2
 // sums them per grain in pair order. Both passes share one parallel region, and nothing is
 // written by two threads, so the step needs no lock and gives the same bits at any count.
-template <bool Friction> void World::pair_forces(double dt_history) {
+template <bool Friction, bool Ledger> void World::pair_forces(double dt_history) {
   const double* __restrict x = g_.x.data();
   const double* __restrict y = g_.y.data();
   const double* __restrict vx = g_.vx.data();
@@ -260,10 +261,11 @@ template <bool Friction> void World::pair_forces(double dt_history) {
   const std::uint32_t* __restrict gstart = gather_start_.data();
   const std::uint32_t* __restrict gather = gather_.data();
   double hmax = 0;
+  double ledger_normal = 0, ledger_friction = 0; // dissipated this step (Ledger only)
   const int nt = team();
 #pragma omp parallel num_threads(nt) if (nt > 1)
   {
-#pragma omp for schedule(static) reduction(max : hmax)
+#pragma omp for schedule(static) reduction(max : hmax) reduction(+ : ledger_normal, ledger_friction)
     for (std::size_t k = 0; k < np; ++k) {
       Pair& p = pairs[k];
       const std::uint32_t i = p.i, j = p.j;
@@ -300,6 +302,7 @@ template <bool Friction> void World::pair_forces(double dt_history) {
       PairForce f{-fn * nx, -fn * ny, 0, 0};
       p.touching = true;
       p.fn = fn;
+      if constexpr (Ledger) ledger_normal += (fn - kn * h) * hdot * dt;
       if constexpr (Friction) {
         const double bi = r[i] - 0.5 * h, bj = r[j] - 0.5 * h;
         // Velocity of i's contact point relative to j's, along t = n rotated by +90 degrees.
@@ -307,6 +310,8 @@ template <bool Friction> void World::pair_forces(double dt_history) {
         bool sliding;
         double ut = p.ut;
         const double ft = law.tangential(ut, vt, dt, fn, sliding);
+        if constexpr (Ledger)
+          if (sliding) ledger_friction += -ft * vt * dt - 0.5 * law.kt * (ut * ut - p.ut * p.ut);
         if (advance) p.ut = ut;
         p.sliding = sliding;
         p.ft = ft;
@@ -342,6 +347,10 @@ template <bool Friction> void World::pair_forces(double dt_history) {
     }
   }
   max_overlap_step_ = hmax;
+  if constexpr (Ledger) {
+    ledger_.dissipated_normal += ledger_normal;
+    ledger_.dissipated_friction += ledger_friction;
+  }
 }
 
 // The per-grain index of pass 2: for each grain, its pairs in increasing pair index.
@@ -370,8 +379,10 @@ void World::compute_forces(bool advance_history) {
   if (need_rebuild_) rebuild();
   const double dth = advance_history ? dt_ : 0.0;
   if (!gather_valid_ || pair_force_.size() != pairs_.size()) build_gather();
-  if (law_.mu > 0) pair_forces<true>(dth);
-  else pair_forces<false>(dth);
+  // The ledger books only a step's own evaluation (dth > 0), never a measurement.
+  const bool ledger = cfg_.energy_ledger && advance_history;
+  if (law_.mu > 0) ledger ? pair_forces<true, true>(dth) : pair_forces<true, false>(dth);
+  else ledger ? pair_forces<false, true>(dth) : pair_forces<false, false>(dth);
   if (cfg_.gravity_x != 0 || cfg_.gravity_y != 0)
     for (std::size_t i = 0; i < g_.n_free; ++i) {
       g_.fx[i] += g_.m[i] * cfg_.gravity_x;
@@ -440,7 +451,7 @@ void thread_range(std::size_t n, std::size_t& lo, std::size_t& hi) {
 // `omp simd` reorders only the max and sum reductions, which changes no state: the max is exact
 // in any order, and the sum in correct() is only a health check.
 double predict_range(Grains& g, const double* __restrict x0, const double* __restrict y0, double dt, bool gear,
-                     std::size_t lo, std::size_t hi) {
+                     std::size_t lo, std::size_t hi, double& health_out) {
   const double dt2 = dt * dt / 2, dt3 = dt * dt * dt / 6;
   double* __restrict x = g.x.data();
   double* __restrict y = g.y.data();
@@ -452,11 +463,12 @@ double predict_range(Grains& g, const double* __restrict x0, const double* __res
   double* __restrict w = g.w.data();
   double* __restrict wa = g.wa.data();
   double disp2 = 0;
+  double health = 0; // sum of the displacements: a NaN entering here is caught on its own grain
   if (gear) {
     const double* __restrict bx = g.bx.data();
     const double* __restrict by = g.by.data();
     const double* __restrict wb = g.wb.data();
-#pragma omp simd reduction(max : disp2)
+#pragma omp simd reduction(max : disp2) reduction(+ : health)
     for (std::size_t i = lo; i < hi; ++i) {
       x[i] += vx[i] * dt + ax[i] * dt2 + bx[i] * dt3;
       y[i] += vy[i] * dt + ay[i] * dt2 + by[i] * dt3;
@@ -470,11 +482,12 @@ double predict_range(Grains& g, const double* __restrict x0, const double* __res
       const double ddx = x[i] - x0[i], ddy = y[i] - y0[i];
       const double d2 = ddx * ddx + ddy * ddy;
       disp2 = d2 > disp2 ? d2 : disp2;
+      health += d2;
     }
   } else {
     // Velocity Verlet, first half kick and drift; the dashpot then sees the half-step velocity.
     const double h = dt / 2;
-#pragma omp simd reduction(max : disp2)
+#pragma omp simd reduction(max : disp2) reduction(+ : health)
     for (std::size_t i = lo; i < hi; ++i) {
       vx[i] += ax[i] * h;
       vy[i] += ay[i] * h;
@@ -485,8 +498,10 @@ double predict_range(Grains& g, const double* __restrict x0, const double* __res
       const double ddx = x[i] - x0[i], ddy = y[i] - y0[i];
       const double d2 = ddx * ddx + ddy * ddy;
       disp2 = d2 > disp2 ? d2 : disp2;
+      health += d2;
     }
   }
+  health_out = health;
   return disp2;
 }
 
@@ -552,13 +567,15 @@ double correct_range(Grains& g, double dt, bool gear, std::size_t lo, std::size_
 void World::predict() {
   const bool gear = cfg_.integrator == Integrator::Gear;
   const int nt = team();
-  double disp2 = 0;
-#pragma omp parallel num_threads(nt) if (nt > 1) reduction(max : disp2)
+  double disp2 = 0, health = 0;
+#pragma omp parallel num_threads(nt) if (nt > 1) reduction(max : disp2) reduction(+ : health)
   {
     std::size_t lo, hi;
     thread_range(g_.n_free, lo, hi);
-    disp2 = predict_range(g_, x_at_build_.data(), y_at_build_.data(), dt_, gear, lo, hi);
+    disp2 = predict_range(g_, x_at_build_.data(), y_at_build_.data(), dt_, gear, lo, hi, health);
   }
+  // Before the forces spread it to the neighbours, a non-finite state is still one grain's.
+  if (!std::isfinite(health)) report_non_finite();
   const double half_skin = 0.5 * cfg_.skin * d_mean_;
   if (disp2 > half_skin * half_skin) need_rebuild_ = true;
 }
@@ -685,9 +702,30 @@ void World::step() {
   if (walls_.present) move_walls();
   compute_forces(true);
   check_overlap();
+  if (cfg_.energy_ledger) ledger_after_forces();
   correct();
   time_ += dt_;
   ++step_;
+  if (cfg_.energy_ledger) ledger_.stored = kinetic_energy() + elastic_energy();
+}
+
+// The walls' work over this step, at the forces the step evaluated (the pair loop booked the
+// dissipation at the same state).
+void World::ledger_after_forces() {
+  if (walls_.present) {
+    ledger_.work_inner += -walls_.inner_torque * walls_.Omega * dt_;
+    ledger_.work_outer += -walls_.outer_radial_force * walls_.Ro_rate * dt_;
+    ledger_.pressure_work += -walls_.P * dom_.theta * walls_.Ro * walls_.Ro_rate * dt_;
+  }
+  if (cfg_.gravity_x != 0 || cfg_.gravity_y != 0)
+    for (std::size_t i = 0; i < g_.n_free; ++i)
+      ledger_.work_body += g_.m[i] * (cfg_.gravity_x * g_.vx[i] + cfg_.gravity_y * g_.vy[i]) * dt_;
+}
+
+void World::set_energy_ledger(bool on) {
+  cfg_.energy_ledger = on;
+  ledger_ = EnergyLedger{};
+  ledger_.stored0 = ledger_.stored = kinetic_energy() + elastic_energy();
 }
 
 } // namespace couette

@@ -16,6 +16,8 @@ add_executable(couette_tests
   test_annulus.cpp
   test_profiles.cpp
   test_checkpoint.cpp
+  # speed against error (issue 11)
+  test_converge.cpp
   # threads of the step (issue 7)
   test_threads.cpp
   # internal variables against the paper (issue 9)
@@ -45,6 +47,14 @@ add_test(NAME campaign_slurm_matches_local
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm_campaign.sh $<TARGET_FILE:couette> ${CMAKE_CURRENT_SOURCE_DIR}/data/campaign_tiny.toml
                  ${PROJECT_SOURCE_DIR}/scripts/slurm-local.sh ${CMAKE_CURRENT_BINARY_DIR}/slurm_campaign)
 set_tests_properties(campaign_slurm_matches_local PROPERTIES LABELS slurm SKIP_RETURN_CODE 77 TIMEOUT 300 RUN_SERIAL TRUE)
+# Numerical stability on hard cases (issue 11): `ctest -L hard`, under two minutes in all.
+add_executable(couette_hard_tests test_hard_cases.cpp)
+target_link_libraries(couette_hard_tests PRIVATE couette_sim GTest::gtest GTest::gtest_main)
+add_dependencies(couette_hard_tests couette)
+target_compile_definitions(couette_hard_tests PRIVATE
+  COUETTE_EXE="$<TARGET_FILE:couette>"
+  COUETTE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(couette_hard_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS hard)
 
 # Writes tests/data/regression_packing.txt (run by hand, once; see the file's header).
 add_executable(couette_gen_regression EXCLUDE_FROM_ALL data/gen_regression.cpp)
