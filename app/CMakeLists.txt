@@ -1,20 +1,40 @@
 # The simulation thread and the snapshot hand-off: no GL, so the ThreadSanitizer test links
 # only this and the core.
 add_library(couette_simthread STATIC sim_thread.cpp snapshot_fill.cpp live_couette.cpp)
+target_include_directories(couette_simthread PUBLIC ${COUETTE_INCLUDE_ROOTS}/app)
 target_link_libraries(couette_simthread PUBLIC couette_sim Threads::Threads)
 
-# Window (GLFW + ImGui) and headless recording: what `couette gui` and `couette run --frames`
-# call. Debian's libimgui.a also holds a GLFW backend; we compile the shipped source next to
-# our OpenGL3 one so both backends come from the same sources and flags (see render/).
-pkg_check_modules(GLFW REQUIRED IMPORTED_TARGET glfw3)
-add_library(couette_imgui_glfw STATIC ${IMGUI_BACKENDS}/imgui_impl_glfw.cpp)
-target_compile_options(couette_imgui_glfw PRIVATE -w)
-target_link_libraries(couette_imgui_glfw PUBLIC couette_imgui_gl3 PkgConfig::GLFW)
+# Headless recording (`couette run --frames`) and the window (GLFW + ImGui, `couette gui`),
+# each only where its part of the display stack is built (COUETTE_BUILD_RENDER, _GUI).
+if(COUETTE_BUILD_RENDER)
+  set(couette_app_sources headless.cpp)
+  set(couette_app_libs couette_simthread couette_render)
+  if(COUETTE_BUILD_GUI)
+    # Debian's libimgui.a also holds a GLFW backend; we compile the shipped source next to
+    # our OpenGL3 one so both backends come from the same sources and flags (see render/).
+    find_package(PkgConfig REQUIRED)
+    pkg_check_modules(GLFW REQUIRED IMPORTED_TARGET glfw3)
+    add_library(couette_imgui_glfw STATIC ${IMGUI_BACKENDS}/imgui_impl_glfw.cpp)
+    target_compile_options(couette_imgui_glfw PRIVATE -w)
+    target_link_libraries(couette_imgui_glfw PUBLIC couette_imgui_gl3 PkgConfig::GLFW)
+    list(APPEND couette_app_sources gui.cpp)
+    list(APPEND couette_app_libs couette_imgui_glfw)
+  endif()
+  add_library(couette_app STATIC ${couette_app_sources})
+  target_link_libraries(couette_app PUBLIC ${couette_app_libs})
+endif()
 
-add_library(couette_app STATIC gui.cpp headless.cpp)
-target_link_libraries(couette_app PUBLIC couette_simthread couette_render couette_imgui_glfw)
-
-add_executable(couette main.cpp couette_commands.cpp)
-target_link_libraries(couette PRIVATE couette_app couette_sim CLI11::CLI11)
+add_executable(couette main.cpp couette_commands.cpp vtk_output.cpp)
+target_link_libraries(couette PRIVATE couette_simthread couette_sim CLI11::CLI11 $<TARGET_NAME_IF_EXISTS:couette_app>)
+target_compile_definitions(couette PRIVATE
+  COUETTE_HAVE_RENDER=$<BOOL:${COUETTE_BUILD_RENDER}> COUETTE_HAVE_GUI=$<BOOL:${COUETTE_BUILD_GUI}>)
 # The default command finds assets/scenes/couette_R25.toml here when not run from a checkout.
 target_compile_definitions(couette PRIVATE COUETTE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# `cmake --install build --prefix P`: P/bin/couette and its scenes in P/share/couette/assets/,
+# where main.cpp looks beside the binary. The shaders are compiled into the binary.
+include(GNUInstallDirs)
+set(COUETTE_INSTALL_DATA ${CMAKE_INSTALL_DATADIR}/couette)
+target_compile_definitions(couette PRIVATE COUETTE_INSTALL_DATA_REL="${COUETTE_INSTALL_DATA}")
+install(TARGETS couette RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/assets/scenes DESTINATION ${COUETTE_INSTALL_DATA}/assets)

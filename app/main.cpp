@@ -7,20 +7,40 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <numeric>
 #include <optional>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
 
 #include "app/couette_commands.hpp"
+#if COUETTE_HAVE_GUI
 #include "app/gui.hpp"
+#endif
+#if COUETTE_HAVE_RENDER
 #include "app/headless.hpp"
+#endif
 #include "app/snapshot_fill.hpp"
+#include "app/vtk_output.hpp"
 #include "sim/checkpoint.hpp"
 #include "sim/annulus.hpp"
 #include "sim/builders.hpp"
 #include "sim/scene.hpp"
 #include "sim/world.hpp"
+
+#if !COUETTE_HAVE_RENDER
+// The core-only build (COUETTE_BUILD_RENDER=OFF) has no recorder: record_options refuses
+// --frames and --movie before anything runs, so these names only keep run_command one function.
+namespace couette {
+struct RecordOptions { bool frames = false; };
+struct AsyncRecorder {
+  explicit AsyncRecorder(const RecordOptions&) {}
+  void add(const Snapshot&) {}
+  int finish() { return 0; }
+  double busy_seconds() const { return 0; }
+};
+} // namespace couette
+#endif
 
 namespace fs = std::filesystem;
 using couette::Scene;
@@ -42,8 +62,16 @@ struct RunOptions : couette::app::CouetteOptions {
   std::string size = "1280x720";
   bool plots = false;
   bool inner_wall = false;
+  long long vtk = 0;        // ParaView files every this many steps (app/vtk_output.hpp)
 };
 
+#if !COUETTE_HAVE_RENDER
+std::optional<couette::RecordOptions> record_options(const RunOptions& o, const fs::path&, const std::string&) {
+  if (o.frames > 0 || !o.movie.empty())
+    throw SceneError("--frames, --movie: this couette is built without rendering (configure with -DCOUETTE_BUILD_RENDER=ON)");
+  return std::nullopt;
+}
+#else
 // The frame options of `run`, checked before anything runs (exit 2 on a bad value).
 std::optional<couette::RecordOptions> record_options(const RunOptions& o, const fs::path& out, const std::string& title) {
   if (o.frames <= 0 && o.movie.empty()) return std::nullopt;
@@ -69,8 +97,15 @@ std::optional<couette::RecordOptions> record_options(const RunOptions& o, const 
   r.frame.title = title;
   return r;
 }
+#endif
 
 std::uint64_t frame_interval(const RunOptions& o) { return o.frames > 0 ? static_cast<std::uint64_t>(o.frames) : 100; }
+// Frames and VTK files share one stream of snapshots, taken every gcd of their intervals.
+std::uint64_t snapshot_interval(const RunOptions& o, bool drawing) {
+  const auto vtk = static_cast<std::uint64_t>(std::max(0LL, o.vtk));
+  if (!drawing) return vtk;
+  return vtk ? std::gcd(frame_interval(o), vtk) : frame_interval(o);
+}
 
 couette::app::CouetteOptions couette_options(const RunOptions& o) {
   couette::app::CouetteOptions c = o;
@@ -112,7 +147,24 @@ int run_command(const RunOptions& o) {
   const auto rec_opt = record_options(o, out, scene.str("scene.name").empty() ? fs::path(o.scene_path).stem().string() : scene.str("scene.name"));
   std::unique_ptr<couette::AsyncRecorder> rec;
   if (rec_opt) rec = std::make_unique<couette::AsyncRecorder>(*rec_opt);
+  std::unique_ptr<couette::VtkSeries> vtk;
+  if (o.vtk > 0) vtk = std::make_unique<couette::VtkSeries>(out);
+  const std::uint64_t every = snapshot_interval(o, rec != nullptr);
+  std::optional<std::uint64_t> first_step;
+  // `end`: the last state of a box or collision run, kept by every output.
+  auto on_snapshot = [&](const couette::Snapshot& s, bool end) {
+    if (!first_step) first_step = s.step;
+    const std::uint64_t k = s.step - *first_step;
+    if (rec && (end || k % frame_interval(o) == 0)) rec->add(s);
+    if (vtk && (end || k % static_cast<std::uint64_t>(o.vtk) == 0)) vtk->add(s);
+  };
   auto finish_frames = [&] {
+    if (vtk) {
+      const int profiles = vtk->write_profiles();
+      if (!o.quiet)
+        std::fprintf(stderr, "couette: %d VTK frames in %s%s\n", vtk->frames(), (out / "couette.pvd").string().c_str(),
+                     profiles ? " and the profiles in profiles.vtp" : "");
+    }
     if (!rec) return;
     const int n = rec->finish();
     if (!o.quiet) {
@@ -124,9 +176,9 @@ int run_command(const RunOptions& o) {
   };
   if (type == "couette") {
     auto c = couette_options(o);
-    if (rec) {
-      c.frame_every = frame_interval(o);
-      c.on_frame = [&](const couette::Snapshot& s) { rec->add(s); };
+    if (rec || vtk) {
+      c.frame_every = every;
+      c.on_frame = [&](const couette::Snapshot& s) { on_snapshot(s, false); };
     }
     const int code = couette::app::couette_run(c);
     finish_frames();
@@ -134,20 +186,19 @@ int run_command(const RunOptions& o) {
   }
   couette::World world = type == "collision" ? couette::build_collision(scene) : couette::build_box(scene);
   couette::Snapshot snap;
-  auto frame = [&](const couette::World& w) {
+  auto frame = [&](const couette::World& w, bool end) {
     couette::fill_snapshot(w, snap);
     snap.phase = "running";
-    rec->add(snap);
+    on_snapshot(snap, end);
   };
   // Steps `n` with a frame every frame_interval steps (and one of the start).
   auto run_with_frames = [&](couette::World& w, std::uint64_t n) {
-    const std::uint64_t every = frame_interval(o);
-    frame(w);
+    frame(w, n == 0);
     for (std::uint64_t done = 0; done < n;) {
       const std::uint64_t k = std::min(every, n - done);
       w.run(k);
       done += k;
-      frame(w);
+      frame(w, done == n);
     }
   };
   const auto t0 = std::chrono::steady_clock::now();
@@ -163,7 +214,7 @@ int run_command(const RunOptions& o) {
       // dynamics is deterministic, so the frames show the run that is measured.
       const couette::World start = world;
       const auto res = couette::run_collision(world, cap);
-      if (rec) {
+      if (rec || vtk) {
         couette::World replay = start;
         run_with_frames(replay, res.steps);
       }
@@ -180,7 +231,7 @@ int run_command(const RunOptions& o) {
     } else {
       const std::uint64_t n = steps_for(scene, world, 1000);
       const double e0 = world.kinetic_energy() + world.elastic_energy();
-      if (rec) run_with_frames(world, n);
+      if (rec || vtk) run_with_frames(world, n);
       else world.run(n);
       extra["energy_initial"] = e0;
       extra["energy_final"] = world.kinetic_energy() + world.elastic_energy();
@@ -209,17 +260,27 @@ int run_command(const RunOptions& o) {
 #define COUETTE_SOURCE_DIR "."
 #endif
 
-// The default scene: under the working directory first (a checkout), then under the source
-// tree this binary was built from (baked in at build time), so `./build/app/couette` works
-// from anywhere.
+#ifndef COUETTE_INSTALL_DATA_REL
+#define COUETTE_INSTALL_DATA_REL "share/couette"
+#endif
+
+// The default scene: under the working directory first (a checkout), then beside an installed
+// binary (PREFIX/bin/couette finds PREFIX/share/couette/assets/, wherever PREFIX was moved),
+// then under the source tree this binary was built from (baked in at build time), so
+// `./build/app/couette` works from anywhere.
 fs::path find_default_scene() {
   const fs::path rel = fs::path("assets") / "scenes" / "couette_R25.toml";
-  for (const fs::path& base : {fs::current_path(), fs::path(COUETTE_SOURCE_DIR)}) {
-    std::error_code ec;
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  std::vector<fs::path> bases{fs::current_path()};
+  if (!ec) bases.push_back(exe.parent_path().parent_path() / COUETTE_INSTALL_DATA_REL);
+  bases.push_back(COUETTE_SOURCE_DIR);
+  for (const fs::path& base : bases)
     if (fs::exists(base / rel, ec)) return base / rel;
-  }
-  throw SceneError("cannot find " + rel.string() + " under the working directory or " COUETTE_SOURCE_DIR);
+  throw SceneError("cannot find " + rel.string() + " under the working directory, beside the installed binary or under " COUETTE_SOURCE_DIR);
 }
+
+#if COUETTE_HAVE_RENDER
 
 // The headless demo: prepare (or load the cache), shear a few wall travels, frames + movie with
 // the plots beside the grains, profiles and summary in out/.
@@ -277,14 +338,23 @@ int headless_demo(const std::string& scene_path, const std::vector<std::string>&
   }
   return code;
 }
+#endif
 
 } // namespace
 
 int main(int argc, char** argv) {
+#if COUETTE_HAVE_RENDER
   couette::share_cores_with_software_gl(); // before GLFW or OSMesa load Mesa
+#endif
   CLI::App app{"couette: 2D DEM of dense granular shear in an annular Couette cell"};
   app.require_subcommand(0, 1);
-  app.footer("With no command: the default scene (assets/scenes/couette_R25.toml) in a window where a display exists,\n"
+  std::string default_scene;
+  try {
+    default_scene = find_default_scene().string();
+  } catch (const SceneError&) {
+    default_scene = "assets/scenes/couette_R25.toml, not found here";
+  }
+  app.footer("With no command: the default scene (" + default_scene + ") in a window where a display exists,\n"
              "else offscreen: frames, movie, profiles and summary in out/ (prepared state cached in out/cache/).");
   RunOptions ro;
   auto* run = app.add_subcommand("run", "run a scene and write DIR/summary.json");
@@ -305,7 +375,9 @@ int main(int argc, char** argv) {
   run->add_option("--size", ro.size, "frame size WIDTHxHEIGHT (default 1280x720)");
   run->add_flag("--plots", ro.plots, "compose the radial-profile plots next to the grains");
   run->add_flag("--inner-wall", ro.inner_wall, "frame the first layers at the inner wall instead of the whole cell");
+  run->add_option("--vtk", ro.vtk, "ParaView files every EVERY steps: DIR/couette.pvd, DIR/vtk/*.vtp, DIR/profiles.vtp")->check(CLI::PositiveNumber);
 
+#if COUETTE_HAVE_GUI
   couette::GuiOptions go;
   bool gui_headless = false;
   std::string gui_colouring = "velocity";
@@ -320,6 +392,11 @@ int main(int argc, char** argv) {
   gui->add_option("--steps-per-frame", go.steps_per_frame, "simulation steps per drawn frame (default 0: as fast as it goes)");
   gui->add_option("--colouring", gui_colouring, "velocity, forces, mobilisation or spin");
   gui->add_flag("--headless", gui_headless, "no window: the headless run of the scene (frames, movie, profiles in --out)");
+#else
+  // Built without the window: the command still exists so that it can say so (exit 2).
+  auto* gui = app.add_subcommand("gui", "not built here (configure with -DCOUETTE_BUILD_GUI=ON)");
+  gui->allow_extras();
+#endif
   bool top_headless = false;
   app.add_flag("--headless", top_headless, "with no command: run the default scene offscreen even where a display exists");
 
@@ -365,6 +442,7 @@ int main(int argc, char** argv) {
       return couette::app::couette_sweep(so);
     }
     if (*cmp) return couette::app::couette_compare_sectors(cmp_a, cmp_b);
+#if COUETTE_HAVE_GUI
     if (*gui) {
       if (go.scene_path.empty()) go.scene_path = find_default_scene().string();
       try {
@@ -378,12 +456,20 @@ int main(int argc, char** argv) {
       const int code = couette::run_gui(go);
       return code == couette::kExitNoWindow ? 1 : code;
     }
+#else
+    if (*gui) throw SceneError("gui: this couette is built without the window (configure with -DCOUETTE_BUILD_GUI=ON)");
+#endif
     if (*keys) {
       std::printf("%s", couette::describe_schema().c_str());
       return 0;
     }
     // No command: the default scene, in a window where one can be opened, else headless.
+#if !COUETTE_HAVE_RENDER
+    (void)top_headless;
+    throw SceneError("no command: the default demo draws frames, and this couette is built without rendering; see couette --help for prepare, run, sweep");
+#else
     const fs::path scene = find_default_scene();
+#if COUETTE_HAVE_GUI
     if (!top_headless && couette::display_available()) {
       couette::GuiOptions d;
       d.scene_path = scene.string();
@@ -392,7 +478,11 @@ int main(int argc, char** argv) {
       if (code != couette::kExitNoWindow) return code;
       std::fprintf(stderr, "couette: no window; running headless instead\n");
     }
+#else
+    (void)top_headless;
+#endif
     return headless_demo(scene.string(), {}, "out");
+#endif
   } catch (const couette::CheckpointError& e) {
     std::fprintf(stderr, "couette: %s\n", e.what());
     return kExitBadInput;

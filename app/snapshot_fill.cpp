@@ -11,6 +11,7 @@ void fill_snapshot(const World& w, Snapshot& s) {
   s.x.resize(n); s.y.resize(n); s.r.resize(n);
   s.vx.resize(n); s.vy.resize(n); s.spin.resize(n);
   s.kind.resize(n);
+  s.id.assign(g.id.begin(), g.id.end());
   s.sliding_fraction.assign(n, 0.0f);
   for (std::size_t i = 0; i < n; ++i) {
     s.x[i] = float(g.x[i]); s.y[i] = float(g.y[i]); s.r[i] = float(g.r[i]);

@@ -1,4 +1,6 @@
 # Drawing from snapshots only; never steps physics.
+find_package(PNG REQUIRED)
+find_package(PkgConfig REQUIRED)
 
 # --- GL loader, generated at build time -----------------------------------------------------
 # glad 2 (Debian's python3-glad) with --reproducible uses its packaged Khronos specs, so the
@@ -56,8 +58,9 @@ add_library(couette_render STATIC
   frame.cpp
   ${EMBEDDED_CPP}
 )
-target_include_directories(couette_render PUBLIC ${PROJECT_SOURCE_DIR})
+# couette_render only reads couette::Snapshot: it sees render/ and sim/snapshot.hpp, no other
+# sim/ header (cmake/header_roots.cmake), and does not link the core.
+target_include_directories(couette_render PUBLIC ${COUETTE_INCLUDE_ROOTS}/render)
 target_link_libraries(couette_render
-  PUBLIC couette_glad couette_imgui_gl3 PkgConfig::IMGUI
+  PUBLIC couette_snapshot couette_glad couette_imgui_gl3 PkgConfig::IMGUI
   PRIVATE PkgConfig::OSMESA PNG::PNG Threads::Threads)
-# couette_render only reads couette::Snapshot (a header of sim/), it does not link the core.

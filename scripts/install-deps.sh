@@ -8,6 +8,7 @@ pkgs=(
   libgtest-dev libbenchmark-dev
   libosmesa6-dev libglfw3-dev libimgui-dev libpng-dev python3-glad
   ffmpeg xvfb xauth
+  python3-vtk9 clang-format
 )
 missing=()
 for p in "${pkgs[@]}"; do

@@ -37,6 +37,7 @@ struct Snapshot {
   // grains
   std::vector<float> x, y, r, vx, vy, spin;
   std::vector<GrainKind> kind;
+  std::vector<std::uint32_t> id;         // Grains::id: stable across renumbering
   std::vector<float> sliding_fraction; // per grain: sliding contacts / contacts (0 if none)
   // contacts
   std::vector<SnapshotContact> contacts;

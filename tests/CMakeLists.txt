@@ -1,6 +1,28 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# ctest labels (README, "Tests"): unit (seconds each), slow (a minute or more, the long physics
+# and CLI runs), gui (a window under Xvfb); other helpers add hard, faults, fuzz, slurm.
+# `ctest -L unit` is the quick subset, `ctest -LE slow` everything but the long ones.
+#
+# LeakSanitizer (COUETTE_SANITIZE) reports Mesa's own one-time allocations at exit; tests/lsan.supp
+# names those libraries only. The variable goes to every test process, so it also reaches the
+# `couette` children that the CLI tests start (they inherit the environment).
+set(COUETTE_TEST_ENV "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
+
+# couette_discover(<target> <slow-filter>): the tests of <target> whose full name matches the
+# gtest filter <slow-filter> (":"-separated patterns) get the label slow, the others unit.
+function(couette_discover target slow)
+  if(slow STREQUAL "")
+    gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit ENVIRONMENT "${COUETTE_TEST_ENV}")
+    return()
+  endif()
+  gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 TEST_FILTER "-${slow}"
+                       PROPERTIES LABELS unit ENVIRONMENT "${COUETTE_TEST_ENV}")
+  gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 TEST_FILTER "${slow}"
+                       PROPERTIES LABELS slow ENVIRONMENT "${COUETTE_TEST_ENV}")
+endfunction()
+
 add_executable(couette_tests
   test_contact_law.cpp
   # DEM-core verification suite (issue 2)
@@ -18,38 +40,70 @@ add_executable(couette_tests
   test_checkpoint.cpp
 )
 target_link_libraries(couette_tests PRIVATE couette_sim GTest::gtest GTest::gtest_main)
+target_include_directories(couette_tests PRIVATE ${COUETTE_INCLUDE_ROOTS}/tests)
 # The CLI tests run the built `couette`; the regression test reads its stored reference.
 add_dependencies(couette_tests couette)
 target_compile_definitions(couette_tests PRIVATE
   COUETTE_EXE="$<TARGET_FILE:couette>"
   COUETTE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  COUETTE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
-gtest_discover_tests(couette_tests DISCOVERY_TIMEOUT 60)
+  COUETTE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
+  COUETTE_HAVE_RENDER=$<BOOL:${COUETTE_BUILD_RENDER}>)
+couette_discover(couette_tests "${COUETTE_SLOW_TESTS}")
 
 # Writes tests/data/regression_packing.txt (run by hand, once; see the file's header).
 add_executable(couette_gen_regression EXCLUDE_FROM_ALL data/gen_regression.cpp)
 target_link_libraries(couette_gen_regression PRIVATE couette_sim)
 
 # --- Rendering (render/): offscreen pixels, PNG, movie --------------------------------------
-add_executable(couette_render_tests test_render.cpp test_headless.cpp)
-target_link_libraries(couette_render_tests PRIVATE couette_app GTest::gtest GTest::gtest_main)
-target_include_directories(couette_render_tests PRIVATE ${PROJECT_SOURCE_DIR})
-set(COUETTE_GL_TEST_ENV "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
-gtest_discover_tests(couette_render_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${COUETTE_GL_TEST_ENV}")
+if(COUETTE_BUILD_RENDER)
+  add_executable(couette_render_tests test_render.cpp test_headless.cpp)
+  target_link_libraries(couette_render_tests PRIVATE couette_app GTest::gtest GTest::gtest_main)
+  target_include_directories(couette_render_tests PRIVATE ${COUETTE_INCLUDE_ROOTS}/tests)
+  couette_discover(couette_render_tests "")
 
-# Preview pictures of synthetic snapshots, for looking at the output (not a test).
-add_executable(render_preview render_preview.cpp)
-target_link_libraries(render_preview PRIVATE couette_render)
+  # Preview pictures of synthetic snapshots, for looking at the output (not a test).
+  add_executable(render_preview render_preview.cpp)
+  target_link_libraries(render_preview PRIVATE couette_render)
+  target_include_directories(render_preview PRIVATE ${COUETTE_INCLUDE_ROOTS}/tests)
+endif()
 
 # The simulation thread and snapshot hand-off, without GL so ThreadSanitizer sees only our
 # threads (configure with -DCOUETTE_TSAN=ON and run this binary).
 add_executable(couette_simthread_tests test_sim_thread.cpp)
 target_link_libraries(couette_simthread_tests PRIVATE couette_simthread GTest::gtest GTest::gtest_main)
-target_include_directories(couette_simthread_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(couette_simthread_tests PRIVATE COUETTE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-gtest_discover_tests(couette_simthread_tests DISCOVERY_TIMEOUT 60)
+couette_discover(couette_simthread_tests "${COUETTE_SLOW_SIMTHREAD_TESTS}")
 
 add_subdirectory(bench)
+include(${CMAKE_CURRENT_SOURCE_DIR}/build_checks.cmake)
+
+# --- ParaView output read back by VTK's readers (python3-vtk9, installed for Debian's python3,
+# which need not be the first python3 on PATH) -----------------------------------------------
+add_executable(couette_ckpt_dump ckpt_dump.cpp)
+target_link_libraries(couette_ckpt_dump PRIVATE couette_sim)
+find_program(COUETTE_PYTHON_ON_PATH python3)
+foreach(py IN ITEMS ${COUETTE_PYTHON_ON_PATH} /usr/bin/python3)
+  execute_process(COMMAND ${py} -c "import vtkmodules.vtkIOXML" RESULT_VARIABLE no_vtk OUTPUT_QUIET ERROR_QUIET)
+  if(no_vtk EQUAL 0)
+    set(COUETTE_VTK_PYTHON ${py} CACHE FILEPATH "A python3 that imports VTK (python3-vtk9)")
+    break()
+  endif()
+endforeach()
+if(NOT COUETTE_VTK_PYTHON AND COUETTE_BUILD_RENDER)
+  message(FATAL_ERROR "no python3 imports vtkmodules: scripts/install-deps.sh installs python3-vtk9 (or set COUETTE_VTK_PYTHON)")
+elseif(NOT COUETTE_VTK_PYTHON)
+  # A core-only build may sit on a node without VTK (python3-vtk9 pulls in a GL stack).
+  message(STATUS "no python3 with VTK: vtk.read_back_through_vtk is not added")
+else()
+  add_test(NAME vtk.read_back_through_vtk
+           COMMAND ${COUETTE_VTK_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/vtk_readback.py $<TARGET_FILE:couette>
+                   $<TARGET_FILE:couette_ckpt_dump> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/vtk_readback)
+  set_tests_properties(vtk.read_back_through_vtk PROPERTIES LABELS unit ENVIRONMENT "${COUETTE_TEST_ENV}")
+endif()
+
+if(NOT COUETTE_BUILD_GUI)
+  return()
+endif()
 
 # The real window under a virtual X server; scripts/install-deps.sh brings xvfb-run.
 find_program(XVFB_RUN xvfb-run REQUIRED)
@@ -62,4 +116,4 @@ add_test(NAME gui_screenshot_under_xvfb
 # GLX loads and unloads its driver with dlopen/dlclose, so LeakSanitizer sees the driver's
 # allocations from an unloaded "<unknown module>" that no suppression can name: leak checking
 # is off for this one process; address and undefined-behaviour checks stay on.
-set_tests_properties(gui_screenshot_under_xvfb PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+set_tests_properties(gui_screenshot_under_xvfb PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0" LABELS "gui;slow")

@@ -193,6 +193,7 @@ TEST(DoneWhen, ObliqueCollisionSummaryHasTangentialFigures) {
 } // namespace
 
 // ---- frames and movies of `couette run` (offscreen) -------------------------------------------
+#if COUETTE_HAVE_RENDER
 
 namespace {
 // Width and height from a PNG's IHDR chunk (bytes 16..23, big-endian), 0x0 if not a PNG.
@@ -280,3 +281,19 @@ TEST(Frames, BadFrameOptionsExitWithCode2) {
   EXPECT_EQ(b.code, 2) << b.out;
   EXPECT_NE(b.out.find("--colouring"), std::string::npos) << b.out;
 }
+#else
+// The core-only build (COUETTE_BUILD_RENDER=OFF) refuses frames before anything runs.
+TEST(Frames, CoreOnlyBuildRefusesFramesWithCode2) {
+  const fs::path d = scratch();
+  const std::string scene = q(std::string(COUETTE_SOURCE_DIR) + "/assets/scenes/collision.toml");
+  for (const char* opt : {" --frames 10", " --movie m.mp4"}) {
+    const auto r = couette("run " + scene + opt + " --out " + q(d.string()));
+    EXPECT_EQ(r.code, 2) << r.out;
+    EXPECT_NE(r.out.find("COUETTE_BUILD_RENDER"), std::string::npos) << r.out;
+    EXPECT_FALSE(fs::exists(d / "summary.json")); // nothing ran
+  }
+  const auto g = couette("gui");
+  EXPECT_EQ(g.code, 2) << g.out;
+  EXPECT_NE(g.out.find("COUETTE_BUILD_GUI"), std::string::npos) << g.out;
+}
+#endif

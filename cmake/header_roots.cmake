@@ -1,0 +1,33 @@
+# Include roots that enforce the layering: every target sees only the headers of the layers
+# below it. Sources write `#include "sim/world.hpp"`, so the project root itself can never be
+# an include directory (it would show every folder to everyone). Instead each layer gets its own
+# root under build/include/ holding a symbolic link to its folder, and render's view of sim/ is a
+# root holding sim/snapshot.hpp alone:
+#   build/include/sim/sim            -> sim/            (couette_sim, PUBLIC)
+#   build/include/snapshot/sim/snapshot.hpp -> sim/snapshot.hpp (couette_snapshot, INTERFACE)
+#   build/include/render/render      -> render/         (couette_render, PUBLIC)
+#   build/include/app/app            -> app/            (the app's libraries, PUBLIC)
+#   build/include/tests/tests        -> tests/          (test programs, PRIVATE)
+# A render/ file that includes "sim/world.hpp" then fails to compile with "No such file"
+# (the ctest layering.* checks exactly that).
+set(COUETTE_INCLUDE_ROOTS ${CMAKE_BINARY_DIR}/include)
+
+# couette_header_root(<root> <path>...): build/include/<root>/<path> -> <source>/<path>.
+function(couette_header_root root)
+  foreach(p IN LISTS ARGN)
+    set(link ${COUETTE_INCLUDE_ROOTS}/${root}/${p})
+    get_filename_component(parent ${link} DIRECTORY)
+    file(MAKE_DIRECTORY ${parent})
+    file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${p} ${link} SYMBOLIC)
+  endforeach()
+endfunction()
+
+couette_header_root(sim sim)
+couette_header_root(snapshot sim/snapshot.hpp)
+couette_header_root(render render)
+couette_header_root(app app)
+couette_header_root(tests tests)
+
+# The one sim/ header that render/ may read: plain data, no link to the core.
+add_library(couette_snapshot INTERFACE)
+target_include_directories(couette_snapshot INTERFACE ${COUETTE_INCLUDE_ROOTS}/snapshot)
