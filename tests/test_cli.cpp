@@ -283,16 +283,19 @@ TEST(Frames, BadFrameOptionsExitWithCode2) {
 }
 #else
 // The core-only build (COUETTE_BUILD_RENDER=OFF) refuses frames before anything runs.
+namespace {
+Run cli(const std::string& args) { return couette(args); } // `couette` alone is ambiguous here
+} // namespace
 TEST(Frames, CoreOnlyBuildRefusesFramesWithCode2) {
   const fs::path d = scratch();
   const std::string scene = q(std::string(COUETTE_SOURCE_DIR) + "/assets/scenes/collision.toml");
   for (const char* opt : {" --frames 10", " --movie m.mp4"}) {
-    const auto r = couette("run " + scene + opt + " --out " + q(d.string()));
+    const auto r = cli("run " + scene + opt + " --out " + q(d.string()));
     EXPECT_EQ(r.code, 2) << r.out;
     EXPECT_NE(r.out.find("COUETTE_BUILD_RENDER"), std::string::npos) << r.out;
     EXPECT_FALSE(fs::exists(d / "summary.json")); // nothing ran
   }
-  const auto g = couette("gui");
+  const auto g = cli("gui");
   EXPECT_EQ(g.code, 2) << g.out;
   EXPECT_NE(g.out.find("COUETTE_BUILD_GUI"), std::string::npos) << g.out;
 }
