@@ -14,7 +14,8 @@ add_library(couette_sim STATIC
   atomic_file.cpp
   threads.cpp
 )
-target_include_directories(couette_sim PUBLIC ${PROJECT_SOURCE_DIR})
+# Its own root only (cmake/header_roots.cmake): sim/ sees nothing above it.
+target_include_directories(couette_sim PUBLIC ${COUETTE_INCLUDE_ROOTS}/sim)
 target_link_libraries(couette_sim PUBLIC Eigen3::Eigen tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json Threads::Threads)
 # OpenMP (GCC's libgomp, a Debian package that comes with the compiler): the step's loops are
 # plain `parallel for` over independent pairs and grains with static schedules, which is what
@@ -22,11 +23,13 @@ target_link_libraries(couette_sim PUBLIC Eigen3::Eigen tomlplusplus::tomlplusplu
 # Under ThreadSanitizer it is left out (libgomp is not instrumented, so TSan would report its
 # own barriers): the pragmas then compile to the serial loops, and `omp simd` still applies.
 # -fno-math-errno: sqrt becomes one instruction, without the errno branch (nothing here reads
-# errno); values are unchanged.
+# errno); values are unchanged. -ffp-contract=off: no fused multiply-add unless written, so a
+# result does not depend on whether the target has FMA (COUETTE_NATIVE) and a checkpoint
+# continues bit for bit on another machine of the same build.
 if(COUETTE_TSAN)
-  target_compile_options(couette_sim PRIVATE -fopenmp-simd -fno-math-errno)
+  target_compile_options(couette_sim PRIVATE -fopenmp-simd -fno-math-errno -ffp-contract=off)
 else()
   find_package(OpenMP REQUIRED COMPONENTS CXX)
   target_link_libraries(couette_sim PRIVATE OpenMP::OpenMP_CXX)
-  target_compile_options(couette_sim PRIVATE -fno-math-errno)
+  target_compile_options(couette_sim PRIVATE -fno-math-errno -ffp-contract=off)
 endif()
