@@ -19,6 +19,7 @@ struct GuiOptions {
   std::filesystem::path out_dir = "out";   // screenshots, movies and checkpoints from the UI
   std::filesystem::path cache_dir = "out/cache"; // prepared states of couette scenes
   std::filesystem::path screenshot;        // with exit_after: written after the last frame
+  std::filesystem::path status_json;       // written every frame (app/status_json.hpp), for tests
   // Frames to run before exiting; 0: until closed. For a couette scene the count starts once
   // the cell is prepared (or loaded from the cache), so the picture shows the shear.
   int exit_after = 0;

@@ -35,13 +35,35 @@ FrameComposer::~FrameComposer() {
   ImGui::SetCurrentContext(previous == imgui_ ? nullptr : previous);
 }
 
+OverlayLayout overlay_layout(float x0, float width, float height, float fs, bool caption, bool legend,
+                             bool wall_at_bottom) {
+  OverlayLayout L;
+  L.x0 = x0, L.width = width, L.height = height, L.font_size = fs, L.legend = legend;
+  L.caption_h = caption ? std::ceil(1.6f * fs) : 0.0f;
+  const float lw = std::min(width - 1.2f * fs, 26.0f * fs), lh = 4.3f * fs;
+  const float ly = wall_at_bottom ? L.caption_h + 0.6f * fs : height - lh - 0.6f * fs;
+  L.legend_pos = ImVec2(x0 + 0.6f * fs, ly);
+  L.legend_size = ImVec2(lw, lh);
+  return L;
+}
+
+void draw_overlay(ImDrawList* dl, const OverlayLayout& L, const std::string& cap, const Legend& legend,
+                  const PlotStyle& style) {
+  const float fs = L.font_size;
+  if (L.caption_h > 0) {
+    dl->AddRectFilled(ImVec2(L.x0, 0), ImVec2(L.x0 + L.width, L.caption_h), IM_COL32(255, 255, 255, 255));
+    dl->AddText(style.font, fs, ImVec2(L.x0 + 0.6f * fs, 0.3f * fs), style.text, cap.c_str());
+  }
+  if (L.legend) draw_legend(dl, L.legend_pos, L.legend_size, legend, style);
+}
+
 void FrameComposer::draw(const Snapshot& s, const FrameOptions& o, int width, int height) {
   const int plots_w = o.plots ? int(std::lround(width * std::clamp(o.plots_fraction, 0.1f, 0.8f))) : 0;
   const int grains_w = width - plots_w;
   const float fs = style_.font_size;
-  const int caption_h = o.caption ? int(std::ceil(1.6f * fs)) : 0;
+  const OverlayLayout L = overlay_layout(0, float(grains_w), float(height), fs, o.caption, o.legend, o.inner_wall_zoom);
   // Grains on the left below the caption, GL coordinates (origin lower left).
-  const int gh = std::max(1, height - caption_h);
+  const int gh = std::max(1, int(L.grains_height()));
   const View view = o.inner_wall_zoom ? inner_wall_view(s, 0, 0, grains_w, gh, o.layers)
                                       : fit_view(s, 0, 0, grains_w, gh, o.draw.replicate);
   glViewport(0, 0, width, height);
@@ -59,18 +81,9 @@ void FrameComposer::draw(const Snapshot& s, const FrameOptions& o, int width, in
   ImGui_ImplOpenGL3_NewFrame();
   ImGui::NewFrame();
   ImDrawList* dl = ImGui::GetBackgroundDrawList();
-  if (o.caption) {
-    std::string cap = caption(s, style_.unicode);
-    if (!o.title.empty()) cap = o.title + "   " + cap;
-    dl->AddRectFilled(ImVec2(0, 0), ImVec2(float(grains_w), float(caption_h)), IM_COL32(255, 255, 255, 255));
-    dl->AddText(style_.font, fs, ImVec2(0.6f * fs, 0.3f * fs), style_.text, cap.c_str());
-  }
-  if (o.legend) {
-    const float lw = std::min(float(grains_w) - 1.2f * fs, 26.0f * fs), lh = 4.3f * fs;
-    // The zoomed view has the wall at the bottom: the legend goes to the top there.
-    const float ly = o.inner_wall_zoom ? float(caption_h) + 0.6f * fs : float(height) - lh - 0.6f * fs;
-    draw_legend(dl, ImVec2(0.6f * fs, ly), ImVec2(lw, lh), renderer_->legend(), style_);
-  }
+  std::string cap = caption(s, style_.unicode);
+  if (!o.title.empty()) cap = o.title + "   " + cap;
+  draw_overlay(dl, L, cap, renderer_->legend(), style_);
   if (o.plots) {
     const float x0 = float(grains_w);
     dl->AddRectFilled(ImVec2(x0, 0), ImVec2(float(width), float(height)), IM_COL32(232, 232, 228, 255));

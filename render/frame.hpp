@@ -25,6 +25,23 @@ struct FrameOptions {
   ProfilePlotOptions profile;
 };
 
+// Where the caption band and the colour legend go over a grains view, shared by headless frames
+// and the window so both look alike. ImGui coordinates (origin top left); the grains view is
+// the rectangle [x0, x0 + width] x [0, height]. The caption is a white band at the top that the
+// grains are not drawn under; the legend sits at the bottom, or at the top below the caption
+// when the view has the wall at the bottom (the inner-wall view), so it never hides the wall.
+struct OverlayLayout {
+  float x0 = 0, width = 0, height = 0, font_size = 14;
+  float caption_h = 0;          // 0: no caption band
+  ImVec2 legend_pos, legend_size;
+  bool legend = true;
+  // Height in pixels left to the grains below the caption band.
+  float grains_height() const { return height - caption_h; }
+};
+OverlayLayout overlay_layout(float x0, float width, float height, float font_size, bool caption, bool legend,
+                             bool wall_at_bottom);
+void draw_overlay(ImDrawList*, const OverlayLayout&, const std::string& caption_text, const Legend&, const PlotStyle&);
+
 class FrameComposer {
 public:
   // Needs a current GL 3.3 context with GL loaded. Font size scales with the frame height

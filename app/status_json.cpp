@@ -1,0 +1,72 @@
+#include "app/status_json.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <system_error>
+
+#include "app/gui_state.hpp"
+
+namespace couette {
+
+namespace fs = std::filesystem;
+
+static const char* framing_name(Framing f) {
+  switch (f) {
+  case Framing::Fit: return "fit";
+  case Framing::InnerWall: return "inner_wall";
+  case Framing::Free: return "free";
+  }
+  return "?";
+}
+
+nlohmann::json status_json(const GuiState& st) {
+  const Snapshot& s = st.snap;
+  const auto& sim = *st.cur.sim;
+  nlohmann::json panels = nlohmann::json::array({"controls", "status"});
+  if (st.ui.show_plots) panels.push_back("profiles");
+  auto finite = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  return {
+      {"frame", st.frame},
+      {"scene", st.cur.name},
+      {"phase", s.phase},
+      {"ready", st.ready},
+      {"playing", sim.playing()},
+      {"paused", !sim.playing()},
+      {"time", s.time},
+      {"step", s.step},
+      {"wall_travel", s.wall_travel},
+      {"colouring", to_string(st.ui.draw.colouring)},
+      {"framing", framing_name(st.ui.framing)},
+      {"panels", panels},
+      {"pinned_grain", nullptr},
+      {"annular", s.annular},
+      {"V_theta", s.V_theta},
+      {"P", s.P},
+      {"mu", s.mu},
+      {"S", finite(s.S)},
+      {"S_over_P", s.P > 0 ? finite(s.S / s.P) : nlohmann::json(nullptr)},
+      {"Ro", s.Ro},
+      {"samples", s.profiles.samples},
+      {"steady_progress", s.steady_progress},
+      {"grains", s.x.size()},
+      {"steps_per_second", s.steps_per_second},
+      {"fps", st.fps},
+      {"steps_per_frame", st.ui.steps_per_frame},
+      {"recording", st.movie != nullptr},
+      {"message", st.ui.message},
+      {"error", sim.error()},
+  };
+}
+
+void write_status_json(const GuiState& st, const fs::path& path) {
+  const fs::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream f(tmp);
+    f << status_json(st).dump(1) << '\n';
+    if (!f) return; // a test's file, never worth stopping the window for
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+}
+
+} // namespace couette
