@@ -11,7 +11,7 @@ add_library(couette_imgui_glfw STATIC ${IMGUI_BACKENDS}/imgui_impl_glfw.cpp)
 target_compile_options(couette_imgui_glfw PRIVATE -w)
 target_link_libraries(couette_imgui_glfw PUBLIC couette_imgui_gl3 PkgConfig::GLFW)
 
-add_library(couette_app STATIC gui.cpp gui_window.cpp gui_state.cpp gui_keys.cpp status_json.cpp
+add_library(couette_app STATIC gui.cpp gui_window.cpp gui_state.cpp gui_keys.cpp gui_help.cpp status_json.cpp
   panel_controls.cpp panel_status.cpp panel_output.cpp panel_plots.cpp panel_grains.cpp headless.cpp)
 target_link_libraries(couette_app PUBLIC couette_simthread couette_render couette_imgui_glfw)
 

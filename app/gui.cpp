@@ -21,6 +21,8 @@ namespace couette {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
+inline constexpr float kFontPixels = 16, kClassroomScale = 1.4f;
+
 namespace {
 
 std::vector<fs::path> list_scenes(const fs::path& dir) {
@@ -32,7 +34,11 @@ std::vector<fs::path> list_scenes(const fs::path& dir) {
   return out;
 }
 
-Session load_session(const std::string& path, const std::vector<std::string>& sets, const GuiState& st) {
+// Steps per frame belong to the scene: a collision is over within a frame at full speed (about
+// 50 steps of contact), a cell wants every step it can get.
+int default_steps_per_frame(const Scene& s) { return s.type() == "collision" ? 1 : 0; }
+
+Session load_session(const std::string& path, const std::vector<std::string>& sets, GuiState& st, int steps_per_frame) {
   app::LiveOptions live_opt;
   live_opt.cache_dir = st.opt.cache_dir;
   Session ss;
@@ -40,6 +46,7 @@ Session load_session(const std::string& path, const std::vector<std::string>& se
   for (const auto& a : sets) ss.scene.set(a);
   ss.name = path.empty() ? "default scene" : fs::path(path).stem().string();
   ss.sim = app::start_simulation(ss.scene, live_opt, ss.live);
+  st.ui.steps_per_frame = steps_per_frame > 0 ? steps_per_frame : default_steps_per_frame(ss.scene);
   ss.sim->set_steps_per_frame(st.ui.steps_per_frame);
   return ss;
 }
@@ -49,7 +56,7 @@ void switch_scene(GuiState& st) {
   const int k = std::exchange(st.load_scene, -1);
   if (k < 0) return;
   try {
-    Session next = load_session(st.scenes[std::size_t(k)].string(), {}, st);
+    Session next = load_session(st.scenes[std::size_t(k)].string(), {}, st, 0);
     st.movie.reset();
     st.cur = std::move(next);
     st.ui.scene_index = k;
@@ -57,6 +64,9 @@ void switch_scene(GuiState& st) {
     st.first_snapshot = true;
     st.ready = false;
     st.ui.framing = Framing::Fit;
+    st.ui.pinned_grain = -1;
+    st.series.clear();
+    st.prep_t0 = -1;
     if (st.opt.start_playing) st.sim().play();
     st.ui.message = "loaded " + st.cur.name;
   } catch (const std::exception& e) {
@@ -70,7 +80,9 @@ void take_snapshot(GuiState& st) {
   if (sim.latest(st.snap, st.seen) && st.first_snapshot) {
     st.first_snapshot = false;
     if (st.snap.annular) st.ui.V_theta = float(st.snap.V_theta), st.ui.P = float(st.snap.P);
+    st.ui.mu = float(st.snap.mu);
   }
+  if (st.ready) st.series.add(st.snap);
   const std::string& ph = st.snap.phase;
   st.ready = !st.cur.live || (ph.rfind("preparing", 0) != 0 && ph != "starting" && !st.first_snapshot);
 }
@@ -121,11 +133,15 @@ int run_loop(GuiState& st, GuiWindow& win) {
     win.begin_frame();
     take_snapshot(st);
     st.fps = ImGui::GetIO().Framerate;
+    const float scale = st.ui.classroom ? 1.0f : 1.0f / kClassroomScale;
+    ImGui::GetIO().FontGlobalScale = scale;
+    PlotStyle style = win.style();
+    style.font_size *= scale;
     const GuiLayout L = gui_layout(st, win.width(), win.height(), win.fb_width(), win.fb_height(), win.px_scale());
-    handle_keys(st);
+    handle_keys(st, win.take_key_presses());
     controls_panel(st, L);
-    plots_panel(st, L, win.style());
-    grains_view(st, L, renderer, win.style());
+    plots_panel(st, L, style);
+    grains_view(st, L, renderer, style);
 
     glViewport(0, 0, L.fb_w, L.fb_h);
     glClearColor(0.9f, 0.9f, 0.89f, 1);
@@ -171,9 +187,12 @@ int run_gui(const GuiOptions& opt) {
       std::error_code ec;
       if (!first.empty() && fs::equivalent(st.scenes[k], first, ec)) st.ui.scene_index = int(k);
     }
-    st.cur = load_session(first, opt.sets, st);
+    st.cur = load_session(first, opt.sets, st, opt.steps_per_frame);
+    if (opt.classroom) st.set_classroom(true);
 
-    auto win = GuiWindow::open(opt.width, opt.height, opt.exit_after <= 0); // a scripted run need not wait for vsync
+    // The font is made at the classroom's size and scaled down otherwise, so both are sharp
+    // enough and the preset can be switched on in the window.
+    auto win = GuiWindow::open(opt.width, opt.height, opt.exit_after <= 0, kFontPixels * kClassroomScale); // a scripted run need not wait for vsync
     if (!win) return kExitNoWindow;
     const int result = run_loop(st, *win); // GL objects go before the context
     st.movie.reset();

@@ -30,6 +30,7 @@ struct GuiOptions {
   bool start_playing = true;
   int steps_per_frame = 0;                 // 0: as fast as the simulation goes
   Colouring colouring = Colouring::Velocity;
+  bool classroom = false;                  // start in the classroom preset (GuiState::set_classroom)
 };
 
 // Opens the window and runs until it is closed (or exit_after frames). Returns the process

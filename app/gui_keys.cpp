@@ -6,23 +6,29 @@
 
 namespace couette {
 
-static bool key_pressed(int glfw_key) {
-  return !ImGui::GetIO().WantCaptureKeyboard && ImGui::IsKeyPressed(glfw_key, false);
-}
-
-void handle_keys(GuiState& st) {
+void handle_keys(GuiState& st, const std::vector<int>& keys) {
+  // Not while a text field or slider has the keyboard.
+  if (ImGui::GetIO().WantCaptureKeyboard) return;
   SimThread& sim = st.sim();
   Ui& ui = st.ui;
-  if (key_pressed(GLFW_KEY_SPACE)) sim.playing() ? sim.pause() : sim.play();
-  if (key_pressed(GLFW_KEY_S)) sim.step_once();
-  if (key_pressed(GLFW_KEY_R)) sim.reset();
-  for (int k = 0; k < 4; ++k)
-    if (key_pressed(GLFW_KEY_1 + k)) ui.draw.colouring = Colouring(k);
-  if (key_pressed(GLFW_KEY_F)) ui.framing = Framing::Fit;
-  if (key_pressed(GLFW_KEY_I)) ui.framing = Framing::InnerWall;
-  if (key_pressed(GLFW_KEY_P)) ui.show_plots = !ui.show_plots;
-  if (key_pressed(GLFW_KEY_A)) st.reset_averages();
-  if (key_pressed(GLFW_KEY_C)) st.want_shot = true;
+  for (const int key : keys) {
+    switch (key) {
+    case GLFW_KEY_SPACE: sim.playing() ? sim.pause() : sim.play(); break;
+    case GLFW_KEY_S: st.step(); break;
+    case GLFW_KEY_R: sim.reset(); break;
+    case GLFW_KEY_1: case GLFW_KEY_2: case GLFW_KEY_3: case GLFW_KEY_4:
+      ui.draw.colouring = Colouring(key - GLFW_KEY_1);
+      break;
+    case GLFW_KEY_F: ui.framing = Framing::Fit; break;
+    case GLFW_KEY_I: if (st.has_cell()) ui.framing = Framing::InnerWall; break;
+    case GLFW_KEY_P: ui.show_plots = !ui.show_plots; break;
+    case GLFW_KEY_A: st.reset_averages(); break;
+    case GLFW_KEY_C: st.want_shot = true; break;
+    case GLFW_KEY_K: st.set_classroom(!ui.classroom); break;
+    case GLFW_KEY_ESCAPE: ui.pinned_grain = -1; break;
+    default: break;
+    }
+  }
 }
 
 } // namespace couette

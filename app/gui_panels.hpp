@@ -20,7 +20,8 @@ void plots_panel(GuiState&, const GuiLayout&, const PlotStyle&);
 // The grains between: view framing, pan and zoom with the mouse, legend and caption.
 void grains_view(GuiState&, const GuiLayout&, const Renderer&, const PlotStyle&);
 // Keyboard shortcuts (not while a text field or slider has the keyboard).
-void handle_keys(GuiState&);
+// `keys`: GLFW key codes pressed since the last frame, in order.
+void handle_keys(GuiState&, const std::vector<int>& keys);
 
 // Movie frames and screenshots after the frame is drawn (reads the back buffer).
 void record_outputs(GuiState&, const GuiLayout&, bool last_frame);

@@ -39,8 +39,15 @@ struct Ui {
   bool show_plots = true;
   Framing framing = Framing::Fit;
   View view;
-  float V_theta = 1, P = 1;
+  float V_theta = 1, P = 1, mu = 0.4;
   int steps_per_frame = 0;
+  enum class StepSize { One, N, WallTravel } step_size = StepSize::One;
+  int step_n = 100;
+  bool classroom = false;   // large fonts, whole ring, velocity, three panels, status in words
+  int pinned_grain = -1;    // a click on the grains selects the nearest; Esc lets it go
+  int pinned_copy = 0;      // which rotated copy of the sector was clicked (whole-ring view)
+  double press_x = 0, press_y = 0; // where the left button went down (a click, or a drag)
+  bool output_view_only = false; // movie and screenshot of the grains alone, no panels
   std::string message; // last user-facing event or error
   int scene_index = -1;
   int screenshots = 0, movies = 0, checkpoints = 0;
@@ -56,6 +63,17 @@ struct GuiLayout {
   float gx0 = 0, gx1 = 0; // the grains' columns
   double px_scale = 1;
   int fb_w = 1, fb_h = 1;
+};
+
+// S, R_o and the kinetic energy against wall travel, for the time-series panel. A change of
+// V_theta, P or mu starts a new segment (the transient starts again).
+struct TimeSeries {
+  std::vector<double> travel, S_over_P, Ro, ke;
+  std::vector<double> changes; // wall-travel values (on the series' own axis) where a drive changed
+  double offset = 0;           // travel of the segments before, so the axis keeps growing
+  double last = -1;            // last travel recorded (wall_travel restarts at a change)
+  void add(const Snapshot&);
+  void clear() { *this = TimeSeries{}; }
 };
 
 struct GuiState {
@@ -74,6 +92,11 @@ struct GuiState {
 
   std::unique_ptr<MovieWriter> movie;
   int movie_w = 0, movie_h = 0;
+  double movie_t0 = 0;      // wall clock at its start: frames are timed to it (30 per second)
+  int movie_frames = 0;
+  TimeSeries series;
+  double prep_t0 = -1;      // wall clock when this scene's preparation was first seen
+  double clock() const;     // seconds, steady clock
 
   // Requests the panels leave for run_gui, acted on after the panels.
   int load_scene = -1;   // index into scenes
@@ -83,7 +106,13 @@ struct GuiState {
   // Drive changes through the protocol for a couette scene (they restart its averages).
   void set_V(double V);
   void set_P(double P);
+  void set_mu(double mu);
   void reset_averages();
+  // Step by the chosen size (one step, N steps, or the steps of one wall travel of 1 d).
+  void step();
+  // The scene has an annular cell (profiles, inner-wall view, drive sliders).
+  bool has_cell() const { return cur.live != nullptr; }
+  void set_classroom(bool on);
   // OUT/stem_NNN.ext
   std::filesystem::path output_path(const char* stem, int k, const char* ext) const;
 };

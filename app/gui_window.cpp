@@ -42,6 +42,11 @@ std::unique_ptr<GuiWindow> GuiWindow::open(int width, int height, bool vsync, fl
     return nullptr;
   }
   glfwMakeContextCurrent(w->win_);
+  // Installed before ImGui's backend, which chains to it.
+  glfwSetWindowUserPointer(w->win_, w.get());
+  glfwSetKeyCallback(w->win_, [](GLFWwindow* win, int key, int, int action, int) {
+    if (action == GLFW_PRESS) static_cast<GuiWindow*>(glfwGetWindowUserPointer(win))->keys_.push_back(key);
+  });
   glfwSwapInterval(vsync ? 1 : 0);
   load_gl(reinterpret_cast<GLADloadfunc>(glfwGetProcAddress));
 

@@ -4,6 +4,8 @@
 // (app/gui_panels.hpp) draw between begin_frame() and end_frame().
 #include <memory>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "render/plots.hpp"
 
@@ -35,6 +37,10 @@ public:
   int fb_height() const { return fb_h_; }
   double px_scale() const { return win_w_ > 0 ? double(fb_w_) / win_w_ : 1.0; }
   const PlotStyle& style() const { return style_; }
+  // Key presses since the last call, in order. Queued by a GLFW key callback, so taps shorter
+  // than a frame are not lost at low frame rates (ImGui's per-frame key state drops a press
+  // and release that fall within one frame).
+  std::vector<int> take_key_presses() { return std::exchange(keys_, {}); }
   GLFWwindow* handle() const { return win_; }
 
 private:
@@ -45,6 +51,7 @@ private:
   bool imgui_glfw_ = false, imgui_gl3_ = false;
   int win_w_ = 0, win_h_ = 0, fb_w_ = 0, fb_h_ = 0;
   PlotStyle style_;
+  std::vector<int> keys_;
 };
 
 } // namespace couette

@@ -153,7 +153,8 @@ void fill_shear_snapshot(const World& w, const ShearRun& run, Snapshot& s) {
 // ---------------------------------------------------------------------------------------------
 
 LiveCouette::LiveCouette(Scene scene, LiveOptions opt)
-    : scene_(std::move(scene)), opt_(std::move(opt)), V_theta_(scene_.num("drive.V_theta")), P_(scene_.num("drive.P")) {
+    : scene_(std::move(scene)), opt_(std::move(opt)), V_theta_(scene_.num("drive.V_theta")), P_(scene_.num("drive.P")),
+      mu_(scene_.num("material.mu")) {
   if (scene_.type() != "couette") throw SceneError(scene_.source + ": scene.type: not a couette scene");
   if (!(V_theta_ > 0)) V_theta_ = 1; // a live view needs a moving wall; the slider changes it
 }
@@ -191,6 +192,7 @@ void LiveCouette::begin_shear(World& w) {
   wl.gp = scene_.num("drive.gp");
   Scene s = scene_;
   s.set_value("drive.V_theta", V_theta_);
+  s.set_value("material.mu", mu_);
   run_ = std::make_unique<ShearRun>(w, shear_params(s, true, 0), profile_options(scene_));
   live_ = std::make_unique<ProfileAccumulator>(ProfileAccumulator::for_world(w, profile_options(scene_)));
   steps_since_sample_ = 0;
@@ -287,6 +289,12 @@ void LiveCouette::set_P(World& w, double P) {
   if (run_) begin_shear(w);
 }
 
+void LiveCouette::set_mu(World& w, double mu) {
+  if (!(mu >= 0) || !std::isfinite(mu)) return;
+  mu_ = mu;
+  if (run_) begin_shear(w);
+}
+
 void LiveCouette::reset_averages() {
   if (!live_) return;
   live_->clear();
@@ -300,6 +308,7 @@ void LiveCouette::save_checkpoint(const World& w, const fs::path& path) const {
   Scene s = scene_;
   s.set_value("drive.V_theta", V_theta_);
   s.set_value("drive.P", P_);
+  s.set_value("material.mu", mu_);
   const std::string stage = prep_ ? "preparation" : "shear";
   CheckpointIO::save(w, Checkpoint{s, "{\"stage\":\"" + stage + "\",\"source\":\"gui\"}"}, path.string());
 }

@@ -74,6 +74,7 @@ public:
   // belongs to one V_theta and one P. Before the cell is prepared they are only remembered.
   void set_V_theta(World& w, double V);
   void set_P(World& w, double P);
+  void set_mu(World& w, double mu); // Coulomb friction of the shear (preparation stays frictionless)
   void reset_averages();
   void save_checkpoint(const World& w, const std::filesystem::path& path) const;
 
@@ -84,7 +85,7 @@ private:
   void begin_shear(World& w);
   Scene scene_;
   LiveOptions opt_;
-  double V_theta_, P_;
+  double V_theta_, P_, mu_;
   std::unique_ptr<Preparation> prep_;
   std::unique_ptr<World> prepared_state_;
   std::unique_ptr<ShearRun> run_;   // steady-state progress (transient, then measurement)

@@ -320,6 +320,7 @@ int main(int argc, char** argv) {
   gui->add_option("--steps-per-frame", go.steps_per_frame, "simulation steps per drawn frame (default 0: as fast as it goes)");
   gui->add_option("--colouring", gui_colouring, "velocity, forces, mobilisation or spin");
   gui->add_option("--status-json", go.status_json, "write what the window shows to this JSON file every frame (for tests)");
+  gui->add_flag("--classroom", go.classroom, "large letters, the whole ring in velocity colours, three plots, status in words");
   gui->add_flag("--headless", gui_headless, "no window: the headless run of the scene (frames, movie, profiles in --out)");
   bool top_headless = false;
   app.add_flag("--headless", top_headless, "with no command: run the default scene offscreen even where a display exists");

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "app/gui_panels.hpp"
 #include "render/frame.hpp"
@@ -23,12 +24,58 @@ static View frame_view(GuiState& st, const GuiLayout& L, const OverlayLayout& O)
   return ui.view;
 }
 
+static int sector_copies(const Snapshot& s, const DrawOptions& d) {
+  return s.annular && s.sector < 0.999 && d.replicate ? std::max(1, int(std::lround(1.0 / s.sector))) : 1;
+}
+
+// The free grain nearest the world point (wx, wy), looking in every copy of the sector the
+// view shows; -1 if none is within a diameter.
+static int nearest_grain(const Snapshot& s, const DrawOptions& d, double wx, double wy, int& copy) {
+  const int copies = sector_copies(s, d);
+  const double th = 2 * std::numbers::pi * s.sector;
+  int best = -1;
+  double best_d2 = 1e300;
+  for (int k = 0; k < copies; ++k) {
+    const double c = std::cos(-k * th), sn = std::sin(-k * th);
+    const double px = c * wx - sn * wy, py = sn * wx + c * wy;
+    for (std::size_t i = 0; i < s.x.size(); ++i) {
+      if (s.kind[i] != GrainKind::Free) continue;
+      const double dx = s.x[i] - px, dy = s.y[i] - py, d2 = dx * dx + dy * dy;
+      if (d2 < best_d2) best_d2 = d2, best = int(i), copy = k;
+    }
+  }
+  return best >= 0 && best_d2 <= 4.0 * s.r[std::size_t(best)] * s.r[std::size_t(best)] ? best : -1;
+}
+
+// Window coordinates of a world point: View maps pixels to the world affinely, so three
+// probes give its inverse.
+static ImVec2 window_point(const View& v, const GuiLayout& L, const OverlayLayout& O, double wx, double wy) {
+  double ox, oy, ax, ay, bx, by;
+  v.world_at(0, 0, ox, oy);
+  v.world_at(1, 0, ax, ay);
+  v.world_at(0, 1, bx, by);
+  ax -= ox, ay -= oy, bx -= ox, by -= oy;
+  const double det = ax * by - ay * bx, rx = wx - ox, ry = wy - oy;
+  const double px = (rx * by - ry * bx) / det, py = (ax * ry - ay * rx) / det;
+  return ImVec2(float(L.gx0 + px / L.px_scale), float(O.caption_h + py / L.px_scale));
+}
+
 static void mouse(GuiState& st, const GuiLayout& L, const OverlayLayout& O) {
   const ImGuiIO& io = ImGui::GetIO();
   Ui& ui = st.ui;
   const ImVec2 m = io.MousePos;
   const bool in_grains = m.x >= L.gx0 && m.x < L.gx1 && m.y >= O.caption_h && m.y < L.H && !io.WantCaptureMouse;
-  if (in_grains && ImGui::IsMouseClicked(ImGuiMouseButton_Left)) ui.dragging = true, ui.last_x = m.x, ui.last_y = m.y;
+  if (in_grains && ImGui::IsMouseClicked(ImGuiMouseButton_Left)) {
+    ui.dragging = true, ui.last_x = m.x, ui.last_y = m.y;
+    ui.press_x = m.x, ui.press_y = m.y;
+  }
+  if (ui.dragging && ImGui::IsMouseReleased(ImGuiMouseButton_Left) &&
+      std::hypot(m.x - ui.press_x, m.y - ui.press_y) < 4) {
+    // A click, not a drag: pin the grain under it (or unpin, off the grains).
+    double wx, wy;
+    ui.view.world_at((ui.press_x - L.gx0) * L.px_scale, (ui.press_y - O.caption_h) * L.px_scale, wx, wy);
+    ui.pinned_grain = nearest_grain(st.snap, ui.draw, wx, wy, ui.pinned_copy);
+  }
   if (!ImGui::IsMouseDown(ImGuiMouseButton_Left)) ui.dragging = false;
   if (ui.dragging && (m.x != ui.last_x || m.y != ui.last_y)) {
     ui.view.pan_pixels((m.x - ui.last_x) * L.px_scale, (m.y - ui.last_y) * L.px_scale);
@@ -52,6 +99,20 @@ void grains_view(GuiState& st, const GuiLayout& L, const Renderer& renderer, con
   const std::string& ph = st.snap.phase;
   if (!ph.empty() && cap.size() > ph.size() && cap.ends_with(ph)) cap.erase(cap.size() - ph.size());
   draw_overlay(ImGui::GetBackgroundDrawList(), O, cap, renderer.legend(), style);
+  const Snapshot& s = st.snap;
+  const int i = st.ui.pinned_grain;
+  if (i >= 0 && std::size_t(i) < s.x.size()) {
+    // Follow the pinned grain: a ring around it, in the copy that was clicked.
+    const double th = 2 * std::numbers::pi * s.sector * st.ui.pinned_copy;
+    const double wx = std::cos(th) * s.x[std::size_t(i)] - std::sin(th) * s.y[std::size_t(i)];
+    const double wy = std::sin(th) * s.x[std::size_t(i)] + std::cos(th) * s.y[std::size_t(i)];
+    const ImVec2 c = window_point(st.ui.view, L, O, wx, wy);
+    const ImVec2 e = window_point(st.ui.view, L, O, wx + s.r[std::size_t(i)], wy);
+    const float rad = std::max(4.0f, std::hypot(e.x - c.x, e.y - c.y)) + 3;
+    ImDrawList* fg = ImGui::GetBackgroundDrawList();
+    fg->AddCircle(c, rad + 1.5f, IM_COL32(255, 255, 255, 255), 0, 3);
+    fg->AddCircle(c, rad, IM_COL32(220, 20, 60, 255), 0, 2.5f);
+  }
 }
 
 } // namespace couette

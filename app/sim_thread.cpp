@@ -41,12 +41,18 @@ void SimThread::play() {
     playing_ = true;
   });
 }
-void SimThread::pause() { queue([this](World&) { playing_ = false; }); }
-void SimThread::step_once() {
+void SimThread::pause() {
   queue([this](World&) {
     playing_ = false;
     std::lock_guard lk(m_);
-    ++single_steps_;
+    single_steps_ = 0; // also stops a step of N under way
+  });
+}
+void SimThread::step_n(std::uint64_t n) {
+  queue([this, n](World&) {
+    playing_ = false;
+    std::lock_guard lk(m_);
+    single_steps_ += n;
   });
 }
 void SimThread::reset() {
@@ -113,6 +119,7 @@ void SimThread::loop() {
   std::vector<Task> todo;
   for (;;) {
     std::uint64_t steps_allowed = 0;
+    bool stepping = false; // single steps (step_n), not a free run
     {
       std::unique_lock lk(m_);
       cv_.wait(lk, [&] {
@@ -139,6 +146,7 @@ void SimThread::loop() {
       if (single_steps_ > 0) {
         steps_allowed = single_steps_;
         single_steps_ = 0;
+        stepping = true;
       } else if (playing_) {
         // A chunk, cut short below by a snapshot request or an intent, so the UI stays
         // responsive without a lock or a clock read per step.
@@ -146,6 +154,7 @@ void SimThread::loop() {
       }
     }
     std::uint64_t done = 0;
+    bool failed = false;
     try {
       while (done < steps_allowed) {
         world_.step();
@@ -158,9 +167,12 @@ void SimThread::loop() {
       error_ = e.what();
       playing_ = false;
       want_snapshot_ = true; // show the state it stopped in
+      failed = true;
     }
     {
       std::lock_guard lk(m_);
+      // A step of N cut short by a snapshot request or an intent goes on after it.
+      if (stepping && !failed) single_steps_ += steps_allowed - done;
       if (steps_per_frame_ > 0) budget_ -= std::min(budget_, done);
     }
     rate_steps_ += done;

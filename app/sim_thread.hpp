@@ -39,7 +39,8 @@ public:
   // Intents, applied by the simulation thread between steps, in the order they were queued.
   void play();
   void pause();
-  void step_once();             // one step, then paused
+  void step_once() { step_n(1); } // one step, then paused
+  void step_n(std::uint64_t n); // n steps, then paused
   void reset();                 // back to the initial state (then the reset hook), paused
   void set_steps_per_frame(int n); // 0: run freely; n > 0: n steps per requested snapshot
   void set_V_theta(double V);   // inner-wall speed, Omega = V / Ri

@@ -23,7 +23,9 @@ nlohmann::json status_json(const GuiState& st) {
   const Snapshot& s = st.snap;
   const auto& sim = *st.cur.sim;
   nlohmann::json panels = nlohmann::json::array({"controls", "status"});
-  if (st.ui.show_plots) panels.push_back("profiles");
+  const bool plots = st.ui.show_plots && st.has_cell();
+  if (plots) panels.push_back(st.ui.classroom ? "profiles:v_theta,nu,mu_I" : "profiles");
+  if (plots && !st.ui.classroom) panels.push_back("time_series");
   auto finite = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
   return {
       {"frame", st.frame},
@@ -38,7 +40,9 @@ nlohmann::json status_json(const GuiState& st) {
       {"colouring", to_string(st.ui.draw.colouring)},
       {"framing", framing_name(st.ui.framing)},
       {"panels", panels},
-      {"pinned_grain", nullptr},
+      {"pinned_grain", st.ui.pinned_grain >= 0 ? nlohmann::json(st.ui.pinned_grain) : nlohmann::json(nullptr)},
+      {"classroom", st.ui.classroom},
+      {"whole_ring", st.ui.draw.replicate},
       {"annular", s.annular},
       {"V_theta", s.V_theta},
       {"P", s.P},

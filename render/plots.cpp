@@ -285,21 +285,24 @@ std::vector<PlotSpec> profile_plots(const Snapshot& s, const ProfilePlotOptions&
     PlotSpec p;
     p.title = L("stresses / P", "stresses / P");
     p.xlabel = xl;
-    p.series.push_back({x, col(s.profiles, "sigma_rr"), c_data, 2.2f, false, false, L("\u03c3rr", "sigma_rr")});
-    p.series.push_back({x, col(s.profiles, "sigma_rt"), c_data2, 2.2f, false, false, L("\u03c3r\u03b8", "sigma_rt")});
+    // In units of the confining pressure (SPEC "Units"), whatever P the slider set.
+    const double P = s.P > 0 ? s.P : 1;
+    auto per_P = [P](std::vector<double> v) { for (double& e : v) e /= P; return v; };
+    p.series.push_back({x, per_P(col(s.profiles, "sigma_rr")), c_data, 2.2f, false, false, L("\u03c3rr", "sigma_rr")});
+    p.series.push_back({x, per_P(col(s.profiles, "sigma_rt")), c_data2, 2.2f, false, false, L("\u03c3r\u03b8", "sigma_rt")});
     if (has(s.reference, "sigma_rt")) {
-      p.series.push_back({xr, col(s.reference, "sigma_rt"), c_ref, 1.6f, true, false, L("S (R\u1d62/r)\u00b2", "S (Ri/r)^2")});
+      p.series.push_back({xr, per_P(col(s.reference, "sigma_rt")), c_ref, 1.6f, true, false, L("S (R\u1d62/r)\u00b2", "S (Ri/r)^2")});
     } else if (s.annular && s.S != 0 && !x.empty()) {
       // S (Ri/r)^2 needs only S and the geometry, both in the snapshot.
       Series ref{{}, {}, c_ref, 1.6f, true, false, L("S (R\u1d62/r)\u00b2", "S (Ri/r)^2")};
       for (double xx : x) {
         ref.x.push_back(xx);
-        ref.y.push_back(s.S * (Ri / (xx + Ri)) * (Ri / (xx + Ri)));
+        ref.y.push_back(s.S / P * (Ri / (xx + Ri)) * (Ri / (xx + Ri)));
       }
       p.series.push_back(std::move(ref));
     }
     if (has(s.reference, "sigma_rr"))
-      p.series.push_back({xr, col(s.reference, "sigma_rr"), IM_COL32(110, 110, 110, 200), 1.2f, true, false, ""});
+      p.series.push_back({xr, per_P(col(s.reference, "sigma_rr")), IM_COL32(110, 110, 110, 200), 1.2f, true, false, ""});
     p.ymin = 0;
     out.push_back(std::move(p));
   }
@@ -351,9 +354,13 @@ std::vector<PlotSpec> profile_plots(const Snapshot& s, const ProfilePlotOptions&
   return out;
 }
 
-void draw_profile_panels(ImDrawList* dl, ImVec2 p0, ImVec2 size, const Snapshot& s,
-                         const ProfilePlotOptions& o, const PlotStyle& st, int columns) {
-  const std::vector<PlotSpec> plots = profile_plots(s, o, st.unicode);
+std::vector<PlotRect> draw_profile_panels(ImDrawList* dl, ImVec2 p0, ImVec2 size, const Snapshot& s,
+                                          const ProfilePlotOptions& o, const PlotStyle& st, int columns) {
+  std::vector<PlotSpec> all = profile_plots(s, o, st.unicode), plots;
+  std::vector<int> index;
+  for (std::size_t k = 0; k < all.size(); ++k)
+    if (k >= 32 || (o.panels >> k) & 1u) plots.push_back(std::move(all[k])), index.push_back(int(k));
+  std::vector<PlotRect> rects;
   columns = std::max(1, columns);
   const int rows = int((plots.size() + std::size_t(columns) - 1) / std::size_t(columns));
   const float gap = 0.5f * st.font_size;
@@ -361,8 +368,11 @@ void draw_profile_panels(ImDrawList* dl, ImVec2 p0, ImVec2 size, const Snapshot&
   const float h = (size.y - gap * float(rows - 1)) / float(rows);
   for (std::size_t k = 0; k < plots.size(); ++k) {
     const int c = int(k) % columns, r = int(k) / columns;
-    draw_plot(dl, ImVec2(p0.x + float(c) * (w + gap), p0.y + float(r) * (h + gap)), ImVec2(w, h), plots[k], st);
+    const ImVec2 q(p0.x + float(c) * (w + gap), p0.y + float(r) * (h + gap));
+    draw_plot(dl, q, ImVec2(w, h), plots[k], st);
+    rects.push_back({q, ImVec2(w, h), index[k]});
   }
+  return rects;
 }
 
 void draw_legend(ImDrawList* dl, ImVec2 p0, ImVec2 size, const Legend& lg, const PlotStyle& st) {
@@ -407,11 +417,34 @@ void draw_legend(ImDrawList* dl, ImVec2 p0, ImVec2 size, const Legend& lg, const
   }
 }
 
+const char* profile_plot_help(int k) {
+  switch (k) {
+  case 0: return "Tangential velocity v_theta(r), over the wall's V_theta, log scale.\n"
+                 "Measured: each grain's velocity projected on e_theta across its arc, averaged over theta and time (SPEC Appendix B).\n"
+                 "Dashed: Eq. fitv, v_theta(r) = V+ r/Ri + r[S/(2b)((Ri/r)^2 - 1) + (mu*_min/b) ln(r/Ri)] (SPEC \"Reference relations\").";
+  case 1: return "Solid fraction nu(r): the area of grains the circle of radius r crosses.\n"
+                 "Measured: (1/Theta) sum psi_i(r), the arc of each disk on the circle; fine bins show the layering at the walls (SPEC Appendix B).\n"
+                 "Dashed: nu = nu_max - a I, nu_max about 0.82, a about 0.37 (SPEC \"Reference relations\").";
+  case 2: return "Stresses sigma_rr and sigma_rtheta over the pressure P.\n"
+                 "Measured: Moreau's grain stress (contact forces times branch vectors, plus velocity fluctuations) averaged on circles (SPEC Appendix B).\n"
+                 "Dashed: the torque balance sigma_rt = S (Ri/r)^2 with S from the wall torque; grey: sigma_rr = P (SPEC \"Reference relations\").";
+  case 3: return "Effective friction mu* = sigma_rt/sigma_rr against the inertial number I = gamma_dot / sqrt(sigma_rr), one point per bin.\n"
+                 "Measured: from the stress and velocity profiles, gamma_dot = -r d/dr (v_theta/r) (SPEC Appendix B).\n"
+                 "Dashed: mu*(I) = mu*_min + b I, mu*_min about 0.26, b about 1, inertial regime I > 0.02 (SPEC \"Reference relations\").";
+  case 4: return "Coordination Z(r): contacts per flowing grain, wall contacts included.\n"
+                 "Measured: contacts of each grain, averaged on circles (SPEC Appendix B). No reference relation: the paper shows it falling in the shear zone.";
+  case 5: return "Friction mobilisation M = Z_s/Z: the fraction of contacts that slide (|f_t| = mu f_n).\n"
+                 "Measured: sliding contacts per grain over contacts per grain (SPEC Appendix B). No reference relation.";
+  default: return "";
+  }
+}
+
 std::string caption(const Snapshot& s, bool u) {
   char b[256];
   if (s.annular) {
-    std::snprintf(b, sizeof b, "t = %.1f   wall travel %.1f   %s = %g   S = %.3f   %s = %.2f",
-                  s.time, s.wall_travel, u ? "V\u03b8" : "V_theta", s.V_theta, s.S, u ? "R\u2092" : "Ro", s.Ro);
+    std::snprintf(b, sizeof b, "t = %.1f   wall travel %.1f   %s = %g   S/P = %.3f   %s = %.2f",
+                  s.time, s.wall_travel, u ? "V\u03b8" : "V_theta", s.V_theta, s.P > 0 ? s.S / s.P : s.S,
+                  u ? "R\u2092" : "Ro", s.Ro);
   } else {
     std::snprintf(b, sizeof b, "t = %.2f   step %llu", s.time, static_cast<unsigned long long>(s.step));
   }

@@ -53,14 +53,25 @@ void draw_plot(ImDrawList*, ImVec2 p0, ImVec2 size, const PlotSpec&, const PlotS
 struct ProfilePlotOptions {
   bool nu_first_layers = false; // nu on the fine bins over the first layers only
   double first_layers = 6;      // how many diameters "the first layers" are
+  // Which of profile_plots' panels to draw, bit k for panel k (the classroom preset shows three).
+  unsigned panels = ~0u;
+};
+
+// Where draw_profile_panels put each plot (for tooltips over them).
+struct PlotRect {
+  ImVec2 p0, size;
+  int index; // into profile_plots()
 };
 
 // The live radial profiles with the SPEC's reference relations beside them:
 // v_theta/V_theta (log), nu (smooth and fine), sigma_rr and sigma_rt with S (Ri/r)^2,
 // mu* against I with mu*_min + b I, Z, and M. Six panels in a grid filling the rectangle.
 std::vector<PlotSpec> profile_plots(const Snapshot&, const ProfilePlotOptions&, bool unicode);
-void draw_profile_panels(ImDrawList*, ImVec2 p0, ImVec2 size, const Snapshot&,
-                         const ProfilePlotOptions&, const PlotStyle&, int columns = 2);
+std::vector<PlotRect> draw_profile_panels(ImDrawList*, ImVec2 p0, ImVec2 size, const Snapshot&,
+                                          const ProfilePlotOptions&, const PlotStyle&, int columns = 2);
+// What each of profile_plots' panels shows, how it is measured and its reference relation
+// (the SPEC section it comes from), for a "?" tooltip.
+const char* profile_plot_help(int index);
 
 // A horizontal colour bar with ticks and its title, in [p0, p0 + size].
 void draw_legend(ImDrawList*, ImVec2 p0, ImVec2 size, const Legend&, const PlotStyle&);

@@ -7,7 +7,7 @@ pkgs=(
   libeigen3-dev libtomlplusplus-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libbenchmark-dev
   libosmesa6-dev libglfw3-dev libimgui-dev libpng-dev python3-glad
-  ffmpeg xvfb xauth
+  ffmpeg xvfb xauth xdotool
 )
 missing=()
 for p in "${pkgs[@]}"; do

@@ -1,0 +1,16 @@
+#pragma once
+// Small widgets the panels share: a "(?)" marker with a tooltip, section titles, and the
+// explanations of the colourings (the plots' are in render/plots: profile_plot_help).
+#include "render/renderer.hpp"
+
+namespace couette {
+
+// A "(?)" after the last item; hovering it shows `text` (wrapped at ~35 characters' width).
+void help_marker(const char* text);
+// A title and a rule (ImGui 1.86 has no SeparatorText).
+void section(const char* label);
+const char* colouring_help(Colouring);
+// "1 h 20 min", "4 min", "35 s"
+std::string duration_words(double seconds);
+
+} // namespace couette
