@@ -6,6 +6,8 @@
 #include <chrono>
 #include <cstdio>
 
+#include <imgui.h>
+
 #include "app/gui_panels.hpp"
 #include "render/image_io.hpp"
 
@@ -44,6 +46,11 @@ void GuiState::set_classroom(bool on) {
     ui.framing = Framing::Fit;
     ui.show_plots = true;
   }
+}
+
+void GuiState::note_widget(const char* name) {
+  const ImVec2 a = ImGui::GetItemRectMin(), b = ImGui::GetItemRectMax();
+  widgets[name] = {a.x, a.y, b.x - a.x, b.y - a.y};
 }
 
 double GuiState::clock() const {

@@ -2,7 +2,9 @@
 // What the window's panels share: the running scene, the latest snapshot, and the UI's own
 // state. Panels (app/gui_panels.hpp) read and change it; run_gui (app/gui.cpp) owns it and acts
 // on the requests they leave in it (load a scene, take a screenshot) once per frame.
+#include <array>
 #include <cstdint>
+#include <map>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -95,6 +97,12 @@ struct GuiState {
   double movie_t0 = 0;      // wall clock at its start: frames are timed to it (30 per second)
   int movie_frames = 0;
   TimeSeries series;
+  // For tests that drive the window (--status-json): where some controls are, in window
+  // coordinates {x, y, w, h}, and one free grain's id and window position to click on.
+  std::map<std::string, std::array<float, 4>> widgets;
+  int probe_grain = -1;
+  float probe_x = 0, probe_y = 0;
+  void note_widget(const char* name); // the last ImGui item
   double prep_t0 = -1;      // wall clock when this scene's preparation was first seen
   double clock() const;     // seconds, steady clock
 

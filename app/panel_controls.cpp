@@ -16,6 +16,7 @@ static void run_buttons(GuiState& st) {
   SimThread& sim = st.sim();
   Ui& ui = st.ui;
   if (ImGui::Button(sim.playing() ? "Pause" : "Play ")) sim.playing() ? sim.pause() : sim.play();
+  st.note_widget("play_pause");
   ImGui::SameLine();
   if (ImGui::Button("Step")) st.step();
   ImGui::SameLine();
@@ -49,11 +50,11 @@ static void drive_controls(GuiState& st) {
   if (!st.has_cell()) return;
   Ui& ui = st.ui;
   section("Drive");
-  help_marker("Applied when the slider is released, between two steps; each change restarts the averages and the transient.");
   ImGui::SliderFloat("V_theta", &ui.V_theta, kVmin, kVmax, "%.3g", ImGuiSliderFlags_Logarithmic);
   if (ImGui::IsItemDeactivatedAfterEdit()) st.set_V(ui.V_theta);
   help_marker("The inner wall's speed V_theta = Omega Ri, in d per unit time (time unit sqrt(m/P) at P = 1). "
-              "Logarithmic: the flow changes with the order of magnitude of V_theta.");
+              "Logarithmic: the flow changes with the order of magnitude of V_theta. Every drive change is applied "
+              "when the slider is released, between two steps, and restarts the averages and the transient.");
   ImGui::SliderFloat("P", &ui.P, 0.1f, 10.0f, "%.3g", ImGuiSliderFlags_Logarithmic);
   if (ImGui::IsItemDeactivatedAfterEdit()) st.set_P(ui.P);
   help_marker("Confining pressure on the outer wall. A change of P keeps V_theta and Omega as they are (in the units "
@@ -63,10 +64,11 @@ static void drive_controls(GuiState& st) {
   if (ImGui::IsItemDeactivatedAfterEdit()) st.set_mu(ui.mu);
   help_marker("Coulomb friction between grains (the SPEC's 0.4). Applied between steps; the averages restart.");
   const Snapshot& s = st.snap;
-  if (s.P > 0) ImGui::TextDisabled("in units of P: V = V_theta/sqrt(P) = %.3g", s.V_theta / std::sqrt(s.P));
+  if (s.P > 0 && !ui.classroom) ImGui::TextDisabled("in units of P: V = V_theta/sqrt(P) = %.3g", s.V_theta / std::sqrt(s.P));
   if (st.ready) {
     const double sec = seconds_to_steady(st);
     if (sec == 0) ImGui::Text("transient over: averages are steady");
+    else if (!st.sim().playing()) ImGui::Text("paused (%.0f d of wall travel to steady)", st.cur.scene.num("steady.transient_travel") - s.wall_travel);
     else ImGui::Text("steady in about %s", duration_words(sec).c_str());
     help_marker("Steady state needs a wall travel of 100 d after any change (SPEC \"Protocol\"): at the measured rate "
                 "that is the time shown. Slower walls need proportionally longer.");
@@ -127,10 +129,11 @@ static void view_controls(GuiState& st) {
     ImGui::Checkbox("plots", &st.ui.show_plots);
     ImGui::SameLine();
     if (ImGui::Button(st.ui.classroom ? "Expert" : "Classroom")) st.set_classroom(!st.ui.classroom);
+    st.note_widget("classroom");
     help_marker("Classroom: large letters, the whole ring in velocity colours, three plots (v_theta, nu, mu* against I) "
                 "and the status in words. Key K.");
   }
-  ImGui::TextDisabled("drag: pan, wheel: zoom, click: pick a grain");
+  if (!st.ui.classroom) ImGui::TextDisabled("drag: pan, wheel: zoom, click: pick a grain");
 }
 
 void controls_panel(GuiState& st, const GuiLayout& L) {

@@ -100,6 +100,15 @@ void grains_view(GuiState& st, const GuiLayout& L, const Renderer& renderer, con
   if (!ph.empty() && cap.size() > ph.size() && cap.ends_with(ph)) cap.erase(cap.size() - ph.size());
   draw_overlay(ImGui::GetBackgroundDrawList(), O, cap, renderer.legend(), style);
   const Snapshot& s = st.snap;
+  // A grain for a test to click: the middle free grain, where it is drawn in the first copy.
+  const std::size_t n_free = std::size_t(std::count(s.kind.begin(), s.kind.end(), GrainKind::Free));
+  st.probe_grain = -1;
+  for (std::size_t k = n_free / 2; k < s.x.size(); ++k)
+    if (s.kind[k] == GrainKind::Free) {
+      const ImVec2 q = window_point(st.ui.view, L, O, s.x[k], s.y[k]);
+      st.probe_grain = int(k), st.probe_x = q.x, st.probe_y = q.y;
+      break;
+    }
   const int i = st.ui.pinned_grain;
   if (i >= 0 && std::size_t(i) < s.x.size()) {
     // Follow the pinned grain: a ring around it, in the copy that was clicked.

@@ -79,9 +79,11 @@ void output_panel(GuiState& st, const GuiLayout& L) {
   }
   ImGui::SameLine();
   if (ImGui::Button("Checkpoint")) save_checkpoint(st);
-  ImGui::BeginDisabled(st.movie != nullptr);
-  ImGui::Checkbox("grains only (no panels)", &st.ui.output_view_only);
-  ImGui::EndDisabled();
+  if (!st.ui.classroom) {
+    ImGui::BeginDisabled(st.movie != nullptr);
+    ImGui::Checkbox("grains only (no panels)", &st.ui.output_view_only);
+    ImGui::EndDisabled();
+  }
   if (st.movie) {
     const double secs = st.clock() - st.movie_t0;
     const bool blink = std::fmod(secs, 1.0) < 0.6;

@@ -56,14 +56,14 @@ void status_panel(GuiState& st) {
   SimThread& sim = st.sim();
   section("Status");
   ImGui::Text("%s%s", snap.phase.c_str(), sim.playing() || !st.ready ? "" : "  (paused)");
-  ImGui::Text("t = %.3f   step %llu", snap.time, static_cast<unsigned long long>(snap.step));
+  if (!st.ui.classroom) ImGui::Text("t = %.3f   step %llu", snap.time, static_cast<unsigned long long>(snap.step));
   if (snap.annular) {
     if (!st.ready) preparation_status(st);
     else shear_status(st);
   }
   if (st.ui.pinned_grain >= 0 && std::size_t(st.ui.pinned_grain) < snap.x.size()) {
     const std::size_t i = std::size_t(st.ui.pinned_grain);
-    ImGui::Text("grain %d: d = %.3f, v = (%.3g, %.3g)", st.ui.pinned_grain, 2 * snap.r[i], snap.vx[i], snap.vy[i]);
+    ImGui::TextWrapped("grain %d (Esc: let go): d = %.3f, v = (%.3g, %.3g)", st.ui.pinned_grain, 2 * snap.r[i], snap.vx[i], snap.vy[i]);
   }
   if (!st.ui.classroom) {
     ImGui::Text("%.0f steps/s   %.3g particle-steps/s", snap.steps_per_second, snap.particle_steps_per_second);

@@ -63,3 +63,14 @@ add_test(NAME gui_screenshot_under_xvfb
 # allocations from an unloaded "<unknown module>" that no suppression can name: leak checking
 # is off for this one process; address and undefined-behaviour checks stay on.
 set_tests_properties(gui_screenshot_under_xvfb PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+
+# The classroom preset driven by real X input (xdotool): Pause, a grain, a colouring key, a
+# screenshot, each checked in the window's --status-json dump and the picture.
+find_program(XDOTOOL xdotool REQUIRED)
+add_test(NAME gui_classroom_xdotool
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/gui_classroom.sh $<TARGET_FILE:couette>
+                 ${PROJECT_SOURCE_DIR}/assets/scenes/couette_R25.toml ${CMAKE_CURRENT_BINARY_DIR}/gui_classroom
+                 ${CMAKE_CURRENT_BINARY_DIR}/cache)
+set_tests_properties(gui_classroom_xdotool gui_screenshot_under_xvfb PROPERTIES LABELS gui)
+set_tests_properties(gui_classroom_xdotool PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0" TIMEOUT 900)
+set_tests_properties(gui_classroom_xdotool gui_screenshot_under_xvfb PROPERTIES RESOURCE_LOCK couette_gui_cache) # the second finds the prepared cell cached
