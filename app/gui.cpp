@@ -47,6 +47,8 @@ Session load_session(const std::string& path, const std::vector<std::string>& se
   ss.name = path.empty() ? "default scene" : fs::path(path).stem().string();
   ss.sim = app::start_simulation(ss.scene, live_opt, ss.live);
   st.ui.steps_per_frame = steps_per_frame > 0 ? steps_per_frame : default_steps_per_frame(ss.scene);
+  // The shear's friction, not the snapshot's: the preparation runs frictionless.
+  st.ui.mu = float(ss.scene.num("material.mu"));
   ss.sim->set_steps_per_frame(st.ui.steps_per_frame);
   return ss;
 }
@@ -80,7 +82,6 @@ void take_snapshot(GuiState& st) {
   if (sim.latest(st.snap, st.seen) && st.first_snapshot) {
     st.first_snapshot = false;
     if (st.snap.annular) st.ui.V_theta = float(st.snap.V_theta), st.ui.P = float(st.snap.P);
-    st.ui.mu = float(st.snap.mu);
   }
   if (st.ready) st.series.add(st.snap);
   const std::string& ph = st.snap.phase;

@@ -44,6 +44,17 @@ struct RunOptions : couette::app::CouetteOptions {
   bool inner_wall = false;
 };
 
+// --size WIDTHxHEIGHT of `run` and `gui`.
+void parse_size(const std::string& size, int& width, int& height) {
+  int w = 0, h = 0;
+  char x = 0;
+  std::istringstream ss(size);
+  if (!(ss >> w >> x >> h) || x != 'x' || !ss.eof() || w < 16 || h < 16 || w > 8192 || h > 8192)
+    throw SceneError("--size: expected WIDTHxHEIGHT between 16 and 8192, e.g. 1280x720 (got '" + size + "')");
+  width = w;
+  height = h;
+}
+
 // The frame options of `run`, checked before anything runs (exit 2 on a bad value).
 std::optional<couette::RecordOptions> record_options(const RunOptions& o, const fs::path& out, const std::string& title) {
   if (o.frames <= 0 && o.movie.empty()) return std::nullopt;
@@ -52,13 +63,7 @@ std::optional<couette::RecordOptions> record_options(const RunOptions& o, const 
   r.out_dir = out;
   r.frames = o.frames > 0;
   r.movie = o.movie;
-  int w = 0, h = 0;
-  char x = 0;
-  std::istringstream ss(o.size);
-  if (!(ss >> w >> x >> h) || x != 'x' || !ss.eof() || w < 16 || h < 16 || w > 8192 || h > 8192)
-    throw SceneError("--size: expected WIDTHxHEIGHT between 16 and 8192, e.g. 1280x720 (got '" + o.size + "')");
-  r.width = w;
-  r.height = h;
+  parse_size(o.size, r.width, r.height);
   try {
     r.frame.draw.colouring = couette::colouring_from_string(o.colouring);
   } catch (const std::runtime_error& e) {
@@ -320,6 +325,8 @@ int main(int argc, char** argv) {
   gui->add_option("--steps-per-frame", go.steps_per_frame, "simulation steps per drawn frame (default 0: as fast as it goes)");
   gui->add_option("--colouring", gui_colouring, "velocity, forces, mobilisation or spin");
   gui->add_option("--status-json", go.status_json, "write what the window shows to this JSON file every frame (for tests)");
+  std::string gui_size;
+  gui->add_option("--size", gui_size, "window size WIDTHxHEIGHT (default 1600x900)");
   gui->add_flag("--classroom", go.classroom, "large letters, the whole ring in velocity colours, three plots, status in words");
   gui->add_flag("--headless", gui_headless, "no window: the headless run of the scene (frames, movie, profiles in --out)");
   bool top_headless = false;
@@ -374,6 +381,7 @@ int main(int argc, char** argv) {
       } catch (const std::runtime_error& e) {
         throw SceneError(std::string("--colouring: ") + e.what());
       }
+      if (!gui_size.empty()) parse_size(gui_size, go.width, go.height);
       if (gui_headless) return headless_demo(go.scene_path, go.sets, go.out_dir.string());
       if (go.scenes_dir == "assets/scenes" && !fs::exists(go.scenes_dir))
         go.scenes_dir = fs::path(go.scene_path).parent_path(); // the picker offers the shipped scenes

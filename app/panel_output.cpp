@@ -98,9 +98,7 @@ void output_panel(GuiState& st, const GuiLayout& L) {
     ImGui::TextDisabled("%s", st.movie->path().filename().string().c_str());
   }
   if (!st.ui.classroom) {
-    ImGui::BeginDisabled(!st.cur.live);
-    if (ImGui::Button("Reset averages")) st.reset_averages();
-    ImGui::EndDisabled();
+    if (st.has_cell() && ImGui::Button("Reset averages")) st.reset_averages();
     ImGui::TextDisabled("keys: space play/pause, S step, R reset,\n1-4 colouring, F fit, I inner wall, P plots,\nA reset averages, C screenshot, K classroom,\nEsc unpin");
   }
 }

@@ -41,7 +41,7 @@ static void time_series(GuiState& st, ImVec2 p0, ImVec2 size, const PlotStyle& s
   struct Q { const char* title; const std::vector<double>* y; ImU32 colour; };
   const Q qs[] = {{"S / P", &ts.S_over_P, IM_COL32(31, 119, 180, 255)},
                   {"R_o", &ts.Ro, IM_COL32(214, 95, 14, 255)},
-                  {"kinetic energy / grain", &ts.ke, IM_COL32(44, 140, 44, 255)}};
+                  {"kinetic energy", &ts.ke, IM_COL32(44, 140, 44, 255)}};
   const float gap = 0.5f * style.font_size, w = (size.x - 2 * gap) / 3;
   ImDrawList* dl = ImGui::GetWindowDrawList();
   std::vector<PlotRect> none;

@@ -8,7 +8,10 @@
 #     llvmpipe): frames per second of the drawing thread, and the simulation's rate meanwhile;
 #   - window path under Xvfb (1600x900): `couette gui --max-fps 0 --exit-after F`: frames per
 #     second flat out, and with the default cap (60 fps, at most half the time drawing), the
-#     simulation's rate while the window draws.
+#     simulation's rate while the window draws;
+#   - the classroom target (issue 10): the window at 1280x720 with the plots on, capped at
+#     30 fps (llvmpipe drawing on one core, the simulation on the other): frames per second
+#     (target 30) and the simulation's rate against "simulation alone" (target >= 90 %).
 # R200 is prepared with looser equilibrium thresholds than the SPEC's (stress 6 %, kinetic
 # energy 1e-5 per grain, wall speed 2e-3, over 1 time unit; approach at 2): the same cell and
 # packing, a quarter of an hour instead of much longer on two loaded cores (at 3 % it hovered
@@ -48,9 +51,10 @@ for s in $SCENES; do
   sparse_rate=$(json "$T/sparse/summary.json" particle_steps_per_second)
   win_free=$(xvfb-run -a -s "-screen 0 1920x1080x24" "$C" gui "$scene" "${sets[@]}" --cache "$CACHE" --out "$T" --max-fps 0 --exit-after "$frames" 2>&1 | grep 'frames in')
   win_cap=$(xvfb-run -a -s "-screen 0 1920x1080x24" "$C" gui "$scene" "${sets[@]}" --cache "$CACHE" --out "$T" --exit-after "$frames" 2>&1 | grep 'frames in')
-  python3 - "$s" "$plain" "$nframes" "$busy" "$framed" "$win_free" "$win_cap" "$every" "$sparse" "$sparse_rate" <<'PY'
+  win_720=$(xvfb-run -a -s "-screen 0 1920x1080x24" "$C" gui "$scene" "${sets[@]}" --cache "$CACHE" --out "$T" --size 1280x720 --max-fps 30 --exit-after "$frames" 2>&1 | grep 'frames in')
+  python3 - "$s" "$plain" "$nframes" "$busy" "$framed" "$win_free" "$win_cap" "$every" "$sparse" "$sparse_rate" "$win_720" <<'PY'
 import re, sys
-s, plain, n, busy, framed, free, cap, every, sparse, sparse_rate = sys.argv[1:]
+s, plain, n, busy, framed, free, cap, every, sparse, sparse_rate, w720 = sys.argv[1:]
 plain, framed, sparse_rate = float(plain), float(framed), float(sparse_rate)
 def parse(line):
     fps = float(re.search(r"([0-9.]+) fps", line).group(1))
@@ -63,5 +67,7 @@ print(f"{s}: offscreen 1280x720 + plots  {int(n)/float(busy):.1f} fps (drawing t
 print(f"{s}: offscreen, sparse frames    a frame every {sparse} steps: simulation {sparse_rate:.3g} ({100*(sparse_rate/plain-1):+.0f} %)")
 print(f"{s}: window 1600x900, no cap     {ff:.1f} fps; simulation meanwhile {fps_free:.3g} ({100*(fps_free/plain-1):+.0f} %)")
 print(f"{s}: window, default cap         {cf:.1f} fps; simulation meanwhile {fps_cap:.3g} ({100*(fps_cap/plain-1):+.0f} %)")
+tf, tps = parse(w720)
+print(f"{s}: window 1280x720 + plots, 30 fps cap  {tf:.1f} fps (target 30); simulation {tps:.3g} = {100*tps/plain:.0f} % of alone (target >= 90 %)")
 PY
 done

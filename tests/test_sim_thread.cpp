@@ -235,3 +235,36 @@ TEST(LiveCouette, PreparesCachesShearsMeasuresAndResets) {
   EXPECT_NE(why.find("drive.P"), std::string::npos) << why;
   fs::remove_all(cache);
 }
+
+// The window's "Step N" and "Step one wall travel": snapshot requests (one per frame) cut the
+// step into pieces, and it must still come to exactly N steps, then stay paused; a pause stops it.
+TEST(SimThread, StepOfNStepsSurvivesSnapshotRequestsAndStopsAtN) {
+  SimThread sim(small_box());
+  Snapshot s;
+  std::uint64_t seen = 0;
+  sim.step_n(3000);
+  // A request every millisecond, as a fast window would make them, until the step is done.
+  ASSERT_TRUE(wait_for([&] {
+    sim.request_snapshot();
+    std::this_thread::sleep_for(1ms);
+    sim.latest(s, seen);
+    return s.step >= 3000;
+  }, 20000ms));
+  sim.request_snapshot();
+  std::this_thread::sleep_for(20ms);
+  sim.latest(s, seen);
+  EXPECT_EQ(s.step, 3000u) << "no more than N steps";
+  EXPECT_FALSE(sim.playing());
+
+  sim.step_n(1000000);
+  sim.pause();
+  std::this_thread::sleep_for(50ms);
+  sim.request_snapshot();
+  ASSERT_TRUE(wait_for([&] { return sim.latest(s, seen); }));
+  const std::uint64_t after_pause = s.step;
+  std::this_thread::sleep_for(50ms);
+  sim.request_snapshot();
+  ASSERT_TRUE(wait_for([&] { sim.latest(s, seen); return s.step >= after_pause; }));
+  EXPECT_EQ(s.step, after_pause) << "a pause stops a step of N under way";
+  EXPECT_LT(s.step, 1003000u);
+}
