@@ -15,6 +15,7 @@
 #include "app/gui_window.hpp"
 #include "app/status_json.hpp"
 #include "render/image_io.hpp"
+#include "sim/threads.hpp"
 
 namespace couette {
 
@@ -44,6 +45,9 @@ Session load_session(const std::string& path, const std::vector<std::string>& se
   Session ss;
   ss.scene = path.empty() ? default_scene() : load_scene(path);
   for (const auto& a : sets) ss.scene.set(a);
+  // The window draws on one core; the simulation gets the others (at least one).
+  if (ss.scene.integer("run.threads") == 0)
+    ss.scene.set("run.threads=" + std::to_string(std::max(1, default_threads() - 1)));
   ss.name = path.empty() ? "default scene" : fs::path(path).stem().string();
   ss.sim = app::start_simulation(ss.scene, live_opt, ss.live);
   st.ui.steps_per_frame = steps_per_frame > 0 ? steps_per_frame : default_steps_per_frame(ss.scene);

@@ -25,7 +25,7 @@ static View frame_view(GuiState& st, const GuiLayout& L, const OverlayLayout& O)
 }
 
 static int sector_copies(const Snapshot& s, const DrawOptions& d) {
-  return s.annular && s.sector < 0.999 && d.replicate ? std::max(1, int(std::lround(1.0 / s.sector))) : 1;
+  return s.annular && !is_full_ring(s.sector) && d.replicate ? std::max(1, int(std::lround(1.0 / s.sector))) : 1;
 }
 
 // The free grain nearest the world point (wx, wy), looking in every copy of the sector the
