@@ -7,7 +7,7 @@ pkgs=(
   libeigen3-dev libtomlplusplus-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libbenchmark-dev
   libosmesa6-dev libglfw3-dev libimgui-dev libpng-dev python3-glad
-  ffmpeg xvfb xauth
+  ffmpeg xvfb xauth xdotool
   python3-vtk9 clang-format
   # The campaign's Slurm test (scripts/slurm-local.sh): a one-node cluster on localhost. About
   # 80 s to install on a loaded 2-core machine; the packages start nothing in a container
