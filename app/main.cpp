@@ -536,10 +536,9 @@ int main(int argc, char** argv) {
       return couette::app::couette_sweep(so);
     }
     if (*cmp) return couette::app::couette_compare_sectors(cmp_a, cmp_b);
-      if (rec) run_with_frames(world, n);
-      else couette::app::run_box_steps(world, scene, n, out, o.quiet);
-      if (rec || vtk) run_with_frames(world, n);
-      else world.run(n);
+    if (*camp) return couette::app::couette_campaign(co);
+    if (*conv) return couette::app::couette_converge(cvo);
+#if COUETTE_HAVE_GUI
     if (*gui) {
       if (go.scene_path.empty()) go.scene_path = find_default_scene().string();
       try {
