@@ -11,8 +11,10 @@
 #include "app/campaign_file.hpp"
 #include "app/campaign_state.hpp"
 #include "app/couette_commands.hpp"
+#if COUETTE_HAVE_RENDER
 #include "render/frame.hpp"
 #include "render/offscreen.hpp"
+#endif
 #include "sim/profiles.hpp"
 #include "sim/protocol.hpp"
 
@@ -44,6 +46,7 @@ std::string field(const json& j, const std::string& key) {
   return b;
 }
 
+#if COUETTE_HAVE_RENDER
 // --- the runs' data ----------------------------------------------------------------------------
 
 struct RunData {
@@ -489,6 +492,12 @@ void write_figures(const Campaign& c, const std::vector<std::vector<CampaignRun>
     if (!quiet) std::fprintf(stderr, "  %s.png, %s.csv\n", (rep / f.name).string().c_str(), f.name.c_str());
   }
 }
+#else
+// A core-only build (COUETTE_BUILD_RENDER=OFF) writes runs.csv; the figures need OSMesa.
+void write_figures(const Campaign&, const std::vector<std::vector<CampaignRun>>&, const fs::path&, bool) {
+  throw std::runtime_error("this couette is built without rendering (COUETTE_BUILD_RENDER=OFF); runs.csv only");
+}
+#endif
 
 } // namespace
 

@@ -16,7 +16,9 @@
 #include <nlohmann/json.hpp>
 
 #include "app/couette_commands.hpp"
+#if COUETTE_HAVE_RENDER
 #include "render/plot_image.hpp"
+#endif
 #include "sim/builders.hpp"
 #include "sim/checkpoint.hpp"
 #include "sim/protocol.hpp"
@@ -430,6 +432,7 @@ json to_json(const Variant& v) {
   return j;
 }
 
+#if COUETTE_HAVE_RENDER
 // Curves: one per combination of the varied keys other than the time step (one per integrator
 // when those are the two varied), points in order of cost.
 std::map<std::string, std::vector<const Variant*>> curves(const std::vector<Variant>& vs) {
@@ -537,6 +540,12 @@ void draw_png(const fs::path& png, const std::vector<Variant>& vs, bool couette,
   const int rows = int((plots.size() + columns - 1) / columns);
   write_plot_grid_png(png, plots, columns, title, 480 * columns, 60 + 380 * rows);
 }
+#else
+// A core-only build (COUETTE_BUILD_RENDER=OFF) writes the CSV and JSON; the picture needs OSMesa.
+void draw_png(const fs::path& png, const std::vector<Variant>&, bool, const std::string&) {
+  std::fprintf(stderr, "couette: %s not drawn: this couette is built without rendering (COUETTE_BUILD_RENDER=OFF)\n", png.string().c_str());
+}
+#endif
 
 } // namespace
 

@@ -22,7 +22,7 @@ fail() { echo "FAIL: $*"; for f in "$work"/slurm/*/*/log.txt; do echo "== $f"; t
 for _ in $(seq 600); do
   st=$("$exe" campaign "$campaign" --out "$work/slurm" --status)
   echo "$st" | grep -q "4 done, 0 running, 0 queued, 0 failed" && break
-  echo "$st" | grep -q " failed;" && echo "$st" | grep -qv " 0 failed;" && fail "a job failed: $st"
+  echo "$st" | grep -Eq ' [1-9][0-9]* failed;' && fail "a job failed: $st"
   sleep 0.5
 done
 echo "$st"

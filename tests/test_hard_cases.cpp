@@ -300,14 +300,14 @@ TEST_F(HardCell, WallReversal) {
 }
 
 // Impact fast enough to exceed run.max_overlap: blow-up, exit 3, the last good state saved and
-// loadable (a couette run from a prepared checkpoint with the inner wall at V = 2000).
+// loadable (a couette run from a prepared checkpoint with the inner wall at V = 100, the bound of drive.V_theta).
 TEST_F(HardCell, ImpactPastMaxOverlapExits3WithLastGoodState) {
   const fs::path d = temp_dir("impact");
   World w = fresh();
   CheckpointIO::save(w, Checkpoint{*scene_, R"({"stage":"prepared"})"}, (d / "prepared.ckpt").string());
   const std::string sets = " --set cell.n=200 --set cell.Ri=10 --set prepare.stress_tol=0.05 --set prepare.ke_per_grain=1e-4 "
                            "--set prepare.window=0.5 --set prepare.wall_speed=5e-3";
-  const int code = run_cli("run " + scene_file("couette_R25.toml") + sets + " --set drive.V_theta=2000 --from " +
+  const int code = run_cli("run " + scene_file("couette_R25.toml") + sets + " --set drive.V_theta=100 --from " +
                                (d / "prepared.ckpt").string() + " --steps 2000 --quiet --out " + (d / "run").string(),
                            d / "log");
   EXPECT_EQ(code, 3) << slurp(d / "log");
