@@ -494,8 +494,10 @@ void write_figures(const Campaign& c, const std::vector<std::vector<CampaignRun>
 }
 #else
 // A core-only build (COUETTE_BUILD_RENDER=OFF) writes runs.csv; the figures need OSMesa.
-void write_figures(const Campaign&, const std::vector<std::vector<CampaignRun>>&, const fs::path&, bool) {
-  throw std::runtime_error("this couette is built without rendering (COUETTE_BUILD_RENDER=OFF); runs.csv only");
+void write_figures(const Campaign&, const std::vector<std::vector<CampaignRun>>&, const fs::path& rep, bool quiet) {
+  if (!quiet)
+    std::fprintf(stderr, "couette: %s holds runs.csv only: this couette is built without rendering (COUETTE_BUILD_RENDER=OFF)\n",
+                 rep.string().c_str());
 }
 #endif
 

@@ -61,6 +61,7 @@ add_executable(couette_campaign_tests test_campaign.cpp)
 target_link_libraries(couette_campaign_tests PRIVATE couette_campaign_file GTest::gtest GTest::gtest_main)
 add_dependencies(couette_campaign_tests couette)
 target_compile_definitions(couette_campaign_tests PRIVATE
+  COUETTE_HAVE_RENDER=$<BOOL:${COUETTE_BUILD_RENDER}>
   COUETTE_EXE="$<TARGET_FILE:couette>"
   COUETTE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   COUETTE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
@@ -140,7 +141,8 @@ add_executable(couette_bad_input_tests test_bad_input.cpp)
 target_link_libraries(couette_bad_input_tests PRIVATE couette_sim GTest::gtest GTest::gtest_main)
 add_dependencies(couette_bad_input_tests couette)
 target_include_directories(couette_bad_input_tests PRIVATE ${COUETTE_INCLUDE_ROOTS}/tests)
-target_compile_definitions(couette_bad_input_tests PRIVATE COUETTE_EXE="$<TARGET_FILE:couette>" COUETTE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(couette_bad_input_tests PRIVATE COUETTE_EXE="$<TARGET_FILE:couette>" COUETTE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  COUETTE_HAVE_RENDER=$<BOOL:${COUETTE_BUILD_RENDER}> COUETTE_HAVE_GUI=$<BOOL:${COUETTE_BUILD_GUI}>)
 gtest_discover_tests(couette_bad_input_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(couette_fault_tests test_faults.cpp)

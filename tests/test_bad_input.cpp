@@ -87,13 +87,15 @@ TEST(FoundByTrying, FileSystemErrorsExit2NamingTheFile) {
            {"run " + q(kCollision) + " --out " + q((d / "afile").string()), (d / "afile").string()},
            {"run " + q(kCollision) + " --out " + q((d / "afile" / "sub").string()), (d / "afile").string()},
            {"run " + q(kCollision) + " --out " + q(longpath), "aaaa"},
+#if COUETTE_HAVE_RENDER
            {"run " + q(kCollision) + " --movie " + q((d / "afile" / "m" / "x.mp4").string()) + " --out " + q((d / "o").string()), "afile"},
+#endif
        })
     expect_refused(c);
-  // No display: the window cannot open; exit 2 with a hint, not 1.
+  // No display: the window cannot open; exit 2 with a hint, not 1 (a core-only build says it has no window).
   const auto g = run_couette("gui " + q(kCollision) + " --exit-after 1", "env -u DISPLAY -u WAYLAND_DISPLAY");
   EXPECT_EQ(g.code, 2) << g.out;
-  EXPECT_NE(g.out.find("no display"), std::string::npos) << g.out;
+  EXPECT_NE(g.out.find(COUETTE_HAVE_GUI ? "no display" : "built without the window"), std::string::npos) << g.out;
   fs::remove_all(d);
 }
 

@@ -219,11 +219,13 @@ TEST(CampaignCommand, KilledAtRandomMomentsAndRerunGivesTheSameResults) {
   const std::string before = read(k / "a" / "V_1" / "summary.json");
   EXPECT_EQ(sh(exe() + " campaign " + tiny() + " --out " + k.string() + " --quiet").code, 0);
   EXPECT_EQ(read(k / "a" / "V_1" / "summary.json"), before);
-  for (const char* fig : {"S_vs_V", "velocity_profiles", "lambda_loc_vs_V", "nu_profiles", "collapse_mu_I", "collapse_nu_I", "collapse_Z_I",
-                          "collapse_M_I", "collapse_dv_I", "consistency"}) {
-    EXPECT_TRUE(fs::file_size(k / "report" / (std::string(fig) + ".png")) > 1000) << fig;
-    EXPECT_TRUE(fs::exists(k / "report" / (std::string(fig) + ".csv"))) << fig;
-  }
+  // The figures need rendering; a core-only build writes runs.csv alone.
+  if (COUETTE_HAVE_RENDER)
+    for (const char* fig : {"S_vs_V", "velocity_profiles", "lambda_loc_vs_V", "nu_profiles", "collapse_mu_I", "collapse_nu_I", "collapse_Z_I",
+                            "collapse_M_I", "collapse_dv_I", "consistency"}) {
+      EXPECT_TRUE(fs::file_size(k / "report" / (std::string(fig) + ".png")) > 1000) << fig;
+      EXPECT_TRUE(fs::exists(k / "report" / (std::string(fig) + ".csv"))) << fig;
+    }
   fs::remove_all(d);
 }
 

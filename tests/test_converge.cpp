@@ -42,7 +42,8 @@ TEST(Converge, CollisionFrontAgainstClosedForms) {
                     d / "log"),
             0)
       << slurp(d / "log");
-  for (const char* f : {"converge.csv", "converge.json", "converge.png"}) EXPECT_TRUE(fs::exists(d / f)) << f;
+  for (const char* f : {"converge.csv", "converge.json"}) EXPECT_TRUE(fs::exists(d / f)) << f;
+  EXPECT_EQ(fs::exists(d / "converge.png"), bool(COUETTE_HAVE_RENDER)) << "the picture is drawn where rendering is built";
   const json j = json::parse(slurp(d / "converge.json"));
   ASSERT_EQ(j["variants"].size(), 8u);
   int not_run = 0;
@@ -115,5 +116,5 @@ TEST(Converge, SmallCellFromOneCheckpoint) {
     }
   }
   EXPECT_EQ(compared, 3);
-  EXPECT_TRUE(fs::exists(d / "converge.png"));
+  EXPECT_EQ(fs::exists(d / "converge.png"), bool(COUETTE_HAVE_RENDER));
 }

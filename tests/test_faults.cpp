@@ -174,7 +174,9 @@ TEST(Faults, FullFileSystemMidRunIsOneLineExit2) {
   EXPECT_EQ(lines(r.out), 1) << r.out;
   for (const auto& e : fs::directory_iterator(m / "o")) {
     EXPECT_NE(e.path().extension(), ".tmp") << "a temporary file was left behind: " << e.path();
-    if (e.path().extension() == ".ckpt") EXPECT_NO_THROW(couette::CheckpointIO::load(e.path().string())) << e.path();
+    if (e.path().extension() == ".ckpt") {
+      EXPECT_NO_THROW(couette::CheckpointIO::load(e.path().string())) << e.path();
+    }
   }
   ::umount(m.c_str());
   fs::remove_all(d);

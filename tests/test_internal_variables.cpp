@@ -169,7 +169,9 @@ TEST(InternalVariables, ContactCountsOfAHandBuiltPacking) {
       const double zA = clip ? 2 : 3, zC = clip ? 0 : 1;
       EXPECT_NEAR((*f.column("Z"))[k], (zA * pa + pb + zC * pc) / den, 1e-9) << "r = " << r[k];
       const double zc = zA * pa + pb + zC * pc;
-      if (zc > 0) EXPECT_NEAR((*f.column("M"))[k], (pa + pb) / zc, 1e-9) << "r = " << r[k];
+      if (zc > 0) {
+        EXPECT_NEAR((*f.column("M"))[k], (pa + pb) / zc, 1e-9) << "r = " << r[k];
+      }
     }
   }
 }
