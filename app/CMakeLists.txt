@@ -1,6 +1,6 @@
 # The simulation thread and the snapshot hand-off: no GL, so the ThreadSanitizer test links
 # only this and the core.
-add_library(couette_simthread STATIC sim_thread.cpp snapshot_fill.cpp live_couette.cpp)
+add_library(couette_simthread STATIC sim_thread.cpp snapshot_fill.cpp live_couette.cpp steady_start.cpp)
 target_link_libraries(couette_simthread PUBLIC couette_sim Threads::Threads)
 
 # Window (GLFW + ImGui) and headless recording: what `couette gui` and `couette run --frames`

@@ -9,12 +9,16 @@
 #include <numbers>
 #include <optional>
 #include <sstream>
+#include <string_view>
 
 #include <unistd.h>
 
 #include <nlohmann/json.hpp>
 
 #include "app/live_couette.hpp"
+#include "app/steady_start.hpp"
+#include "render/layer_map_image.hpp"
+#include "sim/layer_map.hpp"
 #include "sim/annulus.hpp"
 #include "sim/builders.hpp"
 #include "sim/checkpoint.hpp"
@@ -115,12 +119,13 @@ struct Driver {
   std::string last_good; // serialized state of the last chunk that completed
   std::uint64_t checkpoint_every = 0, last_checkpoint = 0;
   std::string meta;
+  std::function<std::string()> meta_now; // when set, the metadata at the time of saving
   // Frames: frame() at the start and after every frame_every steps of the stage (chunks end
   // there, so frames are evenly spaced in steps whatever the chunk size).
   std::uint64_t frame_every = 0;
   std::function<void()> frame;
 
-  Checkpoint info() const { return Checkpoint{scene, meta}; }
+  Checkpoint info() const { return Checkpoint{scene, meta_now ? meta_now() : meta}; }
 
   template <class Stage, class Status> void drive(Stage& st, Status status) {
     const auto t0 = Clock::now();
@@ -207,6 +212,21 @@ struct ShearOutcome {
   json summary;
 };
 
+json slip_json(const WallSlip& s) {
+  if (s.samples() == 0) return json{{"first_layer", nullptr}};
+  return json{{"first_layer",
+               {{"v_theta_over_V_theta", s.v_ratio()}, {"spin", s.spin()}, {"wall_spin", s.wall_spin()},
+                {"spin_over_wall_spin", s.wall_spin() != 0 ? s.spin() / s.wall_spin() : 0.0}, {"samples", s.samples()},
+                {"definition", "grains with r - Ri in [0.5, 1.5) d (layer 1), running means over the measurement"}}}};
+}
+
+// layer_map.csv and layer_map.png in `out`; the summary's note of them.
+json write_layer_map(const LayerMap& m, const fs::path& out) {
+  write_text_atomic((out / "layer_map.csv").string(), m.to_csv());
+  write_png(out / "layer_map.png", layer_map_image(m.snapshot()));
+  return json{{"layer_map", {{"csv", (out / "layer_map.csv").string()}, {"png", (out / "layer_map.png").string()}, {"samples", m.samples()}}}};
+}
+
 // One shear run at the scene's V_theta from the world's state, writing everything into `out`.
 ShearOutcome shear(World& w, const Scene& scene, const CouetteOptions& o, const fs::path& out, Progress& pr,
                    const std::string& label, const json& pre) {
@@ -214,12 +234,15 @@ ShearOutcome shear(World& w, const Scene& scene, const CouetteOptions& o, const 
   apply_drive(w, scene);
   const auto t0 = Clock::now();
   const std::uint64_t s0 = w.step_count();
-  ShearRun run(w, shear_params(scene, o.until_steady, fixed_steps(o, scene, w)), profile_options(scene));
+  ShearParams sp = shear_params(scene, o.until_steady, fixed_steps(o, scene, w));
+  sp.travel_before = pre.value("travel_before", 0.0);
+  ShearRun run(w, sp, profile_options(scene));
   Driver d(w, scene, out, pr, label);
   d.checkpoint_every = static_cast<std::uint64_t>(scene.integer("output.checkpoint_every"));
-  std::ostringstream meta;
-  meta << R"({"stage":"shear","V_theta":)" << scene.num("drive.V_theta") << "}";
-  d.meta = meta.str();
+  d.meta_now = [&] { return shear_meta(scene.num("drive.V_theta"), scene.num("drive.P"), run.travel_since_change()); };
+  std::optional<LayerMap> layers;
+  WallSlip slip;
+  if (o.layer_map) layers.emplace(w);
   Snapshot snap;
   if (o.on_frame && o.frame_every) {
     d.frame_every = o.frame_every;
@@ -245,7 +268,11 @@ ShearOutcome shear(World& w, const Scene& scene, const CouetteOptions& o, const 
     } else {
       j["samples"] = 0;
       j["S"] = run.S_now();
+      j["steady"] = false;
+      j["wall_travel_since_change"] = run.travel_since_change();
     }
+    j.update(slip_json(slip));
+    if (layers) j.update(write_layer_map(*layers, out));
     j["phase"] = run.phase();
     if (!status.empty()) j["status"] = status;
     write_json(out / "summary.json", j);
@@ -253,6 +280,12 @@ ShearOutcome shear(World& w, const Scene& scene, const CouetteOptions& o, const 
   };
   try {
     d.drive(run, [&](double el, double rate, double f) {
+      // Once a chunk (200 steps, a small fraction of a grain diameter of travel at V = 1): the
+      // slip and the layer map average over the measurement, as the profiles do.
+      if (std::string_view(run.phase()) != "transient") {
+        slip.sample(w);
+        if (layers) layers->sample(w);
+      }
       pr.update(label, run.phase(), f, run.wall_travel(), rate, f > 0 ? el * (1 - f) / f : NAN, run.S_mean(), "S");
     });
     pr.done();
@@ -281,6 +314,7 @@ World start_world(const CouetteOptions& o, const Scene& scene, const fs::path& o
     check_compatible(scene, ck, o.from);
     if (!w.walls().present) throw SceneError(o.from + ": checkpoint holds no annular cell");
     pre["from"] = o.from;
+    pre["travel_before"] = travel_at_drive(ck, scene);
     return w;
   }
   fs::path cache;

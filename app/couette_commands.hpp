@@ -28,6 +28,7 @@ struct CouetteOptions {
   bool print_summary = true; // summary.json on stdout at the end (unless quiet)
   std::string from;          // checkpoint to start from
   bool until_steady = false; // run the transient then the measurement of the SPEC
+  bool layer_map = false;    // layer_map.csv and .png: density of centres near the inner wall
   std::vector<double> V;     // sweep values
   // Prepared-state cache (app/live_couette.hpp): a run without --from loads the state from
   // there when it matches the scene, and stores a fresh preparation there. Empty: no cache.

@@ -9,6 +9,7 @@
 #include <string_view>
 
 #include "app/snapshot_fill.hpp"
+#include "app/steady_start.hpp"
 #include "sim/annulus.hpp"
 #include "sim/builders.hpp"
 #include "sim/checkpoint.hpp"
@@ -23,8 +24,8 @@ double clock_seconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
-// The keys a prepared state depends on. Not in it: drive.V_theta (shear only), steady.*,
-// profile.* (measurement), run.steps / run.time, output.*, scene.name, box.* and collision.*.
+} // namespace
+
 bool affects_preparation(const std::string& k) {
   for (const char* p : {"grains.", "material.", "cell.", "prepare."})
     if (k.rfind(p, 0) == 0) return k != "grains.n";
@@ -33,6 +34,8 @@ bool affects_preparation(const std::string& k) {
     if (k == e) return true;
   return false;
 }
+
+namespace {
 
 std::string value_text(const SceneValue& v) {
   char b[64];
@@ -147,6 +150,9 @@ void fill_shear_snapshot(const World& w, const ShearRun& run, Snapshot& s) {
   s.wall_travel = run.wall_travel();
   s.steady_progress = run.fraction();
   s.phase = run.phase();
+  s.averages_steady = run.averages_steady();
+  s.travel_since_change = run.travel_since_change();
+  s.transient_travel = run.params().transient_travel;
   fill_profiles(s, run.profiles(), run.cell(), s.S);
 }
 
@@ -169,17 +175,29 @@ void LiveCouette::start(World& w) {
     begin_shear(w);
     return;
   }
+  std::string steady_note;
+  if (!opt_.steady_file.empty() || !opt_.cache_dir.empty()) {
+    if (auto st = find_steady(scene_, opt_.steady_file, opt_.cache_dir, &steady_note)) {
+      w = std::move(st->world);
+      prepared_state_ = std::make_unique<World>(w);
+      start_travel_ = st->travel;
+      note_ = "sheared and steady from the start: " + steady_note;
+      begin_shear(w);
+      return;
+    }
+    steady_note += "; rebuilding the steady state through the cache";
+  }
   if (!opt_.cache_dir.empty()) {
     const fs::path file = prepared_cache_path(scene_, opt_.cache_dir);
     std::string why;
     if (auto c = load_prepared(scene_, file, &why)) {
       w = std::move(*c);
       prepared_state_ = std::make_unique<World>(w);
-      note_ = "loaded the prepared state from " + file.string();
+      note_ = steady_note + "; loaded the prepared state from " + file.string();
       begin_shear(w);
       return;
     }
-    note_ = why;
+    note_ = steady_note + "; " + why;
   }
   prep_ = std::make_unique<Preparation>(w, prepare_params(scene_));
   prep_t0_ = clock_seconds();
@@ -191,9 +209,17 @@ void LiveCouette::begin_shear(World& w) {
   wl.gp = scene_.num("drive.gp");
   Scene s = scene_;
   s.set_value("drive.V_theta", V_theta_);
-  run_ = std::make_unique<ShearRun>(w, shear_params(s, true, 0), profile_options(scene_));
+  ShearParams sp = shear_params(s, true, 0);
+  // Only the steady start counts as travel at this drive, and only while the drive is the scene's.
+  const bool same_drive = V_theta_ == scene_.num("drive.V_theta") && P_ == scene_.num("drive.P");
+  sp.travel_before = same_drive && w.step_count() == prepared_state_->step_count() ? start_travel_ : 0.0;
+  run_ = std::make_unique<ShearRun>(w, sp, profile_options(scene_));
   live_ = std::make_unique<ProfileAccumulator>(ProfileAccumulator::for_world(w, profile_options(scene_)));
-  steps_since_sample_ = 0;
+  layer_map_ = std::make_unique<LayerMap>(w);
+  slip_.clear();
+  trails_.clear();
+  avg_start_travel_ = sp.travel_before;
+  steps_since_sample_ = steps_since_structure_ = 0;
   const double per_step = std::fabs(V_theta_) * w.dt();
   sample_every_ = std::max<std::uint64_t>(opt_.min_sample_steps, static_cast<std::uint64_t>(std::llround(opt_.sample_travel / per_step)));
   S_sum_ = Ro_sum_ = 0;
@@ -231,6 +257,13 @@ void LiveCouette::after_step(World& w) {
   if (transient && std::string_view(run_->phase()) != "transient") {
     reset_averages();
     note_ = "transient over (wall travel " + std::to_string(int(std::lround(run_->wall_travel()))) + "): averages restarted";
+    save_steady(w);
+  }
+  trails_.after_step(w);
+  if (++steps_since_structure_ >= opt_.structure_every) {
+    layer_map_->sample(w);
+    slip_.sample(w);
+    steps_since_structure_ = 0;
   }
   S_sum_ += wall_shear_stress(w);
   Ro_sum_ += w.walls().Ro;
@@ -258,6 +291,12 @@ void LiveCouette::fill(const World& w, Snapshot& s) {
   s.steady_progress = run_->fraction();
   s.wall_travel = run_->wall_travel();
   s.S = mean_or(S_sum_, S_n_, wall_shear_stress(w));
+  s.travel_since_change = run_->travel_since_change();
+  s.transient_travel = run_->params().transient_travel;
+  s.averages_steady = std::string_view(run_->phase()) != "transient" && avg_start_travel_ >= s.transient_travel * (1 - 1e-9);
+  slip_.fill(s);
+  s.layer_map = layer_map_->snapshot();
+  trails_.fill(s, w);
   // The profiles change only with a new sample: recompute them then, copy them otherwise.
   if (live_->samples() != cached_samples_) {
     CellParams c;
@@ -290,18 +329,35 @@ void LiveCouette::set_P(World& w, double P) {
 void LiveCouette::reset_averages() {
   if (!live_) return;
   live_->clear();
+  layer_map_->clear();
+  slip_.clear();
+  avg_start_travel_ = run_ ? run_->travel_since_change() : 0.0;
   S_sum_ = Ro_sum_ = 0;
   S_n_ = 0;
   steps_since_sample_ = 0;
   cached_samples_ = -1;
 }
 
+// The end of a transient at the scene's drive is a steady state worth keeping: the next start
+// opens from it (when the shipped one is missing or does not match).
+void LiveCouette::save_steady(const World& w) {
+  if (opt_.cache_dir.empty() || V_theta_ != scene_.num("drive.V_theta") || P_ != scene_.num("drive.P")) return;
+  const fs::path file = steady_cache_path(scene_, opt_.cache_dir);
+  try {
+    CheckpointIO::save(w, Checkpoint{scene_, shear_meta(V_theta_, P_, run_->travel_since_change())}, file.string());
+    note_ += "; steady state saved to " + file.string();
+  } catch (const std::exception& e) {
+    note_ += std::string("; cannot save the steady state: ") + e.what();
+  }
+}
+
 void LiveCouette::save_checkpoint(const World& w, const fs::path& path) const {
   Scene s = scene_;
   s.set_value("drive.V_theta", V_theta_);
   s.set_value("drive.P", P_);
-  const std::string stage = prep_ ? "preparation" : "shear";
-  CheckpointIO::save(w, Checkpoint{s, "{\"stage\":\"" + stage + "\",\"source\":\"gui\"}"}, path.string());
+  const std::string meta = prep_ || !run_ ? R"({"stage":"preparation","source":"gui"})"
+                                          : shear_meta(V_theta_, P_, run_->travel_since_change());
+  CheckpointIO::save(w, Checkpoint{s, meta}, path.string());
 }
 
 std::unique_ptr<SimThread> start_simulation(const Scene& scene, const LiveOptions& opt, std::shared_ptr<LiveCouette>& live) {

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "app/sim_thread.hpp"
+#include "sim/layer_map.hpp"
 #include "sim/profiles.hpp"
 #include "sim/protocol.hpp"
 #include "sim/scene.hpp"
@@ -22,6 +23,9 @@ namespace couette::app {
 // the prepare.* thresholds, not on V_theta or what is measured afterwards. The cache file is
 // DIR/<scene.name>-<16 hex digits of FNV-1a over those keys and the checkpoint version>.ckpt.
 std::string preparation_hash(const Scene&);
+// The keys a prepared state depends on. Not in it: drive.V_theta (shear only), steady.*,
+// profile.* (measurement), run.steps / run.time, output.*, scene.name, box.* and collision.*.
+bool affects_preparation(const std::string& key);
 std::filesystem::path prepared_cache_path(const Scene&, const std::filesystem::path& dir);
 // The cached state, or nothing when the file is absent, unreadable, of another version or made
 // with other preparation keys (a hash collision or a hand-copied file: the keys are compared).
@@ -53,6 +57,12 @@ struct LiveOptions {
   // half wall travel keeps that to a few percent and still fills the plots within seconds.
   double sample_travel = 0.5;
   std::uint64_t min_sample_steps = 200;
+  // A steady state to start from (assets/steady/<scene.name>.ckpt): used when it matches the
+  // scene, else the steady state is rebuilt through the cache (app/steady_start.hpp).
+  std::filesystem::path steady_file;
+  // The layer map and the slip at the wall are sampled every this many steps (a few
+  // microseconds each, against some hundreds for a step).
+  std::uint64_t structure_every = 20;
 };
 
 // Everything below runs on the simulation thread (through SimThread's hooks and tasks), so it
@@ -82,6 +92,7 @@ public:
 
 private:
   void begin_shear(World& w);
+  void save_steady(const World& w);
   Scene scene_;
   LiveOptions opt_;
   double V_theta_, P_;
@@ -89,6 +100,12 @@ private:
   std::unique_ptr<World> prepared_state_;
   std::unique_ptr<ShearRun> run_;   // steady-state progress (transient, then measurement)
   std::unique_ptr<ProfileAccumulator> live_; // the plots: sampled from the start, resettable
+  std::unique_ptr<LayerMap> layer_map_;      // averaged like the plots
+  WallSlip slip_;
+  Trails trails_;
+  std::uint64_t steps_since_structure_ = 0;
+  double start_travel_ = 0;     // wall travel of prepared_state_ at the scene's drive (steady start)
+  double avg_start_travel_ = 0; // travel since the drive changed when the averages (re)started
   std::uint64_t steps_since_sample_ = 0, sample_every_ = 1;
   double S_sum_ = 0, Ro_sum_ = 0;
   std::uint64_t S_n_ = 0;

@@ -15,6 +15,7 @@
 #include "app/couette_commands.hpp"
 #include "app/gui.hpp"
 #include "app/headless.hpp"
+#include "app/steady_start.hpp"
 #include "app/snapshot_fill.hpp"
 #include "sim/checkpoint.hpp"
 #include "sim/annulus.hpp"
@@ -221,6 +222,33 @@ fs::path find_default_scene() {
   throw SceneError("cannot find " + rel.string() + " under the working directory or " COUETTE_SOURCE_DIR);
 }
 
+// The steady state the demo starts from: the shipped one when it matches the scene, else the
+// one rebuilt into the cache, else rebuilt now (preparation through the cache, then the
+// transient of the SPEC), with a message saying why.
+fs::path steady_start_for_demo(const std::string& scene_path, const Scene& scene, const fs::path& cache) {
+  namespace app = couette::app;
+  std::string note;
+  if (auto st = app::find_steady(scene, app::shipped_steady_path(scene_path, scene), cache, &note)) {
+    std::fprintf(stderr, "couette: %s (wall travel %.0f at V_theta = %g)\n", note.c_str(), st->travel, scene.num("drive.V_theta"));
+    return st->file;
+  }
+  std::fprintf(stderr, "couette: %s; rebuilding the steady state through the cache (the transient of %g wall travels)\n",
+               note.c_str(), scene.num("steady.transient_travel"));
+  app::CouetteOptions c;
+  c.scene_path = scene_path;
+  c.sets = {"steady.measure_travel=1", "steady.samples=1"}; // the transient is what is wanted
+  c.until_steady = true;
+  c.cache_dir = cache;
+  c.out = (cache / "steady-rebuild").string();
+  c.print_summary = false;
+  if (const int code = app::couette_run(c); code != 0) throw std::runtime_error("rebuilding the steady state failed (exit " + std::to_string(code) + ")");
+  const fs::path dst = app::steady_cache_path(scene, cache);
+  fs::create_directories(dst.parent_path());
+  fs::copy_file(fs::path(c.out) / "final.ckpt", dst, fs::copy_options::overwrite_existing);
+  std::fprintf(stderr, "couette: steady state saved to %s\n", dst.string().c_str());
+  return dst;
+}
+
 // The headless demo: prepare (or load the cache), shear a few wall travels, frames + movie with
 // the plots beside the grains, profiles and summary in out/.
 int headless_demo(const std::string& scene_path, const std::vector<std::string>& sets, const std::string& out_dir) {
@@ -241,8 +269,10 @@ int headless_demo(const std::string& scene_path, const std::vector<std::string>&
   }
   constexpr int kFrames = 300; // 10 s of movie at 30 fps
   if (scene.type() == "couette") {
-    // A few wall travels: the velocity profile forms and localises at the inner wall, and the
-    // profiles have some hundred samples. About a minute on two cores for R25, most of it drawing.
+    // From a steady state (shipped, or rebuilt into the cache), a wall travel of 60: the
+    // profiles average 200 samples of a steady state and settle on their reference lines.
+    // About a minute on two cores for R25, most of it drawing.
+    ro.from = steady_start_for_demo(scene_path, scene, fs::path(ro.cache)).string();
     const double travel = 60;
     const couette::World w = couette::build_annulus(scene);
     const double V = scene.num("drive.V_theta") > 0 ? scene.num("drive.V_theta") : 1.0;
@@ -263,9 +293,10 @@ int headless_demo(const std::string& scene_path, const std::vector<std::string>&
       std::ifstream in(out / "summary.json");
       const json j = json::parse(in);
       if (j.contains("S") && j["S"].is_number())
-        std::printf("couette: %s sheared over a wall travel of %.1f: S = %.3f (inner-wall torque), R_o = %.2f, %.3g particle-steps/s with drawing\n",
+        std::printf("couette: %s sheared over a wall travel of %.1f: S = %.3f (inner-wall torque), R_o = %.2f, %.3g particle-steps/s with drawing; averages %s (wall travel %.0f since the last change)\n",
                     fs::path(scene_path).stem().c_str(), j.value("wall_travel", 0.0), j["S"].get<double>(), j.value("R_o_mean", 0.0),
-                    j.value("particle_steps_per_second", 0.0));
+                    j.value("particle_steps_per_second", 0.0), j.value("steady", false) ? "steady" : "NOT steady",
+                    j.value("wall_travel_since_change", 0.0));
     } catch (const std::exception&) {
       // The summary is a nicety here; the files list below is what matters.
     }
@@ -301,10 +332,12 @@ int main(int argc, char** argv) {
   run->add_option("--cache", ro.cache, "couette: prepared-state cache folder (load the preparation from there if it matches, else store it there)");
   run->add_option("--frames", ro.frames, "draw a frame every EVERY steps (offscreen) into DIR/frames/frame_000000.png ...")->check(CLI::PositiveNumber);
   run->add_option("--movie", ro.movie, "stream the frames to ffmpeg into this .mp4 (alone: a frame every 100 steps, no PNGs)");
-  run->add_option("--colouring", ro.colouring, "velocity, forces, mobilisation or spin (default velocity)");
+  run->add_option("--colouring", ro.colouring, "velocity, forces, mobilisation, spin, order (|psi_6| of contact neighbours) or layer (default velocity)");
   run->add_option("--size", ro.size, "frame size WIDTHxHEIGHT (default 1280x720)");
   run->add_flag("--plots", ro.plots, "compose the radial-profile plots next to the grains");
   run->add_flag("--inner-wall", ro.inner_wall, "frame the first layers at the inner wall instead of the whole cell");
+  run->add_flag("--layer-map", ro.layer_map,
+                "couette: DIR/layer_map.csv and .png, the density of grain centres over the first 8 d in the frame of the inner wall, averaged over the measurement");
 
   couette::GuiOptions go;
   bool gui_headless = false;
@@ -318,7 +351,7 @@ int main(int argc, char** argv) {
   gui->add_option("--cache", go.cache_dir, "prepared-state cache folder (default out/cache)");
   gui->add_option("--max-fps", go.max_fps, "frames per second at most (default 60; 0: no limit)");
   gui->add_option("--steps-per-frame", go.steps_per_frame, "simulation steps per drawn frame (default 0: as fast as it goes)");
-  gui->add_option("--colouring", gui_colouring, "velocity, forces, mobilisation or spin");
+  gui->add_option("--colouring", gui_colouring, "velocity, forces, mobilisation, spin, order or layer");
   gui->add_flag("--headless", gui_headless, "no window: the headless run of the scene (frames, movie, profiles in --out)");
   bool top_headless = false;
   app.add_flag("--headless", top_headless, "with no command: run the default scene offscreen even where a display exists");

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "sim/structure.hpp"
+
 namespace couette {
 
 void fill_snapshot(const World& w, Snapshot& s) {
@@ -11,6 +13,7 @@ void fill_snapshot(const World& w, Snapshot& s) {
   s.x.resize(n); s.y.resize(n); s.r.resize(n);
   s.vx.resize(n); s.vy.resize(n); s.spin.resize(n);
   s.kind.resize(n);
+  s.id.assign(g.id.begin(), g.id.end());
   s.sliding_fraction.assign(n, 0.0f);
   for (std::size_t i = 0; i < n; ++i) {
     s.x[i] = float(g.x[i]); s.y[i] = float(g.y[i]); s.r[i] = float(g.r[i]);
@@ -63,6 +66,7 @@ void fill_snapshot(const World& w, Snapshot& s) {
   }
   s.time = w.time();
   s.step = w.step_count();
+  fill_structure(s);
 }
 
 } // namespace couette

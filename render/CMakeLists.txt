@@ -54,6 +54,7 @@ add_library(couette_render STATIC
   image_io.cpp
   plots.cpp
   frame.cpp
+  layer_map_image.cpp
   ${EMBEDDED_CPP}
 )
 target_include_directories(couette_render PUBLIC ${PROJECT_SOURCE_DIR})

@@ -361,8 +361,33 @@ void draw_profile_panels(ImDrawList* dl, ImVec2 p0, ImVec2 size, const Snapshot&
   const float h = (size.y - gap * float(rows - 1)) / float(rows);
   for (std::size_t k = 0; k < plots.size(); ++k) {
     const int c = int(k) % columns, r = int(k) / columns;
-    draw_plot(dl, ImVec2(p0.x + float(c) * (w + gap), p0.y + float(r) * (h + gap)), ImVec2(w, h), plots[k], st);
+    const ImVec2 q(p0.x + float(c) * (w + gap), p0.y + float(r) * (h + gap));
+    draw_plot(dl, q, ImVec2(w, h), plots[k], st);
+    // Averages from before the SPEC's transient ended are no steady state: say so on the plot.
+    if (s.annular && !s.averages_steady && !s.profiles.columns.empty()) {
+      const float scale = std::clamp(0.16f * w / st.font_size, 1.0f, 3.0f);
+      const ImVec2 ts = text_size(st, "transient", scale);
+      text(dl, st, ImVec2(q.x + 0.5f * (w - ts.x), q.y + 0.5f * (h - ts.y)), IM_COL32(200, 30, 30, 80), "transient", scale);
+    }
   }
+}
+
+std::string averages_label(const Snapshot& s) {
+  char b[160];
+  if (s.averages_steady)
+    std::snprintf(b, sizeof b, "steady averages (wall travel %.0f since the last change)", s.travel_since_change);
+  else
+    std::snprintf(b, sizeof b, "transient: averages not steady (wall travel %.0f of %.0f since the last change)",
+                  s.travel_since_change, s.transient_travel);
+  return b;
+}
+
+std::string slip_label(const Snapshot& s, bool u) {
+  if (s.slip_samples <= 0) return "";
+  char b[160];
+  std::snprintf(b, sizeof b, "first layer: %s / %s = %.2f, spin %.3g (wall %.3g)", u ? "v\u03b8" : "v_theta",
+                u ? "V\u03b8" : "V_theta", s.slip_v, s.slip_spin, s.wall_spin);
+  return b;
 }
 
 void draw_legend(ImDrawList* dl, ImVec2 p0, ImVec2 size, const Legend& lg, const PlotStyle& st) {
@@ -417,6 +442,7 @@ std::string caption(const Snapshot& s, bool u) {
   }
   std::string out = b;
   if (!s.phase.empty()) out += "   " + s.phase;
+  if (s.annular) out += std::string("   ") + (s.averages_steady ? "steady" : "transient");
   return out;
 }
 

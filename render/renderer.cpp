@@ -27,6 +27,8 @@ const char* to_string(Colouring c) {
   case Colouring::ForceChains: return "forces";
   case Colouring::Mobilisation: return "mobilisation";
   case Colouring::Spin: return "spin";
+  case Colouring::LocalOrder: return "order";
+  case Colouring::Layer: return "layer";
   }
   return "?";
 }
@@ -36,6 +38,8 @@ Colouring colouring_from_string(const std::string& s) {
   if (s == "forces" || s == "contacts" || s == "force-chains") return Colouring::ForceChains;
   if (s == "mobilisation" || s == "mobilization" || s == "friction") return Colouring::Mobilisation;
   if (s == "spin") return Colouring::Spin;
+  if (s == "order" || s == "psi6") return Colouring::LocalOrder;
+  if (s == "layer" || s == "layers") return Colouring::Layer;
   throw std::runtime_error("unknown colouring '" + s +
                            "' (expected velocity, forces, mobilisation or spin)");
 }
@@ -252,6 +256,27 @@ std::vector<std::uint32_t> Renderer::grain_colours(const Snapshot& s, const Draw
     if (has(s.spin))
       for (std::size_t i = 0; i < n; ++i)
         out[i] = pack_rgba(sample(ColorMap::CoolWarm, 0.5f + 0.5f * s.spin[i] / range));
+    break;
+  }
+  case Colouring::LocalOrder: {
+    // Rattlers (fewer than two contacts, order -1) keep the plain grain colour.
+    lg.map = ColorMap::Viridis;
+    lg.title = "|psi_6| of contact neighbours";
+    lg.title_unicode = "|ψ₆| of contact neighbours";
+    if (has(s.order))
+      for (std::size_t i = 0; i < n; ++i)
+        if (s.order[i] >= 0) out[i] = pack_rgba(sample(ColorMap::Viridis, s.order[i]));
+    break;
+  }
+  case Colouring::Layer: {
+    // Layers 1 .. kLayerColours in steps of the map; farther grains keep the plain colour.
+    lg.map = ColorMap::Viridis;
+    lg.title = "layer (bands of 1 d from the inner wall)";
+    lg.lo = 1;
+    lg.hi = float(kLayerColours);
+    if (s.layer.size() == n)
+      for (std::size_t i = 0; i < n; ++i)
+        if (s.layer[i] >= 1 && s.layer[i] <= kLayerColours) out[i] = pack_rgba(layer_colour(s.layer[i]));
     break;
   }
   }

@@ -1,6 +1,7 @@
 #pragma once
 // Draws a couette::Snapshot with GL 3.3 core on whatever context is current (GLFW window or
 // OSMesa). Never steps physics; everything it shows comes from the snapshot.
+#include <algorithm>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -10,9 +11,10 @@
 
 namespace couette {
 
-enum class Colouring { Velocity, ForceChains, Mobilisation, Spin };
+enum class Colouring { Velocity, ForceChains, Mobilisation, Spin, LocalOrder, Layer };
 const char* to_string(Colouring);
-// Accepts "velocity", "forces"/"contacts", "mobilisation"/"friction", "spin"; throws otherwise.
+// Accepts "velocity", "forces"/"contacts", "mobilisation"/"friction", "spin", "order"/"psi6",
+// "layer"; throws otherwise.
 Colouring colouring_from_string(const std::string&);
 
 struct DrawOptions {
@@ -45,6 +47,11 @@ struct Legend {
   bool wall_swatch = true;     // wall grains are black in every colouring
 };
 inline constexpr Rgb sliding_colour{0.93f, 0.11f, 0.14f};
+// The layer colouring: layers 1 .. kLayerColours in equal steps of viridis (also the trails').
+inline constexpr int kLayerColours = 8;
+inline Rgb layer_colour(int layer) {
+  return sample(ColorMap::Viridis, float(std::clamp(layer, 1, kLayerColours) - 1) / float(kLayerColours - 1));
+}
 
 // Maps world coordinates to a rectangle of the framebuffer. Pixel coordinates are GL's:
 // origin at the lower left of the framebuffer.

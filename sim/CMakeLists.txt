@@ -9,6 +9,8 @@ add_library(couette_sim STATIC
   profiles.cpp
   checkpoint.cpp
   protocol.cpp
+  structure.cpp
+  layer_map.cpp
 )
 target_include_directories(couette_sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(couette_sim PUBLIC Eigen3::Eigen tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json Threads::Threads)

@@ -199,7 +199,7 @@ ShearRun::ShearRun(World& w, ShearParams p, ProfileOptions opt)
     measure_steps_ = p_.fixed_steps;
   } else {
     const double v = std::fabs(p_.V_theta) * w.dt();
-    transient_steps_ = static_cast<std::uint64_t>(std::ceil(p_.transient_travel / v));
+    transient_steps_ = static_cast<std::uint64_t>(std::ceil(std::max(0.0, p_.transient_travel - p_.travel_before) / v));
     measure_steps_ = static_cast<std::uint64_t>(std::ceil(p_.measure_travel / v));
   }
   const auto samples = static_cast<std::uint64_t>(std::max(1, p_.samples));
@@ -231,6 +231,12 @@ void ShearRun::after_step() {
 
 double ShearRun::fraction() const { return static_cast<double>(step_) / static_cast<double>(std::max<std::uint64_t>(1, total_steps())); }
 double ShearRun::wall_travel() const { return (w_->walls().inner_angle - angle0_) * w_->walls().Ri; }
+bool ShearRun::averages_steady() const {
+  if (step_ <= transient_steps_) return false;
+  const double v = std::fabs(p_.V_theta) * w_->dt();
+  const double at_start = p_.travel_before + double(transient_steps_) * v;
+  return at_start >= p_.transient_travel * (1 - 1e-9);
+}
 double ShearRun::S_mean() const { return n_sum_ ? S_sum_ / n_sum_ : S_now(); }
 double ShearRun::S_now() const { return -w_->walls().inner_torque / (w_->domain().theta * w_->walls().Ri * w_->walls().Ri); }
 double ShearRun::Ro_mean() const { return n_sum_ ? Ro_sum_ / n_sum_ : w_->walls().Ro; }
@@ -295,7 +301,10 @@ nlohmann::json write_shear_outputs(const std::string& dir, const ShearRun& run, 
   j["bulk_points"] = a.bulk_points;
   j["samples"] = run.profiles().samples();
   j["wall_travel"] = run.wall_travel();
-  j["measured_wall_travel"] = std::max(0.0, run.wall_travel() - (run.params().fixed_steps ? 0.0 : run.params().transient_travel));
+  j["measured_wall_travel"] = std::max(0.0, run.wall_travel() - (run.params().fixed_steps ? 0.0 : std::max(0.0, run.params().transient_travel - run.params().travel_before)));
+  j["steady"] = run.averages_steady();
+  j["wall_travel_since_change"] = run.travel_since_change();
+  j["transient_travel"] = run.params().transient_travel;
   j["lambda_loc"] = a.lambda_loc >= 0 ? nlohmann::json(a.lambda_loc) : nlohmann::json(nullptr); // null: v never drops to V/10
   // Fewer than 3 bins in the inertial zone (slow shear: I < 0.02 beyond the wall layers): no
   // fit, and null rather than a number that looks like one.

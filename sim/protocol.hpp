@@ -82,6 +82,9 @@ struct ShearParams {
   int samples = 200;
   // > 0: a fixed number of steps, measured from the start (no transient), samples spread over it.
   std::uint64_t fixed_steps = 0;
+  // Wall travel already done at this V_theta and P before this run (a run continuing from a
+  // checkpoint of the same drive): it counts towards the transient.
+  double travel_before = 0;
 };
 ShearParams shear_params(const Scene&, bool until_steady, std::uint64_t fixed_steps);
 // Profile binning and smoothing of a scene (keys profile.*).
@@ -98,6 +101,11 @@ public:
   const char* phase() const { return done() ? "done" : (step_ < transient_steps_ ? "transient" : "measuring"); }
   double fraction() const;
   double wall_travel() const; // since the start of this run
+  // Since the last change of V_theta or P: travel_before + wall_travel().
+  double travel_since_change() const { return p_.travel_before + wall_travel(); }
+  // The SPEC's criterion for the averages (S, profiles): they started at least
+  // transient_travel after the last change of the drive, and there is at least one step of them.
+  bool averages_steady() const;
   std::uint64_t total_steps() const { return transient_steps_ + measure_steps_; }
   std::uint64_t steps_done() const { return step_; }
 

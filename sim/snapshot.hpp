@@ -33,11 +33,35 @@ struct SnapshotProfiles {
   }
 };
 
+// A time-averaged density map of grain centres in the frame co-rotating with the inner wall
+// (sim/layer_map.hpp): row-major density[ir * n_s + is], s the arc length Ri (theta - wall
+// angle) in [0, s_max), r - Ri in [r_min, r_max). Number of centres per unit area and sample.
+struct SnapshotLayerMap {
+  int n_s = 0, n_r = 0;
+  double s_max = 0, r_min = 0, r_max = 0;
+  std::vector<float> density;
+  long long samples = 0;
+};
+
+// A fading path of one grain in the frame co-rotating with the inner wall, drawn rotated into
+// the wall's current position (points oldest first, world coordinates of the present frame).
+struct SnapshotTrail {
+  std::uint32_t id = 0;
+  int layer = 0;
+  std::vector<float> x, y;
+};
+
 struct Snapshot {
   // grains
   std::vector<float> x, y, r, vx, vy, spin;
   std::vector<GrainKind> kind;
+  std::vector<std::uint32_t> id;       // stable identity (survives renumbering): follow a grain
   std::vector<float> sliding_fraction; // per grain: sliding contacts / contacts (0 if none)
+  // Structure (sim/structure.hpp): |psi_6| of the contact neighbours (-1: fewer than 2
+  // contacts, undefined), and the layer index (bands of one d from the inner wall's surface;
+  // 0 for wall grains and scenes without a cell).
+  std::vector<float> order;
+  std::vector<std::uint8_t> layer;
   // contacts
   std::vector<SnapshotContact> contacts;
   // cell geometry (zeros for scenes without an annular cell)
@@ -55,6 +79,17 @@ struct Snapshot {
   std::string phase; // "paused", "transient", "measuring", ...
   std::string status = "ok";
   std::string note;  // a line from the protocol for the UI (e.g. where the prepared state came from)
+  // Whether the averages (S, profiles) are steady: they started at least transient_travel of
+  // wall travel after the last change of V_theta or P (SPEC protocol, step 4).
+  bool averages_steady = false;
+  double travel_since_change = 0;  // wall travel since the last change of V_theta or P
+  double transient_travel = 100;
+  // Slip at the wall (first layer, running means over the averages): v_theta / V_theta and
+  // the mean spin against the wall's Omega. Meaningful when slip_samples > 0.
+  double slip_v = -1, slip_spin = 0, wall_spin = 0;
+  long long slip_samples = 0;
+  SnapshotLayerMap layer_map;
+  std::vector<SnapshotTrail> trails;
   // running radial profiles (smoothed and fine), and the reference relations on the same r
   SnapshotProfiles profiles, profiles_fine, reference;
 };

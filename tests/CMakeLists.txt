@@ -16,6 +16,8 @@ add_executable(couette_tests
   test_annulus.cpp
   test_profiles.cpp
   test_checkpoint.cpp
+  # the wall's structure (issue 10)
+  test_wall_structure.cpp
 )
 target_link_libraries(couette_tests PRIVATE couette_sim GTest::gtest GTest::gtest_main)
 # The CLI tests run the built `couette`; the regression test reads its stored reference.
@@ -31,7 +33,7 @@ add_executable(couette_gen_regression EXCLUDE_FROM_ALL data/gen_regression.cpp)
 target_link_libraries(couette_gen_regression PRIVATE couette_sim)
 
 # --- Rendering (render/): offscreen pixels, PNG, movie --------------------------------------
-add_executable(couette_render_tests test_render.cpp test_headless.cpp)
+add_executable(couette_render_tests test_render.cpp test_headless.cpp test_render_structure.cpp)
 target_link_libraries(couette_render_tests PRIVATE couette_app GTest::gtest GTest::gtest_main)
 target_include_directories(couette_render_tests PRIVATE ${PROJECT_SOURCE_DIR})
 set(COUETTE_GL_TEST_ENV "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
