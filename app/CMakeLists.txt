@@ -12,7 +12,8 @@ target_compile_options(couette_imgui_glfw PRIVATE -w)
 target_link_libraries(couette_imgui_glfw PUBLIC couette_imgui_gl3 PkgConfig::GLFW)
 
 add_library(couette_app STATIC gui.cpp gui_window.cpp gui_state.cpp gui_keys.cpp status_json.cpp
-  panel_controls.cpp panel_status.cpp panel_output.cpp panel_plots.cpp panel_grains.cpp headless.cpp)
+  panel_controls.cpp panel_status.cpp panel_output.cpp panel_plots.cpp panel_grains.cpp
+  panel_layer_map.cpp panel_inspector.cpp headless.cpp)
 target_link_libraries(couette_app PUBLIC couette_simthread couette_render couette_imgui_glfw)
 
 add_executable(couette main.cpp couette_commands.cpp)

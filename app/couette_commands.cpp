@@ -124,6 +124,7 @@ struct Driver {
   // there, so frames are evenly spaced in steps whatever the chunk size).
   std::uint64_t frame_every = 0;
   std::function<void()> frame;
+  std::uint64_t chunk = 200; // steps between progress checks (and the status callback's samples)
 
   Checkpoint info() const { return Checkpoint{scene, meta_now ? meta_now() : meta}; }
 
@@ -131,7 +132,7 @@ struct Driver {
     const auto t0 = Clock::now();
     const std::uint64_t s0 = w.step_count();
     last_checkpoint = s0;
-    const std::uint64_t chunk = 200;
+    const std::uint64_t chunk = this->chunk;
     last_good = CheckpointIO::serialize(w, info());
     std::uint64_t good_step = s0;
     std::uint64_t next_frame = frame_every;
@@ -242,7 +243,10 @@ ShearOutcome shear(World& w, const Scene& scene, const CouetteOptions& o, const 
   d.meta_now = [&] { return shear_meta(scene.num("drive.V_theta"), scene.num("drive.P"), run.travel_since_change()); };
   std::optional<LayerMap> layers;
   WallSlip slip;
-  if (o.layer_map) layers.emplace(w);
+  if (o.layer_map) {
+    layers.emplace(w);
+    d.chunk = 20; // the map's samples: 0.1 % of the stepping's cost per sample, 20x more samples
+  }
   Snapshot snap;
   if (o.on_frame && o.frame_every) {
     d.frame_every = o.frame_every;
@@ -280,8 +284,9 @@ ShearOutcome shear(World& w, const Scene& scene, const CouetteOptions& o, const 
   };
   try {
     d.drive(run, [&](double el, double rate, double f) {
-      // Once a chunk (200 steps, a small fraction of a grain diameter of travel at V = 1): the
-      // slip and the layer map average over the measurement, as the profiles do.
+      // Once a chunk (200 steps, or 20 with the layer map; a small fraction of a diameter of
+      // travel at V = 1): the slip and the layer map average over the measurement, as the
+      // profiles do.
       if (std::string_view(run.phase()) != "transient") {
         slip.sample(w);
         if (layers) layers->sample(w);

@@ -11,6 +11,7 @@
 #include <utility>
 
 #include "app/gui_panels.hpp"
+#include "app/steady_start.hpp"
 #include "app/gui_state.hpp"
 #include "app/gui_window.hpp"
 #include "app/status_json.hpp"
@@ -38,6 +39,8 @@ Session load_session(const std::string& path, const std::vector<std::string>& se
   Session ss;
   ss.scene = path.empty() ? default_scene() : load_scene(path);
   for (const auto& a : sets) ss.scene.set(a);
+  // The shipped steady state, used only when it matches the scene (app/steady_start.hpp).
+  if (!path.empty() && ss.scene.type() == "couette") live_opt.steady_file = app::shipped_steady_path(path, ss.scene);
   ss.name = path.empty() ? "default scene" : fs::path(path).stem().string();
   ss.sim = app::start_simulation(ss.scene, live_opt, ss.live);
   ss.sim->set_steps_per_frame(st.ui.steps_per_frame);
@@ -126,6 +129,9 @@ int run_loop(GuiState& st, GuiWindow& win) {
     controls_panel(st, L);
     plots_panel(st, L, win.style());
     grains_view(st, L, renderer, win.style());
+    trails_overlay(st, L);
+    inspector_panel(st, L);
+    layer_map_panel(st, L);
 
     glViewport(0, 0, L.fb_w, L.fb_h);
     glClearColor(0.9f, 0.9f, 0.89f, 1);
@@ -164,6 +170,9 @@ int run_gui(const GuiOptions& opt) {
     GuiState st(opt);
     st.scenes = list_scenes(opt.scenes_dir);
     st.ui.draw.colouring = opt.colouring;
+    st.ui.pinned = opt.pin;
+    st.ui.show_trails = opt.trails;
+    st.ui.show_layer_map = opt.layer_map;
     st.ui.steps_per_frame = opt.steps_per_frame;
     std::string first = opt.scene_path;
     if (first.empty() && !st.scenes.empty()) first = st.scenes.front().string();

@@ -30,6 +30,10 @@ struct GuiOptions {
   bool start_playing = true;
   int steps_per_frame = 0;                 // 0: as fast as the simulation goes
   Colouring colouring = Colouring::Velocity;
+  // The wall's structure at start (also from the keyboard and mouse): a pinned grain's id
+  // (-1: none), the trails, the layer map window.
+  long long pin = -1;
+  bool trails = false, layer_map = false;
 };
 
 // Opens the window and runs until it is closed (or exit_after frames). Returns the process

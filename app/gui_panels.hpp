@@ -19,6 +19,14 @@ void status_panel(GuiState&);
 void plots_panel(GuiState&, const GuiLayout&, const PlotStyle&);
 // The grains between: view framing, pan and zoom with the mouse, legend and caption.
 void grains_view(GuiState&, const GuiLayout&, const Renderer&, const PlotStyle&);
+// The wall's structure: the layer map in its own window (key L), the first layers' trails over
+// the grains (key T), the pinned grain's inspector and its contacts in the view (click a
+// grain; Esc unpins).
+void layer_map_panel(GuiState&, const GuiLayout&);
+void trails_overlay(GuiState&, const GuiLayout&);
+void inspector_panel(GuiState&, const GuiLayout&);
+// Window coordinates of world point (x, y) in the grains' view.
+ImVec2 window_point(const GuiState&, const GuiLayout&, double x, double y);
 // Keyboard shortcuts (not while a text field or slider has the keyboard).
 void handle_keys(GuiState&);
 

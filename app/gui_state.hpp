@@ -46,6 +46,13 @@ struct Ui {
   int screenshots = 0, movies = 0, checkpoints = 0;
   bool dragging = false; // panning the grains with the mouse
   double last_x = 0, last_y = 0;
+  // The wall's structure (app/panel_layer_map.cpp, panel_inspector.cpp)
+  bool show_layer_map = false, show_trails = false;
+  std::int64_t pinned = -1;         // id of the inspected grain, -1: none
+  bool follow = true;               // keep the pinned grain at the centre of the view
+  bool pick = false;                // a click without drag asks for the grain under it
+  double pick_x = 0, pick_y = 0;    // at this world point
+  float caption_h = 0;              // the grains' view starts below the caption band
 };
 
 // The frame's layout in window coordinates: controls on the left, plots on the right, grains
@@ -57,6 +64,8 @@ struct GuiLayout {
   double px_scale = 1;
   int fb_w = 1, fb_h = 1;
 };
+
+class ImageTexture;
 
 struct GuiState {
   explicit GuiState(const GuiOptions& o) : opt(o) {}
@@ -73,6 +82,8 @@ struct GuiState {
   std::uint64_t frame = 0;
 
   std::unique_ptr<MovieWriter> movie;
+  std::shared_ptr<ImageTexture> layer_map_texture;
+  long long layer_map_samples = -1; // of the texture's picture
   int movie_w = 0, movie_h = 0;
 
   // Requests the panels leave for run_gui, acted on after the panels.

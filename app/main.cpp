@@ -352,6 +352,9 @@ int main(int argc, char** argv) {
   gui->add_option("--max-fps", go.max_fps, "frames per second at most (default 60; 0: no limit)");
   gui->add_option("--steps-per-frame", go.steps_per_frame, "simulation steps per drawn frame (default 0: as fast as it goes)");
   gui->add_option("--colouring", gui_colouring, "velocity, forces, mobilisation, spin, order or layer");
+  gui->add_option("--pin", go.pin, "inspect the grain of this id from the start (a click on a grain does the same)");
+  gui->add_flag("--trails", go.trails, "draw the first three layers' trails in the inner wall's frame (key T)");
+  gui->add_flag("--layer-map", go.layer_map, "open the layer map window (key L)");
   gui->add_option("--status-json", go.status_json, "write what the window shows to this JSON file every frame (for tests)");
   gui->add_flag("--headless", gui_headless, "no window: the headless run of the scene (frames, movie, profiles in --out)");
   bool top_headless = false;

@@ -51,7 +51,15 @@ static void colouring_controls(GuiState& st) {
   ImGui::RadioButton("mobilisation", &c, int(Colouring::Mobilisation));
   ImGui::SameLine();
   ImGui::RadioButton("spin", &c, int(Colouring::Spin));
+  ImGui::RadioButton("order |psi6|", &c, int(Colouring::LocalOrder));
+  ImGui::SameLine();
+  ImGui::RadioButton("layer", &c, int(Colouring::Layer));
   d.colouring = Colouring(c);
+  if (st.snap.annular) {
+    ImGui::Checkbox("layer map (L)", &st.ui.show_layer_map);
+    ImGui::SameLine();
+    ImGui::Checkbox("trails (T)", &st.ui.show_trails);
+  }
   if (d.colouring == Colouring::Velocity) {
     ImGui::Checkbox("log scale", &d.velocity_log);
     ImGui::SameLine();

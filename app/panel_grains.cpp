@@ -29,6 +29,11 @@ static void mouse(GuiState& st, const GuiLayout& L, const OverlayLayout& O) {
   const ImVec2 m = io.MousePos;
   const bool in_grains = m.x >= L.gx0 && m.x < L.gx1 && m.y >= O.caption_h && m.y < L.H && !io.WantCaptureMouse;
   if (in_grains && ImGui::IsMouseClicked(ImGuiMouseButton_Left)) ui.dragging = true, ui.last_x = m.x, ui.last_y = m.y;
+  // A click that did not drag picks the grain under it (app/panel_inspector.cpp).
+  if (in_grains && ImGui::IsMouseReleased(ImGuiMouseButton_Left) && io.MouseDragMaxDistanceSqr[0] < 16) {
+    ui.view.world_at((m.x - L.gx0) * L.px_scale, (m.y - O.caption_h) * L.px_scale, ui.pick_x, ui.pick_y);
+    ui.pick = true;
+  }
   if (!ImGui::IsMouseDown(ImGuiMouseButton_Left)) ui.dragging = false;
   if (ui.dragging && (m.x != ui.last_x || m.y != ui.last_y)) {
     ui.view.pan_pixels((m.x - ui.last_x) * L.px_scale, (m.y - ui.last_y) * L.px_scale);
@@ -45,6 +50,7 @@ static void mouse(GuiState& st, const GuiLayout& L, const OverlayLayout& O) {
 void grains_view(GuiState& st, const GuiLayout& L, const Renderer& renderer, const PlotStyle& style) {
   const OverlayLayout O = overlay_layout(L.gx0, L.gx1 - L.gx0, L.H, style.font_size, true, true,
                                          st.ui.framing == Framing::InnerWall);
+  st.ui.caption_h = O.caption_h;
   frame_view(st, L, O);
   mouse(st, L, O);
   // The phase is in the status panel; without it the caption fits over the grains.

@@ -23,6 +23,14 @@ void status_panel(GuiState& st) {
       ImGui::Text("S = %.4f   Ro = %.3f", snap.S, snap.Ro);
       ImGui::TextDisabled("S: inner-wall torque, mean since reset");
       ImGui::Text("%d profile samples", snap.profiles.samples);
+      const std::string avg = averages_label(snap);
+      if (snap.averages_steady) ImGui::TextWrapped("%s", avg.c_str());
+      else ImGui::TextColored(ImVec4(0.75f, 0.2f, 0.1f, 1), "%s", avg.c_str());
+      if (snap.slip_samples > 0) {
+        ImGui::Text("slip at the wall (first layer, running means):");
+        ImGui::Text("  v_theta / V_theta = %.3f", snap.slip_v);
+        ImGui::Text("  spin %.4f, wall %.4f", snap.slip_spin, snap.wall_spin);
+      }
     } else {
       ImGui::Text("Ro = %.3f   P = %.3g", snap.Ro, snap.P);
     }

@@ -55,6 +55,7 @@ add_library(couette_render STATIC
   plots.cpp
   frame.cpp
   layer_map_image.cpp
+  texture.cpp
   ${EMBEDDED_CPP}
 )
 target_include_directories(couette_render PUBLIC ${PROJECT_SOURCE_DIR})

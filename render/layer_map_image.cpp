@@ -6,9 +6,12 @@
 namespace couette {
 
 float layer_map_scale(const SnapshotLayerMap& m) {
+  // Over the flowing grains only: the wall grains stand still in this frame, each a bin holding
+  // its centre at every sample, far above any layer.
   std::vector<float> v;
-  for (float d : m.density)
-    if (d > 0) v.push_back(d);
+  const int first = m.n_r > 0 ? std::clamp(int(std::ceil((m.flowing_from - m.r_min) / (m.r_max - m.r_min) * m.n_r)), 0, m.n_r) : 0;
+  for (std::size_t k = std::size_t(first) * std::size_t(m.n_s); k < m.density.size(); ++k)
+    if (m.density[k] > 0) v.push_back(m.density[k]);
   if (v.empty()) return 0;
   const std::size_t k = std::min(v.size() - 1, std::size_t(0.995 * double(v.size())));
   std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(k), v.end());

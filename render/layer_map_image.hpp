@@ -1,7 +1,8 @@
 #pragma once
 // The layer map (Snapshot::layer_map) as a picture: arc length along the inner wall to the
 // right, r - Ri upwards (the wall at the bottom), density of centres in magma, scaled to the
-// 99.5th percentile so that a few hot bins do not wash out the layers. CPU only: the window
+// 99.5th percentile of the flowing grains' bins (r - Ri above flowing_from) so that a few hot
+// bins, and the wall grains that stand still in this frame, do not wash out the layers. CPU only: the window
 // uploads it as a texture, `couette run --layer-map` writes it as a PNG.
 #include "render/colormap.hpp"
 #include "render/image_io.hpp"

@@ -66,6 +66,14 @@ void View::world_at(double px, double py_down, double& wx, double& wy) const {
   wy = uy;
 }
 
+void View::pixel_of(double wx, double wy, double& px, double& py_down) const {
+  double ux = wx, uy = wy, vx = cx, vy = cy;
+  rotate(rotation, ux, uy);
+  rotate(rotation, vx, vy);
+  px = 0.5 * width + (ux - vx) * pixels_per_unit;
+  py_down = 0.5 * height - (uy - vy) * pixels_per_unit;
+}
+
 void View::pan_pixels(double dx, double dy_down) {
   double ux = -dx / pixels_per_unit, uy = dy_down / pixels_per_unit;
   rotate(-rotation, ux, uy);

@@ -67,6 +67,8 @@ struct View {
   void zoom_about(double factor, double px, double py_down);
   // World point drawn at viewport pixel (px, py_down), origin at the viewport's top left.
   void world_at(double px, double py_down, double& wx, double& wy) const;
+  // The inverse: viewport pixel (origin top left) where world point (wx, wy) is drawn.
+  void pixel_of(double wx, double wy, double& px, double& py_down) const;
 };
 
 // The whole cell (or the box of a non-annular scene) in the viewport, the sector upright.

@@ -60,6 +60,7 @@ SnapshotLayerMap LayerMap::snapshot() const {
   m.r_min = -opt_.below;
   m.r_max = -opt_.below + n_r_ * opt_.dr;
   m.samples = samples_;
+  m.flowing_from = kInnerWallSurface;
   m.density.assign(count_.size(), 0.0f);
   if (samples_ == 0) return m;
   // A bin is an annular piece: arc ds at Ri is the angle ds / Ri, so its area at radius r is

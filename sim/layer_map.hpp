@@ -20,7 +20,7 @@ struct LayerMapOptions {
   double depth = 8;     // r - Ri up to this (units of d)
   double below = 1;     // and down to -below: the wall grains' centres (their bumps) show too
   double dr = 0.05;     // radial bin: layers are ~0.9 d apart, their width a few tenths
-  double ds = 0.1;      // arc bin at Ri
+  double ds = 0.2;      // arc bin at Ri (the wall's bumps are about 1 d wide)
 };
 
 class LayerMap {

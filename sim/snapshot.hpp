@@ -39,6 +39,7 @@ struct SnapshotProfiles {
 struct SnapshotLayerMap {
   int n_s = 0, n_r = 0;
   double s_max = 0, r_min = 0, r_max = 0;
+  double flowing_from = 0.5; // r - Ri of the wall's surface: below it, the wall grains' centres
   std::vector<float> density;
   long long samples = 0;
 };

@@ -45,7 +45,7 @@ target_link_libraries(render_preview PRIVATE couette_render)
 
 # The simulation thread and snapshot hand-off, without GL so ThreadSanitizer sees only our
 # threads (configure with -DCOUETTE_TSAN=ON and run this binary).
-add_executable(couette_simthread_tests test_sim_thread.cpp)
+add_executable(couette_simthread_tests test_sim_thread.cpp test_steady_start.cpp)
 target_link_libraries(couette_simthread_tests PRIVATE couette_simthread GTest::gtest GTest::gtest_main)
 target_include_directories(couette_simthread_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(couette_simthread_tests PRIVATE COUETTE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
