@@ -16,6 +16,7 @@
 #include "app/gui_window.hpp"
 #include "app/status_json.hpp"
 #include "render/image_io.hpp"
+#include "sim/threads.hpp"
 
 namespace couette {
 
@@ -39,6 +40,9 @@ Session load_session(const std::string& path, const std::vector<std::string>& se
   Session ss;
   ss.scene = path.empty() ? default_scene() : load_scene(path);
   for (const auto& a : sets) ss.scene.set(a);
+  // The window draws on one core; the simulation gets the others (at least one).
+  if (ss.scene.integer("run.threads") == 0)
+    ss.scene.set("run.threads=" + std::to_string(std::max(1, default_threads() - 1)));
   // The shipped steady state, used only when it matches the scene (app/steady_start.hpp).
   if (!path.empty() && ss.scene.type() == "couette") live_opt.steady_file = app::shipped_steady_path(path, ss.scene);
   ss.name = path.empty() ? "default scene" : fs::path(path).stem().string();

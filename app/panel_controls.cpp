@@ -68,7 +68,7 @@ static void colouring_controls(GuiState& st) {
   }
   if (d.colouring == Colouring::Spin)
     ImGui::SliderFloat("spin range", &d.spin_range, 0.0f, 2.0f, d.spin_range <= 0 ? "auto" : "%.3f");
-  if (st.snap.annular && st.snap.sector < 0.999) {
+  if (st.snap.annular && !is_full_ring(st.snap.sector)) {
     ImGui::Checkbox("whole ring", &d.replicate);
     ImGui::SameLine();
     ImGui::Checkbox("seams", &d.sector_edges);

@@ -11,10 +11,6 @@ namespace couette {
 
 namespace {
 
-double sector_angle(const World& w) {
-  return w.domain().kind == Domain::Kind::Sector ? w.domain().theta : 2 * std::numbers::pi;
-}
-
 // Angle of (x, y) in the frame co-rotating with the inner wall, in [0, Theta).
 double co_rotating_angle(double x, double y, double wall_angle, double Theta) {
   double a = std::fmod(std::atan2(y, x) - wall_angle, Theta);
@@ -27,7 +23,7 @@ double co_rotating_angle(double x, double y, double wall_angle, double Theta) {
 LayerMap::LayerMap(const World& w, LayerMapOptions opt) : opt_(opt) {
   if (!w.walls().present) throw std::invalid_argument("LayerMap: the world has no annular cell");
   Ri_ = w.walls().Ri;
-  Theta_ = sector_angle(w);
+  Theta_ = w.domain().sector_angle();
   s_max_ = Ri_ * Theta_;
   n_s_ = std::max(1, int(std::ceil(s_max_ / opt_.ds)));
   n_r_ = std::max(1, int(std::ceil((opt_.depth + opt_.below) / opt_.dr)));
@@ -132,7 +128,7 @@ void Trails::after_step(const World& w) {
   if (std::fabs(travel - last_) < every_) return;
   last_ = travel;
   const Grains& g = w.grains();
-  const double Theta = sector_angle(w);
+  const double Theta = w.domain().sector_angle();
   Sample smp{travel, {}};
   for (std::size_t i = 0; i < g.n_free; ++i) {
     const double r = std::hypot(g.x[i], g.y[i]);
@@ -149,7 +145,7 @@ void Trails::fill(Snapshot& s, const World& w) const {
   s.trails.clear();
   if (samples_.empty()) return;
   const Walls& wl = w.walls();
-  const double Theta = sector_angle(w);
+  const double Theta = w.domain().sector_angle();
   // One trail per grain of the latest sample, walked back through the older ones; a jump of
   // more than half the sector is the periodic seam: the trail stops there.
   std::vector<std::uint32_t> ids;
