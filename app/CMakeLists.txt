@@ -1,6 +1,6 @@
 # The simulation thread and the snapshot hand-off: no GL, so the ThreadSanitizer test links
 # only this and the core.
-add_library(couette_simthread STATIC sim_thread.cpp snapshot_fill.cpp live_couette.cpp)
+add_library(couette_simthread STATIC sim_thread.cpp snapshot_fill.cpp live_couette.cpp steady_start.cpp)
 target_include_directories(couette_simthread PUBLIC ${COUETTE_INCLUDE_ROOTS}/app)
 target_link_libraries(couette_simthread PUBLIC couette_sim Threads::Threads)
 
@@ -18,7 +18,8 @@ if(COUETTE_BUILD_RENDER)
     target_compile_options(couette_imgui_glfw PRIVATE -w)
     target_link_libraries(couette_imgui_glfw PUBLIC couette_imgui_gl3 PkgConfig::GLFW)
     list(APPEND couette_app_sources gui.cpp gui_window.cpp gui_state.cpp gui_keys.cpp gui_help.cpp status_json.cpp
-      panel_controls.cpp panel_status.cpp panel_output.cpp panel_plots.cpp panel_grains.cpp)
+      panel_controls.cpp panel_status.cpp panel_output.cpp panel_plots.cpp panel_grains.cpp
+      panel_layer_map.cpp panel_inspector.cpp)
     list(APPEND couette_app_libs couette_imgui_glfw)
   endif()
   add_library(couette_app STATIC ${couette_app_sources})

@@ -11,6 +11,7 @@
 #include <utility>
 
 #include "app/gui_panels.hpp"
+#include "app/steady_start.hpp"
 #include "app/gui_state.hpp"
 #include "app/gui_window.hpp"
 #include "app/status_json.hpp"
@@ -48,6 +49,8 @@ Session load_session(const std::string& path, const std::vector<std::string>& se
   // The window draws on one core; the simulation gets the others (at least one).
   if (ss.scene.integer("run.threads") == 0)
     ss.scene.set("run.threads=" + std::to_string(std::max(1, default_threads() - 1)));
+  // The shipped steady state, used only when it matches the scene (app/steady_start.hpp).
+  if (!path.empty() && ss.scene.type() == "couette") live_opt.steady_file = app::shipped_steady_path(path, ss.scene);
   ss.name = path.empty() ? "default scene" : fs::path(path).stem().string();
   ss.sim = app::start_simulation(ss.scene, live_opt, ss.live);
   st.ui.steps_per_frame = steps_per_frame > 0 ? steps_per_frame : default_steps_per_frame(ss.scene);
@@ -70,7 +73,7 @@ void switch_scene(GuiState& st) {
     st.first_snapshot = true;
     st.ready = false;
     st.ui.framing = Framing::Fit;
-    st.ui.pinned_grain = -1;
+    st.ui.pinned_grain = -1, st.ui.pinned_id = -1;
     st.series.clear();
     st.prep_t0 = -1;
     if (st.opt.start_playing) st.sim().play();
@@ -88,6 +91,13 @@ void take_snapshot(GuiState& st) {
     if (st.snap.annular) st.ui.V_theta = float(st.snap.V_theta), st.ui.P = float(st.snap.P);
   }
   if (st.ready) st.series.add(st.snap);
+  // The pin follows the grain's id, so it stays on the grain if the world renumbers them.
+  if (st.ui.pinned_id >= 0) {
+    st.ui.pinned_grain = -1;
+    for (std::size_t i = 0; i < st.snap.id.size(); ++i)
+      if (st.snap.id[i] == st.ui.pinned_id) st.ui.pinned_grain = int(i);
+    if (st.snap.id.empty() && std::size_t(st.ui.pinned_id) < st.snap.x.size()) st.ui.pinned_grain = int(st.ui.pinned_id);
+  }
   const std::string& ph = st.snap.phase;
   st.ready = !st.cur.live || (ph.rfind("preparing", 0) != 0 && ph != "starting" && !st.first_snapshot);
 }
@@ -147,6 +157,9 @@ int run_loop(GuiState& st, GuiWindow& win) {
     controls_panel(st, L);
     plots_panel(st, L, style);
     grains_view(st, L, renderer, style);
+    trails_overlay(st, L);
+    inspector_panel(st, L);
+    layer_map_panel(st, L);
 
     glViewport(0, 0, L.fb_w, L.fb_h);
     glClearColor(0.9f, 0.9f, 0.89f, 1);
@@ -185,6 +198,9 @@ int run_gui(const GuiOptions& opt) {
     GuiState st(opt);
     st.scenes = list_scenes(opt.scenes_dir);
     st.ui.draw.colouring = opt.colouring;
+    st.ui.pinned_id = opt.pin; // an id: resolved to its index once a snapshot holds it
+    st.ui.show_trails = opt.trails;
+    st.ui.show_layer_map = opt.layer_map;
     st.ui.steps_per_frame = opt.steps_per_frame;
     std::string first = opt.scene_path;
     if (first.empty() && !st.scenes.empty()) first = st.scenes.front().string();

@@ -43,6 +43,13 @@ const char* colouring_help(Colouring c) {
   case Colouring::Spin:
     return "Spin: each grain's angular velocity omega (red one way, blue the other). "
            "Measured: at this instant. Reference: away from the first layers omega = -gamma_dot/2 (SPEC \"Reference relations\").";
+  case Colouring::LocalOrder:
+    return "Order: each grain's |psi_6|, the hexagonal order of its contact neighbours (1: a perfect hexagon; grey: fewer than "
+           "two contacts). Measured: the contacts of the last step (sim/structure.hpp). Layers of ordered grains along the "
+           "walls are the wall's structure.";
+  case Colouring::Layer:
+    return "Layer: each flowing grain's band of one diameter from the inner wall's surface, alternating shades. "
+           "Measured: the grain's radius at this instant (sim/structure.hpp).";
   }
   return "";
 }

@@ -55,6 +55,12 @@ struct Ui {
   int screenshots = 0, movies = 0, checkpoints = 0;
   bool dragging = false; // panning the grains with the mouse
   double last_x = 0, last_y = 0;
+  // The wall's structure (app/panel_layer_map.cpp, panel_inspector.cpp)
+  bool show_layer_map = false, show_trails = false;
+  // The pinned grain (pinned_grain above) is also the inspected one (panel_inspector.cpp).
+  std::int64_t pinned_id = -1;      // its id (Snapshot::id), -1: none; pinned_grain follows it
+  bool follow = true;               // keep the pinned grain at the centre of the view
+  float caption_h = 0;              // the grains' view starts below the caption band
 };
 
 // The frame's layout in window coordinates: controls on the left, plots on the right, grains
@@ -78,6 +84,8 @@ struct TimeSeries {
   void clear() { *this = TimeSeries{}; }
 };
 
+class ImageTexture;
+
 struct GuiState {
   explicit GuiState(const GuiOptions& o) : opt(o) {}
   const GuiOptions& opt;
@@ -93,6 +101,8 @@ struct GuiState {
   std::uint64_t frame = 0;
 
   std::unique_ptr<MovieWriter> movie;
+  std::shared_ptr<ImageTexture> layer_map_texture;
+  long long layer_map_samples = -1; // of the texture's picture
   int movie_w = 0, movie_h = 0;
   double movie_t0 = 0;      // wall clock at its start: frames are timed to it (30 per second)
   int movie_frames = 0;

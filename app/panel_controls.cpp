@@ -94,13 +94,21 @@ static void colouring_radio(DrawOptions& d, const char* label, Colouring c) {
 
 static void colouring_controls(GuiState& st) {
   DrawOptions& d = st.ui.draw;
-  section("Colouring (keys 1-4)");
+  section("Colouring (keys 1-6)");
   colouring_radio(d, "velocity", Colouring::Velocity);
   ImGui::SameLine();
   colouring_radio(d, "force chains", Colouring::ForceChains);
   colouring_radio(d, "mobilisation", Colouring::Mobilisation);
   ImGui::SameLine();
   colouring_radio(d, "spin", Colouring::Spin);
+  colouring_radio(d, "order |psi6|", Colouring::LocalOrder);
+  ImGui::SameLine();
+  colouring_radio(d, "layer", Colouring::Layer);
+  if (st.snap.annular) {
+    ImGui::Checkbox("layer map (L)", &st.ui.show_layer_map);
+    ImGui::SameLine();
+    ImGui::Checkbox("trails (T)", &st.ui.show_trails);
+  }
   // One row of options whatever the colouring, so the controls below never move.
   const float y0 = ImGui::GetCursorPosY();
   if (d.colouring == Colouring::Velocity) {

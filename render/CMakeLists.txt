@@ -57,6 +57,8 @@ add_library(couette_render STATIC
   plots.cpp
   frame.cpp
   plot_image.cpp
+  layer_map_image.cpp
+  texture.cpp
   ${EMBEDDED_CPP}
 )
 # couette_render only reads couette::Snapshot: it sees render/ and sim/snapshot.hpp, no other

@@ -12,6 +12,8 @@ add_library(couette_sim STATIC
   protocol.cpp
   run_state.cpp
   atomic_file.cpp
+  structure.cpp
+  layer_map.cpp
   threads.cpp
 )
 # Its own root only (cmake/header_roots.cmake): sim/ sees nothing above it.

@@ -38,7 +38,8 @@ json RunStateIO::params(const ShearParams& p) {
           {"transient_travel", p.transient_travel},
           {"measure_travel", p.measure_travel},
           {"samples", p.samples},
-          {"fixed_steps", p.fixed_steps}};
+          {"fixed_steps", p.fixed_steps},
+          {"travel_before", p.travel_before}};
 }
 
 ShearParams RunStateIO::shear_params(const json& j, const std::string& name) {
@@ -49,6 +50,9 @@ ShearParams RunStateIO::shear_params(const json& j, const std::string& name) {
   p.measure_travel = get<double>(j, "measure_travel", name);
   p.samples = get<int>(j, "samples", name);
   p.fixed_steps = get<std::uint64_t>(j, "fixed_steps", name);
+  // Wall travel done at this drive before the run (a continued steady state); absent in the
+  // first version-4 files, which never had any.
+  p.travel_before = j.value("travel_before", 0.0);
   return p;
 }
 

@@ -40,6 +40,8 @@ add_executable(couette_tests
   test_checkpoint.cpp
   # speed against error (issue 11)
   test_converge.cpp
+  # the wall's structure (issue 10)
+  test_wall_structure.cpp
   # threads of the step (issue 7)
   test_threads.cpp
   # internal variables against the paper (issue 9)
@@ -87,7 +89,7 @@ target_link_libraries(couette_gen_regression PRIVATE couette_sim)
 
 # --- Rendering (render/): offscreen pixels, PNG, movie --------------------------------------
 if(COUETTE_BUILD_RENDER)
-  add_executable(couette_render_tests test_render.cpp test_headless.cpp test_gui_units.cpp)
+  add_executable(couette_render_tests test_render.cpp test_headless.cpp test_gui_units.cpp test_render_structure.cpp)
   target_link_libraries(couette_render_tests PRIVATE couette_app GTest::gtest GTest::gtest_main)
   target_include_directories(couette_render_tests PRIVATE ${COUETTE_INCLUDE_ROOTS}/tests)
   couette_discover(couette_render_tests "")
@@ -100,7 +102,7 @@ endif()
 
 # The simulation thread and snapshot hand-off, without GL so ThreadSanitizer sees only our
 # threads (configure with -DCOUETTE_TSAN=ON and run this binary).
-add_executable(couette_simthread_tests test_sim_thread.cpp)
+add_executable(couette_simthread_tests test_sim_thread.cpp test_steady_start.cpp)
 target_link_libraries(couette_simthread_tests PRIVATE couette_simthread GTest::gtest GTest::gtest_main)
 target_compile_definitions(couette_simthread_tests PRIVATE COUETTE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 couette_discover(couette_simthread_tests "${COUETTE_SLOW_SIMTHREAD_TESTS}")
