@@ -9,6 +9,7 @@
 #include <numbers>
 #include <optional>
 #include <sstream>
+#include <string_view>
 
 #include <unistd.h>
 
@@ -16,6 +17,12 @@
 
 #include "app/interrupt.hpp"
 #include "app/live_couette.hpp"
+#include "app/steady_start.hpp"
+#if COUETTE_HAVE_RENDER
+#include "render/image_io.hpp"
+#include "render/layer_map_image.hpp"
+#endif
+#include "sim/layer_map.hpp"
 #include "sim/annulus.hpp"
 #include "sim/builders.hpp"
 #include "sim/checkpoint.hpp"
@@ -141,12 +148,14 @@ struct Driver {
     last_checkpoint = w.step_count();
     last_checkpoint_time = Clock::now();
   }
+  std::function<std::string()> meta_now; // when set, the metadata at the time of saving
   // Frames: frame() at the start and after every frame_every steps of the stage (chunks end
   // there, so frames are evenly spaced in steps whatever the chunk size).
   std::uint64_t frame_every = 0;
   std::function<void()> frame;
+  std::uint64_t chunk = 200; // steps between progress checks (and the status callback's samples)
 
-  Checkpoint info() const { return Checkpoint{scene, meta}; }
+  Checkpoint info() const { return Checkpoint{scene, meta_now ? meta_now() : meta}; }
 
   template <class Stage, class Status> void drive(Stage& st, Status status) {
     const auto t0 = Clock::now();
@@ -167,7 +176,6 @@ struct Driver {
 
   template <class Stage, class Status>
   void loop(Stage& st, Status& status, Clock::time_point t0, std::uint64_t s0, std::uint64_t& good_step, std::uint64_t& next_frame) {
-    const std::uint64_t chunk = 200;
     while (!st.done()) {
       std::uint64_t n = chunk;
       if (frame_every && frame) n = std::min(n, next_frame - (w.step_count() - s0));
@@ -294,6 +302,26 @@ private:
   std::string csv_;
 };
 
+json slip_json(const WallSlip& s) {
+  if (s.samples() == 0) return json{{"first_layer", nullptr}};
+  return json{{"first_layer",
+               {{"v_theta_over_V_theta", s.v_ratio()}, {"spin", s.spin()}, {"wall_spin", s.wall_spin()},
+                {"spin_over_wall_spin", s.wall_spin() != 0 ? s.spin() / s.wall_spin() : 0.0}, {"samples", s.samples()},
+                {"definition", "grains with r - Ri in [0.5, 1.5) d (layer 1), running means over the measurement"}}}};
+}
+
+// layer_map.csv and layer_map.png in `out`; the summary's note of them.
+json write_layer_map(const LayerMap& m, const fs::path& out) {
+  write_text_atomic((out / "layer_map.csv").string(), m.to_csv());
+#if COUETTE_HAVE_RENDER
+  write_png(out / "layer_map.png", layer_map_image(m.snapshot()));
+  return json{{"layer_map", {{"csv", (out / "layer_map.csv").string()}, {"png", (out / "layer_map.png").string()}, {"samples", m.samples()}}}};
+#else
+  // A core-only build (COUETTE_BUILD_RENDER=OFF) draws no pictures: the table alone.
+  return json{{"layer_map", {{"csv", (out / "layer_map.csv").string()}, {"png", nullptr}, {"samples", m.samples()}}}};
+#endif
+}
+
 // One shear run at the scene's V_theta from the world's state, writing everything into `out`.
 // `context` and `resumed` as for prepare_world.
 ShearOutcome shear(World& w, const Scene& scene, const CouetteOptions& o, const fs::path& out, Progress& pr,
@@ -304,8 +332,11 @@ ShearOutcome shear(World& w, const Scene& scene, const CouetteOptions& o, const 
   const auto t0 = Clock::now();
   std::uint64_t s0 = w.step_count();
   double prior_seconds = 0;
-  const ShearParams sp = resumed ? RunStateIO::shear_params(resumed->at("stage_state").at("params"), resumed_from)
+  ShearParams sp = resumed ? RunStateIO::shear_params(resumed->at("stage_state").at("params"), resumed_from)
                                  : shear_params(scene, o.until_steady, fixed_steps(o, scene, w));
+  // A continued steady state has already travelled at this drive (app/steady_start.hpp);
+  // a resumed run carries it in its protocol state.
+  if (!resumed) sp.travel_before = pre.value("travel_before", 0.0);
   const ProfileOptions popt =
       resumed ? RunStateIO::profile_options(resumed->at("stage_state").at("profiles").at("options"), resumed_from)
               : profile_options(scene);
@@ -329,6 +360,13 @@ ShearOutcome shear(World& w, const Scene& scene, const CouetteOptions& o, const 
   std::ostringstream meta;
   meta << R"({"stage":"shear","V_theta":)" << scene.num("drive.V_theta") << "}";
   d.meta = meta.str();
+  d.meta_now = [&] { return shear_meta(scene.num("drive.V_theta"), scene.num("drive.P"), run.travel_since_change()); };
+  std::optional<LayerMap> layers;
+  WallSlip slip;
+  if (o.layer_map) {
+    layers.emplace(w);
+    d.chunk = 20; // the map's samples: 0.1 % of the stepping's cost per sample, 20x more samples
+  }
   Snapshot snap;
   if (o.on_frame && o.frame_every) {
     d.frame_every = o.frame_every;
@@ -356,7 +394,11 @@ ShearOutcome shear(World& w, const Scene& scene, const CouetteOptions& o, const 
     } else {
       j["samples"] = 0;
       j["S"] = run.S_now();
+      j["steady"] = false;
+      j["wall_travel_since_change"] = run.travel_since_change();
     }
+    j.update(slip_json(slip));
+    if (layers) j.update(write_layer_map(*layers, out));
     j["phase"] = run.phase();
     if (!status.empty()) j["status"] = status;
     write_json(out / "summary.json", j);
@@ -364,6 +406,13 @@ ShearOutcome shear(World& w, const Scene& scene, const CouetteOptions& o, const 
   };
   try {
     d.drive(run, [&](double el, double rate, double f) {
+      // Once a chunk (200 steps, or 20 with the layer map; a small fraction of a diameter of
+      // travel at V = 1): the slip and the layer map average over the measurement, as the
+      // profiles do.
+      if (std::string_view(run.phase()) != "transient") {
+        slip.sample(w);
+        if (layers) layers->sample(w);
+      }
       pr.update(label, run.phase(), f, run.wall_travel(), rate, f > 0 ? el * (1 - f) / f : NAN, run.S_mean(), "S");
       energy.row();
     });
@@ -408,8 +457,10 @@ void finish_preparation(World& w, const Scene& scene, const fs::path& out, const
 // The world a run or sweep starts from: a checkpoint, or a fresh preparation (saved in out).
 World start_world(const CouetteOptions& o, const Scene& scene, const fs::path& out, Progress& pr, json& pre) {
   if (!o.from.empty()) {
-    World w = continue_from_checkpoint(scene, o.from);
+    Checkpoint ck;
+    World w = continue_from_checkpoint(scene, o.from, &ck);
     pre["from"] = o.from;
+    pre["travel_before"] = travel_at_drive(ck, scene);
     return w;
   }
   fs::path cache;
@@ -480,9 +531,10 @@ static void check_compatible(const Scene& scene, const Checkpoint& ck, const std
   }
 }
 
-World continue_from_checkpoint(const Scene& scene, const std::string& path) {
+World continue_from_checkpoint(const Scene& scene, const std::string& path, Checkpoint* info) {
   Checkpoint ck;
   World w = CheckpointIO::load(path, &ck);
+  if (info) *info = ck;
   check_compatible(scene, ck, path);
   if (!w.walls().present) throw SceneError(path + ": checkpoint holds no annular cell");
   CheckpointIO::change_stepping(w, scene.integrator(), scene.num("run.dt_over_tc"), scene.num("run.skin"));

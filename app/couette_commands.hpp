@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "sim/checkpoint.hpp"
 #include "sim/scene.hpp"
 #include "sim/world.hpp"
 #include "sim/snapshot.hpp"
@@ -30,6 +31,7 @@ struct CouetteOptions {
   std::string from;          // checkpoint to start from
   std::string resume;        // output folder of an interrupted run: continue from its checkpoint.ckpt
   bool until_steady = false; // run the transient then the measurement of the SPEC
+  bool layer_map = false;    // layer_map.csv and .png: density of centres near the inner wall
   std::vector<double> V;     // sweep values
   // Prepared-state cache (app/live_couette.hpp): a run without --from loads the state from
   // there when it matches the scene, and stores a fresh preparation there. Empty: no cache.
@@ -54,7 +56,7 @@ void clear_stale_outputs(const std::filesystem::path& out, const std::string& ke
 // A couette state from a checkpoint for this scene: the geometry, material and neighbour
 // settings must be the checkpoint's (SceneError naming the key otherwise); the integrator, dt
 // and skin are switched to the scene's.
-World continue_from_checkpoint(const Scene& scene, const std::string& path);
+World continue_from_checkpoint(const Scene& scene, const std::string& path, Checkpoint* info = nullptr);
 
 int couette_prepare(const CouetteOptions& o);
 int couette_run(const CouetteOptions& o);

@@ -75,6 +75,8 @@ static void mouse(GuiState& st, const GuiLayout& L, const OverlayLayout& O) {
     double wx, wy;
     ui.view.world_at((ui.press_x - L.gx0) * L.px_scale, (ui.press_y - O.caption_h) * L.px_scale, wx, wy);
     ui.pinned_grain = nearest_grain(st.snap, ui.draw, wx, wy, ui.pinned_copy);
+    const std::size_t k = std::size_t(ui.pinned_grain);
+    ui.pinned_id = ui.pinned_grain < 0 ? -1 : k < st.snap.id.size() ? std::int64_t(st.snap.id[k]) : std::int64_t(k);
   }
   if (!ImGui::IsMouseDown(ImGuiMouseButton_Left)) ui.dragging = false;
   if (ui.dragging && (m.x != ui.last_x || m.y != ui.last_y)) {
@@ -92,6 +94,7 @@ static void mouse(GuiState& st, const GuiLayout& L, const OverlayLayout& O) {
 void grains_view(GuiState& st, const GuiLayout& L, const Renderer& renderer, const PlotStyle& style) {
   const OverlayLayout O = overlay_layout(L.gx0, L.gx1 - L.gx0, L.H, style.font_size, true, true,
                                          st.ui.framing == Framing::InnerWall);
+  st.ui.caption_h = O.caption_h;
   frame_view(st, L, O);
   mouse(st, L, O);
   // The phase is in the status panel; without it the caption fits over the grains.

@@ -33,8 +33,10 @@ static void preparation_status(GuiState& st) {
 static void shear_status(const GuiState& st) {
   const Snapshot& s = st.snap;
   const double SP = s.P > 0 ? s.S / s.P : s.S;
-  const double transient = st.cur.scene.num("steady.transient_travel");
-  const bool steady = s.wall_travel >= transient;
+  // Steady once the wall has travelled the SPEC's transient since the last change of a drive
+  // (a shipped steady state starts there: app/steady_start.hpp).
+  const double transient = s.transient_travel > 0 ? s.transient_travel : st.cur.scene.num("steady.transient_travel");
+  const bool steady = s.averages_steady;
   if (st.ui.classroom) {
     ImGui::TextWrapped("The inner wall has moved %.0f grain diameters.", s.wall_travel);
     ImGui::TextWrapped(steady ? "The flow is steady: the averages mean something now."
@@ -49,6 +51,14 @@ static void shear_status(const GuiState& st) {
   help_marker("S: the shear stress on the inner wall, from its torque: S = torque / (Theta Ri^2) (SPEC Appendix B), "
               "mean since the last reset of the averages, over the confining pressure P.");
   ImGui::Text("%d profile samples", s.profiles.samples);
+  const std::string avg = averages_label(s);
+  if (s.averages_steady) ImGui::TextWrapped("%s", avg.c_str());
+  else ImGui::TextColored(ImVec4(0.75f, 0.2f, 0.1f, 1), "%s", avg.c_str());
+  if (s.slip_samples > 0) {
+    ImGui::Text("slip at the wall (first layer, running means):");
+    ImGui::Text("  v_theta / V_theta = %.3f", s.slip_v);
+    ImGui::Text("  spin %.4f, wall %.4f", s.slip_spin, s.wall_spin);
+  }
 }
 
 void status_panel(GuiState& st) {

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "sim/structure.hpp"
+
 namespace couette {
 
 void fill_snapshot(const World& w, Snapshot& s) {
@@ -62,6 +64,7 @@ void fill_snapshot(const World& w, Snapshot& s) {
   }
   s.time = w.time();
   s.step = w.step_count();
+  fill_structure(s);
 }
 
 } // namespace couette

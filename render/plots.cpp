@@ -378,7 +378,17 @@ std::vector<PlotRect> draw_profile_panels(ImDrawList* dl, ImVec2 p0, ImVec2 size
   for (std::size_t k = 0; k < all.size(); ++k)
     if (k >= 32 || (o.panels >> k) & 1u) plots.push_back(std::move(all[k])), index.push_back(int(k));
   std::vector<PlotRect> rects = draw_plot_grid(dl, p0, size, plots, st, columns);
-  for (PlotRect& r : rects) r.index = index[std::size_t(r.index)];
+  for (PlotRect& r : rects) {
+    r.index = index[std::size_t(r.index)];
+    // Averages from before the SPEC's transient ended are no steady state: say so on the plot.
+    if (s.annular && !s.averages_steady && !s.profiles.columns.empty()) {
+      const float w = r.size.x, h = r.size.y;
+      const ImVec2 q = r.p0;
+      const float scale = std::clamp(0.16f * w / st.font_size, 1.0f, 3.0f);
+      const ImVec2 ts = text_size(st, "transient", scale);
+      text(dl, st, ImVec2(q.x + 0.5f * (w - ts.x), q.y + 0.5f * (h - ts.y)), IM_COL32(200, 30, 30, 80), "transient", scale);
+    }
+  }
   return rects;
 }
 
@@ -397,6 +407,24 @@ std::vector<PlotRect> draw_plot_grid(ImDrawList* dl, ImVec2 p0, ImVec2 size, con
     rects.push_back({q, ImVec2(w, h), int(k)});
   }
   return rects;
+}
+
+std::string averages_label(const Snapshot& s) {
+  char b[160];
+  if (s.averages_steady)
+    std::snprintf(b, sizeof b, "steady averages (wall travel %.0f since the last change)", s.travel_since_change);
+  else
+    std::snprintf(b, sizeof b, "transient: averages not steady (wall travel %.0f of %.0f since the last change)",
+                  s.travel_since_change, s.transient_travel);
+  return b;
+}
+
+std::string slip_label(const Snapshot& s, bool u) {
+  if (s.slip_samples <= 0) return "";
+  char b[160];
+  std::snprintf(b, sizeof b, "first layer: %s / %s = %.2f, spin %.3g (wall %.3g)", u ? "v\u03b8" : "v_theta",
+                u ? "V\u03b8" : "V_theta", s.slip_v, s.slip_spin, s.wall_spin);
+  return b;
 }
 
 void draw_legend(ImDrawList* dl, ImVec2 p0, ImVec2 size, const Legend& lg, const PlotStyle& st) {
@@ -474,6 +502,7 @@ std::string caption(const Snapshot& s, bool u) {
   }
   std::string out = b;
   if (!s.phase.empty()) out += "   " + s.phase;
+  if (s.annular) out += std::string("   ") + (s.averages_steady ? "steady" : "transient");
   return out;
 }
 
