@@ -48,6 +48,8 @@ Scene load_couette_scene(const CouetteOptions& o); // the same, and it must be a
 // summary.json and friends: written atomically (temporary file, then rename), so that a reader
 // never sees half a file.
 void write_json(const std::filesystem::path& path, const nlohmann::json& j);
+// Seconds as "1h02m", "3m05s" or "42s" ("?" when unknown), for progress lines and ETAs.
+std::string hms(double seconds);
 // Removes the outputs an earlier run left in `out` (summary, checkpoints, profiles), so that a
 // new run that fails leaves no older results beside its summary; `keep` (e.g. the --from
 // checkpoint) stays.
