@@ -254,7 +254,7 @@ bool valid(const World& w) {
 
 // 10^4 intents in random order (play, pause, step, reset, V_theta, P, steps per frame, snapshot
 // requests, checkpoint tasks, and scene switches that replace the thread), with the world checked
-// on the simulation thread after every hundred: no error, no invalid state, no deadlock (every
+// on the simulation thread after every hundred (each waited for): no error, no invalid state, no deadlock (every
 // wait is bounded), and under -DCOUETTE_TSAN=ON no data race report.
 TEST(SimThreadStorm, TenThousandRandomIntentsLeaveAValidWorld) {
   std::mt19937 rng(12);
@@ -285,7 +285,12 @@ TEST(SimThreadStorm, TenThousandRandomIntentsLeaveAValidWorld) {
         }
         break;
     }
-    if (k % 100 == 99) sim->run_task([&](World& w) { ++checked; if (!valid(w)) ++invalid; });
+    if (k % 100 == 99) {
+      // Waited for, so that a scene switch cannot drop the check with the thread it replaced.
+      const int before = checked.load();
+      sim->run_task([&](World& w) { ++checked; if (!valid(w)) ++invalid; });
+      ASSERT_TRUE(wait_for([&] { return checked.load() > before; }, 60s)) << "the simulation thread stopped answering";
+    }
     ASSERT_TRUE(sim->error().empty()) << sim->error();
   }
   // Everything queued on the last thread is applied: its last check arrives (no deadlock).
@@ -293,7 +298,7 @@ TEST(SimThreadStorm, TenThousandRandomIntentsLeaveAValidWorld) {
   sim->run_task([&](World& w) { ++checked; if (!valid(w)) ++invalid; });
   ASSERT_TRUE(wait_for([&] { return checked.load() > before; }, 60s)) << "the simulation thread stopped answering";
   EXPECT_EQ(invalid.load(), 0);
-  EXPECT_GT(checked.load(), 10);
+  EXPECT_EQ(checked.load(), 101); // every hundredth intent, and the last
   EXPECT_GT(checkpoint_bytes.load(), 0u);
   EXPECT_TRUE(sim->error().empty()) << sim->error();
 }
