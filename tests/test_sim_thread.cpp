@@ -216,7 +216,9 @@ TEST(LiveCouette, PreparesCachesShearsMeasuresAndResets) {
     ASSERT_NE(s.profiles.column("v_theta"), nullptr);
     ASSERT_NE(s.reference.column("sigma_rt"), nullptr);
     EXPECT_EQ(s.reference.column("sigma_rt")->size(), s.profiles.column("r")->size());
-    // Reset: back to the prepared state, not to the unprepared cell.
+    // Reset: back to the prepared state, not to the unprepared cell. Paused first, so that no
+    // step runs between the reset and the snapshot that shows it (playing, it raced on).
+    sim->pause();
     sim->reset();
     ASSERT_TRUE(wait_for([&] { sim->request_snapshot(); sim->latest(s, seen); return s.step == prepared_step; }, 20s)) << s.step;
     EXPECT_EQ(s.phase.rfind("shearing", 0), 0u) << s.phase;
