@@ -12,7 +12,8 @@
 
 namespace couette::app {
 
-void run_box_steps(World& w, const Scene& scene, std::uint64_t steps, const std::filesystem::path& out, bool quiet) {
+void run_box_steps(World& w, const Scene& scene, std::uint64_t steps,
+                   const std::filesystem::path& out, bool quiet) {
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
   auto last_line = t0;
@@ -43,12 +44,15 @@ void run_box_steps(World& w, const Scene& scene, std::uint64_t steps, const std:
       last_line = now;
       const double el = std::chrono::duration<double>(now - t0).count();
       const double rate = el > 0 ? done / el : 0;
-      std::fprintf(stderr, tty ? "\rbox %5.1f%%  %.0f steps/s  left %.0fs\033[K" : "box %5.1f%%  %.0f steps/s  left %.0fs\n",
+      std::fprintf(stderr,
+                   tty ? "\rbox %5.1f%%  %.0f steps/s  left %.0fs\033[K"
+                       : "box %5.1f%%  %.0f steps/s  left %.0fs\n",
                    100.0 * done / steps, rate, rate > 0 ? (steps - done) / rate : 0.0);
       std::fflush(stderr);
     }
   }
-  if (!quiet && tty && std::chrono::duration<double>(Clock::now() - t0).count() >= 0.25) std::fprintf(stderr, "\n");
+  if (!quiet && tty && std::chrono::duration<double>(Clock::now() - t0).count() >= 0.25)
+    std::fprintf(stderr, "\n");
 }
 
 } // namespace couette::app

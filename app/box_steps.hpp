@@ -10,6 +10,7 @@
 
 namespace couette::app {
 
-void run_box_steps(World& w, const Scene& scene, std::uint64_t steps, const std::filesystem::path& out, bool quiet);
+void run_box_steps(World& w, const Scene& scene, std::uint64_t steps,
+                   const std::filesystem::path& out, bool quiet);
 
 } // namespace couette::app

@@ -35,7 +35,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-
 std::string hostname() {
   char h[256] = {};
   ::gethostname(h, sizeof h - 1);
@@ -51,9 +50,12 @@ std::string exact(double v) {
 
 fs::path self_exe() { return fs::read_symlink("/proc/self/exe"); }
 
-fs::path out_dir(const Campaign& c, const CampaignOptions& o) { return fs::absolute(o.out.empty() ? fs::path(c.out) : fs::path(o.out)); }
+fs::path out_dir(const Campaign& c, const CampaignOptions& o) {
+  return fs::absolute(o.out.empty() ? fs::path(c.out) : fs::path(o.out));
+}
 
-const CampaignRun* find_run(const std::vector<std::vector<CampaignRun>>& chains, const std::string& id) {
+const CampaignRun* find_run(const std::vector<std::vector<CampaignRun>>& chains,
+                            const std::string& id) {
   for (const auto& ch : chains)
     for (const auto& r : ch)
       if (r.id == id) return &r;
@@ -61,8 +63,15 @@ const CampaignRun* find_run(const std::vector<std::vector<CampaignRun>>& chains,
 }
 
 // The arguments of the one command every run executes, locally or as a Slurm job.
-std::vector<std::string> one_command(const fs::path& file, const fs::path& out, const std::string& id) {
-  return {self_exe().string(), "campaign", fs::absolute(file).string(), "--out", out.string(), "--one", id};
+std::vector<std::string> one_command(const fs::path& file, const fs::path& out,
+                                     const std::string& id) {
+  return {self_exe().string(),
+          "campaign",
+          fs::absolute(file).string(),
+          "--out",
+          out.string(),
+          "--one",
+          id};
 }
 
 std::string shell_quote(const std::string& s) {
@@ -84,12 +93,15 @@ int run_one(const Campaign& c, const fs::path& out, const std::string& id) {
     return kExitOk;
   }
   if (!r->prev.empty() && !run_complete(r->prev))
-    throw CampaignError(c.source + ": " + id + ": its predecessor " + r->prev.string() + " is not complete");
+    throw CampaignError(c.source + ": " + id + ": its predecessor " + r->prev.string() +
+                        " is not complete");
   fs::create_directories(r->dir);
   // An unfinished run's summary (interrupted, or a blow-up being retried) must not look like
   // this attempt's.
   fs::remove(r->dir / "summary.json");
-  json started{{"host", hostname()}, {"pid", static_cast<long>(::getpid())}, {"mode", std::getenv("SLURM_JOB_ID") ? "slurm" : "local"}};
+  json started{{"host", hostname()},
+               {"pid", static_cast<long>(::getpid())},
+               {"mode", std::getenv("SLURM_JOB_ID") ? "slurm" : "local"}};
   if (const char* job = std::getenv("SLURM_JOB_ID")) started["job"] = job;
   write_json(r->dir / "started.json", started);
   const CampaignChain& ch = c.chains[r->chain];
@@ -97,7 +109,8 @@ int run_one(const Campaign& c, const fs::path& out, const std::string& id) {
   o.scene_path = chain_scene_path(c, ch).string();
   o.sets = ch.sets;
   o.sets.push_back("drive.V_theta=" + exact(r->V));
-  if (c.checkpoint_every > 0) o.sets.push_back("output.checkpoint_every=" + std::to_string(c.checkpoint_every));
+  if (c.checkpoint_every > 0)
+    o.sets.push_back("output.checkpoint_every=" + std::to_string(c.checkpoint_every));
   o.out = r->dir.string();
   o.until_steady = true;
   o.print_summary = false;
@@ -108,7 +121,8 @@ int run_one(const Campaign& c, const fs::path& out, const std::string& id) {
     CouetteOptions ro;
     ro.resume = r->dir.string();
     ro.print_summary = false;
-    std::fprintf(stderr, "couette: campaign run %s continues from %s\n", id.c_str(), (r->dir / "checkpoint.ckpt").string().c_str());
+    std::fprintf(stderr, "couette: campaign run %s continues from %s\n", id.c_str(),
+                 (r->dir / "checkpoint.ckpt").string().c_str());
     try {
       return couette_resume(ro);
     } catch (const CheckpointError& e) {
@@ -116,7 +130,8 @@ int run_one(const Campaign& c, const fs::path& out, const std::string& id) {
       fs::remove(r->dir / "checkpoint.ckpt");
     }
   }
-  std::fprintf(stderr, "couette: campaign run %s (%s)\n", id.c_str(), o.from.empty() ? "preparing first" : ("from " + o.from).c_str());
+  std::fprintf(stderr, "couette: campaign run %s (%s)\n", id.c_str(),
+               o.from.empty() ? "preparing first" : ("from " + o.from).c_str());
   return couette_run(o);
 }
 
@@ -139,7 +154,8 @@ double travel_needed(const Campaign& c, const CampaignRun& r) {
   return s.num("steady.transient_travel") + s.num("steady.measure_travel");
 }
 
-double estimate_seconds(const Campaign& c, const CampaignRun& r, const RateModel& m, double dt, double n) {
+double estimate_seconds(const Campaign& c, const CampaignRun& r, const RateModel& m, double dt,
+                        double n) {
   const double t = travel_needed(c, r) / r.V;
   if (m.sim_per_wall > 0) return t / m.sim_per_wall;
   if (m.pss > 0 && dt > 0 && n > 0) return t / dt * n / m.pss;
@@ -167,7 +183,8 @@ Tally print_status(const Campaign& c, const fs::path& out, int parallel, FILE* f
     for (const auto& r : ch) {
       st.back().push_back(run_status(r));
       const json& s = st.back().back().summary;
-      if (st.back().back().state == RunState::Done && s.value("particle_steps_per_second", 0.0) > 0) {
+      if (st.back().back().state == RunState::Done &&
+          s.value("particle_steps_per_second", 0.0) > 0) {
         pss_sum += s["particle_steps_per_second"].get<double>();
         ++pss_n;
         any_dt = s.value("dt", 0.0); // the same material and dt/tc give the same dt elsewhere
@@ -180,7 +197,8 @@ Tally print_status(const Campaign& c, const fs::path& out, int parallel, FILE* f
     RateModel m;
     m.pss = pss_n ? pss_sum / pss_n : 0;
     double sim = 0, wall = 0, dt = any_dt;
-    const double n = static_cast<double>(chain_scene(c, c.chains[i], chains[i][0].V).integer("cell.n"));
+    const double n =
+        static_cast<double>(chain_scene(c, c.chains[i], chains[i][0].V).integer("cell.n"));
     for (std::size_t k = 0; k < chains[i].size(); ++k) {
       const json& s = st[i][k].summary;
       if (st[i][k].state != RunState::Done) continue;
@@ -194,20 +212,22 @@ Tally print_status(const Campaign& c, const fs::path& out, int parallel, FILE* f
       const auto& r = chains[i][k];
       const auto& s = st[i][k];
       switch (s.state) {
-      case RunState::Done: ++t.done; break;
-      case RunState::Failed: ++t.failed; break;
-      case RunState::Running: ++t.running; break;
-      default: ++t.queued; break;
+        case RunState::Done: ++t.done; break;
+        case RunState::Failed: ++t.failed; break;
+        case RunState::Running: ++t.running; break;
+        default: ++t.queued; break;
       }
       double e = 0;
       if (s.state == RunState::Running) e = left_in(s.detail);
-      else if (s.state != RunState::Done && s.state != RunState::Failed) e = estimate_seconds(c, r, m, dt, n);
+      else if (s.state != RunState::Done && s.state != RunState::Failed)
+        e = estimate_seconds(c, r, m, dt, n);
       if (std::isfinite(e)) left += e;
       else unknown = true;
       if (!per_run) continue;
       std::string extra = s.detail;
       if (s.state == RunState::Done)
-        extra = "S " + exact(s.summary.value("S", NAN)).substr(0, 6) + ", wall " + hms(s.summary.value("wall_seconds", NAN));
+        extra = "S " + exact(s.summary.value("S", NAN)).substr(0, 6) + ", wall " +
+                hms(s.summary.value("wall_seconds", NAN));
       std::fprintf(f, "  %-16s %-14s %s\n", r.id.c_str(), to_string(s.state), extra.c_str());
     }
     longest = std::max(longest, left);
@@ -215,8 +235,9 @@ Tally print_status(const Campaign& c, const fs::path& out, int parallel, FILE* f
   }
   const double eta = std::max(longest, total / std::max(1, parallel));
   const bool nothing_known = unknown && eta == 0;
-  std::fprintf(f, "campaign %s: %d done, %d running, %d queued, %d failed; left %s%s\n", c.name.c_str(), t.done, t.running,
-               t.queued, t.failed, nothing_known ? "? (no rate measured yet)" : hms(eta).c_str(),
+  std::fprintf(f, "campaign %s: %d done, %d running, %d queued, %d failed; left %s%s\n",
+               c.name.c_str(), t.done, t.running, t.queued, t.failed,
+               nothing_known ? "? (no rate measured yet)" : hms(eta).c_str(),
                unknown && !nothing_known ? " + runs not yet measured" : "");
   std::fflush(f);
   return t;
@@ -270,16 +291,18 @@ int run_local(const Campaign& c, const CampaignOptions& o, const fs::path& out) 
   const auto chains = campaign_runs(c, out);
   std::vector<std::size_t> next(chains.size(), 0); // first run of each chain not yet done here
   std::vector<bool> stopped(chains.size(), false);
-  std::map<pid_t, std::size_t> running;            // pid -> chain
+  std::map<pid_t, std::size_t> running; // pid -> chain
   int code = kExitOk;
   const fs::path file = fs::absolute(c.source);
   if (!o.quiet)
-    std::fprintf(stderr, "couette: campaign %s: %zu chains, up to %d runs at once, into %s\n", c.name.c_str(), chains.size(), jobs,
-                 out.string().c_str());
+    std::fprintf(stderr, "couette: campaign %s: %zu chains, up to %d runs at once, into %s\n",
+                 c.name.c_str(), chains.size(), jobs, out.string().c_str());
   auto last_print = Clock::now() - std::chrono::hours(1);
   for (;;) {
     for (std::size_t i = 0; i < chains.size() && static_cast<int>(running.size()) < jobs; ++i) {
-      if (stopped[i] || std::any_of(running.begin(), running.end(), [&](const auto& p) { return p.second == i; })) continue;
+      if (stopped[i] ||
+          std::any_of(running.begin(), running.end(), [&](const auto& p) { return p.second == i; }))
+        continue;
       while (next[i] < chains[i].size() && run_complete(chains[i][next[i]].dir)) ++next[i];
       if (next[i] == chains[i].size()) continue;
       const CampaignRun& r = chains[i][next[i]];
@@ -297,8 +320,8 @@ int run_local(const Campaign& c, const CampaignOptions& o, const fs::path& out) 
       } else {
         stopped[i] = true;
         code = WIFEXITED(wstatus) && WEXITSTATUS(wstatus) != 0 ? WEXITSTATUS(wstatus) : 1;
-        std::fprintf(stderr, "couette: campaign run %s failed (see %s): its chain stops here\n", r.id.c_str(),
-                     (r.dir / "log.txt").string().c_str());
+        std::fprintf(stderr, "couette: campaign run %s failed (see %s): its chain stops here\n",
+                     r.id.c_str(), (r.dir / "log.txt").string().c_str());
       }
       continue;
     }
@@ -333,11 +356,13 @@ std::string run_command_output(const std::string& cmd, int& status) {
 
 // One job script per run: the same command as the local mode's child, its output into the
 // run's log.txt.
-std::string job_script(const Campaign& c, const CampaignOptions& o, const fs::path& out, const CampaignRun& r) {
+std::string job_script(const Campaign& c, const CampaignOptions& o, const fs::path& out,
+                       const CampaignRun& r) {
   const SlurmDefaults& s = c.slurm;
   std::ostringstream js;
   js << "#!/bin/bash\n";
-  js << "#SBATCH --job-name=couette-" << c.name << "-" << c.chains[r.chain].name << "-" << run_folder(r.V) << "\n";
+  js << "#SBATCH --job-name=couette-" << c.name << "-" << c.chains[r.chain].name << "-"
+     << run_folder(r.V) << "\n";
   js << "#SBATCH --output=" << (r.dir / "log.txt").string() << "\n";
   js << "#SBATCH --open-mode=append\n";
   js << "#SBATCH --ntasks=1\n";
@@ -379,7 +404,8 @@ int run_slurm(const Campaign& c, const CampaignOptions& o, const fs::path& out) 
         if (!o.dry_run) run_command_output("scancel " + old_job + " 2>&1", status);
       }
       fs::create_directories(r.dir);
-      const fs::path script = scripts / (c.chains[r.chain].name + "_" + run_folder(r.V) + ".sbatch");
+      const fs::path script =
+          scripts / (c.chains[r.chain].name + "_" + run_folder(r.V) + ".sbatch");
       write_text_atomic(script.string(), job_script(c, o, out, r));
       std::ostringstream line;
       line << "sbatch --parsable";
@@ -398,16 +424,22 @@ int run_slurm(const Campaign& c, const CampaignOptions& o, const fs::path& out) 
       const std::string job = id.substr(0, id.find(';')); // --parsable: "jobid[;cluster]"
       if (status != 0 || job.empty() || job.find_first_not_of("0123456789") != std::string::npos)
         throw CampaignError("sbatch failed for " + r.id + ": " + id);
-      write_json(r.dir / "submitted.json", json{{"job", job}, {"script", script.string()}, {"after", prev_job}});
-      if (!o.quiet) std::fprintf(stderr, "couette: %s: job %s%s\n", r.id.c_str(), job.c_str(), prev_job.empty() ? "" : (" after " + prev_job).c_str());
+      write_json(r.dir / "submitted.json",
+                 json{{"job", job}, {"script", script.string()}, {"after", prev_job}});
+      if (!o.quiet)
+        std::fprintf(stderr, "couette: %s: job %s%s\n", r.id.c_str(), job.c_str(),
+                     prev_job.empty() ? "" : (" after " + prev_job).c_str());
       prev_job = job;
       resubmitted = true;
       ++submitted;
     }
   }
   if (!o.quiet)
-    std::fprintf(stderr, "couette: %s %d jobs (scripts in %s); `couette campaign %s --out %s --status` follows them, --report draws the figures\n",
-                 o.dry_run ? "would submit" : "submitted", submitted, scripts.string().c_str(), c.source.c_str(), out.string().c_str());
+    std::fprintf(stderr,
+                 "couette: %s %d jobs (scripts in %s); `couette campaign %s --out %s --status` "
+                 "follows them, --report draws the figures\n",
+                 o.dry_run ? "would submit" : "submitted", submitted, scripts.string().c_str(),
+                 c.source.c_str(), out.string().c_str());
   return kExitOk;
 }
 

@@ -22,7 +22,8 @@ struct Where {
   }
 };
 
-void only_keys(const Where& w, const toml::table& t, const std::string& prefix, const std::vector<std::string>& allowed) {
+void only_keys(const Where& w, const toml::table& t, const std::string& prefix,
+               const std::vector<std::string>& allowed) {
   for (const auto& [k, v] : t) {
     const std::string key(k.str());
     if (std::find(allowed.begin(), allowed.end(), key) != allowed.end()) continue;
@@ -32,21 +33,24 @@ void only_keys(const Where& w, const toml::table& t, const std::string& prefix, 
   }
 }
 
-std::string get_string(const Where& w, const toml::table& t, const std::string& prefix, const char* key, std::string fallback) {
+std::string get_string(const Where& w, const toml::table& t, const std::string& prefix,
+                       const char* key, std::string fallback) {
   const toml::node* n = t.get(key);
   if (!n) return fallback;
   if (!n->is_string()) w.fail(prefix + key, "must be a string");
   return n->as_string()->get();
 }
 
-long long get_integer(const Where& w, const toml::table& t, const std::string& prefix, const char* key, long long fallback) {
+long long get_integer(const Where& w, const toml::table& t, const std::string& prefix,
+                      const char* key, long long fallback) {
   const toml::node* n = t.get(key);
   if (!n) return fallback;
   if (!n->is_integer()) w.fail(prefix + key, "must be an integer");
   return n->as_integer()->get();
 }
 
-std::vector<std::string> get_strings(const Where& w, const toml::table& t, const std::string& prefix, const char* key) {
+std::vector<std::string> get_strings(const Where& w, const toml::table& t,
+                                     const std::string& prefix, const char* key) {
   std::vector<std::string> out;
   const toml::node* n = t.get(key);
   if (!n) return out;
@@ -60,7 +64,8 @@ std::vector<std::string> get_strings(const Where& w, const toml::table& t, const
 }
 
 // Wall speeds: positive, finite, distinct; returned from the highest down (the paper's order).
-std::vector<double> get_speeds(const Where& w, const toml::table& t, const std::string& prefix, const char* key) {
+std::vector<double> get_speeds(const Where& w, const toml::table& t, const std::string& prefix,
+                               const char* key) {
   std::vector<double> V;
   const toml::node* n = t.get(key);
   if (!n) return V;
@@ -71,11 +76,13 @@ std::vector<double> get_speeds(const Where& w, const toml::table& t, const std::
     if (e.is_floating_point()) v = e.as_floating_point()->get();
     else if (e.is_integer()) v = static_cast<double>(e.as_integer()->get());
     else w.fail(prefix + key, "must be an array of numbers");
-    if (!(v > 0) || !std::isfinite(v)) w.fail(prefix + key, "wall speeds must be positive and finite");
+    if (!(v > 0) || !std::isfinite(v))
+      w.fail(prefix + key, "wall speeds must be positive and finite");
     V.push_back(v);
   }
   std::sort(V.begin(), V.end(), std::greater<>());
-  if (std::adjacent_find(V.begin(), V.end()) != V.end()) w.fail(prefix + key, "a wall speed appears twice");
+  if (std::adjacent_find(V.begin(), V.end()) != V.end())
+    w.fail(prefix + key, "a wall speed appears twice");
   return V;
 }
 
@@ -103,7 +110,8 @@ void parse_slurm(const Where& w, const toml::table& t, SlurmDefaults& s) {
   s.partition = get_string(w, t, "slurm.", "partition", s.partition);
   s.time = get_string(w, t, "slurm.", "time", s.time);
   static const std::regex hms(R"((\d+-)?\d{1,3}:\d{2}:\d{2})");
-  if (!std::regex_match(s.time, hms)) w.fail("slurm.time", "'" + s.time + "': expected HH:MM:SS or D-HH:MM:SS");
+  if (!std::regex_match(s.time, hms))
+    w.fail("slurm.time", "'" + s.time + "': expected HH:MM:SS or D-HH:MM:SS");
   const long long c = get_integer(w, t, "slurm.", "cpus_per_task", s.cpus_per_task);
   if (c < 1 || c > 4096) w.fail("slurm.cpus_per_task", "must be in [1, 4096]");
   s.cpus_per_task = static_cast<int>(c);
@@ -130,7 +138,8 @@ Campaign parse_campaign(const std::string& text, const std::string& filename) {
   only_keys(w, *head, "campaign.", {"name", "out", "V", "set", "checkpoint_every"});
   c.name = get_string(w, *head, "campaign.", "name", "");
   static const std::regex word(R"([A-Za-z0-9_.-]+)");
-  if (!std::regex_match(c.name, word)) w.fail("campaign.name", "must be a non-empty word of letters, digits, '_', '-', '.'");
+  if (!std::regex_match(c.name, word))
+    w.fail("campaign.name", "must be a non-empty word of letters, digits, '_', '-', '.'");
   c.out = get_string(w, *head, "campaign.", "out", "out/campaign_" + c.name);
   if (c.out.empty()) w.fail("campaign.out", "must not be empty");
   c.checkpoint_every = get_integer(w, *head, "campaign.", "checkpoint_every", 0);
@@ -139,12 +148,14 @@ Campaign parse_campaign(const std::string& text, const std::string& filename) {
   const std::vector<std::string> sets = get_strings(w, *head, "campaign.", "set");
   for (const auto& s : sets) check_set(w, "campaign.set", s);
 
-  if (const toml::table* s = table_or_fail(w, root.get("slurm"), "slurm")) parse_slurm(w, *s, c.slurm);
+  if (const toml::table* s = table_or_fail(w, root.get("slurm"), "slurm"))
+    parse_slurm(w, *s, c.slurm);
 
   const toml::node* chains = root.get("chain");
   const toml::array* arr = chains ? chains->as_array() : nullptr;
   if (!chains) w.fail("chain", "no [[chain]] (each names a scene)");
-  if (!arr || !arr->is_array_of_tables()) w.fail("chain", "must be an array of tables, written [[chain]]");
+  if (!arr || !arr->is_array_of_tables())
+    w.fail("chain", "must be an array of tables, written [[chain]]");
   for (std::size_t i = 0; i < arr->size(); ++i) {
     const toml::table& t = *arr->get(i)->as_table();
     const std::string p = "chain[" + std::to_string(i) + "].";
@@ -153,9 +164,11 @@ Campaign parse_campaign(const std::string& text, const std::string& filename) {
     ch.scene = get_string(w, t, p, "scene", "");
     if (ch.scene.empty()) w.fail(p + "scene", "missing: the scene file of this chain");
     ch.name = get_string(w, t, p, "name", fs::path(ch.scene).stem().string());
-    if (!std::regex_match(ch.name, word)) w.fail(p + "name", "'" + ch.name + "': must be a word of letters, digits, '_', '-', '.'");
+    if (!std::regex_match(ch.name, word))
+      w.fail(p + "name", "'" + ch.name + "': must be a word of letters, digits, '_', '-', '.'");
     for (const auto& other : c.chains)
-      if (other.name == ch.name) w.fail(p + "name", "'" + ch.name + "' names two chains (their folders would collide)");
+      if (other.name == ch.name)
+        w.fail(p + "name", "'" + ch.name + "' names two chains (their folders would collide)");
     ch.V = get_speeds(w, t, p, "V");
     if (ch.V.empty()) ch.V = V;
     if (ch.V.empty()) w.fail(p + "V", "no wall speeds: give campaign.V or this chain's V");
@@ -190,11 +203,10 @@ Scene chain_scene(const Campaign& c, const CampaignChain& ch, double V) {
     for (const auto& a : ch.sets) s.set(a);
     s.set_value("drive.V_theta", V);
     if (c.checkpoint_every > 0) s.set_value("output.checkpoint_every", c.checkpoint_every);
-    if (s.type() != "couette") throw SceneError(p.string() + ": scene.type: a campaign needs couette scenes");
+    if (s.type() != "couette")
+      throw SceneError(p.string() + ": scene.type: a campaign needs couette scenes");
     return s;
-  } catch (const CampaignError&) {
-    throw;
-  } catch (const SceneError& e) {
+  } catch (const CampaignError&) { throw; } catch (const SceneError& e) {
     throw CampaignError(c.source + ": chain " + ch.name + ": " + e.what());
   }
 }

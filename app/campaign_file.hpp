@@ -19,21 +19,21 @@ struct CampaignError : SceneError {
 // One cell sheared at each V of the chain, from the highest down, each run from the previous
 // one's final state (the paper's protocol).
 struct CampaignChain {
-  std::string name;               // folder name under the campaign's output, e.g. "R25"
-  std::string scene;              // scene file, relative to the campaign file's folder
-  std::vector<std::string> sets;  // campaign-wide sets first, then the chain's own
-  std::vector<double> V;          // sorted from the highest down
+  std::string name;              // folder name under the campaign's output, e.g. "R25"
+  std::string scene;             // scene file, relative to the campaign file's folder
+  std::vector<std::string> sets; // campaign-wide sets first, then the chain's own
+  std::vector<double> V;         // sorted from the highest down
 };
 
 struct SlurmDefaults {
-  std::string partition;          // empty: the cluster's default partition
-  std::string time = "24:00:00";  // time limit of each job
+  std::string partition;         // empty: the cluster's default partition
+  std::string time = "24:00:00"; // time limit of each job
   int cpus_per_task = 1;
   std::vector<std::string> extra; // further sbatch options, verbatim
 };
 
 struct Campaign {
-  std::string source;             // the file it came from, for messages
+  std::string source; // the file it came from, for messages
   std::string name;
   std::string out;                // default output folder (--out overrides it)
   long long checkpoint_every = 0; // periodic checkpoint of each run, in steps (0: none)

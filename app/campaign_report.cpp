@@ -29,17 +29,36 @@ namespace {
 // not results (they differ between two identical campaigns). "preparation.wall_seconds": a
 // key inside an object of summary.json (only the first run of a chain prepares).
 const std::vector<std::string>& run_columns() {
-  static const std::vector<std::string> c = {
-      "S", "S_profile", "S_profile_over_S", "sigma_rr_bulk_mean", "sigma_rr_bulk_spread", "sigma_rt_r2_spread", "lambda_loc",
-      "lambda_in", "V_plus", "S_predicted", "mu_min", "b", "nu_max", "a", "R_o_mean", "samples", "steps", "n_grains",
-      "preparation.wall_seconds", "wall_seconds", "particle_steps_per_second"};
+  static const std::vector<std::string> c = {"S",
+                                             "S_profile",
+                                             "S_profile_over_S",
+                                             "sigma_rr_bulk_mean",
+                                             "sigma_rr_bulk_spread",
+                                             "sigma_rt_r2_spread",
+                                             "lambda_loc",
+                                             "lambda_in",
+                                             "V_plus",
+                                             "S_predicted",
+                                             "mu_min",
+                                             "b",
+                                             "nu_max",
+                                             "a",
+                                             "R_o_mean",
+                                             "samples",
+                                             "steps",
+                                             "n_grains",
+                                             "preparation.wall_seconds",
+                                             "wall_seconds",
+                                             "particle_steps_per_second"};
   return c;
 }
 
 std::string field(const json& j, const std::string& key) {
   const auto dot = key.find('.');
   if (dot != std::string::npos)
-    return j.is_object() && j.contains(key.substr(0, dot)) ? field(j[key.substr(0, dot)], key.substr(dot + 1)) : "";
+    return j.is_object() && j.contains(key.substr(0, dot))
+               ? field(j[key.substr(0, dot)], key.substr(dot + 1))
+               : "";
   if (!j.is_object() || !j.contains(key) || !j[key].is_number()) return "";
   char b[40];
   std::snprintf(b, sizeof b, "%.10g", j[key].get<double>());
@@ -60,12 +79,12 @@ struct RunData {
 SnapshotProfiles read_or_empty(const fs::path& p) {
   try {
     return fs::exists(p) ? read_csv(p.string()) : SnapshotProfiles{};
-  } catch (const std::exception&) {
-    return {};
-  }
+  } catch (const std::exception&) { return {}; }
 }
 
-double num(const json& j, const char* key) { return j.is_object() && j.contains(key) && j[key].is_number() ? j[key].get<double>() : NAN; }
+double num(const json& j, const char* key) {
+  return j.is_object() && j.contains(key) && j[key].is_number() ? j[key].get<double>() : NAN;
+}
 
 const std::vector<double>& col(const SnapshotProfiles& p, const char* name) {
   static const std::vector<double> none;
@@ -75,13 +94,15 @@ const std::vector<double>& col(const SnapshotProfiles& p, const char* name) {
 
 // One colour per geometry (chain) and one per wall speed (from warm fast to cool slow).
 ImU32 chain_colour(std::size_t i) {
-  static const ImU32 c[] = {IM_COL32(31, 100, 180, 255), IM_COL32(225, 110, 20, 255), IM_COL32(40, 150, 60, 255),
-                            IM_COL32(190, 40, 40, 255), IM_COL32(120, 80, 170, 255), IM_COL32(120, 90, 60, 255)};
+  static const ImU32 c[] = {IM_COL32(31, 100, 180, 255), IM_COL32(225, 110, 20, 255),
+                            IM_COL32(40, 150, 60, 255),  IM_COL32(190, 40, 40, 255),
+                            IM_COL32(120, 80, 170, 255), IM_COL32(120, 90, 60, 255)};
   return c[i % (sizeof c / sizeof c[0])];
 }
 ImU32 speed_colour(std::size_t k, std::size_t n) {
   const double t = n > 1 ? double(k) / double(n - 1) : 0.0;
-  const int r = int(std::lround(215 - 185 * t)), g = int(std::lround(60 + 60 * t)), b = int(std::lround(40 + 150 * t));
+  const int r = int(std::lround(215 - 185 * t)), g = int(std::lround(60 + 60 * t)),
+            b = int(std::lround(40 + 150 * t));
   return IM_COL32(r, g, b, 255);
 }
 
@@ -132,13 +153,15 @@ public:
     write_text_atomic((dir / (f.name + ".csv")).string(), f.table.csv());
     ctx_.resize(f.width, f.height);
     auto it = composers_.find(f.height);
-    if (it == composers_.end()) it = composers_.emplace(f.height, std::make_unique<FrameComposer>(f.height)).first;
+    if (it == composers_.end())
+      it = composers_.emplace(f.height, std::make_unique<FrameComposer>(f.height)).first;
     it->second->draw_plots(f.panels, f.title, f.columns, f.width, f.height);
     write_png(dir / (f.name + ".png"), ctx_.read());
   }
   bool unicode() {
     auto it = composers_.find(900);
-    if (it == composers_.end()) it = composers_.emplace(900, std::make_unique<FrameComposer>(900)).first;
+    if (it == composers_.end())
+      it = composers_.emplace(900, std::make_unique<FrameComposer>(900)).first;
     return it->second->unicode();
   }
 
@@ -151,8 +174,13 @@ struct Labels {
   bool u;
   std::string mu, nu, lambda, sigma_rr, gamma, theta;
   explicit Labels(bool unicode)
-      : u(unicode), mu(u ? "μ*" : "mu*"), nu(u ? "ν" : "nu"), lambda(u ? "λ_loc" : "lambda_loc"),
-        sigma_rr(u ? "σ_rr" : "sigma_rr"), gamma(u ? "γ_dot" : "gamma_dot"), theta(u ? "v_θ" : "v_theta") {}
+      : u(unicode),
+        mu(u ? "μ*" : "mu*"),
+        nu(u ? "ν" : "nu"),
+        lambda(u ? "λ_loc" : "lambda_loc"),
+        sigma_rr(u ? "σ_rr" : "sigma_rr"),
+        gamma(u ? "γ_dot" : "gamma_dot"),
+        theta(u ? "v_θ" : "v_theta") {}
 };
 
 using Runs = std::vector<RunData>;
@@ -176,7 +204,8 @@ double max_V(const Runs& runs) {
 }
 
 // A per-geometry series of a summary figure against V.
-Figure against_V(const Runs& runs, const std::string& name, const std::string& title, const std::string& key, const std::string& ylabel) {
+Figure against_V(const Runs& runs, const std::string& name, const std::string& title,
+                 const std::string& key, const std::string& ylabel) {
   Figure f;
   f.name = name;
   f.title = title;
@@ -213,10 +242,12 @@ Figure against_V(const Runs& runs, const std::string& name, const std::string& t
 }
 
 Figure s_vs_v(const Runs& runs, const Labels& L) {
-  Figure f = against_V(runs, "S_vs_V", "Wall shear stress S against the wall speed, per geometry", "S", "S (inner-wall torque)");
+  Figure f = against_V(runs, "S_vs_V", "Wall shear stress S against the wall speed, per geometry",
+                       "S", "S (inner-wall torque)");
   // The SPEC's relation for R50, over a decade around the data.
   Series ref;
-  ref.label = L.u ? "S(V) = 0.26 + 0.13 V^0.57 (R50, paper)" : "S(V) = 0.26 + 0.13 V^0.57 (R50, paper)";
+  ref.label =
+      L.u ? "S(V) = 0.26 + 0.13 V^0.57 (R50, paper)" : "S(V) = 0.26 + 0.13 V^0.57 (R50, paper)";
   ref.colour = IM_COL32(20, 20, 20, 220);
   ref.dashed = true;
   const double lo = std::log10(f.panels[0].xmin), hi = std::log10(f.panels[0].xmax);
@@ -227,14 +258,16 @@ Figure s_vs_v(const Runs& runs, const Labels& L) {
   }
   f.panels[0].series.insert(f.panels[0].series.begin(), ref);
   f.table.names.push_back("S_paper_R50");
-  for (auto& row : f.table.rows) row.push_back(g10(0.26 + 0.13 * std::pow(std::stod(row[1]), 0.57)));
+  for (auto& row : f.table.rows)
+    row.push_back(g10(0.26 + 0.13 * std::pow(std::stod(row[1]), 0.57)));
   return f;
 }
 
 // One panel per geometry, one series per V, y(x) from a profile table of each run.
 template <class Pick>
-Figure per_geometry(const Runs& runs, const std::string& name, const std::string& title, const std::string& xname,
-                    const std::string& yname, Pick pick, std::function<void(PlotSpec&, const std::string&)> style) {
+Figure per_geometry(const Runs& runs, const std::string& name, const std::string& title,
+                    const std::string& xname, const std::string& yname, Pick pick,
+                    std::function<void(PlotSpec&, const std::string&)> style) {
   Figure f;
   f.name = name;
   f.title = title;
@@ -254,7 +287,8 @@ Figure per_geometry(const Runs& runs, const std::string& name, const std::string
       s.colour = speed_colour(k, mine.size());
       s.thickness = 1.6f;
       pick(*mine[k], s.x, s.y);
-      for (std::size_t b = 0; b < s.x.size(); ++b) f.table.add({n, g10(mine[k]->V), g10(s.x[b]), g10(s.y[b])});
+      for (std::size_t b = 0; b < s.x.size(); ++b)
+        f.table.add({n, g10(mine[k]->V), g10(s.x[b]), g10(s.y[b])});
       p.series.push_back(std::move(s));
     }
     f.panels.push_back(std::move(p));
@@ -266,8 +300,9 @@ Figure per_geometry(const Runs& runs, const std::string& name, const std::string
 
 Figure velocity_profiles(const Runs& runs, const Labels& L) {
   return per_geometry(
-      runs, "velocity_profiles", "Velocity profiles: " + L.theta + " / V against the distance from the inner wall", "r_minus_Ri_over_d",
-      "v_theta_over_V",
+      runs, "velocity_profiles",
+      "Velocity profiles: " + L.theta + " / V against the distance from the inner wall",
+      "r_minus_Ri_over_d", "v_theta_over_V",
       [](const RunData& r, std::vector<double>& x, std::vector<double>& y) {
         const auto& rr = col(r.smooth, "r");
         const auto& v = col(r.smooth, "v_theta");
@@ -289,7 +324,9 @@ Figure inner_wall(const Runs& runs, const Labels& L) {
   // Top row: nu(r) over the gap (smoothed); bottom row: the fine bins over the first 6 d
   // (the layering at the inner wall).
   Figure gap = per_geometry(
-      runs, "nu_profiles", "Solid fraction " + L.nu + "(r) across the gap (top) and the layering at the inner wall, 0.1 d bins (bottom)",
+      runs, "nu_profiles",
+      "Solid fraction " + L.nu +
+          "(r) across the gap (top) and the layering at the inner wall, 0.1 d bins (bottom)",
       "r_minus_Ri_over_d", "nu",
       [](const RunData& r, std::vector<double>& x, std::vector<double>& y) {
         const auto& rr = col(r.smooth, "r");
@@ -339,8 +376,10 @@ Figure inner_wall(const Runs& runs, const Labels& L) {
 
 // A collapse against I: law.csv of every run, one colour per geometry, the SPEC's relation
 // where there is one.
-Figure collapse(const Runs& runs, const std::string& name, const std::string& column, const std::string& ylabel,
-                const std::string& title, std::function<double(double)> ref, const std::string& ref_label, bool logy = false) {
+Figure collapse(const Runs& runs, const std::string& name, const std::string& column,
+                const std::string& ylabel, const std::string& title,
+                std::function<double(double)> ref, const std::string& ref_label,
+                bool logy = false) {
   Figure f;
   f.name = name;
   f.title = title;
@@ -396,20 +435,29 @@ std::vector<Figure> collapses(const Runs& runs, const Labels& L) {
   std::ostringstream mu, nu;
   mu << L.mu << " = " << law.mu_min << " + " << law.b << " I (SPEC, I >~ 0.02)";
   nu << L.nu << " = " << law.nu_max << " - " << law.a << " I (SPEC, I >~ 0.02)";
-  return {collapse(runs, "collapse_mu_I", "mu_eff", L.mu + " = sigma_rt / sigma_rr", "Effective friction against I, all geometries and speeds",
-                   [law](double I) { return law.mu_min + law.b * I; }, mu.str()),
-          collapse(runs, "collapse_nu_I", "nu", L.nu, "Solid fraction against I, all geometries and speeds",
-                   [law](double I) { return law.nu_max - law.a * I; }, nu.str()),
-          collapse(runs, "collapse_Z_I", "Z", "Z (contacts per grain)", "Coordination number against I (the SPEC gives no relation)", nullptr, ""),
-          collapse(runs, "collapse_M_I", "M", "M (fraction of sliding contacts)", "Mobilisation against I (the SPEC gives no relation)", nullptr, ""),
-          collapse(runs, "collapse_dv_I", "dv_theta_over_gamma_dot", "d" + L.theta + " / (" + L.gamma + " d)",
-                   "Velocity fluctuation over shear rate against I (the SPEC gives no relation)", nullptr, "", true)};
+  return {
+      collapse(
+          runs, "collapse_mu_I", "mu_eff", L.mu + " = sigma_rt / sigma_rr",
+          "Effective friction against I, all geometries and speeds",
+          [law](double I) { return law.mu_min + law.b * I; }, mu.str()),
+      collapse(
+          runs, "collapse_nu_I", "nu", L.nu, "Solid fraction against I, all geometries and speeds",
+          [law](double I) { return law.nu_max - law.a * I; }, nu.str()),
+      collapse(runs, "collapse_Z_I", "Z", "Z (contacts per grain)",
+               "Coordination number against I (the SPEC gives no relation)", nullptr, ""),
+      collapse(runs, "collapse_M_I", "M", "M (fraction of sliding contacts)",
+               "Mobilisation against I (the SPEC gives no relation)", nullptr, ""),
+      collapse(runs, "collapse_dv_I", "dv_theta_over_gamma_dot",
+               "d" + L.theta + " / (" + L.gamma + " d)",
+               "Velocity fluctuation over shear rate against I (the SPEC gives no relation)",
+               nullptr, "", true)};
 }
 
 Figure consistency(const Runs& runs, const Labels& L) {
   Figure f;
   f.name = "consistency";
-  f.title = "Consistency of every run: S from the torque against S from the stress profile; " + L.sigma_rr + " / P in the bulk";
+  f.title = "Consistency of every run: S from the torque against S from the stress profile; " +
+            L.sigma_rr + " / P in the bulk";
   f.columns = 2;
   f.width = 1600;
   f.table.names = {"chain", "V_theta", "S_torque", "S_profile", "sigma_rr_bulk_over_P"};
@@ -430,7 +478,8 @@ Figure consistency(const Runs& runs, const Labels& L) {
     sa.markers = sb.markers = true;
     for (const auto& r : runs) {
       if (r.chain != names[i]) continue;
-      const double S = num(r.summary, "S"), Sp = num(r.summary, "S_profile"), srr = num(r.summary, "sigma_rr_bulk_mean") / r.P;
+      const double S = num(r.summary, "S"), Sp = num(r.summary, "S_profile"),
+                   srr = num(r.summary, "sigma_rr_bulk_mean") / r.P;
       f.table.add({r.chain, g10(r.V), g10(S), g10(Sp), g10(srr)});
       if (std::isfinite(S) && std::isfinite(Sp)) {
         sa.x.push_back(S);
@@ -448,8 +497,20 @@ Figure consistency(const Runs& runs, const Labels& L) {
   }
   if (hi > 0) {
     const double m = 0.05 * (hi - lo + 0.01);
-    a.series.push_back({{lo - m, hi + m}, {lo - m, hi + m}, IM_COL32(20, 20, 20, 200), 1.5f, true, false, "y = x"});
-    b.series.push_back({{min_V(runs) / 2, max_V(runs) * 2}, {1, 1}, IM_COL32(20, 20, 20, 200), 1.5f, true, false, "P"});
+    a.series.push_back({{lo - m, hi + m},
+                        {lo - m, hi + m},
+                        IM_COL32(20, 20, 20, 200),
+                        1.5f,
+                        true,
+                        false,
+                        "y = x"});
+    b.series.push_back({{min_V(runs) / 2, max_V(runs) * 2},
+                        {1, 1},
+                        IM_COL32(20, 20, 20, 200),
+                        1.5f,
+                        true,
+                        false,
+                        "P"});
   }
   f.panels = {a, b};
   return f;
@@ -476,27 +537,33 @@ Runs load_runs(const Campaign& c, const std::vector<std::vector<CampaignRun>>& c
   return runs;
 }
 
-void write_figures(const Campaign& c, const std::vector<std::vector<CampaignRun>>& chains, const fs::path& rep, bool quiet) {
+void write_figures(const Campaign& c, const std::vector<std::vector<CampaignRun>>& chains,
+                   const fs::path& rep, bool quiet) {
   const Runs runs = load_runs(c, chains);
   if (runs.empty()) return;
   FigureWriter w;
   const Labels L(w.unicode());
-  std::vector<Figure> figs = {s_vs_v(runs, L), velocity_profiles(runs, L),
-                              against_V(runs, "lambda_loc_vs_V", "Shear-zone width against the wall speed", "lambda_loc",
-                                        L.lambda + " / d, where " + L.theta + " = V/10"),
-                              inner_wall(runs, L)};
+  std::vector<Figure> figs = {
+      s_vs_v(runs, L), velocity_profiles(runs, L),
+      against_V(runs, "lambda_loc_vs_V", "Shear-zone width against the wall speed", "lambda_loc",
+                L.lambda + " / d, where " + L.theta + " = V/10"),
+      inner_wall(runs, L)};
   for (auto& f : collapses(runs, L)) figs.push_back(std::move(f));
   figs.push_back(consistency(runs, L));
   for (const auto& f : figs) {
     w.write(f, rep);
-    if (!quiet) std::fprintf(stderr, "  %s.png, %s.csv\n", (rep / f.name).string().c_str(), f.name.c_str());
+    if (!quiet)
+      std::fprintf(stderr, "  %s.png, %s.csv\n", (rep / f.name).string().c_str(), f.name.c_str());
   }
 }
 #else
 // A core-only build (COUETTE_BUILD_RENDER=OFF) writes runs.csv; the figures need OSMesa.
-void write_figures(const Campaign&, const std::vector<std::vector<CampaignRun>>&, const fs::path& rep, bool quiet) {
+void write_figures(const Campaign&, const std::vector<std::vector<CampaignRun>>&,
+                   const fs::path& rep, bool quiet) {
   if (!quiet)
-    std::fprintf(stderr, "couette: %s holds runs.csv only: this couette is built without rendering (COUETTE_BUILD_RENDER=OFF)\n",
+    std::fprintf(stderr,
+                 "couette: %s holds runs.csv only: this couette is built without rendering "
+                 "(COUETTE_BUILD_RENDER=OFF)\n",
                  rep.string().c_str());
 }
 #endif
@@ -517,13 +584,16 @@ int write_campaign_report(const fs::path& campaign_file, const fs::path& out, bo
     for (const auto& r : ch) {
       const RunStatus st = run_status(r);
       const Scene s = chain_scene(c, c.chains[r.chain], r.V);
-      csv << c.chains[r.chain].name << ',' << r.V << ',' << s.num("drive.P") << ',' << to_string(st.state);
-      for (const auto& k : run_columns()) csv << ',' << (st.state == RunState::Done ? field(st.summary, k) : "");
+      csv << c.chains[r.chain].name << ',' << r.V << ',' << s.num("drive.P") << ','
+          << to_string(st.state);
+      for (const auto& k : run_columns())
+        csv << ',' << (st.state == RunState::Done ? field(st.summary, k) : "");
       csv << '\n';
       done += st.state == RunState::Done;
     }
   write_text_atomic((rep / "runs.csv").string(), csv.str());
-  if (!quiet) std::fprintf(stderr, "couette: report of %d complete runs in %s\n", done, rep.string().c_str());
+  if (!quiet)
+    std::fprintf(stderr, "couette: report of %d complete runs in %s\n", done, rep.string().c_str());
   try {
     write_figures(c, chains, rep, quiet);
   } catch (const std::exception& e) {

@@ -33,12 +33,12 @@ std::vector<std::vector<CampaignRun>> campaign_runs(const Campaign& c, const fs:
 
 const char* to_string(RunState s) {
   switch (s) {
-  case RunState::Done: return "done";
-  case RunState::Failed: return "failed";
-  case RunState::Running: return "running";
-  case RunState::Interrupted: return "interrupted";
-  case RunState::Submitted: return "queued (slurm)";
-  case RunState::Waiting: return "waiting";
+    case RunState::Done: return "done";
+    case RunState::Failed: return "failed";
+    case RunState::Running: return "running";
+    case RunState::Interrupted: return "interrupted";
+    case RunState::Submitted: return "queued (slurm)";
+    case RunState::Waiting: return "waiting";
   }
   return "?";
 }
@@ -48,14 +48,13 @@ json read_json_or_null(const fs::path& p) {
   if (!in) return nullptr;
   try {
     return json::parse(in);
-  } catch (const std::exception&) {
-    return nullptr;
-  }
+  } catch (const std::exception&) { return nullptr; }
 }
 
 bool run_complete(const fs::path& dir) {
   const json s = read_json_or_null(dir / "summary.json");
-  return s.is_object() && s.value("status", "") == "ok" && s.contains("checkpoint") && fs::exists(dir / "final.ckpt");
+  return s.is_object() && s.value("status", "") == "ok" && s.contains("checkpoint") &&
+         fs::exists(dir / "final.ckpt");
 }
 
 std::string last_line(const fs::path& p) {
@@ -108,16 +107,20 @@ RunStatus run_status(const CampaignRun& r) {
   const json started = read_json_or_null(r.dir / "started.json");
   const json submitted = read_json_or_null(r.dir / "submitted.json");
   const std::string job = submitted.is_object() ? submitted.value("job", "") : "";
-  const bool interrupted = st.summary.is_object() && st.summary.value("status", "") == "interrupted";
-  if (st.summary.is_object() && st.summary.value("status", "ok") != "ok" && !interrupted && !started.is_object()) {
+  const bool interrupted =
+      st.summary.is_object() && st.summary.value("status", "") == "interrupted";
+  if (st.summary.is_object() && st.summary.value("status", "ok") != "ok" && !interrupted &&
+      !started.is_object()) {
     st.state = RunState::Failed;
     st.detail = st.summary.value("status", "");
     return st;
   }
   if (started.is_object()) {
     bool alive = false;
-    if (started.value("mode", "") == "slurm") alive = squeue_state(started.value("job", "")) == "RUNNING";
-    else if (started.value("host", "") == hostname()) alive = ::kill(started.value("pid", 0), 0) == 0;
+    if (started.value("mode", "") == "slurm")
+      alive = squeue_state(started.value("job", "")) == "RUNNING";
+    else if (started.value("host", "") == hostname())
+      alive = ::kill(started.value("pid", 0), 0) == 0;
     else alive = true; // another machine's local run: trust it
     if (alive) {
       st.state = RunState::Running;
@@ -126,7 +129,8 @@ RunStatus run_status(const CampaignRun& r) {
     }
     const bool failed = st.summary.is_object() && !interrupted;
     st.state = failed ? RunState::Failed : RunState::Interrupted;
-    st.detail = failed ? st.summary.value("status", "") : "stopped before the end; a rerun continues it";
+    st.detail =
+        failed ? st.summary.value("status", "") : "stopped before the end; a rerun continues it";
     return st;
   }
   if (!job.empty()) {

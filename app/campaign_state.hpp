@@ -16,21 +16,22 @@ namespace couette::app {
 struct CampaignRun {
   std::size_t chain = 0, index = 0; // chain of the campaign, position in the chain
   double V = 0;
-  std::string id;                   // "CHAIN/V_x", what --one takes
-  std::filesystem::path dir;        // DIR/CHAIN/V_x
-  std::filesystem::path prev;       // the predecessor's folder (empty for the first of a chain)
+  std::string id;             // "CHAIN/V_x", what --one takes
+  std::filesystem::path dir;  // DIR/CHAIN/V_x
+  std::filesystem::path prev; // the predecessor's folder (empty for the first of a chain)
 };
 
 // Runs of each chain, in the chain's order (highest V first).
-std::vector<std::vector<CampaignRun>> campaign_runs(const Campaign&, const std::filesystem::path& out);
+std::vector<std::vector<CampaignRun>> campaign_runs(const Campaign&,
+                                                    const std::filesystem::path& out);
 
 enum class RunState { Done, Failed, Running, Interrupted, Submitted, Waiting };
 const char* to_string(RunState);
 
 struct RunStatus {
   RunState state = RunState::Waiting;
-  std::string detail;        // last progress line, job id, or the failure
-  nlohmann::json summary;    // summary.json when there is one
+  std::string detail;     // last progress line, job id, or the failure
+  nlohmann::json summary; // summary.json when there is one
 };
 
 // A run is complete when its summary says ok and its final state is saved.

@@ -36,7 +36,9 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // (two standard errors: a difference of pure noise passes it about one time in twenty).
 constexpr double kResolved = 2.0;
 
-double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+double since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
 
 struct Measured {
   double value = kNaN, se = kNaN; // mean and its standard error
@@ -56,7 +58,8 @@ struct Variant {
   Scene scene;
   std::string status = "ok";
   bool ran = false, is_default = false, reference = false;
-  double wall_s = kNaN, sim_time = kNaN, travel = kNaN, steps = 0, rebuilds = 0, n_free = 0, dt_over_tc = kNaN;
+  double wall_s = kNaN, sim_time = kNaN, travel = kNaN, steps = 0, rebuilds = 0, n_free = 0,
+         dt_over_tc = kNaN;
   std::map<std::string, Measured> obs;
   std::map<std::string, ProfileStat> profiles;
   std::map<std::string, Error> err;
@@ -88,7 +91,8 @@ struct Variant {
   }
 };
 
-std::vector<std::pair<std::string, std::vector<std::string>>> parse_vary(const std::vector<std::string>& vary) {
+std::vector<std::pair<std::string, std::vector<std::string>>> parse_vary(
+    const std::vector<std::string>& vary) {
   std::vector<std::pair<std::string, std::vector<std::string>>> out;
   for (const auto& v : vary) {
     const auto eq = v.find('=');
@@ -107,7 +111,8 @@ std::vector<std::pair<std::string, std::vector<std::string>>> parse_vary(const s
 }
 
 // Every combination of the lists, the last key varying fastest.
-std::vector<Variant> cross_product(const Scene& base, const std::vector<std::pair<std::string, std::vector<std::string>>>& lists) {
+std::vector<Variant> cross_product(
+    const Scene& base, const std::vector<std::pair<std::string, std::vector<std::string>>>& lists) {
   std::vector<Variant> out(1);
   for (const auto& [key, vals] : lists) {
     std::vector<Variant> next;
@@ -129,7 +134,8 @@ std::vector<Variant> cross_product(const Scene& base, const std::vector<std::pai
         if (v.scene.values.at(k) != defaults.values.at(k)) v.is_default = false;
       }
     } catch (const SceneError& e) {
-      v.status = std::string("not run: ") + e.what(); // the scene gate: past a stability limit, bad value
+      v.status =
+          std::string("not run: ") + e.what(); // the scene gate: past a stability limit, bad value
       v.is_default = false;
     }
     v.dt_over_tc = v.scene.num("run.dt_over_tc");
@@ -151,7 +157,9 @@ double sliding_rebound_spin(const Collision& c, const Material& mat) {
   const double vn = c.speed * std::cos(a), vt = c.speed * std::sin(a) + c.spin * c.d1 / 2;
   const double m1 = c.d1 * c.d1, m2 = c.d2 * c.d2;
   const double mij = c.wall_target ? m1 : m1 * m2 / (m1 + m2);
-  if (mat.e != 1 || !(mat.mu > 0) || !(mat.kt() * vt > mat.mu * mat.kn() * vn) || !(vt > 6 * mat.mu * vn)) return kNaN;
+  if (mat.e != 1 || !(mat.mu > 0) || !(mat.kt() * vt > mat.mu * mat.kn() * vn) ||
+      !(vt > 6 * mat.mu * vn))
+    return kNaN;
   return c.spin - 4 * mat.mu * mij * vn / (m1 * c.d1 / 2);
 }
 
@@ -159,9 +167,11 @@ double sliding_rebound_spin(const Collision& c, const Material& mat) {
 // the grains fly apart freely until the overlap closes, t* + h(t*) / |dh/dt(t*)| with the damped
 // oscillator h = v0 / wd exp(-zeta w0 t) sin(wd t) (tests/test_collisions.cpp derives it).
 double clipped_overlap_time(double kn, double mij, double e) {
-  const double ts = clipped_contact_time(kn, mij, e), z = damping_ratio(e), w0 = std::sqrt(kn / mij);
+  const double ts = clipped_contact_time(kn, mij, e), z = damping_ratio(e),
+               w0 = std::sqrt(kn / mij);
   const double wd = w0 * std::sqrt(1 - z * z), decay = std::exp(-z * w0 * ts);
-  const double h = decay * std::sin(wd * ts) / wd, hdot = decay * (std::cos(wd * ts) - z * w0 / wd * std::sin(wd * ts));
+  const double h = decay * std::sin(wd * ts) / wd,
+               hdot = decay * (std::cos(wd * ts) - z * w0 / wd * std::sin(wd * ts));
   return ts + h / -hdot;
 }
 
@@ -250,7 +260,10 @@ void combine(Variant& v, const std::vector<Batch>& batches) {
       s2 += x * x;
     }
     const double m = s / n;
-    v.obs[name] = ok ? Measured{m, n > 1 ? std::sqrt(std::max(0.0, (s2 / n - m * m) * n / (n - 1)) / n) : kNaN} : Measured{};
+    v.obs[name] =
+        ok ? Measured{m,
+                      n > 1 ? std::sqrt(std::max(0.0, (s2 / n - m * m) * n / (n - 1)) / n) : kNaN}
+           : Measured{};
   }
   for (const auto& [name, p0] : batches.front().profiles) {
     std::size_t bins = p0.r.size();
@@ -279,7 +292,8 @@ template <class Report> void drive(ShearRun& run, Report report) {
   }
 }
 
-void run_couette_variant(Variant& v, const std::string& from, int batches, const std::function<void(const std::string&, double)>& progress) {
+void run_couette_variant(Variant& v, const std::string& from, int batches,
+                         const std::function<void(const std::string&, double)>& progress) {
   World w = continue_from_checkpoint(v.scene, from);
   w.walls_mut().P = v.scene.num("drive.P");
   w.walls_mut().gp = v.scene.num("drive.gp");
@@ -293,7 +307,8 @@ void run_couette_variant(Variant& v, const std::string& from, int batches, const
   double travel_done = 0;
   bool in_transient = base.transient_travel > 0;
   auto report = [&](const ShearRun& r) {
-    progress(in_transient ? "transient" : "measuring", (travel_done + r.wall_travel()) / total_travel);
+    progress(in_transient ? "transient" : "measuring",
+             (travel_done + r.wall_travel()) / total_travel);
   };
   if (base.transient_travel > 0) {
     ShearParams p = base;
@@ -330,11 +345,15 @@ std::size_t choose_reference(const std::vector<Variant>& vs) {
   std::size_t best = vs.size();
   for (std::size_t k = 0; k < vs.size(); ++k) {
     if (!vs[k].ran || vs[k].status != "ok") continue;
-    if (best == vs.size()) { best = k; continue; }
+    if (best == vs.size()) {
+      best = k;
+      continue;
+    }
     const auto& a = vs[k];
     const auto& b = vs[best];
     if (a.dt_over_tc < b.dt_over_tc ||
-        (a.dt_over_tc == b.dt_over_tc && a.scene.integrator() == Integrator::Gear && b.scene.integrator() != Integrator::Gear))
+        (a.dt_over_tc == b.dt_over_tc && a.scene.integrator() == Integrator::Gear &&
+         b.scene.integrator() != Integrator::Gear))
       best = k;
   }
   return best;
@@ -357,7 +376,9 @@ void errors_against(Variant& v, const Variant& ref) {
     int n = 0;
     for (std::size_t k = 0; k < std::min(p.r.size(), q.r.size()); ++k) {
       if (std::fabs(p.r[k] - q.r[k]) > 1e-9) break; // bins past the shorter grid
-      if (!std::isfinite(p.mean[k]) || !std::isfinite(q.mean[k]) || !std::isfinite(p.se[k]) || !std::isfinite(q.se[k])) continue;
+      if (!std::isfinite(p.mean[k]) || !std::isfinite(q.mean[k]) || !std::isfinite(p.se[k]) ||
+          !std::isfinite(q.se[k]))
+        continue;
       d2 += (p.mean[k] - q.mean[k]) * (p.mean[k] - q.mean[k]);
       s2 += p.se[k] * p.se[k] + q.se[k] * q.se[k];
       ++n;
@@ -388,24 +409,32 @@ std::string csv(const std::vector<Variant>& vs, const std::vector<std::string>& 
   const auto names = error_names(vs);
   std::ostringstream os;
   for (const auto& k : keys) os << k << ',';
-  os << "status,reference,default,steps,sim_time,wall_s,wall_s_per_time,wall_s_per_travel,particle_steps_per_s,rebuilds";
-  for (const auto& n : names) os << ',' << n << "_value," << n << "_se," << n << "_error," << n << "_sigma," << n << "_ratio," << n << "_resolved";
+  os << "status,reference,default,steps,sim_time,wall_s,wall_s_per_time,wall_s_per_travel,particle_"
+        "steps_per_s,rebuilds";
+  for (const auto& n : names)
+    os << ',' << n << "_value," << n << "_se," << n << "_error," << n << "_sigma," << n << "_ratio,"
+       << n << "_resolved";
   os << ",worst_ratio\n";
   for (const auto& v : vs) {
     for (const auto& [k, x] : v.keys) os << x << ',';
     std::string st = v.status;
     std::replace(st.begin(), st.end(), ',', ';');
     std::replace(st.begin(), st.end(), '"', '\'');
-    os << '"' << st << "\"," << v.reference << ',' << v.is_default << ',' << v.steps << ',' << num(v.sim_time) << ','
-       << num(v.wall_s) << ',' << num(v.cost_per_time()) << ',' << num(v.cost_per_travel()) << ',' << num(v.particle_steps_per_s())
-       << ',' << v.rebuilds;
+    os << '"' << st << "\"," << v.reference << ',' << v.is_default << ',' << v.steps << ','
+       << num(v.sim_time) << ',' << num(v.wall_s) << ',' << num(v.cost_per_time()) << ','
+       << num(v.cost_per_travel()) << ',' << num(v.particle_steps_per_s()) << ',' << v.rebuilds;
     for (const auto& n : names) {
       const auto o = v.obs.find(n.rfind("L2_", 0) == 0 ? std::string() : n);
       const auto e = v.err.find(n);
-      os << ',' << (o != v.obs.end() ? num(o->second.value) : "") << ',' << (o != v.obs.end() ? num(o->second.se) : "");
+      os << ',' << (o != v.obs.end() ? num(o->second.value) : "") << ','
+         << (o != v.obs.end() ? num(o->second.se) : "");
       if (e == v.err.end()) os << ",,,,";
-      else os << ',' << num(e->second.error) << ',' << num(e->second.sigma) << ',' << num(e->second.ratio()) << ','
-              << (std::isfinite(e->second.ratio()) ? (e->second.resolved() ? "resolved" : "not resolved") : "");
+      else
+        os << ',' << num(e->second.error) << ',' << num(e->second.sigma) << ','
+           << num(e->second.ratio()) << ','
+           << (std::isfinite(e->second.ratio())
+                   ? (e->second.resolved() ? "resolved" : "not resolved")
+                   : "");
     }
     os << ',' << num(v.worst_ratio()) << '\n';
   }
@@ -420,14 +449,23 @@ json to_json(const Variant& v) {
   j["default"] = v.is_default;
   if (!v.ran) return j;
   auto n = [](double x) { return std::isfinite(x) ? json(x) : json(nullptr); };
-  j["cost"] = {{"steps", v.steps}, {"sim_time", n(v.sim_time)}, {"wall_seconds", n(v.wall_s)},
-               {"wall_seconds_per_unit_time", n(v.cost_per_time())}, {"wall_seconds_per_unit_travel", n(v.cost_per_travel())},
-               {"particle_steps_per_second", n(v.particle_steps_per_s())}, {"neighbour_rebuilds", v.rebuilds},
+  j["cost"] = {{"steps", v.steps},
+               {"sim_time", n(v.sim_time)},
+               {"wall_seconds", n(v.wall_s)},
+               {"wall_seconds_per_unit_time", n(v.cost_per_time())},
+               {"wall_seconds_per_unit_travel", n(v.cost_per_travel())},
+               {"particle_steps_per_second", n(v.particle_steps_per_s())},
+               {"neighbour_rebuilds", v.rebuilds},
                {"steps_per_unit_travel", n(v.travel > 0 ? v.steps / v.travel : kNaN)}};
-  for (const auto& [k, m] : v.obs) j["observables"][k] = {{"value", n(m.value)}, {"standard_error", n(m.se)}};
+  for (const auto& [k, m] : v.obs)
+    j["observables"][k] = {{"value", n(m.value)}, {"standard_error", n(m.se)}};
   for (const auto& [k, e] : v.err)
-    j["errors"][k] = {{"error", n(e.error)}, {"sigma", n(e.sigma)}, {"ratio", n(e.ratio())},
-                      {"verdict", std::isfinite(e.ratio()) ? (e.resolved() ? "resolved" : "not resolved") : "no uncertainty"}};
+    j["errors"][k] = {
+        {"error", n(e.error)},
+        {"sigma", n(e.sigma)},
+        {"ratio", n(e.ratio())},
+        {"verdict", std::isfinite(e.ratio()) ? (e.resolved() ? "resolved" : "not resolved")
+                                             : "no uncertainty"}};
   j["worst_ratio"] = n(v.worst_ratio());
   return j;
 }
@@ -441,21 +479,26 @@ std::map<std::string, std::vector<const Variant*>> curves(const std::vector<Vari
     if (!v.ran || v.status != "ok") continue;
     std::string label;
     for (const auto& [k, x] : v.keys)
-      if (k != "run.dt_over_tc") label += (label.empty() ? "" : ", ") + (k == "run.integrator" ? x : k + "=" + x);
+      if (k != "run.dt_over_tc")
+        label += (label.empty() ? "" : ", ") + (k == "run.integrator" ? x : k + "=" + x);
     if (label.empty()) label = to_string(v.scene.integrator());
     out[label].push_back(&v);
   }
   return out;
 }
 
-void draw_png(const fs::path& png, const std::vector<Variant>& vs, bool couette, const std::string& title) {
+void draw_png(const fs::path& png, const std::vector<Variant>& vs, bool couette,
+              const std::string& title) {
   const auto names = error_names(vs);
   const auto groups = curves(vs);
-  const ImU32 colours[] = {IM_COL32(31, 90, 180, 255), IM_COL32(220, 110, 20, 255), IM_COL32(40, 150, 60, 255),
-                           IM_COL32(150, 50, 160, 255), IM_COL32(180, 40, 40, 255)};
+  const ImU32 colours[] = {IM_COL32(31, 90, 180, 255), IM_COL32(220, 110, 20, 255),
+                           IM_COL32(40, 150, 60, 255), IM_COL32(150, 50, 160, 255),
+                           IM_COL32(180, 40, 40, 255)};
   auto cost = [&](const Variant& v) { return v.step_cost(couette); };
-  const std::string xlabel = couette ? "steps per unit wall travel" : "steps per unit simulated time";
-  auto panel = [&](const std::string& ptitle, const std::string& ylabel, auto value, auto sigma, double band) {
+  const std::string xlabel =
+      couette ? "steps per unit wall travel" : "steps per unit simulated time";
+  auto panel = [&](const std::string& ptitle, const std::string& ylabel, auto value, auto sigma,
+                   double band) {
     PlotSpec p;
     p.title = ptitle;
     p.ylabel = ylabel;
@@ -471,7 +514,8 @@ void draw_png(const fs::path& png, const std::vector<Variant>& vs, bool couette,
     int c = 0;
     for (const auto& [label, pts0] : groups) {
       auto pts = pts0;
-      std::sort(pts.begin(), pts.end(), [&](const Variant* a, const Variant* b) { return cost(*a) < cost(*b); });
+      std::sort(pts.begin(), pts.end(),
+                [&](const Variant* a, const Variant* b) { return cost(*a) < cost(*b); });
       Series line, dots;
       ErrorBars bars;
       line.colour = dots.colour = bars.colour = colours[c++ % 5];
@@ -518,23 +562,32 @@ void draw_png(const fs::path& png, const std::vector<Variant>& vs, bool couette,
   };
   std::vector<PlotSpec> plots;
   if (couette)
-    plots.push_back(panel("worst error / uncertainty", "band: < 2",
-                          [](const Variant& v) { return v.worst_ratio(); }, [](const Variant&) { return kNaN; }, kResolved));
+    plots.push_back(panel(
+        "worst error / uncertainty", "band: < 2", [](const Variant& v) { return v.worst_ratio(); },
+        [](const Variant&) { return kNaN; }, kResolved));
   for (const auto& n : names) {
     // The band: errors below twice the typical uncertainty are not resolved.
     std::vector<double> sig;
     for (const auto& v : vs)
-      if (auto it = v.err.find(n); it != v.err.end() && std::isfinite(it->second.sigma)) sig.push_back(it->second.sigma);
+      if (auto it = v.err.find(n); it != v.err.end() && std::isfinite(it->second.sigma))
+        sig.push_back(it->second.sigma);
     double band = kNaN;
     // A collision's restitution and spin are deterministic: their uncertainty is round-off, no band.
     if (!sig.empty() && (couette || n == "contact_duration")) {
       std::nth_element(sig.begin(), sig.begin() + sig.size() / 2, sig.end());
       band = kResolved * sig[sig.size() / 2];
     }
-    plots.push_back(panel(n, couette ? "|error| vs reference" : "|error| vs closed form",
-                          [n](const Variant& v) { auto it = v.err.find(n); return it == v.err.end() ? kNaN : it->second.error; },
-                          [n](const Variant& v) { auto it = v.err.find(n); return it == v.err.end() ? kNaN : it->second.sigma; },
-                          band));
+    plots.push_back(panel(
+        n, couette ? "|error| vs reference" : "|error| vs closed form",
+        [n](const Variant& v) {
+          auto it = v.err.find(n);
+          return it == v.err.end() ? kNaN : it->second.error;
+        },
+        [n](const Variant& v) {
+          auto it = v.err.find(n);
+          return it == v.err.end() ? kNaN : it->second.sigma;
+        },
+        band));
   }
   const int columns = plots.size() > 6 ? 4 : (plots.size() > 2 ? 3 : int(plots.size()));
   const int rows = int((plots.size() + columns - 1) / columns);
@@ -543,7 +596,10 @@ void draw_png(const fs::path& png, const std::vector<Variant>& vs, bool couette,
 #else
 // A core-only build (COUETTE_BUILD_RENDER=OFF) writes the CSV and JSON; the picture needs OSMesa.
 void draw_png(const fs::path& png, const std::vector<Variant>&, bool, const std::string&) {
-  std::fprintf(stderr, "couette: %s not drawn: this couette is built without rendering (COUETTE_BUILD_RENDER=OFF)\n", png.string().c_str());
+  std::fprintf(
+      stderr,
+      "couette: %s not drawn: this couette is built without rendering (COUETTE_BUILD_RENDER=OFF)\n",
+      png.string().c_str());
 }
 #endif
 
@@ -556,21 +612,30 @@ int couette_converge(const ConvergeOptions& o) {
   const Scene base = load_scene_with_overrides(co);
   const bool couette = base.type() == "couette";
   if (!couette && base.type() != "collision")
-    throw SceneError(base.source + ": scene.type: converge measures \"collision\" and \"couette\" scenes (got \"" + base.type() + "\")");
+    throw SceneError(
+        base.source +
+        ": scene.type: converge measures \"collision\" and \"couette\" scenes (got \"" +
+        base.type() + "\")");
   if (couette && o.from.empty())
-    throw SceneError("--from: a couette scene needs the checkpoint every variant starts from (couette prepare, or a sheared final.ckpt)");
+    throw SceneError(
+        "--from: a couette scene needs the checkpoint every variant starts from (couette prepare, "
+        "or a sheared final.ckpt)");
   if (!couette && !o.from.empty()) throw SceneError("--from: only for a couette scene");
   if (o.vary.empty()) throw SceneError("--vary: give at least one section.key=a,b,c");
-  if (o.batches < 2) throw SceneError("--batches: at least 2 (the scatter is measured from the batch means)");
+  if (o.batches < 2)
+    throw SceneError("--batches: at least 2 (the scatter is measured from the batch means)");
   const auto lists = parse_vary(o.vary);
   std::vector<std::string> keys;
   for (const auto& [k, vals] : lists) {
-    if (std::find(keys.begin(), keys.end(), k) != keys.end()) throw SceneError("--vary: " + k + " given twice");
-    if (!base.values.count(k)) throw SceneError("--vary: unknown key '" + k + "' (couette keys lists them)");
+    if (std::find(keys.begin(), keys.end(), k) != keys.end())
+      throw SceneError("--vary: " + k + " given twice");
+    if (!base.values.count(k))
+      throw SceneError("--vary: unknown key '" + k + "' (couette keys lists them)");
     keys.push_back(k);
   }
   std::vector<Variant> vs = cross_product(base, lists);
-  const fs::path out = o.out.empty() ? fs::path(base.str("output.dir")) / "converge" : fs::path(o.out);
+  const fs::path out =
+      o.out.empty() ? fs::path(base.str("output.dir")) / "converge" : fs::path(o.out);
   fs::create_directories(out);
 
   const bool tty = ::isatty(2) == 1;
@@ -591,8 +656,10 @@ int couette_converge(const ConvergeOptions& o) {
       if (o.quiet || since(tv) - last < (tty ? 0.5 : every)) return;
       last = since(tv);
       const double el = since(tv);
-      std::fprintf(stderr, tty ? "\r%s %s: %s %5.1f%%  left %.0f s\033[K" : "%s %s: %s %5.1f%%  left %.0f s\n", head,
-                   v.label().c_str(), phase.c_str(), 100 * f, f > 0.02 ? el * (1 - f) / f : NAN);
+      std::fprintf(
+          stderr,
+          tty ? "\r%s %s: %s %5.1f%%  left %.0f s\033[K" : "%s %s: %s %5.1f%%  left %.0f s\n", head,
+          v.label().c_str(), phase.c_str(), 100 * f, f > 0.02 ? el * (1 - f) / f : NAN);
       std::fflush(stderr);
     };
     try {
@@ -605,8 +672,10 @@ int couette_converge(const ConvergeOptions& o) {
       v.status = std::string("not run: ") + e.what(); // a key the checkpoint cannot honour
     }
     if (!o.quiet)
-      std::fprintf(stderr, "%s%s %s: %s, %.3g wall s, %.0f steps, %.3g particle-steps/s (%.0f s so far)\n", tty ? "\r\033[K" : "",
-                   head, v.label().c_str(), v.status.c_str(), v.wall_s, v.steps, v.particle_steps_per_s(), since(t_start));
+      std::fprintf(stderr,
+                   "%s%s %s: %s, %.3g wall s, %.0f steps, %.3g particle-steps/s (%.0f s so far)\n",
+                   tty ? "\r\033[K" : "", head, v.label().c_str(), v.status.c_str(), v.wall_s,
+                   v.steps, v.particle_steps_per_s(), since(t_start));
   }
 
   std::size_t ref = vs.size();
@@ -621,7 +690,9 @@ int couette_converge(const ConvergeOptions& o) {
   // The cheapest variant none of whose errors is resolved.
   const Variant* cheapest = nullptr;
   for (const auto& v : vs) {
-    if (!v.ran || v.status != "ok" || v.any_resolved() || (couette && v.err.empty() && !v.reference)) continue;
+    if (!v.ran || v.status != "ok" || v.any_resolved() ||
+        (couette && v.err.empty() && !v.reference))
+      continue;
     if (!cheapest || v.step_cost(couette) < cheapest->step_cost(couette)) cheapest = &v;
   }
 
@@ -633,9 +704,12 @@ int couette_converge(const ConvergeOptions& o) {
     j["from"] = o.from;
     j["batches"] = o.batches;
     j["reference"] = ref < vs.size() ? json(vs[ref].label()) : json(nullptr);
-    j["error_measure"] = "|variant - reference| (scalars) or RMS over the common bins (profiles L2_*), sigma from the batch means";
+    j["error_measure"] =
+        "|variant - reference| (scalars) or RMS over the common bins (profiles L2_*), sigma from "
+        "the batch means";
   } else {
-    j["error_measure"] = "|measured - closed form| of the clipped law; sigma: round-off, one step for the duration";
+    j["error_measure"] =
+        "|measured - closed form| of the clipped law; sigma: round-off, one step for the duration";
   }
   j["resolved_when_ratio_at_least"] = kResolved;
   j["sets"] = o.sets;
@@ -645,7 +719,9 @@ int couette_converge(const ConvergeOptions& o) {
   write_json(out / "converge.json", j);
   try {
     const std::string name = base.str("scene.name").empty() ? base.source : base.str("scene.name");
-    const std::string against = couette ? "reference " + (ref < vs.size() ? vs[ref].label() : std::string("none")) : "closed forms";
+    const std::string against =
+        couette ? "reference " + (ref < vs.size() ? vs[ref].label() : std::string("none"))
+                : "closed forms";
     draw_png(out / "converge.png", vs, couette, name + ": error against cost (" + against + ")");
   } catch (const std::runtime_error& e) {
     std::fprintf(stderr, "couette: converge.png not drawn: %s\n", e.what());

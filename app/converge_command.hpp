@@ -11,11 +11,11 @@ namespace couette::app {
 
 struct ConvergeOptions {
   std::string scene_path;
-  std::string from;               // couette: checkpoint every variant starts from (required)
-  std::vector<std::string> vary;  // "section.key=a,b,c", repeatable: the cross product runs
-  std::vector<std::string> sets;  // applied to every variant before its own values
+  std::string from;              // couette: checkpoint every variant starts from (required)
+  std::vector<std::string> vary; // "section.key=a,b,c", repeatable: the cross product runs
+  std::vector<std::string> sets; // applied to every variant before its own values
   std::string out;
-  int batches = 4;                // couette: batch means over the measurement for the scatter
+  int batches = 4; // couette: batch means over the measurement for the scatter
   bool quiet = false;
 };
 

@@ -38,23 +38,26 @@ namespace couette::app {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
-
+double since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
 
 // Progress of a long command on stderr: one line rewritten in place on a terminal, plain
 // periodic lines otherwise (logs, pipes), nothing with --quiet.
 class Progress {
 public:
   Progress(bool quiet, double every) : quiet_(quiet), tty_(::isatty(2) == 1), every_(every) {}
-  void update(const std::string& label, const char* phase, double fraction, double travel, double steps_per_s,
-              double eta, double extra = NAN, const char* extra_name = nullptr) {
+  void update(const std::string& label, const char* phase, double fraction, double travel,
+              double steps_per_s, double eta, double extra = NAN,
+              const char* extra_name = nullptr) {
     if (quiet_) return;
     const double now = since(start_);
     if (now - last_ < (tty_ ? 0.25 : every_)) return;
     last_ = now;
     char line[256];
-    int n = std::snprintf(line, sizeof line, "%s%s%s %5.1f%%  travel %.1f  %.0f steps/s  left %s", label.c_str(),
-                          label.empty() ? "" : " ", phase, 100 * fraction, travel, steps_per_s, hms(eta).c_str());
+    int n = std::snprintf(line, sizeof line, "%s%s%s %5.1f%%  travel %.1f  %.0f steps/s  left %s",
+                          label.c_str(), label.empty() ? "" : " ", phase, 100 * fraction, travel,
+                          steps_per_s, hms(eta).c_str());
     if (extra_name && std::isfinite(extra) && n > 0 && n < static_cast<int>(sizeof line))
       std::snprintf(line + n, sizeof line - n, "  %s %.4g", extra_name, extra);
     if (tty_) std::fprintf(stderr, "\r%s\033[K", line);
@@ -94,7 +97,8 @@ json base_summary(const Scene& s, const World& w, double wall_seconds, std::uint
   j["integrator"] = to_string(w.config().integrator);
   j["threads"] = w.threads();
   j["wall_seconds"] = wall_seconds;
-  j["particle_steps_per_second"] = wall_seconds > 0 ? static_cast<double>(w.grains().n_free) * steps / wall_seconds : 0.0;
+  j["particle_steps_per_second"] =
+      wall_seconds > 0 ? static_cast<double>(w.grains().n_free) * steps / wall_seconds : 0.0;
   j["max_overlap"] = w.max_overlap_seen();
   j["neighbour_rebuilds"] = w.rebuilds();
   j["mu"] = w.config().material.mu;
@@ -166,7 +170,8 @@ struct Driver {
   }
 
   template <class Stage, class Status>
-  void loop(Stage& st, Status& status, Clock::time_point t0, std::uint64_t s0, std::uint64_t& good_step, std::uint64_t& next_frame) {
+  void loop(Stage& st, Status& status, Clock::time_point t0, std::uint64_t s0,
+            std::uint64_t& good_step, std::uint64_t& next_frame) {
     while (!st.done()) {
       std::uint64_t n = chunk;
       if (frame_every && frame) n = std::min(n, next_frame - (w.step_count() - s0));
@@ -196,10 +201,12 @@ struct Driver {
   }
 };
 
-
 void report_interrupt(const Interrupted& e, const World& w, const fs::path& out) {
-  std::fprintf(stderr, "couette: %s at step %llu; state saved in %s (continue with: couette run --resume %s)\n", e.what(),
-               static_cast<unsigned long long>(w.step_count()), (out / "checkpoint.ckpt").c_str(), out.c_str());
+  std::fprintf(
+      stderr,
+      "couette: %s at step %llu; state saved in %s (continue with: couette run --resume %s)\n",
+      e.what(), static_cast<unsigned long long>(w.step_count()), (out / "checkpoint.ckpt").c_str(),
+      out.c_str());
 }
 
 void set_checkpoint_cadence(Driver& d, const Scene& scene) {
@@ -209,8 +216,9 @@ void set_checkpoint_cadence(Driver& d, const Scene& scene) {
 
 // Preparation with progress; returns its report. Throws what the world throws. `context`: what
 // a periodic checkpoint needs to resume the command; `resumed`: the state of such a checkpoint.
-PrepareReport prepare_world(World& w, const Scene& scene, Progress& pr, const fs::path& out, const std::string& label,
-                            json context, const json* resumed = nullptr, const std::string& resumed_from = "") {
+PrepareReport prepare_world(World& w, const Scene& scene, Progress& pr, const fs::path& out,
+                            const std::string& label, json context, const json* resumed = nullptr,
+                            const std::string& resumed_from = "") {
   const Walls walls = w.walls();
   Preparation prep(w, prepare_params(scene));
   Driver d(w, scene, out, pr, label);
@@ -225,8 +233,8 @@ PrepareReport prepare_world(World& w, const Scene& scene, Progress& pr, const fs
   d.stage_state = [&] { return RunStateIO::save(prep); };
   d.meta = R"({"stage":"preparation"})";
   d.drive(prep, [&](double el, double rate, double f) {
-    pr.update(label, prep.phase(), f, 0.0, rate, f > 0.05 ? el * (1 - f) / f : NAN, w.walls().sigma_rr_outer / w.walls().P,
-              "sigma_rr(Ro)/P");
+    pr.update(label, prep.phase(), f, 0.0, rate, f > 0.05 ? el * (1 - f) / f : NAN,
+              w.walls().sigma_rr_outer / w.walls().P, "sigma_rr(Ro)/P");
   });
   pr.done();
   return prep.report();
@@ -248,7 +256,8 @@ bool all_finite(const SnapshotProfiles& p) {
 std::uint64_t fixed_steps(const CouetteOptions& o, const Scene& s, const World& w) {
   if (o.until_steady) return 0;
   if (s.integer("run.steps") > 0) return static_cast<std::uint64_t>(s.integer("run.steps"));
-  if (s.num("run.time") > 0) return static_cast<std::uint64_t>(std::ceil(s.num("run.time") / w.dt()));
+  if (s.num("run.time") > 0)
+    return static_cast<std::uint64_t>(std::ceil(s.num("run.time") / w.dt()));
   return 0; // nothing asked: the steady-state protocol
 }
 
@@ -268,8 +277,9 @@ public:
     if (!on_) return;
     const EnergyLedger& l = w_.ledger();
     char b[256];
-    std::snprintf(b, sizeof b, "%.8g,%.6g,%.10g,%.10g,%.10g,%.10g,%.10g,%.6g\n", w_.time() - t0_, std::fabs(V_) * (w_.time() - t0_),
-                  l.work_in(), l.dissipated_normal, l.dissipated_friction, l.stored_change(), l.residual(),
+    std::snprintf(b, sizeof b, "%.8g,%.6g,%.10g,%.10g,%.10g,%.10g,%.10g,%.6g\n", w_.time() - t0_,
+                  std::fabs(V_) * (w_.time() - t0_), l.work_in(), l.dissipated_normal,
+                  l.dissipated_friction, l.stored_change(), l.residual(),
                   l.work_in() != 0 ? l.residual() / l.work_in() : 0.0);
     csv_ += b;
   }
@@ -277,13 +287,21 @@ public:
     if (!on_) return;
     row();
     write_text_atomic((out / "energy.csv").string(),
-                      "time,wall_travel,work_in,dissipated_normal,dissipated_friction,stored_change,residual,residual_over_work_in\n" + csv_);
+                      "time,wall_travel,work_in,dissipated_normal,dissipated_friction,stored_"
+                      "change,residual,residual_over_work_in\n" +
+                          csv_);
     const EnergyLedger& l = w_.ledger();
-    j["energy_ledger"] = {{"work_in", l.work_in()}, {"work_inner_wall", l.work_inner}, {"work_outer_wall", l.work_outer},
-                          {"pressure_work", l.pressure_work}, {"dissipated_normal", l.dissipated_normal},
-                          {"dissipated_friction", l.dissipated_friction}, {"stored_change", l.stored_change()},
-                          {"residual", l.residual()}, {"residual_over_work_in", l.work_in() != 0 ? l.residual() / l.work_in() : 0.0},
-                          {"series", (out / "energy.csv").string()}};
+    j["energy_ledger"] = {
+        {"work_in", l.work_in()},
+        {"work_inner_wall", l.work_inner},
+        {"work_outer_wall", l.work_outer},
+        {"pressure_work", l.pressure_work},
+        {"dissipated_normal", l.dissipated_normal},
+        {"dissipated_friction", l.dissipated_friction},
+        {"stored_change", l.stored_change()},
+        {"residual", l.residual()},
+        {"residual_over_work_in", l.work_in() != 0 ? l.residual() / l.work_in() : 0.0},
+        {"series", (out / "energy.csv").string()}};
   }
 
 private:
@@ -295,10 +313,15 @@ private:
 
 json slip_json(const WallSlip& s) {
   if (s.samples() == 0) return json{{"first_layer", nullptr}};
-  return json{{"first_layer",
-               {{"v_theta_over_V_theta", s.v_ratio()}, {"spin", s.spin()}, {"wall_spin", s.wall_spin()},
-                {"spin_over_wall_spin", s.wall_spin() != 0 ? s.spin() / s.wall_spin() : 0.0}, {"samples", s.samples()},
-                {"definition", "grains with r - Ri in [0.5, 1.5) d (layer 1), running means over the measurement"}}}};
+  return json{
+      {"first_layer",
+       {{"v_theta_over_V_theta", s.v_ratio()},
+        {"spin", s.spin()},
+        {"wall_spin", s.wall_spin()},
+        {"spin_over_wall_spin", s.wall_spin() != 0 ? s.spin() / s.wall_spin() : 0.0},
+        {"samples", s.samples()},
+        {"definition",
+         "grains with r - Ri in [0.5, 1.5) d (layer 1), running means over the measurement"}}}};
 }
 
 // layer_map.csv and layer_map.png in `out`; the summary's note of them.
@@ -306,30 +329,37 @@ json write_layer_map(const LayerMap& m, const fs::path& out) {
   write_text_atomic((out / "layer_map.csv").string(), m.to_csv());
 #if COUETTE_HAVE_RENDER
   write_png(out / "layer_map.png", layer_map_image(m.snapshot()));
-  return json{{"layer_map", {{"csv", (out / "layer_map.csv").string()}, {"png", (out / "layer_map.png").string()}, {"samples", m.samples()}}}};
+  return json{{"layer_map",
+               {{"csv", (out / "layer_map.csv").string()},
+                {"png", (out / "layer_map.png").string()},
+                {"samples", m.samples()}}}};
 #else
   // A core-only build (COUETTE_BUILD_RENDER=OFF) draws no pictures: the table alone.
-  return json{{"layer_map", {{"csv", (out / "layer_map.csv").string()}, {"png", nullptr}, {"samples", m.samples()}}}};
+  return json{
+      {"layer_map",
+       {{"csv", (out / "layer_map.csv").string()}, {"png", nullptr}, {"samples", m.samples()}}}};
 #endif
 }
 
 // One shear run at the scene's V_theta from the world's state, writing everything into `out`.
 // `context` and `resumed` as for prepare_world.
-ShearOutcome shear(World& w, const Scene& scene, const CouetteOptions& o, const fs::path& out, Progress& pr,
-                   const std::string& label, const json& pre, json context = {}, const json* resumed = nullptr,
-                   const std::string& resumed_from = "") {
+ShearOutcome shear(World& w, const Scene& scene, const CouetteOptions& o, const fs::path& out,
+                   Progress& pr, const std::string& label, const json& pre, json context = {},
+                   const json* resumed = nullptr, const std::string& resumed_from = "") {
   fs::create_directories(out);
   apply_drive(w, scene);
   const auto t0 = Clock::now();
   std::uint64_t s0 = w.step_count();
   double prior_seconds = 0;
-  ShearParams sp = resumed ? RunStateIO::shear_params(resumed->at("stage_state").at("params"), resumed_from)
-                                 : shear_params(scene, o.until_steady, fixed_steps(o, scene, w));
+  ShearParams sp =
+      resumed ? RunStateIO::shear_params(resumed->at("stage_state").at("params"), resumed_from)
+              : shear_params(scene, o.until_steady, fixed_steps(o, scene, w));
   // A continued steady state has already travelled at this drive (app/steady_start.hpp);
   // a resumed run carries it in its protocol state.
   if (!resumed) sp.travel_before = pre.value("travel_before", 0.0);
   const ProfileOptions popt =
-      resumed ? RunStateIO::profile_options(resumed->at("stage_state").at("profiles").at("options"), resumed_from)
+      resumed ? RunStateIO::profile_options(resumed->at("stage_state").at("profiles").at("options"),
+                                            resumed_from)
               : profile_options(scene);
   ShearRun run(w, sp, popt);
   if (resumed) {
@@ -351,7 +381,9 @@ ShearOutcome shear(World& w, const Scene& scene, const CouetteOptions& o, const 
   std::ostringstream meta;
   meta << R"({"stage":"shear","V_theta":)" << scene.num("drive.V_theta") << "}";
   d.meta = meta.str();
-  d.meta_now = [&] { return shear_meta(scene.num("drive.V_theta"), scene.num("drive.P"), run.travel_since_change()); };
+  d.meta_now = [&] {
+    return shear_meta(scene.num("drive.V_theta"), scene.num("drive.P"), run.travel_since_change());
+  };
   std::optional<LayerMap> layers;
   WallSlip slip;
   if (o.layer_map) {
@@ -404,7 +436,8 @@ ShearOutcome shear(World& w, const Scene& scene, const CouetteOptions& o, const 
         slip.sample(w);
         if (layers) layers->sample(w);
       }
-      pr.update(label, run.phase(), f, run.wall_travel(), rate, f > 0 ? el * (1 - f) / f : NAN, run.S_mean(), "S");
+      pr.update(label, run.phase(), f, run.wall_travel(), rate, f > 0 ? el * (1 - f) / f : NAN,
+                run.S_mean(), "S");
       energy.row();
     });
     pr.done();
@@ -422,7 +455,10 @@ ShearOutcome shear(World& w, const Scene& scene, const CouetteOptions& o, const 
     std::fprintf(stderr, "couette: %s\n", b.what());
     res.code = kExitBlowUp;
     finish(b.what());
-    res.summary["blow_up"] = {{"step", b.step}, {"grain", b.grain}, {"value", b.value}, {"last_good_checkpoint", (out / "last_good.ckpt").string()}};
+    res.summary["blow_up"] = {{"step", b.step},
+                              {"grain", b.grain},
+                              {"value", b.value},
+                              {"last_good_checkpoint", (out / "last_good.ckpt").string()}};
     write_json(out / "summary.json", res.summary);
     return res;
   }
@@ -438,15 +474,18 @@ ShearOutcome shear(World& w, const Scene& scene, const CouetteOptions& o, const 
 
 // What a periodic checkpoint of `run` needs besides the stage's state to resume the command.
 json run_context(const CouetteOptions& o, const Scene& scene) {
-  return {{"command", "run"}, {"scene_source", scene.source}, {"until_steady", o.until_steady},
+  return {{"command", "run"},
+          {"scene_source", scene.source},
+          {"until_steady", o.until_steady},
           {"cache", o.cache_dir.string()}};
 }
 
-void finish_preparation(World& w, const Scene& scene, const fs::path& out, const PrepareReport& rep, double seconds,
-                        const fs::path& cache, Progress& pr, json& pre);
+void finish_preparation(World& w, const Scene& scene, const fs::path& out, const PrepareReport& rep,
+                        double seconds, const fs::path& cache, Progress& pr, json& pre);
 
 // The world a run or sweep starts from: a checkpoint, or a fresh preparation (saved in out).
-World start_world(const CouetteOptions& o, const Scene& scene, const fs::path& out, Progress& pr, json& pre) {
+World start_world(const CouetteOptions& o, const Scene& scene, const fs::path& out, Progress& pr,
+                  json& pre) {
   if (!o.from.empty()) {
     Checkpoint ck;
     World w = continue_from_checkpoint(scene, o.from, &ck);
@@ -473,11 +512,12 @@ World start_world(const CouetteOptions& o, const Scene& scene, const fs::path& o
   return w;
 }
 
-void finish_preparation(World& w, const Scene& scene, const fs::path& out, const PrepareReport& rep, double seconds,
-                        const fs::path& cache, Progress& pr, json& pre) {
+void finish_preparation(World& w, const Scene& scene, const fs::path& out, const PrepareReport& rep,
+                        double seconds, const fs::path& cache, Progress& pr, json& pre) {
   pre["preparation"] = rep.to_json();
   pre["preparation"]["wall_seconds"] = seconds;
-  CheckpointIO::save(w, Checkpoint{scene, R"({"stage":"prepared"})"}, (out / "prepared.ckpt").string());
+  CheckpointIO::save(w, Checkpoint{scene, R"({"stage":"prepared"})"},
+                     (out / "prepared.ckpt").string());
   pre["from"] = (out / "prepared.ckpt").string();
   if (!cache.empty()) {
     try {
@@ -510,8 +550,9 @@ std::string hms(double s) {
 void clear_stale_outputs(const fs::path& out, const std::string& keep) {
   std::error_code ec;
   const fs::path kept = keep.empty() ? fs::path() : fs::weakly_canonical(keep, ec);
-  for (const char* f : {"summary.json", "final.ckpt", "checkpoint.ckpt", "last_good.ckpt", "prepared.ckpt", "profiles.csv",
-                        "profiles_fine.csv", "law.csv", "reference.csv", "sweep.csv"}) {
+  for (const char* f :
+       {"summary.json", "final.ckpt", "checkpoint.ckpt", "last_good.ckpt", "prepared.ckpt",
+        "profiles.csv", "profiles_fine.csv", "law.csv", "reference.csv", "sweep.csv"}) {
     const fs::path p = out / f;
     if (!kept.empty() && fs::weakly_canonical(p, ec) == kept) continue;
     fs::remove(p, ec);
@@ -522,11 +563,14 @@ static void check_compatible(const Scene& scene, const Checkpoint& ck, const std
   // The geometry and the material live in the checkpoint's state; a scene asking for others
   // cannot be honoured by continuing from it. The integrator, the time step and the skin can:
   // continue_from_checkpoint switches them (CheckpointIO::change_stepping).
-  for (const char* k : {"cell.n", "cell.Ri", "cell.sector", "grains.d_min", "grains.d_max", "material.kappa", "material.e",
-                        "material.kt_over_kn", "run.max_overlap", "run.sort_every"}) {
+  for (const char* k :
+       {"cell.n", "cell.Ri", "cell.sector", "grains.d_min", "grains.d_max", "material.kappa",
+        "material.e", "material.kt_over_kn", "run.max_overlap", "run.sort_every"}) {
     if (scene.values.at(k) != ck.scene.values.at(k)) {
       std::ostringstream os;
-      os << scene.source << ": " << k << " differs from the checkpoint " << path << "'s value; a run from a checkpoint keeps its geometry, material stiffness and neighbour settings";
+      os << scene.source << ": " << k << " differs from the checkpoint " << path
+         << "'s value; a run from a checkpoint keeps its geometry, material stiffness and "
+            "neighbour settings";
       throw SceneError(os.str());
     }
   }
@@ -538,12 +582,15 @@ World continue_from_checkpoint(const Scene& scene, const std::string& path, Chec
   if (info) *info = ck;
   check_compatible(scene, ck, path);
   if (!w.walls().present) throw SceneError(path + ": checkpoint holds no annular cell");
-  CheckpointIO::change_stepping(w, scene.integrator(), scene.num("run.dt_over_tc"), scene.num("run.skin"));
+  CheckpointIO::change_stepping(w, scene.integrator(), scene.num("run.dt_over_tc"),
+                                scene.num("run.skin"));
   w.set_threads(static_cast<int>(scene.integer("run.threads"))); // a speed, not part of the state
   return w;
 }
 
-void write_json(const fs::path& path, const json& j) { write_text_atomic(path.string(), j.dump(2) + "\n"); }
+void write_json(const fs::path& path, const json& j) {
+  write_text_atomic(path.string(), j.dump(2) + "\n");
+}
 
 Scene load_scene_with_overrides(const CouetteOptions& o) {
   Scene s = o.scene_path.empty() ? default_scene() : load_scene(o.scene_path);
@@ -555,15 +602,20 @@ Scene load_scene_with_overrides(const CouetteOptions& o) {
 
 Scene load_couette_scene(const CouetteOptions& o) {
   Scene s = load_scene_with_overrides(o);
-  if (s.type() != "couette") throw SceneError(s.source + ": scene.type: this command needs a \"couette\" scene (got \"" + s.type() + "\")");
+  if (s.type() != "couette")
+    throw SceneError(s.source + ": scene.type: this command needs a \"couette\" scene (got \"" +
+                     s.type() + "\")");
   return s;
 }
 
-static int prepare_body(World& w, const Scene& scene, const CouetteOptions& o, const fs::path& out, Progress& pr,
-                        const json& layout, const json* resumed, const std::string& resumed_from);
+static int prepare_body(World& w, const Scene& scene, const CouetteOptions& o, const fs::path& out,
+                        Progress& pr, const json& layout, const json* resumed,
+                        const std::string& resumed_from);
 
 static json layout_json(const AnnulusLayout& lay) {
-  return {{"Ro_rest", lay.Ro_rest}, {"inner_wall_grains", lay.inner_grains}, {"outer_wall_grains", lay.outer_grains},
+  return {{"Ro_rest", lay.Ro_rest},
+          {"inner_wall_grains", lay.inner_grains},
+          {"outer_wall_grains", lay.outer_grains},
           {"deposit_solid_fraction", lay.deposit_fraction}};
 }
 
@@ -578,12 +630,14 @@ int couette_prepare(const CouetteOptions& o) {
 }
 
 // The prepare command from a built world, or from a periodic checkpoint's state (`resumed`).
-static int prepare_body(World& w, const Scene& scene, const CouetteOptions& o, const fs::path& out, Progress& pr,
-                        const json& layout, const json* resumed, const std::string& resumed_from) {
+static int prepare_body(World& w, const Scene& scene, const CouetteOptions& o, const fs::path& out,
+                        Progress& pr, const json& layout, const json* resumed,
+                        const std::string& resumed_from) {
   const auto t0 = Clock::now();
   const std::uint64_t s0 = resumed ? resumed->at("steps0").get<std::uint64_t>() : w.step_count();
   const double prior = resumed ? resumed->value("wall_seconds", 0.0) : 0.0;
-  json ctx{{"command", "prepare"}, {"scene_source", scene.source}, {"steps0", s0}, {"layout", layout}};
+  json ctx{
+      {"command", "prepare"}, {"scene_source", scene.source}, {"steps0", s0}, {"layout", layout}};
   json j;
   try {
     const auto rep = prepare_world(w, scene, pr, out, "", ctx, resumed, resumed_from);
@@ -591,8 +645,10 @@ static int prepare_body(World& w, const Scene& scene, const CouetteOptions& o, c
     j.update(rep.to_json());
     const PrepareParams pp = prepare_params(scene);
     // What "equilibrium" was held to (the scene's prepare.* thresholds), beside what was reached.
-    j["equilibrium_criteria"] = {{"kinetic_energy_per_grain_below", pp.ke_per_grain}, {"wall_speed_below", pp.wall_speed},
-                                 {"stress_and_torque_tol", pp.stress_tol}, {"held_for", pp.window}};
+    j["equilibrium_criteria"] = {{"kinetic_energy_per_grain_below", pp.ke_per_grain},
+                                 {"wall_speed_below", pp.wall_speed},
+                                 {"stress_and_torque_tol", pp.stress_tol},
+                                 {"held_for", pp.window}};
     j["R_i"] = w.walls().Ri;
     j["sector"] = scene.num("cell.sector");
     j.update(layout);
@@ -614,8 +670,11 @@ static int prepare_body(World& w, const Scene& scene, const CouetteOptions& o, c
     return kExitBlowUp;
   } catch (const Interrupted& e) {
     pr.done();
-    std::fprintf(stderr, "couette: %s at step %llu; state saved in %s (continue with: couette prepare --resume %s)\n", e.what(),
-                 static_cast<unsigned long long>(w.step_count()), (out / "checkpoint.ckpt").c_str(), out.c_str());
+    std::fprintf(stderr,
+                 "couette: %s at step %llu; state saved in %s (continue with: couette prepare "
+                 "--resume %s)\n",
+                 e.what(), static_cast<unsigned long long>(w.step_count()),
+                 (out / "checkpoint.ckpt").c_str(), out.c_str());
     j = base_summary(scene, w, prior + since(t0), w.step_count() - s0);
     j["status"] = "interrupted";
     j["phase"] = "preparation";
@@ -628,24 +687,34 @@ static int prepare_body(World& w, const Scene& scene, const CouetteOptions& o, c
 
 // The prepared world, or nothing after a blow-up during preparation, reported on stderr and
 // in summary.json (so a sweep or run that dies early still leaves its status behind).
-static std::optional<World> start_or_report(const CouetteOptions& o, const Scene& scene, const fs::path& out,
-                                     Progress& pr, json& pre) {
+static std::optional<World> start_or_report(const CouetteOptions& o, const Scene& scene,
+                                            const fs::path& out, Progress& pr, json& pre) {
   try {
     return start_world(o, scene, out, pr, pre);
   } catch (const BlowUp& b) {
     pr.done();
     std::fprintf(stderr, "couette: %s (during preparation)\n", b.what());
-    write_json(out / "summary.json", json{{"type", "couette"}, {"scene", scene.source}, {"status", b.what()}, {"phase", "preparation"}});
+    write_json(out / "summary.json", json{{"type", "couette"},
+                                          {"scene", scene.source},
+                                          {"status", b.what()},
+                                          {"phase", "preparation"}});
     return std::nullopt;
   }
 }
 
 // summary.json of a run interrupted while preparing; returns the exit code.
-static int interrupted_in_preparation(const Interrupted& e, const Scene& scene, const fs::path& out) {
-  std::fprintf(stderr, "couette: %s during the preparation; state saved in %s (continue with: couette run --resume %s)\n",
+static int interrupted_in_preparation(const Interrupted& e, const Scene& scene,
+                                      const fs::path& out) {
+  std::fprintf(stderr,
+               "couette: %s during the preparation; state saved in %s (continue with: couette run "
+               "--resume %s)\n",
                e.what(), (out / "checkpoint.ckpt").c_str(), out.c_str());
-  write_json(out / "summary.json", json{{"type", "couette"}, {"scene", scene.source}, {"status", "interrupted"}, {"phase", "preparation"},
-                                        {"signal", e.signal}, {"checkpoint", (out / "checkpoint.ckpt").string()}});
+  write_json(out / "summary.json", json{{"type", "couette"},
+                                        {"scene", scene.source},
+                                        {"status", "interrupted"},
+                                        {"phase", "preparation"},
+                                        {"signal", e.signal},
+                                        {"checkpoint", (out / "checkpoint.ckpt").string()}});
   return e.exit_code();
 }
 
@@ -664,7 +733,8 @@ int couette_run(const CouetteOptions& o) {
   }
   if (!w) return kExitBlowUp;
   const auto res = shear(*w, scene, o, out, pr, "", pre, run_context(o, scene));
-  if (!o.quiet && o.print_summary && res.code == kExitOk) std::printf("%s\n", res.summary.dump(2).c_str());
+  if (!o.quiet && o.print_summary && res.code == kExitOk)
+    std::printf("%s\n", res.summary.dump(2).c_str());
   return res.code;
 }
 
@@ -672,22 +742,25 @@ int couette_resume(const CouetteOptions& o) {
   const fs::path dir(o.resume);
   const fs::path file = dir / "checkpoint.ckpt";
   std::error_code ec;
-  if (!fs::is_directory(dir, ec)) throw SceneError(dir.string() + ": --resume needs the output folder of a run (no such folder)");
+  if (!fs::is_directory(dir, ec))
+    throw SceneError(dir.string() + ": --resume needs the output folder of a run (no such folder)");
   if (!fs::exists(file, ec)) {
     std::string status;
     try {
       std::ifstream in(dir / "summary.json");
       status = json::parse(in).value("status", std::string());
-    } catch (const std::exception&) {
-    }
+    } catch (const std::exception&) {}
     throw SceneError(file.string() + ": no periodic checkpoint to resume from" +
-                     (status.empty() ? std::string() : " (the run in this folder ended with status \"" + status + "\")"));
+                     (status.empty()
+                          ? std::string()
+                          : " (the run in this folder ended with status \"" + status + "\")"));
   }
   Checkpoint ck;
   World w = CheckpointIO::load(file.string(), &ck);
   const std::string name = file.string();
   const json st = decode_run_state(ck.state, name);
-  const std::string command = st.value("command", std::string()), stage = st.value("stage", std::string());
+  const std::string command = st.value("command", std::string()),
+                    stage = st.value("stage", std::string());
   Scene scene = ck.scene;
   scene.source = st.value("scene_source", name);
   try {
@@ -697,7 +770,9 @@ int couette_resume(const CouetteOptions& o) {
   }
   if (!w.walls().present) throw CheckpointError(name + ": checkpoint holds no annular cell");
   Progress pr(o.quiet, scene.num("output.progress_every"));
-  if (!o.quiet) pr.note("couette: resuming " + command + " (" + stage + ") from " + name + " at step " + std::to_string(w.step_count()));
+  if (!o.quiet)
+    pr.note("couette: resuming " + command + " (" + stage + ") from " + name + " at step " +
+            std::to_string(w.step_count()));
   if (command == "prepare" && stage == "preparation")
     return prepare_body(w, scene, o, dir, pr, st.value("layout", json::object()), &st, name);
   if (command != "run" || (stage != "preparation" && stage != "shear"))
@@ -709,12 +784,16 @@ int couette_resume(const CouetteOptions& o) {
   if (stage == "preparation") {
     try {
       const auto rep = prepare_world(w, scene, pr, dir, "", run_context(ro, scene), &st, name);
-      const fs::path cache = ro.cache_dir.empty() ? fs::path() : prepared_cache_path(scene, ro.cache_dir);
+      const fs::path cache =
+          ro.cache_dir.empty() ? fs::path() : prepared_cache_path(scene, ro.cache_dir);
       finish_preparation(w, scene, dir, rep, st.value("wall_seconds", 0.0), cache, pr, pre);
     } catch (const BlowUp& b) {
       pr.done();
       std::fprintf(stderr, "couette: %s (during preparation)\n", b.what());
-      write_json(dir / "summary.json", json{{"type", "couette"}, {"scene", scene.source}, {"status", b.what()}, {"phase", "preparation"}});
+      write_json(dir / "summary.json", json{{"type", "couette"},
+                                            {"scene", scene.source},
+                                            {"status", b.what()},
+                                            {"phase", "preparation"}});
       return kExitBlowUp;
     } catch (const Interrupted& e) {
       pr.done();
@@ -723,9 +802,11 @@ int couette_resume(const CouetteOptions& o) {
   } else {
     pre = st.value("pre", json::object());
   }
-  const auto res = stage == "shear" ? shear(w, scene, ro, dir, pr, "", pre, run_context(ro, scene), &st, name)
-                                    : shear(w, scene, ro, dir, pr, "", pre, run_context(ro, scene));
-  if (!o.quiet && o.print_summary && res.code == kExitOk) std::printf("%s\n", res.summary.dump(2).c_str());
+  const auto res = stage == "shear"
+                       ? shear(w, scene, ro, dir, pr, "", pre, run_context(ro, scene), &st, name)
+                       : shear(w, scene, ro, dir, pr, "", pre, run_context(ro, scene));
+  if (!o.quiet && o.print_summary && res.code == kExitOk)
+    std::printf("%s\n", res.summary.dump(2).c_str());
   return res.code;
 }
 
@@ -733,7 +814,8 @@ int couette_sweep(const CouetteOptions& o) {
   Scene scene = load_couette_scene(o);
   if (o.V.empty()) throw SceneError("--V: give at least one V_theta value");
   for (double v : o.V)
-    if (!(v > 0) || !std::isfinite(v)) throw SceneError("--V: values must be positive (got " + fmt_V(v) + ")");
+    if (!(v > 0) || !std::isfinite(v))
+      throw SceneError("--V: values must be positive (got " + fmt_V(v) + ")");
   // SPEC protocol: from the highest V_theta down, each run from the previous steady state.
   std::vector<double> V = o.V;
   std::sort(V.begin(), V.end(), std::greater<>());
@@ -751,7 +833,9 @@ int couette_sweep(const CouetteOptions& o) {
   if (!w) return kExitBlowUp;
   CouetteOptions so = o;
   so.until_steady = true;
-  std::string table = "V_theta,S,S_profile,V_plus,S_predicted,lambda_loc,lambda_in,R_o_mean,mu_min,b,nu_max,a,fit_points,samples,status\n";
+  std::string table =
+      "V_theta,S,S_profile,V_plus,S_predicted,lambda_loc,lambda_in,R_o_mean,mu_min,b,nu_max,a,fit_"
+      "points,samples,status\n";
   json runs = json::array();
   int code = kExitOk;
   for (std::size_t k = 0; k < V.size(); ++k) {
@@ -760,9 +844,12 @@ int couette_sweep(const CouetteOptions& o) {
     char label[64];
     std::snprintf(label, sizeof label, "[%zu/%zu V=%s]", k + 1, V.size(), fmt_V(V[k]).c_str());
     const auto res = shear(*w, scene, so, dir, pr, label, pre);
-    pre = json{{"from", k == 0 ? pre.value("from", std::string()) : (out / ("V_" + fmt_V(V[k - 1])) / "final.ckpt").string()}};
+    pre = json{{"from", k == 0 ? pre.value("from", std::string())
+                               : (out / ("V_" + fmt_V(V[k - 1])) / "final.ckpt").string()}};
     const json& j = res.summary;
-    auto g = [&](const char* key) { return j.contains(key) && j[key].is_number() ? j[key].get<double>() : 0.0; };
+    auto g = [&](const char* key) {
+      return j.contains(key) && j[key].is_number() ? j[key].get<double>() : 0.0;
+    };
     // Empty field where the summary has null (no fit, no crossing of V/10).
     auto field = [&](const char* key) -> std::string {
       if (!j.contains(key) || !j[key].is_number()) return "";
@@ -772,20 +859,27 @@ int couette_sweep(const CouetteOptions& o) {
     };
     std::ostringstream row;
     row << fmt_V(V[k]);
-    for (const char* key : {"S", "S_profile", "V_plus", "S_predicted", "lambda_loc", "lambda_in", "R_o_mean", "mu_min", "b", "nu_max", "a"})
+    for (const char* key : {"S", "S_profile", "V_plus", "S_predicted", "lambda_loc", "lambda_in",
+                            "R_o_mean", "mu_min", "b", "nu_max", "a"})
       row << ',' << field(key);
-    row << ',' << (j.contains("fit") ? j["fit"]["points"].get<int>() : 0) << ',' << static_cast<int>(g("samples")) << ','
-        << (j["status"] == "ok" ? "ok" : "error") << '\n';
+    row << ',' << (j.contains("fit") ? j["fit"]["points"].get<int>() : 0) << ','
+        << static_cast<int>(g("samples")) << ',' << (j["status"] == "ok" ? "ok" : "error") << '\n';
     table += row.str();
     write_text_atomic((out / "sweep.csv").string(), table);
-    runs.push_back({{"V_theta", V[k]}, {"dir", dir.string()}, {"S", g("S")}, {"status", j["status"]}});
+    runs.push_back(
+        {{"V_theta", V[k]}, {"dir", dir.string()}, {"S", g("S")}, {"status", j["status"]}});
     if (res.code != kExitOk) {
       code = res.code;
       break;
     }
   }
-  json s{{"type", "couette"}, {"scene", scene.source}, {"sweep", runs}, {"table", (out / "sweep.csv").string()},
-         {"status", code == kExitOk ? "ok" : code > 128 ? "interrupted" : "error in a run of the sweep"}};
+  json s{{"type", "couette"},
+         {"scene", scene.source},
+         {"sweep", runs},
+         {"table", (out / "sweep.csv").string()},
+         {"status", code == kExitOk ? "ok"
+                    : code > 128    ? "interrupted"
+                                    : "error in a run of the sweep"}};
   write_json(out / "summary.json", s);
   if (!o.quiet) std::printf("%s", table.c_str());
   return code;
@@ -802,24 +896,27 @@ int couette_compare_sectors(const std::string& a, const std::string& b) {
     } catch (const std::exception&) {
       throw SceneError((d / "summary.json").string() + ": malformed JSON");
     }
-    if (!j.contains("V_theta") || !j.contains("Theta")) throw SceneError((d / "summary.json").string() + ": not the summary of a couette shear run");
+    if (!j.contains("V_theta") || !j.contains("Theta"))
+      throw SceneError((d / "summary.json").string() + ": not the summary of a couette shear run");
     V = j["V_theta"].get<double>();
     theta = j["Theta"].get<double>();
     if (!fs::exists(d / "profiles.csv")) throw SceneError(dir + ": no profiles.csv");
     try {
       return read_csv((d / "profiles.csv").string());
-    } catch (const std::runtime_error& e) {
-      throw SceneError(e.what());
-    }
+    } catch (const std::runtime_error& e) { throw SceneError(e.what()); }
   };
   double Va, Vb, Ta, Tb;
   const auto pa = load(a, Va, Ta), pb = load(b, Vb, Tb);
-  if (!pa.column("v_theta") || !pb.column("v_theta")) throw SceneError("profiles.csv lacks a v_theta column");
+  if (!pa.column("v_theta") || !pb.column("v_theta"))
+    throw SceneError("profiles.csv lacks a v_theta column");
   // Appendix A: the error of the smaller sector against the larger one (the reference).
   const bool a_small = Ta <= Tb;
   const double eps = a_small ? sector_error(pa, Va, pb, Vb) : sector_error(pb, Vb, pa, Va);
-  std::printf("epsilon = %.6g  (Theta %s = %.6g vs Theta %s = %.6g, V_theta %.6g / %.6g; relative L1 error of V_theta - v_theta(r))\n",
-              eps, a_small ? a.c_str() : b.c_str(), std::min(Ta, Tb), a_small ? b.c_str() : a.c_str(), std::max(Ta, Tb), Va, Vb);
+  std::printf(
+      "epsilon = %.6g  (Theta %s = %.6g vs Theta %s = %.6g, V_theta %.6g / %.6g; relative L1 error "
+      "of V_theta - v_theta(r))\n",
+      eps, a_small ? a.c_str() : b.c_str(), std::min(Ta, Tb), a_small ? b.c_str() : a.c_str(),
+      std::max(Ta, Tb), Va, Vb);
   if (std::fabs(Va - Vb) > 1e-12 * std::max(1.0, std::fabs(Va)))
     std::fprintf(stderr, "couette: warning: the two runs have different V_theta\n");
   return kExitOk;

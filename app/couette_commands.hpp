@@ -29,7 +29,7 @@ struct CouetteOptions {
   bool quiet = false;
   bool print_summary = true; // summary.json on stdout at the end (unless quiet)
   std::string from;          // checkpoint to start from
-  std::string resume;        // output folder of an interrupted run: continue from its checkpoint.ckpt
+  std::string resume; // output folder of an interrupted run: continue from its checkpoint.ckpt
   bool until_steady = false; // run the transient then the measurement of the SPEC
   bool layer_map = false;    // layer_map.csv and .png: density of centres near the inner wall
   std::vector<double> V;     // sweep values
@@ -58,7 +58,8 @@ void clear_stale_outputs(const std::filesystem::path& out, const std::string& ke
 // A couette state from a checkpoint for this scene: the geometry, material and neighbour
 // settings must be the checkpoint's (SceneError naming the key otherwise); the integrator, dt
 // and skin are switched to the scene's.
-World continue_from_checkpoint(const Scene& scene, const std::string& path, Checkpoint* info = nullptr);
+World continue_from_checkpoint(const Scene& scene, const std::string& path,
+                               Checkpoint* info = nullptr);
 
 int couette_prepare(const CouetteOptions& o);
 int couette_run(const CouetteOptions& o);

@@ -40,7 +40,8 @@ std::vector<fs::path> list_scenes(const fs::path& dir) {
 // 50 steps of contact), a cell wants every step it can get.
 int default_steps_per_frame(const Scene& s) { return s.type() == "collision" ? 1 : 0; }
 
-Session load_session(const std::string& path, const std::vector<std::string>& sets, GuiState& st, int steps_per_frame) {
+Session load_session(const std::string& path, const std::vector<std::string>& sets, GuiState& st,
+                     int steps_per_frame) {
   app::LiveOptions live_opt;
   live_opt.cache_dir = st.opt.cache_dir;
   Session ss;
@@ -50,7 +51,8 @@ Session load_session(const std::string& path, const std::vector<std::string>& se
   if (ss.scene.integer("run.threads") == 0)
     ss.scene.set("run.threads=" + std::to_string(std::max(1, default_threads() - 1)));
   // The shipped steady state, used only when it matches the scene (app/steady_start.hpp).
-  if (!path.empty() && ss.scene.type() == "couette") live_opt.steady_file = app::shipped_steady_path(path, ss.scene);
+  if (!path.empty() && ss.scene.type() == "couette")
+    live_opt.steady_file = app::shipped_steady_path(path, ss.scene);
   ss.name = path.empty() ? "default scene" : fs::path(path).stem().string();
   ss.sim = app::start_simulation(ss.scene, live_opt, ss.live);
   st.ui.steps_per_frame = steps_per_frame > 0 ? steps_per_frame : default_steps_per_frame(ss.scene);
@@ -78,9 +80,7 @@ void switch_scene(GuiState& st) {
     st.prep_t0 = -1;
     if (st.opt.start_playing) st.sim().play();
     st.ui.message = "loaded " + st.cur.name;
-  } catch (const std::exception& e) {
-    st.ui.message = e.what();
-  }
+  } catch (const std::exception& e) { st.ui.message = e.what(); }
 }
 
 void take_snapshot(GuiState& st) {
@@ -96,10 +96,12 @@ void take_snapshot(GuiState& st) {
     st.ui.pinned_grain = -1;
     for (std::size_t i = 0; i < st.snap.id.size(); ++i)
       if (st.snap.id[i] == st.ui.pinned_id) st.ui.pinned_grain = int(i);
-    if (st.snap.id.empty() && std::size_t(st.ui.pinned_id) < st.snap.x.size()) st.ui.pinned_grain = int(st.ui.pinned_id);
+    if (st.snap.id.empty() && std::size_t(st.ui.pinned_id) < st.snap.x.size())
+      st.ui.pinned_grain = int(st.ui.pinned_id);
   }
   const std::string& ph = st.snap.phase;
-  st.ready = !st.cur.live || (ph.rfind("preparing", 0) != 0 && ph != "starting" && !st.first_snapshot);
+  st.ready =
+      !st.cur.live || (ph.rfind("preparing", 0) != 0 && ph != "starting" && !st.first_snapshot);
 }
 
 // At most max_fps, and idle at least as long as the frame took: with a software rasteriser a
@@ -108,7 +110,8 @@ void take_snapshot(GuiState& st) {
 // max_fps cap matters.
 void pace(double max_fps, Clock::time_point frame_start, Clock::time_point& next_frame) {
   if (max_fps <= 0) return;
-  next_frame += std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / max_fps));
+  next_frame +=
+      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / max_fps));
   const auto now = Clock::now();
   next_frame = std::max(next_frame, now + (now - frame_start));
   std::this_thread::sleep_until(next_frame);
@@ -128,10 +131,14 @@ struct FrameCounter {
   }
   void report(const Snapshot& snap) const {
     const double el = std::chrono::duration<double>(Clock::now() - t_counted).count();
-    const std::size_t n_free = std::size_t(std::count(snap.kind.begin(), snap.kind.end(), GrainKind::Free));
+    const std::size_t n_free =
+        std::size_t(std::count(snap.kind.begin(), snap.kind.end(), GrainKind::Free));
     const double sps = el > 0 ? double(snap.step - step_counted) / el : 0;
-    std::fprintf(stderr, "couette: %d frames in %.2f s: %.1f fps; simulation %.0f steps/s, %.3g particle-steps/s (%zu grains); %.1f s in all\n",
-                 shear_frames, el, el > 0 ? (shear_frames - 1) / el : 0.0, sps, sps * double(n_free), n_free,
+    std::fprintf(stderr,
+                 "couette: %d frames in %.2f s: %.1f fps; simulation %.0f steps/s, %.3g "
+                 "particle-steps/s (%zu grains); %.1f s in all\n",
+                 shear_frames, el, el > 0 ? (shear_frames - 1) / el : 0.0, sps,
+                 sps * double(n_free), n_free,
                  std::chrono::duration<double>(Clock::now() - t_start).count());
   }
 };
@@ -152,7 +159,8 @@ int run_loop(GuiState& st, GuiWindow& win) {
     ImGui::GetIO().FontGlobalScale = scale;
     PlotStyle style = win.style();
     style.font_size *= scale;
-    const GuiLayout L = gui_layout(st, win.width(), win.height(), win.fb_width(), win.fb_height(), win.px_scale());
+    const GuiLayout L =
+        gui_layout(st, win.width(), win.height(), win.fb_width(), win.fb_height(), win.px_scale());
     handle_keys(st, win.take_key_presses());
     controls_panel(st, L);
     plots_panel(st, L, style);
@@ -213,7 +221,9 @@ int run_gui(const GuiOptions& opt) {
 
     // The font is made at the classroom's size and scaled down otherwise, so both are sharp
     // enough and the preset can be switched on in the window.
-    auto win = GuiWindow::open(opt.width, opt.height, opt.exit_after <= 0, kFontPixels * kClassroomScale); // a scripted run need not wait for vsync
+    auto win =
+        GuiWindow::open(opt.width, opt.height, opt.exit_after <= 0,
+                        kFontPixels * kClassroomScale); // a scripted run need not wait for vsync
     if (!win) return kExitNoWindow;
     const int result = run_loop(st, *win); // GL objects go before the context
     st.movie.reset();

@@ -13,13 +13,13 @@ namespace couette {
 inline constexpr int kExitNoWindow = 4;
 
 struct GuiOptions {
-  std::string scene_path;                  // empty: the first scene of scenes_dir, else defaults
-  std::vector<std::string> sets;           // "section.key=value" overrides for the first scene
+  std::string scene_path;        // empty: the first scene of scenes_dir, else defaults
+  std::vector<std::string> sets; // "section.key=value" overrides for the first scene
   std::filesystem::path scenes_dir = "assets/scenes"; // what the scene picker offers
-  std::filesystem::path out_dir = "out";   // screenshots, movies and checkpoints from the UI
+  std::filesystem::path out_dir = "out";         // screenshots, movies and checkpoints from the UI
   std::filesystem::path cache_dir = "out/cache"; // prepared states of couette scenes
-  std::filesystem::path screenshot;        // with exit_after: written after the last frame
-  std::filesystem::path status_json;       // written every frame (app/status_json.hpp), for tests
+  std::filesystem::path screenshot;              // with exit_after: written after the last frame
+  std::filesystem::path status_json; // written every frame (app/status_json.hpp), for tests
   // Frames to run before exiting; 0: until closed. For a couette scene the count starts once
   // the cell is prepared (or loaded from the cache), so the picture shows the shear.
   int exit_after = 0;
@@ -28,9 +28,9 @@ struct GuiOptions {
   // would otherwise draw as fast as it can, taking the cores the simulation needs.
   double max_fps = 60;
   bool start_playing = true;
-  int steps_per_frame = 0;                 // 0: as fast as the simulation goes
+  int steps_per_frame = 0; // 0: as fast as the simulation goes
   Colouring colouring = Colouring::Velocity;
-  bool classroom = false;                  // start in the classroom preset (GuiState::set_classroom)
+  bool classroom = false; // start in the classroom preset (GuiState::set_classroom)
   // The wall's structure at start (also from the keyboard and mouse): a pinned grain's id
   // (-1: none), the trails, the layer map window.
   long long pin = -1;

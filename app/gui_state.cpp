@@ -102,7 +102,8 @@ GuiLayout gui_layout(const GuiState& st, float W, float H, int fb_w, int fb_h, d
   const float scale = st.ui.classroom ? 1.35f : 1.0f;
   L.controls_w = std::min(340.0f * scale, 0.3f * W);
   // Panels belong to the scene: a box or a collision has no profiles to plot.
-  L.plots_w = st.ui.show_plots && st.has_cell() ? std::floor((st.ui.classroom ? 0.30f : 0.36f) * W) : 0.0f;
+  L.plots_w =
+      st.ui.show_plots && st.has_cell() ? std::floor((st.ui.classroom ? 0.30f : 0.36f) * W) : 0.0f;
   L.gx0 = L.controls_w;
   L.gx1 = W - L.plots_w;
   return L;

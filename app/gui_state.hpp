@@ -21,7 +21,6 @@
 
 namespace couette {
 
-
 // One scene running: its simulation thread and, for the annular cell, the protocol that the
 // thread drives (prepare or load, then shear and measure). The UI reaches `live` only through
 // tasks queued on the thread.
@@ -45,12 +44,12 @@ struct Ui {
   int steps_per_frame = 0;
   enum class StepSize { One, N, WallTravel } step_size = StepSize::One;
   int step_n = 100;
-  bool classroom = false;   // large fonts, whole ring, velocity, three panels, status in words
-  int pinned_grain = -1;    // a click on the grains selects the nearest; Esc lets it go
-  int pinned_copy = 0;      // which rotated copy of the sector was clicked (whole-ring view)
+  bool classroom = false; // large fonts, whole ring, velocity, three panels, status in words
+  int pinned_grain = -1;  // a click on the grains selects the nearest; Esc lets it go
+  int pinned_copy = 0;    // which rotated copy of the sector was clicked (whole-ring view)
   double press_x = 0, press_y = 0; // where the left button went down (a click, or a drag)
-  bool output_view_only = false; // movie and screenshot of the grains alone, no panels
-  std::string message; // last user-facing event or error
+  bool output_view_only = false;   // movie and screenshot of the grains alone, no panels
+  std::string message;             // last user-facing event or error
   int scene_index = -1;
   int screenshots = 0, movies = 0, checkpoints = 0;
   bool dragging = false; // panning the grains with the mouse
@@ -58,9 +57,9 @@ struct Ui {
   // The wall's structure (app/panel_layer_map.cpp, panel_inspector.cpp)
   bool show_layer_map = false, show_trails = false;
   // The pinned grain (pinned_grain above) is also the inspected one (panel_inspector.cpp).
-  std::int64_t pinned_id = -1;      // its id (Snapshot::id), -1: none; pinned_grain follows it
-  bool follow = true;               // keep the pinned grain at the centre of the view
-  float caption_h = 0;              // the grains' view starts below the caption band
+  std::int64_t pinned_id = -1; // its id (Snapshot::id), -1: none; pinned_grain follows it
+  bool follow = true;          // keep the pinned grain at the centre of the view
+  float caption_h = 0;         // the grains' view starts below the caption band
 };
 
 // The frame's layout in window coordinates: controls on the left, plots on the right, grains
@@ -104,7 +103,7 @@ struct GuiState {
   std::shared_ptr<ImageTexture> layer_map_texture;
   long long layer_map_samples = -1; // of the texture's picture
   int movie_w = 0, movie_h = 0;
-  double movie_t0 = 0;      // wall clock at its start: frames are timed to it (30 per second)
+  double movie_t0 = 0; // wall clock at its start: frames are timed to it (30 per second)
   int movie_frames = 0;
   TimeSeries series;
   // For tests that drive the window (--status-json): where some controls are, in window
@@ -113,11 +112,11 @@ struct GuiState {
   int probe_grain = -1;
   float probe_x = 0, probe_y = 0;
   void note_widget(const char* name); // the last ImGui item
-  double prep_t0 = -1;      // wall clock when this scene's preparation was first seen
-  double clock() const;     // seconds, steady clock
+  double prep_t0 = -1;                // wall clock when this scene's preparation was first seen
+  double clock() const;               // seconds, steady clock
 
   // Requests the panels leave for run_gui, acted on after the panels.
-  int load_scene = -1;   // index into scenes
+  int load_scene = -1; // index into scenes
   bool want_shot = false;
 
   SimThread& sim() { return *cur.sim; }

@@ -17,7 +17,8 @@ namespace couette {
 struct GuiWindow::GlfwLibrary {
   bool ok = false;
   GlfwLibrary() {
-    glfwSetErrorCallback([](int, const char* what) { std::fprintf(stderr, "couette: GLFW: %s\n", what); });
+    glfwSetErrorCallback(
+        [](int, const char* what) { std::fprintf(stderr, "couette: GLFW: %s\n", what); });
     ok = glfwInit() == GLFW_TRUE;
   }
   ~GlfwLibrary() {
@@ -29,7 +30,9 @@ std::unique_ptr<GuiWindow> GuiWindow::open(int width, int height, bool vsync, fl
   std::unique_ptr<GuiWindow> w(new GuiWindow);
   w->glfw_ = std::make_shared<GlfwLibrary>();
   if (!w->glfw_->ok) {
-    std::fprintf(stderr, "couette: cannot open a window (no display?); `couette --headless` or `couette run --frames` draw offscreen\n");
+    std::fprintf(stderr,
+                 "couette: cannot open a window (no display?); `couette --headless` or `couette "
+                 "run --frames` draw offscreen\n");
     return nullptr;
   }
   glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
@@ -38,14 +41,17 @@ std::unique_ptr<GuiWindow> GuiWindow::open(int width, int height, bool vsync, fl
   glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
   w->win_ = glfwCreateWindow(width, height, "couette", nullptr, nullptr);
   if (!w->win_) {
-    std::fprintf(stderr, "couette: cannot create a GL 3.3 core window; `couette --headless` draws offscreen\n");
+    std::fprintf(
+        stderr,
+        "couette: cannot create a GL 3.3 core window; `couette --headless` draws offscreen\n");
     return nullptr;
   }
   glfwMakeContextCurrent(w->win_);
   // Installed before ImGui's backend, which chains to it.
   glfwSetWindowUserPointer(w->win_, w.get());
   glfwSetKeyCallback(w->win_, [](GLFWwindow* win, int key, int, int action, int) {
-    if (action == GLFW_PRESS) static_cast<GuiWindow*>(glfwGetWindowUserPointer(win))->keys_.push_back(key);
+    if (action == GLFW_PRESS)
+      static_cast<GuiWindow*>(glfwGetWindowUserPointer(win))->keys_.push_back(key);
   });
   glfwSwapInterval(vsync ? 1 : 0);
   load_gl(reinterpret_cast<GLADloadfunc>(glfwGetProcAddress));
@@ -59,7 +65,8 @@ std::unique_ptr<GuiWindow> GuiWindow::open(int width, int height, bool vsync, fl
   ImGui::GetStyle().WindowRounding = 4;
   w->imgui_glfw_ = ImGui_ImplGlfw_InitForOpenGL(w->win_, true);
   w->imgui_gl3_ = ImGui_ImplOpenGL3_Init("#version 330 core");
-  if (!w->imgui_gl3_) throw std::runtime_error("the ImGui OpenGL3 backend does not start on this context");
+  if (!w->imgui_gl3_)
+    throw std::runtime_error("the ImGui OpenGL3 backend does not start on this context");
   return w;
 }
 

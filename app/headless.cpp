@@ -54,7 +54,8 @@ int HeadlessRecorder::finish() {
   return frames_;
 }
 
-AsyncRecorder::AsyncRecorder(const RecordOptions& o, std::size_t depth) : depth_(std::max<std::size_t>(1, depth)) {
+AsyncRecorder::AsyncRecorder(const RecordOptions& o, std::size_t depth)
+    : depth_(std::max<std::size_t>(1, depth)) {
   std::promise<void> ready;
   auto started = ready.get_future();
   // The GL context is made and used on the drawing thread only (a context is current in one
@@ -71,9 +72,7 @@ AsyncRecorder::AsyncRecorder(const RecordOptions& o, std::size_t depth) : depth_
 AsyncRecorder::~AsyncRecorder() {
   try {
     finish();
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "couette: %s\n", e.what());
-  }
+  } catch (const std::exception& e) { std::fprintf(stderr, "couette: %s\n", e.what()); }
 }
 
 void AsyncRecorder::loop(const RecordOptions& o, std::promise<void>& ready) {

@@ -23,7 +23,7 @@ struct RecordOptions {
   std::filesystem::path movie;   // empty: no movie; else an .mp4 fed to ffmpeg frame by frame
   int width = 1280, height = 720;
   double fps = 30;
-  FrameOptions frame;            // colouring, plots panel, title, zoom
+  FrameOptions frame; // colouring, plots panel, title, zoom
 };
 
 // True when a window can be opened (DISPLAY or WAYLAND_DISPLAY is set).

@@ -20,7 +20,9 @@ extern "C" void on_signal(int s) {
 } // namespace
 
 Interrupted::Interrupted(int s)
-    : std::runtime_error(std::string("interrupted by ") + (s == SIGINT ? "SIGINT" : s == SIGTERM ? "SIGTERM" : "a signal")),
+    : std::runtime_error(std::string("interrupted by ") + (s == SIGINT    ? "SIGINT"
+                                                           : s == SIGTERM ? "SIGTERM"
+                                                                          : "a signal")),
       signal(s) {}
 
 void install_interrupt_handlers() {

@@ -29,8 +29,8 @@ double clock_seconds() {
 bool affects_preparation(const std::string& k) {
   for (const char* p : {"grains.", "material.", "cell.", "prepare."})
     if (k.rfind(p, 0) == 0) return k != "grains.n";
-  for (const char* e : {"scene.type", "drive.P", "drive.gp", "run.integrator", "run.dt_over_tc", "run.skin",
-                        "run.max_overlap", "run.sort_every"})
+  for (const char* e : {"scene.type", "drive.P", "drive.gp", "run.integrator", "run.dt_over_tc",
+                        "run.skin", "run.max_overlap", "run.sort_every"})
     if (k == e) return true;
   return false;
 }
@@ -47,7 +47,9 @@ std::string value_text(const SceneValue& v) {
   }
 }
 
-double mean_or(double sum, std::uint64_t n, double fallback) { return n ? sum / double(n) : fallback; }
+double mean_or(double sum, std::uint64_t n, double fallback) {
+  return n ? sum / double(n) : fallback;
+}
 
 } // namespace
 
@@ -90,9 +92,7 @@ std::optional<World> load_prepared(const Scene& s, const fs::path& file, std::st
     if (!w.walls().present) return fail(file.string() + ": holds no annular cell; preparing again");
     w.set_threads(static_cast<int>(s.integer("run.threads"))); // a speed, not part of the state
     return w;
-  } catch (const std::exception& e) {
-    return fail(std::string(e.what()) + "; preparing again");
-  }
+  } catch (const std::exception& e) { return fail(std::string(e.what()) + "; preparing again"); }
 }
 
 void save_prepared(const World& w, const Scene& s, const fs::path& file) {
@@ -156,9 +156,13 @@ void fill_shear_snapshot(const World& w, const ShearRun& run, Snapshot& s) {
 // ---------------------------------------------------------------------------------------------
 
 LiveCouette::LiveCouette(Scene scene, LiveOptions opt)
-    : scene_(std::move(scene)), opt_(std::move(opt)), V_theta_(scene_.num("drive.V_theta")), P_(scene_.num("drive.P")),
+    : scene_(std::move(scene)),
+      opt_(std::move(opt)),
+      V_theta_(scene_.num("drive.V_theta")),
+      P_(scene_.num("drive.P")),
       mu_(scene_.num("material.mu")) {
-  if (scene_.type() != "couette") throw SceneError(scene_.source + ": scene.type: not a couette scene");
+  if (scene_.type() != "couette")
+    throw SceneError(scene_.source + ": scene.type: not a couette scene");
   if (!(V_theta_ > 0)) V_theta_ = 1; // a live view needs a moving wall; the slider changes it
 }
 
@@ -212,16 +216,20 @@ void LiveCouette::begin_shear(World& w) {
   // Only the steady start counts as travel at this drive, and only while the drive is the scene's.
   const bool same_drive = V_theta_ == scene_.num("drive.V_theta") && P_ == scene_.num("drive.P") &&
                           mu_ == scene_.num("material.mu");
-  sp.travel_before = same_drive && w.step_count() == prepared_state_->step_count() ? start_travel_ : 0.0;
+  sp.travel_before =
+      same_drive && w.step_count() == prepared_state_->step_count() ? start_travel_ : 0.0;
   run_ = std::make_unique<ShearRun>(w, sp, profile_options(scene_));
-  live_ = std::make_unique<ProfileAccumulator>(ProfileAccumulator::for_world(w, profile_options(scene_)));
+  live_ = std::make_unique<ProfileAccumulator>(
+      ProfileAccumulator::for_world(w, profile_options(scene_)));
   layer_map_ = std::make_unique<LayerMap>(w);
   slip_.clear();
   trails_.clear();
   avg_start_travel_ = sp.travel_before;
   steps_since_sample_ = steps_since_structure_ = 0;
   const double per_step = std::fabs(V_theta_) * w.dt();
-  sample_every_ = std::max<std::uint64_t>(opt_.min_sample_steps, static_cast<std::uint64_t>(std::llround(opt_.sample_travel / per_step)));
+  sample_every_ = std::max<std::uint64_t>(
+      opt_.min_sample_steps,
+      static_cast<std::uint64_t>(std::llround(opt_.sample_travel / per_step)));
   S_sum_ = Ro_sum_ = 0;
   S_n_ = 0;
   cached_samples_ = -1;
@@ -241,9 +249,7 @@ void LiveCouette::after_step(World& w) {
       try {
         save_prepared(w, scene_, file);
         note_ += ", saved " + file.string();
-      } catch (const std::exception& e) {
-        note_ += std::string("; cannot cache it: ") + e.what();
-      }
+      } catch (const std::exception& e) { note_ += std::string("; cannot cache it: ") + e.what(); }
     }
     begin_shear(w);
     return;
@@ -256,7 +262,8 @@ void LiveCouette::after_step(World& w) {
   // measurement does.
   if (transient && std::string_view(run_->phase()) != "transient") {
     reset_averages();
-    note_ = "transient over (wall travel " + std::to_string(int(std::lround(run_->wall_travel()))) + "): averages restarted";
+    note_ = "transient over (wall travel " + std::to_string(int(std::lround(run_->wall_travel()))) +
+            "): averages restarted";
     save_steady(w);
   }
   trails_.after_step(w);
@@ -293,7 +300,8 @@ void LiveCouette::fill(const World& w, Snapshot& s) {
   s.S = mean_or(S_sum_, S_n_, inner_wall_shear_stress(w));
   s.travel_since_change = run_->travel_since_change();
   s.transient_travel = run_->params().transient_travel;
-  s.averages_steady = std::string_view(run_->phase()) != "transient" && avg_start_travel_ >= s.transient_travel * (1 - 1e-9);
+  s.averages_steady = std::string_view(run_->phase()) != "transient" &&
+                      avg_start_travel_ >= s.transient_travel * (1 - 1e-9);
   slip_.fill(s);
   s.layer_map = layer_map_->snapshot();
   trails_.fill(s, w);
@@ -347,10 +355,13 @@ void LiveCouette::reset_averages() {
 // The end of a transient at the scene's drive is a steady state worth keeping: the next start
 // opens from it (when the shipped one is missing or does not match).
 void LiveCouette::save_steady(const World& w) {
-  if (opt_.cache_dir.empty() || V_theta_ != scene_.num("drive.V_theta") || P_ != scene_.num("drive.P")) return;
+  if (opt_.cache_dir.empty() || V_theta_ != scene_.num("drive.V_theta") ||
+      P_ != scene_.num("drive.P"))
+    return;
   const fs::path file = steady_cache_path(scene_, opt_.cache_dir);
   try {
-    CheckpointIO::save(w, Checkpoint{scene_, shear_meta(V_theta_, P_, run_->travel_since_change())}, file.string());
+    CheckpointIO::save(w, Checkpoint{scene_, shear_meta(V_theta_, P_, run_->travel_since_change())},
+                       file.string());
     note_ += "; steady state saved to " + file.string();
   } catch (const std::exception& e) {
     note_ += std::string("; cannot save the steady state: ") + e.what();
@@ -367,7 +378,8 @@ void LiveCouette::save_checkpoint(const World& w, const fs::path& path) const {
   CheckpointIO::save(w, Checkpoint{s, meta}, path.string());
 }
 
-std::unique_ptr<SimThread> start_simulation(const Scene& scene, const LiveOptions& opt, std::shared_ptr<LiveCouette>& live) {
+std::unique_ptr<SimThread> start_simulation(const Scene& scene, const LiveOptions& opt,
+                                            std::shared_ptr<LiveCouette>& live) {
   live.reset();
   const std::string t = scene.type();
   if (t == "box") return std::make_unique<SimThread>(build_box(scene));
@@ -376,8 +388,8 @@ std::unique_ptr<SimThread> start_simulation(const Scene& scene, const LiveOption
   auto L = std::make_shared<LiveCouette>(scene, opt);
   live = L;
   auto sim = std::make_unique<SimThread>(
-      L->initial_world(), [L](const World& w, Snapshot& s) { L->fill(w, s); }, [L](World& w) { L->after_step(w); },
-      [L](World& w) { L->on_reset(w); });
+      L->initial_world(), [L](const World& w, Snapshot& s) { L->fill(w, s); },
+      [L](World& w) { L->after_step(w); }, [L](World& w) { L->on_reset(w); });
   // The cache load (or the start of preparation) runs on the simulation thread: the window is
   // up and drawing meanwhile.
   sim->run_task([L](World& w) { L->start(w); });

@@ -30,7 +30,8 @@ std::filesystem::path prepared_cache_path(const Scene&, const std::filesystem::p
 // The cached state, or nothing when the file is absent, unreadable, of another version or made
 // with other preparation keys (a hash collision or a hand-copied file: the keys are compared).
 // `why` says which, for a message.
-std::optional<World> load_prepared(const Scene&, const std::filesystem::path& file, std::string* why = nullptr);
+std::optional<World> load_prepared(const Scene&, const std::filesystem::path& file,
+                                   std::string* why = nullptr);
 // Atomic (CheckpointIO): a run killed while saving leaves no half file behind.
 void save_prepared(const World&, const Scene&, const std::filesystem::path& file);
 
@@ -80,7 +81,8 @@ public:
   // belongs to one V_theta and one P. Before the cell is prepared they are only remembered.
   void set_V_theta(World& w, double V);
   void set_P(World& w, double P);
-  void set_mu(World& w, double mu); // Coulomb friction of the shear (preparation stays frictionless)
+  void set_mu(World& w,
+              double mu); // Coulomb friction of the shear (preparation stays frictionless)
   void reset_averages();
   void save_checkpoint(const World& w, const std::filesystem::path& path) const;
 
@@ -95,21 +97,21 @@ private:
   double V_theta_, P_, mu_;
   std::unique_ptr<Preparation> prep_;
   std::unique_ptr<World> prepared_state_;
-  std::unique_ptr<ShearRun> run_;   // steady-state progress (transient, then measurement)
+  std::unique_ptr<ShearRun> run_;            // steady-state progress (transient, then measurement)
   std::unique_ptr<ProfileAccumulator> live_; // the plots: sampled from the start, resettable
   std::unique_ptr<LayerMap> layer_map_;      // averaged like the plots
   WallSlip slip_;
   Trails trails_;
   std::uint64_t steps_since_structure_ = 0;
-  double start_travel_ = 0;     // wall travel of prepared_state_ at the scene's drive (steady start)
+  double start_travel_ = 0; // wall travel of prepared_state_ at the scene's drive (steady start)
   double avg_start_travel_ = 0; // travel since the drive changed when the averages (re)started
   std::uint64_t steps_since_sample_ = 0, sample_every_ = 1;
   double S_sum_ = 0, Ro_sum_ = 0;
   std::uint64_t S_n_ = 0;
-  int cached_samples_ = -1;         // live_->samples() when cached_ was computed
-  Snapshot cached_;                 // profiles part only
-  std::string note_;                // what happened to the cache; the UI reads it in Snapshot::note
-  double prep_t0_ = 0;              // steady_clock seconds at the start of preparation
+  int cached_samples_ = -1; // live_->samples() when cached_ was computed
+  Snapshot cached_;         // profiles part only
+  std::string note_;        // what happened to the cache; the UI reads it in Snapshot::note
+  double prep_t0_ = 0;      // steady_clock seconds at the start of preparation
 };
 
 // A SimThread for any scene: the box and collision builders as they are, the annular cell

@@ -38,7 +38,9 @@
 // The core-only build (COUETTE_BUILD_RENDER=OFF) has no recorder: record_options refuses
 // --frames and --movie before anything runs, so these names only keep run_command one function.
 namespace couette {
-struct RecordOptions { bool frames = false; };
+struct RecordOptions {
+  bool frames = false;
+};
 struct AsyncRecorder {
   explicit AsyncRecorder(const RecordOptions&) {}
   void add(const Snapshot&) {}
@@ -60,21 +62,24 @@ using couette::app::kExitBlowUp;
 
 // `couette run`: the options shared with the annular-cell commands, plus frames and movie.
 struct RunOptions : couette::app::CouetteOptions {
-  std::string cache;        // couette: prepared-state cache folder (CLI11 binds a string)
+  std::string cache; // couette: prepared-state cache folder (CLI11 binds a string)
   // frames and movie
-  long long frames = 0;     // draw every this many steps (PNG frames unless only --movie)
+  long long frames = 0; // draw every this many steps (PNG frames unless only --movie)
   std::string movie;
   std::string colouring = "velocity";
   std::string size = "1280x720";
   bool plots = false;
   bool inner_wall = false;
-  long long vtk = 0;        // ParaView files every this many steps (app/vtk_output.hpp)
+  long long vtk = 0; // ParaView files every this many steps (app/vtk_output.hpp)
 };
 
 #if !COUETTE_HAVE_RENDER
-std::optional<couette::RecordOptions> record_options(const RunOptions& o, const fs::path&, const std::string&) {
+std::optional<couette::RecordOptions> record_options(const RunOptions& o, const fs::path&,
+                                                     const std::string&) {
   if (o.frames > 0 || !o.movie.empty())
-    throw SceneError("--frames, --movie: this couette is built without rendering (configure with -DCOUETTE_BUILD_RENDER=ON)");
+    throw SceneError(
+        "--frames, --movie: this couette is built without rendering (configure with "
+        "-DCOUETTE_BUILD_RENDER=ON)");
   return std::nullopt;
 }
 #else
@@ -84,13 +89,15 @@ void parse_size(const std::string& size, int& width, int& height) {
   char x = 0;
   std::istringstream ss(size);
   if (!(ss >> w >> x >> h) || x != 'x' || !ss.eof() || w < 16 || h < 16 || w > 8192 || h > 8192)
-    throw SceneError("--size: expected WIDTHxHEIGHT between 16 and 8192, e.g. 1280x720 (got '" + size + "')");
+    throw SceneError("--size: expected WIDTHxHEIGHT between 16 and 8192, e.g. 1280x720 (got '" +
+                     size + "')");
   width = w;
   height = h;
 }
 
 // The frame options of `run`, checked before anything runs (exit 2 on a bad value).
-std::optional<couette::RecordOptions> record_options(const RunOptions& o, const fs::path& out, const std::string& title) {
+std::optional<couette::RecordOptions> record_options(const RunOptions& o, const fs::path& out,
+                                                     const std::string& title) {
   if (o.frames <= 0 && o.movie.empty()) return std::nullopt;
   if (o.frames < 0) throw SceneError("--frames: must be a positive number of steps");
   couette::RecordOptions r;
@@ -110,7 +117,9 @@ std::optional<couette::RecordOptions> record_options(const RunOptions& o, const 
 }
 #endif
 
-std::uint64_t frame_interval(const RunOptions& o) { return o.frames > 0 ? static_cast<std::uint64_t>(o.frames) : 100; }
+std::uint64_t frame_interval(const RunOptions& o) {
+  return o.frames > 0 ? static_cast<std::uint64_t>(o.frames) : 100;
+}
 // Frames and VTK files share one stream of snapshots, taken every gcd of their intervals.
 std::uint64_t snapshot_interval(const RunOptions& o, bool drawing) {
   const auto vtk = static_cast<std::uint64_t>(std::max(0LL, o.vtk));
@@ -126,7 +135,8 @@ couette::app::CouetteOptions couette_options(const RunOptions& o) {
 
 std::uint64_t steps_for(const Scene& s, const couette::World& w, std::uint64_t fallback) {
   if (s.integer("run.steps") > 0) return static_cast<std::uint64_t>(s.integer("run.steps"));
-  if (s.num("run.time") > 0) return static_cast<std::uint64_t>(std::ceil(s.num("run.time") / w.dt()));
+  if (s.num("run.time") > 0)
+    return static_cast<std::uint64_t>(std::ceil(s.num("run.time") / w.dt()));
   return fallback;
 }
 
@@ -143,7 +153,8 @@ json base_summary(const Scene& s, const couette::World& w, double wall_seconds) 
   j["integrator"] = couette::to_string(w.config().integrator);
   j["wall_seconds"] = wall_seconds;
   j["particle_steps_per_second"] =
-      wall_seconds > 0 ? static_cast<double>(w.grains().n_free) * w.step_count() / wall_seconds : 0.0;
+      wall_seconds > 0 ? static_cast<double>(w.grains().n_free) * w.step_count() / wall_seconds
+                       : 0.0;
   j["max_overlap"] = w.max_overlap_seen();
   j["neighbour_rebuilds"] = w.rebuilds();
   j["status"] = "ok";
@@ -157,18 +168,28 @@ int run_command(const RunOptions& o) {
   // The recorder exists before the run starts: a missing ffmpeg or OSMesa stops it here.
   if (type != "couette") {
     // These belong to the annular-cell protocol; silently ignoring them would run something else.
-    if (!o.from.empty()) throw SceneError("--from: only a couette scene starts from a checkpoint (this scene is of type \"" + type + "\")");
-    if (o.until_steady) throw SceneError("--until-steady: only a couette scene has a steady state (this scene is of type \"" + type + "\")");
-    if (!o.cache.empty()) throw SceneError("--cache: only a couette scene has a prepared state to cache (this scene is of type \"" + type + "\")");
+    if (!o.from.empty())
+      throw SceneError(
+          "--from: only a couette scene starts from a checkpoint (this scene is of type \"" + type +
+          "\")");
+    if (o.until_steady)
+      throw SceneError(
+          "--until-steady: only a couette scene has a steady state (this scene is of type \"" +
+          type + "\")");
+    if (!o.cache.empty())
+      throw SceneError(
+          "--cache: only a couette scene has a prepared state to cache (this scene is of type \"" +
+          type + "\")");
     couette::app::clear_stale_outputs(out, "");
   }
-  const auto rec_opt = record_options(o, out, scene.str("scene.name").empty() ? fs::path(o.scene_path).stem().string() : scene.str("scene.name"));
+  const auto rec_opt =
+      record_options(o, out,
+                     scene.str("scene.name").empty() ? fs::path(o.scene_path).stem().string()
+                                                     : scene.str("scene.name"));
   std::unique_ptr<couette::AsyncRecorder> rec;
   try {
     if (rec_opt) rec = std::make_unique<couette::AsyncRecorder>(*rec_opt);
-  } catch (const SceneError&) {
-    throw;
-  } catch (const std::runtime_error& e) {
+  } catch (const SceneError&) { throw; } catch (const std::runtime_error& e) {
     // ffmpeg missing, an output folder that cannot be made, no OSMesa: nothing has run yet.
     throw couette::OutputError(e.what());
   }
@@ -187,7 +208,8 @@ int run_command(const RunOptions& o) {
     if (vtk) {
       const int profiles = vtk->write_profiles();
       if (!o.quiet)
-        std::fprintf(stderr, "couette: %d VTK frames in %s%s\n", vtk->frames(), (out / "couette.pvd").string().c_str(),
+        std::fprintf(stderr, "couette: %d VTK frames in %s%s\n", vtk->frames(),
+                     (out / "couette.pvd").string().c_str(),
                      profiles ? " and the profiles in profiles.vtp" : "");
     }
     if (!rec) return;
@@ -195,7 +217,8 @@ int run_command(const RunOptions& o) {
     if (!o.quiet) {
       std::fprintf(stderr, "couette: %d frames", n);
       if (rec_opt->frames) std::fprintf(stderr, " in %s", (out / "frames").string().c_str());
-      if (!o.movie.empty()) std::fprintf(stderr, "%s%s", rec_opt->frames ? " and " : " in ", o.movie.c_str());
+      if (!o.movie.empty())
+        std::fprintf(stderr, "%s%s", rec_opt->frames ? " and " : " in ", o.movie.c_str());
       std::fprintf(stderr, " (drawing took %.1f s on its own thread)\n", rec->busy_seconds());
     }
   };
@@ -209,7 +232,8 @@ int run_command(const RunOptions& o) {
     finish_frames();
     return code;
   }
-  couette::World world = type == "collision" ? couette::build_collision(scene) : couette::build_box(scene);
+  couette::World world =
+      type == "collision" ? couette::build_collision(scene) : couette::build_box(scene);
   couette::Snapshot snap;
   auto frame = [&](const couette::World& w, bool end) {
     couette::fill_snapshot(w, snap);
@@ -227,13 +251,17 @@ int run_command(const RunOptions& o) {
     }
   };
   const auto t0 = std::chrono::steady_clock::now();
-  auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  auto seconds = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
   json extra;
   int code = 0;
   try {
     if (type == "collision") {
       const auto c = couette::collision_spec(scene);
-      const std::uint64_t cap = scene.integer("run.steps") > 0 ? static_cast<std::uint64_t>(scene.integer("run.steps")) : 0;
+      const std::uint64_t cap = scene.integer("run.steps") > 0
+                                    ? static_cast<std::uint64_t>(scene.integer("run.steps"))
+                                    : 0;
       // With frames, the collision is replayed: run_collision decides how many steps it takes
       // (until the grains separate), then a copy of the start takes them with frames. The
       // dynamics is deterministic, so the frames show the run that is measured.
@@ -269,13 +297,15 @@ int run_command(const RunOptions& o) {
     j["checkpoint"] = (out / "checkpoint.ckpt").string();
     couette::app::write_json(out / "summary.json", j);
     std::fprintf(stderr, "couette: %s at step %llu; state saved in %s\n", e.what(),
-                 static_cast<unsigned long long>(world.step_count()), (out / "checkpoint.ckpt").c_str());
+                 static_cast<unsigned long long>(world.step_count()),
+                 (out / "checkpoint.ckpt").c_str());
     finish_frames();
     return e.exit_code();
   } catch (const couette::BlowUp& b) {
     std::fprintf(stderr, "couette: %s\n", b.what());
     extra["blow_up"] = {{"step", b.step}, {"grain", b.grain}, {"value", b.value}};
-    if (fs::exists(out / "last_good.ckpt")) extra["blow_up"]["last_good_checkpoint"] = (out / "last_good.ckpt").string();
+    if (fs::exists(out / "last_good.ckpt"))
+      extra["blow_up"]["last_good_checkpoint"] = (out / "last_good.ckpt").string();
     code = kExitBlowUp;
     json j = base_summary(scene, world, seconds());
     j["status"] = b.what();
@@ -296,7 +326,10 @@ int run_command(const RunOptions& o) {
 // are refused rather than ignored.
 int resume_command(const couette::app::CouetteOptions& o) {
   const auto refuse = [](bool given, const char* what) {
-    if (given) throw SceneError(std::string("--resume: ") + what + " cannot be given (the run continues with the scene, options and folder it was started with)");
+    if (given)
+      throw SceneError(std::string("--resume: ") + what +
+                       " cannot be given (the run continues with the scene, options and folder it "
+                       "was started with)");
   };
   refuse(!o.scene_path.empty(), "a scene file");
   refuse(!o.sets.empty(), "--set");
@@ -309,8 +342,12 @@ int resume_command(const couette::app::CouetteOptions& o) {
 }
 
 int resume_command(const RunOptions& o) {
-  if (o.frames > 0 || !o.movie.empty()) throw SceneError("--resume: --frames and --movie cannot be given (a resumed run draws no frames)");
-  if (!o.cache.empty()) throw SceneError("--resume: --cache cannot be given (the run keeps the cache it was started with)");
+  if (o.frames > 0 || !o.movie.empty())
+    throw SceneError(
+        "--resume: --frames and --movie cannot be given (a resumed run draws no frames)");
+  if (!o.cache.empty())
+    throw SceneError(
+        "--resume: --cache cannot be given (the run keeps the cache it was started with)");
   return resume_command(static_cast<const couette::app::CouetteOptions&>(o));
 }
 
@@ -335,21 +372,28 @@ fs::path find_default_scene() {
   bases.push_back(COUETTE_SOURCE_DIR);
   for (const fs::path& base : bases)
     if (fs::exists(base / rel, ec)) return base / rel;
-  throw SceneError("cannot find " + rel.string() + " under the working directory, beside the installed binary or under " COUETTE_SOURCE_DIR);
+  throw SceneError(
+      "cannot find " + rel.string() +
+      " under the working directory, beside the installed binary or under " COUETTE_SOURCE_DIR);
 }
 
 #if COUETTE_HAVE_RENDER
 // The steady state the demo starts from: the shipped one when it matches the scene, else the
 // one rebuilt into the cache, else rebuilt now (preparation through the cache, then the
 // transient of the SPEC), with a message saying why.
-fs::path steady_start_for_demo(const std::string& scene_path, const Scene& scene, const fs::path& cache) {
+fs::path steady_start_for_demo(const std::string& scene_path, const Scene& scene,
+                               const fs::path& cache) {
   namespace app = couette::app;
   std::string note;
-  if (auto st = app::find_steady(scene, app::shipped_steady_path(scene_path, scene), cache, &note)) {
-    std::fprintf(stderr, "couette: %s (wall travel %.0f at V_theta = %g)\n", note.c_str(), st->travel, scene.num("drive.V_theta"));
+  if (auto st =
+          app::find_steady(scene, app::shipped_steady_path(scene_path, scene), cache, &note)) {
+    std::fprintf(stderr, "couette: %s (wall travel %.0f at V_theta = %g)\n", note.c_str(),
+                 st->travel, scene.num("drive.V_theta"));
     return st->file;
   }
-  std::fprintf(stderr, "couette: %s; rebuilding the steady state through the cache (the transient of %g wall travels)\n",
+  std::fprintf(stderr,
+               "couette: %s; rebuilding the steady state through the cache (the transient of %g "
+               "wall travels)\n",
                note.c_str(), scene.num("steady.transient_travel"));
   app::CouetteOptions c;
   c.scene_path = scene_path;
@@ -358,7 +402,9 @@ fs::path steady_start_for_demo(const std::string& scene_path, const Scene& scene
   c.cache_dir = cache;
   c.out = (cache / "steady-rebuild").string();
   c.print_summary = false;
-  if (const int code = app::couette_run(c); code != 0) throw std::runtime_error("rebuilding the steady state failed (exit " + std::to_string(code) + ")");
+  if (const int code = app::couette_run(c); code != 0)
+    throw std::runtime_error("rebuilding the steady state failed (exit " + std::to_string(code) +
+                             ")");
   const fs::path dst = app::steady_cache_path(scene, cache);
   fs::create_directories(dst.parent_path());
   fs::copy_file(fs::path(c.out) / "final.ckpt", dst, fs::copy_options::overwrite_existing);
@@ -368,7 +414,8 @@ fs::path steady_start_for_demo(const std::string& scene_path, const Scene& scene
 
 // The headless demo: prepare (or load the cache), shear a few wall travels, frames + movie with
 // the plots beside the grains, profiles and summary in out/.
-int headless_demo(const std::string& scene_path, const std::vector<std::string>& sets, const std::string& out_dir) {
+int headless_demo(const std::string& scene_path, const std::vector<std::string>& sets,
+                  const std::string& out_dir) {
   RunOptions ro;
   ro.scene_path = scene_path;
   ro.sets = sets;
@@ -397,23 +444,28 @@ int headless_demo(const std::string& scene_path, const std::vector<std::string>&
     ro.steps = steps;
     ro.frames = std::max(1LL, steps / kFrames);
   } else {
-    const couette::World w = scene.type() == "collision" ? couette::build_collision(scene) : couette::build_box(scene);
+    const couette::World w =
+        scene.type() == "collision" ? couette::build_collision(scene) : couette::build_box(scene);
     const long long steps = static_cast<long long>(steps_for(scene, w, 3000));
     ro.steps = steps;
     ro.frames = std::max(1LL, steps / kFrames);
   }
-  std::fprintf(stderr, "couette: headless run of %s: frames every %lld steps into %s\n", scene_path.c_str(), ro.frames,
-               (out / "frames").string().c_str());
+  std::fprintf(stderr, "couette: headless run of %s: frames every %lld steps into %s\n",
+               scene_path.c_str(), ro.frames, (out / "frames").string().c_str());
   const int code = run_command(ro);
   if (code == 0) {
     try {
       std::ifstream in(out / "summary.json");
       const json j = json::parse(in);
       if (j.contains("S") && j["S"].is_number())
-        std::printf("couette: %s sheared over a wall travel of %.1f: S = %.3f (inner-wall torque), R_o = %.2f, %.3g particle-steps/s with drawing; averages %s (wall travel %.0f since the last change)\n",
-                    fs::path(scene_path).stem().c_str(), j.value("wall_travel", 0.0), j["S"].get<double>(), j.value("R_o_mean", 0.0),
-                    j.value("particle_steps_per_second", 0.0), j.value("steady", false) ? "steady" : "NOT steady",
-                    j.value("wall_travel_since_change", 0.0));
+        std::printf(
+            "couette: %s sheared over a wall travel of %.1f: S = %.3f (inner-wall torque), R_o = "
+            "%.2f, %.3g particle-steps/s with drawing; averages %s (wall travel %.0f since the "
+            "last change)\n",
+            fs::path(scene_path).stem().c_str(), j.value("wall_travel", 0.0), j["S"].get<double>(),
+            j.value("R_o_mean", 0.0), j.value("particle_steps_per_second", 0.0),
+            j.value("steady", false) ? "steady" : "NOT steady",
+            j.value("wall_travel_since_change", 0.0));
     } catch (const std::exception&) {
       // The summary is a nicety here; the files list below is what matters.
     }
@@ -438,11 +490,11 @@ int main(int argc, char** argv) {
   std::string default_scene;
   try {
     default_scene = find_default_scene().string();
-  } catch (const SceneError&) {
-    default_scene = "assets/scenes/couette_R25.toml, not found here";
-  }
-  app.footer("With no command: the default scene (" + default_scene + ") in a window where a display exists,\n"
-             "else offscreen: frames, movie, profiles and summary in out/ (prepared state cached in out/cache/).");
+  } catch (const SceneError&) { default_scene = "assets/scenes/couette_R25.toml, not found here"; }
+  app.footer("With no command: the default scene (" + default_scene +
+             ") in a window where a display exists,\n"
+             "else offscreen: frames, movie, profiles and summary in out/ (prepared state cached "
+             "in out/cache/).");
   RunOptions ro;
   auto* run = app.add_subcommand("run", "run a scene and write DIR/summary.json");
   run->add_option("scene", ro.scene_path, "scene file (TOML); not with --resume");
@@ -451,112 +503,179 @@ int main(int argc, char** argv) {
   auto* steps_opt = run->add_option("--steps", ro.steps, "number of steps");
   auto* time_opt = run->add_option("--time", ro.time, "simulated time")->excludes(steps_opt);
   run->add_flag("--quiet", ro.quiet, "print nothing but errors");
-  run->add_option("--from", ro.from, "couette: start from this checkpoint (default: prepare first)");
-  run->add_option("--resume", ro.resume, "couette: continue the interrupted run in this output folder from its checkpoint.ckpt (bit for bit as if never stopped)");
-  run->add_flag("--until-steady", ro.until_steady,
-                "couette: transient (wall travel steady.transient_travel) then measurement (steady.samples samples over steady.measure_travel); the default when neither --steps nor --time is given");
+  run->add_option("--from", ro.from,
+                  "couette: start from this checkpoint (default: prepare first)");
+  run->add_option("--resume", ro.resume,
+                  "couette: continue the interrupted run in this output folder from its "
+                  "checkpoint.ckpt (bit for bit as if never stopped)");
+  run->add_flag(
+      "--until-steady", ro.until_steady,
+      "couette: transient (wall travel steady.transient_travel) then measurement (steady.samples "
+      "samples over steady.measure_travel); the default when neither --steps nor --time is given");
   auto* keys = app.add_subcommand("keys", "list every scene key with its default and meaning");
-  run->add_option("--cache", ro.cache, "couette: prepared-state cache folder (load the preparation from there if it matches, else store it there)");
-  run->add_option("--frames", ro.frames, "draw a frame every EVERY steps (offscreen) into DIR/frames/frame_000000.png ...")
-      ->check(CLI::Validator([](std::string& v) { return std::atoll(v.c_str()) > 0 ? std::string() : "must be a positive number of steps (got " + v + ")"; }, "STEPS"));
-  run->add_option("--movie", ro.movie, "stream the frames to ffmpeg into this .mp4 (alone: a frame every 100 steps, no PNGs)");
-  run->add_option("--colouring", ro.colouring, "velocity, forces, mobilisation, spin, order (|psi_6| of contact neighbours) or layer (default velocity)");
+  run->add_option("--cache", ro.cache,
+                  "couette: prepared-state cache folder (load the preparation from there if it "
+                  "matches, else store it there)");
+  run->add_option("--frames", ro.frames,
+                  "draw a frame every EVERY steps (offscreen) into DIR/frames/frame_000000.png ...")
+      ->check(CLI::Validator(
+          [](std::string& v) {
+            return std::atoll(v.c_str()) > 0 ? std::string()
+                                             : "must be a positive number of steps (got " + v + ")";
+          },
+          "STEPS"));
+  run->add_option(
+      "--movie", ro.movie,
+      "stream the frames to ffmpeg into this .mp4 (alone: a frame every 100 steps, no PNGs)");
+  run->add_option("--colouring", ro.colouring,
+                  "velocity, forces, mobilisation, spin, order (|psi_6| of contact neighbours) or "
+                  "layer (default velocity)");
   run->add_option("--size", ro.size, "frame size WIDTHxHEIGHT (default 1280x720)");
   run->add_flag("--plots", ro.plots, "compose the radial-profile plots next to the grains");
-  run->add_flag("--inner-wall", ro.inner_wall, "frame the first layers at the inner wall instead of the whole cell");
-  run->add_option("--vtk", ro.vtk, "ParaView files every EVERY steps: DIR/couette.pvd, DIR/vtk/*.vtp, DIR/profiles.vtp")->check(CLI::PositiveNumber);
+  run->add_flag("--inner-wall", ro.inner_wall,
+                "frame the first layers at the inner wall instead of the whole cell");
+  run->add_option(
+         "--vtk", ro.vtk,
+         "ParaView files every EVERY steps: DIR/couette.pvd, DIR/vtk/*.vtp, DIR/profiles.vtp")
+      ->check(CLI::PositiveNumber);
   run->add_flag("--layer-map", ro.layer_map,
-                "couette: DIR/layer_map.csv and .png, the density of grain centres over the first 8 d in the frame of the inner wall, averaged over the measurement");
+                "couette: DIR/layer_map.csv and .png, the density of grain centres over the first "
+                "8 d in the frame of the inner wall, averaged over the measurement");
 
 #if COUETTE_HAVE_GUI
   couette::GuiOptions go;
   bool gui_headless = false;
   std::string gui_colouring = "velocity";
-  auto* gui = app.add_subcommand("gui", "show a scene live in a window (the default command, with the default scene)");
-  gui->add_option("scene", go.scene_path, "scene file (TOML); default assets/scenes/couette_R25.toml");
+  auto* gui = app.add_subcommand(
+      "gui", "show a scene live in a window (the default command, with the default scene)");
+  gui->add_option("scene", go.scene_path,
+                  "scene file (TOML); default assets/scenes/couette_R25.toml");
   gui->add_option("--set", go.sets, "override a scene key: section.key=value (repeatable)");
   gui->add_option("--screenshot", go.screenshot, "write a PNG of the window after the last frame");
-  gui->add_option("--exit-after", go.exit_after, "run this many frames (of the shear, for a couette scene), then exit");
-  gui->add_option("--out", go.out_dir, "folder for screenshots, movies and checkpoints saved from the UI (default out)");
+  gui->add_option("--exit-after", go.exit_after,
+                  "run this many frames (of the shear, for a couette scene), then exit");
+  gui->add_option("--out", go.out_dir,
+                  "folder for screenshots, movies and checkpoints saved from the UI (default out)");
   gui->add_option("--cache", go.cache_dir, "prepared-state cache folder (default out/cache)");
   gui->add_option("--max-fps", go.max_fps, "frames per second at most (default 60; 0: no limit)");
-  gui->add_option("--steps-per-frame", go.steps_per_frame, "simulation steps per drawn frame (default 0: as fast as it goes)");
-  gui->add_option("--colouring", gui_colouring, "velocity, forces, mobilisation, spin, order or layer");
-  gui->add_option("--pin", go.pin, "inspect the grain of this id from the start (a click on a grain does the same)");
-  gui->add_flag("--trails", go.trails, "draw the first three layers' trails in the inner wall's frame (key T)");
+  gui->add_option("--steps-per-frame", go.steps_per_frame,
+                  "simulation steps per drawn frame (default 0: as fast as it goes)");
+  gui->add_option("--colouring", gui_colouring,
+                  "velocity, forces, mobilisation, spin, order or layer");
+  gui->add_option("--pin", go.pin,
+                  "inspect the grain of this id from the start (a click on a grain does the same)");
+  gui->add_flag("--trails", go.trails,
+                "draw the first three layers' trails in the inner wall's frame (key T)");
   gui->add_flag("--layer-map", go.layer_map, "open the layer map window (key L)");
-  gui->add_option("--status-json", go.status_json, "write what the window shows to this JSON file every frame (for tests)");
+  gui->add_option("--status-json", go.status_json,
+                  "write what the window shows to this JSON file every frame (for tests)");
   std::string gui_size;
   gui->add_option("--size", gui_size, "window size WIDTHxHEIGHT (default 1600x900)");
-  gui->add_flag("--classroom", go.classroom, "large letters, the whole ring in velocity colours, three plots, status in words");
-  gui->add_flag("--headless", gui_headless, "no window: the headless run of the scene (frames, movie, profiles in --out)");
+  gui->add_flag("--classroom", go.classroom,
+                "large letters, the whole ring in velocity colours, three plots, status in words");
+  gui->add_flag("--headless", gui_headless,
+                "no window: the headless run of the scene (frames, movie, profiles in --out)");
 #else
   // Built without the window: the command still exists so that it can say so (exit 2).
   auto* gui = app.add_subcommand("gui", "not built here (configure with -DCOUETTE_BUILD_GUI=ON)");
   gui->allow_extras();
 #endif
   bool top_headless = false;
-  app.add_flag("--headless", top_headless, "with no command: run the default scene offscreen even where a display exists");
+  app.add_flag("--headless", top_headless,
+               "with no command: run the default scene offscreen even where a display exists");
 
   couette::app::CouetteOptions po;
-  auto* prep = app.add_subcommand("prepare", "couette: deposit and compress frictionless grains to equilibrium at P; writes DIR/prepared.ckpt and DIR/summary.json");
+  auto* prep =
+      app.add_subcommand("prepare",
+                         "couette: deposit and compress frictionless grains to equilibrium at P; "
+                         "writes DIR/prepared.ckpt and DIR/summary.json");
   prep->add_option("scene", po.scene_path, "couette scene file (TOML); not with --resume");
-  prep->add_option("--resume", po.resume, "continue the interrupted preparation in this output folder from its checkpoint.ckpt");
+  prep->add_option(
+      "--resume", po.resume,
+      "continue the interrupted preparation in this output folder from its checkpoint.ckpt");
   prep->add_option("--set", po.sets, "override a scene key: section.key=value (repeatable)");
   prep->add_option("--out", po.out, "output folder (default: the scene's output.dir)");
   prep->add_flag("--quiet", po.quiet, "print nothing but errors");
 
   couette::app::CouetteOptions so;
   std::string v_list;
-  auto* sweep = app.add_subcommand("sweep", "couette: steady states for decreasing V_theta, each from the previous one; DIR/V_<v>/ per value and DIR/sweep.csv");
+  auto* sweep = app.add_subcommand("sweep",
+                                   "couette: steady states for decreasing V_theta, each from the "
+                                   "previous one; DIR/V_<v>/ per value and DIR/sweep.csv");
   sweep->add_option("scene", so.scene_path, "couette scene file (TOML)")->required();
-  sweep->add_option("--V", v_list, "comma-separated V_theta values, e.g. 2.5,1.0,0.25 (run from the highest down)")->required();
+  sweep
+      ->add_option("--V", v_list,
+                   "comma-separated V_theta values, e.g. 2.5,1.0,0.25 (run from the highest down)")
+      ->required();
   sweep->add_option("--set", so.sets, "override a scene key: section.key=value (repeatable)");
   sweep->add_option("--out", so.out, "output folder (default: the scene's output.dir)");
   sweep->add_option("--from", so.from, "start from this checkpoint (default: prepare first)");
   sweep->add_flag("--quiet", so.quiet, "print nothing but errors");
 
   couette::app::ConvergeOptions cvo;
-  auto* conv = app.add_subcommand("converge", "speed against error: every combination of the --vary lists from one start; DIR/converge.{csv,json,png}");
+  auto* conv = app.add_subcommand("converge",
+                                  "speed against error: every combination of the --vary lists from "
+                                  "one start; DIR/converge.{csv,json,png}");
   conv->add_option("scene", cvo.scene_path, "collision or couette scene file (TOML)")->required();
   conv->add_option("--from", cvo.from, "couette: the checkpoint every variant starts from");
-  conv->add_option("--vary", cvo.vary, "section.key=a,b,c (repeatable; the cross product runs), e.g. run.dt_over_tc=0.01,0.02,0.04")->required();
-  conv->add_option("--set", cvo.sets, "override a scene key for every variant: section.key=value (repeatable)");
+  conv->add_option("--vary", cvo.vary,
+                   "section.key=a,b,c (repeatable; the cross product runs), e.g. "
+                   "run.dt_over_tc=0.01,0.02,0.04")
+      ->required();
+  conv->add_option("--set", cvo.sets,
+                   "override a scene key for every variant: section.key=value (repeatable)");
   conv->add_option("--out", cvo.out, "output folder (default: the scene's output.dir/converge)");
-  conv->add_option("--batches", cvo.batches, "couette: batches of the measurement for the scatter (default 4)");
+  conv->add_option("--batches", cvo.batches,
+                   "couette: batches of the measurement for the scatter (default 4)");
   conv->add_flag("--quiet", cvo.quiet, "print nothing but errors");
 
   std::string cmp_a, cmp_b;
-  auto* cmp = app.add_subcommand("compare-sectors", "couette: Appendix A error indicator epsilon between runs at Theta and 2 Theta");
+  auto* cmp = app.add_subcommand(
+      "compare-sectors",
+      "couette: Appendix A error indicator epsilon between runs at Theta and 2 Theta");
   cmp->add_option("A", cmp_a, "run folder (summary.json, profiles.csv)")->required();
   cmp->add_option("B", cmp_b, "run folder at the other sector")->required();
 
   couette::app::CampaignOptions co;
-  auto* camp = app.add_subcommand("campaign", "couette: every chain of a campaign file (scenes x wall speeds), resumable, here or on Slurm; DIR/report/ at the end");
-  camp->add_option("file", co.file, "campaign file (TOML), e.g. assets/campaigns/quick.toml")->required();
+  auto* camp = app.add_subcommand("campaign",
+                                  "couette: every chain of a campaign file (scenes x wall speeds), "
+                                  "resumable, here or on Slurm; DIR/report/ at the end");
+  camp->add_option("file", co.file, "campaign file (TOML), e.g. assets/campaigns/quick.toml")
+      ->required();
   camp->add_option("--out", co.out, "output folder (default: the campaign's campaign.out)");
-  camp->add_option("--jobs", co.jobs, "runs at once on this machine (default: the cores available)")->check(CLI::PositiveNumber);
-  camp->add_flag("--status", co.status, "print the state of every run (whichever mode ran it) and exit");
+  camp->add_option("--jobs", co.jobs, "runs at once on this machine (default: the cores available)")
+      ->check(CLI::PositiveNumber);
+  camp->add_flag("--status", co.status,
+                 "print the state of every run (whichever mode ran it) and exit");
   camp->add_flag("--report", co.report, "(re)write DIR/report/ from the runs done so far and exit");
-  camp->add_flag("--slurm", co.slurm, "submit one Slurm job per run, chained with --dependency=afterok, instead of running here");
-  camp->add_flag("--dry-run", co.dry_run, "with --slurm: write the job scripts and print the sbatch commands only");
-  camp->add_option("--partition", co.partition, "with --slurm: partition (default: the campaign's slurm.partition)");
-  camp->add_option("--time", co.time, "with --slurm: time limit of each job, HH:MM:SS (default: slurm.time)");
-  camp->add_option("--sbatch", co.sbatch, "with --slurm: a further sbatch option for every job, e.g. --sbatch=--account=X (repeatable)");
-  camp->add_option("--one", co.one, "run only CHAIN/V_x (what each local child and each Slurm job executes)");
+  camp->add_flag(
+      "--slurm", co.slurm,
+      "submit one Slurm job per run, chained with --dependency=afterok, instead of running here");
+  camp->add_flag("--dry-run", co.dry_run,
+                 "with --slurm: write the job scripts and print the sbatch commands only");
+  camp->add_option("--partition", co.partition,
+                   "with --slurm: partition (default: the campaign's slurm.partition)");
+  camp->add_option("--time", co.time,
+                   "with --slurm: time limit of each job, HH:MM:SS (default: slurm.time)");
+  camp->add_option("--sbatch", co.sbatch,
+                   "with --slurm: a further sbatch option for every job, e.g. --sbatch=--account=X "
+                   "(repeatable)");
+  camp->add_option("--one", co.one,
+                   "run only CHAIN/V_x (what each local child and each Slurm job executes)");
   camp->add_flag("--quiet", co.quiet, "print nothing but errors");
 
   try {
     app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : kExitBadInput;
-  }
+  } catch (const CLI::ParseError& e) { return app.exit(e) == 0 ? 0 : kExitBadInput; }
   if (*run || *prep || *sweep) couette::app::install_interrupt_handlers();
   try {
-    if ((*run && ro.resume.empty() && ro.scene_path.empty()) || (*prep && po.resume.empty() && po.scene_path.empty()))
+    if ((*run && ro.resume.empty() && ro.scene_path.empty()) ||
+        (*prep && po.resume.empty() && po.scene_path.empty()))
       throw SceneError("scene: a scene file is required (or --resume DIR)");
-    if (steps_opt->count() && ro.steps < 0) throw SceneError("--steps: must be >= 0 (got " + std::to_string(ro.steps) + ")");
-    if (time_opt->count() && !(ro.time >= 0 && std::isfinite(ro.time))) throw SceneError("--time: must be a finite time >= 0 (got " + std::to_string(ro.time) + ")");
+    if (steps_opt->count() && ro.steps < 0)
+      throw SceneError("--steps: must be >= 0 (got " + std::to_string(ro.steps) + ")");
+    if (time_opt->count() && !(ro.time >= 0 && std::isfinite(ro.time)))
+      throw SceneError("--time: must be a finite time >= 0 (got " + std::to_string(ro.time) + ")");
     if (*run) return ro.resume.empty() ? run_command(ro) : resume_command(ro);
     if (*prep) return po.resume.empty() ? couette::app::couette_prepare(po) : resume_command(po);
     if (*sweep) {
@@ -565,7 +684,8 @@ int main(int argc, char** argv) {
       while (std::getline(ss, item, ',')) {
         char* end = nullptr;
         const double v = std::strtod(item.c_str(), &end);
-        if (item.empty() || end != item.c_str() + item.size()) throw SceneError("--V: not a number: '" + item + "'");
+        if (item.empty() || end != item.c_str() + item.size())
+          throw SceneError("--V: not a number: '" + item + "'");
         so.V.push_back(v);
       }
       return couette::app::couette_sweep(so);
@@ -584,12 +704,15 @@ int main(int argc, char** argv) {
       if (!gui_size.empty()) parse_size(gui_size, go.width, go.height);
       if (gui_headless) return headless_demo(go.scene_path, go.sets, go.out_dir.string());
       if (go.scenes_dir == "assets/scenes" && !fs::exists(go.scenes_dir))
-        go.scenes_dir = fs::path(go.scene_path).parent_path(); // the picker offers the shipped scenes
+        go.scenes_dir =
+            fs::path(go.scene_path).parent_path(); // the picker offers the shipped scenes
       const int code = couette::run_gui(go);
       return code == couette::kExitNoWindow ? kExitBadInput : code;
     }
 #else
-    if (*gui) throw SceneError("gui: this couette is built without the window (configure with -DCOUETTE_BUILD_GUI=ON)");
+    if (*gui)
+      throw SceneError(
+          "gui: this couette is built without the window (configure with -DCOUETTE_BUILD_GUI=ON)");
 #endif
     if (*keys) {
       std::printf("%s", couette::describe_schema().c_str());
@@ -598,7 +721,9 @@ int main(int argc, char** argv) {
     // No command: the default scene, in a window where one can be opened, else headless.
 #if !COUETTE_HAVE_RENDER
     (void)top_headless;
-    throw SceneError("no command: the default demo draws frames, and this couette is built without rendering; see couette --help for prepare, run, sweep");
+    throw SceneError(
+        "no command: the default demo draws frames, and this couette is built without rendering; "
+        "see couette --help for prepare, run, sweep");
 #else
     const fs::path scene = find_default_scene();
 #if COUETTE_HAVE_GUI

@@ -30,8 +30,8 @@ static void run_buttons(GuiState& st) {
     ImGui::SetNextItemWidth(ImGui::GetFontSize() * 7.5f);
     ImGui::InputInt("N steps", &ui.step_n, 10, 1000);
   }
-  if (!ui.classroom &&
-      ImGui::SliderInt("steps/frame", &ui.steps_per_frame, 0, 2000, ui.steps_per_frame == 0 ? "free" : "%d"))
+  if (!ui.classroom && ImGui::SliderInt("steps/frame", &ui.steps_per_frame, 0, 2000,
+                                        ui.steps_per_frame == 0 ? "free" : "%d"))
     sim.set_steps_per_frame(ui.steps_per_frame);
 }
 
@@ -52,26 +52,40 @@ static void drive_controls(GuiState& st) {
   section("Drive");
   ImGui::SliderFloat("V_theta", &ui.V_theta, kVmin, kVmax, "%.3g", ImGuiSliderFlags_Logarithmic);
   if (ImGui::IsItemDeactivatedAfterEdit()) st.set_V(ui.V_theta);
-  help_marker("The inner wall's speed V_theta = Omega Ri, in d per unit time (time unit sqrt(m/P) at P = 1). "
-              "Logarithmic: the flow changes with the order of magnitude of V_theta. Every drive change is applied "
-              "when the slider is released, between two steps, and restarts the averages and the transient.");
+  help_marker(
+      "The inner wall's speed V_theta = Omega Ri, in d per unit time (time unit sqrt(m/P) at P = "
+      "1). "
+      "Logarithmic: the flow changes with the order of magnitude of V_theta. Every drive change is "
+      "applied "
+      "when the slider is released, between two steps, and restarts the averages and the "
+      "transient.");
   ImGui::SliderFloat("P", &ui.P, 0.1f, 10.0f, "%.3g", ImGuiSliderFlags_Logarithmic);
   if (ImGui::IsItemDeactivatedAfterEdit()) st.set_P(ui.P);
-  help_marker("Confining pressure on the outer wall. A change of P keeps V_theta and Omega as they are (in the units "
-              "of P = 1); what the flow feels is the dimensionless speed V_theta / sqrt(P d/m), shown below. "
-              "Stresses and S are shown over P.");
+  help_marker(
+      "Confining pressure on the outer wall. A change of P keeps V_theta and Omega as they are (in "
+      "the units "
+      "of P = 1); what the flow feels is the dimensionless speed V_theta / sqrt(P d/m), shown "
+      "below. "
+      "Stresses and S are shown over P.");
   ImGui::SliderFloat("mu", &ui.mu, 0.0f, 1.0f, "%.2f");
   if (ImGui::IsItemDeactivatedAfterEdit()) st.set_mu(ui.mu);
-  help_marker("Coulomb friction between grains (the SPEC's 0.4). Applied between steps; the averages restart.");
+  help_marker(
+      "Coulomb friction between grains (the SPEC's 0.4). Applied between steps; the averages "
+      "restart.");
   const Snapshot& s = st.snap;
-  if (s.P > 0 && !ui.classroom) ImGui::TextDisabled("in units of P: V = V_theta/sqrt(P) = %.3g", s.V_theta / std::sqrt(s.P));
+  if (s.P > 0 && !ui.classroom)
+    ImGui::TextDisabled("in units of P: V = V_theta/sqrt(P) = %.3g", s.V_theta / std::sqrt(s.P));
   if (st.ready) {
     const double sec = seconds_to_steady(st);
     if (sec == 0) ImGui::Text("transient over: averages are steady");
-    else if (!st.sim().playing()) ImGui::Text("paused (%.0f d of wall travel to steady)", st.cur.scene.num("steady.transient_travel") - s.wall_travel);
+    else if (!st.sim().playing())
+      ImGui::Text("paused (%.0f d of wall travel to steady)",
+                  st.cur.scene.num("steady.transient_travel") - s.wall_travel);
     else ImGui::Text("steady in about %s", duration_words(sec).c_str());
-    help_marker("Steady state needs a wall travel of 100 d after any change (SPEC \"Protocol\"): at the measured rate "
-                "that is the time shown. Slower walls need proportionally longer.");
+    help_marker(
+        "Steady state needs a wall travel of 100 d after any change (SPEC \"Protocol\"): at the "
+        "measured rate "
+        "that is the time shown. Slower walls need proportionally longer.");
   }
 }
 
@@ -81,7 +95,8 @@ static void scene_picker(GuiState& st) {
   const std::string label = sel >= 0 ? st.scenes[std::size_t(sel)].stem().string() : st.cur.name;
   if (ImGui::BeginCombo("scene", label.c_str())) {
     for (std::size_t k = 0; k < st.scenes.size(); ++k)
-      if (ImGui::Selectable(st.scenes[k].stem().string().c_str(), int(k) == sel)) st.load_scene = int(k);
+      if (ImGui::Selectable(st.scenes[k].stem().string().c_str(), int(k) == sel))
+        st.load_scene = int(k);
     ImGui::EndCombo();
   }
 }
@@ -117,7 +132,8 @@ static void colouring_controls(GuiState& st) {
     bool speed = !d.velocity_theta;
     if (ImGui::Checkbox("|v|", &speed)) d.velocity_theta = !speed;
   } else if (d.colouring == Colouring::Spin) {
-    ImGui::SliderFloat("spin range", &d.spin_range, 0.0f, 2.0f, d.spin_range <= 0 ? "auto" : "%.3f");
+    ImGui::SliderFloat("spin range", &d.spin_range, 0.0f, 2.0f,
+                       d.spin_range <= 0 ? "auto" : "%.3f");
   }
   ImGui::SetCursorPosY(y0 + ImGui::GetFrameHeightWithSpacing());
   if (st.snap.annular && !is_full_ring(st.snap.sector)) {
@@ -138,8 +154,10 @@ static void view_controls(GuiState& st) {
     ImGui::SameLine();
     if (ImGui::Button(st.ui.classroom ? "Expert" : "Classroom")) st.set_classroom(!st.ui.classroom);
     st.note_widget("classroom");
-    help_marker("Classroom: large letters, the whole ring in velocity colours, three plots (v_theta, nu, mu* against I) "
-                "and the status in words. Key K.");
+    help_marker(
+        "Classroom: large letters, the whole ring in velocity colours, three plots (v_theta, nu, "
+        "mu* against I) "
+        "and the status in words. Key K.");
   }
   if (!st.ui.classroom) ImGui::TextDisabled("drag: pan, wheel: zoom, click: pick a grain");
 }
@@ -147,7 +165,8 @@ static void view_controls(GuiState& st) {
 void controls_panel(GuiState& st, const GuiLayout& L) {
   ImGui::SetNextWindowPos(ImVec2(0, 0));
   ImGui::SetNextWindowSize(ImVec2(L.controls_w, L.H));
-  ImGui::Begin("couette", nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse);
+  ImGui::Begin("couette", nullptr,
+               ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse);
   run_buttons(st);
   drive_controls(st);
   scene_picker(st);

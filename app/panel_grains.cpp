@@ -12,7 +12,8 @@ namespace couette {
 // The grains' part of the framebuffer below the caption band; GL's origin is at the lower
 // left, so the viewport starts at y = 0 and stops under the band.
 static View frame_view(GuiState& st, const GuiLayout& L, const OverlayLayout& O) {
-  const int vx = int(std::lround(L.gx0 * L.px_scale)), vw = std::max(1, int(std::lround((L.gx1 - L.gx0) * L.px_scale)));
+  const int vx = int(std::lround(L.gx0 * L.px_scale)),
+            vw = std::max(1, int(std::lround((L.gx1 - L.gx0) * L.px_scale)));
   const int vh = std::max(1, int(std::lround(O.grains_height() * L.px_scale)));
   Ui& ui = st.ui;
   if (ui.framing == Framing::Fit) ui.view = fit_view(st.snap, vx, 0, vw, vh, ui.draw.replicate);
@@ -25,7 +26,9 @@ static View frame_view(GuiState& st, const GuiLayout& L, const OverlayLayout& O)
 }
 
 static int sector_copies(const Snapshot& s, const DrawOptions& d) {
-  return s.annular && !is_full_ring(s.sector) && d.replicate ? std::max(1, int(std::lround(1.0 / s.sector))) : 1;
+  return s.annular && !is_full_ring(s.sector) && d.replicate
+             ? std::max(1, int(std::lround(1.0 / s.sector)))
+             : 1;
 }
 
 // The free grain nearest the world point (wx, wy), looking in every copy of the sector the
@@ -49,7 +52,8 @@ static int nearest_grain(const Snapshot& s, const DrawOptions& d, double wx, dou
 
 // Window coordinates of a world point: View maps pixels to the world affinely, so three
 // probes give its inverse.
-static ImVec2 window_point(const View& v, const GuiLayout& L, const OverlayLayout& O, double wx, double wy) {
+static ImVec2 window_point(const View& v, const GuiLayout& L, const OverlayLayout& O, double wx,
+                           double wy) {
   double ox, oy, ax, ay, bx, by;
   v.world_at(0, 0, ox, oy);
   v.world_at(1, 0, ax, ay);
@@ -64,7 +68,8 @@ static void mouse(GuiState& st, const GuiLayout& L, const OverlayLayout& O) {
   const ImGuiIO& io = ImGui::GetIO();
   Ui& ui = st.ui;
   const ImVec2 m = io.MousePos;
-  const bool in_grains = m.x >= L.gx0 && m.x < L.gx1 && m.y >= O.caption_h && m.y < L.H && !io.WantCaptureMouse;
+  const bool in_grains =
+      m.x >= L.gx0 && m.x < L.gx1 && m.y >= O.caption_h && m.y < L.H && !io.WantCaptureMouse;
   if (in_grains && ImGui::IsMouseClicked(ImGuiMouseButton_Left)) {
     ui.dragging = true, ui.last_x = m.x, ui.last_y = m.y;
     ui.press_x = m.x, ui.press_y = m.y;
@@ -73,10 +78,13 @@ static void mouse(GuiState& st, const GuiLayout& L, const OverlayLayout& O) {
       std::hypot(m.x - ui.press_x, m.y - ui.press_y) < 4) {
     // A click, not a drag: pin the grain under it (or unpin, off the grains).
     double wx, wy;
-    ui.view.world_at((ui.press_x - L.gx0) * L.px_scale, (ui.press_y - O.caption_h) * L.px_scale, wx, wy);
+    ui.view.world_at((ui.press_x - L.gx0) * L.px_scale, (ui.press_y - O.caption_h) * L.px_scale, wx,
+                     wy);
     ui.pinned_grain = nearest_grain(st.snap, ui.draw, wx, wy, ui.pinned_copy);
     const std::size_t k = std::size_t(ui.pinned_grain);
-    ui.pinned_id = ui.pinned_grain < 0 ? -1 : k < st.snap.id.size() ? std::int64_t(st.snap.id[k]) : std::int64_t(k);
+    ui.pinned_id = ui.pinned_grain < 0     ? -1
+                   : k < st.snap.id.size() ? std::int64_t(st.snap.id[k])
+                                           : std::int64_t(k);
   }
   if (!ImGui::IsMouseDown(ImGuiMouseButton_Left)) ui.dragging = false;
   if (ui.dragging && (m.x != ui.last_x || m.y != ui.last_y)) {
@@ -86,12 +94,14 @@ static void mouse(GuiState& st, const GuiLayout& L, const OverlayLayout& O) {
     ui.framing = Framing::Free;
   }
   if (in_grains && io.MouseWheel != 0) {
-    ui.view.zoom_about(std::pow(1.15, io.MouseWheel), (m.x - L.gx0) * L.px_scale, (m.y - O.caption_h) * L.px_scale);
+    ui.view.zoom_about(std::pow(1.15, io.MouseWheel), (m.x - L.gx0) * L.px_scale,
+                       (m.y - O.caption_h) * L.px_scale);
     ui.framing = Framing::Free;
   }
 }
 
-void grains_view(GuiState& st, const GuiLayout& L, const Renderer& renderer, const PlotStyle& style) {
+void grains_view(GuiState& st, const GuiLayout& L, const Renderer& renderer,
+                 const PlotStyle& style) {
   const OverlayLayout O = overlay_layout(L.gx0, L.gx1 - L.gx0, L.H, style.font_size, true, true,
                                          st.ui.framing == Framing::InnerWall);
   st.ui.caption_h = O.caption_h;

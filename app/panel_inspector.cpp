@@ -12,15 +12,20 @@ namespace couette {
 
 namespace {
 
-std::uint32_t id_or_index(const Snapshot& s, std::uint32_t i) { return i < s.id.size() ? s.id[i] : i; }
+std::uint32_t id_or_index(const Snapshot& s, std::uint32_t i) {
+  return i < s.id.size() ? s.id[i] : i;
+}
 
 // The pinned grain's contacts over the grains, thick by normal force, red where sliding, in
 // the rotated copy of the sector where it was clicked (panel_grains.cpp rings the grain).
 void highlight(const GuiState& st, const GuiLayout& L, std::size_t i) {
   const Snapshot& s = st.snap;
   ImDrawList* dl = ImGui::GetBackgroundDrawList();
-  const double th = 2 * std::numbers::pi * s.sector * st.ui.pinned_copy, c = std::cos(th), sn = std::sin(th);
-  const auto at = [&](double x, double y) { return window_point(st, L, c * x - sn * y, sn * x + c * y); };
+  const double th = 2 * std::numbers::pi * s.sector * st.ui.pinned_copy, c = std::cos(th),
+               sn = std::sin(th);
+  const auto at = [&](double x, double y) {
+    return window_point(st, L, c * x - sn * y, sn * x + c * y);
+  };
   double fmax = 0;
   for (const SnapshotContact& k : s.contacts)
     if (k.i == i || k.j == i) fmax = std::max<double>(fmax, k.fn);
@@ -34,19 +39,28 @@ void highlight(const GuiState& st, const GuiLayout& L, std::size_t i) {
 
 void table(const Snapshot& s, std::size_t i) {
   const double x = s.x[i], y = s.y[i], r = std::hypot(x, y);
-  const double vr = r > 0 ? (x * s.vx[i] + y * s.vy[i]) / r : 0, vt = r > 0 ? (x * s.vy[i] - y * s.vx[i]) / r : 0;
-  ImGui::Text("diameter %.3f d   %s", 2 * s.r[i], s.kind[i] == GrainKind::Free ? "flowing" : "wall grain");
+  const double vr = r > 0 ? (x * s.vx[i] + y * s.vy[i]) / r : 0,
+               vt = r > 0 ? (x * s.vy[i] - y * s.vx[i]) / r : 0;
+  ImGui::Text("diameter %.3f d   %s", 2 * s.r[i],
+              s.kind[i] == GrainKind::Free ? "flowing" : "wall grain");
   if (s.annular) {
-    ImGui::Text("r - Ri = %.3f d   layer %d", r - s.Ri, s.kind[i] == GrainKind::Free ? int(s.layer.size() > i ? s.layer[i] : 0) : 0);
-    ImGui::Text("v_theta = %.4f (%.3f V_theta)   v_r = %.4f", vt, s.V_theta != 0 ? vt / s.V_theta : 0.0, vr);
+    ImGui::Text("r - Ri = %.3f d   layer %d", r - s.Ri,
+                s.kind[i] == GrainKind::Free ? int(s.layer.size() > i ? s.layer[i] : 0) : 0);
+    ImGui::Text("v_theta = %.4f (%.3f V_theta)   v_r = %.4f", vt,
+                s.V_theta != 0 ? vt / s.V_theta : 0.0, vr);
   } else {
     ImGui::Text("v = (%.4f, %.4f)", s.vx[i], s.vy[i]);
   }
-  ImGui::Text("spin %.4f   |psi6| %s", s.spin[i], s.order.size() > i && s.order[i] >= 0 ? std::to_string(s.order[i]).substr(0, 5).c_str() : "-");
+  ImGui::Text("spin %.4f   |psi6| %s", s.spin[i],
+              s.order.size() > i && s.order[i] >= 0
+                  ? std::to_string(s.order[i]).substr(0, 5).c_str()
+                  : "-");
   int n = 0;
   for (const SnapshotContact& c : s.contacts) n += c.i == i || c.j == i;
   ImGui::Text("%d contacts (force on this grain: -fn n + ft t)", n);
-  if (n == 0 || !ImGui::BeginTable("contacts", 5, ImGuiTableFlags_Borders | ImGuiTableFlags_SizingFixedFit)) return;
+  if (n == 0 ||
+      !ImGui::BeginTable("contacts", 5, ImGuiTableFlags_Borders | ImGuiTableFlags_SizingFixedFit))
+    return;
   for (const char* h : {"with", "fn", "ft", "|ft|/mu fn", "sliding"}) ImGui::TableSetupColumn(h);
   ImGui::TableHeadersRow();
   for (const SnapshotContact& c : s.contacts) {
@@ -82,7 +96,8 @@ void inspector_panel(GuiState& st, const GuiLayout& L) {
     if (ui.framing != Framing::Free) ui.framing = Framing::Free;
   }
   highlight(st, L, i);
-  ImGui::SetNextWindowPos(ImVec2(L.gx1 - 10, st.ui.caption_h + 10), ImGuiCond_FirstUseEver, ImVec2(1, 0));
+  ImGui::SetNextWindowPos(ImVec2(L.gx1 - 10, st.ui.caption_h + 10), ImGuiCond_FirstUseEver,
+                          ImVec2(1, 0));
   bool open = true;
   char title[64];
   std::snprintf(title, sizeof title, "Grain %u###inspector", id_or_index(s, std::uint32_t(i)));

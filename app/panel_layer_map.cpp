@@ -35,15 +35,17 @@ void layer_map_panel(GuiState& st, const GuiLayout& L) {
     st.layer_map_texture->update(layer_map_image(m, 8));
     st.layer_map_samples = m.samples;
   }
-  ImGui::TextWrapped("density of grain centres, arc along the wall (0 to %.0f d) by r - Ri (%.0f to %.0f d, up), "
-                     "%lld samples%s; ticks at every d; magma, top = %.2f per d^2",
-                     m.s_max, m.r_min, m.r_max, m.samples, st.snap.averages_steady ? ", steady" : ", transient",
-                     layer_map_scale(m));
+  ImGui::TextWrapped(
+      "density of grain centres, arc along the wall (0 to %.0f d) by r - Ri (%.0f to %.0f d, up), "
+      "%lld samples%s; ticks at every d; magma, top = %.2f per d^2",
+      m.s_max, m.r_min, m.r_max, m.samples, st.snap.averages_steady ? ", steady" : ", transient",
+      layer_map_scale(m));
   const ImVec2 avail = ImGui::GetContentRegionAvail();
   const float aspect = float(m.s_max / (m.r_max - m.r_min));
   // Fit the height and scroll sideways: the sector is long, the layers are thin.
   const float h = std::max(40.0f, avail.y), iw = h * aspect;
-  ImGui::BeginChild("map", ImVec2(0, h + ImGui::GetStyle().ScrollbarSize), false, ImGuiWindowFlags_HorizontalScrollbar);
+  ImGui::BeginChild("map", ImVec2(0, h + ImGui::GetStyle().ScrollbarSize), false,
+                    ImGuiWindowFlags_HorizontalScrollbar);
   ImGui::Image(reinterpret_cast<ImTextureID>(st.layer_map_texture->id()), ImVec2(iw, h));
   ImGui::EndChild();
   ImGui::End();
@@ -63,7 +65,9 @@ void trails_overlay(GuiState& st, const GuiLayout& L) {
     for (std::size_t k = 1; k < n; ++k) {
       const ImVec2 p = window_point(st, L, t.x[k], t.y[k]);
       const float alpha = 0.15f + 0.85f * float(k) / float(n - 1);
-      dl->AddLine(prev, p, ImGui::ColorConvertFloat4ToU32(ImVec4(c.r * 0.8f, c.g * 0.8f, c.b * 0.8f, alpha)), thick);
+      dl->AddLine(prev, p,
+                  ImGui::ColorConvertFloat4ToU32(ImVec4(c.r * 0.8f, c.g * 0.8f, c.b * 0.8f, alpha)),
+                  thick);
       prev = p;
     }
   }

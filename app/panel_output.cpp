@@ -38,9 +38,7 @@ static void start_movie(GuiState& st, const GuiLayout& L) {
     st.movie_t0 = st.clock();
     st.movie_frames = 0;
     st.ui.message = "recording " + p.string();
-  } catch (const std::exception& e) {
-    st.ui.message = e.what();
-  }
+  } catch (const std::exception& e) { st.ui.message = e.what(); }
 }
 
 static void stop_movie(GuiState& st) {
@@ -51,9 +49,7 @@ static void stop_movie(GuiState& st) {
     std::snprintf(b, sizeof b, " (%d frames, %.1f s recorded, plays in real time)", n, secs);
     st.ui.message = "wrote " + st.movie->path().string() + b;
     std::fprintf(stderr, "couette: wrote %s\n", st.movie->path().string().c_str());
-  } catch (const std::exception& e) {
-    st.ui.message = e.what();
-  }
+  } catch (const std::exception& e) { st.ui.message = e.what(); }
   st.movie.reset();
 }
 
@@ -63,7 +59,9 @@ static void save_checkpoint(GuiState& st) {
   if (st.cur.live) {
     st.sim().run_task([L = st.cur.live, p](World& w) { L->save_checkpoint(w, p); });
   } else {
-    st.sim().run_task([sc = st.cur.scene, p](World& w) { CheckpointIO::save(w, Checkpoint{sc, R"({"source":"gui"})"}, p.string()); });
+    st.sim().run_task([sc = st.cur.scene, p](World& w) {
+      CheckpointIO::save(w, Checkpoint{sc, R"({"source":"gui"})"}, p.string());
+    });
   }
   st.ui.message = "checkpoint " + p.string();
 }
@@ -89,17 +87,20 @@ void output_panel(GuiState& st, const GuiLayout& L) {
     const bool blink = std::fmod(secs, 1.0) < 0.6;
     const float r = 0.35f * ImGui::GetFontSize();
     const ImVec2 p = ImGui::GetCursorScreenPos();
-    ImGui::GetWindowDrawList()->AddCircleFilled(ImVec2(p.x + r, p.y + 0.5f * ImGui::GetFontSize()), r,
-                                                IM_COL32(220, 15, 15, blink ? 255 : 90));
+    ImGui::GetWindowDrawList()->AddCircleFilled(ImVec2(p.x + r, p.y + 0.5f * ImGui::GetFontSize()),
+                                                r, IM_COL32(220, 15, 15, blink ? 255 : 90));
     ImGui::Dummy(ImVec2(2.4f * r, ImGui::GetFontSize()));
     ImGui::SameLine();
-    ImGui::TextColored(ImVec4(0.85f, 0.05f, 0.05f, 1), "REC %d:%02d", int(secs) / 60, int(secs) % 60);
+    ImGui::TextColored(ImVec4(0.85f, 0.05f, 0.05f, 1), "REC %d:%02d", int(secs) / 60,
+                       int(secs) % 60);
     ImGui::SameLine();
     ImGui::TextDisabled("%s", st.movie->path().filename().string().c_str());
   }
   if (!st.ui.classroom) {
     if (st.has_cell() && ImGui::Button("Reset averages")) st.reset_averages();
-    ImGui::TextDisabled("keys: space play/pause, S step, R reset,\n1-4 colouring, F fit, I inner wall, P plots,\nA reset averages, C screenshot, K classroom,\nEsc unpin");
+    ImGui::TextDisabled(
+        "keys: space play/pause, S step, R reset,\n1-4 colouring, F fit, I inner wall, P plots,\nA "
+        "reset averages, C screenshot, K classroom,\nEsc unpin");
   }
 }
 
@@ -108,7 +109,9 @@ void record_outputs(GuiState& st, const GuiLayout& L, bool last) {
   if (st.movie) {
     if (c.w != st.movie_w || c.h != st.movie_h) {
       st.ui.message = "window resized: movie stopped";
-      try { st.movie->close(); } catch (const std::exception& e) { st.ui.message = e.what(); }
+      try {
+        st.movie->close();
+      } catch (const std::exception& e) { st.ui.message = e.what(); }
       st.movie.reset();
     } else {
       // Timed to the wall clock: as many frames as 30 per second of recording call for, so a
@@ -128,7 +131,8 @@ void record_outputs(GuiState& st, const GuiLayout& L, bool last) {
   const bool scripted = last && !st.opt.screenshot.empty();
   if (st.want_shot || scripted) {
     st.want_shot = false;
-    const fs::path p = scripted ? st.opt.screenshot : st.output_path("screenshot", st.ui.screenshots++, ".png");
+    const fs::path p =
+        scripted ? st.opt.screenshot : st.output_path("screenshot", st.ui.screenshots++, ".png");
     try {
       if (p.has_parent_path()) fs::create_directories(p.parent_path());
       write_png(p, read_framebuffer(c.x, c.y, c.w, c.h));

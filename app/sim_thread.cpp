@@ -7,7 +7,10 @@
 namespace couette {
 
 SimThread::SimThread(World initial, SnapshotFn fill, StepHook after_step, ResetHook on_reset)
-    : world_(initial), initial_(std::move(initial)), fill_(std::move(fill)), after_step_(std::move(after_step)),
+    : world_(initial),
+      initial_(std::move(initial)),
+      fill_(std::move(fill)),
+      after_step_(std::move(after_step)),
       on_reset_(std::move(on_reset)) {
   if (!fill_) fill_ = fill_snapshot;
   rate_t0_ = std::chrono::steady_clock::now();
@@ -160,7 +163,9 @@ void SimThread::loop() {
         world_.step();
         if (after_step_) after_step_(world_);
         ++done;
-        if (want_snapshot_.load(std::memory_order_relaxed) || has_intents_.load(std::memory_order_relaxed)) break;
+        if (want_snapshot_.load(std::memory_order_relaxed) ||
+            has_intents_.load(std::memory_order_relaxed))
+          break;
       }
     } catch (const std::exception& e) {
       std::lock_guard lk(m_);

@@ -31,7 +31,8 @@ public:
   using ResetHook = std::function<void(World&)>;
 
   // `initial` is kept as the state that reset() returns to. The thread starts paused.
-  explicit SimThread(World initial, SnapshotFn fill = {}, StepHook after_step = {}, ResetHook on_reset = {});
+  explicit SimThread(World initial, SnapshotFn fill = {}, StepHook after_step = {},
+                     ResetHook on_reset = {});
   ~SimThread(); // stops the thread and joins it
   SimThread(const SimThread&) = delete;
   SimThread& operator=(const SimThread&) = delete;
@@ -39,19 +40,21 @@ public:
   // Intents, applied by the simulation thread between steps, in the order they were queued.
   void play();
   void pause();
-  void step_once() { step_n(1); } // one step, then paused
-  void step_n(std::uint64_t n); // n steps, then paused
-  void reset();                 // back to the initial state (then the reset hook), paused
+  void step_once() { step_n(1); }  // one step, then paused
+  void step_n(std::uint64_t n);    // n steps, then paused
+  void reset();                    // back to the initial state (then the reset hook), paused
   void set_steps_per_frame(int n); // 0: run freely; n > 0: n steps per requested snapshot
-  void set_V_theta(double V);   // inner-wall speed, Omega = V / Ri
-  void set_P(double P);         // confining pressure of the outer wall
-  void run_task(Task task);     // anything else that needs the world
+  void set_V_theta(double V);      // inner-wall speed, Omega = V / Ri
+  void set_P(double P);            // confining pressure of the outer wall
+  void run_task(Task task);        // anything else that needs the world
 
   // Asks for a snapshot to be published after the current step (the renderer calls it once
   // per frame, so snapshots are made at the rate they are drawn, not faster).
   void request_snapshot();
   // Copies the latest published snapshot if newer than `seen`.
-  bool latest(Snapshot& out, std::uint64_t& seen) const { return exchange_.copy_if_newer(out, seen); }
+  bool latest(Snapshot& out, std::uint64_t& seen) const {
+    return exchange_.copy_if_newer(out, seen);
+  }
   const SnapshotExchange& exchange() const { return exchange_; }
 
   bool playing() const { return playing_.load(); }

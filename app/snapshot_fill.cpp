@@ -10,14 +10,22 @@ namespace couette {
 void fill_snapshot(const World& w, Snapshot& s) {
   const Grains& g = w.grains();
   const std::size_t n = g.size();
-  s.x.resize(n); s.y.resize(n); s.r.resize(n);
-  s.vx.resize(n); s.vy.resize(n); s.spin.resize(n);
+  s.x.resize(n);
+  s.y.resize(n);
+  s.r.resize(n);
+  s.vx.resize(n);
+  s.vy.resize(n);
+  s.spin.resize(n);
   s.kind.resize(n);
   s.id.assign(g.id.begin(), g.id.end());
   s.sliding_fraction.assign(n, 0.0f);
   for (std::size_t i = 0; i < n; ++i) {
-    s.x[i] = float(g.x[i]); s.y[i] = float(g.y[i]); s.r[i] = float(g.r[i]);
-    s.vx[i] = float(g.vx[i]); s.vy[i] = float(g.vy[i]); s.spin[i] = float(g.w[i]);
+    s.x[i] = float(g.x[i]);
+    s.y[i] = float(g.y[i]);
+    s.r[i] = float(g.r[i]);
+    s.vx[i] = float(g.vx[i]);
+    s.vy[i] = float(g.vy[i]);
+    s.spin[i] = float(g.w[i]);
     s.kind[i] = g.kind[i];
   }
   const double mu = w.config().material.mu;
@@ -28,7 +36,10 @@ void fill_snapshot(const World& w, Snapshot& s) {
     if (!p.touching) continue;
     const ContactGeometry c = w.geometry(p);
     SnapshotContact sc{};
-    sc.x0 = float(c.xi); sc.y0 = float(c.yi); sc.x1 = float(c.xj); sc.y1 = float(c.yj);
+    sc.x0 = float(c.xi);
+    sc.y0 = float(c.yi);
+    sc.x1 = float(c.xj);
+    sc.y1 = float(c.yj);
     sc.fn = float(p.fn);
     sc.ft = float(p.ft);
     const double cap = mu * p.fn;
@@ -58,7 +69,10 @@ void fill_snapshot(const World& w, Snapshot& s) {
     // Instantaneous; the measurement code replaces it with its running average.
     s.S = inner_wall_shear_stress(w);
   } else if (d.kind == Domain::Kind::PeriodicBox) {
-    s.xmin = 0; s.xmax = d.Lx; s.ymin = 0; s.ymax = d.Ly;
+    s.xmin = 0;
+    s.xmax = d.Lx;
+    s.ymin = 0;
+    s.ymax = d.Ly;
   } else {
     s.xmin = s.xmax = s.ymin = s.ymax = 0; // the renderer frames the grains themselves
   }

@@ -12,9 +12,9 @@ namespace fs = std::filesystem;
 
 static const char* framing_name(Framing f) {
   switch (f) {
-  case Framing::Fit: return "fit";
-  case Framing::InnerWall: return "inner_wall";
-  case Framing::Free: return "free";
+    case Framing::Fit: return "fit";
+    case Framing::InnerWall: return "inner_wall";
+    case Framing::Free: return "free";
   }
   return "?";
 }
@@ -26,7 +26,9 @@ nlohmann::json status_json(const GuiState& st) {
   const bool plots = st.ui.show_plots && st.has_cell();
   if (plots) panels.push_back(st.ui.classroom ? "profiles:v_theta,nu,mu_I" : "profiles");
   if (plots && !st.ui.classroom) panels.push_back("time_series");
-  auto finite = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  auto finite = [](double v) {
+    return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+  };
   return {
       {"frame", st.frame},
       {"scene", st.cur.name},
@@ -40,7 +42,8 @@ nlohmann::json status_json(const GuiState& st) {
       {"colouring", to_string(st.ui.draw.colouring)},
       {"framing", framing_name(st.ui.framing)},
       {"panels", panels},
-      {"pinned_grain", st.ui.pinned_grain >= 0 ? nlohmann::json(st.ui.pinned_grain) : nlohmann::json(nullptr)},
+      {"pinned_grain",
+       st.ui.pinned_grain >= 0 ? nlohmann::json(st.ui.pinned_grain) : nlohmann::json(nullptr)},
       {"classroom", st.ui.classroom},
       {"widgets", st.widgets},
       {"probe_grain", {{"id", st.probe_grain}, {"x", st.probe_x}, {"y", st.probe_y}}},

@@ -12,7 +12,8 @@ namespace fs = std::filesystem;
 namespace couette::app {
 
 std::string shear_meta(double V_theta, double P, double travel) {
-  nlohmann::json j{{"stage", "shear"}, {"V_theta", V_theta}, {"P", P}, {"travel_since_change", travel}};
+  nlohmann::json j{
+      {"stage", "shear"}, {"V_theta", V_theta}, {"P", P}, {"travel_since_change", travel}};
   return j.dump();
 }
 
@@ -21,7 +22,8 @@ double travel_at_drive(const Checkpoint& ck, const Scene& s) {
     const auto j = nlohmann::json::parse(ck.meta);
     if (j.value("stage", "") != "shear" || !j.contains("travel_since_change")) return 0;
     // Exact equality: the drive of a steady state is a value someone set, not a result.
-    if (j.value("V_theta", NAN) != s.num("drive.V_theta") || j.value("P", NAN) != s.num("drive.P")) return 0;
+    if (j.value("V_theta", NAN) != s.num("drive.V_theta") || j.value("P", NAN) != s.num("drive.P"))
+      return 0;
     if (ck.scene.num("material.mu") != s.num("material.mu")) return 0;
     return j["travel_since_change"].get<double>();
   } catch (const std::exception&) {
@@ -56,16 +58,16 @@ std::optional<SteadyState> load_steady(const Scene& s, const fs::path& file, std
     if (!w.walls().present) return fail(file.string() + ": holds no annular cell");
     const double travel = travel_at_drive(ck, s);
     if (travel < s.num("steady.transient_travel"))
-      return fail(file.string() + ": not past the transient (wall travel " + std::to_string(travel) + " at this drive)");
+      return fail(file.string() + ": not past the transient (wall travel " +
+                  std::to_string(travel) + " at this drive)");
     return SteadyState{std::move(w), travel, file};
   } catch (const std::out_of_range&) {
     return fail(file.string() + ": its scene lacks keys of this version");
-  } catch (const std::exception& e) {
-    return fail(e.what());
-  }
+  } catch (const std::exception& e) { return fail(e.what()); }
 }
 
-std::optional<SteadyState> find_steady(const Scene& s, const fs::path& shipped, const fs::path& cache_dir, std::string* note) {
+std::optional<SteadyState> find_steady(const Scene& s, const fs::path& shipped,
+                                       const fs::path& cache_dir, std::string* note) {
   std::string why_shipped, why_cached;
   if (!shipped.empty())
     if (auto st = load_steady(s, shipped, &why_shipped)) {
@@ -74,7 +76,9 @@ std::optional<SteadyState> find_steady(const Scene& s, const fs::path& shipped, 
     }
   if (!cache_dir.empty())
     if (auto st = load_steady(s, steady_cache_path(s, cache_dir), &why_cached)) {
-      if (note) *note = "steady state from the cache " + st->file.string() + (why_shipped.empty() ? "" : " (" + why_shipped + ")");
+      if (note)
+        *note = "steady state from the cache " + st->file.string() +
+                (why_shipped.empty() ? "" : " (" + why_shipped + ")");
       return st;
     }
   if (note) *note = why_shipped.empty() ? "no steady state of this scene" : why_shipped;

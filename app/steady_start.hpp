@@ -28,13 +28,14 @@ std::filesystem::path steady_cache_path(const Scene&, const std::filesystem::pat
 
 struct SteadyState {
   World world;
-  double travel = 0;            // wall travel since the drive last changed
+  double travel = 0; // wall travel since the drive last changed
   std::filesystem::path file;
 };
 // The state in `file` if it is a checkpoint of this version, made with the scene's
 // preparation keys and V_theta, past the transient (travel >= steady.transient_travel);
 // nothing otherwise, with the reason in `why`.
-std::optional<SteadyState> load_steady(const Scene&, const std::filesystem::path& file, std::string* why);
+std::optional<SteadyState> load_steady(const Scene&, const std::filesystem::path& file,
+                                       std::string* why);
 // The shipped state, else the cached one; `note` says which was used or why neither was.
 std::optional<SteadyState> find_steady(const Scene&, const std::filesystem::path& shipped,
                                        const std::filesystem::path& cache_dir, std::string* note);

@@ -28,7 +28,7 @@ std::string profiles_vtp(const SnapshotProfiles& p);
 class VtkSeries {
 public:
   explicit VtkSeries(std::filesystem::path out_dir); // creates DIR/vtk
-  void add(const Snapshot& s);                        // one frame, then the .pvd
+  void add(const Snapshot& s);                       // one frame, then the .pvd
   int frames() const { return static_cast<int>(times_.size()); }
   // profiles.vtp and profiles_fine.vtp from DIR/profiles*.csv, where those exist; returns how
   // many it wrote.

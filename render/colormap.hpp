@@ -31,9 +31,9 @@ inline constexpr std::array<Rgb, 11> viridis = {
 inline constexpr std::array<Rgb, 11> magma = {
     hex(0x000004), hex(0x140e36), hex(0x3b0f70), hex(0x641a80), hex(0x8c2981), hex(0xb73779),
     hex(0xde4968), hex(0xf7705c), hex(0xfe9f6d), hex(0xfecf92), hex(0xfcfdbf)};
-inline constexpr std::array<Rgb, 9> coolwarm = {
-    hex(0x3b4cc0), hex(0x6282ea), hex(0x8db0fe), hex(0xb8d0f9), hex(0xdddddd),
-    hex(0xf5c4ad), hex(0xf49a7b), hex(0xde604d), hex(0xb40426)};
+inline constexpr std::array<Rgb, 9> coolwarm = {hex(0x3b4cc0), hex(0x6282ea), hex(0x8db0fe),
+                                                hex(0xb8d0f9), hex(0xdddddd), hex(0xf5c4ad),
+                                                hex(0xf49a7b), hex(0xde604d), hex(0xb40426)};
 
 template <std::size_t N> Rgb sample(const std::array<Rgb, N>& a, float t) {
   if (!(t > 0.0f)) return a.front(); // also catches NaN: a bad value shows as the low end
@@ -47,9 +47,9 @@ template <std::size_t N> Rgb sample(const std::array<Rgb, N>& a, float t) {
 // t in [0, 1]; values outside are clamped.
 inline Rgb sample(ColorMap m, float t) {
   switch (m) {
-  case ColorMap::Viridis: return detail::sample(detail::viridis, t);
-  case ColorMap::Magma: return detail::sample(detail::magma, t);
-  case ColorMap::CoolWarm: return detail::sample(detail::coolwarm, t);
+    case ColorMap::Viridis: return detail::sample(detail::viridis, t);
+    case ColorMap::Magma: return detail::sample(detail::magma, t);
+    case ColorMap::CoolWarm: return detail::sample(detail::coolwarm, t);
   }
   return {};
 }

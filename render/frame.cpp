@@ -35,8 +35,8 @@ FrameComposer::~FrameComposer() {
   ImGui::SetCurrentContext(previous == imgui_ ? nullptr : previous);
 }
 
-OverlayLayout overlay_layout(float x0, float width, float height, float fs, bool caption, bool legend,
-                             bool wall_at_bottom) {
+OverlayLayout overlay_layout(float x0, float width, float height, float fs, bool caption,
+                             bool legend, bool wall_at_bottom) {
   OverlayLayout L;
   L.x0 = x0, L.width = width, L.height = height, L.font_size = fs, L.legend = legend;
   L.caption_h = caption ? std::ceil(1.6f * fs) : 0.0f;
@@ -47,21 +47,24 @@ OverlayLayout overlay_layout(float x0, float width, float height, float fs, bool
   return L;
 }
 
-void draw_overlay(ImDrawList* dl, const OverlayLayout& L, const std::string& cap, const Legend& legend,
-                  const PlotStyle& style) {
+void draw_overlay(ImDrawList* dl, const OverlayLayout& L, const std::string& cap,
+                  const Legend& legend, const PlotStyle& style) {
   const float fs = L.font_size;
   if (L.caption_h > 0) {
-    dl->AddRectFilled(ImVec2(L.x0, 0), ImVec2(L.x0 + L.width, L.caption_h), IM_COL32(255, 255, 255, 255));
+    dl->AddRectFilled(ImVec2(L.x0, 0), ImVec2(L.x0 + L.width, L.caption_h),
+                      IM_COL32(255, 255, 255, 255));
     dl->AddText(style.font, fs, ImVec2(L.x0 + 0.6f * fs, 0.3f * fs), style.text, cap.c_str());
   }
   if (L.legend) draw_legend(dl, L.legend_pos, L.legend_size, legend, style);
 }
 
 void FrameComposer::draw(const Snapshot& s, const FrameOptions& o, int width, int height) {
-  const int plots_w = o.plots ? int(std::lround(width * std::clamp(o.plots_fraction, 0.1f, 0.8f))) : 0;
+  const int plots_w =
+      o.plots ? int(std::lround(width * std::clamp(o.plots_fraction, 0.1f, 0.8f))) : 0;
   const int grains_w = width - plots_w;
   const float fs = style_.font_size;
-  const OverlayLayout L = overlay_layout(0, float(grains_w), float(height), fs, o.caption, o.legend, o.inner_wall_zoom);
+  const OverlayLayout L =
+      overlay_layout(0, float(grains_w), float(height), fs, o.caption, o.legend, o.inner_wall_zoom);
   // Grains on the left below the caption, GL coordinates (origin lower left).
   const int gh = std::max(1, int(L.grains_height()));
   const View view = o.inner_wall_zoom ? inner_wall_view(s, 0, 0, grains_w, gh, o.layers)
@@ -86,18 +89,20 @@ void FrameComposer::draw(const Snapshot& s, const FrameOptions& o, int width, in
   draw_overlay(dl, L, cap, renderer_->legend(), style_);
   if (o.plots) {
     const float x0 = float(grains_w);
-    dl->AddRectFilled(ImVec2(x0, 0), ImVec2(float(width), float(height)), IM_COL32(232, 232, 228, 255));
+    dl->AddRectFilled(ImVec2(x0, 0), ImVec2(float(width), float(height)),
+                      IM_COL32(232, 232, 228, 255));
     const float m = 0.5f * fs;
-    draw_profile_panels(dl, ImVec2(x0 + m, m), ImVec2(float(plots_w) - 2 * m, float(height) - 2 * m), s, o.profile,
-                        style_, plots_w > 900 ? 3 : 2);
+    draw_profile_panels(dl, ImVec2(x0 + m, m),
+                        ImVec2(float(plots_w) - 2 * m, float(height) - 2 * m), s, o.profile, style_,
+                        plots_w > 900 ? 3 : 2);
   }
   ImGui::Render();
   ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
   ImGui::SetCurrentContext(previous);
 }
 
-void FrameComposer::draw_plots(const std::vector<PlotSpec>& panels, const std::string& title, int columns, int width,
-                               int height) {
+void FrameComposer::draw_plots(const std::vector<PlotSpec>& panels, const std::string& title,
+                               int columns, int width, int height) {
   glViewport(0, 0, width, height);
   glDisable(GL_SCISSOR_TEST);
   glClearColor(0.91f, 0.91f, 0.89f, 1);
@@ -113,8 +118,11 @@ void FrameComposer::draw_plots(const std::vector<PlotSpec>& panels, const std::s
   ImDrawList* dl = ImGui::GetBackgroundDrawList();
   const float fs = style_.font_size, m = 0.6f * fs;
   const float title_h = title.empty() ? 0 : 1.6f * fs;
-  if (!title.empty()) dl->AddText(style_.font, fs * 1.05f, ImVec2(m, 0.35f * fs), style_.text, title.c_str());
-  draw_plot_grid(dl, ImVec2(m, title_h + m), ImVec2(float(width) - 2 * m, float(height) - title_h - 2 * m), panels, style_, columns);
+  if (!title.empty())
+    dl->AddText(style_.font, fs * 1.05f, ImVec2(m, 0.35f * fs), style_.text, title.c_str());
+  draw_plot_grid(dl, ImVec2(m, title_h + m),
+                 ImVec2(float(width) - 2 * m, float(height) - title_h - 2 * m), panels, style_,
+                 columns);
   ImGui::Render();
   ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
   ImGui::SetCurrentContext(previous);

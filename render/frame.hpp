@@ -32,15 +32,16 @@ struct FrameOptions {
 // when the view has the wall at the bottom (the inner-wall view), so it never hides the wall.
 struct OverlayLayout {
   float x0 = 0, width = 0, height = 0, font_size = 14;
-  float caption_h = 0;          // 0: no caption band
+  float caption_h = 0; // 0: no caption band
   ImVec2 legend_pos, legend_size;
   bool legend = true;
   // Height in pixels left to the grains below the caption band.
   float grains_height() const { return height - caption_h; }
 };
-OverlayLayout overlay_layout(float x0, float width, float height, float font_size, bool caption, bool legend,
-                             bool wall_at_bottom);
-void draw_overlay(ImDrawList*, const OverlayLayout&, const std::string& caption_text, const Legend&, const PlotStyle&);
+OverlayLayout overlay_layout(float x0, float width, float height, float font_size, bool caption,
+                             bool legend, bool wall_at_bottom);
+void draw_overlay(ImDrawList*, const OverlayLayout&, const std::string& caption_text, const Legend&,
+                  const PlotStyle&);
 
 class FrameComposer {
 public:
@@ -54,7 +55,8 @@ public:
   // Draws the frame into the current framebuffer, of the given size.
   void draw(const Snapshot&, const FrameOptions&, int width, int height);
   // A figure of plots only (campaign reports): a title line and the panels in a grid.
-  void draw_plots(const std::vector<PlotSpec>& panels, const std::string& title, int columns, int width, int height);
+  void draw_plots(const std::vector<PlotSpec>& panels, const std::string& title, int columns,
+                  int width, int height);
   bool unicode() const { return style_.unicode; }
   Renderer& renderer() { return *renderer_; }
 

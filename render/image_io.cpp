@@ -20,7 +20,8 @@ namespace fs = std::filesystem;
 // libpng's simplified API (1.6) reports errors in png_image::message instead of longjmp, which
 // keeps C++ objects and C error handling apart.
 void write_png(const fs::path& path, const RgbImage& img) {
-  if (img.width <= 0 || img.height <= 0 || img.rgb.size() != std::size_t(img.width) * img.height * 3)
+  if (img.width <= 0 || img.height <= 0 ||
+      img.rgb.size() != std::size_t(img.width) * img.height * 3)
     throw std::runtime_error("cannot write " + path.string() + ": empty or inconsistent image");
   png_image pi;
   std::memset(&pi, 0, sizeof pi);
@@ -63,7 +64,8 @@ RgbImage read_png(const fs::path& path) {
 PngSequence::PngSequence(const fs::path& dir) : dir_(dir) {
   std::error_code ec;
   fs::create_directories(dir / "frames", ec);
-  if (ec) throw std::runtime_error("cannot create " + (dir / "frames").string() + ": " + ec.message());
+  if (ec)
+    throw std::runtime_error("cannot create " + (dir / "frames").string() + ": " + ec.message());
 }
 
 fs::path PngSequence::frame_path(const fs::path& dir, int index) {
@@ -95,8 +97,9 @@ fs::path find_ffmpeg() {
     if (access(candidate.c_str(), X_OK) == 0) return candidate;
     start = end + 1;
   }
-  throw std::runtime_error("ffmpeg not found on PATH; it is needed to write a movie "
-                           "(Debian: apt-get install ffmpeg)");
+  throw std::runtime_error(
+      "ffmpeg not found on PATH; it is needed to write a movie "
+      "(Debian: apt-get install ffmpeg)");
 }
 
 MovieWriter::MovieWriter(const fs::path& out, int width, int height, double fps)
@@ -106,7 +109,8 @@ MovieWriter::MovieWriter(const fs::path& out, int width, int height, double fps)
   if (out.has_parent_path()) {
     std::error_code ec;
     fs::create_directories(out.parent_path(), ec);
-    if (ec) throw std::runtime_error("cannot create " + out.parent_path().string() + ": " + ec.message());
+    if (ec)
+      throw std::runtime_error("cannot create " + out.parent_path().string() + ": " + ec.message());
   }
   // A dead ffmpeg must show up as a write error we can report, not as SIGPIPE killing us.
   std::signal(SIGPIPE, SIG_IGN);
@@ -114,17 +118,19 @@ MovieWriter::MovieWriter(const fs::path& out, int width, int height, double fps)
   const std::string size = std::to_string(width) + "x" + std::to_string(height);
   const std::string rate = std::to_string(fps);
   std::vector<std::string> args = {
-      ffmpeg.string(), "-hide_banner", "-loglevel", "error", "-y",
-      "-f", "rawvideo", "-pix_fmt", "rgb24", "-video_size", size, "-framerate", rate, "-i", "pipe:0",
+      ffmpeg.string(), "-hide_banner", "-loglevel", "error", "-y", "-f", "rawvideo", "-pix_fmt",
+      "rgb24", "-video_size", size, "-framerate", rate, "-i", "pipe:0",
       // yuv420p (what every player decodes) needs even sizes.
-      "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-c:v", "libx264", "-preset", "veryfast", "-crf", "18",
-      "-pix_fmt", "yuv420p", "-movflags", "+faststart", out.string()};
+      "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-c:v", "libx264", "-preset", "veryfast", "-crf",
+      "18", "-pix_fmt", "yuv420p", "-movflags", "+faststart", out.string()};
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
 
   int fds[2];
-  if (pipe(fds) != 0) throw std::runtime_error(std::string("cannot create a pipe to ffmpeg: ") + std::strerror(errno));
+  if (pipe(fds) != 0)
+    throw std::runtime_error(std::string("cannot create a pipe to ffmpeg: ") +
+                             std::strerror(errno));
   const pid_t pid = fork();
   if (pid < 0) {
     ::close(fds[0]);
@@ -146,15 +152,17 @@ MovieWriter::MovieWriter(const fs::path& out, int width, int height, double fps)
 void MovieWriter::write(const RgbImage& img) {
   if (pid_ <= 0) throw std::runtime_error("movie " + out_.string() + " is not open");
   if (img.width != width_ || img.height != height_)
-    throw std::runtime_error("movie frame is " + std::to_string(img.width) + "x" + std::to_string(img.height) +
-                             ", expected " + std::to_string(width_) + "x" + std::to_string(height_));
+    throw std::runtime_error("movie frame is " + std::to_string(img.width) + "x" +
+                             std::to_string(img.height) + ", expected " + std::to_string(width_) +
+                             "x" + std::to_string(height_));
   const std::uint8_t* p = img.rgb.data();
   std::size_t left = img.rgb.size();
   while (left > 0) {
     const ssize_t k = ::write(fd_, p, left);
     if (k < 0) {
       if (errno == EINTR) continue;
-      throw std::runtime_error("ffmpeg stopped taking frames for " + out_.string() + ": " + std::strerror(errno));
+      throw std::runtime_error("ffmpeg stopped taking frames for " + out_.string() + ": " +
+                               std::strerror(errno));
     }
     p += k;
     left -= std::size_t(k);
@@ -167,8 +175,7 @@ int MovieWriter::close() {
   ::close(fd_);
   fd_ = -1;
   int status = 0;
-  while (waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
-  }
+  while (waitpid(pid_, &status, 0) < 0 && errno == EINTR) {}
   pid_ = -1;
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
     throw std::runtime_error("ffmpeg failed writing " + out_.string() + " (exit status " +
@@ -179,9 +186,7 @@ int MovieWriter::close() {
 MovieWriter::~MovieWriter() {
   try {
     close();
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "couette: %s\n", e.what());
-  }
+  } catch (const std::exception& e) { std::fprintf(stderr, "couette: %s\n", e.what()); }
 }
 
 } // namespace couette

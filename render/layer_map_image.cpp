@@ -9,7 +9,11 @@ float layer_map_scale(const SnapshotLayerMap& m) {
   // Over the flowing grains only: the wall grains stand still in this frame, each a bin holding
   // its centre at every sample, far above any layer.
   std::vector<float> v;
-  const int first = m.n_r > 0 ? std::clamp(int(std::ceil((m.flowing_from - m.r_min) / (m.r_max - m.r_min) * m.n_r)), 0, m.n_r) : 0;
+  const int first =
+      m.n_r > 0
+          ? std::clamp(int(std::ceil((m.flowing_from - m.r_min) / (m.r_max - m.r_min) * m.n_r)), 0,
+                       m.n_r)
+          : 0;
   for (std::size_t k = std::size_t(first) * std::size_t(m.n_s); k < m.density.size(); ++k)
     if (m.density[k] > 0) v.push_back(m.density[k]);
   if (v.empty()) return 0;
@@ -19,7 +23,8 @@ float layer_map_scale(const SnapshotLayerMap& m) {
 }
 
 RgbImage layer_map_image(const SnapshotLayerMap& m, int px_per_d) {
-  if (m.n_s <= 0 || m.n_r <= 0 || m.density.size() != std::size_t(m.n_s) * m.n_r) return RgbImage(1, 1);
+  if (m.n_s <= 0 || m.n_r <= 0 || m.density.size() != std::size_t(m.n_s) * m.n_r)
+    return RgbImage(1, 1);
   const int W = std::max(1, int(std::lround(m.s_max * px_per_d)));
   const int H = std::max(1, int(std::lround((m.r_max - m.r_min) * px_per_d)));
   RgbImage img(W, H);
@@ -41,7 +46,8 @@ RgbImage layer_map_image(const SnapshotLayerMap& m, int px_per_d) {
   for (int k = int(std::ceil(m.r_min)); k <= int(std::floor(m.r_max)); ++k) {
     const int y = int(std::lround((m.r_max - k) * px_per_d));
     if (y < 0 || y >= H) continue;
-    for (int x = 0; x < std::min(W, px_per_d / 4); ++x) std::fill_n(img.pixel(x, y), 3, std::uint8_t(255));
+    for (int x = 0; x < std::min(W, px_per_d / 4); ++x)
+      std::fill_n(img.pixel(x, y), 3, std::uint8_t(255));
   }
   return img;
 }

@@ -12,14 +12,20 @@ namespace couette {
 
 OffscreenContext::OffscreenContext(int width, int height) {
   if (width <= 0 || height <= 0 || width > 16384 || height > 16384)
-    throw std::runtime_error("offscreen frame size " + std::to_string(width) + "x" + std::to_string(height) +
-                             " is out of range");
-  const int attribs[] = {OSMESA_FORMAT, OSMESA_RGBA,
-                         OSMESA_DEPTH_BITS, 0,
-                         OSMESA_STENCIL_BITS, 0,
-                         OSMESA_PROFILE, OSMESA_CORE_PROFILE,
-                         OSMESA_CONTEXT_MAJOR_VERSION, 3,
-                         OSMESA_CONTEXT_MINOR_VERSION, 3,
+    throw std::runtime_error("offscreen frame size " + std::to_string(width) + "x" +
+                             std::to_string(height) + " is out of range");
+  const int attribs[] = {OSMESA_FORMAT,
+                         OSMESA_RGBA,
+                         OSMESA_DEPTH_BITS,
+                         0,
+                         OSMESA_STENCIL_BITS,
+                         0,
+                         OSMESA_PROFILE,
+                         OSMESA_CORE_PROFILE,
+                         OSMESA_CONTEXT_MAJOR_VERSION,
+                         3,
+                         OSMESA_CONTEXT_MINOR_VERSION,
+                         3,
                          0};
   ctx_ = OSMesaCreateContextAttribs(attribs, nullptr);
   if (!ctx_) throw std::runtime_error("cannot create an OSMesa GL 3.3 core context");
@@ -35,7 +41,8 @@ OffscreenContext::OffscreenContext(int width, int height) {
 OffscreenContext::~OffscreenContext() { OSMesaDestroyContext(static_cast<OSMesaContext>(ctx_)); }
 
 void OffscreenContext::make_current() {
-  if (!OSMesaMakeCurrent(static_cast<OSMesaContext>(ctx_), buffer_.data(), GL_UNSIGNED_BYTE, width_, height_))
+  if (!OSMesaMakeCurrent(static_cast<OSMesaContext>(ctx_), buffer_.data(), GL_UNSIGNED_BYTE, width_,
+                         height_))
     throw std::runtime_error("cannot make the OSMesa context current");
 }
 
@@ -56,7 +63,8 @@ RgbImage read_framebuffer(int x, int y, int width, int height) {
   glReadPixels(x, y, width, height, GL_RGB, GL_UNSIGNED_BYTE, rows.data());
   const std::size_t stride = std::size_t(width) * 3;
   for (int r = 0; r < height; ++r)
-    std::memcpy(&img.rgb[std::size_t(r) * stride], &rows[std::size_t(height - 1 - r) * stride], stride);
+    std::memcpy(&img.rgb[std::size_t(r) * stride], &rows[std::size_t(height - 1 - r) * stride],
+                stride);
   return img;
 }
 

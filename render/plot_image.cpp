@@ -11,8 +11,8 @@
 
 namespace couette {
 
-void write_plot_grid_png(const std::filesystem::path& png, const std::vector<PlotSpec>& plots, int columns,
-                         const std::string& title, int width, int height) {
+void write_plot_grid_png(const std::filesystem::path& png, const std::vector<PlotSpec>& plots,
+                         int columns, const std::string& title, int width, int height) {
   OffscreenContext gl(width, height);
   ImGuiContext* previous = ImGui::GetCurrentContext();
   ImGuiContext* ctx = ImGui::CreateContext();
@@ -46,7 +46,8 @@ void write_plot_grid_png(const std::filesystem::path& png, const std::vector<Plo
   ImGui::NewFrame();
   ImDrawList* dl = ImGui::GetBackgroundDrawList();
   const float fs = style.font_size, m = 0.5f * fs, top = 2.0f * fs;
-  dl->AddText(style.font ? style.font : ImGui::GetFont(), 1.2f * fs, ImVec2(m, 0.4f * fs), style.text, title.c_str());
+  dl->AddText(style.font ? style.font : ImGui::GetFont(), 1.2f * fs, ImVec2(m, 0.4f * fs),
+              style.text, title.c_str());
   const int cols = std::max(1, columns), rows = std::max(1, int((plots.size() + cols - 1) / cols));
   const float pw = (float(width) - m) / float(cols), ph = (float(height) - top - m) / float(rows);
   for (std::size_t k = 0; k < plots.size(); ++k) {

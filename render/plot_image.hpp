@@ -10,7 +10,7 @@
 namespace couette {
 
 // Throws std::runtime_error (no OSMesa, cannot write) with a one-line reason.
-void write_plot_grid_png(const std::filesystem::path& png, const std::vector<PlotSpec>& plots, int columns,
-                         const std::string& title, int width, int height);
+void write_plot_grid_png(const std::filesystem::path& png, const std::vector<PlotSpec>& plots,
+                         int columns, const std::string& title, int width, int height);
 
 } // namespace couette

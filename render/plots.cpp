@@ -19,7 +19,8 @@ ImU32 from_rgb(Rgb c) {
   return IM_COL32(int(c.r * 255 + 0.5f), int(c.g * 255 + 0.5f), int(c.b * 255 + 0.5f), 255);
 }
 
-void text(ImDrawList* dl, const PlotStyle& st, ImVec2 p, ImU32 col, const std::string& s, float scale = 1) {
+void text(ImDrawList* dl, const PlotStyle& st, ImVec2 p, ImU32 col, const std::string& s,
+          float scale = 1) {
   dl->AddText(st.font ? st.font : ImGui::GetFont(), st.font_size * scale, p, col, s.c_str());
 }
 ImVec2 text_size(const PlotStyle& st, const std::string& s, float scale = 1) {
@@ -85,7 +86,8 @@ PlotStyle load_plot_font(float pixels) {
   std::error_code ec;
   if (std::filesystem::exists(path, ec)) {
     // Basic Latin + Latin-1 (for superscripts 1-3), Greek, super/subscripts.
-    static const ImWchar ranges[] = {0x0020, 0x00FF, 0x0370, 0x03FF, 0x1D62, 0x1D62, 0x2070, 0x209F, 0x2212, 0x2212, 0};
+    static const ImWchar ranges[] = {0x0020, 0x00FF, 0x0370, 0x03FF, 0x1D62, 0x1D62,
+                                     0x2070, 0x209F, 0x2212, 0x2212, 0};
     ImFontConfig cfg;
     cfg.OversampleH = 2;
     st.font = io.Fonts->AddFontFromFileTTF(path, pixels, &cfg, ranges);
@@ -135,11 +137,18 @@ void draw_plot(ImDrawList* dl, ImVec2 p0, ImVec2 size, const PlotSpec& spec, con
   if (!any && !(finite(spec.xmin) && finite(spec.xmax) && finite(spec.ymin) && finite(spec.ymax))) {
     dl->AddRect(a, b, st.axis);
     const ImVec2 ts = text_size(st, spec.empty_note);
-    text(dl, st, ImVec2(0.5f * (a.x + b.x - ts.x), 0.5f * (a.y + b.y - ts.y)), st.axis, spec.empty_note);
+    text(dl, st, ImVec2(0.5f * (a.x + b.x - ts.x), 0.5f * (a.y + b.y - ts.y)), st.axis,
+         spec.empty_note);
     return;
   }
-  if (!(x1 > x0)) { x0 -= 0.5; x1 += 0.5; }
-  if (!(y1 > y0)) { y0 -= spec.logy ? 0.5 : std::max(0.5 * std::fabs(y0), 1e-3); y1 += spec.logy ? 0.5 : std::max(0.5 * std::fabs(y1), 1e-3); }
+  if (!(x1 > x0)) {
+    x0 -= 0.5;
+    x1 += 0.5;
+  }
+  if (!(y1 > y0)) {
+    y0 -= spec.logy ? 0.5 : std::max(0.5 * std::fabs(y0), 1e-3);
+    y1 += spec.logy ? 0.5 : std::max(0.5 * std::fabs(y1), 1e-3);
+  }
   if (!finite(spec.ymin) && !finite(spec.ymax) && !spec.logy) {
     const double m = 0.06 * (y1 - y0);
     y0 -= m;
@@ -161,7 +170,8 @@ void draw_plot(ImDrawList* dl, ImVec2 p0, ImVec2 size, const PlotSpec& spec, con
         emit(v, fmt(v, step));
     }
   };
-  const int xt = std::max(2, int((b.x - a.x) / (5.5f * fs))), yt = std::max(2, int((b.y - a.y) / (2.2f * fs)));
+  const int xt = std::max(2, int((b.x - a.x) / (5.5f * fs))),
+            yt = std::max(2, int((b.y - a.y) / (2.2f * fs)));
   ticks(spec.logx, x0, x1, xt, [&](double v, const std::string& lab) {
     const float px = X(v);
     dl->AddLine(ImVec2(px, a.y), ImVec2(px, b.y), st.grid);
@@ -182,7 +192,8 @@ void draw_plot(ImDrawList* dl, ImVec2 p0, ImVec2 size, const PlotSpec& spec, con
     text(dl, st, ImVec2(b.x - ts.x, b.y + 1.4f * fs), st.text, spec.xlabel, 0.9f);
     // The y label goes next to the title (ImGui cannot rotate text cheaply).
     const ImVec2 tt = text_size(st, spec.title, 1.05f);
-    text(dl, st, ImVec2(p0.x + left + tt.x + 0.8f * fs, p0.y + 0.3f * fs), st.axis, spec.ylabel, 0.9f);
+    text(dl, st, ImVec2(p0.x + left + tt.x + 0.8f * fs, p0.y + 0.3f * fs), st.axis, spec.ylabel,
+         0.9f);
   }
 
   // Series, clipped to the plot box.
@@ -215,7 +226,10 @@ void draw_plot(ImDrawList* dl, ImVec2 p0, ImVec2 size, const PlotSpec& spec, con
     };
     for (std::size_t i = 0; i < n; ++i) {
       // A gap in the data (NaN, or <= 0 on a log axis) breaks the line instead of bridging it.
-      if (!ok_x(s.x[i]) || !ok_y(s.y[i])) { flush(); continue; }
+      if (!ok_x(s.x[i]) || !ok_y(s.y[i])) {
+        flush();
+        continue;
+      }
       pts.emplace_back(X(s.x[i]), Y(s.y[i]));
     }
     flush();
@@ -228,8 +242,8 @@ void draw_plot(ImDrawList* dl, ImVec2 p0, ImVec2 size, const PlotSpec& spec, con
     if (s.label.empty()) continue;
     const ImVec2 ts = text_size(st, s.label, 0.8f);
     const float kx = b.x - ts.x - 0.5f * fs;
-    dl->AddRectFilled(ImVec2(kx - 2.6f * fs, ky - 0.1f * fs), ImVec2(b.x - 0.2f * fs, ky + ts.y + 0.1f * fs),
-                      IM_COL32(255, 255, 255, 210));
+    dl->AddRectFilled(ImVec2(kx - 2.6f * fs, ky - 0.1f * fs),
+                      ImVec2(b.x - 0.2f * fs, ky + ts.y + 0.1f * fs), IM_COL32(255, 255, 255, 210));
     const ImVec2 l0(kx - 2.3f * fs, ky + 0.5f * ts.y), l1(kx - 0.5f * fs, ky + 0.5f * ts.y);
     if (s.markers) dl->AddCircleFilled(ImVec2(0.5f * (l0.x + l1.x), l0.y), 3, s.colour);
     else if (s.dashed) dashed_polyline(dl, {l0, l1}, s.colour, s.thickness);
@@ -268,13 +282,19 @@ std::vector<PlotSpec> profile_plots(const Snapshot& s, const ProfilePlotOptions&
     p.logy = true;
     p.ymax = 1.5;
     const double V = s.V_theta != 0 ? s.V_theta : 1;
-    auto scaled = [V](std::vector<double> v) { for (double& e : v) e /= V; return v; };
-    p.series.push_back({x, scaled(col(s.profiles, "v_theta")), c_data, 2.2f, false, false, "data" + samples});
+    auto scaled = [V](std::vector<double> v) {
+      for (double& e : v) e /= V;
+      return v;
+    };
+    p.series.push_back(
+        {x, scaled(col(s.profiles, "v_theta")), c_data, 2.2f, false, false, "data" + samples});
     if (has(s.reference, "v_theta"))
-      p.series.push_back({xr, scaled(col(s.reference, "v_theta")), c_ref, 1.6f, true, false, "Eq. fitv"});
+      p.series.push_back(
+          {xr, scaled(col(s.reference, "v_theta")), c_ref, 1.6f, true, false, "Eq. fitv"});
     // A floor for the log axis: noise far from the wall must not squash the decay.
     double lo = 1.0;
-    for (double v : p.series[0].y) if (v > 0 && finite(v)) lo = std::min(lo, v);
+    for (double v : p.series[0].y)
+      if (v > 0 && finite(v)) lo = std::min(lo, v);
     p.ymin = std::max(lo * 0.7, 1e-5);
     out.push_back(std::move(p));
   }
@@ -291,7 +311,8 @@ std::vector<PlotSpec> profile_plots(const Snapshot& s, const ProfilePlotOptions&
       p.series.push_back({xf, col(s.profiles_fine, "nu"), c_fine, 1.2f, false, false, "fine bins"});
     p.series.push_back({x, col(s.profiles, "nu"), c_data, 2.2f, false, false, "3 d average"});
     if (has(s.reference, "nu"))
-      p.series.push_back({xr, col(s.reference, "nu"), c_ref, 1.6f, true, false, L("\u03bd_max \u2212 a I", "nu_max - a I")});
+      p.series.push_back({xr, col(s.reference, "nu"), c_ref, 1.6f, true, false,
+                          L("\u03bd_max \u2212 a I", "nu_max - a I")});
     out.push_back(std::move(p));
   }
   { // stresses with the torque balance
@@ -300,11 +321,17 @@ std::vector<PlotSpec> profile_plots(const Snapshot& s, const ProfilePlotOptions&
     p.xlabel = xl;
     // In units of the confining pressure (SPEC "Units"), whatever P the slider set.
     const double P = s.P > 0 ? s.P : 1;
-    auto per_P = [P](std::vector<double> v) { for (double& e : v) e /= P; return v; };
-    p.series.push_back({x, per_P(col(s.profiles, "sigma_rr")), c_data, 2.2f, false, false, L("\u03c3rr", "sigma_rr")});
-    p.series.push_back({x, per_P(col(s.profiles, "sigma_rt")), c_data2, 2.2f, false, false, L("\u03c3r\u03b8", "sigma_rt")});
+    auto per_P = [P](std::vector<double> v) {
+      for (double& e : v) e /= P;
+      return v;
+    };
+    p.series.push_back({x, per_P(col(s.profiles, "sigma_rr")), c_data, 2.2f, false, false,
+                        L("\u03c3rr", "sigma_rr")});
+    p.series.push_back({x, per_P(col(s.profiles, "sigma_rt")), c_data2, 2.2f, false, false,
+                        L("\u03c3r\u03b8", "sigma_rt")});
     if (has(s.reference, "sigma_rt")) {
-      p.series.push_back({xr, per_P(col(s.reference, "sigma_rt")), c_ref, 1.6f, true, false, L("S (R\u1d62/r)\u00b2", "S (Ri/r)^2")});
+      p.series.push_back({xr, per_P(col(s.reference, "sigma_rt")), c_ref, 1.6f, true, false,
+                          L("S (R\u1d62/r)\u00b2", "S (Ri/r)^2")});
     } else if (s.annular && s.S != 0 && !x.empty()) {
       // S (Ri/r)^2 needs only S and the geometry, both in the snapshot.
       Series ref{{}, {}, c_ref, 1.6f, true, false, L("S (R\u1d62/r)\u00b2", "S (Ri/r)^2")};
@@ -315,7 +342,8 @@ std::vector<PlotSpec> profile_plots(const Snapshot& s, const ProfilePlotOptions&
       p.series.push_back(std::move(ref));
     }
     if (has(s.reference, "sigma_rr"))
-      p.series.push_back({xr, per_P(col(s.reference, "sigma_rr")), IM_COL32(110, 110, 110, 200), 1.2f, true, false, ""});
+      p.series.push_back({xr, per_P(col(s.reference, "sigma_rr")), IM_COL32(110, 110, 110, 200),
+                          1.2f, true, false, ""});
     p.ymin = 0;
     out.push_back(std::move(p));
   }
@@ -324,12 +352,13 @@ std::vector<PlotSpec> profile_plots(const Snapshot& s, const ProfilePlotOptions&
     p.title = L("\u03bc* = \u03c3r\u03b8/\u03c3rr  against  I", "mu* = sigma_rt/sigma_rr vs I");
     p.xlabel = "I";
     p.logx = true;
-    p.series.push_back({col(s.profiles, "I"), col(s.profiles, "mu_eff"), c_data, 3.0f, false, true, "data"});
+    p.series.push_back(
+        {col(s.profiles, "I"), col(s.profiles, "mu_eff"), c_data, 3.0f, false, true, "data"});
     if (!has(s.profiles, "mu_eff")) {
       // No data: no reference either, the panel says so.
     } else if (has(s.reference, "I") && has(s.reference, "mu_eff")) {
-      p.series.push_back({col(s.reference, "I"), col(s.reference, "mu_eff"), c_ref, 1.6f, true, false,
-                          L("\u03bc*_min + b I", "mu*_min + b I")});
+      p.series.push_back({col(s.reference, "I"), col(s.reference, "mu_eff"), c_ref, 1.6f, true,
+                          false, L("\u03bc*_min + b I", "mu*_min + b I")});
     } else {
       // The SPEC's inertial-regime law for frictional disks (mu*_min = 0.26, b = 1), shown
       // when the core publishes no reference columns for it.
@@ -343,8 +372,12 @@ std::vector<PlotSpec> profile_plots(const Snapshot& s, const ProfilePlotOptions&
     }
     // The reference line spans four decades; keep the axis on the data when there is some.
     double lo = 1e300, hi = -1e300;
-    for (double v : p.series[0].x) if (v > 0 && finite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
-    if (hi > lo) { p.xmin = std::max(lo / 1.5, 1e-6); p.xmax = hi * 1.5; }
+    for (double v : p.series[0].x)
+      if (v > 0 && finite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
+    if (hi > lo) {
+      p.xmin = std::max(lo / 1.5, 1e-6);
+      p.xmax = hi * 1.5;
+    }
     p.ymin = 0;
     out.push_back(std::move(p));
   }
@@ -354,7 +387,8 @@ std::vector<PlotSpec> profile_plots(const Snapshot& s, const ProfilePlotOptions&
     p.xlabel = xl;
     p.series.push_back({x, col(s.profiles, "Z"), c_data, 2.2f, false, false, ""});
     if (has(s.reference, "Z"))
-      p.series.push_back({xr, col(s.reference, "Z"), c_ref, 1.6f, true, false, L("2.95 \u2212 7.65 I^0.65 (paper)", "2.95 - 7.65 I^0.65 (paper)")});
+      p.series.push_back({xr, col(s.reference, "Z"), c_ref, 1.6f, true, false,
+                          L("2.95 \u2212 7.65 I^0.65 (paper)", "2.95 - 7.65 I^0.65 (paper)")});
     p.ymin = 0;
     out.push_back(std::move(p));
   }
@@ -364,7 +398,8 @@ std::vector<PlotSpec> profile_plots(const Snapshot& s, const ProfilePlotOptions&
     p.xlabel = xl;
     p.series.push_back({x, col(s.profiles, "M"), c_data2, 2.2f, false, false, ""});
     if (has(s.reference, "M"))
-      p.series.push_back({xr, col(s.reference, "M"), c_ref, 1.6f, true, false, L("0.73 I^0.29 (paper)", "0.73 I^0.29 (paper)")});
+      p.series.push_back({xr, col(s.reference, "M"), c_ref, 1.6f, true, false,
+                          L("0.73 I^0.29 (paper)", "0.73 I^0.29 (paper)")});
     p.ymin = 0;
     out.push_back(std::move(p));
   }
@@ -372,11 +407,13 @@ std::vector<PlotSpec> profile_plots(const Snapshot& s, const ProfilePlotOptions&
 }
 
 std::vector<PlotRect> draw_profile_panels(ImDrawList* dl, ImVec2 p0, ImVec2 size, const Snapshot& s,
-                                          const ProfilePlotOptions& o, const PlotStyle& st, int columns) {
+                                          const ProfilePlotOptions& o, const PlotStyle& st,
+                                          int columns) {
   std::vector<PlotSpec> all = profile_plots(s, o, st.unicode), plots;
   std::vector<int> index;
   for (std::size_t k = 0; k < all.size(); ++k)
-    if (k >= 32 || (o.panels >> k) & 1u) plots.push_back(std::move(all[k])), index.push_back(int(k));
+    if (k >= 32 || (o.panels >> k) & 1u)
+      plots.push_back(std::move(all[k])), index.push_back(int(k));
   std::vector<PlotRect> rects = draw_plot_grid(dl, p0, size, plots, st, columns);
   for (PlotRect& r : rects) {
     r.index = index[std::size_t(r.index)];
@@ -386,14 +423,16 @@ std::vector<PlotRect> draw_profile_panels(ImDrawList* dl, ImVec2 p0, ImVec2 size
       const ImVec2 q = r.p0;
       const float scale = std::clamp(0.16f * w / st.font_size, 1.0f, 3.0f);
       const ImVec2 ts = text_size(st, "transient", scale);
-      text(dl, st, ImVec2(q.x + 0.5f * (w - ts.x), q.y + 0.5f * (h - ts.y)), IM_COL32(200, 30, 30, 80), "transient", scale);
+      text(dl, st, ImVec2(q.x + 0.5f * (w - ts.x), q.y + 0.5f * (h - ts.y)),
+           IM_COL32(200, 30, 30, 80), "transient", scale);
     }
   }
   return rects;
 }
 
-std::vector<PlotRect> draw_plot_grid(ImDrawList* dl, ImVec2 p0, ImVec2 size, const std::vector<PlotSpec>& plots,
-                                     const PlotStyle& st, int columns) {
+std::vector<PlotRect> draw_plot_grid(ImDrawList* dl, ImVec2 p0, ImVec2 size,
+                                     const std::vector<PlotSpec>& plots, const PlotStyle& st,
+                                     int columns) {
   std::vector<PlotRect> rects;
   columns = std::max(1, columns);
   const int rows = int((plots.size() + std::size_t(columns) - 1) / std::size_t(columns));
@@ -412,9 +451,11 @@ std::vector<PlotRect> draw_plot_grid(ImDrawList* dl, ImVec2 p0, ImVec2 size, con
 std::string averages_label(const Snapshot& s) {
   char b[160];
   if (s.averages_steady)
-    std::snprintf(b, sizeof b, "steady averages (wall travel %.0f since the last change)", s.travel_since_change);
+    std::snprintf(b, sizeof b, "steady averages (wall travel %.0f since the last change)",
+                  s.travel_since_change);
   else
-    std::snprintf(b, sizeof b, "transient: averages not steady (wall travel %.0f of %.0f since the last change)",
+    std::snprintf(b, sizeof b,
+                  "transient: averages not steady (wall travel %.0f of %.0f since the last change)",
                   s.travel_since_change, s.transient_travel);
   return b;
 }
@@ -422,8 +463,9 @@ std::string averages_label(const Snapshot& s) {
 std::string slip_label(const Snapshot& s, bool u) {
   if (s.slip_samples <= 0) return "";
   char b[160];
-  std::snprintf(b, sizeof b, "first layer: %s / %s = %.2f, spin %.3g (wall %.3g)", u ? "v\u03b8" : "v_theta",
-                u ? "V\u03b8" : "V_theta", s.slip_v, s.slip_spin, s.wall_spin);
+  std::snprintf(b, sizeof b, "first layer: %s / %s = %.2f, spin %.3g (wall %.3g)",
+                u ? "v\u03b8" : "v_theta", u ? "V\u03b8" : "V_theta", s.slip_v, s.slip_spin,
+                s.wall_spin);
   return b;
 }
 
@@ -431,7 +473,8 @@ void draw_legend(ImDrawList* dl, ImVec2 p0, ImVec2 size, const Legend& lg, const
   const float fs = st.font_size;
   dl->AddRectFilled(p0, ImVec2(p0.x + size.x, p0.y + size.y), IM_COL32(255, 255, 255, 225), 4);
   float x = p0.x + 0.6f * fs, y = p0.y + 0.3f * fs;
-  text(dl, st, ImVec2(x, y), st.text, st.unicode && !lg.title_unicode.empty() ? lg.title_unicode : lg.title, 0.9f);
+  text(dl, st, ImVec2(x, y), st.text,
+       st.unicode && !lg.title_unicode.empty() ? lg.title_unicode : lg.title, 0.9f);
   y += 1.25f * fs;
   // Swatches for what is not on the bar: walls always, sliding contacts in mobilisation.
   float right = p0.x + size.x - 0.6f * fs;
@@ -450,7 +493,8 @@ void draw_legend(ImDrawList* dl, ImVec2 p0, ImVec2 size, const Legend& lg, const
   for (int k = 0; k < steps; ++k) {
     const float u0 = float(k) / steps, u1 = float(k + 1) / steps;
     const float t = lg.t_lo + (lg.t_hi - lg.t_lo) * (0.5f * (u0 + u1));
-    dl->AddRectFilled(ImVec2(bar_x0 + u0 * (bar_x1 - bar_x0), y), ImVec2(bar_x0 + u1 * (bar_x1 - bar_x0) + 0.5f, y + bar_h),
+    dl->AddRectFilled(ImVec2(bar_x0 + u0 * (bar_x1 - bar_x0), y),
+                      ImVec2(bar_x0 + u1 * (bar_x1 - bar_x0) + 0.5f, y + bar_h),
                       from_rgb(sample(lg.map, t)));
   }
   dl->AddRect(ImVec2(bar_x0, y), ImVec2(bar_x1, y + bar_h), st.axis);
@@ -462,32 +506,52 @@ void draw_legend(ImDrawList* dl, ImVec2 p0, ImVec2 size, const Legend& lg, const
     text(dl, st, ImVec2(px - 0.5f * ts.x, y + bar_h + 0.3f * fs), st.text, lab, 0.8f);
   };
   if (lg.log) {
-    for (int e = int(std::ceil(lg.lo)); e <= int(std::floor(lg.hi)); ++e) tick(e, power_of_ten(e, st.unicode));
+    for (int e = int(std::ceil(lg.lo)); e <= int(std::floor(lg.hi)); ++e)
+      tick(e, power_of_ten(e, st.unicode));
   } else if (lg.hi > lg.lo) {
     const double step = nice_step(lg.hi - lg.lo, 4);
-    for (double v = std::ceil(lg.lo / step - 1e-9) * step; v <= lg.hi + 1e-9 * step; v += step) tick(v, fmt(v, step));
+    for (double v = std::ceil(lg.lo / step - 1e-9) * step; v <= lg.hi + 1e-9 * step; v += step)
+      tick(v, fmt(v, step));
   }
 }
 
 const char* profile_plot_help(int k) {
   switch (k) {
-  case 0: return "Tangential velocity v_theta(r), over the wall's V_theta, log scale.\n"
-                 "Measured: each grain's velocity projected on e_theta across its arc, averaged over theta and time (SPEC Appendix B).\n"
-                 "Dashed: Eq. fitv, v_theta(r) = V+ r/Ri + r[S/(2b)((Ri/r)^2 - 1) + (mu*_min/b) ln(r/Ri)] (SPEC \"Reference relations\").";
-  case 1: return "Solid fraction nu(r): the area of grains the circle of radius r crosses.\n"
-                 "Measured: (1/Theta) sum psi_i(r), the arc of each disk on the circle; fine bins show the layering at the walls (SPEC Appendix B).\n"
-                 "Dashed: nu = nu_max - a I, nu_max about 0.82, a about 0.37 (SPEC \"Reference relations\").";
-  case 2: return "Stresses sigma_rr and sigma_rtheta over the pressure P.\n"
-                 "Measured: Moreau's grain stress (contact forces times branch vectors, plus velocity fluctuations) averaged on circles (SPEC Appendix B).\n"
-                 "Dashed: the torque balance sigma_rt = S (Ri/r)^2 with S from the wall torque; grey: sigma_rr = P (SPEC \"Reference relations\").";
-  case 3: return "Effective friction mu* = sigma_rt/sigma_rr against the inertial number I = gamma_dot / sqrt(sigma_rr), one point per bin.\n"
-                 "Measured: from the stress and velocity profiles, gamma_dot = -r d/dr (v_theta/r) (SPEC Appendix B).\n"
-                 "Dashed: mu*(I) = mu*_min + b I, mu*_min about 0.26, b about 1, inertial regime I > 0.02 (SPEC \"Reference relations\").";
-  case 4: return "Coordination Z(r): contacts per flowing grain, wall contacts included.\n"
-                 "Measured: contacts of each grain, averaged on circles (SPEC Appendix B). No reference relation: the paper shows it falling in the shear zone.";
-  case 5: return "Friction mobilisation M = Z_s/Z: the fraction of contacts that slide (|f_t| = mu f_n).\n"
-                 "Measured: sliding contacts per grain over contacts per grain (SPEC Appendix B). No reference relation.";
-  default: return "";
+    case 0:
+      return "Tangential velocity v_theta(r), over the wall's V_theta, log scale.\n"
+             "Measured: each grain's velocity projected on e_theta across its arc, averaged over "
+             "theta and time (SPEC Appendix B).\n"
+             "Dashed: Eq. fitv, v_theta(r) = V+ r/Ri + r[S/(2b)((Ri/r)^2 - 1) + (mu*_min/b) "
+             "ln(r/Ri)] (SPEC \"Reference relations\").";
+    case 1:
+      return "Solid fraction nu(r): the area of grains the circle of radius r crosses.\n"
+             "Measured: (1/Theta) sum psi_i(r), the arc of each disk on the circle; fine bins show "
+             "the layering at the walls (SPEC Appendix B).\n"
+             "Dashed: nu = nu_max - a I, nu_max about 0.82, a about 0.37 (SPEC \"Reference "
+             "relations\").";
+    case 2:
+      return "Stresses sigma_rr and sigma_rtheta over the pressure P.\n"
+             "Measured: Moreau's grain stress (contact forces times branch vectors, plus velocity "
+             "fluctuations) averaged on circles (SPEC Appendix B).\n"
+             "Dashed: the torque balance sigma_rt = S (Ri/r)^2 with S from the wall torque; grey: "
+             "sigma_rr = P (SPEC \"Reference relations\").";
+    case 3:
+      return "Effective friction mu* = sigma_rt/sigma_rr against the inertial number I = gamma_dot "
+             "/ sqrt(sigma_rr), one point per bin.\n"
+             "Measured: from the stress and velocity profiles, gamma_dot = -r d/dr (v_theta/r) "
+             "(SPEC Appendix B).\n"
+             "Dashed: mu*(I) = mu*_min + b I, mu*_min about 0.26, b about 1, inertial regime I > "
+             "0.02 (SPEC \"Reference relations\").";
+    case 4:
+      return "Coordination Z(r): contacts per flowing grain, wall contacts included.\n"
+             "Measured: contacts of each grain, averaged on circles (SPEC Appendix B). No "
+             "reference relation: the paper shows it falling in the shear zone.";
+    case 5:
+      return "Friction mobilisation M = Z_s/Z: the fraction of contacts that slide (|f_t| = mu "
+             "f_n).\n"
+             "Measured: sliding contacts per grain over contacts per grain (SPEC Appendix B). No "
+             "reference relation.";
+    default: return "";
   }
 }
 
@@ -495,10 +559,11 @@ std::string caption(const Snapshot& s, bool u) {
   char b[256];
   if (s.annular) {
     std::snprintf(b, sizeof b, "t = %.1f   wall travel %.1f   %s = %g   S/P = %.3f   %s = %.2f",
-                  s.time, s.wall_travel, u ? "V\u03b8" : "V_theta", s.V_theta, s.P > 0 ? s.S / s.P : s.S,
-                  u ? "R\u2092" : "Ro", s.Ro);
+                  s.time, s.wall_travel, u ? "V\u03b8" : "V_theta", s.V_theta,
+                  s.P > 0 ? s.S / s.P : s.S, u ? "R\u2092" : "Ro", s.Ro);
   } else {
-    std::snprintf(b, sizeof b, "t = %.2f   step %llu", s.time, static_cast<unsigned long long>(s.step));
+    std::snprintf(b, sizeof b, "t = %.2f   step %llu", s.time,
+                  static_cast<unsigned long long>(s.step));
   }
   std::string out = b;
   if (!s.phase.empty()) out += "   " + s.phase;

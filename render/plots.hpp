@@ -15,9 +15,9 @@
 namespace couette {
 
 struct PlotStyle {
-  ImFont* font = nullptr;   // nullptr: the context's default font
+  ImFont* font = nullptr; // nullptr: the context's default font
   float font_size = 14;
-  bool unicode = false;     // the font has Greek letters and sub/superscripts
+  bool unicode = false; // the font has Greek letters and sub/superscripts
   ImU32 text = IM_COL32(30, 30, 34, 255);
   ImU32 axis = IM_COL32(70, 70, 76, 255);
   ImU32 grid = IM_COL32(0, 0, 0, 26);
@@ -79,15 +79,16 @@ struct PlotRect {
 // mu* against I with mu*_min + b I, Z, and M. Six panels in a grid filling the rectangle.
 std::vector<PlotSpec> profile_plots(const Snapshot&, const ProfilePlotOptions&, bool unicode);
 std::vector<PlotRect> draw_profile_panels(ImDrawList*, ImVec2 p0, ImVec2 size, const Snapshot&,
-                                          const ProfilePlotOptions&, const PlotStyle&, int columns = 2);
+                                          const ProfilePlotOptions&, const PlotStyle&,
+                                          int columns = 2);
 // What each of profile_plots' panels shows, how it is measured and its reference relation
 // (the SPEC section it comes from), for a "?" tooltip.
 const char* profile_plot_help(int index);
 
 // Plots in a grid of `columns` filling the rectangle, row by row; each one's place, indexed by
 // its position in the list.
-std::vector<PlotRect> draw_plot_grid(ImDrawList*, ImVec2 p0, ImVec2 size, const std::vector<PlotSpec>&, const PlotStyle&,
-                                     int columns);
+std::vector<PlotRect> draw_plot_grid(ImDrawList*, ImVec2 p0, ImVec2 size,
+                                     const std::vector<PlotSpec>&, const PlotStyle&, int columns);
 
 // A horizontal colour bar with ticks and its title, in [p0, p0 + size].
 void draw_legend(ImDrawList*, ImVec2 p0, ImVec2 size, const Legend&, const PlotStyle&);

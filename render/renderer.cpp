@@ -23,12 +23,12 @@ void load_gl(GLADloadfunc get_proc) {
 
 const char* to_string(Colouring c) {
   switch (c) {
-  case Colouring::Velocity: return "velocity";
-  case Colouring::ForceChains: return "forces";
-  case Colouring::Mobilisation: return "mobilisation";
-  case Colouring::Spin: return "spin";
-  case Colouring::LocalOrder: return "order";
-  case Colouring::Layer: return "layer";
+    case Colouring::Velocity: return "velocity";
+    case Colouring::ForceChains: return "forces";
+    case Colouring::Mobilisation: return "mobilisation";
+    case Colouring::Spin: return "spin";
+    case Colouring::LocalOrder: return "order";
+    case Colouring::Layer: return "layer";
   }
   return "?";
 }
@@ -201,92 +201,95 @@ std::vector<std::uint32_t> Renderer::grain_colours(const Snapshot& s, const Draw
   Legend lg;
   auto has = [n](const std::vector<float>& v) { return v.size() == n; };
   switch (o.colouring) {
-  case Colouring::Velocity: {
-    const bool theta = o.velocity_theta && s.annular;
-    double V = std::fabs(s.V_theta);
-    const bool by_max = V <= 0;
-    if (by_max && has(s.vx) && has(s.vy)) {
-      // No wall drive (e.g. a box scene): scale by the fastest grain instead.
-      for (std::size_t i = 0; i < n; ++i) V = std::max<double>(V, std::hypot(s.vx[i], s.vy[i]));
-    }
-    if (V <= 0) V = 1;
-    const float dec = std::max(o.log_decades, 0.5f);
-    lg.map = ColorMap::Viridis;
-    lg.title = theta ? "v_theta / V_theta" : by_max ? "|v| / max |v|" : "|v| / V_theta";
-    lg.title_unicode = theta ? "v\u03b8 / V\u03b8" : by_max ? "|v| / max |v|" : "|v| / V\u03b8";
-    lg.log = o.velocity_log;
-    lg.lo = o.velocity_log ? -dec : 0.0f;
-    lg.hi = o.velocity_log ? 0.0f : 1.0f;
-    if (has(s.vx) && has(s.vy))
-      for (std::size_t i = 0; i < n; ++i) {
-        double q;
-        if (theta) {
-          const double rr = std::hypot(s.x[i], s.y[i]);
-          q = rr > 0 ? (s.x[i] * s.vy[i] - s.y[i] * s.vx[i]) / rr / V : 0;
-          if (s.V_theta < 0) q = -q;
-        } else {
-          q = std::hypot(s.vx[i], s.vy[i]) / V;
-        }
-        float t = o.velocity_log ? (float(std::log10(std::max(q, std::pow(10.0, -dec)))) + dec) / dec
-                                 : float(q);
-        out[i] = pack_rgba(sample(ColorMap::Viridis, t));
+    case Colouring::Velocity: {
+      const bool theta = o.velocity_theta && s.annular;
+      double V = std::fabs(s.V_theta);
+      const bool by_max = V <= 0;
+      if (by_max && has(s.vx) && has(s.vy)) {
+        // No wall drive (e.g. a box scene): scale by the fastest grain instead.
+        for (std::size_t i = 0; i < n; ++i) V = std::max<double>(V, std::hypot(s.vx[i], s.vy[i]));
       }
-    break;
-  }
-  case Colouring::ForceChains: {
-    lg.map = ColorMap::Magma;
-    lg.title = "Fn / <Fn>";
-    lg.lo = 0;
-    lg.hi = 3;
-    lg.t_lo = 0.72f;
-    lg.t_hi = 0.12f;
-    break;
-  }
-  case Colouring::Mobilisation: {
-    lg.map = ColorMap::Viridis;
-    lg.title = "|Ft| / (mu Fn)";
-    lg.title_unicode = "|Ft| / (\u03bc Fn)";
-    lg.sliding_swatch = true;
-    if (has(s.sliding_fraction))
-      for (std::size_t i = 0; i < n; ++i)
-        out[i] = pack_rgba(mix(plain_grain, sliding_grain, std::clamp(s.sliding_fraction[i], 0.0f, 1.0f)));
-    break;
-  }
-  case Colouring::Spin: {
-    float range = o.spin_range;
-    if (!(range > 0) && has(s.spin)) range = percentile_abs(s, s.spin, 0.98);
-    if (!(range > 0)) range = 1;
-    lg.map = ColorMap::CoolWarm;
-    lg.title = "spin (counter-clockwise > 0)";
-    lg.title_unicode = "spin \u03c9 (counter-clockwise > 0)";
-    lg.lo = -range;
-    lg.hi = range;
-    if (has(s.spin))
-      for (std::size_t i = 0; i < n; ++i)
-        out[i] = pack_rgba(sample(ColorMap::CoolWarm, 0.5f + 0.5f * s.spin[i] / range));
-    break;
-  }
-  case Colouring::LocalOrder: {
-    // Rattlers (fewer than two contacts, order -1) keep the plain grain colour.
-    lg.map = ColorMap::Viridis;
-    lg.title = "|psi_6| of contact neighbours";
-    lg.title_unicode = "|ψ₆| of contact neighbours";
-    if (has(s.order))
-      for (std::size_t i = 0; i < n; ++i)
-        if (s.order[i] >= 0) out[i] = pack_rgba(sample(ColorMap::Viridis, s.order[i]));
-    break;
-  }
-  case Colouring::Layer: {
-    // Layers 1 .. kLayerColours in steps of the map; farther grains keep the plain colour.
-    lg.map = ColorMap::Viridis;
-    lg.title = "layer (bands of 1 d from the inner wall)";
-    lg.lo = 1;
-    lg.hi = float(kLayerColours);
-    if (s.layer.size() == n)
-      for (std::size_t i = 0; i < n; ++i)
-        if (s.layer[i] >= 1 && s.layer[i] <= kLayerColours) out[i] = pack_rgba(layer_colour(s.layer[i]));
-    break;
-  }
+      if (V <= 0) V = 1;
+      const float dec = std::max(o.log_decades, 0.5f);
+      lg.map = ColorMap::Viridis;
+      lg.title = theta ? "v_theta / V_theta" : by_max ? "|v| / max |v|" : "|v| / V_theta";
+      lg.title_unicode = theta ? "v\u03b8 / V\u03b8" : by_max ? "|v| / max |v|" : "|v| / V\u03b8";
+      lg.log = o.velocity_log;
+      lg.lo = o.velocity_log ? -dec : 0.0f;
+      lg.hi = o.velocity_log ? 0.0f : 1.0f;
+      if (has(s.vx) && has(s.vy))
+        for (std::size_t i = 0; i < n; ++i) {
+          double q;
+          if (theta) {
+            const double rr = std::hypot(s.x[i], s.y[i]);
+            q = rr > 0 ? (s.x[i] * s.vy[i] - s.y[i] * s.vx[i]) / rr / V : 0;
+            if (s.V_theta < 0) q = -q;
+          } else {
+            q = std::hypot(s.vx[i], s.vy[i]) / V;
+          }
+          float t = o.velocity_log
+                        ? (float(std::log10(std::max(q, std::pow(10.0, -dec)))) + dec) / dec
+                        : float(q);
+          out[i] = pack_rgba(sample(ColorMap::Viridis, t));
+        }
+      break;
+    }
+    case Colouring::ForceChains: {
+      lg.map = ColorMap::Magma;
+      lg.title = "Fn / <Fn>";
+      lg.lo = 0;
+      lg.hi = 3;
+      lg.t_lo = 0.72f;
+      lg.t_hi = 0.12f;
+      break;
+    }
+    case Colouring::Mobilisation: {
+      lg.map = ColorMap::Viridis;
+      lg.title = "|Ft| / (mu Fn)";
+      lg.title_unicode = "|Ft| / (\u03bc Fn)";
+      lg.sliding_swatch = true;
+      if (has(s.sliding_fraction))
+        for (std::size_t i = 0; i < n; ++i)
+          out[i] = pack_rgba(
+              mix(plain_grain, sliding_grain, std::clamp(s.sliding_fraction[i], 0.0f, 1.0f)));
+      break;
+    }
+    case Colouring::Spin: {
+      float range = o.spin_range;
+      if (!(range > 0) && has(s.spin)) range = percentile_abs(s, s.spin, 0.98);
+      if (!(range > 0)) range = 1;
+      lg.map = ColorMap::CoolWarm;
+      lg.title = "spin (counter-clockwise > 0)";
+      lg.title_unicode = "spin \u03c9 (counter-clockwise > 0)";
+      lg.lo = -range;
+      lg.hi = range;
+      if (has(s.spin))
+        for (std::size_t i = 0; i < n; ++i)
+          out[i] = pack_rgba(sample(ColorMap::CoolWarm, 0.5f + 0.5f * s.spin[i] / range));
+      break;
+    }
+    case Colouring::LocalOrder: {
+      // Rattlers (fewer than two contacts, order -1) keep the plain grain colour.
+      lg.map = ColorMap::Viridis;
+      lg.title = "|psi_6| of contact neighbours";
+      lg.title_unicode = "|ψ₆| of contact neighbours";
+      if (has(s.order))
+        for (std::size_t i = 0; i < n; ++i)
+          if (s.order[i] >= 0) out[i] = pack_rgba(sample(ColorMap::Viridis, s.order[i]));
+      break;
+    }
+    case Colouring::Layer: {
+      // Layers 1 .. kLayerColours in steps of the map; farther grains keep the plain colour.
+      lg.map = ColorMap::Viridis;
+      lg.title = "layer (bands of 1 d from the inner wall)";
+      lg.lo = 1;
+      lg.hi = float(kLayerColours);
+      if (s.layer.size() == n)
+        for (std::size_t i = 0; i < n; ++i)
+          if (s.layer[i] >= 1 && s.layer[i] <= kLayerColours)
+            out[i] = pack_rgba(layer_colour(s.layer[i]));
+      break;
+    }
   }
   lg.wall_swatch = false;
   if (s.kind.size() == n)
@@ -333,7 +336,8 @@ GLuint link(const char* vert, const char* frag) {
     char log[2048] = {};
     glGetProgramInfoLog(p, sizeof log - 1, nullptr, log);
     glDeleteProgram(p);
-    throw std::runtime_error(std::string("shaders ") + vert + " + " + frag + " do not link: " + log);
+    throw std::runtime_error(std::string("shaders ") + vert + " + " + frag +
+                             " do not link: " + log);
   }
   return p;
 }
@@ -383,7 +387,8 @@ Renderer::Renderer() : gl_(new Gl) {
   glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, gs, nullptr);
   glVertexAttribDivisor(1, 1);
   glEnableVertexAttribArray(2);
-  glVertexAttribPointer(2, 4, GL_UNSIGNED_BYTE, GL_TRUE, gs, reinterpret_cast<void*>(3 * sizeof(float)));
+  glVertexAttribPointer(2, 4, GL_UNSIGNED_BYTE, GL_TRUE, gs,
+                        reinterpret_cast<void*>(3 * sizeof(float)));
   glVertexAttribDivisor(2, 1);
 
   glGenVertexArrays(1, &g.seg_vao);
@@ -400,7 +405,8 @@ Renderer::Renderer() : gl_(new Gl) {
   glVertexAttribPointer(2, 1, GL_FLOAT, GL_FALSE, ss, reinterpret_cast<void*>(4 * sizeof(float)));
   glVertexAttribDivisor(2, 1);
   glEnableVertexAttribArray(3);
-  glVertexAttribPointer(3, 4, GL_UNSIGNED_BYTE, GL_TRUE, ss, reinterpret_cast<void*>(5 * sizeof(float)));
+  glVertexAttribPointer(3, 4, GL_UNSIGNED_BYTE, GL_TRUE, ss,
+                        reinterpret_cast<void*>(5 * sizeof(float)));
   glVertexAttribDivisor(3, 1);
   glBindVertexArray(0);
 }
@@ -432,9 +438,15 @@ void world_to_clip(const View& v, double copy_angle, float m[9]) {
   double ccx = v.cx, ccy = v.cy;
   rotate(v.rotation, ccx, ccy);
   const double sx = 2 * v.pixels_per_unit / v.width, sy = 2 * v.pixels_per_unit / v.height;
-  m[0] = float(sx * c);  m[1] = float(sy * s);  m[2] = 0;
-  m[3] = float(-sx * s); m[4] = float(sy * c);  m[5] = 0;
-  m[6] = float(-sx * ccx); m[7] = float(-sy * ccy); m[8] = 1;
+  m[0] = float(sx * c);
+  m[1] = float(sy * s);
+  m[2] = 0;
+  m[3] = float(-sx * s);
+  m[4] = float(sy * c);
+  m[5] = 0;
+  m[6] = float(-sx * ccx);
+  m[7] = float(-sy * ccy);
+  m[8] = 1;
 }
 } // namespace
 
@@ -484,8 +496,7 @@ void Renderer::draw(const Snapshot& s, const View& v, const DrawOptions& o) {
     for (int pass = 0; pass < 2; ++pass)
       for (const auto& c : s.contacts) {
         if (c.sliding != (pass == 1)) continue;
-        if (c.sliding)
-          push_seg(c.x0, c.y0, c.x1, c.y1, 0.11f, pack_rgba(sliding_colour));
+        if (c.sliding) push_seg(c.x0, c.y0, c.x1, c.y1, 0.11f, pack_rgba(sliding_colour));
         else
           push_seg(c.x0, c.y0, c.x1, c.y1, 0.07f,
                    pack_rgba(sample(ColorMap::Viridis, c.mobilised), 0.9f));
@@ -517,7 +528,8 @@ void Renderer::draw(const Snapshot& s, const View& v, const DrawOptions& o) {
   float m[9];
 
   glBindBuffer(GL_ARRAY_BUFFER, g.grain_vbo);
-  glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(grain_buf_.size() * sizeof(float)), grain_buf_.data(), GL_STREAM_DRAW);
+  glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(grain_buf_.size() * sizeof(float)), grain_buf_.data(),
+               GL_STREAM_DRAW);
   glUseProgram(g.grain_prog);
   glUniform1f(g.g_ppu, float(v.pixels_per_unit));
   glUniform1f(g.g_outline, float(std::clamp(0.07 * v.pixels_per_unit, 0.0, 1.6)));
@@ -532,7 +544,8 @@ void Renderer::draw(const Snapshot& s, const View& v, const DrawOptions& o) {
   const std::size_t n_segs = seg_buf_.size() / seg_floats;
   if (n_segs) {
     glBindBuffer(GL_ARRAY_BUFFER, g.seg_vbo);
-    glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(seg_buf_.size() * sizeof(float)), seg_buf_.data(), GL_STREAM_DRAW);
+    glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(seg_buf_.size() * sizeof(float)), seg_buf_.data(),
+                 GL_STREAM_DRAW);
     glUseProgram(g.seg_prog);
     glUniform1f(g.s_ppu, float(v.pixels_per_unit));
     glBindVertexArray(g.seg_vao);

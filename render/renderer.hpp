@@ -40,7 +40,7 @@ struct Legend {
   ColorMap map = ColorMap::Viridis;
   std::string title, title_unicode; // the second with Greek letters, for fonts that have them
   float lo = 0, hi = 1;
-  bool log = false;          // ticks at powers of ten between 10^lo and 10^hi
+  bool log = false; // ticks at powers of ten between 10^lo and 10^hi
   // The map parameter at lo and at hi (force chains run from light to dark, not 0 to 1).
   float t_lo = 0, t_hi = 1;
   bool sliding_swatch = false; // mobilisation: the highlight colour of sliding contacts
@@ -50,15 +50,16 @@ inline constexpr Rgb sliding_colour{0.93f, 0.11f, 0.14f};
 // The layer colouring: layers 1 .. kLayerColours in equal steps of viridis (also the trails').
 inline constexpr int kLayerColours = 8;
 inline Rgb layer_colour(int layer) {
-  return sample(ColorMap::Viridis, float(std::clamp(layer, 1, kLayerColours) - 1) / float(kLayerColours - 1));
+  return sample(ColorMap::Viridis,
+                float(std::clamp(layer, 1, kLayerColours) - 1) / float(kLayerColours - 1));
 }
 
 // Maps world coordinates to a rectangle of the framebuffer. Pixel coordinates are GL's:
 // origin at the lower left of the framebuffer.
 struct View {
-  double cx = 0, cy = 0;        // world point at the centre of the viewport
-  double pixels_per_unit = 10;  // zoom
-  double rotation = 0;          // radians, applied to world before scaling (sector upright)
+  double cx = 0, cy = 0;       // world point at the centre of the viewport
+  double pixels_per_unit = 10; // zoom
+  double rotation = 0;         // radians, applied to world before scaling (sector upright)
   int x = 0, y = 0, width = 1, height = 1; // viewport in the framebuffer
 
   // Moves the picture by a pixel offset (mouse drag; screen y grows downwards).

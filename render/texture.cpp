@@ -24,7 +24,8 @@ ImageTexture::~ImageTexture() {
 void ImageTexture::update(const RgbImage& img) {
   glBindTexture(GL_TEXTURE_2D, tex_);
   glPixelStorei(GL_UNPACK_ALIGNMENT, 1); // rows of 3 bytes per pixel are not 4-aligned
-  glTexImage2D(GL_TEXTURE_2D, 0, GL_RGB8, img.width, img.height, 0, GL_RGB, GL_UNSIGNED_BYTE, img.rgb.data());
+  glTexImage2D(GL_TEXTURE_2D, 0, GL_RGB8, img.width, img.height, 0, GL_RGB, GL_UNSIGNED_BYTE,
+               img.rgb.data());
   w_ = img.width;
   h_ = img.height;
 }

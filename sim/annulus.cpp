@@ -32,13 +32,14 @@ double chord_angle(double c, double R) { return 2.0 * std::asin(std::min(1.0, c 
 
 double ring_angle(const std::vector<double>& d, double s, double R) {
   double a = 0;
-  for (std::size_t k = 0; k < d.size(); ++k) a += chord_angle(s * 0.5 * (d[k] + d[(k + 1) % d.size()]), R);
+  for (std::size_t k = 0; k < d.size(); ++k)
+    a += chord_angle(s * 0.5 * (d[k] + d[(k + 1) % d.size()]), R);
   return a;
 }
 } // namespace
 
-std::vector<double> contiguous_ring(double R, double Theta, double d_min, double d_max, std::uint64_t seed,
-                                    std::vector<double>& phi, double& scale) {
+std::vector<double> contiguous_ring(double R, double Theta, double d_min, double d_max,
+                                    std::uint64_t seed, std::vector<double>& phi, double& scale) {
   std::mt19937_64 rng(seed);
   const double d_mean = 0.5 * (d_min + d_max);
   const auto m = static_cast<std::size_t>(std::max(2.0, std::round(Theta * R / d_mean)));
@@ -65,7 +66,8 @@ World build_annulus(const AnnulusSpec& a, const WorldConfig& cfg, AnnulusLayout*
   std::vector<double> phi_in, phi_out;
   double s_in = 1, s_out = 1;
   const auto d_in = contiguous_ring(a.Ri, Theta, a.d_min, a.d_max, a.seed * 3 + 101, phi_in, s_in);
-  const auto d_out = contiguous_ring(Ro_rest, Theta, a.d_min, a.d_max, a.seed * 3 + 202, phi_out, s_out);
+  const auto d_out =
+      contiguous_ring(Ro_rest, Theta, a.d_min, a.d_max, a.seed * 3 + 202, phi_out, s_out);
 
   // Flowing grains on rings of radial spacing d_max + gap, each ring filled with the grains' own
   // diameters plus a gap between neighbours (also across the seam): no contact anywhere, at rest.
@@ -74,7 +76,9 @@ World build_annulus(const AnnulusSpec& a, const WorldConfig& cfg, AnnulusLayout*
   std::mt19937_64 rng(a.seed * 3 + 303);
   std::vector<double> d(a.n);
   for (auto& x : d) x = random_diameter(rng, a.d_min, a.d_max);
-  struct Placed { double r, phi, d; };
+  struct Placed {
+    double r, phi, d;
+  };
   std::vector<Placed> placed;
   placed.reserve(a.n);
   double r_ring = a.Ri + 0.5 * s_in * a.d_max + 0.5 * a.d_max + gap;
@@ -86,7 +90,8 @@ World build_annulus(const AnnulusSpec& a, const WorldConfig& cfg, AnnulusLayout*
     while (next + q < a.n) {
       const double dk = d[next + q];
       const double step = q == 0 ? 0.0 : chord_angle(0.5 * (d[next + q - 1] + dk) + gap, r_ring);
-      const double close = chord_angle(0.5 * (dk + d[next]) + gap, r_ring); // back to the first across the seam
+      const double close =
+          chord_angle(0.5 * (dk + d[next]) + gap, r_ring); // back to the first across the seam
       if (q > 0 && used + step + close > Theta) break;
       if (q == 0 && close > Theta) break; // a ring too small for even one grain (tiny Theta)
       used += step;
@@ -128,11 +133,13 @@ World build_annulus(const AnnulusSpec& a, const WorldConfig& cfg, AnnulusLayout*
     area += 0.25 * std::numbers::pi * p.d * p.d;
   }
   for (std::size_t k = 0; k < d_in.size(); ++k) {
-    const std::size_t i = g.add(a.Ri * std::cos(phi_in[k]), a.Ri * std::sin(phi_in[k]), 0.5 * d_in[k], GrainKind::InnerWall);
+    const std::size_t i = g.add(a.Ri * std::cos(phi_in[k]), a.Ri * std::sin(phi_in[k]),
+                                0.5 * d_in[k], GrainKind::InnerWall);
     g.wall_phi[i] = phi_in[k];
   }
   for (std::size_t k = 0; k < d_out.size(); ++k) {
-    const std::size_t i = g.add(Ro_start * std::cos(phi_out[k]), Ro_start * std::sin(phi_out[k]), 0.5 * d_out[k], GrainKind::OuterWall);
+    const std::size_t i = g.add(Ro_start * std::cos(phi_out[k]), Ro_start * std::sin(phi_out[k]),
+                                0.5 * d_out[k], GrainKind::OuterWall);
     g.wall_phi[i] = phi_out[k];
   }
   Domain dom;
@@ -154,7 +161,8 @@ World build_annulus(const AnnulusSpec& a, const WorldConfig& cfg, AnnulusLayout*
     layout->outer_scale = s_out;
     layout->inner_grains = d_in.size();
     layout->outer_grains = d_out.size();
-    layout->deposit_fraction = area / (0.5 * Theta * ((Ro_start - 0.5) * (Ro_start - 0.5) - (a.Ri + 0.5) * (a.Ri + 0.5)));
+    layout->deposit_fraction =
+        area / (0.5 * Theta * ((Ro_start - 0.5) * (Ro_start - 0.5) - (a.Ri + 0.5) * (a.Ri + 0.5)));
   }
   return World(std::move(g), dom, cfg, w);
 }

@@ -12,13 +12,13 @@
 namespace couette {
 
 struct AnnulusSpec {
-  double Ri = 25;          // inner wall radius (wall grain centres)
-  double sector = 0.25;    // Theta / 2 pi
-  double Ro_over_Ri = 2;   // outer wall radius at rest over Ri: the outer ring is contiguous there
-  std::size_t n = 1500;    // flowing grains
+  double Ri = 25;        // inner wall radius (wall grain centres)
+  double sector = 0.25;  // Theta / 2 pi
+  double Ro_over_Ri = 2; // outer wall radius at rest over Ri: the outer ring is contiguous there
+  std::size_t n = 1500;  // flowing grains
   double d_min = 0.8, d_max = 1.2;
   std::uint64_t seed = 1;
-  double V_theta = 0;      // inner wall velocity Omega Ri (0 while preparing)
+  double V_theta = 0; // inner wall velocity Omega Ri (0 while preparing)
   double P = 1, gp = 10;
   double Theta() const;
 };
@@ -27,8 +27,8 @@ AnnulusSpec annulus_spec(const Scene&);
 // What the builder decided, for messages and summaries.
 struct AnnulusLayout {
   double Theta = 0;
-  double Ro_rest = 0;    // radius at which the outer ring is contiguous (Ro_over_Ri Ri)
-  double Ro_start = 0;   // radius of the outer wall at deposition
+  double Ro_rest = 0;  // radius at which the outer ring is contiguous (Ro_over_Ri Ri)
+  double Ro_start = 0; // radius of the outer wall at deposition
   double inner_scale = 1, outer_scale = 1; // diameter scale that closes each ring exactly
   std::size_t inner_grains = 0, outer_grains = 0;
   double deposit_fraction = 0; // solid fraction of the deposit between the walls

@@ -28,7 +28,8 @@ void write_file_atomic(const std::string& path, const std::string& bytes) {
   if (p.has_parent_path()) {
     std::error_code ec;
     fs::create_directories(p.parent_path(), ec);
-    if (ec && !fs::is_directory(p.parent_path())) fail(p.parent_path().string(), "create the folder", ec.value());
+    if (ec && !fs::is_directory(p.parent_path()))
+      fail(p.parent_path().string(), "create the folder", ec.value());
   }
   const std::string tmp = path + ".tmp";
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);

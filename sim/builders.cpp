@@ -231,7 +231,9 @@ World build_collision(const Collision& c, const WorldConfig& cfg) {
   return World(std::move(g), Domain{}, cfg);
 }
 
-World build_collision(const Scene& s) { return build_collision(collision_spec(s), world_config(s)); }
+World build_collision(const Scene& s) {
+  return build_collision(collision_spec(s), world_config(s));
+}
 
 CollisionResult run_collision(World& w, std::uint64_t max_steps) {
   CollisionResult res;
@@ -252,7 +254,8 @@ CollisionResult run_collision(World& w, std::uint64_t max_steps) {
   double vn0, vt0;
   relative(vn0, vt0);
   double vn_prev = vn0, vt_prev = vt0;
-  if (max_steps == 0) max_steps = static_cast<std::uint64_t>(200.0 * w.smallest_contact_time() / w.dt()) + 1000;
+  if (max_steps == 0)
+    max_steps = static_cast<std::uint64_t>(200.0 * w.smallest_contact_time() / w.dt()) + 1000;
   bool touched = false;
   double t_first = 0, t_last = 0;
   for (std::uint64_t k = 0; k < max_steps; ++k) {
@@ -269,7 +272,8 @@ CollisionResult run_collision(World& w, std::uint64_t max_steps) {
       touched = true;
       t_last = w.time();
       const auto& p = pairs[0];
-      if (mu > 0 && p.fn > 0) res.max_ft_over_mu_fn = std::max(res.max_ft_over_mu_fn, std::fabs(p.ft) / (mu * p.fn));
+      if (mu > 0 && p.fn > 0)
+        res.max_ft_over_mu_fn = std::max(res.max_ft_over_mu_fn, std::fabs(p.ft) / (mu * p.fn));
     } else if (touched) {
       res.separated = true;
       break;

@@ -35,15 +35,16 @@ struct DenseSpec {
   std::size_t n = 1000;
   double phi = 0.82, d_min = 0.8, d_max = 1.2;
   std::uint64_t seed = 1;
-  double phi_start = 0.6;  // lattice placement (must clear the largest grain)
-  int melt_steps = 2000;      // nearly elastic gas at phi_start: forgets the lattice
+  double phi_start = 0.6;    // lattice placement (must clear the largest grain)
+  int melt_steps = 2000;     // nearly elastic gas at phi_start: forgets the lattice
   double strain_step = 2e-3; // linear shrink per increment
   int steps_per_increment = 20;
-  int relax_steps = 4000;    // at most, at the final density
-  double p_final = 0.05;     // relaxed when the contact pressure is below this (P = 1 units)
+  int relax_steps = 4000; // at most, at the final density
+  double p_final = 0.05;  // relaxed when the contact pressure is below this (P = 1 units)
 };
 Grains dense_box_grains(const DenseSpec&, double& Lx, double& Ly);
-inline Grains dense_box_grains(std::size_t n, double phi, std::uint64_t seed, double& Lx, double& Ly) {
+inline Grains dense_box_grains(std::size_t n, double phi, std::uint64_t seed, double& Lx,
+                               double& Ly) {
   DenseSpec s;
   s.n = n;
   s.phi = phi;
@@ -68,8 +69,8 @@ struct CollisionResult {
   double contact_duration = 0;       // from first to last step with an overlap
   double tangential_restitution = 0; // -vt_after / vt_before (contact point), 0 if vt_before = 0
   double rebound_spin = 0;
-  double vt_after = 0;               // tangential velocity of the incoming grain's centre
-  double max_ft_over_mu_fn = 0;      // largest |Ft| / (mu Fn) seen (1 means sliding)
+  double vt_after = 0;          // tangential velocity of the incoming grain's centre
+  double max_ft_over_mu_fn = 0; // largest |Ft| / (mu Fn) seen (1 means sliding)
   std::uint64_t steps = 0;
 };
 // Steps the world until the two grains separate (or max_steps), measuring along the way.

@@ -8,7 +8,6 @@
 #include <sstream>
 #include <type_traits>
 
-
 namespace couette {
 
 namespace {
@@ -47,7 +46,8 @@ struct Reader {
   std::size_t end;
   const std::string& name;
   void need(std::size_t n, const char* what) const {
-    if (n > end - pos) throw CheckpointError(name + ": checkpoint is truncated or corrupt (reading " + what + ")");
+    if (n > end - pos)
+      throw CheckpointError(name + ": checkpoint is truncated or corrupt (reading " + what + ")");
   }
   template <class T> T pod(const char* what) {
     need(sizeof(T), what);
@@ -85,11 +85,13 @@ void write_scene(Writer& w, const Scene& s) {
   for (const auto& [k, v] : s.values) {
     w.str(k);
     w.pod<std::uint8_t>(static_cast<std::uint8_t>(v.index()));
-    std::visit([&](const auto& x) {
-      using T = std::decay_t<decltype(x)>;
-      if constexpr (std::is_same_v<T, std::string>) w.str(x);
-      else w.pod(x);
-    }, v);
+    std::visit(
+        [&](const auto& x) {
+          using T = std::decay_t<decltype(x)>;
+          if constexpr (std::is_same_v<T, std::string>) w.str(x);
+          else w.pod(x);
+        },
+        v);
   }
 }
 
@@ -196,27 +198,31 @@ std::string CheckpointIO::serialize(const World& w, const Checkpoint& info) {
   return std::move(file.buf);
 }
 
-World CheckpointIO::deserialize(const std::string& bytes, const std::string& name, Checkpoint* info) {
+World CheckpointIO::deserialize(const std::string& bytes, const std::string& name,
+                                Checkpoint* info) {
   if (bytes.size() < sizeof kMagic || std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0)
     throw CheckpointError(name + ": not a couette checkpoint");
   Reader hdr{bytes, sizeof kMagic, bytes.size(), name};
   const auto version = hdr.pod<std::uint32_t>("header");
   if (version != kCheckpointVersion)
-    throw CheckpointError(name + ": checkpoint version " + std::to_string(version) + ", this build reads version " +
-                          std::to_string(kCheckpointVersion));
+    throw CheckpointError(name + ": checkpoint version " + std::to_string(version) +
+                          ", this build reads version " + std::to_string(kCheckpointVersion));
   if (hdr.pod<std::uint32_t>("header") != 0x01020304u)
     throw CheckpointError(name + ": checkpoint written on a machine of another byte order");
   const auto len = hdr.pod<std::uint64_t>("header");
   const std::size_t start = hdr.pos;
   if (len > bytes.size() - start || bytes.size() - start - len < sizeof(std::uint64_t))
-    throw CheckpointError(name + ": checkpoint is truncated (" + std::to_string(bytes.size()) + " bytes, expected " +
+    throw CheckpointError(name + ": checkpoint is truncated (" + std::to_string(bytes.size()) +
+                          " bytes, expected " +
                           std::to_string(start + len + sizeof(std::uint64_t)) + ")");
   if (bytes.size() != start + len + sizeof(std::uint64_t))
-    throw CheckpointError(name + ": checkpoint is corrupt (" + std::to_string(bytes.size() - start - len - sizeof(std::uint64_t)) +
+    throw CheckpointError(name + ": checkpoint is corrupt (" +
+                          std::to_string(bytes.size() - start - len - sizeof(std::uint64_t)) +
                           " bytes past its end)");
   std::uint64_t sum;
   std::memcpy(&sum, bytes.data() + start + len, sizeof sum);
-  if (sum != fnv1a(bytes.data() + start, len)) throw CheckpointError(name + ": checkpoint is corrupt (checksum mismatch)");
+  if (sum != fnv1a(bytes.data() + start, len))
+    throw CheckpointError(name + ": checkpoint is corrupt (checksum mismatch)");
 
   Reader in{bytes, start, start + len, name};
   Checkpoint ck;
@@ -225,11 +231,13 @@ World CheckpointIO::deserialize(const std::string& bytes, const std::string& nam
   ck.state = in.str("protocol state");
   Grains g;
   g.n_free = in.pod<std::uint64_t>("grains");
-  g.each_field([&](auto& v) { v = in.vec<typename std::decay_t<decltype(v)>::value_type>("grains"); });
+  g.each_field(
+      [&](auto& v) { v = in.vec<typename std::decay_t<decltype(v)>::value_type>("grains"); });
   const std::size_t n = g.x.size();
   bool consistent = g.n_free <= n;
   g.each_field([&](const auto& v) { consistent = consistent && v.size() == n; });
-  if (!consistent) throw CheckpointError(name + ": checkpoint is corrupt (grain arrays of unequal length)");
+  if (!consistent)
+    throw CheckpointError(name + ": checkpoint is corrupt (grain arrays of unequal length)");
   Domain dom;
   dom.kind = static_cast<Domain::Kind>(in.pod<std::int32_t>("domain"));
   dom.Lx = in.pod<double>("domain");
@@ -276,12 +284,14 @@ World CheckpointIO::deserialize(const std::string& bytes, const std::string& nam
     p.ut = in.pod<double>("pairs");
     p.fn = in.pod<double>("pairs");
     p.ft = in.pod<double>("pairs");
-    if (p.i >= n || p.j >= n) throw CheckpointError(name + ": checkpoint is corrupt (pair index out of range)");
+    if (p.i >= n || p.j >= n)
+      throw CheckpointError(name + ": checkpoint is corrupt (pair index out of range)");
   }
   auto xb = in.vec<double>("neighbour state");
   auto yb = in.vec<double>("neighbour state");
   const double law_mu = in.pod<double>("state");
-  const double dt = in.pod<double>("state"), time = in.pod<double>("state"), tc = in.pod<double>("state");
+  const double dt = in.pod<double>("state"), time = in.pod<double>("state"),
+               tc = in.pod<double>("state");
   const double dmean = in.pod<double>("state");
   const double mo_step = in.pod<double>("state"), mo_seen = in.pod<double>("state");
   const auto step = in.pod<std::uint64_t>("state"), rebuilds = in.pod<std::uint64_t>("state");
@@ -320,7 +330,8 @@ void CheckpointIO::save(const World& w, const Checkpoint& info, const std::strin
 
 World CheckpointIO::load(const std::string& path, Checkpoint* info) {
   std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw CheckpointError(path + ": is a folder, not a checkpoint");
+  if (std::filesystem::is_directory(path, ec))
+    throw CheckpointError(path + ": is a folder, not a checkpoint");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw CheckpointError(path + ": cannot open checkpoint");
   std::ostringstream os;
@@ -328,7 +339,8 @@ World CheckpointIO::load(const std::string& path, Checkpoint* info) {
   return deserialize(os.str(), path, info);
 }
 
-void CheckpointIO::change_stepping(World& w, Integrator integrator, double dt_over_tc, double skin) {
+void CheckpointIO::change_stepping(World& w, Integrator integrator, double dt_over_tc,
+                                   double skin) {
   const bool same_dt = w.cfg_.dt == 0 && w.cfg_.dt_over_tc == dt_over_tc;
   if (integrator == w.cfg_.integrator && same_dt && skin == w.cfg_.skin) return;
   if (integrator != w.cfg_.integrator) {

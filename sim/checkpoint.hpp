@@ -24,8 +24,8 @@ struct CheckpointError : std::runtime_error {
 inline constexpr std::uint32_t kCheckpointVersion = 4;
 
 struct Checkpoint {
-  Scene scene;          // the scene the state was made with (source: the checkpoint path)
-  std::string meta;     // protocol metadata (JSON text), e.g. what phase produced the state
+  Scene scene;            // the scene the state was made with (source: the checkpoint path)
+  std::string meta;       // protocol metadata (JSON text), e.g. what phase produced the state
   std::string state = {}; // protocol state for --resume (sim/run_state.hpp); empty: none
 };
 
@@ -35,7 +35,8 @@ struct CheckpointIO {
   static World load(const std::string& path, Checkpoint* info = nullptr);
   // In-memory forms (tests, and the GUI's undo-free "save state now").
   static std::string serialize(const World& w, const Checkpoint& info);
-  static World deserialize(const std::string& bytes, const std::string& name, Checkpoint* info = nullptr);
+  static World deserialize(const std::string& bytes, const std::string& name,
+                           Checkpoint* info = nullptr);
   // Continues a state with another integrator, time step or skin. A Gear state becomes a Verlet
   // one by dropping its third derivatives; a Verlet state starts Gear's at zero, and both take
   // the accelerations of the current forces before the next step. A new dt changes no stored

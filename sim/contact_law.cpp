@@ -13,7 +13,8 @@ double damping_ratio(double e) {
 }
 
 const char* to_string(NormalLaw l) {
-  return l == NormalLaw::Clipped ? "clipped" : (l == NormalLaw::Unclipped ? "unclipped" : "clipped_e");
+  return l == NormalLaw::Clipped ? "clipped"
+                                 : (l == NormalLaw::Unclipped ? "unclipped" : "clipped_e");
 }
 
 bool clips(NormalLaw l) { return l != NormalLaw::Unclipped; }
@@ -47,8 +48,8 @@ double clipped_phase(double z) {
 double clipped_restitution(double e) {
   const double z = damping_ratio(e);
   const double s = std::sqrt(1.0 - z * z);
-  const double x = clipped_phase(z);               // omega_d t*
-  const double decay = std::exp(-z * x / s);       // exp(-zeta omega0 t*)
+  const double x = clipped_phase(z);         // omega_d t*
+  const double decay = std::exp(-z * x / s); // exp(-zeta omega0 t*)
   return -decay * (std::cos(x) - z / s * std::sin(x));
 }
 

@@ -8,10 +8,10 @@
 namespace couette {
 
 struct Material {
-  double mu = 0.4;          // Coulomb friction coefficient
-  double e = 0.1;           // normal restitution of the unclipped law
-  double kt_over_kn = 0.5;  // tangential over normal stiffness
-  double kappa = 1e4;       // kn / P, with P = 1 in reduced units
+  double mu = 0.4;         // Coulomb friction coefficient
+  double e = 0.1;          // normal restitution of the unclipped law
+  double kt_over_kn = 0.5; // tangential over normal stiffness
+  double kappa = 1e4;      // kn / P, with P = 1 in reduced units
   double kn() const { return kappa; }
   double kt() const { return kt_over_kn * kappa; }
 };

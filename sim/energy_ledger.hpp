@@ -6,14 +6,16 @@
 namespace couette {
 
 struct EnergyLedger {
-  double work_inner = 0;      // by the inner wall on the grains: -torque Omega dt
-  double work_outer = 0;      // by the outer wall on the grains: -radial force dRo/dt dt
-  double work_body = 0;       // by a uniform body force (gravity), if any
-  double pressure_work = 0;   // by the pressure on the outer wall: -P Theta Ro dRo/dt dt (the wall's own balance)
-  double dissipated_normal = 0;   // normal dashpots (and the elastic energy the Fn >= 0 clip drops): (fn - kn h) dh/dt dt
+  double work_inner = 0; // by the inner wall on the grains: -torque Omega dt
+  double work_outer = 0; // by the outer wall on the grains: -radial force dRo/dt dt
+  double work_body = 0;  // by a uniform body force (gravity), if any
+  double pressure_work =
+      0; // by the pressure on the outer wall: -P Theta Ro dRo/dt dt (the wall's own balance)
+  double dissipated_normal =
+      0; // normal dashpots (and the elastic energy the Fn >= 0 clip drops): (fn - kn h) dh/dt dt
   double dissipated_friction = 0; // sliding contacts: -ft vt dt minus the change of kt ut^2 / 2
-  double stored0 = 0;         // kinetic + elastic energy when the ledger started
-  double stored = 0;          // the same now (after the last step)
+  double stored0 = 0;             // kinetic + elastic energy when the ledger started
+  double stored = 0;              // the same now (after the last step)
 
   double work_in() const { return work_inner + work_outer + work_body; }
   double dissipated() const { return dissipated_normal + dissipated_friction; }

@@ -37,7 +37,8 @@ void LayerMap::sample(const World& w) {
     const double rr = std::hypot(g.x[i], g.y[i]) - Ri_;
     const int ir = int(std::floor((rr + opt_.below) / opt_.dr));
     if (ir < 0 || ir >= n_r_) continue;
-    const int is = std::min(n_s_ - 1, int(co_rotating_angle(g.x[i], g.y[i], a0, Theta_) * Ri_ / (s_max_ / n_s_)));
+    const int is = std::min(
+        n_s_ - 1, int(co_rotating_angle(g.x[i], g.y[i], a0, Theta_) * Ri_ / (s_max_ / n_s_)));
     ++count_[std::size_t(ir) * n_s_ + is];
   }
   ++samples_;
@@ -138,7 +139,8 @@ void Trails::after_step(const World& w) {
     smp.points.push_back({g.id[i], std::uint8_t(layer), float(a * wl.Ri), float(r)});
   }
   samples_.push_back(std::move(smp));
-  while (!samples_.empty() && std::fabs(travel - samples_.front().travel) > travel_) samples_.pop_front();
+  while (!samples_.empty() && std::fabs(travel - samples_.front().travel) > travel_)
+    samples_.pop_front();
 }
 
 void Trails::fill(Snapshot& s, const World& w) const {
@@ -152,12 +154,14 @@ void Trails::fill(Snapshot& s, const World& w) const {
   for (const Point& p : samples_.back().points) ids.push_back(p.id);
   std::vector<std::size_t> order(ids.size());
   for (std::size_t k = 0; k < ids.size(); ++k) order[k] = k;
-  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return ids[a] < ids[b]; });
+  std::sort(order.begin(), order.end(),
+            [&](std::size_t a, std::size_t b) { return ids[a] < ids[b]; });
   std::vector<std::vector<std::pair<float, float>>> pts(ids.size());
   std::vector<bool> cut(ids.size(), false);
   for (auto it = samples_.rbegin(); it != samples_.rend(); ++it) {
     for (const Point& p : it->points) {
-      auto f = std::lower_bound(order.begin(), order.end(), p.id, [&](std::size_t k, std::uint32_t id) { return ids[k] < id; });
+      auto f = std::lower_bound(order.begin(), order.end(), p.id,
+                                [&](std::size_t k, std::uint32_t id) { return ids[k] < id; });
       if (f == order.end() || ids[*f] != p.id || cut[*f]) continue;
       auto& v = pts[*f];
       if (!v.empty() && std::fabs(v.back().first - p.s) > 0.5 * Theta * wl.Ri) {

@@ -17,10 +17,10 @@
 namespace couette {
 
 struct LayerMapOptions {
-  double depth = 8;     // r - Ri up to this (units of d)
-  double below = 1;     // and down to -below: the wall grains' centres (their bumps) show too
-  double dr = 0.05;     // radial bin: layers are ~0.9 d apart, their width a few tenths
-  double ds = 0.2;      // arc bin at Ri (the wall's bumps are about 1 d wide)
+  double depth = 8; // r - Ri up to this (units of d)
+  double below = 1; // and down to -below: the wall grains' centres (their bumps) show too
+  double dr = 0.05; // radial bin: layers are ~0.9 d apart, their width a few tenths
+  double ds = 0.2;  // arc bin at Ri (the wall's bumps are about 1 d wide)
 };
 
 class LayerMap {
@@ -48,8 +48,8 @@ public:
   void sample(const World& w);
   void clear() { *this = WallSlip{}; }
   long long samples() const { return n_; }
-  double v_ratio() const;    // <v_theta> / V_theta of the first layer (1: no slip)
-  double spin() const;       // <omega> of the first layer
+  double v_ratio() const; // <v_theta> / V_theta of the first layer (1: no slip)
+  double spin() const;    // <omega> of the first layer
   double wall_spin() const { return Omega_; }
   void fill(Snapshot& s) const;
 
@@ -62,15 +62,23 @@ private:
 // last `travel` of wall travel; fill() draws them at the wall's present angle.
 class Trails {
 public:
-  explicit Trails(int layers = 3, double travel = 3, double every = 0.05) : layers_(layers), travel_(travel), every_(every) {}
+  explicit Trails(int layers = 3, double travel = 3, double every = 0.05)
+      : layers_(layers), travel_(travel), every_(every) {}
   // Records a sample when the wall moved `every` since the last one.
   void after_step(const World& w);
   void clear() { samples_.clear(); }
   void fill(Snapshot& s, const World& w) const;
 
 private:
-  struct Point { std::uint32_t id; std::uint8_t layer; float s, r; };
-  struct Sample { double travel; std::vector<Point> points; };
+  struct Point {
+    std::uint32_t id;
+    std::uint8_t layer;
+    float s, r;
+  };
+  struct Sample {
+    double travel;
+    std::vector<Point> points;
+  };
   int layers_;
   double travel_, every_;
   double last_ = -1e300;

@@ -37,18 +37,25 @@ struct Grid {
     const std::size_t np = px.size();
     double xmin = 1e300, xmax = -1e300, ymin = 1e300, ymax = -1e300;
     for (std::size_t k = 0; k < np; ++k) {
-      xmin = std::min(xmin, px[k]); xmax = std::max(xmax, px[k]);
-      ymin = std::min(ymin, py[k]); ymax = std::max(ymax, py[k]);
+      xmin = std::min(xmin, px[k]);
+      xmax = std::max(xmax, px[k]);
+      ymin = std::min(ymin, py[k]);
+      ymax = std::max(ymax, py[k]);
     }
     if (np == 0) xmin = xmax = ymin = ymax = 0;
-    x0 = xmin; y0 = ymin;
+    x0 = xmin;
+    y0 = ymin;
     cs = cutoff;
     // Keep the cell count proportional to the number of grains: a dilute or very elongated
     // scene gets larger cells rather than a grid that costs more than the grains.
     const double cap = 4.0 * static_cast<double>(np) + 1024.0;
     for (;;) {
       const double fx = std::floor((xmax - xmin) / cs) + 1, fy = std::floor((ymax - ymin) / cs) + 1;
-      if (fx * fy <= cap) { nx = static_cast<int>(fx); ny = static_cast<int>(fy); break; }
+      if (fx * fy <= cap) {
+        nx = static_cast<int>(fx);
+        ny = static_cast<int>(fy);
+        break;
+      }
       cs *= 1.5;
     }
     const std::size_t nc = static_cast<std::size_t>(nx) * ny;
@@ -95,7 +102,9 @@ void World::sort_grains() {
   if (nf < 2) return;
   double xmin = 1e300, ymin = 1e300, xmax = -1e300;
   for (std::size_t i = 0; i < nf; ++i) {
-    xmin = std::min(xmin, g_.x[i]); ymin = std::min(ymin, g_.y[i]); xmax = std::max(xmax, g_.x[i]);
+    xmin = std::min(xmin, g_.x[i]);
+    ymin = std::min(ymin, g_.y[i]);
+    xmax = std::max(xmax, g_.x[i]);
   }
   const double cs = 2.0 * d_mean_;
   const auto nx = static_cast<std::uint64_t>((xmax - xmin) / cs) + 1;
@@ -131,7 +140,8 @@ void World::rebuild() {
   wrap_grains();
   // Never at the first build: a freshly built world keeps the builder's numbering, which
   // callers may rely on; afterwards indices change, and Grains::id is the stable identity.
-  if (cfg_.sort_every > 0 && rebuilds_ > 0 && rebuilds_ % static_cast<std::uint64_t>(cfg_.sort_every) == 0)
+  if (cfg_.sort_every > 0 && rebuilds_ > 0 &&
+      rebuilds_ % static_cast<std::uint64_t>(cfg_.sort_every) == 0)
     sort_grains();
 
   const std::size_t n = g_.size(), nf = g_.n_free;
@@ -191,7 +201,8 @@ void World::rebuild() {
   // Old pairs are sorted by i: index them so each new pair finds its history in a few probes.
   std::vector<std::uint32_t>& old_start = sc.old_start;
   old_start.assign(nf + 1, 0);
-  for (const auto& p : pairs_) if (p.i < nf) ++old_start[p.i + 1];
+  for (const auto& p : pairs_)
+    if (p.i < nf) ++old_start[p.i + 1];
   std::partial_sum(old_start.begin(), old_start.end(), old_start.begin());
 
   // Each thread finds the pairs of a contiguous range of grains into its own part; the parts
@@ -208,7 +219,8 @@ void World::rebuild() {
     const int t = 0;
 #endif
     RebuildScratch::Part& part = sc.parts[t];
-    const auto lo = static_cast<std::uint32_t>(nf * t / nt), hi = static_cast<std::uint32_t>(nf * (t + 1) / nt);
+    const auto lo = static_cast<std::uint32_t>(nf * t / nt),
+               hi = static_cast<std::uint32_t>(nf * (t + 1) / nt);
     std::vector<std::uint32_t>& found = part.found;
     std::vector<Pair>& out = part.pairs;
     out.clear();
@@ -255,7 +267,8 @@ void World::rebuild() {
   }
   std::vector<Pair>& fresh = sc.fresh;
   fresh.clear();
-  for (int t = 0; t < nt; ++t) fresh.insert(fresh.end(), sc.parts[t].pairs.begin(), sc.parts[t].pairs.end());
+  for (int t = 0; t < nt; ++t)
+    fresh.insert(fresh.end(), sc.parts[t].pairs.begin(), sc.parts[t].pairs.end());
   pairs_.swap(fresh);
   x_at_build_.assign(g_.x.begin(), g_.x.end());
   y_at_build_.assign(g_.y.begin(), g_.y.end());

@@ -13,9 +13,9 @@
 namespace couette {
 
 const std::vector<std::string>& profile_columns() {
-  static const std::vector<std::string> c = {"r",        "nu",       "v_theta",  "v_r",      "omega", "sigma_rr",
-                                             "sigma_tt", "sigma_rt", "Z",        "M",        "dv_theta", "dv_r",
-                                             "domega",   "gamma_dot", "I",       "mu_eff"};
+  static const std::vector<std::string> c = {
+      "r", "nu", "v_theta",  "v_r",  "omega",  "sigma_rr",  "sigma_tt", "sigma_rt",
+      "Z", "M",  "dv_theta", "dv_r", "domega", "gamma_dot", "I",        "mu_eff"};
   return c;
 }
 
@@ -29,7 +29,8 @@ double cut_angle(double r, double rc, double a) {
 
 ProfileAccumulator::ProfileAccumulator(double r_min, double r_max, double Theta, ProfileOptions opt)
     : r0_(r_min), dr_(opt.dr_fine), theta_(Theta), opt_(opt) {
-  if (!(r_max > r_min) || !(dr_ > 0) || !(Theta > 0)) throw std::invalid_argument("ProfileAccumulator: bad grid");
+  if (!(r_max > r_min) || !(dr_ > 0) || !(Theta > 0))
+    throw std::invalid_argument("ProfileAccumulator: bad grid");
   nk_ = static_cast<std::size_t>(std::ceil((r_max - r_min) / dr_)) + 1;
   acc_.assign(NAcc, std::vector<double>(nk_, 0.0));
 }
@@ -50,7 +51,10 @@ void ProfileAccumulator::clear() {
 void ProfileAccumulator::sample(const World& w) {
   const Grains& g = w.grains();
   const std::size_t nf = g.n_free;
-  txx_.assign(nf, 0); txy_.assign(nf, 0); tyx_.assign(nf, 0); tyy_.assign(nf, 0);
+  txx_.assign(nf, 0);
+  txy_.assign(nf, 0);
+  tyx_.assign(nf, 0);
+  tyy_.assign(nf, 0);
   count_contacts(w, z_, zs_);
   // Contact part of the Moreau stress: T = sum_c F_c (x) b_c per grain (sigma = -(T - kinetic)/A).
   const auto& images = w.images();
@@ -60,12 +64,21 @@ void ProfileAccumulator::sample(const World& w) {
     const double nx = c.nx, ny = c.ny;
     const double Fx = -p.fn * nx - p.ft * ny, Fy = -p.fn * ny + p.ft * nx; // force on i
     const double bx = c.bi * nx, by = c.bi * ny;
-    txx_[p.i] += Fx * bx; txy_[p.i] += Fx * by; tyx_[p.i] += Fy * bx; tyy_[p.i] += Fy * by;
+    txx_[p.i] += Fx * bx;
+    txy_[p.i] += Fx * by;
+    tyx_[p.i] += Fy * bx;
+    tyy_[p.i] += Fy * by;
     if (p.j < nf) {
       // On j: force -F at lever -bj n, both in the image frame; rotate back to j's own frame.
       double Gx = -Fx, Gy = -Fy, cx = -c.bj * nx, cy = -c.bj * ny;
-      if (p.image) { images[p.image].rotate_back(Gx, Gy); images[p.image].rotate_back(cx, cy); }
-      txx_[p.j] += Gx * cx; txy_[p.j] += Gx * cy; tyx_[p.j] += Gy * cx; tyy_[p.j] += Gy * cy;
+      if (p.image) {
+        images[p.image].rotate_back(Gx, Gy);
+        images[p.image].rotate_back(cx, cy);
+      }
+      txx_[p.j] += Gx * cx;
+      txy_[p.j] += Gx * cy;
+      tyx_[p.j] += Gy * cx;
+      tyy_[p.j] += Gy * cy;
     }
   }
   auto& A = acc_;
@@ -88,8 +101,9 @@ void ProfileAccumulator::sample(const World& w) {
       const double psi = cut_angle(r, rc, g.r[i]);
       if (psi <= 0) continue;
       const double chord = psi >= two_pi ? 0.0 : 2 * std::sin(0.5 * psi);
-      const double vt = chord * (ut - om * rc) + om * r * psi; // integral of the rigid-body field . e_theta
-      const double vr = chord * ur;                           // the spin adds nothing along e_r
+      const double vt =
+          chord * (ut - om * rc) + om * r * psi; // integral of the rigid-body field . e_theta
+      const double vr = chord * ur;              // the spin adds nothing along e_r
       const double dl = rc - r;
       A[Psi][k] += psi;
       A[Vt][k] += vt;
@@ -199,7 +213,8 @@ SnapshotProfiles ProfileAccumulator::smoothed() const {
   };
   for (std::ptrdiff_t k = 0; k < nk; k += stride) {
     // Central moving average of the sums; at the ends of the grid the window is truncated.
-    const std::ptrdiff_t lo = std::max<std::ptrdiff_t>(0, k - half), hi = std::min(nk, k + half + 1);
+    const std::ptrdiff_t lo = std::max<std::ptrdiff_t>(0, k - half),
+                         hi = std::min(nk, k + half + 1);
     r.push_back(r0_ + k * dr_);
     for (int a = 0; a < NAcc; ++a) out[a].push_back(window(acc_[a], lo, hi));
     for (std::size_t c = 0; c < res.size(); ++c) res_out[c].push_back(window(res[c], lo, hi));
@@ -208,7 +223,8 @@ SnapshotProfiles ProfileAccumulator::smoothed() const {
 }
 
 SnapshotProfiles ProfileAccumulator::build(const std::vector<std::vector<double>>& acc,
-                                           const std::vector<std::vector<double>>& res, const std::vector<double>& r) const {
+                                           const std::vector<std::vector<double>>& res,
+                                           const std::vector<double>& r) const {
   SnapshotProfiles p;
   p.names = profile_columns();
   p.columns.assign(p.names.size(), {});
@@ -225,9 +241,22 @@ SnapshotProfiles ProfileAccumulator::build(const std::vector<std::vector<double>
     auto sd = [&](int c) { return std::sqrt(std::max(0.0, res[c][k] / w)); };
     const double vt = acc[Vt][k] / w, vr = acc[Vr][k] / w, om = acc[W][k] / w;
     const double z = acc[Zc][k] / w;
-    const double row[] = {r[k], w * norm, vt, vr, om, acc[Srr][k] * norm, acc[Stt][k] * norm, acc[Srt][k] * norm, z,
-                          acc[Zc][k] > 0 ? acc[Zs][k] / acc[Zc][k] : 0.0, sd(0), sd(1),
-                          sd(2), 0.0, 0.0, 0.0};
+    const double row[] = {r[k],
+                          w * norm,
+                          vt,
+                          vr,
+                          om,
+                          acc[Srr][k] * norm,
+                          acc[Stt][k] * norm,
+                          acc[Srt][k] * norm,
+                          z,
+                          acc[Zc][k] > 0 ? acc[Zs][k] / acc[Zc][k] : 0.0,
+                          sd(0),
+                          sd(1),
+                          sd(2),
+                          0.0,
+                          0.0,
+                          0.0};
     for (std::size_t c = 0; c < p.names.size(); ++c) p.columns[c].push_back(row[c]);
   }
   derive_columns(p);
@@ -268,16 +297,29 @@ LinearFit fit_line(const std::vector<double>& x, const std::vector<double>& y) {
   f.points = static_cast<int>(n);
   if (n < 2) return f;
   double mx = 0, my = 0;
-  for (std::size_t k = 0; k < n; ++k) { mx += x[k]; my += y[k]; }
-  mx /= n; my /= n;
+  for (std::size_t k = 0; k < n; ++k) {
+    mx += x[k];
+    my += y[k];
+  }
+  mx /= n;
+  my /= n;
   double sxx = 0, sxy = 0;
-  for (std::size_t k = 0; k < n; ++k) { sxx += (x[k] - mx) * (x[k] - mx); sxy += (x[k] - mx) * (y[k] - my); }
-  if (!(sxx > 0)) { f.points = 0; return f; }
+  for (std::size_t k = 0; k < n; ++k) {
+    sxx += (x[k] - mx) * (x[k] - mx);
+    sxy += (x[k] - mx) * (y[k] - my);
+  }
+  if (!(sxx > 0)) {
+    f.points = 0;
+    return f;
+  }
   f.slope = sxy / sxx;
   f.intercept = my - f.slope * mx;
   if (n > 2) {
     double ss = 0;
-    for (std::size_t k = 0; k < n; ++k) { const double e = y[k] - f.intercept - f.slope * x[k]; ss += e * e; }
+    for (std::size_t k = 0; k < n; ++k) {
+      const double e = y[k] - f.intercept - f.slope * x[k];
+      ss += e * e;
+    }
     const double s2 = ss / (n - 2);
     f.slope_err = std::sqrt(s2 / sxx);
     f.intercept_err = std::sqrt(s2 * (1.0 / n + mx * mx / sxx));
@@ -287,8 +329,14 @@ LinearFit fit_line(const std::vector<double>& x, const std::vector<double>& y) {
 
 InertialLaw InertialFit::law() const {
   InertialLaw l;
-  if (mu.ok()) { l.mu_min = mu.intercept; l.b = mu.slope; }
-  if (nu.ok()) { l.nu_max = nu.intercept; l.a = -nu.slope; }
+  if (mu.ok()) {
+    l.mu_min = mu.intercept;
+    l.b = mu.slope;
+  }
+  if (nu.ok()) {
+    l.nu_max = nu.intercept;
+    l.a = -nu.slope;
+  }
   return l;
 }
 
@@ -307,7 +355,9 @@ double last_layers_start(double Ro, int layers) { return Ro - 0.5 - layers; }
 double fitv(double r, double V_plus, double Ri, double S, const InertialLaw& law, double P) {
   // From mu*(I) = S (Ri/r)^2 / P = mu_min + b I, I = gamma_dot / sqrt(P), gamma_dot = -r d(v/r)/dr.
   const double s = S / P;
-  return V_plus * r / Ri + r * std::sqrt(P) * (s / (2 * law.b) * ((Ri / r) * (Ri / r) - 1) + law.mu_min / law.b * std::log(r / Ri));
+  return V_plus * r / Ri +
+         r * std::sqrt(P) *
+             (s / (2 * law.b) * ((Ri / r) * (Ri / r) - 1) + law.mu_min / law.b * std::log(r / Ri));
 }
 
 double predicted_S(double V_plus, double Ri, const InertialLaw& law) {
@@ -327,7 +377,8 @@ double inertial_width(double S, double Ri, const InertialLaw& law) {
   return S > law.mu_min && law.mu_min > 0 ? (std::sqrt(S / law.mu_min) - 1) * Ri : 0.0;
 }
 
-ProfileAnalysis analyse_profiles(const SnapshotProfiles& p, const CellParams& cell, double S, int layers, double I_min) {
+ProfileAnalysis analyse_profiles(const SnapshotProfiles& p, const CellParams& cell, double S,
+                                 int layers, double I_min) {
   ProfileAnalysis a;
   a.S = S;
   const auto& r = column(p, "r");
@@ -376,13 +427,21 @@ ProfileAnalysis analyse_profiles(const SnapshotProfiles& p, const CellParams& ce
   // Inertial zone: beyond the first layers at each wall, I above I_min.
   std::vector<double> xi, ymu, ynu, rv, vv;
   const double lo = first_layers_end(cell.Ri, layers), hi = last_layers_start(cell.Ro, layers);
-  a.fit.I_min = 1e300; a.fit.I_max = -1e300; a.fit.r_min = 1e300; a.fit.r_max = -1e300;
+  a.fit.I_min = 1e300;
+  a.fit.I_max = -1e300;
+  a.fit.r_min = 1e300;
+  a.fit.r_max = -1e300;
   for (std::size_t k = 0; k < r.size(); ++k)
     if (r[k] >= lo && r[k] <= hi && I[k] > I_min) {
-      xi.push_back(I[k]); ymu.push_back(mu[k]); ynu.push_back(nu[k]);
-      rv.push_back(r[k]); vv.push_back(v[k]);
-      a.fit.I_min = std::min(a.fit.I_min, I[k]); a.fit.I_max = std::max(a.fit.I_max, I[k]);
-      a.fit.r_min = std::min(a.fit.r_min, r[k]); a.fit.r_max = std::max(a.fit.r_max, r[k]);
+      xi.push_back(I[k]);
+      ymu.push_back(mu[k]);
+      ynu.push_back(nu[k]);
+      rv.push_back(r[k]);
+      vv.push_back(v[k]);
+      a.fit.I_min = std::min(a.fit.I_min, I[k]);
+      a.fit.I_max = std::max(a.fit.I_max, I[k]);
+      a.fit.r_min = std::min(a.fit.r_min, r[k]);
+      a.fit.r_max = std::max(a.fit.r_max, r[k]);
     }
   a.fit.points = static_cast<int>(xi.size());
   if (xi.empty()) a.fit.I_min = a.fit.I_max = a.fit.r_min = a.fit.r_max = 0;
@@ -407,11 +466,19 @@ double paper_Z(double I) { return I > 0 ? 2.95 - 7.65 * std::pow(I, 0.65) : 2.95
 double paper_M(double I) { return I > 0 ? 0.73 * std::pow(I, 0.29) : 0.0; }
 double paper_dv_over_gamma_dot(double I) { return I > 0 ? 1 + 0.07 * std::pow(I, -0.7) : 0.0; }
 
-SnapshotProfiles reference_profiles(const SnapshotProfiles& p, const CellParams& cell, double S, double V_plus,
-                                    const InertialLaw& law) {
+SnapshotProfiles reference_profiles(const SnapshotProfiles& p, const CellParams& cell, double S,
+                                    double V_plus, const InertialLaw& law) {
   SnapshotProfiles o;
-  o.names = {"r", "sigma_rt_ref", "sigma_rr_ref", "omega_ref", "omega_half_vorticity", "v_theta_fitv", "mu_eff_ref", "nu_ref",
-             "Z_ref", "M_ref"};
+  o.names = {"r",
+             "sigma_rt_ref",
+             "sigma_rr_ref",
+             "omega_ref",
+             "omega_half_vorticity",
+             "v_theta_fitv",
+             "mu_eff_ref",
+             "nu_ref",
+             "Z_ref",
+             "M_ref"};
   o.columns.assign(o.names.size(), {});
   o.samples = p.samples;
   const auto& r = column(p, "r");
@@ -422,9 +489,18 @@ SnapshotProfiles reference_profiles(const SnapshotProfiles& p, const CellParams&
   for (std::size_t k = 0; k < r.size(); ++k) {
     const double q = cell.Ri / r[k];
     // Eq. fitv holds in the inertial zone; beyond it the reference velocity is 0.
-    const double vf = r[k] <= r_in ? std::max(0.0, fitv(r[k], V_plus, cell.Ri, S, law, cell.P)) : 0.0;
-    const double row[] = {r[k], S * q * q, cell.P, -0.5 * gd[k], v[k] / r[k] - 0.5 * gd[k], vf,
-                          law.mu_min + law.b * I[k], law.nu_max - law.a * I[k], paper_Z(I[k]), paper_M(I[k])};
+    const double vf =
+        r[k] <= r_in ? std::max(0.0, fitv(r[k], V_plus, cell.Ri, S, law, cell.P)) : 0.0;
+    const double row[] = {r[k],
+                          S * q * q,
+                          cell.P,
+                          -0.5 * gd[k],
+                          v[k] / r[k] - 0.5 * gd[k],
+                          vf,
+                          law.mu_min + law.b * I[k],
+                          law.nu_max - law.a * I[k],
+                          paper_Z(I[k]),
+                          paper_M(I[k])};
     for (std::size_t c = 0; c < o.names.size(); ++c) o.columns[c].push_back(row[c]);
   }
   return o;
@@ -440,8 +516,9 @@ SnapshotProfiles law_table(const SnapshotProfiles& p, const CellParams& cell, in
   const double lo = first_layers_end(cell.Ri, layers), hi = last_layers_start(cell.Ro, layers);
   for (std::size_t k = 0; k < r.size(); ++k) {
     if (r[k] < lo || r[k] > hi || !(gd[k] > 0)) continue;
-    const double row[] = {column(p, "I")[k], column(p, "mu_eff")[k], column(p, "nu")[k], column(p, "Z")[k],
-                          column(p, "M")[k], column(p, "dv_theta")[k] / gd[k]};
+    const double row[] = {column(p, "I")[k],  column(p, "mu_eff")[k],
+                          column(p, "nu")[k], column(p, "Z")[k],
+                          column(p, "M")[k],  column(p, "dv_theta")[k] / gd[k]};
     for (std::size_t c = 0; c < o.names.size(); ++c) o.columns[c].push_back(row[c]);
   }
   return o;
@@ -484,13 +561,17 @@ SnapshotProfiles read_csv(const std::string& path) {
     std::string cell;
     std::size_t c = 0;
     while (std::getline(ss, cell, ',')) {
-      if (c >= p.names.size()) throw std::runtime_error(path + ":" + std::to_string(ln) + ": too many fields");
+      if (c >= p.names.size())
+        throw std::runtime_error(path + ":" + std::to_string(ln) + ": too many fields");
       char* end = nullptr;
       const double v = std::strtod(cell.c_str(), &end);
-      if (end == cell.c_str()) throw std::runtime_error(path + ":" + std::to_string(ln) + ": not a number: " + cell);
+      if (end == cell.c_str())
+        throw std::runtime_error(path + ":" + std::to_string(ln) + ": not a number: " + cell);
       p.columns[c++].push_back(v);
     }
-    if (c != p.names.size()) throw std::runtime_error(path + ":" + std::to_string(ln) + ": expected " + std::to_string(p.names.size()) + " fields");
+    if (c != p.names.size())
+      throw std::runtime_error(path + ":" + std::to_string(ln) + ": expected " +
+                               std::to_string(p.names.size()) + " fields");
   }
   return p;
 }
@@ -522,7 +603,9 @@ double sector_error(const SnapshotProfiles& a, double V_a, const SnapshotProfile
       den += 0.5 * (d + prev_d) * (ra[k] - prev_r);
     }
     first = false;
-    prev_r = ra[k]; prev_n = n; prev_d = d;
+    prev_r = ra[k];
+    prev_n = n;
+    prev_d = d;
   }
   if (!(den > 0)) throw std::runtime_error("profiles have no common gap to compare");
   return num / den;

@@ -20,9 +20,9 @@ const std::vector<std::string>& profile_columns();
 double cut_angle(double r, double rc, double a);
 
 struct ProfileOptions {
-  double dr_fine = 0.1;  // spacing of the raw profile (the wall layering needs <= 0.5 d)
-  double smooth = 3.0;   // width of the central moving average of the continuum profile
-  double dr_out = 0.5;   // spacing of the smoothed profile's bins
+  double dr_fine = 0.1; // spacing of the raw profile (the wall layering needs <= 0.5 d)
+  double smooth = 3.0;  // width of the central moving average of the continuum profile
+  double dr_out = 0.5;  // spacing of the smoothed profile's bins
 };
 
 // Accumulates the profiles of the flowing grains (wall grains are the boundary, not the
@@ -71,10 +71,32 @@ public:
 private:
   // Per fine bin, psi-weighted sums. Fluctuations: D1, D2 = sums of psi dl, psi dl^2 with
   // dl = r_i - r; Uq, UqD, Uq2 = sums of psi q, psi q dl, psi q^2 for q = u_theta, u_r, omega.
-  enum Acc { Psi, Vt, Vr, W, Srr, Stt, Srt, Zc, Zs, D1, D2, Ut, UtD, Ut2, Ur, UrD, Ur2, WD, W2, NAcc };
+  enum Acc {
+    Psi,
+    Vt,
+    Vr,
+    W,
+    Srr,
+    Stt,
+    Srt,
+    Zc,
+    Zs,
+    D1,
+    D2,
+    Ut,
+    UtD,
+    Ut2,
+    Ur,
+    UrD,
+    Ur2,
+    WD,
+    W2,
+    NAcc
+  };
   // Residual sums psi * var of the fluctuations on the fine grid, in the order u_theta, u_r, omega.
   std::vector<std::vector<double>> residual_sums() const;
-  SnapshotProfiles build(const std::vector<std::vector<double>>& acc, const std::vector<std::vector<double>>& res,
+  SnapshotProfiles build(const std::vector<std::vector<double>>& acc,
+                         const std::vector<std::vector<double>>& res,
                          const std::vector<double>& r) const;
   double r0_, dr_, theta_;
   ProfileOptions opt_;
@@ -99,32 +121,33 @@ struct InertialLaw {
 
 struct LinearFit {
   double intercept = 0, slope = 0;
-  double intercept_err = 0, slope_err = 0; // standard errors (bins are not independent: 3 d smoothing)
+  double intercept_err = 0,
+         slope_err = 0; // standard errors (bins are not independent: 3 d smoothing)
   int points = 0;
   bool ok() const { return points >= 3; }
 };
 LinearFit fit_line(const std::vector<double>& x, const std::vector<double>& y);
 
 struct InertialFit {
-  LinearFit mu;  // mu_eff = mu_min + b I
-  LinearFit nu;  // nu = nu_max - a I (slope = -a)
+  LinearFit mu; // mu_eff = mu_min + b I
+  LinearFit nu; // nu = nu_max - a I (slope = -a)
   double I_min = 0, I_max = 0, r_min = 0, r_max = 0;
   int points = 0;
   InertialLaw law() const; // fitted values, or the SPEC's where the fit has too few points
 };
 
 struct ProfileAnalysis {
-  double S = 0;              // from the inner-wall torque (given)
-  double S_profile = 0;      // profile sigma_rt (r/Ri)^2 averaged over the bulk (see .cpp)
+  double S = 0;                // from the inner-wall torque (given)
+  double S_profile = 0;        // profile sigma_rt (r/Ri)^2 averaged over the bulk (see .cpp)
   double S_profile_spread = 0; // relative std of sigma_rt r^2 over the same bins: flatness
   double sigma_rr_mean = 0, sigma_rr_spread = 0; // over the bulk bins; spread = rel. std
   double bulk_r_min = 0, bulk_r_max = 0;
   int bulk_points = 0;
-  double lambda_loc = 0;     // v_theta(Ri + lambda_loc) = V_theta / 10 (NaN-free: -1 if not reached)
+  double lambda_loc = 0; // v_theta(Ri + lambda_loc) = V_theta / 10 (NaN-free: -1 if not reached)
   InertialFit fit;
-  double V_plus = 0;         // fitted wall velocity after slip of Eq. fitv (over the fit bins)
-  double S_predicted = 0;    // from the implicit S(V_theta) relation with V_plus and the fitted law
-  double lambda_in = 0;      // (sqrt(S/mu_min) - 1) Ri
+  double V_plus = 0;      // fitted wall velocity after slip of Eq. fitv (over the fit bins)
+  double S_predicted = 0; // from the implicit S(V_theta) relation with V_plus and the fitted law
+  double lambda_in = 0;   // (sqrt(S/mu_min) - 1) Ri
 };
 
 struct CellParams {
@@ -154,8 +177,8 @@ double paper_dv_over_gamma_dot(double I);
 // (the exact kinematic value, -gamma_dot/2 where v/r is small), v_theta_fitv (Eq. fitv with
 // V_plus), mu_eff_ref = mu_min + b I, nu_ref = nu_max - a I, Z_ref, M_ref (the paper's fits at
 // the measured I; their I -> 0+ limits where I <= 0).
-SnapshotProfiles reference_profiles(const SnapshotProfiles& smooth, const CellParams& cell, double S,
-                                    double V_plus, const InertialLaw& law);
+SnapshotProfiles reference_profiles(const SnapshotProfiles& smooth, const CellParams& cell,
+                                    double S, double V_plus, const InertialLaw& law);
 
 // law.csv rows: the bins beyond the first `layers` layers at each wall with gamma_dot > 0:
 // I, mu_eff, nu, Z, M, dv_theta / gamma_dot.

@@ -25,9 +25,15 @@ PrepareParams prepare_params(const Scene& s) {
 }
 
 nlohmann::json PrepareReport::to_json() const {
-  return {{"equilibrium", equilibrium}, {"prepare_time", time},          {"prepare_steps", steps},
-          {"Ro_start", Ro_start},       {"Ro", Ro},                      {"kinetic_energy_per_grain", kinetic_per_grain},
-          {"wall_speed", wall_speed},   {"sigma_rr_outer_over_P", sigma_rr}, {"solid_fraction", solid_fraction},
+  return {{"equilibrium", equilibrium},
+          {"prepare_time", time},
+          {"prepare_steps", steps},
+          {"Ro_start", Ro_start},
+          {"Ro", Ro},
+          {"kinetic_energy_per_grain", kinetic_per_grain},
+          {"wall_speed", wall_speed},
+          {"sigma_rr_outer_over_P", sigma_rr},
+          {"solid_fraction", solid_fraction},
           {"torque_imbalance", torque_imbalance}};
 }
 
@@ -41,7 +47,8 @@ Preparation::Preparation(World& w, PrepareParams p) : w_(&w), p_(p) {
   step0_ = w.step_count();
   Ro0_ = wl.Ro;
   next_check_ = t0_;
-  for (std::size_t i = 0; i < w.grains().n_free; ++i) area_ += std::numbers::pi * w.grains().r[i] * w.grains().r[i];
+  for (std::size_t i = 0; i < w.grains().n_free; ++i)
+    area_ += std::numbers::pi * w.grains().r[i] * w.grains().r[i];
 }
 
 void Preparation::advance(std::uint64_t max_steps) {
@@ -94,7 +101,8 @@ double Preparation::net_torque() const {
   // Minus the torque of the grains on both walls (forces of the last evaluation).
   const Grains& g = w_->grains();
   double t = 0;
-  for (std::size_t i = g.n_free; i < g.size(); ++i) t -= g.x[i] * g.fy[i] - g.y[i] * g.fx[i] + g.tq[i];
+  for (std::size_t i = g.n_free; i < g.size(); ++i)
+    t -= g.x[i] * g.fy[i] - g.y[i] * g.fx[i] + g.tq[i];
   return t;
 }
 
@@ -127,8 +135,9 @@ void Preparation::check() {
   if (!done_ && w.time() - t0_ > p_.max_time) {
     std::ostringstream os;
     os << "preparation found no equilibrium within prepare.max_time = " << p_.max_time
-       << " (kinetic energy per grain " << ke_ << ", wall speed " << wl.Ro_rate << ", sigma_rr(Ro)/P " << sig_
-       << ", net torque on the grains / (Theta Ri^2 P) " << imbalance_ << ")";
+       << " (kinetic energy per grain " << ke_ << ", wall speed " << wl.Ro_rate
+       << ", sigma_rr(Ro)/P " << sig_ << ", net torque on the grains / (Theta Ri^2 P) "
+       << imbalance_ << ")";
     throw std::runtime_error(os.str());
   }
 }
@@ -137,12 +146,16 @@ double Preparation::fraction() const {
   if (done_) return 1;
   const Walls& wl = w_->walls();
   if (approach_) {
-    const double Ro_end = std::sqrt((wl.Ri + 0.5) * (wl.Ri + 0.5) + 2 * area_ / p_.approach_fraction / w_->domain().theta) + 0.5;
+    const double Ro_end = std::sqrt((wl.Ri + 0.5) * (wl.Ri + 0.5) +
+                                    2 * area_ / p_.approach_fraction / w_->domain().theta) +
+                          0.5;
     return 0.3 * std::clamp((Ro0_ - wl.Ro) / std::max(1e-9, Ro0_ - Ro_end), 0.0, 1.0);
   }
   double settle = 0;
-  if (ke0_ > 0 && ke_ > 0) settle = std::clamp(std::log(ke0_ / ke_) / std::log(ke0_ / p_.ke_per_grain), 0.0, 1.0);
-  const double held = held_since_ >= 0 ? std::clamp((w_->time() - held_since_) / p_.window, 0.0, 1.0) : 0.0;
+  if (ke0_ > 0 && ke_ > 0)
+    settle = std::clamp(std::log(ke0_ / ke_) / std::log(ke0_ / p_.ke_per_grain), 0.0, 1.0);
+  const double held =
+      held_since_ >= 0 ? std::clamp((w_->time() - held_since_) / p_.window, 0.0, 1.0) : 0.0;
   return 0.3 + 0.6 * settle + 0.1 * held;
 }
 
@@ -160,7 +173,8 @@ PrepareReport Preparation::report() const {
   r.sigma_rr = sig_;
   r.torque_imbalance = imbalance_;
   double area = 0;
-  for (std::size_t i = 0; i < w.grains().n_free; ++i) area += std::numbers::pi * w.grains().r[i] * w.grains().r[i];
+  for (std::size_t i = 0; i < w.grains().n_free; ++i)
+    area += std::numbers::pi * w.grains().r[i] * w.grains().r[i];
   r.solid_fraction = area / (0.5 * w.domain().theta * (wl.Ro * wl.Ro - wl.Ri * wl.Ri));
   return r;
 }
@@ -194,7 +208,8 @@ ShearRun::ShearRun(World& w, ShearParams p, ProfileOptions opt)
   if (p_.fixed_steps == 0 && !(std::fabs(p_.V_theta) > 0))
     throw SceneError("drive.V_theta: a steady-state run needs a moving inner wall (got 0)");
   w.set_friction(p_.mu);
-  if (p_.e_bare > 0 && (p_.clip_normal != w.config().clip_normal || p_.e_bare != w.config().material.e))
+  if (p_.e_bare > 0 &&
+      (p_.clip_normal != w.config().clip_normal || p_.e_bare != w.config().material.e))
     w.set_normal_law(p_.clip_normal, p_.e_bare);
   Walls& wl = w.walls_mut();
   wl.Omega = p_.V_theta / wl.Ri;
@@ -205,13 +220,15 @@ ShearRun::ShearRun(World& w, ShearParams p, ProfileOptions opt)
     measure_steps_ = p_.fixed_steps;
   } else {
     const double v = std::fabs(p_.V_theta) * w.dt();
-    transient_steps_ = static_cast<std::uint64_t>(std::ceil(std::max(0.0, p_.transient_travel - p_.travel_before) / v));
+    transient_steps_ = static_cast<std::uint64_t>(
+        std::ceil(std::max(0.0, p_.transient_travel - p_.travel_before) / v));
     measure_steps_ = static_cast<std::uint64_t>(std::ceil(p_.measure_travel / v));
   }
   const auto samples = static_cast<std::uint64_t>(std::max(1, p_.samples));
   sample_every_ = std::max<std::uint64_t>(1, measure_steps_ / samples);
   // Exactly `samples` samples (fewer only if there are fewer steps), the last one at the end.
-  measure_steps_ = std::max(measure_steps_, sample_every_ * std::min<std::uint64_t>(samples, measure_steps_));
+  measure_steps_ =
+      std::max(measure_steps_, sample_every_ * std::min<std::uint64_t>(samples, measure_steps_));
 }
 
 void ShearRun::advance(std::uint64_t max_steps) {
@@ -235,8 +252,13 @@ void ShearRun::after_step() {
   }
 }
 
-double ShearRun::fraction() const { return static_cast<double>(step_) / static_cast<double>(std::max<std::uint64_t>(1, total_steps())); }
-double ShearRun::wall_travel() const { return (w_->walls().inner_angle - angle0_) * w_->walls().Ri; }
+double ShearRun::fraction() const {
+  return static_cast<double>(step_) /
+         static_cast<double>(std::max<std::uint64_t>(1, total_steps()));
+}
+double ShearRun::wall_travel() const {
+  return (w_->walls().inner_angle - angle0_) * w_->walls().Ri;
+}
 bool ShearRun::averages_steady() const {
   if (step_ <= transient_steps_) return false;
   const double v = std::fabs(p_.V_theta) * w_->dt();
@@ -268,7 +290,9 @@ ShearRun::Result ShearRun::result() const {
   return r;
 }
 
-void write_text_atomic(const std::string& path, const std::string& text) { write_file_atomic(path, text); }
+void write_text_atomic(const std::string& path, const std::string& text) {
+  write_file_atomic(path, text);
+}
 
 nlohmann::json write_shear_outputs(const std::string& dir, const ShearRun& run, const World& w) {
   namespace fs = std::filesystem;
@@ -296,11 +320,16 @@ nlohmann::json write_shear_outputs(const std::string& dir, const ShearRun& run, 
   j["bulk_points"] = a.bulk_points;
   j["samples"] = run.profiles().samples();
   j["wall_travel"] = run.wall_travel();
-  j["measured_wall_travel"] = std::max(0.0, run.wall_travel() - (run.params().fixed_steps ? 0.0 : std::max(0.0, run.params().transient_travel - run.params().travel_before)));
+  j["measured_wall_travel"] = std::max(
+      0.0, run.wall_travel() -
+               (run.params().fixed_steps
+                    ? 0.0
+                    : std::max(0.0, run.params().transient_travel - run.params().travel_before)));
   j["steady"] = run.averages_steady();
   j["wall_travel_since_change"] = run.travel_since_change();
   j["transient_travel"] = run.params().transient_travel;
-  j["lambda_loc"] = a.lambda_loc >= 0 ? nlohmann::json(a.lambda_loc) : nlohmann::json(nullptr); // null: v never drops to V/10
+  j["lambda_loc"] = a.lambda_loc >= 0 ? nlohmann::json(a.lambda_loc)
+                                      : nlohmann::json(nullptr); // null: v never drops to V/10
   // Fewer than 3 bins in the inertial zone (slow shear: I < 0.02 beyond the wall layers): no
   // fit, and null rather than a number that looks like one.
   const bool fitted = a.fit.mu.ok() && a.fit.nu.ok();
@@ -318,7 +347,9 @@ nlohmann::json write_shear_outputs(const std::string& dir, const ShearRun& run, 
               {"a_err", num_or_null(a.fit.nu.slope_err)},
               {"layers_excluded", 5},
               {"I_above", 0.02},
-              {"note", "bins of 0.5 d of a profile smoothed over 3 d: neighbouring points are correlated; errors are least-squares standard errors"}};
+              {"note",
+               "bins of 0.5 d of a profile smoothed over 3 d: neighbouring points are correlated; "
+               "errors are least-squares standard errors"}};
   j["V_plus"] = num_or_null(a.V_plus);
   j["S_predicted"] = num_or_null(a.S_predicted);
   j["lambda_in"] = a.lambda_in;

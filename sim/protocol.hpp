@@ -19,25 +19,26 @@ namespace couette {
 
 // Thresholds of "equilibrium" for the prepared state (scene keys prepare.*).
 struct PrepareParams {
-  double approach_speed = 1.0;  // outer wall speed while the deposit is loose (sqrt(P/m))
-  double approach_fraction = 0.8;  // pressure control takes over at this solid fraction of the deposit
-  double ke_per_grain = 1e-6;   // kinetic energy per grain below this (P d^2) ...
-  double wall_speed = 5e-4;     // ... and |dRo/dt| below this (d sqrt(P/m)) ...
-  double stress_tol = 0.01;     // ... and |sigma_rr(Ro) / P - 1| and the net torque on the grains
-                                //     over Theta Ri^2 P below this ...
-  double window = 2.0;          // ... at every check over this much time (checks every 0.1)
-  double max_time = 2000;       // no equilibrium by then: an error
-  double damping_time = 1.0;    // viscous drag on the flowing grains while preparing (0: none)
+  double approach_speed = 1.0; // outer wall speed while the deposit is loose (sqrt(P/m))
+  double approach_fraction =
+      0.8;                    // pressure control takes over at this solid fraction of the deposit
+  double ke_per_grain = 1e-6; // kinetic energy per grain below this (P d^2) ...
+  double wall_speed = 5e-4;   // ... and |dRo/dt| below this (d sqrt(P/m)) ...
+  double stress_tol = 0.01;   // ... and |sigma_rr(Ro) / P - 1| and the net torque on the grains
+                              //     over Theta Ri^2 P below this ...
+  double window = 2.0;        // ... at every check over this much time (checks every 0.1)
+  double max_time = 2000;     // no equilibrium by then: an error
+  double damping_time = 1.0;  // viscous drag on the flowing grains while preparing (0: none)
 };
 PrepareParams prepare_params(const Scene&);
 
 struct PrepareReport {
   bool equilibrium = false;
-  double time = 0;            // simulated time spent
+  double time = 0; // simulated time spent
   std::uint64_t steps = 0;
   double Ro_start = 0, Ro = 0;
   double kinetic_per_grain = 0, wall_speed = 0, sigma_rr = 0;
-  double solid_fraction = 0;  // flowing grain area over the area between the wall grain centres
+  double solid_fraction = 0;   // flowing grain area over the area between the wall grain centres
   double torque_imbalance = 0; // net torque of the walls on the grains / (Theta Ri^2 P)
   nlohmann::json to_json() const;
 };
@@ -103,7 +104,9 @@ public:
   // One step's bookkeeping (torque average, samples) for a caller that steps the world itself.
   void after_step();
   bool done() const { return step_ >= transient_steps_ + measure_steps_; }
-  const char* phase() const { return done() ? "done" : (step_ < transient_steps_ ? "transient" : "measuring"); }
+  const char* phase() const {
+    return done() ? "done" : (step_ < transient_steps_ ? "transient" : "measuring");
+  }
   double fraction() const;
   double wall_travel() const; // since the start of this run
   // Since the last change of V_theta or P: travel_before + wall_travel().
@@ -115,8 +118,8 @@ public:
   std::uint64_t steps_done() const { return step_; }
 
   const ProfileAccumulator& profiles() const { return acc_; }
-  double S_mean() const;      // -torque / (Theta Ri^2), averaged over the measurement steps
-  double S_now() const;       // from the last step's torque
+  double S_mean() const; // -torque / (Theta Ri^2), averaged over the measurement steps
+  double S_now() const;  // from the last step's torque
   double Ro_mean() const;
   const ShearParams& params() const { return p_; }
   CellParams cell() const;

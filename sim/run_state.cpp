@@ -21,7 +21,9 @@ std::string encode_run_state(const json& j) {
 }
 
 json decode_run_state(const std::string& bytes, const std::string& name) {
-  if (bytes.empty()) throw CheckpointError(name + ": checkpoint holds no protocol state (not a periodic checkpoint of a run)");
+  if (bytes.empty())
+    throw CheckpointError(
+        name + ": checkpoint holds no protocol state (not a periodic checkpoint of a run)");
   json j;
   try {
     j = json::from_cbor(bytes);
@@ -56,7 +58,9 @@ ShearParams RunStateIO::shear_params(const json& j, const std::string& name) {
   return p;
 }
 
-json RunStateIO::options(const ProfileOptions& o) { return {{"dr_fine", o.dr_fine}, {"smooth", o.smooth}, {"dr_out", o.dr_out}}; }
+json RunStateIO::options(const ProfileOptions& o) {
+  return {{"dr_fine", o.dr_fine}, {"smooth", o.smooth}, {"dr_out", o.dr_out}};
+}
 
 ProfileOptions RunStateIO::profile_options(const json& j, const std::string& name) {
   ProfileOptions o;
@@ -67,10 +71,21 @@ ProfileOptions RunStateIO::profile_options(const json& j, const std::string& nam
 }
 
 json RunStateIO::save(const Preparation& p) {
-  return {{"imbalance", p.imbalance_}, {"area", p.area_},       {"approach", p.approach_}, {"done", p.done_},
-          {"t0", p.t0_},               {"Ro0", p.Ro0_},         {"held_since", p.held_since_},
-          {"next_check", p.next_check_}, {"ke0", p.ke0_},       {"ke", p.ke_},             {"sig", p.sig_},
-          {"drag", p.drag_},           {"drag_dt", p.drag_dt_}, {"step0", p.step0_},       {"sig_sum", p.sig_sum_},
+  return {{"imbalance", p.imbalance_},
+          {"area", p.area_},
+          {"approach", p.approach_},
+          {"done", p.done_},
+          {"t0", p.t0_},
+          {"Ro0", p.Ro0_},
+          {"held_since", p.held_since_},
+          {"next_check", p.next_check_},
+          {"ke0", p.ke0_},
+          {"ke", p.ke_},
+          {"sig", p.sig_},
+          {"drag", p.drag_},
+          {"drag_dt", p.drag_dt_},
+          {"step0", p.step0_},
+          {"sig_sum", p.sig_sum_},
           {"sig_n", p.sig_n_}};
 }
 
@@ -111,7 +126,8 @@ void RunStateIO::restore(ShearRun& r, const json& j, const std::string& n) {
   r.transient_steps_ = get<std::uint64_t>(j, "transient_steps", n);
   r.measure_steps_ = get<std::uint64_t>(j, "measure_steps", n);
   r.sample_every_ = get<std::uint64_t>(j, "sample_every", n);
-  if (r.sample_every_ == 0) throw CheckpointError(n + ": checkpoint's protocol state is corrupt (sample_every 0)");
+  if (r.sample_every_ == 0)
+    throw CheckpointError(n + ": checkpoint's protocol state is corrupt (sample_every 0)");
   r.step_ = get<std::uint64_t>(j, "step", n);
   r.angle0_ = get<double>(j, "angle0", n);
   r.S_sum_ = get<double>(j, "S_sum", n);
@@ -120,8 +136,8 @@ void RunStateIO::restore(ShearRun& r, const json& j, const std::string& n) {
 }
 
 json RunStateIO::save(const ProfileAccumulator& a) {
-  return {{"r0", a.r0_},           {"dr", a.dr_},           {"theta", a.theta_}, {"options", options(a.opt_)},
-          {"nk", a.nk_},           {"acc", a.acc_},         {"samples", a.samples_}, {"clipped", a.clipped_}};
+  return {{"r0", a.r0_}, {"dr", a.dr_},   {"theta", a.theta_},     {"options", options(a.opt_)},
+          {"nk", a.nk_}, {"acc", a.acc_}, {"samples", a.samples_}, {"clipped", a.clipped_}};
 }
 
 void RunStateIO::restore(ProfileAccumulator& a, const json& j, const std::string& n) {

@@ -14,37 +14,62 @@ namespace couette {
 const std::vector<SceneKey>& scene_schema() {
   using S = std::string;
   static const std::vector<SceneKey> schema = {
-      {"scene.type", S("couette"), "what to build: \"couette\" (annular cell), \"box\" (grains in a box), \"collision\" (two grains, or a grain and a wall grain)"},
+      {"scene.type", S("couette"),
+       "what to build: \"couette\" (annular cell), \"box\" (grains in a box), \"collision\" (two "
+       "grains, or a grain and a wall grain)"},
       {"scene.name", S(""), "label used in outputs and the window title"},
       {"grains.n", 400LL, "box: number of grains"},
-      {"grains.d_min", 0.8, "smallest diameter (diameters uniform in [d_min, d_max], in mean diameters)"},
+      {"grains.d_min", 0.8,
+       "smallest diameter (diameters uniform in [d_min, d_max], in mean diameters)"},
       {"grains.d_max", 1.2, "largest diameter"},
       {"grains.seed", 1LL, "random seed for sizes and positions"},
       {"material.mu", 0.4, "Coulomb friction coefficient (>= 0)"},
-      {"material.e", 0.1, "normal restitution of the unclipped law, in (0, 1] (of the clipped contact itself for material.normal = \"clipped_e\")"},
-      {"material.normal", S("clipped"), "normal force law: \"clipped\" (SPEC: Fn >= 0, damping from e by the unclipped relation, restitutes 0.25 at e = 0.1), \"unclipped\" (bare spring-dashpot, restitutes e), \"clipped_e\" (Fn >= 0, damped to restitute e, for e > 0.1353); docs/fidelity.md"},
+      {"material.e", 0.1,
+       "normal restitution of the unclipped law, in (0, 1] (of the clipped contact itself for "
+       "material.normal = \"clipped_e\")"},
+      {"material.normal", S("clipped"),
+       "normal force law: \"clipped\" (SPEC: Fn >= 0, damping from e by the unclipped relation, "
+       "restitutes 0.25 at e = 0.1), \"unclipped\" (bare spring-dashpot, restitutes e), "
+       "\"clipped_e\" (Fn >= 0, damped to restitute e, for e > 0.1353); docs/fidelity.md"},
       {"material.kt_over_kn", 0.5, "tangential over normal stiffness (>= 0)"},
       {"material.kappa", 1e4, "stiffness number kn / P (> 0)"},
       {"cell.Ri", 25.0, "couette: inner wall radius (wall grain centres), in mean diameters"},
       {"cell.n", 1500LL, "couette: number of flowing grains"},
-      {"cell.sector", 0.25, "couette: simulated sector Theta / 2 pi, in (0, 1]; 1 is the whole ring"},
+      {"cell.sector", 0.25,
+       "couette: simulated sector Theta / 2 pi, in (0, 1]; 1 is the whole ring"},
       {"cell.Ro_over_Ri", 2.0, "couette: outer over inner wall radius at rest (> 1)"},
       {"drive.V_theta", 1.0, "couette: inner wall velocity Omega Ri"},
       {"drive.P", 1.0, "couette: confining pressure on the outer wall (> 0)"},
       {"drive.gp", 10.0, "couette: outer wall damping, gp dRo/dt = sigma_rr(Ro) - P (> 0)"},
-      {"prepare.approach_speed", 1.0, "couette preparation: inward speed of the outer wall while the deposit is loose (> 0)"},
-      {"prepare.approach_fraction", 0.8, "couette preparation: the wall approach hands over to pressure control at this solid fraction of the deposit, in (0, 0.84) (below jamming)"},
-      {"prepare.ke_per_grain", 1e-6, "couette preparation: equilibrium needs kinetic energy per grain below this (P d^2, > 0)"},
-      {"prepare.wall_speed", 5e-4, "couette preparation: equilibrium needs |dRo/dt| below this (> 0)"},
-      {"prepare.stress_tol", 0.01, "couette preparation: equilibrium needs |sigma_rr(Ro)/P - 1| below this, in (0, 1)"},
-      {"prepare.window", 2.0, "couette preparation: the conditions must hold at every check (every 0.1) for this long (> 0)"},
-      {"prepare.damping_time", 1.0, "couette preparation: velocities of the flowing grains decay as exp(-t / this) on top of the contacts (>= 0; 0: no drag)"},
-      {"prepare.max_time", 2000.0, "couette preparation: give up (error) after this simulated time (> 0)"},
-      {"steady.transient_travel", 100.0, "couette steady state: inner wall travel V_theta t before measuring (>= 0)"},
-      {"steady.measure_travel", 200.0, "couette steady state: inner wall travel over which the samples are spread (> 0)"},
+      {"prepare.approach_speed", 1.0,
+       "couette preparation: inward speed of the outer wall while the deposit is loose (> 0)"},
+      {"prepare.approach_fraction", 0.8,
+       "couette preparation: the wall approach hands over to pressure control at this solid "
+       "fraction of the deposit, in (0, 0.84) (below jamming)"},
+      {"prepare.ke_per_grain", 1e-6,
+       "couette preparation: equilibrium needs kinetic energy per grain below this (P d^2, > 0)"},
+      {"prepare.wall_speed", 5e-4,
+       "couette preparation: equilibrium needs |dRo/dt| below this (> 0)"},
+      {"prepare.stress_tol", 0.01,
+       "couette preparation: equilibrium needs |sigma_rr(Ro)/P - 1| below this, in (0, 1)"},
+      {"prepare.window", 2.0,
+       "couette preparation: the conditions must hold at every check (every 0.1) for this long (> "
+       "0)"},
+      {"prepare.damping_time", 1.0,
+       "couette preparation: velocities of the flowing grains decay as exp(-t / this) on top of "
+       "the contacts (>= 0; 0: no drag)"},
+      {"prepare.max_time", 2000.0,
+       "couette preparation: give up (error) after this simulated time (> 0)"},
+      {"steady.transient_travel", 100.0,
+       "couette steady state: inner wall travel V_theta t before measuring (>= 0)"},
+      {"steady.measure_travel", 200.0,
+       "couette steady state: inner wall travel over which the samples are spread (> 0)"},
       {"steady.samples", 200LL, "couette steady state: number of profile samples (>= 1)"},
-      {"profile.dr_fine", 0.1, "couette profiles: spacing of the raw profile profiles_fine.csv, in (0, 0.5]"},
-      {"profile.smooth", 3.0, "couette profiles: width of the central moving average of profiles.csv (>= profile.dr_fine)"},
+      {"profile.dr_fine", 0.1,
+       "couette profiles: spacing of the raw profile profiles_fine.csv, in (0, 0.5]"},
+      {"profile.smooth", 3.0,
+       "couette profiles: width of the central moving average of profiles.csv (>= "
+       "profile.dr_fine)"},
       {"profile.dr_out", 0.5, "couette profiles: bin spacing of profiles.csv (>= profile.dr_fine)"},
       {"box.phi", 0.5, "box: solid fraction of the initial random placement, in (0, 0.75]"},
       {"box.periodic", true, "box: periodic in x and y (false: the grains fly in the open plane)"},
@@ -55,19 +80,31 @@ const std::vector<SceneKey>& scene_schema() {
       {"collision.spin", 0.0, "collision: initial spin of the incoming grain"},
       {"collision.d1", 1.0, "collision: diameter of the incoming grain"},
       {"collision.d2", 1.0, "collision: diameter of the target"},
-      {"collision.target", S("grain"), "collision: \"grain\" (free, at rest) or \"wall\" (a glued grain of infinite mass)"},
-      {"run.integrator", S("gear"), "\"gear\" (four-value predictor-corrector) or \"verlet\" (velocity Verlet)"},
-      {"run.dt_over_tc", 0.02, "time step over the smallest contact time; at most the integrator's stability limit"},
+      {"collision.target", S("grain"),
+       "collision: \"grain\" (free, at rest) or \"wall\" (a glued grain of infinite mass)"},
+      {"run.integrator", S("gear"),
+       "\"gear\" (four-value predictor-corrector) or \"verlet\" (velocity Verlet)"},
+      {"run.dt_over_tc", 0.02,
+       "time step over the smallest contact time; at most the integrator's stability limit"},
       {"run.steps", 0LL, "number of steps (0: use run.time, or the scene's own default)"},
       {"run.time", 0.0, "simulated time to run (used when run.steps is 0)"},
       {"run.skin", 0.1, "Verlet skin of the neighbour list, in mean diameters (> 0)"},
       {"run.max_overlap", 0.1, "blow-up threshold: largest overlap over mean diameter, in (0, 1]"},
-      {"run.energy_ledger", false, "account wall work, contact dissipation and stored energy every step; residual in summary.json and energy.csv (costs nothing when false)"},
-      {"run.sort_every", 50LL, "renumber grains along the cells every this many neighbour rebuilds (0: never)"},
-      {"run.threads", 0LL, "threads of the step (0: every idle core, i.e. cores minus the load average, or COUETTE_THREADS when set); results are the same for any count"},
+      {"run.energy_ledger", false,
+       "account wall work, contact dissipation and stored energy every step; residual in "
+       "summary.json and energy.csv (costs nothing when false)"},
+      {"run.sort_every", 50LL,
+       "renumber grains along the cells every this many neighbour rebuilds (0: never)"},
+      {"run.threads", 0LL,
+       "threads of the step (0: every idle core, i.e. cores minus the load average, or "
+       "COUETTE_THREADS when set); results are the same for any count"},
       {"output.dir", S("out"), "output folder (overridden by --out)"},
-      {"output.checkpoint_every", 0LL, "couette: write DIR/checkpoint.ckpt (what --resume continues) every this many steps (0: by output.checkpoint_seconds only)"},
-      {"output.checkpoint_seconds", 60.0, "couette: write DIR/checkpoint.ckpt every this many seconds of wall-clock time (0: by output.checkpoint_every only); a kill loses at most this much"},
+      {"output.checkpoint_every", 0LL,
+       "couette: write DIR/checkpoint.ckpt (what --resume continues) every this many steps (0: by "
+       "output.checkpoint_seconds only)"},
+      {"output.checkpoint_seconds", 60.0,
+       "couette: write DIR/checkpoint.ckpt every this many seconds of wall-clock time (0: by "
+       "output.checkpoint_every only); a kill loses at most this much"},
       {"output.progress_every", 2.0, "seconds between progress lines"},
   };
   return schema;
@@ -156,7 +193,8 @@ Material Scene::material() const {
 
 NormalLaw Scene::normal_law() const {
   const std::string& l = str("material.normal");
-  return l == "unclipped" ? NormalLaw::Unclipped : (l == "clipped_e" ? NormalLaw::ClippedE : NormalLaw::Clipped);
+  return l == "unclipped" ? NormalLaw::Unclipped
+                          : (l == "clipped_e" ? NormalLaw::ClippedE : NormalLaw::Clipped);
 }
 
 Integrator Scene::integrator() const {
@@ -204,7 +242,8 @@ void Scene::validate() const {
     }
   };
   for (const auto& k : scene_schema())
-    if (k.fallback.index() == 2 && !std::isfinite(num(k.name))) bad(k.name, "must be a finite number (got " + std::to_string(num(k.name)) + ")");
+    if (k.fallback.index() == 2 && !std::isfinite(num(k.name)))
+      bad(k.name, "must be a finite number (got " + std::to_string(num(k.name)) + ")");
   one_of("scene.type", {"couette", "box", "collision"});
   one_of("run.integrator", {"gear", "verlet"});
   one_of("material.normal", {"clipped", "unclipped", "clipped_e"});
@@ -212,10 +251,13 @@ void Scene::validate() const {
   non_negative("material.mu");
   const double e = num("material.e");
   if (!(e > 0 && e <= 1)) bad("material.e", "must be in (0, 1] (got " + std::to_string(e) + ")");
-  if (normal_law() == NormalLaw::ClippedE && !(std::fabs(clipped_restitution(bare_restitution(NormalLaw::ClippedE, e)) - e) < 1e-6 * e))
+  if (normal_law() == NormalLaw::ClippedE &&
+      !(std::fabs(clipped_restitution(bare_restitution(NormalLaw::ClippedE, e)) - e) < 1e-6 * e))
     bad("material.e", "the clipped_e law cannot restitute " + std::to_string(e) +
-                          ": an underdamped clipped dashpot restitutes at least exp(-2) = 0.1353 (critical damping); "
-                          "less needs an overdamped contact (zeta = 1.24 for 0.1), which the damping from e cannot express");
+                          ": an underdamped clipped dashpot restitutes at least exp(-2) = 0.1353 "
+                          "(critical damping); "
+                          "less needs an overdamped contact (zeta = 1.24 for 0.1), which the "
+                          "damping from e cannot express");
   non_negative("material.kt_over_kn");
   positive("material.kappa");
   // kappa = kn / P: below 10 grains overlap by a tenth of a diameter under P alone.
@@ -235,10 +277,12 @@ void Scene::validate() const {
   if (integer("cell.n") < 1) bad("cell.n", "must be at least 1");
   at_most("cell.n", 1e6);
   const double sector = num("cell.sector");
-  if (!(sector > 0 && sector <= 1)) bad("cell.sector", "must be in (0, 1] (got " + std::to_string(sector) + ")");
+  if (!(sector > 0 && sector <= 1))
+    bad("cell.sector", "must be in (0, 1] (got " + std::to_string(sector) + ")");
   if (!(num("cell.Ro_over_Ri") > 1)) bad("cell.Ro_over_Ri", "must be > 1");
   at_most("cell.Ro_over_Ri", 10);
-  if (!(std::fabs(num("drive.V_theta")) <= 100)) bad("drive.V_theta", "must be in [-100, 100] (sqrt(P/m) units)");
+  if (!(std::fabs(num("drive.V_theta")) <= 100))
+    bad("drive.V_theta", "must be in [-100, 100] (sqrt(P/m) units)");
   positive("drive.P");
   at_most("drive.P", 1e6);
   positive("drive.gp");
@@ -246,7 +290,9 @@ void Scene::validate() const {
   positive("prepare.approach_speed");
   at_most("prepare.approach_speed", 100);
   const double af = num("prepare.approach_fraction");
-  if (!(af > 0 && af < 0.84)) bad("prepare.approach_fraction", "must be in (0, 0.84): below the jamming fraction of the deposit");
+  if (!(af > 0 && af < 0.84))
+    bad("prepare.approach_fraction",
+        "must be in (0, 0.84): below the jamming fraction of the deposit");
   positive("prepare.ke_per_grain");
   positive("prepare.wall_speed");
   at_most("prepare.ke_per_grain", 1e6);
@@ -266,13 +312,16 @@ void Scene::validate() const {
   if (integer("steady.samples") < 1) bad("steady.samples", "must be at least 1");
   at_most("steady.samples", 1e6);
   const double drf = num("profile.dr_fine");
-  if (!(drf >= 0.01 && drf <= 0.5)) bad("profile.dr_fine", "must be in [0.01, 0.5] (the wall layering needs bins of 0.5 d or finer)");
+  if (!(drf >= 0.01 && drf <= 0.5))
+    bad("profile.dr_fine",
+        "must be in [0.01, 0.5] (the wall layering needs bins of 0.5 d or finer)");
   if (!(num("profile.smooth") >= drf)) bad("profile.smooth", "must be >= profile.dr_fine");
   if (!(num("profile.dr_out") >= drf)) bad("profile.dr_out", "must be >= profile.dr_fine");
   at_most("profile.smooth", 1000);
   at_most("profile.dr_out", 1000);
   const double phi = num("box.phi");
-  if (!(phi > 0 && phi <= 0.75)) bad("box.phi", "must be in (0, 0.75] (got " + std::to_string(phi) + ")");
+  if (!(phi > 0 && phi <= 0.75))
+    bad("box.phi", "must be in (0, 0.75] (got " + std::to_string(phi) + ")");
   non_negative("box.speed");
   non_negative("box.spin");
   at_most("box.speed", 1e3);
@@ -287,11 +336,14 @@ void Scene::validate() const {
   at_most("collision.d1", 100);
   at_most("collision.d2", 100);
   positive("run.dt_over_tc");
-  const double limit = World::max_dt_over_tc(integrator(), material(), normal_law() == NormalLaw::ClippedE ? e : 0.0);
+  const double limit = World::max_dt_over_tc(integrator(), material(),
+                                             normal_law() == NormalLaw::ClippedE ? e : 0.0);
   if (num("run.dt_over_tc") > limit) {
     std::ostringstream os;
-    os << "must not exceed the stability limit of the " << str("run.integrator") << " integrator for e = "
-       << e << " (" << str("material.normal") << " law)" << (material().mu > 0 ? " with friction" : "") << ", " << limit << " (got " << num("run.dt_over_tc") << ")";
+    os << "must not exceed the stability limit of the " << str("run.integrator")
+       << " integrator for e = " << e << " (" << str("material.normal") << " law)"
+       << (material().mu > 0 ? " with friction" : "") << ", " << limit << " (got "
+       << num("run.dt_over_tc") << ")";
     bad("run.dt_over_tc", os.str());
   }
   if (integer("run.steps") < 0) bad("run.steps", "must be >= 0");
@@ -304,7 +356,8 @@ void Scene::validate() const {
   if (!(mo > 0 && mo <= 1)) bad("run.max_overlap", "must be in (0, 1]");
   if (integer("run.sort_every") < 0) bad("run.sort_every", "must be >= 0");
   at_most("run.sort_every", 1e9); // the configuration holds it in 32 bits
-  if (integer("run.threads") < 0 || integer("run.threads") > 1024) bad("run.threads", "must be in [0, 1024]");
+  if (integer("run.threads") < 0 || integer("run.threads") > 1024)
+    bad("run.threads", "must be in [0, 1024]");
   if (integer("output.checkpoint_every") < 0) bad("output.checkpoint_every", "must be >= 0");
   at_most("output.checkpoint_every", 1e12);
   non_negative("output.checkpoint_seconds");
@@ -373,7 +426,8 @@ Scene parse_scene(const std::string& text, const std::string& source) {
 
 Scene load_scene(const std::string& path) {
   std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw SceneError(path + ": is a folder, not a scene file");
+  if (std::filesystem::is_directory(path, ec))
+    throw SceneError(path + ": is a folder, not a scene file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw SceneError(path + ": cannot open scene file");
   std::ostringstream os;

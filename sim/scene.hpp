@@ -53,7 +53,7 @@ struct Scene {
 };
 
 Scene default_scene();
-Scene load_scene(const std::string& path);      // throws SceneError
+Scene load_scene(const std::string& path); // throws SceneError
 Scene parse_scene(const std::string& toml_text, const std::string& source);
 // The schema as a human-readable table (for `couette keys`).
 std::string describe_schema();

@@ -60,7 +60,7 @@ struct Snapshot {
   // grains
   std::vector<float> x, y, r, vx, vy, spin;
   std::vector<GrainKind> kind;
-  std::vector<std::uint32_t> id;         // Grains::id: stable across renumbering
+  std::vector<std::uint32_t> id;       // Grains::id: stable across renumbering
   std::vector<float> sliding_fraction; // per grain: sliding contacts / contacts (0 if none)
   // Structure (sim/structure.hpp): |psi_6| of the contact neighbours (-1: fewer than 2
   // contacts, undefined), and the layer index (bands of one d from the inner wall's surface;
@@ -79,15 +79,15 @@ struct Snapshot {
   double time = 0, wall_travel = 0;
   std::uint64_t step = 0;
   double steps_per_second = 0, particle_steps_per_second = 0;
-  double S = 0; // inner-wall shear stress from the torque (running average)
+  double S = 0;               // inner-wall shear stress from the torque (running average)
   double steady_progress = 0; // 0..1 of transient + measurement
-  std::string phase; // "paused", "transient", "measuring", ...
+  std::string phase;          // "paused", "transient", "measuring", ...
   std::string status = "ok";
-  std::string note;  // a line from the protocol for the UI (e.g. where the prepared state came from)
+  std::string note; // a line from the protocol for the UI (e.g. where the prepared state came from)
   // Whether the averages (S, profiles) are steady: they started at least transient_travel of
   // wall travel after the last change of V_theta or P (SPEC protocol, step 4).
   bool averages_steady = false;
-  double travel_since_change = 0;  // wall travel since the last change of V_theta or P
+  double travel_since_change = 0; // wall travel since the last change of V_theta or P
   double transient_travel = 100;
   // Slip at the wall (first layer, running means over the averages): v_theta / V_theta and
   // the mean spin against the wall's Omega. Meaningful when slip_samples > 0.

@@ -59,8 +59,12 @@ int Domain::box_image_index(int kx, int ky) {
   return lex - (lex > 4 ? 1 : 0) + 1;
 }
 
-double Domain::sector() const { return kind == Kind::Sector ? theta / (2.0 * std::numbers::pi) : 1.0; }
-double Domain::sector_angle() const { return kind == Kind::Sector ? theta : 2.0 * std::numbers::pi; }
+double Domain::sector() const {
+  return kind == Kind::Sector ? theta / (2.0 * std::numbers::pi) : 1.0;
+}
+double Domain::sector_angle() const {
+  return kind == Kind::Sector ? theta : 2.0 * std::numbers::pi;
+}
 
 double inner_wall_shear_stress(const World& w) {
   const Walls& wl = w.walls();
@@ -75,8 +79,8 @@ std::vector<Image> Domain::images() const {
       for (int ky = -1; ky <= 1; ++ky)
         if (kx || ky) out.push_back(Image{1, 0, kx * Lx, ky * Ly});
   } else if (kind == Kind::Sector && !full_ring()) {
-    out.push_back(Image{std::cos(theta), std::sin(theta), 0, 0});   // 1: rotate by +Theta
-    out.push_back(Image{std::cos(theta), -std::sin(theta), 0, 0});  // 2: rotate by -Theta
+    out.push_back(Image{std::cos(theta), std::sin(theta), 0, 0});  // 1: rotate by +Theta
+    out.push_back(Image{std::cos(theta), -std::sin(theta), 0, 0}); // 2: rotate by -Theta
   }
   return out;
 }
@@ -124,8 +128,10 @@ double World::stiffest_reduced_mass() const {
   // m_ij = m_i) when there is no second free grain.
   double mmin = std::numeric_limits<double>::infinity(), mmin2 = mmin;
   for (std::size_t i = 0; i < g_.n_free; ++i) {
-    if (g_.m[i] < mmin) { mmin2 = mmin; mmin = g_.m[i]; }
-    else if (g_.m[i] < mmin2) mmin2 = g_.m[i];
+    if (g_.m[i] < mmin) {
+      mmin2 = mmin;
+      mmin = g_.m[i];
+    } else if (g_.m[i] < mmin2) mmin2 = g_.m[i];
   }
   if (std::isfinite(mmin2)) return mmin * mmin2 / (mmin + mmin2);
   return std::isfinite(mmin) ? mmin : 0.5;
@@ -144,7 +150,9 @@ World::World(Grains grains, Domain domain, WorldConfig config, Walls walls)
       double tx = -images_[a].tx, ty = -images_[a].ty;
       inv.rotate(tx, ty);
       const Image& o = images_[b];
-      if (std::abs(o.c - inv.c) + std::abs(o.s - inv.s) + std::abs(o.tx - tx) + std::abs(o.ty - ty) < 1e-9)
+      if (std::abs(o.c - inv.c) + std::abs(o.s - inv.s) + std::abs(o.tx - tx) +
+              std::abs(o.ty - ty) <
+          1e-9)
         image_inverse_[a] = static_cast<std::uint8_t>(b);
     }
   zeta_ = damping_ratio(cfg_.material.e);
@@ -181,12 +189,14 @@ void World::set_normal_law(bool clip, double e_bare) {
   m.e = e_bare;
   const double w_dt = std::sqrt(cfg_.material.kn() / stiffest_reduced_mass()) * dt_;
   if (w_dt > max_omega_dt(cfg_.integrator, m) * (1 + 1e-12))
-    throw std::invalid_argument("normal law: the time step " + std::to_string(dt_) + " is past the " +
-                                to_string(cfg_.integrator) + " stability limit for the bare e = " + std::to_string(e_bare));
+    throw std::invalid_argument("normal law: the time step " + std::to_string(dt_) +
+                                " is past the " + to_string(cfg_.integrator) +
+                                " stability limit for the bare e = " + std::to_string(e_bare));
   cfg_.material.e = e_bare;
   cfg_.clip_normal = clip;
   zeta_ = damping_ratio(e_bare);
-  for (Pair& p : pairs_) p.gn = 2.0 * zeta_ * std::sqrt(cfg_.material.kn() / (g_.inv_m[p.i] + g_.inv_m[p.j]));
+  for (Pair& p : pairs_)
+    p.gn = 2.0 * zeta_ * std::sqrt(cfg_.material.kn() / (g_.inv_m[p.i] + g_.inv_m[p.j]));
 }
 
 std::size_t World::contact_count() const {
@@ -416,7 +426,8 @@ void World::measure_walls(bool drive) {
   if (outer_pairs_rebuild_ != rebuilds_) {
     outer_pairs_.clear();
     for (std::size_t k = 0; k < pairs_.size(); ++k)
-      if (g_.kind[pairs_[k].j] == GrainKind::OuterWall) outer_pairs_.push_back(static_cast<std::uint32_t>(k));
+      if (g_.kind[pairs_[k].j] == GrainKind::OuterWall)
+        outer_pairs_.push_back(static_cast<std::uint32_t>(k));
     outer_pairs_rebuild_ = rebuilds_;
   }
   double c = 0;
@@ -437,7 +448,8 @@ namespace {
 // This thread's share [lo, hi) of n grains in a team (all of them outside a parallel region).
 void thread_range(std::size_t n, std::size_t& lo, std::size_t& hi) {
 #ifdef _OPENMP
-  const auto t = static_cast<std::size_t>(omp_get_thread_num()), nt = static_cast<std::size_t>(omp_get_num_threads());
+  const auto t = static_cast<std::size_t>(omp_get_thread_num()),
+             nt = static_cast<std::size_t>(omp_get_num_threads());
 #else
   const std::size_t t = 0, nt = 1;
 #endif
@@ -450,8 +462,8 @@ void thread_range(std::size_t n, std::size_t& lo, std::size_t& hi) {
 // outlined by OpenMP loses the restrict qualifiers and, measured with callgrind, the vectors).
 // `omp simd` reorders only the max and sum reductions, which changes no state: the max is exact
 // in any order, and the sum in correct() is only a health check.
-double predict_range(Grains& g, const double* __restrict x0, const double* __restrict y0, double dt, bool gear,
-                     std::size_t lo, std::size_t hi, double& health_out) {
+double predict_range(Grains& g, const double* __restrict x0, const double* __restrict y0, double dt,
+                     bool gear, std::size_t lo, std::size_t hi, double& health_out) {
   const double dt2 = dt * dt / 2, dt3 = dt * dt * dt / 6;
   double* __restrict x = g.x.data();
   double* __restrict y = g.y.data();
@@ -597,13 +609,14 @@ void World::correct() {
 
 void World::report_non_finite() {
   for (std::size_t i = 0; i < g_.size(); ++i) {
-    const double vals[] = {g_.x[i], g_.y[i], g_.vx[i], g_.vy[i], g_.w[i], g_.fx[i], g_.fy[i], g_.tq[i]};
+    const double vals[] = {g_.x[i], g_.y[i],  g_.vx[i], g_.vy[i],
+                           g_.w[i], g_.fx[i], g_.fy[i], g_.tq[i]};
     const char* names[] = {"x", "y", "vx", "vy", "spin", "fx", "fy", "torque"};
     for (int k = 0; k < 8; ++k)
       if (!std::isfinite(vals[k])) {
         std::ostringstream os;
-        os << "blow-up at step " << step_ << ": grain " << g_.id[i] << " has non-finite " << names[k]
-           << " (" << vals[k] << ")";
+        os << "blow-up at step " << step_ << ": grain " << g_.id[i] << " has non-finite "
+           << names[k] << " (" << vals[k] << ")";
         throw BlowUp(os.str(), step_, g_.id[i], vals[k]);
       }
   }
@@ -622,7 +635,10 @@ void World::check_overlap() {
     for (std::size_t k = 0; k < pairs_.size(); ++k)
       if (pairs_[k].touching) {
         const double h = geometry(pairs_[k]).h;
-        if (!(h <= hmax)) { hmax = h; kmax = k; }
+        if (!(h <= hmax)) {
+          hmax = h;
+          kmax = k;
+        }
       }
     const Pair& p = pairs_[kmax];
     std::ostringstream os;

@@ -23,8 +23,8 @@ struct Grains {
   std::vector<double> fx, fy, tq;    // force and torque of the last evaluation
   std::vector<double> r, m, inv_m, inv_I;
   std::vector<GrainKind> kind;
-  std::vector<std::uint32_t> id;     // stable identity, survives renumbering
-  std::vector<double> wall_phi;      // wall grains: angle of the centre in the wall's frame
+  std::vector<std::uint32_t> id; // stable identity, survives renumbering
+  std::vector<double> wall_phi;  // wall grains: angle of the centre in the wall's frame
   std::size_t n_free = 0;
 
   std::size_t size() const { return x.size(); }
@@ -40,8 +40,28 @@ struct Grains {
 
 private:
   template <class G, class F> static void fields(G& g, F& f) {
-    f(g.x); f(g.y); f(g.vx); f(g.vy); f(g.ax); f(g.ay); f(g.bx); f(g.by); f(g.th); f(g.w); f(g.wa); f(g.wb);
-    f(g.fx); f(g.fy); f(g.tq); f(g.r); f(g.m); f(g.inv_m); f(g.inv_I); f(g.kind); f(g.id); f(g.wall_phi);
+    f(g.x);
+    f(g.y);
+    f(g.vx);
+    f(g.vy);
+    f(g.ax);
+    f(g.ay);
+    f(g.bx);
+    f(g.by);
+    f(g.th);
+    f(g.w);
+    f(g.wa);
+    f(g.wb);
+    f(g.fx);
+    f(g.fy);
+    f(g.tq);
+    f(g.r);
+    f(g.m);
+    f(g.inv_m);
+    f(g.inv_I);
+    f(g.kind);
+    f(g.id);
+    f(g.wall_phi);
   }
 };
 
@@ -50,15 +70,18 @@ struct Image {
   double c = 1, s = 0, tx = 0, ty = 0;
   void apply(double& px, double& py) const {
     const double X = c * px - s * py + tx, Y = s * px + c * py + ty;
-    px = X; py = Y;
+    px = X;
+    py = Y;
   }
   void rotate(double& vx, double& vy) const {
     const double X = c * vx - s * vy, Y = s * vx + c * vy;
-    vx = X; vy = Y;
+    vx = X;
+    vy = Y;
   }
   void rotate_back(double& vx, double& vy) const {
     const double X = c * vx + s * vy, Y = -s * vx + c * vy;
-    vx = X; vy = Y;
+    vx = X;
+    vy = Y;
   }
 };
 
@@ -105,11 +128,12 @@ struct ContactGeometry {
 struct WorldConfig {
   Material material;
   Integrator integrator = Integrator::Gear;
-  double dt = 0;          // if 0: dt_over_tc * smallest contact time
+  double dt = 0; // if 0: dt_over_tc * smallest contact time
   double dt_over_tc = 0.02;
-  double skin = 0.1;      // Verlet skin, in mean diameters (0.1: fastest in couette_bench, see tests/bench/RESULTS.md)
+  double skin =
+      0.1; // Verlet skin, in mean diameters (0.1: fastest in couette_bench, see tests/bench/RESULTS.md)
   double max_overlap = 0.1; // blow-up threshold: overlap over mean diameter
-  int sort_every = 50;    // renumber grains along the cells every this many rebuilds (0: never)
+  int sort_every = 50;      // renumber grains along the cells every this many rebuilds (0: never)
   // Tests of the bare law: false lets Fn go negative (the unclipped spring-dashpot, which
   // restitutes exactly e). Read once per force evaluation; costs nothing in the pair loop.
   bool clip_normal = true;
@@ -131,15 +155,15 @@ struct WorldConfig {
 struct Walls {
   bool present = false;
   double Ri = 0, Ro = 0;
-  double Omega = 0;           // inner wall rotation rate
+  double Omega = 0; // inner wall rotation rate
   double P = 1, gp = 10;
   bool pressure_control = true; // false: the outer wall moves at the prescribed Ro_rate
-  double inner_angle = 0;     // accumulated rotation of the inner wall
-  double Ro_rate = 0;         // dRo/dt of the last step (prescribed when pressure_control is off)
+  double inner_angle = 0;       // accumulated rotation of the inner wall
+  double Ro_rate = 0;           // dRo/dt of the last step (prescribed when pressure_control is off)
   // measured on the last force evaluation
-  double inner_torque = 0;    // torque of the grains on the inner wall about the centre
+  double inner_torque = 0;       // torque of the grains on the inner wall about the centre
   double outer_radial_force = 0; // total outward radial force of the grains on the outer wall
-  double sigma_rr_outer = 0;  // outer_radial_force / (Theta Ro)
+  double sigma_rr_outer = 0;     // outer_radial_force / (Theta Ro)
   // -d sigma_rr(Ro) / d(dRo/dt) at the last evaluation: the dashpots of the contacts on the
   // outer wall make its stress depend on its own speed; move_walls treats that part implicitly.
   double outer_damping = 0;
@@ -172,7 +196,9 @@ public:
 
   // Advances one time step. Throws BlowUp (the state is then the faulty one; see last_good()).
   void step();
-  void run(std::uint64_t steps) { for (std::uint64_t k = 0; k < steps; ++k) step(); }
+  void run(std::uint64_t steps) {
+    for (std::uint64_t k = 0; k < steps; ++k) step();
+  }
 
   const Grains& grains() const { return g_; }
   Grains& grains_mut() { return g_; } // for builders and checkpoints; call invalidate() after
@@ -181,7 +207,10 @@ public:
   const Walls& walls() const { return walls_; }
   Walls& walls_mut() { return walls_; }
   const std::vector<Pair>& pairs() const { return pairs_; }
-  std::vector<Pair>& pairs_mut() { gather_valid_ = false; return pairs_; } // tests only
+  std::vector<Pair>& pairs_mut() {
+    gather_valid_ = false;
+    return pairs_;
+  } // tests only
   ContactGeometry geometry(const Pair& p) const;
   const std::vector<Image>& images() const { return images_; }
 
@@ -205,7 +234,10 @@ public:
   void set_normal_law(bool clip, double e_bare);
   // After editing grains from outside: rebuilds the neighbour list and re-evaluates the
   // accelerations of the edited state before the next step.
-  void invalidate() { need_rebuild_ = true; forces_valid_ = false; }
+  void invalidate() {
+    need_rebuild_ = true;
+    forces_valid_ = false;
+  }
   // Recomputes forces at the current state. With advance_history false (tests, measurements)
   // neither the tangential displacements nor what the wall control reads (WallDrive) change,
   // so calling it leaves the dynamics unchanged; it does refresh walls() and the pairs' fn, ft.
@@ -259,7 +291,9 @@ private:
   // slot), then each grain sums its pairs' entries in pair order (pass 2, gather_ lists them
   // per grain: k << 2 | (grain is j) << 1 | (j at an image)). The sums are the serial scatter's,
   // term for term, so the trajectory is the same for any thread count. Rebuilt with pairs_.
-  struct PairForce { double fx, fy, ti, tj; }; // on i (i's frame); torques on i and on j
+  struct PairForce {
+    double fx, fy, ti, tj;
+  }; // on i (i's frame); torques on i and on j
   std::vector<PairForce> pair_force_;
   std::vector<std::uint32_t> gather_start_, gather_;
   bool gather_valid_ = false;
@@ -268,21 +302,21 @@ private:
   // collision tests: a few grains, ~100 ns a step) would spend many times over.
   static constexpr std::size_t kMinGrainsPerThread = 500;
   int team() const;
-  std::vector<std::uint32_t> outer_pairs_;     // indices in pairs_ of pairs with an outer wall grain
-  std::uint64_t outer_pairs_rebuild_ = ~0ull;  // rebuild count that list was made for
+  std::vector<std::uint32_t> outer_pairs_;    // indices in pairs_ of pairs with an outer wall grain
+  std::uint64_t outer_pairs_rebuild_ = ~0ull; // rebuild count that list was made for
   std::vector<double> x_at_build_, y_at_build_;
   // Working buffers of rebuild(), kept between rebuilds so that a rebuild allocates nothing
   // once they have grown. Not state: a checkpoint need not save them.
   struct RebuildScratch {
-    std::vector<double> px, py;             // grains and their ghost images
-    std::vector<std::uint32_t> src;         // grain of each point
-    std::vector<std::uint8_t> image;        // image index of each point
+    std::vector<double> px, py;                                    // grains and their ghost images
+    std::vector<std::uint32_t> src;                                // grain of each point
+    std::vector<std::uint8_t> image;                               // image index of each point
     std::vector<std::uint32_t> cell, cell_start, cell_fill, order; // counting sort by cell
-    std::vector<std::uint32_t> old_start;   // old pairs of grain i: [old_start[i], old_start[i+1])
-    std::vector<Pair> fresh;                // the new list, swapped with pairs_
+    std::vector<std::uint32_t> old_start; // old pairs of grain i: [old_start[i], old_start[i+1])
+    std::vector<Pair> fresh;              // the new list, swapped with pairs_
     // One per thread, each on its own cache lines: the pairs of a contiguous range of grains.
     struct alignas(64) Part {
-      std::vector<std::uint32_t> found;     // candidates of one grain
+      std::vector<std::uint32_t> found; // candidates of one grain
       std::vector<Pair> pairs;
     };
     std::vector<Part> parts;

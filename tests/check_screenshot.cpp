@@ -31,21 +31,32 @@ int main(int argc, char** argv) {
         const int r = p[0], g = p[1], b = p[2];
         const int hi = std::max({r, g, b}), lo = std::min({r, g, b});
         if (x >= gx0 && x < gx1) {
-          if (hi < 40) ++black;                 // wall grains (and text, a little)
-          else if (hi - lo > 60) ++coloured;    // a colour map, not the grey background
+          if (hi < 40) ++black;              // wall grains (and text, a little)
+          else if (hi - lo > 60) ++coloured; // a colour map, not the grey background
         } else if (x >= gx1) {
           // The data colour of the plots (render/plots.cpp c_data = 31,100,180).
-          if (std::abs(r - 31) < 40 && std::abs(g - 100) < 40 && std::abs(b - 180) < 40) ++plot_line;
+          if (std::abs(r - 31) < 40 && std::abs(g - 100) < 40 && std::abs(b - 180) < 40)
+            ++plot_line;
         }
       }
-    std::printf("%s: %ld black, %ld coloured pixels among the grains; %ld plot-data pixels in the panel\n", argv[1],
-                black, coloured, plot_line);
+    std::printf(
+        "%s: %ld black, %ld coloured pixels among the grains; %ld plot-data pixels in the panel\n",
+        argv[1], black, coloured, plot_line);
     // Thresholds: R25 at 1600x900 has ~118 wall grains of ~8 px across (~5000 black pixels) and
     // ~1500 flowing grains (~60000 coloured); the six plots' data lines are ~3000 pixels.
     // A tenth of each leaves room for other layouts and still fails on an empty window.
-    if (black < 500) { std::fprintf(stderr, "no black wall grains in the grain area\n"); return 1; }
-    if (coloured < 6000) { std::fprintf(stderr, "too few coloured grain pixels in the grain area\n"); return 1; }
-    if (plot_line < 300) { std::fprintf(stderr, "no plotted profile data in the panel\n"); return 1; }
+    if (black < 500) {
+      std::fprintf(stderr, "no black wall grains in the grain area\n");
+      return 1;
+    }
+    if (coloured < 6000) {
+      std::fprintf(stderr, "too few coloured grain pixels in the grain area\n");
+      return 1;
+    }
+    if (plot_line < 300) {
+      std::fprintf(stderr, "no plotted profile data in the panel\n");
+      return 1;
+    }
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "%s\n", e.what());

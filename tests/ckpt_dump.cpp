@@ -19,14 +19,17 @@ int main(int argc, char** argv) {
     j["time"] = w.time();
     j["step"] = w.step_count();
     j["n_free"] = g.n_free;
-    j["x"] = g.x; j["y"] = g.y; j["r"] = g.r;
-    j["vx"] = g.vx; j["vy"] = g.vy; j["spin"] = g.w;
+    j["x"] = g.x;
+    j["y"] = g.y;
+    j["r"] = g.r;
+    j["vx"] = g.vx;
+    j["vy"] = g.vy;
+    j["spin"] = g.w;
     j["id"] = g.id;
     nlohmann::json kind = nlohmann::json::array(), contacts = nlohmann::json::array();
     for (auto k : g.kind) kind.push_back(static_cast<int>(k));
     for (const auto& p : w.pairs())
-      if (p.touching)
-        contacts.push_back({g.id[p.i], g.id[p.j], p.fn, p.ft, p.sliding});
+      if (p.touching) contacts.push_back({g.id[p.i], g.id[p.j], p.fn, p.ft, p.sliding});
     j["kind"] = kind;
     j["contacts"] = contacts; // [id_i, id_j, fn, ft, sliding]
     std::printf("%s\n", j.dump().c_str());

@@ -19,8 +19,8 @@ namespace fs = std::filesystem;
 // A fresh folder per test (ctest may run tests in parallel).
 inline fs::path scratch(const std::string& prefix) {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  fs::path p = fs::temp_directory_path() /
-               (prefix + std::to_string(::getpid()) + "_" + info->test_suite_name() + "_" + info->name());
+  fs::path p = fs::temp_directory_path() / (prefix + std::to_string(::getpid()) + "_" +
+                                            info->test_suite_name() + "_" + info->name());
   fs::remove_all(p);
   fs::create_directories(p);
   return p;
@@ -61,7 +61,8 @@ inline int lines(const std::string& s) {
 inline pid_t spawn(const std::string& args, const fs::path& log) {
   const pid_t pid = ::fork();
   if (pid == 0) {
-    const std::string cmd = "exec " + std::string(COUETTE_EXE) + " " + args + " > " + q(log.string()) + " 2>&1";
+    const std::string cmd =
+        "exec " + std::string(COUETTE_EXE) + " " + args + " > " + q(log.string()) + " 2>&1";
     ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
     ::_exit(127);
   }

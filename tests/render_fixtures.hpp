@@ -93,7 +93,10 @@ inline Snapshot synthetic_annulus(double Ri, double sector, double V = 1.0, unsi
           const double d = std::hypot(s.x[j] - s.x[i], s.y[j] - s.y[i]);
           if (d > s.r[i] + s.r[j] + 0.12) continue;
           SnapshotContact c{};
-          c.x0 = s.x[i]; c.y0 = s.y[i]; c.x1 = s.x[j]; c.y1 = s.y[j];
+          c.x0 = s.x[i];
+          c.y0 = s.y[i];
+          c.x1 = s.x[j];
+          c.y1 = s.y[j];
           const double rm = 0.5 * (std::hypot(s.x[i], s.y[i]) + std::hypot(s.x[j], s.y[j]));
           // Stronger near the inner wall, exponential spread (as measured force distributions).
           c.fn = float(E(rng) * (Ri / rm) * (Ri / rm));
@@ -122,8 +125,15 @@ inline Snapshot synthetic_annulus(double Ri, double sector, double V = 1.0, unsi
     const double gd = v / 4.0 - 0.0 * v / r;
     const double srt = s.S * (Ri / r) * (Ri / r);
     const double I = gd / 1.0;
-    const std::vector<double> row = {r, 0.80 + 0.03 * (1 - std::exp(-x / 3)), v, 1.0 + 0.02 * std::sin(x),
-                                     srt, 3.2 + 0.5 * (1 - std::exp(-x / 4)), 0.3 * std::exp(-x / 5), I, srt / 1.0};
+    const std::vector<double> row = {r,
+                                     0.80 + 0.03 * (1 - std::exp(-x / 3)),
+                                     v,
+                                     1.0 + 0.02 * std::sin(x),
+                                     srt,
+                                     3.2 + 0.5 * (1 - std::exp(-x / 4)),
+                                     0.3 * std::exp(-x / 5),
+                                     I,
+                                     srt / 1.0};
     for (std::size_t k = 0; k < row.size(); ++k) p.columns[k].push_back(row[k]);
   }
   auto& f = s.profiles_fine;
@@ -132,7 +142,8 @@ inline Snapshot synthetic_annulus(double Ri, double sector, double V = 1.0, unsi
   for (double r = Ri + 0.125; r < s.Ro; r += 0.25) {
     const double x = r - Ri;
     f.columns[0].push_back(r);
-    f.columns[1].push_back(0.82 + 0.25 * std::exp(-x / 2.5) * std::cos(2 * std::numbers::pi * (x - 0.5) / 0.9));
+    f.columns[1].push_back(0.82 + 0.25 * std::exp(-x / 2.5) *
+                                      std::cos(2 * std::numbers::pi * (x - 0.5) / 0.9));
   }
   auto& ref = s.reference;
   ref.names = {"r", "v_theta", "sigma_rt"};

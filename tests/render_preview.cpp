@@ -21,7 +21,8 @@ int main(int argc, char** argv) {
     OffscreenContext ctx(W, H);
     FrameComposer fc(H);
     const Snapshot r25 = fixtures::synthetic_annulus(25, 0.25);
-    for (Colouring c : {Colouring::Velocity, Colouring::ForceChains, Colouring::Mobilisation, Colouring::Spin}) {
+    for (Colouring c :
+         {Colouring::Velocity, Colouring::ForceChains, Colouring::Mobilisation, Colouring::Spin}) {
       FrameOptions o;
       o.title = "R25 (synthetic)";
       o.draw.colouring = c;
@@ -42,8 +43,8 @@ int main(int argc, char** argv) {
     fc.draw(r25, o, W, H);
     write_png(out / "r25_ring_log.png", ctx.read());
     const Snapshot r200 = fixtures::synthetic_annulus(200, 1.0 / 24);
-    std::printf("R25: %zu grains, %zu contacts; R200: %zu grains, %zu contacts\n", r25.x.size(), r25.contacts.size(),
-                r200.x.size(), r200.contacts.size());
+    std::printf("R25: %zu grains, %zu contacts; R200: %zu grains, %zu contacts\n", r25.x.size(),
+                r25.contacts.size(), r200.x.size(), r200.contacts.size());
     o = FrameOptions{};
     o.title = "R200 (synthetic)";
     o.draw.colouring = Colouring::ForceChains;

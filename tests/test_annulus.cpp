@@ -73,7 +73,8 @@ TEST(Annulus, WallRingsContiguousAndDepositWithoutContact) {
         const std::size_t i = ring[k], j = ring[(k + 1) % ring.size()];
         double pj = g.wall_phi[j] + (k + 1 == ring.size() ? Theta : 0.0);
         const double chord = 2 * R * std::sin(0.5 * (pj - g.wall_phi[i]));
-        EXPECT_NEAR(chord, g.r[i] + g.r[j], 1e-9) << (kind == GrainKind::InnerWall ? "inner" : "outer") << " k=" << k;
+        EXPECT_NEAR(chord, g.r[i] + g.r[j], 1e-9)
+            << (kind == GrainKind::InnerWall ? "inner" : "outer") << " k=" << k;
       }
     }
     EXPECT_NEAR(lay.inner_scale, 1.0, 0.1); // sizes stay within the SPEC's distribution, about
@@ -144,8 +145,12 @@ TEST(Annulus, SeamPairGivesTheSameForcesRotated) {
   // Trajectories: A's i equals B's i rotated by +Theta/2, modulo the wrap at rebuilds.
   for (int i = 0; i < 2; ++i) {
     const double xb = A.grains().x[i], yb = A.grains().y[i];
-    double xa = c * B.grains().x[i] - s * B.grains().y[i], ya = s * B.grains().x[i] + c * B.grains().y[i];
-    if (i == 1) { xa = c * B.grains().x[i] + s * B.grains().y[i]; ya = -s * B.grains().x[i] + c * B.grains().y[i]; }
+    double xa = c * B.grains().x[i] - s * B.grains().y[i],
+           ya = s * B.grains().x[i] + c * B.grains().y[i];
+    if (i == 1) {
+      xa = c * B.grains().x[i] + s * B.grains().y[i];
+      ya = -s * B.grains().x[i] + c * B.grains().y[i];
+    }
     // Bring both to [0, Theta) before comparing (each may have wrapped).
     auto wrap = [&](double& x, double& y) {
       double a = std::atan2(y, x);
@@ -368,11 +373,16 @@ TEST(AnnulusCli, SmokeRunOfR25WritesAllFiles) {
   const fs::path dir = fs::temp_directory_path() / ("couette_smoke_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   const std::string scene = std::string(COUETTE_SOURCE_DIR) + "/assets/scenes/couette_R25.toml";
-  ASSERT_EQ(run_cli("run " + scene + " --steps 3000 --quiet --out " + dir.string(), (dir.string() + ".log")), 0)
+  ASSERT_EQ(run_cli("run " + scene + " --steps 3000 --quiet --out " + dir.string(),
+                    (dir.string() + ".log")),
+            0)
       << slurp(dir.string() + ".log");
-  for (const char* f : {"prepared.ckpt", "final.ckpt", "profiles.csv", "profiles_fine.csv", "law.csv", "summary.json", "reference.csv"})
+  for (const char* f : {"prepared.ckpt", "final.ckpt", "profiles.csv", "profiles_fine.csv",
+                        "law.csv", "summary.json", "reference.csv"})
     EXPECT_TRUE(fs::exists(dir / f)) << f;
-  const std::string cols = "r,nu,v_theta,v_r,omega,sigma_rr,sigma_tt,sigma_rt,Z,M,dv_theta,dv_r,domega,gamma_dot,I,mu_eff";
+  const std::string cols =
+      "r,nu,v_theta,v_r,omega,sigma_rr,sigma_tt,sigma_rt,Z,M,dv_theta,dv_r,domega,gamma_dot,I,mu_"
+      "eff";
   for (const char* f : {"profiles.csv", "profiles_fine.csv"}) {
     std::ifstream in(dir / f);
     std::string header;
@@ -390,19 +400,25 @@ TEST(AnnulusCli, SmokeRunOfR25WritesAllFiles) {
     EXPECT_EQ(header, "I,mu_eff,nu,Z,M,dv_theta_over_gamma_dot");
   }
   const auto j = nlohmann::json::parse(slurp((dir / "summary.json").string()));
-  for (const char* k : {"V_theta", "R_i", "R_o_mean", "sector", "S", "S_profile", "samples", "wall_travel", "lambda_loc", "mu_min",
-                        "b", "nu_max", "a", "fit"})
+  for (const char* k : {"V_theta", "R_i", "R_o_mean", "sector", "S", "S_profile", "samples",
+                        "wall_travel", "lambda_loc", "mu_min", "b", "nu_max", "a", "fit"})
     EXPECT_TRUE(j.contains(k)) << k;
   EXPECT_EQ(j["status"], "ok");
   EXPECT_EQ(j["samples"], 200);
   EXPECT_EQ(j["n_grains"], 1500);
-  EXPECT_TRUE(j["fit"].contains("points") && j["fit"].contains("I_range") && j["fit"].contains("r_range"));
+  EXPECT_TRUE(j["fit"].contains("points") && j["fit"].contains("I_range") &&
+              j["fit"].contains("r_range"));
   // Continuing from the run's checkpoint works; a foreign or truncated file is bad input (2).
   const fs::path more = dir / "more";
-  EXPECT_EQ(run_cli("run " + scene + " --from " + (dir / "final.ckpt").string() + " --steps 200 --quiet --out " + more.string(),
-                    dir.string() + ".log2"), 0) << slurp(dir.string() + ".log2");
-  EXPECT_EQ(run_cli("run " + scene + " --from " + (dir / "summary.json").string() + " --quiet --out " + more.string(),
-                    dir.string() + ".log3"), 2);
+  EXPECT_EQ(run_cli("run " + scene + " --from " + (dir / "final.ckpt").string() +
+                        " --steps 200 --quiet --out " + more.string(),
+                    dir.string() + ".log2"),
+            0)
+      << slurp(dir.string() + ".log2");
+  EXPECT_EQ(run_cli("run " + scene + " --from " + (dir / "summary.json").string() +
+                        " --quiet --out " + more.string(),
+                    dir.string() + ".log3"),
+            2);
   const std::string msg = slurp(dir.string() + ".log3");
   EXPECT_NE(msg.find("not a couette checkpoint"), std::string::npos) << msg;
   EXPECT_EQ(std::count(msg.begin(), msg.end(), '\n'), 1) << msg;
@@ -410,12 +426,16 @@ TEST(AnnulusCli, SmokeRunOfR25WritesAllFiles) {
     const std::string full = slurp((dir / "final.ckpt").string());
     std::ofstream((dir / "cut.ckpt"), std::ios::binary) << full.substr(0, full.size() / 2);
   }
-  EXPECT_EQ(run_cli("run " + scene + " --from " + (dir / "cut.ckpt").string() + " --quiet --out " + more.string(),
-                    dir.string() + ".log4"), 2);
+  EXPECT_EQ(run_cli("run " + scene + " --from " + (dir / "cut.ckpt").string() + " --quiet --out " +
+                        more.string(),
+                    dir.string() + ".log4"),
+            2);
   EXPECT_NE(slurp(dir.string() + ".log4").find("truncated"), std::string::npos);
   // A scene that disagrees with the checkpoint's geometry is refused too.
-  EXPECT_EQ(run_cli("run " + scene + " --set cell.n=1400 --from " + (dir / "final.ckpt").string() + " --quiet --out " + more.string(),
-                    dir.string() + ".log5"), 2);
+  EXPECT_EQ(run_cli("run " + scene + " --set cell.n=1400 --from " + (dir / "final.ckpt").string() +
+                        " --quiet --out " + more.string(),
+                    dir.string() + ".log5"),
+            2);
   fs::remove_all(dir);
   for (const char* s : {".log", ".log2", ".log3", ".log4", ".log5"}) fs::remove(dir.string() + s);
 }

@@ -24,7 +24,8 @@ void expect_refused(const Case& c) {
   const auto r = run_couette(c.args);
   EXPECT_EQ(r.code, 2) << c.args << "\n" << r.out;
   EXPECT_NE(r.out.find(c.expect), std::string::npos) << c.args << "\n" << r.out;
-  EXPECT_LE(lines(r.out), 2) << c.args << "\n" << r.out; // CLI11 adds "Run with --help" to its own errors
+  EXPECT_LE(lines(r.out), 2) << c.args << "\n"
+                             << r.out; // CLI11 adds "Run with --help" to its own errors
 }
 } // namespace
 
@@ -32,19 +33,27 @@ TEST(FoundByTrying, EveryNumericKeyIsFiniteAndBounded) {
   const fs::path d = scratch("couette_bad_");
   const std::string o = " --out " + q((d / "o").string());
   for (const Case& c : std::vector<Case>{
-           {"prepare " + q(kCell) + " --set cell.Ro_over_Ri=inf" + o, "cell.Ro_over_Ri: must be a finite number"},
-           {"run " + q(kCell) + " --set steady.samples=9223372036854775807" + o, "steady.samples: must be at most"},
-           {"run " + q(kCell) + " --set steady.samples=4294967297" + o, "steady.samples: must be at most"},
-           {"run " + q(kCell) + " --set run.sort_every=4294967296" + o, "run.sort_every: must be at most"},
+           {"prepare " + q(kCell) + " --set cell.Ro_over_Ri=inf" + o,
+            "cell.Ro_over_Ri: must be a finite number"},
+           {"run " + q(kCell) + " --set steady.samples=9223372036854775807" + o,
+            "steady.samples: must be at most"},
+           {"run " + q(kCell) + " --set steady.samples=4294967297" + o,
+            "steady.samples: must be at most"},
+           {"run " + q(kCell) + " --set run.sort_every=4294967296" + o,
+            "run.sort_every: must be at most"},
            {"run " + q(kCell) + " --set grains.n=1000000000" + o, "grains.n: must be at most"},
            {"run " + q(kCell) + " --set cell.n=1000000000" + o, "cell.n: must be at most"},
            {"run " + q(kCell) + " --set profile.dr_fine=1e-9" + o, "profile.dr_fine"},
            {"run " + q(kCell) + " --set profile.dr_fine=1e-6" + o, "profile.dr_fine"},
            {"run " + q(kCell) + " --set cell.Ri=1e12" + o, "cell.Ri: must be at most"},
-           {"run " + q(kCell) + " --set cell.Ro_over_Ri=1e6" + o, "cell.Ro_over_Ri: must be at most"},
-           {"run " + q(kCollision) + " --set material.kappa=1e-300" + o, "material.kappa: must be at least"},
-           {"run " + q(kCell) + " --set profile.smooth=inf" + o, "profile.smooth: must be a finite number"},
-           {"run " + q(kCell) + " --set drive.V_theta=nan" + o, "drive.V_theta: must be a finite number"},
+           {"run " + q(kCell) + " --set cell.Ro_over_Ri=1e6" + o,
+            "cell.Ro_over_Ri: must be at most"},
+           {"run " + q(kCollision) + " --set material.kappa=1e-300" + o,
+            "material.kappa: must be at least"},
+           {"run " + q(kCell) + " --set profile.smooth=inf" + o,
+            "profile.smooth: must be a finite number"},
+           {"run " + q(kCell) + " --set drive.V_theta=nan" + o,
+            "drive.V_theta: must be a finite number"},
        })
     expect_refused(c);
   // Every number key of the schema refuses inf, and its upper bound (if any) refuses 1e300.
@@ -62,17 +71,22 @@ TEST(FoundByTrying, OptionsThatDoNotApplyAreRefusedNotIgnored) {
   const fs::path d = scratch("couette_bad_");
   const std::string o = " --out " + q((d / "o").string());
   for (const Case& c : std::vector<Case>{
-           {"run " + q(kCollision) + " --from " + q((d / "nope.ckpt").string()) + o, "--from: only a couette scene"},
+           {"run " + q(kCollision) + " --from " + q((d / "nope.ckpt").string()) + o,
+            "--from: only a couette scene"},
            {"run " + q(kCollision) + " --until-steady" + o, "--until-steady: only a couette scene"},
-           {"run " + q(kCollision) + " --cache " + q(d.string()) + o, "--cache: only a couette scene"},
-           {"run " + q(kCell) + " --from " + q((d / "nope.ckpt").string()) + o, "nope.ckpt: cannot open checkpoint"},
+           {"run " + q(kCollision) + " --cache " + q(d.string()) + o,
+            "--cache: only a couette scene"},
+           {"run " + q(kCell) + " --from " + q((d / "nope.ckpt").string()) + o,
+            "nope.ckpt: cannot open checkpoint"},
            {"run " + q(kCell) + " --from " + q(d.string()) + o, "is a folder, not a checkpoint"},
            {"run " + q(d.string()) + o, "is a folder, not a scene file"},
            {"run " + q(kCollision) + " --steps -5" + o, "--steps: must be >= 0"},
            {"run " + q(kCollision) + " --time nan" + o, "--time: must be a finite time"},
-           {"run " + q(kCollision) + " --frames 0" + o, "--frames: must be a positive number of steps (got 0)"},
+           {"run " + q(kCollision) + " --frames 0" + o,
+            "--frames: must be a positive number of steps (got 0)"},
            {"run --resume " + q((d / "none").string()), "no such folder"},
-           {"run --resume " + q(d.string()) + " --set cell.n=10", "--resume: --set cannot be given"},
+           {"run --resume " + q(d.string()) + " --set cell.n=10",
+            "--resume: --set cannot be given"},
            {"run", "a scene file is required"},
        })
     expect_refused(c);
@@ -83,31 +97,41 @@ TEST(FoundByTrying, FileSystemErrorsExit2NamingTheFile) {
   const fs::path d = scratch("couette_bad_");
   std::ofstream(d / "afile") << "x";
   const std::string longpath = "/" + std::string(5000, 'a');
-  for (const Case& c : std::vector<Case>{
-           {"run " + q(kCollision) + " --out " + q((d / "afile").string()), (d / "afile").string()},
-           {"run " + q(kCollision) + " --out " + q((d / "afile" / "sub").string()), (d / "afile").string()},
-           {"run " + q(kCollision) + " --out " + q(longpath), "aaaa"},
+  for (const Case& c : std::vector<Case> {
+         {"run " + q(kCollision) + " --out " + q((d / "afile").string()), (d / "afile").string()},
+             {"run " + q(kCollision) + " --out " + q((d / "afile" / "sub").string()),
+              (d / "afile").string()},
+             {"run " + q(kCollision) + " --out " + q(longpath), "aaaa"},
 #if COUETTE_HAVE_RENDER
-           {"run " + q(kCollision) + " --movie " + q((d / "afile" / "m" / "x.mp4").string()) + " --out " + q((d / "o").string()), "afile"},
+             {"run " + q(kCollision) + " --movie " + q((d / "afile" / "m" / "x.mp4").string()) +
+                  " --out " + q((d / "o").string()),
+              "afile"},
 #endif
        })
     expect_refused(c);
   // No display: the window cannot open; exit 2 with a hint, not 1 (a core-only build says it has no window).
-  const auto g = run_couette("gui " + q(kCollision) + " --exit-after 1", "env -u DISPLAY -u WAYLAND_DISPLAY");
+  const auto g =
+      run_couette("gui " + q(kCollision) + " --exit-after 1", "env -u DISPLAY -u WAYLAND_DISPLAY");
   EXPECT_EQ(g.code, 2) << g.out;
-  EXPECT_NE(g.out.find(COUETTE_HAVE_GUI ? "no display" : "built without the window"), std::string::npos) << g.out;
+  EXPECT_NE(g.out.find(COUETTE_HAVE_GUI ? "no display" : "built without the window"),
+            std::string::npos)
+      << g.out;
   fs::remove_all(d);
 }
 
 TEST(FoundByTrying, BuilderErrorsNameTheSceneFile) {
-  const auto r = run_couette("prepare " + q(kCell) + " --set cell.sector=0.001 --out /tmp/couette_never");
+  const auto r =
+      run_couette("prepare " + q(kCell) + " --set cell.sector=0.001 --out /tmp/couette_never");
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_EQ(r.out.find("couette: " + kCell + ": cell.sector"), 0u) << r.out;
 }
 
 TEST(FoundByTrying, BoxBlowUpSavesTheLastGoodState) {
   const fs::path d = scratch("couette_bad_");
-  const auto r = run_couette("run " + q(kCollision) + " --set scene.type=box --set grains.n=50 --set run.max_overlap=0.001 --steps 20000 --out " + q(d.string()));
+  const auto r = run_couette(
+      "run " + q(kCollision) +
+      " --set scene.type=box --set grains.n=50 --set run.max_overlap=0.001 --steps 20000 --out " +
+      q(d.string()));
   EXPECT_EQ(r.code, 3) << r.out;
   ASSERT_TRUE(fs::exists(d / "last_good.ckpt")) << r.out;
   couette::Checkpoint info;
@@ -122,10 +146,14 @@ TEST(FoundByTrying, BoxBlowUpSavesTheLastGoodState) {
 // its own summary.
 TEST(FoundByTrying, StaleOutputsOfAnOlderRunAreRemoved) {
   const fs::path d = scratch("couette_bad_");
-  for (const char* f : {"final.ckpt", "profiles.csv", "profiles_fine.csv", "law.csv", "checkpoint.ckpt"}) std::ofstream(d / f) << "old";
-  const auto r = run_couette("run " + q(kCollision) + " --set run.max_overlap=0.001 --out " + q(d.string()));
+  for (const char* f :
+       {"final.ckpt", "profiles.csv", "profiles_fine.csv", "law.csv", "checkpoint.ckpt"})
+    std::ofstream(d / f) << "old";
+  const auto r =
+      run_couette("run " + q(kCollision) + " --set run.max_overlap=0.001 --out " + q(d.string()));
   EXPECT_EQ(r.code, 3) << r.out;
-  for (const char* f : {"final.ckpt", "profiles.csv", "profiles_fine.csv", "law.csv", "checkpoint.ckpt"})
+  for (const char* f :
+       {"final.ckpt", "profiles.csv", "profiles_fine.csv", "law.csv", "checkpoint.ckpt"})
     EXPECT_FALSE(fs::exists(d / f)) << f << " of the older run is still there";
   EXPECT_TRUE(fs::exists(d / "summary.json"));
   fs::remove_all(d);
@@ -133,7 +161,10 @@ TEST(FoundByTrying, StaleOutputsOfAnOlderRunAreRemoved) {
 
 TEST(FoundByTrying, LongBoxRunPrintsProgress) {
   const fs::path d = scratch("couette_bad_");
-  const auto r = run_couette("run " + q(kCollision) + " --set scene.type=box --set grains.n=200 --set output.progress_every=0.01 --steps 6000 --out " + q(d.string()));
+  const auto r = run_couette("run " + q(kCollision) +
+                             " --set scene.type=box --set grains.n=200 --set "
+                             "output.progress_every=0.01 --steps 6000 --out " +
+                             q(d.string()));
   EXPECT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("box "), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("steps/s"), std::string::npos) << r.out;
@@ -149,7 +180,8 @@ TEST(FoundByTrying, TomlEdgeCases) {
     return q((d / name).string());
   };
   expect_refused({"run " + scene("dup.toml", "[material]\nmu = 0.4\nmu = 0.5\n"), "dup.toml:3"});
-  expect_refused({"run " + scene("dupsec.toml", "[material]\nmu = 0.4\n[material]\ne = 0.5\n"), "dupsec.toml:3"});
+  expect_refused({"run " + scene("dupsec.toml", "[material]\nmu = 0.4\n[material]\ne = 0.5\n"),
+                  "dupsec.toml:3"});
   expect_refused({"run " + scene("utf8.toml", "[scene]\nname = \"\xff\xfe\"\n"), "utf8.toml:2"});
   expect_refused({"run " + scene("nan.toml", "[material]\nkappa = nan\n"), "material.kappa"});
   expect_refused({"run " + scene("inf.toml", "[drive]\nP = inf\n"), "drive.P"});
@@ -159,7 +191,8 @@ TEST(FoundByTrying, TomlEdgeCases) {
   const std::string odd = (d / "dossier é ☃").string();
   fs::create_directories(odd);
   std::ofstream(odd + "/scène 1.toml") << "[scene]\ntype = \"collision\"\nname = \"caf\xc3\xa9\"\n";
-  const auto r = run_couette("run " + q(odd + "/scène 1.toml") + " --quiet --out " + q(odd + "/sortie ü"));
+  const auto r =
+      run_couette("run " + q(odd + "/scène 1.toml") + " --quiet --out " + q(odd + "/sortie ü"));
   EXPECT_EQ(r.code, 0) << r.out;
   EXPECT_TRUE(fs::exists(odd + "/sortie ü/summary.json"));
   fs::remove_all(d);

@@ -57,7 +57,8 @@ struct Bad {
   const char* reason; // and this
 };
 
-std::string with(const std::string& head, const std::string& chains = "[[chain]]\nscene = \"s.toml\"\n") {
+std::string with(const std::string& head,
+                 const std::string& chains = "[[chain]]\nscene = \"s.toml\"\n") {
   return "[campaign]\nname = \"t\"\nV = [1.0]\n" + head + "\n" + chains;
 }
 
@@ -65,15 +66,23 @@ TEST(CampaignFile, EveryBadInputIsOneLineNamingFileKeyAndReason) {
   const std::vector<Bad> cases = {
       {"malformed", "[campaign\nname=1", "bad.toml:1:", "malformed TOML"},
       {"no campaign table", "[[chain]]\nscene = \"s.toml\"\n", "campaign", "missing"},
-      {"unknown top key", with("", "[[chain]]\nscene = \"s.toml\"\n[extra]\n"), "extra", "unknown key"},
+      {"unknown top key", with("", "[[chain]]\nscene = \"s.toml\"\n[extra]\n"), "extra",
+       "unknown key"},
       {"unknown campaign key", with("speed = 3"), "campaign.speed", "unknown key"},
-      {"bad name", "[campaign]\nname = \"a b\"\nV = [1.0]\n[[chain]]\nscene = \"s.toml\"\n", "campaign.name", "word"},
-      {"negative V", "[campaign]\nname = \"t\"\nV = [1.0, -2]\n[[chain]]\nscene = \"s.toml\"\n", "campaign.V", "positive"},
-      {"nan V", "[campaign]\nname = \"t\"\nV = [nan]\n[[chain]]\nscene = \"s.toml\"\n", "campaign.V", "positive"},
-      {"empty V", "[campaign]\nname = \"t\"\nV = []\n[[chain]]\nscene = \"s.toml\"\n", "campaign.V", "non-empty"},
-      {"V twice", "[campaign]\nname = \"t\"\nV = [1.0, 1]\n[[chain]]\nscene = \"s.toml\"\n", "campaign.V", "twice"},
-      {"V text", "[campaign]\nname = \"t\"\nV = [\"fast\"]\n[[chain]]\nscene = \"s.toml\"\n", "campaign.V", "numbers"},
-      {"set unknown key", with("set = [\"cell.radius=3\"]"), "campaign.set", "unknown scene key 'cell.radius'"},
+      {"bad name", "[campaign]\nname = \"a b\"\nV = [1.0]\n[[chain]]\nscene = \"s.toml\"\n",
+       "campaign.name", "word"},
+      {"negative V", "[campaign]\nname = \"t\"\nV = [1.0, -2]\n[[chain]]\nscene = \"s.toml\"\n",
+       "campaign.V", "positive"},
+      {"nan V", "[campaign]\nname = \"t\"\nV = [nan]\n[[chain]]\nscene = \"s.toml\"\n",
+       "campaign.V", "positive"},
+      {"empty V", "[campaign]\nname = \"t\"\nV = []\n[[chain]]\nscene = \"s.toml\"\n", "campaign.V",
+       "non-empty"},
+      {"V twice", "[campaign]\nname = \"t\"\nV = [1.0, 1]\n[[chain]]\nscene = \"s.toml\"\n",
+       "campaign.V", "twice"},
+      {"V text", "[campaign]\nname = \"t\"\nV = [\"fast\"]\n[[chain]]\nscene = \"s.toml\"\n",
+       "campaign.V", "numbers"},
+      {"set unknown key", with("set = [\"cell.radius=3\"]"), "campaign.set",
+       "unknown scene key 'cell.radius'"},
       {"set no equals", with("set = [\"cell.n\"]"), "campaign.set", "section.key=value"},
       {"set V_theta", with("set = [\"drive.V_theta=2\"]"), "campaign.set", "sets drive.V_theta"},
       {"set not strings", with("set = [3]"), "campaign.set", "array of strings"},
@@ -82,10 +91,15 @@ TEST(CampaignFile, EveryBadInputIsOneLineNamingFileKeyAndReason) {
       {"no chain", "[campaign]\nname = \"t\"\nV = [1.0]\n", "chain", "no [[chain]]"},
       {"chain not array", with("", "[chain]\nscene = \"s.toml\"\n"), "chain", "[[chain]]"},
       {"chain without scene", with("", "[[chain]]\nname = \"x\"\n"), "chain[0].scene", "missing"},
-      {"chain unknown key", with("", "[[chain]]\nscene = \"s.toml\"\nspeed = 1\n"), "chain[0].speed", "unknown key"},
-      {"chain names twice", with("", "[[chain]]\nscene = \"s.toml\"\n[[chain]]\nscene = \"x/s.toml\"\n"), "chain[1].name", "two chains"},
-      {"chain set bad", with("", "[[chain]]\nscene = \"s.toml\"\nset = [\"nope=1\"]\n"), "chain[0].set", "unknown scene key"},
-      {"no V anywhere", "[campaign]\nname = \"t\"\n[[chain]]\nscene = \"s.toml\"\n", "chain[0].V", "no wall speeds"},
+      {"chain unknown key", with("", "[[chain]]\nscene = \"s.toml\"\nspeed = 1\n"),
+       "chain[0].speed", "unknown key"},
+      {"chain names twice",
+       with("", "[[chain]]\nscene = \"s.toml\"\n[[chain]]\nscene = \"x/s.toml\"\n"),
+       "chain[1].name", "two chains"},
+      {"chain set bad", with("", "[[chain]]\nscene = \"s.toml\"\nset = [\"nope=1\"]\n"),
+       "chain[0].set", "unknown scene key"},
+      {"no V anywhere", "[campaign]\nname = \"t\"\n[[chain]]\nscene = \"s.toml\"\n", "chain[0].V",
+       "no wall speeds"},
       {"slurm time", with("[slurm]\ntime = \"1 hour\""), "slurm.time", "HH:MM:SS"},
       {"slurm cpus", with("[slurm]\ncpus_per_task = 0"), "slurm.cpus_per_task", "[1, 4096]"},
       {"slurm unknown", with("[slurm]\nqueue = \"q\""), "slurm.queue", "unknown key"},
@@ -125,10 +139,13 @@ TEST(CampaignFile, ShippedCampaignsAreThePapersTable) {
 }
 
 TEST(CampaignFile, SceneErrorsNameTheChain) {
-  const fs::path d = fs::temp_directory_path() / ("couette_campaign_scene_" + std::to_string(::getpid()));
+  const fs::path d =
+      fs::temp_directory_path() / ("couette_campaign_scene_" + std::to_string(::getpid()));
   fs::create_directories(d);
-  std::ofstream(d / "c.toml") << "[campaign]\nname = \"t\"\nV = [1.0]\nset = [\"cell.n=-5\"]\n[[chain]]\nname = \"x\"\nscene = \""
-                              << (fs::path(COUETTE_SOURCE_DIR) / "assets/scenes/couette_R25.toml").string() << "\"\n";
+  std::ofstream(d / "c.toml")
+      << "[campaign]\nname = \"t\"\nV = [1.0]\nset = [\"cell.n=-5\"]\n[[chain]]\nname = "
+         "\"x\"\nscene = \""
+      << (fs::path(COUETTE_SOURCE_DIR) / "assets/scenes/couette_R25.toml").string() << "\"\n";
   const Campaign c = couette::load_campaign(d / "c.toml");
   try {
     couette::check_campaign_scenes(c);
@@ -182,10 +199,12 @@ std::string results_of(const fs::path& runs_csv) {
 }
 
 TEST(CampaignCommand, KilledAtRandomMomentsAndRerunGivesTheSameResults) {
-  const fs::path d = fs::temp_directory_path() / ("couette_campaign_kill_" + std::to_string(::getpid()));
+  const fs::path d =
+      fs::temp_directory_path() / ("couette_campaign_kill_" + std::to_string(::getpid()));
   fs::remove_all(d);
   const auto t0 = std::chrono::steady_clock::now();
-  const Result ref = sh(exe() + " campaign " + tiny() + " --out " + (d / "ref").string() + " --quiet");
+  const Result ref =
+      sh(exe() + " campaign " + tiny() + " --out " + (d / "ref").string() + " --quiet");
   const double T = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   ASSERT_EQ(ref.code, 0) << ref.out;
   const std::string expected = results_of(d / "ref" / "report" / "runs.csv");
@@ -202,7 +221,8 @@ TEST(CampaignCommand, KilledAtRandomMomentsAndRerunGivesTheSameResults) {
     char t[32];
     std::snprintf(t, sizeof t, "%.2f", when(rng));
     SCOPED_TRACE(std::string("seed ") + std::to_string(seed) + ", kill after " + t + " s");
-    const Result r = sh("timeout -s KILL " + std::string(t) + " " + exe() + " campaign " + tiny() + " --out " + k.string() + " --quiet");
+    const Result r = sh("timeout -s KILL " + std::string(t) + " " + exe() + " campaign " + tiny() +
+                        " --out " + k.string() + " --quiet");
     EXPECT_TRUE(r.code == 137 || r.code == 0) << r.code << r.out;
   }
   const Result again = sh(exe() + " campaign " + tiny() + " --out " + k.string() + " --quiet");
@@ -210,7 +230,8 @@ TEST(CampaignCommand, KilledAtRandomMomentsAndRerunGivesTheSameResults) {
   EXPECT_EQ(results_of(k / "report" / "runs.csv"), expected) << "seed " << seed;
   // Every run's profiles too, byte for byte.
   for (const char* run : {"a/V_1", "a/V_0.5", "b/V_1", "b/V_0.5"})
-    EXPECT_EQ(read(k / run / "profiles.csv"), read(d / "ref" / run / "profiles.csv")) << run << ", seed " << seed;
+    EXPECT_EQ(read(k / run / "profiles.csv"), read(d / "ref" / run / "profiles.csv"))
+        << run << ", seed " << seed;
 
   const Result st = sh(exe() + " campaign " + tiny() + " --out " + k.string() + " --status");
   EXPECT_EQ(st.code, 0) << st.out;
@@ -221,8 +242,9 @@ TEST(CampaignCommand, KilledAtRandomMomentsAndRerunGivesTheSameResults) {
   EXPECT_EQ(read(k / "a" / "V_1" / "summary.json"), before);
   // The figures need rendering; a core-only build writes runs.csv alone.
   if (COUETTE_HAVE_RENDER)
-    for (const char* fig : {"S_vs_V", "velocity_profiles", "lambda_loc_vs_V", "nu_profiles", "collapse_mu_I", "collapse_nu_I", "collapse_Z_I",
-                            "collapse_M_I", "collapse_dv_I", "consistency"}) {
+    for (const char* fig :
+         {"S_vs_V", "velocity_profiles", "lambda_loc_vs_V", "nu_profiles", "collapse_mu_I",
+          "collapse_nu_I", "collapse_Z_I", "collapse_M_I", "collapse_dv_I", "consistency"}) {
       EXPECT_TRUE(fs::file_size(k / "report" / (std::string(fig) + ".png")) > 1000) << fig;
       EXPECT_TRUE(fs::exists(k / "report" / (std::string(fig) + ".csv"))) << fig;
     }
@@ -230,27 +252,34 @@ TEST(CampaignCommand, KilledAtRandomMomentsAndRerunGivesTheSameResults) {
 }
 
 TEST(CampaignCommand, BadInputIsOneLineAndExit2) {
-  const fs::path d = fs::temp_directory_path() / ("couette_campaign_bad_" + std::to_string(::getpid()));
+  const fs::path d =
+      fs::temp_directory_path() / ("couette_campaign_bad_" + std::to_string(::getpid()));
   fs::create_directories(d);
-  std::ofstream(d / "c.toml") << "[campaign]\nname = \"t\"\nV = [1.0, -1]\n[[chain]]\nscene = \"s.toml\"\n";
-  const Result r = sh(exe() + " campaign " + (d / "c.toml").string() + " --out " + (d / "o").string());
+  std::ofstream(d / "c.toml")
+      << "[campaign]\nname = \"t\"\nV = [1.0, -1]\n[[chain]]\nscene = \"s.toml\"\n";
+  const Result r =
+      sh(exe() + " campaign " + (d / "c.toml").string() + " --out " + (d / "o").string());
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find("campaign.V: wall speeds must be positive"), std::string::npos) << r.out;
   EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
-  const Result one = sh(exe() + " campaign " + tiny() + " --out " + (d / "o").string() + " --one a/V_7");
+  const Result one =
+      sh(exe() + " campaign " + tiny() + " --out " + (d / "o").string() + " --one a/V_7");
   EXPECT_EQ(one.code, 2) << one.out;
   EXPECT_NE(one.out.find("no such run"), std::string::npos) << one.out;
   // A run whose predecessor is not complete refuses to start (a Slurm job out of order).
-  const Result early = sh(exe() + " campaign " + tiny() + " --out " + (d / "o").string() + " --one a/V_0.5");
+  const Result early =
+      sh(exe() + " campaign " + tiny() + " --out " + (d / "o").string() + " --one a/V_0.5");
   EXPECT_EQ(early.code, 2) << early.out;
   EXPECT_NE(early.out.find("predecessor"), std::string::npos) << early.out;
   fs::remove_all(d);
 }
 
 TEST(CampaignCommand, SlurmDryRunWritesChainedJobsRunningTheLocalCommand) {
-  const fs::path d = fs::temp_directory_path() / ("couette_campaign_dry_" + std::to_string(::getpid()));
+  const fs::path d =
+      fs::temp_directory_path() / ("couette_campaign_dry_" + std::to_string(::getpid()));
   fs::remove_all(d);
-  const Result r = sh(exe() + " campaign " + tiny() + " --out " + d.string() + " --slurm --dry-run --partition p1 --time 00:10:00");
+  const Result r = sh(exe() + " campaign " + tiny() + " --out " + d.string() +
+                      " --slurm --dry-run --partition p1 --time 00:10:00");
   ASSERT_EQ(r.code, 0) << r.out;
   // Two chains of two: the second job of each waits for the first.
   std::istringstream lines(r.out);
@@ -264,7 +293,10 @@ TEST(CampaignCommand, SlurmDryRunWritesChainedJobsRunningTheLocalCommand) {
   const std::string s = read(d / "slurm" / "a_V_0.5.sbatch");
   EXPECT_NE(s.find("#SBATCH --partition=p1"), std::string::npos) << s;
   EXPECT_NE(s.find("#SBATCH --time=00:10:00"), std::string::npos) << s;
-  EXPECT_NE(s.find("'campaign' '" + fs::absolute(tiny()).string() + "' '--out' '" + d.string() + "' '--one' 'a/V_0.5'"), std::string::npos) << s;
+  EXPECT_NE(s.find("'campaign' '" + fs::absolute(tiny()).string() + "' '--out' '" + d.string() +
+                   "' '--one' 'a/V_0.5'"),
+            std::string::npos)
+      << s;
   fs::remove_all(d);
 }
 

@@ -36,7 +36,8 @@ World lively_world(Integrator integ) {
 }
 
 std::string temp_path(const std::string& name) {
-  return (fs::temp_directory_path() / ("couette_test_" + std::to_string(::getpid()) + "_" + name)).string();
+  return (fs::temp_directory_path() / ("couette_test_" + std::to_string(::getpid()) + "_" + name))
+      .string();
 }
 } // namespace
 
@@ -72,7 +73,8 @@ TEST_P(CheckpointRoundTrip, ContinuesBitForBit) {
   fs::remove(path);
 }
 
-INSTANTIATE_TEST_SUITE_P(BothIntegrators, CheckpointRoundTrip, ::testing::Values(Integrator::Gear, Integrator::Verlet),
+INSTANTIATE_TEST_SUITE_P(BothIntegrators, CheckpointRoundTrip,
+                         ::testing::Values(Integrator::Gear, Integrator::Verlet),
                          [](const auto& i) { return std::string(to_string(i.param)); });
 
 // Scene values travel with the checkpoint.
@@ -85,7 +87,8 @@ TEST(Checkpoint, KeepsTheScene) {
   s.set("drive.V_theta=0.25");
   s.set("cell.n=60");
   Checkpoint back;
-  World r = CheckpointIO::deserialize(CheckpointIO::serialize(w, Checkpoint{s, "{}"}), "mem", &back);
+  World r =
+      CheckpointIO::deserialize(CheckpointIO::serialize(w, Checkpoint{s, "{}"}), "mem", &back);
   EXPECT_EQ(back.scene.num("drive.V_theta"), 0.25);
   EXPECT_EQ(back.scene.integer("cell.n"), 60);
   EXPECT_EQ(r.grains().size(), w.grains().size());
@@ -102,21 +105,19 @@ TEST(Checkpoint, RejectsTruncatedCorruptForeignAndOtherVersions) {
   auto reason = [](const std::string& data) -> std::string {
     try {
       CheckpointIO::deserialize(data, "file.ckpt");
-    } catch (const CheckpointError& e) {
-      return e.what();
-    }
+    } catch (const CheckpointError& e) { return e.what(); }
     return "accepted";
   };
-  for (std::size_t len : {std::size_t{0}, std::size_t{5}, std::size_t{12}, std::size_t{24}, bytes.size() / 2, bytes.size() - 1}) {
+  for (std::size_t len : {std::size_t{0}, std::size_t{5}, std::size_t{12}, std::size_t{24},
+                          bytes.size() / 2, bytes.size() - 1}) {
     const std::string r = reason(bytes.substr(0, len));
     EXPECT_NE(r, "accepted") << "length " << len;
     EXPECT_EQ(r.find('\n'), std::string::npos);
     EXPECT_EQ(r.rfind("file.ckpt: ", 0), 0u) << r;
-    if (len >= 24) {
-      EXPECT_NE(r.find("truncated"), std::string::npos) << r;
-    }
+    if (len >= 24) { EXPECT_NE(r.find("truncated"), std::string::npos) << r; }
   }
-  EXPECT_NE(reason("[scene]\ntype = \"couette\"\n").find("not a couette checkpoint"), std::string::npos);
+  EXPECT_NE(reason("[scene]\ntype = \"couette\"\n").find("not a couette checkpoint"),
+            std::string::npos);
   std::string flipped = bytes;
   flipped[bytes.size() / 2] ^= 0x40;
   EXPECT_NE(reason(flipped).find("checksum"), std::string::npos);
@@ -145,7 +146,8 @@ TEST(Checkpoint, ContinuesWithAnotherIntegratorOrTimeStep) {
   const std::string bytes = CheckpointIO::serialize(gear, info);
   {
     World same = CheckpointIO::deserialize(bytes, "same");
-    CheckpointIO::change_stepping(same, Integrator::Gear, gear.config().dt_over_tc, gear.config().skin);
+    CheckpointIO::change_stepping(same, Integrator::Gear, gear.config().dt_over_tc,
+                                  gear.config().skin);
     EXPECT_EQ(CheckpointIO::serialize(same, info), bytes) << "no change asked: nothing changes";
   }
   World v = CheckpointIO::deserialize(bytes, "to_verlet");

@@ -26,14 +26,17 @@ namespace {
 // A fresh folder per test (ctest may run tests in parallel).
 fs::path scratch() {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  fs::path p = fs::temp_directory_path() /
-               ("couette_cli_" + std::to_string(::getpid()) + "_" + info->test_suite_name() + "_" + info->name());
+  fs::path p = fs::temp_directory_path() / ("couette_cli_" + std::to_string(::getpid()) + "_" +
+                                            info->test_suite_name() + "_" + info->name());
   fs::remove_all(p);
   fs::create_directories(p);
   return p;
 }
 
-struct Run { int code; std::string out; };
+struct Run {
+  int code;
+  std::string out;
+};
 
 Run couette(const std::string& args) {
   const std::string cmd = std::string(COUETTE_EXE) + " " + args + " 2>&1";
@@ -72,8 +75,10 @@ const BadCase kBad[] = {
     {"e_zero", "[material]\ne = 0.0\n", "material.e", "must be in (0, 1]"},
     {"e_above_one", "[material]\ne = 1.5\n", "material.e", "must be in (0, 1]"},
     {"mu_negative", "[material]\nmu = -0.1\n", "material.mu", "must be >= 0"},
-    {"dt_above_gear_limit", "[run]\nintegrator = \"gear\"\ndt_over_tc = 0.2\n", "run.dt_over_tc", "stability limit"},
-    {"dt_above_verlet_limit", "[run]\nintegrator = \"verlet\"\ndt_over_tc = 0.3\n", "run.dt_over_tc", "stability limit"},
+    {"dt_above_gear_limit", "[run]\nintegrator = \"gear\"\ndt_over_tc = 0.2\n", "run.dt_over_tc",
+     "stability limit"},
+    {"dt_above_verlet_limit", "[run]\nintegrator = \"verlet\"\ndt_over_tc = 0.3\n",
+     "run.dt_over_tc", "stability limit"},
     {"malformed", "[material\nmu = 0.4\n", "malformed TOML", ":1:"},
     {"top_level_key", "mu = 0.4\n", "'mu'", "must be a [section]"},
 };
@@ -113,12 +118,18 @@ TEST(BadInput, CommandExitsWithCode2AndOneLine) {
 TEST(BadInput, SetOverridesAreValidatedToo) {
   const fs::path dir = scratch();
   const std::string scene = std::string(COUETTE_SOURCE_DIR) + "/assets/scenes/collision.toml";
-  struct S { const char* set; const char* expect; };
-  for (const S s : {S{"material.e=1.5", "material.e"}, S{"material.mu=-1", "material.mu"},
-                    S{"material.kappa=-3", "material.kappa"}, S{"nosuch.key=1", "unknown key"},
-                    S{"material.mu=abc", "expected a number"}, S{"run.dt_over_tc=0.5", "stability limit"},
-                    S{"run.integrator=euler", "run.integrator"}, S{"material.e", "expected section.key=value"}}) {
-    const auto r = couette("run " + q(scene) + " --set " + q(s.set) + " --out " + q((dir / "out").string()));
+  struct S {
+    const char* set;
+    const char* expect;
+  };
+  for (const S s :
+       {S{"material.e=1.5", "material.e"}, S{"material.mu=-1", "material.mu"},
+        S{"material.kappa=-3", "material.kappa"}, S{"nosuch.key=1", "unknown key"},
+        S{"material.mu=abc", "expected a number"}, S{"run.dt_over_tc=0.5", "stability limit"},
+        S{"run.integrator=euler", "run.integrator"},
+        S{"material.e", "expected section.key=value"}}) {
+    const auto r =
+        couette("run " + q(scene) + " --set " + q(s.set) + " --out " + q((dir / "out").string()));
     EXPECT_EQ(r.code, 2) << s.set << ": " << r.out;
     EXPECT_NE(r.out.find(s.expect), std::string::npos) << s.set << ": " << r.out;
     EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << s.set << ": " << r.out;
@@ -136,7 +147,8 @@ TEST(BadInput, SetOverridesAreValidatedToo) {
 TEST(BadInput, BlowUpExitsWithCode3AndWritesTheSummary) {
   const fs::path dir = scratch();
   const std::string scene = std::string(COUETTE_SOURCE_DIR) + "/assets/scenes/collision.toml";
-  const auto r = couette("run " + q(scene) + " --set run.max_overlap=0.001 --out " + q(dir.string()));
+  const auto r =
+      couette("run " + q(scene) + " --set run.max_overlap=0.001 --out " + q(dir.string()));
   EXPECT_EQ(r.code, 3) << r.out;
   EXPECT_NE(r.out.find("blow-up at step"), std::string::npos) << r.out;
   std::ifstream in(dir / "summary.json");
@@ -157,21 +169,22 @@ TEST(DoneWhen, CollisionSummaryRestitutionMatchesClippedLaw) {
     for (double e : {0.1, 0.9}) {
       const fs::path out = dir / (std::string(integ) + std::to_string(e));
       const auto r = couette("run " + q(scene) + " --set material.e=" + std::to_string(e) +
-                             " --set run.dt_over_tc=0.0002 --set run.integrator=" + integ + " --out " +
-                             q(out.string()) + " --quiet");
+                             " --set run.dt_over_tc=0.0002 --set run.integrator=" + integ +
+                             " --out " + q(out.string()) + " --quiet");
       ASSERT_EQ(r.code, 0) << r.out;
       std::ifstream in(out / "summary.json");
       ASSERT_TRUE(in);
       const auto j = nlohmann::json::parse(in);
       for (const char* k : {"n_grains", "steps", "sim_time", "dt", "integrator", "wall_seconds",
-                            "particle_steps_per_second", "max_overlap", "status", "restitution", "contact_duration"})
+                            "particle_steps_per_second", "max_overlap", "status", "restitution",
+                            "contact_duration"})
         EXPECT_TRUE(j.contains(k)) << "summary.json lacks " << k;
       EXPECT_EQ(j.at("status"), "ok");
       EXPECT_EQ(j.at("integrator"), integ);
       const double expected = clipped_restitution(e), got = j.at("restitution").get<double>();
       EXPECT_NEAR(got, expected, 0.01 * expected) << integ << " e=" << e;
-      std::printf("%s e=%.1f: restitution %.6f, clipped law %.6f (%.1e relative)\n", integ, e, got, expected,
-                  got / expected - 1);
+      std::printf("%s e=%.1f: restitution %.6f, clipped law %.6f (%.1e relative)\n", integ, e, got,
+                  expected, got / expected - 1);
     }
   fs::remove_all(dir);
 }
@@ -180,11 +193,13 @@ TEST(DoneWhen, CollisionSummaryRestitutionMatchesClippedLaw) {
 TEST(DoneWhen, ObliqueCollisionSummaryHasTangentialFigures) {
   const fs::path dir = scratch();
   const std::string scene = std::string(COUETTE_SOURCE_DIR) + "/assets/scenes/collision.toml";
-  const auto r = couette("run " + q(scene) + " --set collision.angle=40 --out " + q(dir.string()) + " --quiet");
+  const auto r = couette("run " + q(scene) + " --set collision.angle=40 --out " + q(dir.string()) +
+                         " --quiet");
   ASSERT_EQ(r.code, 0) << r.out;
   std::ifstream in(dir / "summary.json");
   const auto j = nlohmann::json::parse(in);
-  for (const char* k : {"tangential_restitution", "rebound_spin", "max_ft_over_mu_fn"}) EXPECT_TRUE(j.contains(k)) << k;
+  for (const char* k : {"tangential_restitution", "rebound_spin", "max_ft_over_mu_fn"})
+    EXPECT_TRUE(j.contains(k)) << k;
   EXPECT_LE(j.at("max_ft_over_mu_fn").get<double>(), 1 + 1e-12);
   EXPECT_LT(j.at("rebound_spin").get<double>(), 0); // friction spins the grain against its slide
   fs::remove_all(dir);
@@ -202,7 +217,9 @@ std::pair<int, int> png_size(const fs::path& p) {
   unsigned char b[24] = {};
   in.read(reinterpret_cast<char*>(b), 24);
   if (!in || b[1] != 'P' || b[2] != 'N' || b[3] != 'G') return {0, 0};
-  auto be = [&](int k) { return int(b[k]) << 24 | int(b[k + 1]) << 16 | int(b[k + 2]) << 8 | int(b[k + 3]); };
+  auto be = [&](int k) {
+    return int(b[k]) << 24 | int(b[k + 1]) << 16 | int(b[k + 2]) << 8 | int(b[k + 3]);
+  };
   return {be(16), be(20)};
 }
 // The couette binary (a plain `couette(...)` is ambiguous out here with the namespace).
@@ -216,10 +233,13 @@ fs::path frame(const fs::path& dir, int k) {
 
 TEST(Frames, BoxRunDrawsAFrameEveryNStepsAtTheGivenSize) {
   const fs::path d = scratch();
-  const std::string scene = write_scene(d, "box.toml", "[scene]\ntype = \"box\"\n[grains]\nn = 60\n[run]\nsteps = 100\n");
-  const auto r = cli("run " + q(scene) + " --frames 25 --size 160x120 --colouring spin --quiet --out " + q(d.string()));
+  const std::string scene =
+      write_scene(d, "box.toml", "[scene]\ntype = \"box\"\n[grains]\nn = 60\n[run]\nsteps = 100\n");
+  const auto r = cli("run " + q(scene) +
+                     " --frames 25 --size 160x120 --colouring spin --quiet --out " + q(d.string()));
   ASSERT_EQ(r.code, 0) << r.out;
-  for (int k = 0; k <= 4; ++k) EXPECT_EQ(png_size(frame(d, k)), std::make_pair(160, 120)) << k; // the start + 4
+  for (int k = 0; k <= 4; ++k)
+    EXPECT_EQ(png_size(frame(d, k)), std::make_pair(160, 120)) << k; // the start + 4
   EXPECT_FALSE(fs::exists(frame(d, 5)));
   EXPECT_TRUE(fs::exists(d / "summary.json"));
 }
@@ -227,7 +247,7 @@ TEST(Frames, BoxRunDrawsAFrameEveryNStepsAtTheGivenSize) {
 TEST(Frames, CollisionFramesReplayTheMeasuredRun) {
   const fs::path d = scratch();
   const auto r = cli("run " + q(std::string(COUETTE_SOURCE_DIR) + "/assets/scenes/collision.toml") +
-                        " --frames 20 --size 64x48 --quiet --out " + q(d.string()));
+                     " --frames 20 --size 64x48 --quiet --out " + q(d.string()));
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_EQ(png_size(frame(d, 0)), std::make_pair(64, 48));
   EXPECT_TRUE(fs::exists(frame(d, 1)));
@@ -237,12 +257,16 @@ TEST(Frames, CouetteMovieHasOneFramePerIntervalAndTheStart) {
   if (std::system("command -v ffprobe > /dev/null 2>&1") != 0) GTEST_SKIP() << "no ffprobe";
   const fs::path d = scratch();
   // A small cell (seconds to prepare), 400 steps of shear, a frame every 100: 5 frames.
-  const auto r = cli("run " + q(std::string(COUETTE_SOURCE_DIR) + "/assets/scenes/couette_R25.toml") +
-                        " --set cell.Ri=8 --set cell.n=120 --steps 400 --frames 100 --movie " + q((d / "m.mp4").string()) +
-                        " --plots --size 320x180 --quiet --out " + q(d.string()));
+  const auto r =
+      cli("run " + q(std::string(COUETTE_SOURCE_DIR) + "/assets/scenes/couette_R25.toml") +
+          " --set cell.Ri=8 --set cell.n=120 --steps 400 --frames 100 --movie " +
+          q((d / "m.mp4").string()) + " --plots --size 320x180 --quiet --out " + q(d.string()));
   ASSERT_EQ(r.code, 0) << r.out;
-  FILE* f = ::popen(("ffprobe -v error -count_frames -select_streams v:0 -show_entries stream=nb_read_frames,width,height -of csv=p=0 " +
-                     q((d / "m.mp4").string())).c_str(), "r");
+  FILE* f = ::popen(("ffprobe -v error -count_frames -select_streams v:0 -show_entries "
+                     "stream=nb_read_frames,width,height -of csv=p=0 " +
+                     q((d / "m.mp4").string()))
+                        .c_str(),
+                    "r");
   ASSERT_NE(f, nullptr);
   char buf[256] = {};
   const bool got = std::fgets(buf, sizeof buf, f) != nullptr;
@@ -256,9 +280,10 @@ TEST(Frames, CouetteMovieHasOneFramePerIntervalAndTheStart) {
 TEST(Frames, MissingFfmpegStopsTheRunBeforeItStarts) {
   const fs::path d = scratch();
   // Through the environment, as a machine without ffmpeg would be.
-  const std::string cmd = "COUETTE_FFMPEG=/nonexistent/ffmpeg " + std::string(COUETTE_EXE) + " run " +
-                          q(std::string(COUETTE_SOURCE_DIR) + "/assets/scenes/collision.toml") + " --movie " +
-                          q((d / "m2.mp4").string()) + " --out " + q((d / "o2").string()) + " 2>&1";
+  const std::string cmd =
+      "COUETTE_FFMPEG=/nonexistent/ffmpeg " + std::string(COUETTE_EXE) + " run " +
+      q(std::string(COUETTE_SOURCE_DIR) + "/assets/scenes/collision.toml") + " --movie " +
+      q((d / "m2.mp4").string()) + " --out " + q((d / "o2").string()) + " 2>&1";
   FILE* f = ::popen(cmd.c_str(), "r");
   ASSERT_NE(f, nullptr);
   std::string out;

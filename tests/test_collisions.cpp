@@ -51,8 +51,9 @@ TEST_P(NormalImpactTest, UnclippedLawRestitutesEInContactTime) {
   // duration is counted in whole steps from the step before the first overlap to the last step
   // with one, so it is within one step of tc on either side.
   EXPECT_NEAR(r.res.contact_duration, r.tc, 1.0001 * r.dt);
-  std::printf("unclipped %s e=%.2f: restitution %.7f (rel err %.2e), duration/tc %.6f\n", to_string(integ), e,
-              r.res.restitution, r.res.restitution / e - 1, r.res.contact_duration / r.tc);
+  std::printf("unclipped %s e=%.2f: restitution %.7f (rel err %.2e), duration/tc %.6f\n",
+              to_string(integ), e, r.res.restitution, r.res.restitution / e - 1,
+              r.res.contact_duration / r.tc);
 }
 
 TEST_P(NormalImpactTest, ClippedLawRestitutesSchwagerPoschelValue) {
@@ -73,8 +74,8 @@ TEST_P(NormalImpactTest, ClippedLawRestitutesSchwagerPoschelValue) {
   EXPECT_NEAR((kn * osc.h(ts) + gn * osc.hdot(ts)) / (kn * osc.v0 / osc.w0), 0.0, 1e-12);
   const double overlap_time = ts + osc.h(ts) / -osc.hdot(ts);
   EXPECT_NEAR(r.res.contact_duration, overlap_time, 1.0001 * r.dt);
-  std::printf("clipped %s e=%.2f: restitution %.7f vs %.7f (rel err %.2e)\n", to_string(integ), e, r.res.restitution,
-              expected, r.res.restitution / expected - 1);
+  std::printf("clipped %s e=%.2f: restitution %.7f vs %.7f (rel err %.2e)\n", to_string(integ), e,
+              r.res.restitution, expected, r.res.restitution / expected - 1);
 }
 
 INSTANTIATE_TEST_SUITE_P(BothIntegrators, NormalImpactTest,
@@ -82,7 +83,8 @@ INSTANTIATE_TEST_SUITE_P(BothIntegrators, NormalImpactTest,
                                             ::testing::Values(0.1, 0.5, 0.9)),
                          [](const auto& info) {
                            return std::string(to_string(std::get<0>(info.param))) + "_e" +
-                                  std::to_string(static_cast<int>(std::lround(std::get<1>(info.param) * 10)));
+                                  std::to_string(
+                                      static_cast<int>(std::lround(std::get<1>(info.param) * 10)));
                          });
 
 } // namespace

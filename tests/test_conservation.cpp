@@ -29,7 +29,10 @@ World elastic_gas(Integrator integ, std::size_t n) {
   return World(std::move(g), dom, cfg);
 }
 
-struct Drift { double max_rel = 0, final_rel = 0; std::uint64_t collisions_proxy = 0; };
+struct Drift {
+  double max_rel = 0, final_rel = 0;
+  std::uint64_t collisions_proxy = 0;
+};
 
 Drift energy_drift(World& w, std::uint64_t steps) {
   const double e0 = w.kinetic_energy() + w.elastic_energy();
@@ -70,7 +73,9 @@ TEST(Conservation, ElasticGasEnergyDriftBoundedOver1e5Steps) {
   }
 }
 
-struct Totals { double px, py, L, p_scale, L_scale; };
+struct Totals {
+  double px, py, L, p_scale, L_scale;
+};
 
 Totals totals(const World& w) {
   const Grains& g = w.grains();
@@ -81,7 +86,8 @@ Totals totals(const World& w) {
     t.py += g.m[i] * g.vy[i];
     t.L += g.m[i] * (g.x[i] * g.vy[i] - g.y[i] * g.vx[i]) + I * g.w[i];
     t.p_scale += g.m[i] * std::hypot(g.vx[i], g.vy[i]);
-    t.L_scale += g.m[i] * std::hypot(g.x[i], g.y[i]) * std::hypot(g.vx[i], g.vy[i]) + I * std::fabs(g.w[i]);
+    t.L_scale +=
+        g.m[i] * std::hypot(g.x[i], g.y[i]) * std::hypot(g.vx[i], g.vy[i]) + I * std::fabs(g.w[i]);
   }
   return t;
 }
@@ -134,7 +140,8 @@ TEST(Conservation, FreeFrictionalClusterConservesMomentumAndAngularMomentum) {
     EXPECT_GT(sliding, 0u);
     EXPECT_LT(worst_p, 1e-13) << to_string(integ);
     EXPECT_LT(worst_L, integ == Integrator::Verlet ? 1e-12 : 1e-7) << to_string(integ);
-    std::printf("%s: max relative change of momentum %.2e, of angular momentum %.2e\n", to_string(integ), worst_p, worst_L);
+    std::printf("%s: max relative change of momentum %.2e, of angular momentum %.2e\n",
+                to_string(integ), worst_p, worst_L);
   }
 }
 

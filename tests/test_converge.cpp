@@ -26,7 +26,8 @@ std::string slurp(const fs::path& p) {
   return std::string(std::istreambuf_iterator<char>(in), {});
 }
 fs::path temp_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("couette_converge_" + std::to_string(::getpid()) + "_" + name);
+  const fs::path d =
+      fs::temp_directory_path() / ("couette_converge_" + std::to_string(::getpid()) + "_" + name);
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
@@ -37,27 +38,34 @@ const std::string kScenes = std::string(COUETTE_SOURCE_DIR) + "/assets/scenes/";
 TEST(Converge, CollisionFrontAgainstClosedForms) {
   const fs::path d = temp_dir("collision");
   // Elastic (e = 1), oblique and slow: the rebound spin of gross sliding has an exact closed form.
-  ASSERT_EQ(run_cli("converge " + kScenes + "collision.toml --set collision.speed=0.01 --set collision.angle=80 --set material.e=1"
-                    " --vary run.integrator=gear,verlet --vary run.dt_over_tc=0.005,0.02,0.08,0.6 --quiet --out " + d.string(),
+  ASSERT_EQ(run_cli("converge " + kScenes +
+                        "collision.toml --set collision.speed=0.01 --set collision.angle=80 --set "
+                        "material.e=1"
+                        " --vary run.integrator=gear,verlet --vary "
+                        "run.dt_over_tc=0.005,0.02,0.08,0.6 --quiet --out " +
+                        d.string(),
                     d / "log"),
             0)
       << slurp(d / "log");
   for (const char* f : {"converge.csv", "converge.json"}) EXPECT_TRUE(fs::exists(d / f)) << f;
-  EXPECT_EQ(fs::exists(d / "converge.png"), bool(COUETTE_HAVE_RENDER)) << "the picture is drawn where rendering is built";
+  EXPECT_EQ(fs::exists(d / "converge.png"), bool(COUETTE_HAVE_RENDER))
+      << "the picture is drawn where rendering is built";
   const json j = json::parse(slurp(d / "converge.json"));
   ASSERT_EQ(j["variants"].size(), 8u);
   int not_run = 0;
   for (const auto& v : j["variants"]) {
     if (v["keys"]["run.dt_over_tc"] == "0.6") {
       // Past both integrators' limits: refused by the gate with its message, not run.
-      EXPECT_NE(v["status"].get<std::string>().find("stability limit"), std::string::npos) << v.dump();
+      EXPECT_NE(v["status"].get<std::string>().find("stability limit"), std::string::npos)
+          << v.dump();
       EXPECT_FALSE(v.contains("cost"));
       ++not_run;
       continue;
     }
     EXPECT_EQ(v["status"], "ok") << v.dump();
     EXPECT_GT(v["cost"]["steps"].get<double>(), 0);
-    for (const char* e : {"restitution", "contact_duration", "rebound_spin"}) EXPECT_TRUE(v["errors"].contains(e)) << e;
+    for (const char* e : {"restitution", "contact_duration", "rebound_spin"})
+      EXPECT_TRUE(v["errors"].contains(e)) << e;
   }
   EXPECT_EQ(not_run, 2);
   // The restitution error shrinks with dt for both integrators (index: integrator major, dt minor).
@@ -66,8 +74,10 @@ TEST(Converge, CollisionFrontAgainstClosedForms) {
     const double coarse = j["variants"][4 * integ + 2]["errors"]["restitution"]["error"];
     EXPECT_LT(fine, coarse) << "integrator " << integ;
     // The rebound spin of gross sliding converges to its closed form.
-    EXPECT_LT(j["variants"][4 * integ]["errors"]["rebound_spin"]["error"].get<double>(),
-              0.05 * std::fabs(j["variants"][4 * integ]["observables"]["rebound_spin"]["value"].get<double>()));
+    EXPECT_LT(
+        j["variants"][4 * integ]["errors"]["rebound_spin"]["error"].get<double>(),
+        0.05 * std::fabs(
+                   j["variants"][4 * integ]["observables"]["rebound_spin"]["value"].get<double>()));
   }
   std::ifstream csv(d / "converge.csv");
   std::string header;
@@ -78,9 +88,15 @@ TEST(Converge, CollisionFrontAgainstClosedForms) {
 
 TEST(Converge, BadInputIsOneLineExit2) {
   const fs::path d = temp_dir("bad");
-  EXPECT_EQ(run_cli("converge " + kScenes + "collision.toml --vary run.nope=1,2 --out " + d.string(), d / "log"), 2);
+  EXPECT_EQ(
+      run_cli("converge " + kScenes + "collision.toml --vary run.nope=1,2 --out " + d.string(),
+              d / "log"),
+      2);
   EXPECT_NE(slurp(d / "log").find("unknown key"), std::string::npos) << slurp(d / "log");
-  EXPECT_EQ(run_cli("converge " + kScenes + "couette_R25.toml --vary run.dt_over_tc=0.01,0.02 --out " + d.string(), d / "log2"), 2);
+  EXPECT_EQ(run_cli("converge " + kScenes +
+                        "couette_R25.toml --vary run.dt_over_tc=0.01,0.02 --out " + d.string(),
+                    d / "log2"),
+            2);
   EXPECT_NE(slurp(d / "log2").find("--from"), std::string::npos) << slurp(d / "log2");
 }
 
@@ -88,14 +104,22 @@ TEST(Converge, BadInputIsOneLineExit2) {
 // variants, integrator switched from it, scatter from batches, errors against the reference).
 TEST(Converge, SmallCellFromOneCheckpoint) {
   const fs::path d = temp_dir("cell");
-  const std::string cell = " --set cell.n=200 --set cell.Ri=10 --set prepare.stress_tol=0.05 --set prepare.ke_per_grain=1e-4"
-                           " --set prepare.window=0.5 --set prepare.wall_speed=5e-3";
-  ASSERT_EQ(run_cli("prepare " + kScenes + "couette_R25.toml" + cell + " --quiet --out " + (d / "prep").string(), d / "log0"), 0)
+  const std::string cell =
+      " --set cell.n=200 --set cell.Ri=10 --set prepare.stress_tol=0.05 --set "
+      "prepare.ke_per_grain=1e-4"
+      " --set prepare.window=0.5 --set prepare.wall_speed=5e-3";
+  ASSERT_EQ(run_cli("prepare " + kScenes + "couette_R25.toml" + cell + " --quiet --out " +
+                        (d / "prep").string(),
+                    d / "log0"),
+            0)
       << slurp(d / "log0");
   ASSERT_EQ(run_cli("converge " + kScenes + "couette_R25.toml" + cell +
-                        " --set steady.transient_travel=1 --set steady.measure_travel=2 --set steady.samples=8 --from " +
+                        " --set steady.transient_travel=1 --set steady.measure_travel=2 --set "
+                        "steady.samples=8 --from " +
                         (d / "prep" / "prepared.ckpt").string() +
-                        " --vary run.integrator=gear,verlet --vary run.dt_over_tc=0.02,0.04 --batches 2 --quiet --out " + d.string(),
+                        " --vary run.integrator=gear,verlet --vary run.dt_over_tc=0.02,0.04 "
+                        "--batches 2 --quiet --out " +
+                        d.string(),
                     d / "log"),
             0)
       << slurp(d / "log");
@@ -107,7 +131,8 @@ TEST(Converge, SmallCellFromOneCheckpoint) {
     ASSERT_EQ(v["status"], "ok") << v.dump();
     EXPECT_GT(v["cost"]["wall_seconds_per_unit_travel"].get<double>(), 0);
     EXPECT_TRUE(v["observables"].contains("S"));
-    EXPECT_GT(v["observables"]["S"]["standard_error"].get<double>(), 0) << "scatter from the batch means";
+    EXPECT_GT(v["observables"]["S"]["standard_error"].get<double>(), 0)
+        << "scatter from the batch means";
     if (v["reference"]) continue;
     ++compared;
     for (const char* e : {"S", "S_profile", "L2_v_theta_over_V", "L2_nu", "L2_mu_eff"}) {

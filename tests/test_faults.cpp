@@ -23,16 +23,20 @@ namespace {
 
 const std::string kScene = std::string(COUETTE_SOURCE_DIR) + "/assets/scenes/couette_R25.toml";
 // A small cell: about 40 000 steps of preparation and 54 000 of shear, seconds in all.
-const std::string kSmall = "--set cell.Ri=6 --set cell.n=60 --set steady.transient_travel=20 --set steady.measure_travel=40 "
-                           "--set steady.samples=20 --set output.checkpoint_every=400 --quiet";
+const std::string kSmall =
+    "--set cell.Ri=6 --set cell.n=60 --set steady.transient_travel=20 --set "
+    "steady.measure_travel=40 "
+    "--set steady.samples=20 --set output.checkpoint_every=400 --quiet";
 
 // Every output a finished run leaves whose bytes must not depend on having been interrupted.
-const char* kExact[] = {"profiles.csv", "profiles_fine.csv", "law.csv", "reference.csv", "final.ckpt", "prepared.ckpt"};
+const char* kExact[] = {"profiles.csv",  "profiles_fine.csv", "law.csv",
+                        "reference.csv", "final.ckpt",        "prepared.ckpt"};
 
 // summary.json without what depends on the clock or the folder's name.
 json comparable(const fs::path& summary) {
   json j = json::parse(slurp(summary));
-  for (const char* k : {"wall_seconds", "particle_steps_per_second", "checkpoint", "from"}) j.erase(k);
+  for (const char* k : {"wall_seconds", "particle_steps_per_second", "checkpoint", "from"})
+    j.erase(k);
   if (j.contains("preparation")) j["preparation"].erase("wall_seconds");
   return j;
 }
@@ -52,13 +56,15 @@ std::mt19937 seeded_rng() {
 // Kills `args` with SIGKILL after a random delay in (0.05, 0.95) of `reference_s`, then
 // continues it as a user would: --resume where a periodic checkpoint exists, else the same
 // command again. Returns the continuation's exit code.
-int kill_and_continue(const std::string& args, const std::string& resume, const fs::path& dir, double reference_s, std::mt19937& rng) {
+int kill_and_continue(const std::string& args, const std::string& resume, const fs::path& dir,
+                      double reference_s, std::mt19937& rng) {
   const double delay = std::uniform_real_distribution<double>(0.05, 0.95)(rng) * reference_s;
   const pid_t pid = spawn(args, dir / "killed.log");
   std::this_thread::sleep_for(std::chrono::duration<double>(delay));
   ::kill(pid, SIGKILL);
   const int code = wait_child(pid);
-  if (code != 128 + SIGKILL) std::printf("the run ended (exit %d) before the kill at %.2f s\n", code, delay);
+  if (code != 128 + SIGKILL)
+    std::printf("the run ended (exit %d) before the kill at %.2f s\n", code, delay);
   else std::printf("killed after %.2f s of %.2f s\n", delay, reference_s);
   if (fs::exists(dir / "checkpoint.ckpt")) return run_couette(resume + " --quiet").code;
   return run_couette(args).code;
@@ -75,10 +81,13 @@ TEST(Faults, KillMinus9DuringRunUntilSteadyThenResumeIsBitIdentical) {
   ASSERT_EQ(ref_code, 0);
   for (int trial = 0; trial < 2; ++trial) {
     const fs::path k = d / ("killed" + std::to_string(trial));
-    ASSERT_EQ(kill_and_continue(base + q(k.string()), "run --resume " + q(k.string()), d, T, rng), 0);
-    for (const char* f : kExact) EXPECT_EQ(slurp(d / "ref" / f), slurp(k / f)) << f << " differs after kill -9 and resume";
+    ASSERT_EQ(kill_and_continue(base + q(k.string()), "run --resume " + q(k.string()), d, T, rng),
+              0);
+    for (const char* f : kExact)
+      EXPECT_EQ(slurp(d / "ref" / f), slurp(k / f)) << f << " differs after kill -9 and resume";
     EXPECT_EQ(comparable(d / "ref" / "summary.json"), comparable(k / "summary.json"));
-    EXPECT_FALSE(fs::exists(k / "checkpoint.ckpt")) << "a finished run leaves no checkpoint to resume";
+    EXPECT_FALSE(fs::exists(k / "checkpoint.ckpt"))
+        << "a finished run leaves no checkpoint to resume";
   }
   fs::remove_all(d);
 }
@@ -91,7 +100,8 @@ TEST(Faults, KillMinus9DuringPrepareThenResumeIsBitIdentical) {
   const double T = seconds_of([&] { ref_code = run_couette(base + q((d / "ref").string())).code; });
   ASSERT_EQ(ref_code, 0);
   const fs::path k = d / "killed";
-  ASSERT_EQ(kill_and_continue(base + q(k.string()), "prepare --resume " + q(k.string()), d, T, rng), 0);
+  ASSERT_EQ(kill_and_continue(base + q(k.string()), "prepare --resume " + q(k.string()), d, T, rng),
+            0);
   EXPECT_EQ(slurp(d / "ref" / "prepared.ckpt"), slurp(k / "prepared.ckpt"));
   EXPECT_EQ(comparable(d / "ref" / "summary.json"), comparable(k / "summary.json"));
   fs::remove_all(d);
@@ -103,7 +113,9 @@ TEST(Faults, KillMinus9DuringPrepareThenResumeIsBitIdentical) {
 TEST(Faults, KillDuringCheckpointWritesLeavesAValidCheckpoint) {
   const fs::path d = scratch("couette_faults_");
   auto rng = seeded_rng();
-  const std::string args = "run " + q(kScene) + " " + kSmall + " --set output.checkpoint_every=200 --until-steady --out " + q((d / "k").string());
+  const std::string args = "run " + q(kScene) + " " + kSmall +
+                           " --set output.checkpoint_every=200 --until-steady --out " +
+                           q((d / "k").string());
   int kills = 0;
   for (int trial = 0; trial < 6; ++trial) {
     const pid_t pid = spawn(args, d / "log");
@@ -112,7 +124,8 @@ TEST(Faults, KillDuringCheckpointWritesLeavesAValidCheckpoint) {
     kills += wait_child(pid) == 128 + SIGKILL;
     if (!fs::exists(d / "k" / "checkpoint.ckpt")) continue;
     couette::Checkpoint info;
-    EXPECT_NO_THROW(couette::CheckpointIO::load((d / "k" / "checkpoint.ckpt").string(), &info)) << "trial " << trial;
+    EXPECT_NO_THROW(couette::CheckpointIO::load((d / "k" / "checkpoint.ckpt").string(), &info))
+        << "trial " << trial;
     EXPECT_FALSE(info.state.empty());
   }
   EXPECT_GT(kills, 0);
@@ -146,7 +159,8 @@ TEST(Faults, FullDiskForOneFileNamesItAndKeepsEarlierOutputs) {
   const fs::path o = d / "o";
   fs::create_directories(o);
   fs::create_symlink("/dev/full", o / "profiles.csv.tmp");
-  const auto r = run_couette("run " + q(kScene) + " " + kSmall + " --steps 400 --out " + q(o.string()));
+  const auto r =
+      run_couette("run " + q(kScene) + " " + kSmall + " --steps 400 --out " + q(o.string()));
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find("profiles.csv"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("No space left"), std::string::npos) << r.out;
@@ -167,8 +181,10 @@ TEST(Faults, FullFileSystemMidRunIsOneLineExit2) {
   const fs::path d = scratch("couette_faults_");
   const fs::path m = d / "small";
   fs::create_directories(m);
-  if (!mount_tmpfs(m, "size=64k")) GTEST_SKIP() << "cannot mount a tmpfs here (needs root and CAP_SYS_ADMIN)";
-  const auto r = run_couette("run " + q(kScene) + " " + kSmall + " --steps 400 --out " + q((m / "o").string()));
+  if (!mount_tmpfs(m, "size=64k"))
+    GTEST_SKIP() << "cannot mount a tmpfs here (needs root and CAP_SYS_ADMIN)";
+  const auto r = run_couette("run " + q(kScene) + " " + kSmall + " --steps 400 --out " +
+                             q((m / "o").string()));
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find((m / "o").string()), std::string::npos) << r.out;
   EXPECT_EQ(lines(r.out), 1) << r.out;
@@ -186,8 +202,10 @@ TEST(Faults, ReadOnlyOutputFolderIsOneLineExit2) {
   const fs::path d = scratch("couette_faults_");
   const fs::path m = d / "ro";
   fs::create_directories(m);
-  if (!mount_tmpfs(m, "size=64k", MS_RDONLY)) GTEST_SKIP() << "cannot mount a read-only tmpfs here (root ignores permissions)";
-  const auto r = run_couette("run " + q(kScene) + " " + kSmall + " --steps 400 --out " + q((m / "o").string()));
+  if (!mount_tmpfs(m, "size=64k", MS_RDONLY))
+    GTEST_SKIP() << "cannot mount a read-only tmpfs here (root ignores permissions)";
+  const auto r = run_couette("run " + q(kScene) + " " + kSmall + " --steps 400 --out " +
+                             q((m / "o").string()));
   ::umount(m.c_str());
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find("Read-only"), std::string::npos) << r.out;
@@ -200,8 +218,10 @@ TEST(Faults, ReadOnlyOutputFolderIsOneLineExit2) {
 TEST(Faults, OutputFolderDeletedMidRunIsRemadeAndTheEndSaved) {
   const fs::path d = scratch("couette_faults_");
   const fs::path o = d / "o";
-  const pid_t pid = spawn("run " + q(kScene) + " " + kSmall + " --until-steady --out " + q(o.string()), d / "log");
-  for (int k = 0; k < 4000 && !fs::exists(o / "prepared.ckpt"); ++k) std::this_thread::sleep_for(5ms);
+  const pid_t pid = spawn(
+      "run " + q(kScene) + " " + kSmall + " --until-steady --out " + q(o.string()), d / "log");
+  for (int k = 0; k < 4000 && !fs::exists(o / "prepared.ckpt"); ++k)
+    std::this_thread::sleep_for(5ms);
   std::error_code ec;
   fs::remove_all(o, ec);
   const int code = wait_child(pid);
@@ -221,8 +241,11 @@ TEST(Faults, OutputFolderDeletedMidRunIsRemadeAndTheEndSaved) {
 // Damaged checkpoints given to --from and to --resume: one line each, exit 2.
 TEST(Faults, DamagedCheckpointsAreOneLineExit2) {
   const fs::path d = scratch("couette_faults_");
-  const pid_t pid = spawn("run " + q(kScene) + " " + kSmall + " --until-steady --out " + q((d / "k").string()), d / "log");
-  for (int k = 0; k < 4000 && !fs::exists(d / "k" / "prepared.ckpt"); ++k) std::this_thread::sleep_for(5ms);
+  const pid_t pid =
+      spawn("run " + q(kScene) + " " + kSmall + " --until-steady --out " + q((d / "k").string()),
+            d / "log");
+  for (int k = 0; k < 4000 && !fs::exists(d / "k" / "prepared.ckpt"); ++k)
+    std::this_thread::sleep_for(5ms);
   std::this_thread::sleep_for(300ms);
   ::kill(pid, SIGKILL);
   wait_child(pid);
@@ -237,12 +260,19 @@ TEST(Faults, DamagedCheckpointsAreOneLineExit2) {
   flipped[good.size() / 2] ^= 0x04;
   std::string version = good;
   version[8] = 2;
-  struct Case { const char* name; std::string bytes; const char* reason; };
-  for (const Case& c : {Case{"truncated", good.substr(0, good.size() / 3), "truncated"}, Case{"flipped", flipped, "checksum"},
-                        Case{"version", version, "version 2"}, Case{"text", "[scene]\ntype = \"box\"\n", "not a couette checkpoint"}}) {
+  struct Case {
+    const char* name;
+    std::string bytes;
+    const char* reason;
+  };
+  for (const Case& c : {Case{"truncated", good.substr(0, good.size() / 3), "truncated"},
+                        Case{"flipped", flipped, "checksum"}, Case{"version", version, "version 2"},
+                        Case{"text", "[scene]\ntype = \"box\"\n", "not a couette checkpoint"}}) {
     const fs::path dir = write(c.name, c.bytes);
-    for (const std::string& cmd : {"run --resume " + q(dir.string()),
-                                   "run " + q(kScene) + " " + kSmall + " --steps 10 --from " + q((dir / "checkpoint.ckpt").string()) + " --out " + q((dir / "o").string())}) {
+    for (const std::string& cmd :
+         {"run --resume " + q(dir.string()),
+          "run " + q(kScene) + " " + kSmall + " --steps 10 --from " +
+              q((dir / "checkpoint.ckpt").string()) + " --out " + q((dir / "o").string())}) {
       const auto r = run_couette(cmd);
       EXPECT_EQ(r.code, 2) << c.name << ": " << r.out;
       EXPECT_NE(r.out.find(c.reason), std::string::npos) << c.name << ": " << r.out;
@@ -251,7 +281,9 @@ TEST(Faults, DamagedCheckpointsAreOneLineExit2) {
     }
   }
   // A checkpoint of another scene (another cell size) given to --from.
-  const auto other = run_couette("run " + q(kScene) + " " + kSmall + " --set cell.n=61 --steps 10 --from " + q((d / "k" / "checkpoint.ckpt").string()) + " --out " + q((d / "o2").string()));
+  const auto other =
+      run_couette("run " + q(kScene) + " " + kSmall + " --set cell.n=61 --steps 10 --from " +
+                  q((d / "k" / "checkpoint.ckpt").string()) + " --out " + q((d / "o2").string()));
   EXPECT_EQ(other.code, 2) << other.out;
   EXPECT_NE(other.out.find("cell.n differs"), std::string::npos) << other.out;
   EXPECT_EQ(lines(other.out), 1) << other.out;

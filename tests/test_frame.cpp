@@ -15,12 +15,15 @@ using namespace couette;
 
 namespace {
 
-struct Result { double ft0 = 0, max_rel_change = 0; int sliding_steps = 0, steps = 0, image_changes = 0; };
+struct Result {
+  double ft0 = 0, max_rel_change = 0;
+  int sliding_steps = 0, steps = 0, image_changes = 0;
+};
 
 // Grains of radii 0.5 and 0.6 overlapping by h0 = 0.01, centred about (cx, cy); the pair turns
 // by 2 pi about (px, py) in `steps` steps.
 Result rotate_pair(Domain dom, double cx, double cy, double px, double py, int steps) {
-  WorldConfig cfg; // SPEC material: mu = 0.4, kt = kn / 2
+  WorldConfig cfg;    // SPEC material: mu = 0.4, kt = kn / 2
   cfg.sort_every = 1; // renumber at every rebuild too
   const double r0 = 0.5, r1 = 0.6, h0 = 0.01, dist = r0 + r1 - h0;
   Grains g;
@@ -42,7 +45,8 @@ Result rotate_pair(Domain dom, double cx, double cy, double px, double py, int s
     Grains& gm = w.grains_mut();
     for (std::size_t i = 0; i < gm.size(); ++i) {
       const std::uint32_t id = gm.id[i];
-      const double X = px + c * (x0[id] - px) - s * (y0[id] - py), Y = py + s * (x0[id] - px) + c * (y0[id] - py);
+      const double X = px + c * (x0[id] - px) - s * (y0[id] - py),
+                   Y = py + s * (x0[id] - px) + c * (y0[id] - py);
       gm.x[i] = X;
       gm.y[i] = Y;
       gm.vx[i] = -Omega * (Y - py);
@@ -72,8 +76,8 @@ TEST(TangentialFrame, StickingPairRotatedRigidlyKeepsFtAndSticks) {
   EXPECT_EQ(r.sliding_steps, 0);
   EXPECT_LT(r.max_rel_change, 1e-9);
   EXPECT_NE(r.ft0, 0.0);
-  std::printf("open: |Ft| %.6e kept to %.1e over 360 degrees, %d sliding steps\n", std::fabs(r.ft0), r.max_rel_change,
-              r.sliding_steps);
+  std::printf("open: |Ft| %.6e kept to %.1e over 360 degrees, %d sliding steps\n", std::fabs(r.ft0),
+              r.max_rel_change, r.sliding_steps);
 }
 
 // The same pair carried once around the origin in a periodic sector of 2 pi / 4: it crosses the
@@ -87,8 +91,8 @@ TEST(TangentialFrame, StickingPairCarriedAroundASectorAcrossTheSeam) {
   EXPECT_EQ(r.sliding_steps, 0);
   EXPECT_LT(r.max_rel_change, 1e-9);
   EXPECT_GE(r.image_changes, 4); // it did straddle the seam
-  std::printf("sector: |Ft| kept to %.1e, %d image changes, %d sliding steps\n", r.max_rel_change, r.image_changes,
-              r.sliding_steps);
+  std::printf("sector: |Ft| kept to %.1e, %d image changes, %d sliding steps\n", r.max_rel_change,
+              r.image_changes, r.sliding_steps);
 }
 
 } // namespace

@@ -16,7 +16,8 @@ Snapshot cell_at_pressure(double P) {
   s.S = 0.5 * P; // S/P = 0.5
   s.V_theta = 1;
   s.profiles.names = {"r", "sigma_rr", "sigma_rt"};
-  s.profiles.columns = {{10, 15, 20}, {P, P, P}, {0.5 * P, 0.5 * P * (10.0 / 15) * (10.0 / 15), 0.5 * P * 0.25}};
+  s.profiles.columns = {
+      {10, 15, 20}, {P, P, P}, {0.5 * P, 0.5 * P * (10.0 / 15) * (10.0 / 15), 0.5 * P * 0.25}};
   s.profiles.samples = 3;
   return s;
 }
@@ -37,7 +38,8 @@ TEST(UnitsOfP, StressPanelAndReferenceAreOverP) {
 }
 
 TEST(UnitsOfP, CaptionShowsSOverP) {
-  EXPECT_NE(caption(cell_at_pressure(10), false).find("S/P = 0.500"), std::string::npos) << caption(cell_at_pressure(10), false);
+  EXPECT_NE(caption(cell_at_pressure(10), false).find("S/P = 0.500"), std::string::npos)
+      << caption(cell_at_pressure(10), false);
   EXPECT_NE(caption(cell_at_pressure(1), false).find("S/P = 0.500"), std::string::npos);
 }
 
@@ -47,6 +49,7 @@ TEST(PlotHelp, EveryProfilePanelIsExplainedWithItsSource) {
     const std::string h = profile_plot_help(int(k));
     EXPECT_FALSE(h.empty()) << "panel " << k;
     EXPECT_NE(h.find("SPEC"), std::string::npos) << "panel " << k << " names no SPEC section";
-    EXPECT_NE(h.find("Measured"), std::string::npos) << "panel " << k << " says not how it is measured";
+    EXPECT_NE(h.find("Measured"), std::string::npos)
+        << "panel " << k << " says not how it is measured";
   }
 }

@@ -31,7 +31,8 @@ namespace fs = std::filesystem;
 namespace {
 
 fs::path temp_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("couette_hard_" + std::to_string(::getpid()) + "_" + name);
+  const fs::path d =
+      fs::temp_directory_path() / ("couette_hard_" + std::to_string(::getpid()) + "_" + name);
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
@@ -45,7 +46,9 @@ std::string slurp(const fs::path& p) {
   std::ifstream in(p);
   return std::string(std::istreambuf_iterator<char>(in), {});
 }
-std::string scene_file(const std::string& name) { return std::string(COUETTE_SOURCE_DIR) + "/assets/scenes/" + name; }
+std::string scene_file(const std::string& name) {
+  return std::string(COUETTE_SOURCE_DIR) + "/assets/scenes/" + name;
+}
 std::string exact(double x) {
   char b[40];
   std::snprintf(b, sizeof b, "%.17g", x);
@@ -81,7 +84,8 @@ TEST_P(EdgeOfStability, CollisionAtTheLargestAllowedDt) {
   // its range: the gate is a stability bound, not an accuracy one). A contact that never ends,
   // a blow-up or a runaway (e' >> 1) would fail.
   EXPECT_LT(r.restitution, s.integrator() == Integrator::Gear ? 1.05 : 1.3);
-  EXPECT_NEAR(r.restitution, ec, s.integrator() == Integrator::Gear ? 0.2 : 1.25) << "clipped law " << ec;
+  EXPECT_NEAR(r.restitution, ec, s.integrator() == Integrator::Gear ? 0.2 : 1.25)
+      << "clipped law " << ec;
   // At half the limit both integrators create no energy and come within 0.1 of the clipped law.
   s.set("run.dt_over_tc=" + exact(limit / 2));
   World half = build_collision(s);
@@ -90,13 +94,16 @@ TEST_P(EdgeOfStability, CollisionAtTheLargestAllowedDt) {
   EXPECT_LE(rh.restitution, 1.0 + 1e-3);
   EXPECT_NEAR(rh.restitution, ec, 0.1);
   EXPECT_LT(w.max_overlap_seen(), 0.1);
-  EXPECT_NEAR(r.contact_duration / w.smallest_contact_time(), clipped_contact_time(1, 1, e) / contact_time(1, 1, e), 0.5);
+  EXPECT_NEAR(r.contact_duration / w.smallest_contact_time(),
+              clipped_contact_time(1, 1, e) / contact_time(1, 1, e), 0.5);
 }
 
 INSTANTIATE_TEST_SUITE_P(Hard, EdgeOfStability,
-                         ::testing::Combine(::testing::Values("gear", "verlet"), ::testing::Values(1.0, 0.01)),
+                         ::testing::Combine(::testing::Values("gear", "verlet"),
+                                            ::testing::Values(1.0, 0.01)),
                          [](const auto& i) {
-                           return std::string(std::get<0>(i.param)) + (std::get<1>(i.param) == 1.0 ? "_elastic" : "_damped");
+                           return std::string(std::get<0>(i.param)) +
+                                  (std::get<1>(i.param) == 1.0 ? "_elastic" : "_damped");
                          });
 
 // The gate: dt exactly at the limit passes, just above it is refused with the limit named;
@@ -109,14 +116,15 @@ TEST(HardCases, TimeStepGateAtAndJustAboveTheLimit) {
     EXPECT_NO_THROW(s.set("run.dt_over_tc=" + exact(limit)));
     EXPECT_THROW(s.set("run.dt_over_tc=" + exact(limit * (1 + 1e-9))), SceneError);
     const fs::path d = temp_dir(std::string("gate_") + integ);
-    EXPECT_EQ(run_cli("run " + scene_file("collision.toml") + " --set run.integrator=" + integ + " --set run.dt_over_tc=" +
-                          exact(limit * (1 + 1e-9)) + " --quiet --out " + d.string(),
+    EXPECT_EQ(run_cli("run " + scene_file("collision.toml") + " --set run.integrator=" + integ +
+                          " --set run.dt_over_tc=" + exact(limit * (1 + 1e-9)) + " --quiet --out " +
+                          d.string(),
                       d / "log"),
               2);
     const std::string msg = slurp(d / "log");
     EXPECT_NE(msg.find("stability limit"), std::string::npos) << msg;
-    EXPECT_EQ(run_cli("run " + scene_file("collision.toml") + " --set run.integrator=" + integ + " --set run.dt_over_tc=" +
-                          exact(limit) + " --quiet --out " + d.string(),
+    EXPECT_EQ(run_cli("run " + scene_file("collision.toml") + " --set run.integrator=" + integ +
+                          " --set run.dt_over_tc=" + exact(limit) + " --quiet --out " + d.string(),
                       d / "log_at"),
               0)
         << slurp(d / "log_at");
@@ -175,13 +183,16 @@ TEST_P(HardBox, BoundedEnergyConservedMomentumSmallLedgerResidual) {
   // is dissipated). A step that lost or made energy otherwise would show here.
   if (s.material().e < 1 || s.material().mu > 0) ASSERT_GT(l.dissipated(), 0);
   else EXPECT_EQ(l.dissipated(), 0.0);
-  EXPECT_NEAR(l.dissipated(), lost, 0.05 * l.dissipated() + 1e-2 * e0) << "residual " << l.residual();
+  EXPECT_NEAR(l.dissipated(), lost, 0.05 * l.dissipated() + 1e-2 * e0)
+      << "residual " << l.residual();
 }
 
 INSTANTIATE_TEST_SUITE_P(
     Hard, HardBox,
-    ::testing::Values(BoxCase{"soft_kappa100", {"material.kappa=100"}}, BoxCase{"stiff_kappa1e6", {"material.kappa=1e6"}},
-                      BoxCase{"polydisperse", {"grains.d_min=0.5", "grains.d_max=1.5", "box.phi=0.45"}},
+    ::testing::Values(BoxCase{"soft_kappa100", {"material.kappa=100"}},
+                      BoxCase{"stiff_kappa1e6", {"material.kappa=1e6"}},
+                      BoxCase{"polydisperse",
+                              {"grains.d_min=0.5", "grains.d_max=1.5", "box.phi=0.45"}},
                       BoxCase{"frictionless", {"material.mu=0"}}, BoxCase{"mu2", {"material.mu=2"}},
                       BoxCase{"verlet_mu2", {"material.mu=2", "run.integrator=\"verlet\""}},
                       BoxCase{"elastic", {"material.e=1", "material.mu=0"}}),
@@ -193,8 +204,9 @@ class HardCell : public ::testing::Test {
 protected:
   static void SetUpTestSuite() {
     Scene s = default_scene();
-    for (const char* a : {"cell.n=200", "cell.Ri=10", "prepare.stress_tol=0.05", "prepare.ke_per_grain=1e-4", "prepare.window=0.5",
-                          "prepare.wall_speed=5e-3"})
+    for (const char* a :
+         {"cell.n=200", "cell.Ri=10", "prepare.stress_tol=0.05", "prepare.ke_per_grain=1e-4",
+          "prepare.window=0.5", "prepare.wall_speed=5e-3"})
       s.set(a);
     scene_ = new Scene(s);
     World w = build_annulus(s);
@@ -304,14 +316,19 @@ TEST_F(HardCell, WallReversal) {
 TEST_F(HardCell, ImpactPastMaxOverlapExits3WithLastGoodState) {
   const fs::path d = temp_dir("impact");
   World w = fresh();
-  CheckpointIO::save(w, Checkpoint{*scene_, R"({"stage":"prepared"})"}, (d / "prepared.ckpt").string());
-  const std::string sets = " --set cell.n=200 --set cell.Ri=10 --set prepare.stress_tol=0.05 --set prepare.ke_per_grain=1e-4 "
-                           "--set prepare.window=0.5 --set prepare.wall_speed=5e-3";
-  const int code = run_cli("run " + scene_file("couette_R25.toml") + sets + " --set drive.V_theta=100 --from " +
-                               (d / "prepared.ckpt").string() + " --steps 2000 --quiet --out " + (d / "run").string(),
+  CheckpointIO::save(w, Checkpoint{*scene_, R"({"stage":"prepared"})"},
+                     (d / "prepared.ckpt").string());
+  const std::string sets =
+      " --set cell.n=200 --set cell.Ri=10 --set prepare.stress_tol=0.05 --set "
+      "prepare.ke_per_grain=1e-4 "
+      "--set prepare.window=0.5 --set prepare.wall_speed=5e-3";
+  const int code = run_cli("run " + scene_file("couette_R25.toml") + sets +
+                               " --set drive.V_theta=100 --from " + (d / "prepared.ckpt").string() +
+                               " --steps 2000 --quiet --out " + (d / "run").string(),
                            d / "log");
   EXPECT_EQ(code, 3) << slurp(d / "log");
-  EXPECT_NE(slurp(d / "log").find("exceeds run.max_overlap"), std::string::npos) << slurp(d / "log");
+  EXPECT_NE(slurp(d / "log").find("exceeds run.max_overlap"), std::string::npos)
+      << slurp(d / "log");
   ASSERT_TRUE(fs::exists(d / "run" / "last_good.ckpt"));
   EXPECT_NO_THROW(CheckpointIO::load((d / "run" / "last_good.ckpt").string()));
   const auto j = nlohmann::json::parse(slurp(d / "run" / "summary.json"));
@@ -335,7 +352,8 @@ TEST_F(HardCell, InjectedNaNCaughtOnItsStepNamingTheGrain) {
     } catch (const BlowUp& b) {
       EXPECT_EQ(b.step, step) << b.what();
       EXPECT_EQ(b.grain, id) << b.what();
-      EXPECT_NE(std::string(b.what()).find("grain " + std::to_string(id)), std::string::npos) << b.what();
+      EXPECT_NE(std::string(b.what()).find("grain " + std::to_string(id)), std::string::npos)
+          << b.what();
     }
   }
 }
@@ -379,7 +397,9 @@ TEST(HardSeam, HeadOnCollisionAcrossTheSeamBothWays) {
   const Grains& g = w.grains();
   // Tangential velocity of each grain in its own polar frame: after the bounce they move apart
   // at e' v each (equal masses).
-  auto vtheta = [&](std::size_t i) { return (-g.y[i] * g.vx[i] + g.x[i] * g.vy[i]) / std::hypot(g.x[i], g.y[i]); };
+  auto vtheta = [&](std::size_t i) {
+    return (-g.y[i] * g.vx[i] + g.x[i] * g.vy[i]) / std::hypot(g.x[i], g.y[i]);
+  };
   const double ec = clipped_restitution(0.5);
   EXPECT_NEAR(vtheta(0), ec * v, 0.02 * v);
   EXPECT_NEAR(vtheta(1), -ec * v, 0.02 * v);
@@ -441,7 +461,10 @@ TEST(HardSeam, WallGrainAtTheSeam) {
   for (std::size_t i = g.n_free; i < g.size(); ++i) {
     if (g.kind[i] != GrainKind::InnerWall) continue;
     const double phi = std::atan2(g.y[i], g.x[i]);
-    if (phi < best) { best = phi; wall = i; }
+    if (phi < best) {
+      best = phi;
+      wall = i;
+    }
   }
   ASSERT_LT(wall, g.size());
   // Put a free grain just across the seam from it, touching it (at angle Theta - small).
@@ -450,7 +473,8 @@ TEST(HardSeam, WallGrainAtTheSeam) {
   // Grain 0 just below Theta, at the radius where its image (at -delta) overlaps the wall grain
   // (at angle best > 0) by 1e-3: it touches the wall grain through the image only.
   const double target = r_wall + g.r[0] - 1e-3, delta = 0.01, phi = best + delta;
-  const double R = a.Ri * std::cos(phi) + std::sqrt(target * target - a.Ri * a.Ri * std::sin(phi) * std::sin(phi));
+  const double R = a.Ri * std::cos(phi) +
+                   std::sqrt(target * target - a.Ri * a.Ri * std::sin(phi) * std::sin(phi));
   const double phi0 = Theta - delta;
   gm.x[0] = R * std::cos(phi0);
   gm.y[0] = R * std::sin(phi0);

@@ -40,7 +40,8 @@ TEST(HeadlessRecorder, WritesNumberedFramesAndAMovie) {
 }
 
 TEST(HeadlessRecorder, MissingFfmpegFailsBeforeAnyFrame) {
-  const fs::path d = fs::temp_directory_path() / ("couette_headless_noff_" + std::to_string(::getpid()));
+  const fs::path d =
+      fs::temp_directory_path() / ("couette_headless_noff_" + std::to_string(::getpid()));
   fs::remove_all(d);
   RecordOptions o;
   o.out_dir = d;

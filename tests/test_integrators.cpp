@@ -65,7 +65,8 @@ Convergence convergence(Integrator integ, double e, bool clip) {
     c.errs.push_back(rms_error(integ, e, clip, N, exact));
   }
   c.slope = loglog_slope(c.dts, c.errs);
-  std::printf("%s e=%.1f %s: slope %.3f; err/tc:", to_string(integ), e, clip ? "clipped" : "unclipped", c.slope);
+  std::printf("%s e=%.1f %s: slope %.3f; err/tc:", to_string(integ), e,
+              clip ? "clipped" : "unclipped", c.slope);
   for (std::size_t k = 0; k < c.dts.size(); ++k) std::printf(" %.3g@%.4g", c.errs[k], c.dts[k]);
   std::printf("\n");
   return c;
@@ -77,9 +78,11 @@ Convergence convergence(Integrator integ, double e, bool clip) {
 // per dt still carries some sampling noise (a few hundredths in the slope).
 TEST(Convergence, DampedImpactIsFirstOrder) {
   for (auto integ : {Integrator::Gear, Integrator::Verlet}) {
-    for (const auto& [e, clip] : {std::pair{0.1, true}, std::pair{0.1, false}, std::pair{0.9, true}}) {
+    for (const auto& [e, clip] :
+         {std::pair{0.1, true}, std::pair{0.1, false}, std::pair{0.9, true}}) {
       const auto c = convergence(integ, e, clip);
-      EXPECT_NEAR(c.slope, 1.0, 0.1) << to_string(integ) << " e=" << e << (clip ? " clipped" : " unclipped");
+      EXPECT_NEAR(c.slope, 1.0, 0.1)
+          << to_string(integ) << " e=" << e << (clip ? " clipped" : " unclipped");
     }
   }
 }
@@ -105,7 +108,8 @@ struct Held {
   double dev0 = 0, dev_end = 0; // |h - h0| at start and the largest over the last 100 steps
 };
 
-Held held_contact(Integrator integ, double e, bool clip, double dt_over_tc, std::uint64_t steps, double h0) {
+Held held_contact(Integrator integ, double e, bool clip, double dt_over_tc, std::uint64_t steps,
+                  double h0) {
   WorldConfig cfg;
   cfg.integrator = integ;
   cfg.material.e = e;
@@ -136,7 +140,9 @@ Held held_contact(Integrator integ, double e, bool clip, double dt_over_tc, std:
 }
 
 // Steps for the perturbation to grow by 1e4 at spectral radius rho, three times over.
-std::uint64_t growth_steps(double rho) { return static_cast<std::uint64_t>(3 * std::log(1e4) / std::log(rho)) + 1; }
+std::uint64_t growth_steps(double rho) {
+  return static_cast<std::uint64_t>(3 * std::log(1e4) / std::log(rho)) + 1;
+}
 
 // What validation enforces is the linear limit: World::max_dt_over_tc is the largest omega0 dt of
 // the one-step amplification matrix, converted to dt / tc. With mu = 0 it is the damped normal
@@ -148,12 +154,13 @@ TEST(Stability, ValidationEnforcesTheAmplificationMatrixLimit) {
       m.e = e;
       m.mu = 0;
       const double z = damping_ratio(e);
-      const double normal = stability_limit_omega_dt(integ, e) * std::sqrt(1 - z * z) / std::numbers::pi;
+      const double normal =
+          stability_limit_omega_dt(integ, e) * std::sqrt(1 - z * z) / std::numbers::pi;
       // Definition, to round-off.
       EXPECT_NEAR(World::max_dt_over_tc(integ, m), normal, 1e-12 * normal);
       m.mu = 0.4;
-      const double tangential =
-          stability_limit_omega_dt(integ, 1.0) / std::sqrt(3 * m.kt_over_kn) * std::sqrt(1 - z * z) / std::numbers::pi;
+      const double tangential = stability_limit_omega_dt(integ, 1.0) / std::sqrt(3 * m.kt_over_kn) *
+                                std::sqrt(1 - z * z) / std::numbers::pi;
       EXPECT_NEAR(World::max_dt_over_tc(integ, m), std::min(normal, tangential), 1e-12 * normal);
       // The scene gate: 0.1 % below the limit is accepted, 0.1 % above is rejected with the key.
       for (double mu : {0.0, 0.4}) {
@@ -166,10 +173,13 @@ TEST(Stability, ValidationEnforcesTheAmplificationMatrixLimit) {
         EXPECT_NO_THROW(s.set_value("run.dt_over_tc", 0.999 * lim));
         try {
           s.set_value("run.dt_over_tc", 1.001 * lim);
-          ADD_FAILURE() << "dt_over_tc above the limit accepted for " << to_string(integ) << " e=" << e;
+          ADD_FAILURE() << "dt_over_tc above the limit accepted for " << to_string(integ)
+                        << " e=" << e;
         } catch (const SceneError& err) {
-          EXPECT_NE(std::string(err.what()).find("run.dt_over_tc"), std::string::npos) << err.what();
-          EXPECT_NE(std::string(err.what()).find("stability limit"), std::string::npos) << err.what();
+          EXPECT_NE(std::string(err.what()).find("run.dt_over_tc"), std::string::npos)
+              << err.what();
+          EXPECT_NE(std::string(err.what()).find("stability limit"), std::string::npos)
+              << err.what();
         }
       }
     }
@@ -195,14 +205,17 @@ TEST_P(HeldContactStability, BareLawBlowsUpJustAboveLimitAndNotJustBelow) {
   ASSERT_GT(rho_above, 1.0);
   const std::uint64_t n = growth_steps(rho_above);
   const auto above = held_contact(integ, e, false, 1.02 * lim, n, 0.08);
-  EXPECT_TRUE(above.blew_up) << to_string(integ) << " e=" << e << ": no blow-up in " << n << " steps";
+  EXPECT_TRUE(above.blew_up) << to_string(integ) << " e=" << e << ": no blow-up in " << n
+                             << " steps";
   EXPECT_NE(above.what.find("overlap"), std::string::npos) << above.what;
   const auto below = held_contact(integ, e, false, 0.98 * lim, 10 * n, 0.08);
   EXPECT_FALSE(below.blew_up) << below.what;
   EXPECT_LT(below.dev_end, below.dev0 * 1e-6);
-  std::printf("%s e=%.1f: limit dt/tc %.4f (omega0 dt %.4f); 1.02x blew up at step %llu, 0.98x bounded over %llu steps\n",
-              to_string(integ), e, lim, wdt, static_cast<unsigned long long>(above.steps),
-              static_cast<unsigned long long>(below.steps));
+  std::printf(
+      "%s e=%.1f: limit dt/tc %.4f (omega0 dt %.4f); 1.02x blew up at step %llu, 0.98x bounded "
+      "over %llu steps\n",
+      to_string(integ), e, lim, wdt, static_cast<unsigned long long>(above.steps),
+      static_cast<unsigned long long>(below.steps));
 }
 
 // The SPEC's clipped law is the same linear system while Fn > 0. It blows up above the limit too,
@@ -217,11 +230,13 @@ TEST_P(HeldContactStability, ClippedLawGrowsJustAboveLimitAndDecaysJustBelow) {
   m.e = e;
   m.mu = 0;
   const double lim = World::max_dt_over_tc(integ, m);
-  const double rho_above = amplification_radius(integ, 1.02 * stability_limit_omega_dt(integ, e), damping_ratio(e));
+  const double rho_above =
+      amplification_radius(integ, 1.02 * stability_limit_omega_dt(integ, e), damping_ratio(e));
   const std::uint64_t n = growth_steps(rho_above);
   const auto above = held_contact(integ, e, true, 1.02 * lim, n, 0.08);
   if (!above.blew_up) {
-    EXPECT_TRUE(integ == Integrator::Gear && e < 0.2) << to_string(integ) << " e=" << e << ": no blow-up";
+    EXPECT_TRUE(integ == Integrator::Gear && e < 0.2)
+        << to_string(integ) << " e=" << e << ": no blow-up";
     EXPECT_GT(above.dev_end, 10 * above.dev0);
   }
   const auto below = held_contact(integ, e, true, 0.98 * lim, 10 * n, 0.08);
@@ -234,7 +249,8 @@ INSTANTIATE_TEST_SUITE_P(BothIntegrators, HeldContactStability,
                                             ::testing::Values(0.1, 0.5, 0.9)),
                          [](const auto& info) {
                            return std::string(to_string(std::get<0>(info.param))) + "_e" +
-                                  std::to_string(static_cast<int>(std::lround(std::get<1>(info.param) * 10)));
+                                  std::to_string(
+                                      static_cast<int>(std::lround(std::get<1>(info.param) * 10)));
                          });
 
 // A deliberately unstable dt, set directly and so past validation (4x Verlet's limit on the SPEC
@@ -261,7 +277,8 @@ TEST(Stability, UnstableDtBypassingValidationIsABlowUpNotANaN) {
       EXPECT_TRUE(std::isfinite(err.value)) << err.what();
       EXPECT_LT(err.step, 100000u);
       for (std::size_t i = 0; i < w.grains().n_free; ++i) {
-        ASSERT_TRUE(std::isfinite(w.grains().x[i]) && std::isfinite(w.grains().vx[i])) << "grain " << i;
+        ASSERT_TRUE(std::isfinite(w.grains().x[i]) && std::isfinite(w.grains().vx[i]))
+            << "grain " << i;
       }
     }
   }

@@ -49,8 +49,11 @@ TEST(InternalVariables, FluctuationsOfANoisyShearFlowAreTheNoise) {
       const double th = U(rng) * Theta, a = 0.4 + 0.2 * U(rng);
       const double ut = G * (r_out - rc) + s_t * N(rng), ur = s_r * N(rng);
       const double c = std::cos(th), sn = std::sin(th);
-      g.x[i] = rc * c; g.y[i] = rc * sn; g.r[i] = a;
-      g.vx[i] = ur * c - ut * sn; g.vy[i] = ur * sn + ut * c;
+      g.x[i] = rc * c;
+      g.y[i] = rc * sn;
+      g.r[i] = a;
+      g.vx[i] = ur * c - ut * sn;
+      g.vy[i] = ur * sn + ut * c;
       g.w[i] = -0.5 * G + s_w * N(rng);
     }
     acc.sample(w);
@@ -59,7 +62,8 @@ TEST(InternalVariables, FluctuationsOfANoisyShearFlowAreTheNoise) {
     const auto& r = *p.column("r");
     int bins = 0;
     for (std::size_t k = 0; k < r.size(); ++k) {
-      if (r[k] < r_in + 2 || r[k] > r_out - 2) continue; // away from the edges of the grains' annulus
+      if (r[k] < r_in + 2 || r[k] > r_out - 2)
+        continue; // away from the edges of the grains' annulus
       ++bins;
       EXPECT_NEAR((*p.column("dv_theta"))[k], s_t, 0.03 * s_t) << what << " r = " << r[k];
       EXPECT_NEAR((*p.column("dv_r"))[k], s_r, 0.03 * s_r) << what << " r = " << r[k];
@@ -89,14 +93,16 @@ TEST(InternalVariables, FluctuationIsOverTheLongTimeAverage) {
     const double ut = 1.0 + (s < 5 ? a : -a);
     for (std::size_t i = 0; i < g.n_free; ++i) {
       const double c = g.x[i] / R, sn = g.y[i] / R;
-      g.vx[i] = -ut * sn; g.vy[i] = ut * c;
+      g.vx[i] = -ut * sn;
+      g.vy[i] = ut * c;
     }
     acc.sample(w);
   }
   const auto p = acc.fine();
   const auto& r = *p.column("r");
   ASSERT_GT(r.size(), 5u);
-  for (std::size_t k = 0; k < r.size(); ++k) EXPECT_NEAR((*p.column("dv_theta"))[k], a, 1e-9) << "r = " << r[k];
+  for (std::size_t k = 0; k < r.size(); ++k)
+    EXPECT_NEAR((*p.column("dv_theta"))[k], a, 1e-9) << "r = " << r[k];
 }
 
 namespace {
@@ -113,16 +119,19 @@ struct Packing {
 };
 Packing hand_packing(bool clip) {
   const double th = 0.5, R = 20, ca = std::cos(th), sa = std::sin(th);
-  auto at = [&](double rad, double tan) { return std::array<double, 2>{rad * ca - tan * sa, rad * sa + tan * ca}; };
-  const auto a = at(R, 0), b = at(R, 0.5 + 0.45 - 0.01), c = at(R + 1 - 0.005, 0), d = at(R, 0.95 - 0.01 + 0.45 + 0.4 + 0.05),
-             wl = at(R - 1 + 0.002, 0);
+  auto at = [&](double rad, double tan) {
+    return std::array<double, 2>{rad * ca - tan * sa, rad * sa + tan * ca};
+  };
+  const auto a = at(R, 0), b = at(R, 0.5 + 0.45 - 0.01), c = at(R + 1 - 0.005, 0),
+             d = at(R, 0.95 - 0.01 + 0.45 + 0.4 + 0.05), wl = at(R - 1 + 0.002, 0);
   Grains g;
   g.add(a[0], a[1], 0.5);
   g.add(b[0], b[1], 0.45);
   g.add(c[0], c[1], 0.5);
   g.add(d[0], d[1], 0.4);
   g.add(wl[0], wl[1], 0.5, GrainKind::InnerWall);
-  g.vx[2] = 2 * ca; g.vy[2] = 2 * sa; // C moves radially out, away from A
+  g.vx[2] = 2 * ca;
+  g.vy[2] = 2 * sa; // C moves radially out, away from A
   Domain dom;
   dom.kind = Domain::Kind::Sector;
   dom.theta = kPi / 2;
@@ -131,8 +140,8 @@ Packing hand_packing(bool clip) {
   cfg.clip_normal = clip;
   Packing p{World(std::move(g), dom, cfg)};
   for (Pair& q : p.w.pairs_mut()) {
-    if (q.i == 0 && q.j == 1) q.ut = 0.01;   // kt ut = 50 > mu Fn = 40
-    if (q.i == 0 && q.j == 4) q.ut = 0.001;  // kt ut = 5 < mu Fn = 8
+    if (q.i == 0 && q.j == 1) q.ut = 0.01;  // kt ut = 50 > mu Fn = 40
+    if (q.i == 0 && q.j == 4) q.ut = 0.001; // kt ut = 5 < mu Fn = 8
   }
   p.w.compute_forces(false);
   return p;
@@ -162,16 +171,16 @@ TEST(InternalVariables, ContactCountsOfAHandBuiltPacking) {
     const auto f = acc.fine();
     const auto& r = *f.column("r");
     for (std::size_t k = 0; k < r.size(); ++k) {
-      const double pa = cut_angle(r[k], 20.0, 0.5), pb = cut_angle(r[k], std::hypot(20.0, 0.94), 0.45);
-      const double pc = cut_angle(r[k], 20.995, 0.5), pd = cut_angle(r[k], std::hypot(20.0, 1.84), 0.4);
+      const double pa = cut_angle(r[k], 20.0, 0.5),
+                   pb = cut_angle(r[k], std::hypot(20.0, 0.94), 0.45);
+      const double pc = cut_angle(r[k], 20.995, 0.5),
+                   pd = cut_angle(r[k], std::hypot(20.0, 1.84), 0.4);
       const double den = pa + pb + pc + pd;
       if (!(den > 1e-6)) continue;
       const double zA = clip ? 2 : 3, zC = clip ? 0 : 1;
       EXPECT_NEAR((*f.column("Z"))[k], (zA * pa + pb + zC * pc) / den, 1e-9) << "r = " << r[k];
       const double zc = zA * pa + pb + zC * pc;
-      if (zc > 0) {
-        EXPECT_NEAR((*f.column("M"))[k], (pa + pb) / zc, 1e-9) << "r = " << r[k];
-      }
+      if (zc > 0) { EXPECT_NEAR((*f.column("M"))[k], (pa + pb) / zc, 1e-9) << "r = " << r[k]; }
     }
   }
 }
@@ -192,7 +201,8 @@ TEST(NormalLaw, ClippedELawRestitutesE) {
     EXPECT_TRUE(cfg.clip_normal);
     EXPECT_NEAR(clipped_restitution(cfg.material.e), e, 1e-9 * e);
     World w = build_collision(Collision{}, cfg);
-    EXPECT_NEAR(w.smallest_contact_time(), contact_time(1e4, 0.5, e), 1e-12) << "tc stays the SPEC's";
+    EXPECT_NEAR(w.smallest_contact_time(), contact_time(1e4, 0.5, e), 1e-12)
+        << "tc stays the SPEC's";
     const CollisionResult r = run_collision(w);
     ASSERT_TRUE(r.separated);
     EXPECT_NEAR(r.restitution, e, 1e-3 * e) << "e = " << e;
@@ -210,7 +220,8 @@ TEST(NormalLaw, SceneKeyAndStabilityGate) {
   const double clipped = World::max_dt_over_tc(Integrator::Gear, s.material());
   s.set("material.normal=\"unclipped\"");
   EXPECT_FALSE(world_config(s).clip_normal);
-  EXPECT_EQ(World::max_dt_over_tc(Integrator::Gear, s.material()), clipped); // same damping, same limit
+  EXPECT_EQ(World::max_dt_over_tc(Integrator::Gear, s.material()),
+            clipped); // same damping, same limit
   s.set("material.normal=\"clipped_e\"");
   const double ce = World::max_dt_over_tc(Integrator::Gear, s.material(), s.num("material.e"));
   EXPECT_LT(ce, clipped);

@@ -40,12 +40,15 @@ std::set<Key> listed(const World& w) {
   std::set<Key> out;
   for (const Pair& p : w.pairs()) {
     EXPECT_LT(p.i, p.j);
-    EXPECT_TRUE(out.emplace(p.i, p.j, p.image).second) << "pair listed twice: " << p.i << " " << p.j;
+    EXPECT_TRUE(out.emplace(p.i, p.j, p.image).second)
+        << "pair listed twice: " << p.i << " " << p.j;
   }
   return out;
 }
 
-struct Stats { int rebuilds_checked = 0, steps_checked = 0, wraps = 0, seam_pairs = 0; };
+struct Stats {
+  int rebuilds_checked = 0, steps_checked = 0, wraps = 0, seam_pairs = 0;
+};
 
 // Runs `steps` Verlet steps (its corrector leaves positions as the build saw them). At each
 // rebuild: list == brute force at r_i + r_j + skin. Every 10 steps and at each rebuild: every
@@ -76,12 +79,14 @@ Stats check_run(World& w, int steps) {
     if (rebuilt) {
       ++s.rebuilds_checked;
       const auto got = listed(w), want = brute_force(w, skin);
-      EXPECT_EQ(got, want) << "step " << k << ": " << got.size() << " listed, " << want.size() << " by brute force";
+      EXPECT_EQ(got, want) << "step " << k << ": " << got.size() << " listed, " << want.size()
+                           << " by brute force";
     }
     if (rebuilt || k % 10 == 0) {
       ++s.steps_checked;
       const auto all = listed(w);
-      for (const Key& c : brute_force(w, 0.0)) EXPECT_TRUE(all.count(c)) << "contact missing at step " << k;
+      for (const Key& c : brute_force(w, 0.0))
+        EXPECT_TRUE(all.count(c)) << "contact missing at step " << k;
     }
     if (k % 100 == 50) {
       // History by stable identity, then a rebuild at the same state (a measurement: it must
@@ -134,7 +139,8 @@ Grains annulus_grains(double theta, double Ri, std::uint64_t seed) {
     const int m = static_cast<int>(r * theta / 1.3);
     for (int k = 0; k < m; ++k) {
       const double a = (k + 0.5) * theta / m;
-      const std::size_t i = g.add(r * std::cos(a), r * std::sin(a), 0.5 * random_diameter(rng, 0.8, 1.2));
+      const std::size_t i =
+          g.add(r * std::cos(a), r * std::sin(a), 0.5 * random_diameter(rng, 0.8, 1.2));
       g.vx[i] = gauss(rng) / std::sqrt(2.0) - Omega * g.y[i];
       g.vy[i] = gauss(rng) / std::sqrt(2.0) + Omega * g.x[i];
     }
@@ -165,10 +171,10 @@ TEST(Neighbours, PeriodicBoxMatchesBruteForceAcrossRebuilds) {
   World w(std::move(g), dom, config());
   const auto s = check_run(w, 1500);
   EXPECT_GE(s.rebuilds_checked, 20);
-  EXPECT_GE(s.wraps, 5); // grains did cross the box edges
+  EXPECT_GE(s.wraps, 5);       // grains did cross the box edges
   EXPECT_GE(s.seam_pairs, 20); // and touched across them
-  std::printf("box: %d rebuilds, %d steps checked, %d wraps, %d seam contact-steps\n", s.rebuilds_checked,
-              s.steps_checked, s.wraps, s.seam_pairs);
+  std::printf("box: %d rebuilds, %d steps checked, %d wraps, %d seam contact-steps\n",
+              s.rebuilds_checked, s.steps_checked, s.wraps, s.seam_pairs);
 }
 
 class SectorNeighbours : public ::testing::TestWithParam<std::pair<int, double>> {};
@@ -186,13 +192,17 @@ TEST_P(SectorNeighbours, MatchesBruteForceAcrossRebuildsAndWraps) {
     EXPECT_GE(s.wraps, 5);       // grains did cross the seam
     EXPECT_GE(s.seam_pairs, 20); // and touched across it
   }
-  std::printf("sector 2pi/%d, %zu grains: %d rebuilds, %d steps checked, %d wraps, %d seam contact-steps\n", N,
-              w.grains().n_free, s.rebuilds_checked, s.steps_checked, s.wraps, s.seam_pairs);
+  std::printf(
+      "sector 2pi/%d, %zu grains: %d rebuilds, %d steps checked, %d wraps, %d seam contact-steps\n",
+      N, w.grains().n_free, s.rebuilds_checked, s.steps_checked, s.wraps, s.seam_pairs);
 }
 
 INSTANTIATE_TEST_SUITE_P(Sectors, SectorNeighbours,
-                         ::testing::Values(std::pair{4, 10.0}, std::pair{24, 25.0}, std::pair{1, 8.0}),
-                         [](const auto& info) { return "theta_2pi_over_" + std::to_string(info.param.first); });
+                         ::testing::Values(std::pair{4, 10.0}, std::pair{24, 25.0},
+                                           std::pair{1, 8.0}),
+                         [](const auto& info) {
+                           return "theta_2pi_over_" + std::to_string(info.param.first);
+                         });
 
 // box_grains promises an overlap-free placement up to phi ~ 0.6, periodic images included.
 TEST(BoxGrains, NoInitialOverlapUpToPhi06) {

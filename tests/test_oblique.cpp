@@ -43,8 +43,8 @@ struct Impact {
   CollisionResult res;
   double vx_after = 0;
   // per-step checks over the whole contact
-  double max_ratio = 0;          // max |Ft| / (mu Fn) with Fn > 0
-  double max_ft_without_fn = 0;  // max |Ft| on steps where Fn = 0
+  double max_ratio = 0;         // max |Ft| / (mu Fn) with Fn > 0
+  double max_ft_without_fn = 0; // max |Ft| on steps where Fn = 0
   int sliding_steps = 0, contact_steps = 0;
 };
 
@@ -104,10 +104,13 @@ class ObliqueTest : public ::testing::TestWithParam<Integrator> {};
 
 TEST_P(ObliqueTest, GrossSlidingMatchesImpulseRatioMu) {
   const Integrator integ = GetParam();
-  struct C { double mu, angle; };
+  struct C {
+    double mu, angle;
+  };
   // tan a > 6 mu in every case (31 deg for mu = 0.1, 67.4 deg for mu = 0.4).
   for (const C c : {C{0.1, 45}, C{0.1, 60}, C{0.1, 80}, C{0.4, 75}, C{0.4, 85}}) {
-    SCOPED_TRACE(::testing::Message() << to_string(integ) << " mu=" << c.mu << " angle=" << c.angle);
+    SCOPED_TRACE(::testing::Message()
+                 << to_string(integ) << " mu=" << c.mu << " angle=" << c.angle);
     const auto r = impact(integ, 1.0, c.mu, c.angle);
     ASSERT_TRUE(r.res.separated);
     expect_coulomb(r);
@@ -121,9 +124,11 @@ TEST_P(ObliqueTest, GrossSlidingMatchesImpulseRatioMu) {
     // same linear scheme, so only the turn of the line of centres (7e-6) separates it from mu.
     const double ratio = (r.vt - r.res.vt_after) / (r.vn - r.vx_after);
     EXPECT_NEAR(ratio, c.mu, 1e-4 * c.mu);
-    std::printf("sliding %s mu=%.1f a=%2.0f: vt' %.6e (closed %.6e), R w' %.6e (closed %.6e), ratio/mu-1 %.1e\n",
-                to_string(integ), c.mu, c.angle, r.res.vt_after, r.vt - c.mu * 2 * r.vn, r.res.rebound_spin * kR,
-                -2 * c.mu * 2 * r.vn, ratio / c.mu - 1);
+    std::printf(
+        "sliding %s mu=%.1f a=%2.0f: vt' %.6e (closed %.6e), R w' %.6e (closed %.6e), ratio/mu-1 "
+        "%.1e\n",
+        to_string(integ), c.mu, c.angle, r.res.vt_after, r.vt - c.mu * 2 * r.vn,
+        r.res.rebound_spin * kR, -2 * c.mu * 2 * r.vn, ratio / c.mu - 1);
   }
 }
 
@@ -131,11 +136,15 @@ TEST_P(ObliqueTest, StickingMatchesTangentialOscillator) {
   const Integrator integ = GetParam();
   const double kn = 1e4, kt = 0.5 * kn, m = 1, I = m * kR * kR / 2;
   const double omega_t = std::sqrt(kt * (1 / m + kR * kR / I));
-  struct C { double e, angle, w0; };
-  for (const C c : {C{1.0, 10, 0}, C{1.0, 45, 0}, C{1.0, 80, 0}, C{0.5, 30, 0}, C{0.1, 30, 0}, C{1.0, 0, 0.03},
-                    C{0.5, 20, -0.05}}) {
-    SCOPED_TRACE(::testing::Message() << to_string(integ) << " e=" << c.e << " angle=" << c.angle << " w0=" << c.w0);
-    const double mu = 1e6; // the cap mu Fn is out of reach except in the contact's last round-off step
+  struct C {
+    double e, angle, w0;
+  };
+  for (const C c : {C{1.0, 10, 0}, C{1.0, 45, 0}, C{1.0, 80, 0}, C{0.5, 30, 0}, C{0.1, 30, 0},
+                    C{1.0, 0, 0.03}, C{0.5, 20, -0.05}}) {
+    SCOPED_TRACE(::testing::Message()
+                 << to_string(integ) << " e=" << c.e << " angle=" << c.angle << " w0=" << c.w0);
+    const double mu =
+        1e6; // the cap mu Fn is out of reach except in the contact's last round-off step
     const auto r = impact(integ, c.e, mu, c.angle, c.w0);
     ASSERT_TRUE(r.res.separated);
     expect_coulomb(r);
@@ -149,9 +158,10 @@ TEST_P(ObliqueTest, StickingMatchesTangentialOscillator) {
     EXPECT_NEAR(r.res.vt_after + r.res.rebound_spin * kR, vt0 * cs, kTol);
     // Sticking: no slip while the normal force holds (the clipped tail has Fn = 0 and slides).
     EXPECT_LE(r.max_ratio, 1.0);
-    std::printf("sticking %s e=%.1f a=%2.0f w0=%5.2f: vt' %.6e (closed %.6e), R w' %.6e (closed %.6e)\n",
-                to_string(integ), c.e, c.angle, c.w0, r.res.vt_after, r.vt - dv, r.res.rebound_spin * kR,
-                c.w0 * kR - 2 * dv);
+    std::printf(
+        "sticking %s e=%.1f a=%2.0f w0=%5.2f: vt' %.6e (closed %.6e), R w' %.6e (closed %.6e)\n",
+        to_string(integ), c.e, c.angle, c.w0, r.res.vt_after, r.vt - dv, r.res.rebound_spin * kR,
+        c.w0 * kR - 2 * dv);
   }
 }
 
@@ -183,12 +193,14 @@ TEST_P(ObliqueTest, CoulombBoundAtEveryStepAcrossAngles) {
         else EXPECT_EQ(p.ft, 0.0);
       }
       EXPECT_TRUE(touched);
-      EXPECT_LE(worst, 1 + 1e-12) << to_string(integ) << " angle " << angle << (wall ? " wall" : " grain");
+      EXPECT_LE(worst, 1 + 1e-12) << to_string(integ) << " angle " << angle
+                                  << (wall ? " wall" : " grain");
     }
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(BothIntegrators, ObliqueTest, ::testing::Values(Integrator::Gear, Integrator::Verlet),
+INSTANTIATE_TEST_SUITE_P(BothIntegrators, ObliqueTest,
+                         ::testing::Values(Integrator::Gear, Integrator::Verlet),
                          [](const auto& info) { return std::string(to_string(info.param)); });
 
 } // namespace

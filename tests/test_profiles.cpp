@@ -19,7 +19,8 @@ using couette::testing::sector_world;
 
 // Quadrature along the circle of radius r over the part inside the disk (centre c, radius a):
 // returns the covered angle and the integrals of f(phi) over it, with 2e5 midpoints.
-template <class F> double arc_integral(double r, double cx, double cy, double a, F f, double* covered = nullptr) {
+template <class F>
+double arc_integral(double r, double cx, double cy, double a, F f, double* covered = nullptr) {
   const int n = 200000;
   double s = 0, cov = 0;
   for (int k = 0; k < n; ++k) {
@@ -41,7 +42,8 @@ TEST(Profiles, CutAngleMatchesQuadrature) {
   const double a = 0.5, rc = 20.0, cx = rc * std::cos(0.3), cy = rc * std::sin(0.3);
   for (double r : {19.55, 19.8, 20.0, 20.2, 20.45}) {
     double covered;
-    arc_integral(r, cx, cy, a, [](double, double, double) { return 1.0; }, &covered);
+    arc_integral(
+        r, cx, cy, a, [](double, double, double) { return 1.0; }, &covered);
     EXPECT_NEAR(cut_angle(r, rc, a), covered, 6e-5) << "r = " << r;
   }
   EXPECT_EQ(cut_angle(19.4, rc, a), 0.0);
@@ -75,10 +77,13 @@ TEST(Profiles, SingleGrainAgainstQuadrature) {
     EXPECT_NEAR(nu[k], psi / Theta, 1e-12) << "r = " << r[k];
     double covered;
     // Material velocity v + omega e_z x (x - x_i) projected on e_theta(phi), e_r(phi).
-    const double It = arc_integral(r[k], cx, cy, a, [&](double phi, double x, double y) {
-      const double ux = g.vx[0] - g.w[0] * (y - cy), uy = g.vy[0] + g.w[0] * (x - cx);
-      return -ux * std::sin(phi) + uy * std::cos(phi);
-    }, &covered);
+    const double It = arc_integral(
+        r[k], cx, cy, a,
+        [&](double phi, double x, double y) {
+          const double ux = g.vx[0] - g.w[0] * (y - cy), uy = g.vy[0] + g.w[0] * (x - cx);
+          return -ux * std::sin(phi) + uy * std::cos(phi);
+        },
+        &covered);
     const double Ir = arc_integral(r[k], cx, cy, a, [&](double phi, double x, double y) {
       const double ux = g.vx[0] - g.w[0] * (y - cy), uy = g.vy[0] + g.w[0] * (x - cx);
       return ux * std::cos(phi) + uy * std::sin(phi);
@@ -98,7 +103,8 @@ TEST(Profiles, RigidRotationOfARingIsExact) {
   std::vector<std::array<double, 3>> xyr;
   const int m = 14;
   for (int k = 0; k < m; ++k) {
-    const double phi = (k + 0.5) * Theta / m, rr = R + 0.2 * std::sin(3.0 * k), a = 0.4 + 0.03 * (k % 3);
+    const double phi = (k + 0.5) * Theta / m, rr = R + 0.2 * std::sin(3.0 * k),
+                 a = 0.4 + 0.03 * (k % 3);
     xyr.push_back({rr * std::cos(phi), rr * std::sin(phi), a});
   }
   World w = sector_world(xyr, Theta);
@@ -166,11 +172,14 @@ TEST(Profiles, MoreauStressClosedFormsAgainstQuadrature) {
         return ax * (sxx * bx2 + sxy * by2) + ay * (syx * bx2 + syy * by2);
       };
       srr += arc_integral(r[k], cx, cy, a, [&](double phi, double, double) {
-        return proj(std::cos(phi), std::sin(phi), std::cos(phi), std::sin(phi)); });
+        return proj(std::cos(phi), std::sin(phi), std::cos(phi), std::sin(phi));
+      });
       stt += arc_integral(r[k], cx, cy, a, [&](double phi, double, double) {
-        return proj(-std::sin(phi), std::cos(phi), -std::sin(phi), std::cos(phi)); });
+        return proj(-std::sin(phi), std::cos(phi), -std::sin(phi), std::cos(phi));
+      });
       srt += arc_integral(r[k], cx, cy, a, [&](double phi, double, double) {
-        return proj(std::cos(phi), std::sin(phi), -std::sin(phi), std::cos(phi)); });
+        return proj(std::cos(phi), std::sin(phi), -std::sin(phi), std::cos(phi));
+      });
     }
     const double scale = 1e-3 * (std::fabs(srr) + std::fabs(stt) + std::fabs(srt)) / Theta + 1e-9;
     EXPECT_NEAR((*prof.column("sigma_rr"))[k], srr / Theta, scale) << "r = " << r[k];
@@ -186,7 +195,10 @@ TEST(Profiles, MoreauStressClosedFormsAgainstQuadrature) {
 // (central differences with h = 1e-4: error ~1e-8).
 TEST(Profiles, ReferenceRelationsAreConsistent) {
   std::vector<double> x, y;
-  for (int k = 0; k < 20; ++k) { x.push_back(0.01 * k); y.push_back(0.26 + 1.1 * 0.01 * k); }
+  for (int k = 0; k < 20; ++k) {
+    x.push_back(0.01 * k);
+    y.push_back(0.26 + 1.1 * 0.01 * k);
+  }
   const auto f = fit_line(x, y);
   EXPECT_NEAR(f.intercept, 0.26, 1e-12);
   EXPECT_NEAR(f.slope, 1.1, 1e-12);
@@ -202,7 +214,8 @@ TEST(Profiles, ReferenceRelationsAreConsistent) {
     EXPECT_NEAR(fitv(Ri * std::sqrt(xs), Vp, Ri, S, law), 0.0, 1e-9);
     for (double r : {26.0, 28.0, 30.0}) {
       const double h = 1e-4;
-      const double d = (fitv(r + h, Vp, Ri, S, law) / (r + h) - fitv(r - h, Vp, Ri, S, law) / (r - h)) / (2 * h);
+      const double d =
+          (fitv(r + h, Vp, Ri, S, law) / (r + h) - fitv(r - h, Vp, Ri, S, law) / (r - h)) / (2 * h);
       EXPECT_NEAR(-r * d, (S * (Ri / r) * (Ri / r) - law.mu_min) / law.b, 1e-7);
     }
   }
@@ -241,8 +254,10 @@ TEST(Profiles, SectorErrorIndicator) {
   b.columns.assign(2, {});
   for (int k = 0; k <= 50; ++k) {
     const double r = 25 + 0.5 * k, v = 2.0 * (1 - k / 50.0);
-    a.columns[0].push_back(r); a.columns[1].push_back(v);
-    b.columns[0].push_back(r); b.columns[1].push_back(v + 0.1);
+    a.columns[0].push_back(r);
+    a.columns[1].push_back(v);
+    b.columns[0].push_back(r);
+    b.columns[1].push_back(v + 0.1);
   }
   EXPECT_NEAR(sector_error(a, 2.0, a, 2.0), 0.0, 1e-15);
   // F_b = 2 - v - 0.1 runs linearly from -0.1 to 1.9 over 25: int |F_b| = 25 (0.1^2 + 1.9^2)/(2 * 2),

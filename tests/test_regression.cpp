@@ -21,10 +21,15 @@ namespace {
 
 struct Reference {
   Material mat;
-  struct Grain { int wall; double x, y, r, vx, vy, w; };
+  struct Grain {
+    int wall;
+    double x, y, r, vx, vy, w;
+  };
   std::vector<Grain> grains;
   std::map<std::pair<std::uint32_t, std::uint32_t>, double> ut; // by (smaller id, larger id)
-  struct Force { double fx, fy, tq, scale_f, scale_t; };
+  struct Force {
+    double fx, fy, tq, scale_f, scale_t;
+  };
   std::vector<Force> forces;
 };
 
@@ -66,7 +71,8 @@ Reference load() {
 // Builds the cluster with its grains stored in the order `order` (free grains first, as World
 // requires), ids kept, the contact histories set from the reference, and evaluates the forces
 // at that state (compute_forces without advancing the history).
-World evaluate(const Reference& ref, const std::vector<std::uint32_t>& order, int sort_every, bool reverse_pairs) {
+World evaluate(const Reference& ref, const std::vector<std::uint32_t>& order, int sort_every,
+               bool reverse_pairs) {
   Grains g;
   for (std::uint32_t id : order) {
     const auto& s = ref.grains[id];
@@ -122,7 +128,9 @@ void expect_matches(const Reference& ref, const World& w, const std::string& wha
     EXPECT_NEAR(g.fx[i], f.fx, tol_f) << what << ": grain " << g.id[i];
     EXPECT_NEAR(g.fy[i], f.fy, tol_f) << what << ": grain " << g.id[i];
     EXPECT_NEAR(g.tq[i], f.tq, tol_t) << what << ": grain " << g.id[i];
-    if (f.scale_f > 0) worst = std::max({worst, std::fabs(g.fx[i] - f.fx) / f.scale_f, std::fabs(g.fy[i] - f.fy) / f.scale_f});
+    if (f.scale_f > 0)
+      worst = std::max(
+          {worst, std::fabs(g.fx[i] - f.fx) / f.scale_f, std::fabs(g.fy[i] - f.fy) / f.scale_f});
     if (f.scale_t > 0) worst = std::max(worst, std::fabs(g.tq[i] - f.tq) / f.scale_t);
   }
   std::printf("%s: largest deviation %.1e of the force scale\n", what.c_str(), worst);
@@ -134,7 +142,8 @@ TEST(Regression, ClusterForcesMatchStoredReferenceInAnyOrder) {
   ASSERT_GE(ref.ut.size(), 50u);
   std::size_t sliding_expected = 0;
   std::vector<std::uint32_t> free_ids, wall_ids;
-  for (std::uint32_t k = 0; k < ref.grains.size(); ++k) (ref.grains[k].wall ? wall_ids : free_ids).push_back(k);
+  for (std::uint32_t k = 0; k < ref.grains.size(); ++k)
+    (ref.grains[k].wall ? wall_ids : free_ids).push_back(k);
   auto cat = [](std::vector<std::uint32_t> a, const std::vector<std::uint32_t>& b) {
     a.insert(a.end(), b.begin(), b.end());
     return a;
@@ -163,9 +172,11 @@ TEST(Regression, ClusterForcesMatchStoredReferenceInAnyOrder) {
     for (std::size_t i = 0; i < f.size(); ++i) moved += sorted.grains().id[i] != f[i];
     EXPECT_GT(moved, 0u); // the cell sort did renumber
     expect_matches(ref, sorted, "grains shuffled, then sorted along the cells");
-    expect_matches(ref, evaluate(ref, cat(f, wl), 0, true), "grains shuffled, pairs reversed and swapped");
+    expect_matches(ref, evaluate(ref, cat(f, wl), 0, true),
+                   "grains shuffled, pairs reversed and swapped");
   }
-  expect_matches(ref, evaluate(ref, cat(free_ids, wall_ids), 0, true), "pairs reversed and swapped");
+  expect_matches(ref, evaluate(ref, cat(free_ids, wall_ids), 0, true),
+                 "pairs reversed and swapped");
 }
 
 // compute_forces(false) is the measurement call (tests, profiles, the renderer): it must leave
@@ -190,8 +201,10 @@ TEST(Regression, MeasuringForcesLeavesTheDynamicsUnchanged) {
     }
     std::size_t differ = 0;
     for (std::size_t i = 0; i < plain.grains().size(); ++i)
-      differ += plain.grains().x[i] != measured.grains().x[i] || plain.grains().w[i] != measured.grains().w[i];
-    EXPECT_EQ(differ, 0u) << to_string(integ) << ": the measurement changed the trajectory of " << differ << " grains";
+      differ += plain.grains().x[i] != measured.grains().x[i] ||
+                plain.grains().w[i] != measured.grains().w[i];
+    EXPECT_EQ(differ, 0u) << to_string(integ) << ": the measurement changed the trajectory of "
+                          << differ << " grains";
   }
 }
 
@@ -225,8 +238,10 @@ TEST(Regression, MeasuringForcesLeavesTheWalledDynamicsUnchanged) {
     EXPECT_EQ(plain.walls().Ro, measured.walls().Ro) << to_string(integ);
     std::size_t differ = 0;
     for (std::size_t i = 0; i < plain.grains().size(); ++i)
-      differ += plain.grains().x[i] != measured.grains().x[i] || plain.grains().w[i] != measured.grains().w[i];
-    EXPECT_EQ(differ, 0u) << to_string(integ) << ": the measurement changed the trajectory of " << differ << " grains";
+      differ += plain.grains().x[i] != measured.grains().x[i] ||
+                plain.grains().w[i] != measured.grains().w[i];
+    EXPECT_EQ(differ, 0u) << to_string(integ) << ": the measurement changed the trajectory of "
+                          << differ << " grains";
   }
 }
 

@@ -20,7 +20,8 @@ namespace fs = std::filesystem;
 namespace {
 
 fs::path temp_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("couette_render_" + name + "_" + std::to_string(::getpid()));
+  const fs::path d =
+      fs::temp_directory_path() / ("couette_render_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
@@ -33,7 +34,10 @@ Snapshot two_grains() {
   fixtures::add_grain(s, 1.5, 0, 1.0, GrainKind::InnerWall);
   s.vx[0] = 1;
   s.spin[0] = 2;
-  s.xmin = -3; s.xmax = 3; s.ymin = -1.5; s.ymax = 1.5;
+  s.xmin = -3;
+  s.xmax = 3;
+  s.ymin = -1.5;
+  s.ymax = 1.5;
   return s;
 }
 
@@ -80,7 +84,8 @@ TEST(Offscreen, GrainCentreBackgroundAndWallPixels) {
   const RgbImage img = ctx.read();
   ASSERT_EQ(img.width, W);
   ASSERT_EQ(img.height, H);
-  expect_rgb(at(img, v, -1.5, 0), sample(ColorMap::Viridis, 1.0f), "free grain centre, top of viridis");
+  expect_rgb(at(img, v, -1.5, 0), sample(ColorMap::Viridis, 1.0f),
+             "free grain centre, top of viridis");
   expect_rgb(at(img, v, 1.5, 0), Rgb{0, 0, 0}, "wall grain centre is black");
   expect_rgb(img.pixel(1, 1), o.background, "background in the corner");
   expect_rgb(at(img, v, 0, 0), o.background, "background between the grains");
@@ -123,14 +128,16 @@ TEST(Offscreen, ReplicatedSectorDrawsRotatedCopies) {
   r.draw(s, v, o);
   RgbImage img = ctx.read();
   expect_rgb(at(img, v, 3 * std::cos(a), 3 * std::sin(a)), Rgb{0, 0, 0}, "the grain itself");
-  expect_rgb(at(img, v, 3 * std::cos(a + std::numbers::pi / 2), 3 * std::sin(a + std::numbers::pi / 2)),
-             o.background, "no copy without replication");
+  expect_rgb(
+      at(img, v, 3 * std::cos(a + std::numbers::pi / 2), 3 * std::sin(a + std::numbers::pi / 2)),
+      o.background, "no copy without replication");
   o.replicate = true;
   r.draw(s, v, o);
   img = ctx.read();
   for (int k = 1; k < 4; ++k) {
     const double b = a + k * std::numbers::pi / 2;
-    expect_rgb(at(img, v, 3 * std::cos(b), 3 * std::sin(b)), Rgb{0, 0, 0}, "copy rotated by k Theta");
+    expect_rgb(at(img, v, 3 * std::cos(b), 3 * std::sin(b)), Rgb{0, 0, 0},
+               "copy rotated by k Theta");
   }
 }
 
@@ -141,9 +148,13 @@ TEST(Offscreen, ContactsAreDrawnInForceChainColouring) {
   Snapshot s = two_grains();
   s.kind[1] = GrainKind::Free;
   SnapshotContact c{};
-  c.x0 = -1.5f; c.y0 = 0; c.x1 = 1.5f; c.y1 = 0;
+  c.x0 = -1.5f;
+  c.y0 = 0;
+  c.x1 = 1.5f;
+  c.y1 = 0;
   c.fn = 1;
-  c.i = 0; c.j = 1;
+  c.i = 0;
+  c.j = 1;
   s.contacts.push_back(c);
   const View v = fixed_view(W, H);
   DrawOptions o;
@@ -224,10 +235,12 @@ TEST(Movie, FfprobeCountsTheFrames) {
     EXPECT_EQ(mw.close(), frames);
   }
   // Exact: every frame piped in must be one frame out (no frame-rate conversion happens).
-  const std::string probe = run("ffprobe -v error -select_streams v:0 -count_frames -show_entries "
-                                "stream=nb_read_frames,width,height -of csv=p=0 '" +
-                                (d / "m.mp4").string() + "'");
-  EXPECT_EQ(probe, std::to_string(W) + "," + std::to_string(H) + "," + std::to_string(frames) + "\n");
+  const std::string probe =
+      run("ffprobe -v error -select_streams v:0 -count_frames -show_entries "
+          "stream=nb_read_frames,width,height -of csv=p=0 '" +
+          (d / "m.mp4").string() + "'");
+  EXPECT_EQ(probe,
+            std::to_string(W) + "," + std::to_string(H) + "," + std::to_string(frames) + "\n");
   fs::remove_all(d);
 }
 
@@ -283,7 +296,8 @@ TEST(Frame, PlotsPanelIsDrawnOnOSMesa) {
 }
 
 TEST(Colouring, NamesRoundTrip) {
-  for (Colouring c : {Colouring::Velocity, Colouring::ForceChains, Colouring::Mobilisation, Colouring::Spin})
+  for (Colouring c :
+       {Colouring::Velocity, Colouring::ForceChains, Colouring::Mobilisation, Colouring::Spin})
     EXPECT_EQ(colouring_from_string(to_string(c)), c);
   EXPECT_THROW(colouring_from_string("rainbow"), std::runtime_error);
 }

@@ -41,7 +41,10 @@ const std::uint8_t* at(const RgbImage& img, const View& v, double x, double y) {
 
 void bond(Snapshot& s, std::uint32_t i, std::uint32_t j) {
   SnapshotContact c{};
-  c.x0 = s.x[i]; c.y0 = s.y[i]; c.x1 = s.x[j]; c.y1 = s.y[j];
+  c.x0 = s.x[i];
+  c.y0 = s.y[i];
+  c.x1 = s.x[j];
+  c.y1 = s.y[j];
   c.i = i;
   c.j = j;
   c.fn = 1;
@@ -60,7 +63,10 @@ Snapshot two_crystals() {
       bond(s, c, std::uint32_t(s.x.size() - 1));
     }
   }
-  s.xmin = -5; s.xmax = 5; s.ymin = -2; s.ymax = 2;
+  s.xmin = -5;
+  s.xmax = 5;
+  s.ymin = -2;
+  s.ymax = 2;
   fill_structure(s);
   return s;
 }
@@ -81,7 +87,8 @@ TEST(StructureColouring, OrderShowsTheHexagonalCrystalAtOneAndTheSquareAtZero) {
   expect_rgb(at(img, v, 3, 0), sample(ColorMap::Viridis, 0.0f), "square centre: |psi_6| = 0");
   // An outer grain has one contact: no defined order, the plain grain colour (not viridis 0).
   const auto colours = Renderer::grain_colours(s, o, nullptr);
-  EXPECT_EQ(colours[1], Renderer::grain_colours(s, DrawOptions{.colouring = Colouring::Mobilisation}, nullptr)[1]);
+  EXPECT_EQ(colours[1], Renderer::grain_colours(
+                            s, DrawOptions{.colouring = Colouring::Mobilisation}, nullptr)[1]);
   EXPECT_NE(r.legend().title.find("psi_6"), std::string::npos);
 }
 
@@ -97,7 +104,8 @@ TEST(StructureColouring, LayerColouringPaintsKnownLayers) {
   // Along the 45 degree line: a wall grain at Ri, free grains at r - Ri = 1, 2, 3, 10.
   const double a = std::numbers::pi / 4;
   for (double rr : {0.0, 1.0, 2.0, 3.0, 10.0})
-    fixtures::add_grain(s, (25 + rr) * std::cos(a), (25 + rr) * std::sin(a), 0.45, rr == 0 ? GrainKind::InnerWall : GrainKind::Free);
+    fixtures::add_grain(s, (25 + rr) * std::cos(a), (25 + rr) * std::sin(a), 0.45,
+                        rr == 0 ? GrainKind::InnerWall : GrainKind::Free);
   fill_structure(s);
   View v = view_of(W, H, 12);
   v.cx = 30 * std::cos(a);
@@ -106,7 +114,9 @@ TEST(StructureColouring, LayerColouringPaintsKnownLayers) {
   o.colouring = Colouring::Layer;
   r.draw(s, v, o);
   const RgbImage img = ctx.read();
-  auto centre = [&](double rr) { return at(img, v, (25 + rr) * std::cos(a), (25 + rr) * std::sin(a)); };
+  auto centre = [&](double rr) {
+    return at(img, v, (25 + rr) * std::cos(a), (25 + rr) * std::sin(a));
+  };
   expect_rgb(centre(0), Rgb{0, 0, 0}, "wall grain");
   for (int k = 1; k <= 3; ++k) expect_rgb(centre(k), layer_colour(k), "layer " + std::to_string(k));
   expect_rgb(centre(10), Rgb{0.86f, 0.86f, 0.84f}, "layer 11: beyond the coloured ones, plain");
@@ -118,8 +128,8 @@ TEST(LayerMapImage, AHotBandShowsAtItsHeightWithTicksAtWholeDiameters) {
   SnapshotLayerMap m;
   m.n_s = 20;
   m.n_r = 90;
-  m.s_max = 2;    // 2 d of arc
-  m.r_min = -1;   // r - Ri from -1 to 8
+  m.s_max = 2;  // 2 d of arc
+  m.r_min = -1; // r - Ri from -1 to 8
   m.r_max = 8;
   m.samples = 1;
   m.density.assign(std::size_t(m.n_s) * m.n_r, 0.1f);

@@ -30,7 +30,9 @@ void make(Snapshot& s, std::size_t n) {
   s.contacts.resize(n / 2);
 }
 bool consistent(const Snapshot& s) {
-  if (s.time != double(s.x.size()) || s.y.size() != s.x.size() || s.contacts.size() != s.x.size() / 2) return false;
+  if (s.time != double(s.x.size()) || s.y.size() != s.x.size() ||
+      s.contacts.size() != s.x.size() / 2)
+    return false;
   for (float v : s.x)
     if (v != float(s.x.size())) return false;
   return true;
@@ -148,7 +150,10 @@ TEST(SimThread, TasksRunOnTheSimulationThreadBetweenSteps) {
   SimThread sim(small_box());
   std::atomic<std::thread::id> where{};
   std::atomic<bool> ran{false};
-  sim.run_task([&](World&) { where = std::this_thread::get_id(); ran = true; });
+  sim.run_task([&](World&) {
+    where = std::this_thread::get_id();
+    ran = true;
+  });
   ASSERT_TRUE(wait_for([&] { return ran.load(); }));
   EXPECT_NE(where.load(), std::this_thread::get_id());
   sim.run_task([](World&) { throw std::runtime_error("disk full"); });
@@ -205,12 +210,19 @@ TEST(LiveCouette, PreparesCachesShearsMeasuresAndResets) {
     };
     ASSERT_TRUE(wait_for([&] { return phase_is("preparing"); }, 10s)) << s.phase;
     EXPECT_GE(s.steady_progress, 0.0);
-    ASSERT_TRUE(wait_for([&] { return phase_is("shearing"); }, 120s)) << s.phase << " " << sim->error();
+    ASSERT_TRUE(wait_for([&] { return phase_is("shearing"); }, 120s))
+        << s.phase << " " << sim->error();
     EXPECT_NE(s.note.find("saved"), std::string::npos) << s.note;
     EXPECT_TRUE(fs::exists(app::prepared_cache_path(scene, cache)));
     prepared_step = s.step;
     // The plots fill in, and S has the paper's sign (the wall drives the grains forward).
-    ASSERT_TRUE(wait_for([&] { sim->request_snapshot(); sim->latest(s, seen); return s.profiles.samples >= 3; }, 120s));
+    ASSERT_TRUE(wait_for(
+        [&] {
+          sim->request_snapshot();
+          sim->latest(s, seen);
+          return s.profiles.samples >= 3;
+        },
+        120s));
     EXPECT_GT(s.S, 0.0);
     EXPECT_GT(s.wall_travel, 0.0);
     ASSERT_NE(s.profiles.column("v_theta"), nullptr);
@@ -220,7 +232,14 @@ TEST(LiveCouette, PreparesCachesShearsMeasuresAndResets) {
     // step runs between the reset and the snapshot that shows it (playing, it raced on).
     sim->pause();
     sim->reset();
-    ASSERT_TRUE(wait_for([&] { sim->request_snapshot(); sim->latest(s, seen); return s.step == prepared_step; }, 20s)) << s.step;
+    ASSERT_TRUE(wait_for(
+        [&] {
+          sim->request_snapshot();
+          sim->latest(s, seen);
+          return s.step == prepared_step;
+        },
+        20s))
+        << s.step;
     EXPECT_EQ(s.phase.rfind("shearing", 0), 0u) << s.phase;
     EXPECT_EQ(s.profiles.samples, 0);
   }
@@ -228,7 +247,14 @@ TEST(LiveCouette, PreparesCachesShearsMeasuresAndResets) {
     std::shared_ptr<app::LiveCouette> live;
     auto sim = app::start_simulation(scene, opt, live);
     seen = 0;
-    ASSERT_TRUE(wait_for([&] { sim->request_snapshot(); sim->latest(s, seen); return s.phase.rfind("shearing", 0) == 0; }, 20s)) << s.phase;
+    ASSERT_TRUE(wait_for(
+        [&] {
+          sim->request_snapshot();
+          sim->latest(s, seen);
+          return s.phase.rfind("shearing", 0) == 0;
+        },
+        20s))
+        << s.phase;
     EXPECT_NE(s.note.find("loaded"), std::string::npos) << s.note;
     EXPECT_EQ(s.step, prepared_step);
   }
@@ -248,7 +274,8 @@ namespace {
 bool valid(const World& w) {
   const Grains& g = w.grains();
   for (std::size_t i = 0; i < g.size(); ++i)
-    if (!std::isfinite(g.x[i]) || !std::isfinite(g.y[i]) || !std::isfinite(g.vx[i]) || !std::isfinite(g.vy[i]) || !std::isfinite(g.w[i]))
+    if (!std::isfinite(g.x[i]) || !std::isfinite(g.y[i]) || !std::isfinite(g.vx[i]) ||
+        !std::isfinite(g.vy[i]) || !std::isfinite(g.w[i]))
       return false;
   return true;
 }
@@ -278,7 +305,8 @@ TEST(SimThreadStorm, TenThousandRandomIntentsLeaveAValidWorld) {
       case 7: sim->request_snapshot(); break;
       case 8: sim->latest(s, seen); break;
       case 9:
-        sim->run_task([&](World& w) { checkpoint_bytes += CheckpointIO::serialize(w, Checkpoint{}).size(); });
+        sim->run_task(
+            [&](World& w) { checkpoint_bytes += CheckpointIO::serialize(w, Checkpoint{}).size(); });
         break;
       case 10:
         if (rng() % 50 == 0) { // a scene switch: the window replaces the thread
@@ -290,15 +318,23 @@ TEST(SimThreadStorm, TenThousandRandomIntentsLeaveAValidWorld) {
     if (k % 100 == 99) {
       // Waited for, so that a scene switch cannot drop the check with the thread it replaced.
       const int before = checked.load();
-      sim->run_task([&](World& w) { ++checked; if (!valid(w)) ++invalid; });
-      ASSERT_TRUE(wait_for([&] { return checked.load() > before; }, 60s)) << "the simulation thread stopped answering";
+      sim->run_task([&](World& w) {
+        ++checked;
+        if (!valid(w)) ++invalid;
+      });
+      ASSERT_TRUE(wait_for([&] { return checked.load() > before; }, 60s))
+          << "the simulation thread stopped answering";
     }
     ASSERT_TRUE(sim->error().empty()) << sim->error();
   }
   // Everything queued on the last thread is applied: its last check arrives (no deadlock).
   const int before = checked.load();
-  sim->run_task([&](World& w) { ++checked; if (!valid(w)) ++invalid; });
-  ASSERT_TRUE(wait_for([&] { return checked.load() > before; }, 60s)) << "the simulation thread stopped answering";
+  sim->run_task([&](World& w) {
+    ++checked;
+    if (!valid(w)) ++invalid;
+  });
+  ASSERT_TRUE(wait_for([&] { return checked.load() > before; }, 60s))
+      << "the simulation thread stopped answering";
   EXPECT_EQ(invalid.load(), 0);
   EXPECT_EQ(checked.load(), 101); // every hundredth intent, and the last
   EXPECT_GT(checkpoint_bytes.load(), 0u);
@@ -313,12 +349,14 @@ TEST(SimThread, StepOfNStepsSurvivesSnapshotRequestsAndStopsAtN) {
   std::uint64_t seen = 0;
   sim.step_n(3000);
   // A request every millisecond, as a fast window would make them, until the step is done.
-  ASSERT_TRUE(wait_for([&] {
-    sim.request_snapshot();
-    std::this_thread::sleep_for(1ms);
-    sim.latest(s, seen);
-    return s.step >= 3000;
-  }, 20000ms));
+  ASSERT_TRUE(wait_for(
+      [&] {
+        sim.request_snapshot();
+        std::this_thread::sleep_for(1ms);
+        sim.latest(s, seen);
+        return s.step >= 3000;
+      },
+      20000ms));
   sim.request_snapshot();
   std::this_thread::sleep_for(20ms);
   sim.latest(s, seen);
@@ -333,7 +371,10 @@ TEST(SimThread, StepOfNStepsSurvivesSnapshotRequestsAndStopsAtN) {
   const std::uint64_t after_pause = s.step;
   std::this_thread::sleep_for(50ms);
   sim.request_snapshot();
-  ASSERT_TRUE(wait_for([&] { sim.latest(s, seen); return s.step >= after_pause; }));
+  ASSERT_TRUE(wait_for([&] {
+    sim.latest(s, seen);
+    return s.step >= after_pause;
+  }));
   EXPECT_EQ(s.step, after_pause) << "a pause stops a step of N under way";
   EXPECT_LT(s.step, 1003000u);
 }

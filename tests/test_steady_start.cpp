@@ -28,7 +28,8 @@ Scene small_cell() {
 }
 
 fs::path scratch(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("couette_steady_" + name + "_" + std::to_string(::getpid()));
+  const fs::path d =
+      fs::temp_directory_path() / ("couette_steady_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
@@ -84,7 +85,8 @@ TEST(SteadyStart, MetadataCountsTravelOnlyAtTheSameDrive) {
   other.set("drive.P=2");
   EXPECT_EQ(app::travel_at_drive(ck, other), 0.0);
   EXPECT_EQ(app::travel_at_drive(Checkpoint{s, R"({"stage":"prepared"})"}, s), 0.0);
-  EXPECT_EQ(app::travel_at_drive(Checkpoint{s, R"({"stage":"shear","V_theta":1})"}, s), 0.0) << "older metadata";
+  EXPECT_EQ(app::travel_at_drive(Checkpoint{s, R"({"stage":"shear","V_theta":1})"}, s), 0.0)
+      << "older metadata";
   EXPECT_EQ(app::travel_at_drive(Checkpoint{s, "not json"}, s), 0.0);
 }
 

@@ -36,7 +36,7 @@ World walled_sector(Integrator integ, int threads) {
   AnnulusSpec a;
   a.Ri = 25;
   a.sector = 0.25;
-  a.n = 1500; // up to 3 threads (one per 500 grains)
+  a.n = 1500;         // up to 3 threads (one per 500 grains)
   a.Ro_over_Ri = 2.0; // the deposit reaches about this: the wall meets it within the run
   WorldConfig cfg;
   cfg.integrator = integ;
@@ -83,7 +83,8 @@ void expect_identical(const World& a, const World& b, const std::string& what) {
   std::size_t pairs_differ = 0;
   for (std::size_t k = 0; k < a.pairs().size(); ++k) {
     const Pair &p = a.pairs()[k], &q = b.pairs()[k];
-    pairs_differ += p.i != q.i || p.j != q.j || p.ut != q.ut || p.fn != q.fn || p.ft != q.ft || p.touching != q.touching;
+    pairs_differ += p.i != q.i || p.j != q.j || p.ut != q.ut || p.fn != q.fn || p.ft != q.ft ||
+                    p.touching != q.touching;
   }
   EXPECT_EQ(pairs_differ, 0u) << what;
 }
@@ -109,7 +110,9 @@ template <class Make> void check_counts(Make make, int steps, const char* scene)
 
 TEST(Threads, BoxIsBitIdenticalAcrossRunsAndThreadCounts) { check_counts(sheared_box, 250, "box"); }
 
-TEST(Threads, WalledSectorIsBitIdenticalAcrossRunsAndThreadCounts) { check_counts(walled_sector, 250, "sector"); }
+TEST(Threads, WalledSectorIsBitIdenticalAcrossRunsAndThreadCounts) {
+  check_counts(walled_sector, 250, "sector");
+}
 
 // A thread count set after construction (a checkpoint loaded, the window) takes effect.
 TEST(Threads, SetThreadsResolvesZeroToTheDefault) {

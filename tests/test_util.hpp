@@ -13,7 +13,8 @@ namespace couette::testing {
 inline const char* name(Integrator i) { return to_string(i); }
 
 // A world with the given free grains {x, y, radius} in a periodic sector of angle Theta (no walls).
-inline World sector_world(const std::vector<std::array<double, 3>>& xyr, double Theta, double mu = 0.4) {
+inline World sector_world(const std::vector<std::array<double, 3>>& xyr, double Theta,
+                          double mu = 0.4) {
   Grains g;
   for (const auto& p : xyr) g.add(p[0], p[1], p[2]);
   Domain d;
@@ -31,7 +32,10 @@ inline double loglog_slope(const std::vector<double>& x, const std::vector<doubl
   const double n = static_cast<double>(x.size());
   for (std::size_t k = 0; k < x.size(); ++k) {
     const double lx = std::log(x[k]), ly = std::log(y[k]);
-    sx += lx; sy += ly; sxx += lx * lx; sxy += lx * ly;
+    sx += lx;
+    sy += ly;
+    sxx += lx * lx;
+    sxy += lx * ly;
   }
   return (n * sxy - sx * sy) / (n * sxx - sx * sx);
 }
@@ -43,7 +47,8 @@ struct DampedContact {
   double wd() const { return w0 * std::sqrt(1 - zeta * zeta); }
   double h(double t) const { return v0 / wd() * std::exp(-zeta * w0 * t) * std::sin(wd() * t); }
   double hdot(double t) const {
-    return v0 * std::exp(-zeta * w0 * t) * (std::cos(wd() * t) - zeta * w0 / wd() * std::sin(wd() * t));
+    return v0 * std::exp(-zeta * w0 * t) *
+           (std::cos(wd() * t) - zeta * w0 / wd() * std::sin(wd() * t));
   }
 };
 

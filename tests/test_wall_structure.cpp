@@ -28,7 +28,10 @@ void add(Snapshot& s, double x, double y, GrainKind k = GrainKind::Free) {
 
 void bond(Snapshot& s, std::uint32_t i, std::uint32_t j) {
   SnapshotContact c{};
-  c.x0 = s.x[i]; c.y0 = s.y[i]; c.x1 = s.x[j]; c.y1 = s.y[j];
+  c.x0 = s.x[i];
+  c.y0 = s.y[i];
+  c.x1 = s.x[j];
+  c.y1 = s.y[j];
   c.i = i;
   c.j = j;
   c.fn = 1;
@@ -130,7 +133,8 @@ TEST(LayerMap, DensityIntegratesToTheGrainsInRangeAndCoRotates) {
   double total = 0;
   for (int ir = 0; ir < s.n_r; ++ir)
     for (int is = 0; is < s.n_s; ++is)
-      total += s.density[std::size_t(ir) * s.n_s + is] * ds / Ri * (Ri + s.r_min + (ir + 0.5) * dr) * dr;
+      total +=
+          s.density[std::size_t(ir) * s.n_s + is] * ds / Ri * (Ri + s.r_min + (ir + 0.5) * dr) * dr;
   EXPECT_NEAR(total, in_range, 1e-4 * in_range);
 
   // Rotating everything with the wall leaves the map in the wall's frame unchanged.

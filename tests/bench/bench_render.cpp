@@ -33,14 +33,19 @@ void BM_Frame(benchmark::State& state) {
     benchmark::DoNotOptimize(img.rgb.data());
   }
   state.counters["grains"] = double(s.x.size());
-  state.counters["fps"] = benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["fps"] =
+      benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
 }
 } // namespace
 
 BENCHMARK(BM_Frame)
     ->ArgNames({"R200", "colouring", "panel"})
-    ->Args({0, 0, 0})->Args({0, 1, 0})->Args({0, 0, 1})
-    ->Args({1, 0, 0})->Args({1, 1, 0})->Args({1, 0, 1})
+    ->Args({0, 0, 0})
+    ->Args({0, 1, 0})
+    ->Args({0, 0, 1})
+    ->Args({1, 0, 0})
+    ->Args({1, 1, 0})
+    ->Args({1, 0, 1})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

@@ -40,8 +40,12 @@ int main(int argc, char** argv) {
   for (long s = 0; s < steps; ++s) {
     w.step();
     if ((s + 1) % every) continue;
-    std::fill(zf.begin(), zf.end(), 0); std::fill(zh.begin(), zh.end(), 0); std::fill(zs.begin(), zs.end(), 0);
-    std::fill(zs1.begin(), zs1.end(), 0); std::fill(zs3.begin(), zs3.end(), 0); std::fill(wall.begin(), wall.end(), 0);
+    std::fill(zf.begin(), zf.end(), 0);
+    std::fill(zh.begin(), zh.end(), 0);
+    std::fill(zs.begin(), zs.end(), 0);
+    std::fill(zs1.begin(), zs1.end(), 0);
+    std::fill(zs3.begin(), zs3.end(), 0);
+    std::fill(wall.begin(), wall.end(), 0);
     for (const Pair& p : w.pairs()) {
       if (!p.touching) continue;
       const bool c = is_contact(p), sl = is_sliding(p);
@@ -62,19 +66,37 @@ int main(int argc, char** argv) {
       const double d = std::hypot(w.grains().x[i], w.grains().y[i]) - Ri;
       const int b = std::clamp(static_cast<int>(std::floor(d)), 0, nb - 1);
       auto& a = acc[b];
-      a[N] += 1; a[Zf] += zf[i]; a[Zh] += zh[i]; a[Zs] += zs[i]; a[Zs1] += zs1[i]; a[Zs3] += zs3[i];
-      a[Rat] += zf[i] < 2; a[Wall] += wall[i];
-      if (zf[i] >= 2) { a[Znr] += zf[i]; a[Nnr] += 1; }
-      if (d >= t_lo && d < t_hi) { tz += zf[i]; th += zh[i]; ts += zs[i]; tn += 1; }
+      a[N] += 1;
+      a[Zf] += zf[i];
+      a[Zh] += zh[i];
+      a[Zs] += zs[i];
+      a[Zs1] += zs1[i];
+      a[Zs3] += zs3[i];
+      a[Rat] += zf[i] < 2;
+      a[Wall] += wall[i];
+      if (zf[i] >= 2) {
+        a[Znr] += zf[i];
+        a[Nnr] += 1;
+      }
+      if (d >= t_lo && d < t_hi) {
+        tz += zf[i];
+        th += zh[i];
+        ts += zs[i];
+        tn += 1;
+      }
     }
-    if (tn > 0) std::printf("%.3f %.4f %.4f %.4f\n", w.time(), tz / tn, th / tn, tz > 0 ? ts / tz : 0);
+    if (tn > 0)
+      std::printf("%.3f %.4f %.4f %.4f\n", w.time(), tz / tn, th / tn, tz > 0 ? ts / tz : 0);
   }
-  std::printf("# band r-Ri  grains  Z(fn!=0)  Z(h>0)  M(strict)  M(1e-6)  M(1%%)  rattlers(Z<2)  Z(non-rattlers)  wall/Z\n");
+  std::printf(
+      "# band r-Ri  grains  Z(fn!=0)  Z(h>0)  M(strict)  M(1e-6)  M(1%%)  rattlers(Z<2)  "
+      "Z(non-rattlers)  wall/Z\n");
   for (int b = 0; b < nb; ++b) {
     const auto& a = acc[b];
     if (a[N] == 0) continue;
-    std::printf("%4d %8.1f %8.4f %8.4f %8.4f %8.4f %8.4f %8.4f %8.4f %8.4f\n", b, a[N], a[Zf] / a[N], a[Zh] / a[N],
-                a[Zf] > 0 ? a[Zs] / a[Zf] : 0, a[Zf] > 0 ? a[Zs3] / a[Zf] : 0, a[Zf] > 0 ? a[Zs1] / a[Zf] : 0, a[Rat] / a[N],
+    std::printf("%4d %8.1f %8.4f %8.4f %8.4f %8.4f %8.4f %8.4f %8.4f %8.4f\n", b, a[N],
+                a[Zf] / a[N], a[Zh] / a[N], a[Zf] > 0 ? a[Zs] / a[Zf] : 0,
+                a[Zf] > 0 ? a[Zs3] / a[Zf] : 0, a[Zf] > 0 ? a[Zs1] / a[Zf] : 0, a[Rat] / a[N],
                 a[Nnr] > 0 ? a[Znr] / a[Nnr] : 0, a[Zf] > 0 ? a[Wall] / a[Zf] : 0);
   }
   return 0;

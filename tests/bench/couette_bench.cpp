@@ -60,7 +60,8 @@ const Packing& packing(std::size_t n) {
   p = std::make_unique<Packing>();
   const char* dir = std::getenv("CB_CACHE_DIR");
   const std::string file =
-      dir ? std::string(dir) + "/packing_" + std::to_string(n) + "_" + std::to_string(kPhi) + ".bin" : "";
+      dir ? std::string(dir) + "/packing_" + std::to_string(n) + "_" + std::to_string(kPhi) + ".bin"
+          : "";
   if (!file.empty()) {
     if (std::FILE* f = std::fopen(file.c_str(), "rb")) {
       double hdr[2];
@@ -188,11 +189,12 @@ void run_bench(benchmark::State& state, std::size_t n, Integrator integ, double 
   state.counters["particle_steps_per_second"] =
       benchmark::Counter(nf * steps, benchmark::Counter::kIsRate);
   // seconds per (1e-9 particle-steps) = ns per particle-step
-  state.counters["ns_per_particle_step"] =
-      benchmark::Counter(nf * steps * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["ns_per_particle_step"] = benchmark::Counter(
+      nf * steps * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.counters["contacts_per_grain"] = 2.0 * static_cast<double>(w.contact_count()) / nf;
   state.counters["pairs_per_grain"] = static_cast<double>(w.pairs().size()) / nf;
-  state.counters["rebuilds_per_1000_steps"] = 1000.0 * static_cast<double>(w.rebuilds() - r0) / steps;
+  state.counters["rebuilds_per_1000_steps"] =
+      1000.0 * static_cast<double>(w.rebuilds() - r0) / steps;
   state.counters["pressure"] = contact_pressure(w);
   state.counters["max_overlap"] = w.max_overlap_seen();
   if (std::getenv("CB_DIGEST"))
@@ -224,11 +226,13 @@ void BM_Packing(benchmark::State& state) {
   cfg.material.mu = 0;
   World w(std::move(g), dom, cfg);
   double area = 0, hmax = 0;
-  for (std::size_t i = 0; i < w.grains().size(); ++i) area += std::numbers::pi * w.grains().r[i] * w.grains().r[i];
+  for (std::size_t i = 0; i < w.grains().size(); ++i)
+    area += std::numbers::pi * w.grains().r[i] * w.grains().r[i];
   for (const auto& p : w.pairs())
     if (p.touching) hmax = std::max(hmax, w.geometry(p).h);
   state.counters["phi"] = area / (Lx * Ly);
-  state.counters["contacts_per_grain"] = 2.0 * static_cast<double>(w.contact_count()) / static_cast<double>(n);
+  state.counters["contacts_per_grain"] =
+      2.0 * static_cast<double>(w.contact_count()) / static_cast<double>(n);
   state.counters["max_overlap"] = hmax / w.mean_diameter();
   state.counters["pressure"] = contact_pressure(w);
 }

@@ -40,13 +40,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     couette::World w = couette::CheckpointIO::deserialize(bytes, "fuzz.ckpt", &info);
     try {
       info.scene.validate();
-    } catch (const couette::SceneError&) {
-    }
+    } catch (const couette::SceneError&) {}
     if (!info.state.empty()) (void)couette::decode_run_state(info.state, "fuzz.ckpt");
     // What was loaded saves and loads again (the scene is normalised: unknown keys dropped).
     const std::string again = couette::CheckpointIO::serialize(w, info);
     (void)couette::CheckpointIO::deserialize(again, "fuzz-again.ckpt", nullptr);
-  } catch (const couette::CheckpointError&) {
-  }
+  } catch (const couette::CheckpointError&) {}
   return 0;
 }

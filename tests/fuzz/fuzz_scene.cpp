@@ -12,7 +12,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try {
     const couette::Scene s = couette::parse_scene(text, "fuzz.toml");
     s.validate(); // an accepted scene must stay valid
-  } catch (const couette::SceneError&) {
-  }
+  } catch (const couette::SceneError&) {}
   return 0;
 }

@@ -15,8 +15,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   while (std::getline(in, line)) {
     try {
       s.set(line);
-    } catch (const couette::SceneError&) {
-    }
+    } catch (const couette::SceneError&) {}
   }
   s.validate(); // a rejected assignment leaves the scene as it was: still valid
   return 0;
