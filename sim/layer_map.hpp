@@ -54,6 +54,7 @@ public:
   void fill(Snapshot& s) const;
 
 private:
+  friend struct RunStateIO; // --resume: saves and restores the running sums bit for bit
   double v_sum_ = 0, spin_sum_ = 0, Omega_ = 0, V_ = 0;
   long long n_ = 0;
 };

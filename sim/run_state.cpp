@@ -34,6 +34,22 @@ json decode_run_state(const std::string& bytes, const std::string& name) {
   return j;
 }
 
+json RunStateIO::save(const WallSlip& s) {
+  return {{"v_sum", s.v_sum_},
+          {"spin_sum", s.spin_sum_},
+          {"Omega", s.Omega_},
+          {"V", s.V_},
+          {"n", s.n_}};
+}
+
+void RunStateIO::restore(WallSlip& s, const json& j, const std::string& name) {
+  s.v_sum_ = get<double>(j, "v_sum", name);
+  s.spin_sum_ = get<double>(j, "spin_sum", name);
+  s.Omega_ = get<double>(j, "Omega", name);
+  s.V_ = get<double>(j, "V", name);
+  s.n_ = get<long long>(j, "n", name);
+}
+
 json RunStateIO::params(const ShearParams& p) {
   return {{"V_theta", p.V_theta},
           {"mu", p.mu},
