@@ -24,6 +24,7 @@
 #endif
 #include "sim/layer_map.hpp"
 #include "sim/annulus.hpp"
+#include "sim/atomic_file.hpp"
 #include "sim/builders.hpp"
 #include "sim/checkpoint.hpp"
 #include "sim/profiles.hpp"
@@ -346,7 +347,7 @@ json write_layer_map(const LayerMap& m, const fs::path& out) {
 ShearOutcome shear(World& w, const Scene& scene, const CouetteOptions& o, const fs::path& out,
                    Progress& pr, const std::string& label, const json& pre, json context = {},
                    const json* resumed = nullptr, const std::string& resumed_from = "") {
-  fs::create_directories(out);
+  create_output_folder(out.string()); // not again if it vanished since the preparation
   apply_drive(w, scene);
   const auto t0 = Clock::now();
   std::uint64_t s0 = w.step_count();
@@ -362,8 +363,13 @@ ShearOutcome shear(World& w, const Scene& scene, const CouetteOptions& o, const 
                                             resumed_from)
               : profile_options(scene);
   ShearRun run(w, sp, popt);
+  WallSlip slip; // the first layer's running means, sampled once a chunk of the measurement
   if (resumed) {
     RunStateIO::restore(run, resumed->at("stage_state"), resumed_from);
+    // Absent in checkpoints written before the first layer's means were saved.
+    if (const auto it = resumed->at("stage_state").find("first_layer");
+        it != resumed->at("stage_state").end())
+      RunStateIO::restore(slip, *it, resumed_from);
     s0 = resumed->at("steps0").get<std::uint64_t>();
     prior_seconds = resumed->value("wall_seconds", 0.0);
   }
@@ -376,7 +382,11 @@ ShearOutcome shear(World& w, const Scene& scene, const CouetteOptions& o, const 
     context["steps0"] = s0;
     context["pre"] = pre;
     d.context = std::move(context);
-    d.stage_state = [&] { return RunStateIO::save(run); };
+    d.stage_state = [&] {
+      json st = RunStateIO::save(run);
+      st["first_layer"] = RunStateIO::save(slip);
+      return st;
+    };
   }
   std::ostringstream meta;
   meta << R"({"stage":"shear","V_theta":)" << scene.num("drive.V_theta") << "}";
@@ -385,7 +395,6 @@ ShearOutcome shear(World& w, const Scene& scene, const CouetteOptions& o, const 
     return shear_meta(scene.num("drive.V_theta"), scene.num("drive.P"), run.travel_since_change());
   };
   std::optional<LayerMap> layers;
-  WallSlip slip;
   if (o.layer_map) {
     layers.emplace(w);
     d.chunk = 20; // the map's samples: 0.1 % of the stepping's cost per sample, 20x more samples
@@ -623,6 +632,7 @@ int couette_prepare(const CouetteOptions& o) {
   const Scene scene = load_couette_scene(o);
   const fs::path out = o.out.empty() ? fs::path(scene.str("output.dir")) : fs::path(o.out);
   clear_stale_outputs(out, "");
+  const OutputFolderGuard guard(out.string());
   Progress pr(o.quiet, scene.num("output.progress_every"));
   AnnulusLayout lay;
   World w = build_annulus(scene, &lay);
@@ -722,6 +732,7 @@ int couette_run(const CouetteOptions& o) {
   const Scene scene = load_couette_scene(o);
   const fs::path out = o.out.empty() ? fs::path(scene.str("output.dir")) : fs::path(o.out);
   clear_stale_outputs(out, o.from);
+  const OutputFolderGuard guard(out.string());
   Progress pr(o.quiet, scene.num("output.progress_every"));
   json pre;
   std::optional<World> w;
@@ -755,6 +766,7 @@ int couette_resume(const CouetteOptions& o) {
                           ? std::string()
                           : " (the run in this folder ended with status \"" + status + "\")"));
   }
+  const OutputFolderGuard guard(dir.string());
   Checkpoint ck;
   World w = CheckpointIO::load(file.string(), &ck);
   const std::string name = file.string();
@@ -821,6 +833,7 @@ int couette_sweep(const CouetteOptions& o) {
   std::sort(V.begin(), V.end(), std::greater<>());
   const fs::path out = o.out.empty() ? fs::path(scene.str("output.dir")) : fs::path(o.out);
   clear_stale_outputs(out, o.from);
+  const OutputFolderGuard guard(out.string());
   Progress pr(o.quiet, scene.num("output.progress_every"));
   json pre;
   std::optional<World> w;

@@ -182,6 +182,7 @@ int run_command(const RunOptions& o) {
           type + "\")");
     couette::app::clear_stale_outputs(out, "");
   }
+  const couette::OutputFolderGuard guard(out.string());
   const auto rec_opt =
       record_options(o, out,
                      scene.str("scene.name").empty() ? fs::path(o.scene_path).stem().string()

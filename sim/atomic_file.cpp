@@ -1,8 +1,11 @@
 #include "sim/atomic_file.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
+#include <mutex>
+#include <vector>
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -14,6 +17,50 @@ namespace {
   throw OutputError(path + ": cannot " + doing + " (" + std::strerror(err) + ")");
 }
 
+namespace fs = std::filesystem;
+
+// The guarded output folders (absolute, normal form) and whether each has existed yet.
+struct Guarded {
+  fs::path dir;
+  bool made;
+};
+std::mutex guards_mutex;
+std::vector<Guarded> guards;
+
+fs::path absolute_normal(const fs::path& p) {
+  std::error_code ec;
+  fs::path a = fs::absolute(p, ec);
+  a = (ec ? p : a).lexically_normal();
+  return a.has_filename() ? a : a.parent_path(); // "out/" and "out" are one folder
+}
+
+bool within(const fs::path& p, const fs::path& dir) {
+  return std::mismatch(dir.begin(), dir.end(), p.begin(), p.end()).first == dir.end();
+}
+
+// Throws when `folder` lies in a guarded folder that existed and is gone; `path` is what was
+// about to be written there, for the message.
+void check_guards(const fs::path& folder, const std::string& path) {
+  const fs::path f = absolute_normal(folder);
+  const std::lock_guard lock(guards_mutex);
+  for (auto& g : guards) {
+    if (!within(f, g.dir)) continue;
+    std::error_code ec;
+    if (fs::is_directory(g.dir, ec)) g.made = true;
+    else if (g.made)
+      throw OutputError(path + ": cannot write (its output folder " + g.dir.string() +
+                        " was removed during the run)");
+  }
+}
+
+void make_folders(const fs::path& dir, const std::string& path) {
+  check_guards(dir, path);
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec && !fs::is_directory(dir)) fail(dir.string(), "create the folder", ec.value());
+  check_guards(dir, path); // marks the guarded folders it made as made
+}
+
 void sync_folder(const std::filesystem::path& dir) {
   const int fd = ::open(dir.empty() ? "." : dir.c_str(), O_RDONLY | O_DIRECTORY);
   if (fd < 0) return; // the rename is done; a folder that cannot be opened cannot be synced
@@ -22,18 +69,35 @@ void sync_folder(const std::filesystem::path& dir) {
 }
 } // namespace
 
+void create_output_folder(const std::string& dir) { make_folders(dir, dir); }
+
+OutputFolderGuard::OutputFolderGuard(const std::string& dir) : dir_(dir) {
+  const fs::path d = absolute_normal(dir);
+  std::error_code ec;
+  const bool exists = fs::is_directory(d, ec);
+  const std::lock_guard lock(guards_mutex);
+  guards.push_back({d, exists});
+}
+
+OutputFolderGuard::~OutputFolderGuard() {
+  const fs::path d = absolute_normal(dir_);
+  const std::lock_guard lock(guards_mutex);
+  const auto it =
+      std::find_if(guards.rbegin(), guards.rend(), [&](const Guarded& g) { return g.dir == d; });
+  if (it != guards.rend()) guards.erase(std::next(it).base());
+}
+
 void write_file_atomic(const std::string& path, const std::string& bytes) {
-  namespace fs = std::filesystem;
   const fs::path p(path);
-  if (p.has_parent_path()) {
-    std::error_code ec;
-    fs::create_directories(p.parent_path(), ec);
-    if (ec && !fs::is_directory(p.parent_path()))
-      fail(p.parent_path().string(), "create the folder", ec.value());
-  }
+  const fs::path folder = p.has_parent_path() ? p.parent_path() : fs::path(".");
+  make_folders(folder, path);
   const std::string tmp = path + ".tmp";
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) fail(path, "write", errno);
+  if (fd < 0) {
+    const int err = errno;
+    check_guards(folder, path); // the folder removed since make_folders: say so
+    fail(path, "write", err);
+  }
   std::size_t done = 0;
   while (done < bytes.size()) {
     const ssize_t k = ::write(fd, bytes.data() + done, bytes.size() - done);
@@ -61,6 +125,7 @@ void write_file_atomic(const std::string& path, const std::string& bytes) {
   if (::rename(tmp.c_str(), path.c_str()) != 0) {
     const int err = errno;
     ::unlink(tmp.c_str());
+    check_guards(folder, path);
     fail(path, "replace", err);
   }
   sync_folder(p.parent_path());

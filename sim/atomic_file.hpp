@@ -13,7 +13,26 @@ struct OutputError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// Creates the parent folders. Throws OutputError; the previous file, if any, is left intact.
+// Creates the parent folders (but not a guarded folder that has vanished, see below). Throws
+// OutputError; the previous file, if any, is left intact.
 void write_file_atomic(const std::string& path, const std::string& bytes);
+
+// Makes `dir` and its parents, as write_file_atomic does for its file's folder.
+void create_output_folder(const std::string& dir);
+
+// The output folder of a command, for the command's whole length. Once it exists, a write into
+// it or below it after it has vanished (deleted mid-run) fails with an OutputError naming the
+// file, rather than making the folder again: the run stops with a one-line error instead of
+// leaving a folder that holds only the outputs written after the deletion.
+class OutputFolderGuard {
+public:
+  explicit OutputFolderGuard(const std::string& dir);
+  ~OutputFolderGuard();
+  OutputFolderGuard(const OutputFolderGuard&) = delete;
+  OutputFolderGuard& operator=(const OutputFolderGuard&) = delete;
+
+private:
+  std::string dir_;
+};
 
 } // namespace couette

@@ -32,10 +32,13 @@ const std::string kSmall =
 const char* kExact[] = {"profiles.csv",  "profiles_fine.csv", "law.csv",
                         "reference.csv", "final.ckpt",        "prepared.ckpt"};
 
-// summary.json without what depends on the clock or the folder's name.
+// summary.json without what depends on the clock, the folder's name or the machine's load:
+// "threads" is run.threads = 0 made concrete from the load average when the run starts (1 or 2
+// here, whichever the parallel ctest jobs leave), and the trajectory does not depend on it.
 json comparable(const fs::path& summary) {
   json j = json::parse(slurp(summary));
-  for (const char* k : {"wall_seconds", "particle_steps_per_second", "checkpoint", "from"})
+  for (const char* k :
+       {"wall_seconds", "particle_steps_per_second", "checkpoint", "from", "threads"})
     j.erase(k);
   if (j.contains("preparation")) j["preparation"].erase("wall_seconds");
   return j;
@@ -53,20 +56,24 @@ std::mt19937 seeded_rng() {
   return std::mt19937(seed);
 }
 
-// Kills `args` with SIGKILL after a random delay in (0.05, 0.95) of `reference_s`, then
-// continues it as a user would: --resume where a periodic checkpoint exists, else the same
-// command again. Returns the continuation's exit code.
-int kill_and_continue(const std::string& args, const std::string& resume, const fs::path& dir,
+// Kills `args` (which writes into `out`) with SIGKILL after a random delay in (0.05, 0.95) of
+// `reference_s`, then continues it as a user would: --resume where a periodic checkpoint
+// exists in `out`, else the same command again. Returns the continuation's exit code.
+int kill_and_continue(const std::string& args, const std::string& resume, const fs::path& out,
                       double reference_s, std::mt19937& rng) {
   const double delay = std::uniform_real_distribution<double>(0.05, 0.95)(rng) * reference_s;
-  const pid_t pid = spawn(args, dir / "killed.log");
+  const pid_t pid = spawn(args, out.parent_path() / "killed.log");
   std::this_thread::sleep_for(std::chrono::duration<double>(delay));
   ::kill(pid, SIGKILL);
   const int code = wait_child(pid);
   if (code != 128 + SIGKILL)
     std::printf("the run ended (exit %d) before the kill at %.2f s\n", code, delay);
   else std::printf("killed after %.2f s of %.2f s\n", delay, reference_s);
-  if (fs::exists(dir / "checkpoint.ckpt")) return run_couette(resume + " --quiet").code;
+  if (fs::exists(out / "checkpoint.ckpt")) {
+    std::printf("resuming from %s\n", (out / "checkpoint.ckpt").c_str());
+    return run_couette(resume + " --quiet").code;
+  }
+  std::printf("no periodic checkpoint yet: the same command again\n");
   return run_couette(args).code;
 }
 
@@ -81,7 +88,7 @@ TEST(Faults, KillMinus9DuringRunUntilSteadyThenResumeIsBitIdentical) {
   ASSERT_EQ(ref_code, 0);
   for (int trial = 0; trial < 2; ++trial) {
     const fs::path k = d / ("killed" + std::to_string(trial));
-    ASSERT_EQ(kill_and_continue(base + q(k.string()), "run --resume " + q(k.string()), d, T, rng),
+    ASSERT_EQ(kill_and_continue(base + q(k.string()), "run --resume " + q(k.string()), k, T, rng),
               0);
     for (const char* f : kExact)
       EXPECT_EQ(slurp(d / "ref" / f), slurp(k / f)) << f << " differs after kill -9 and resume";
@@ -100,7 +107,7 @@ TEST(Faults, KillMinus9DuringPrepareThenResumeIsBitIdentical) {
   const double T = seconds_of([&] { ref_code = run_couette(base + q((d / "ref").string())).code; });
   ASSERT_EQ(ref_code, 0);
   const fs::path k = d / "killed";
-  ASSERT_EQ(kill_and_continue(base + q(k.string()), "prepare --resume " + q(k.string()), d, T, rng),
+  ASSERT_EQ(kill_and_continue(base + q(k.string()), "prepare --resume " + q(k.string()), k, T, rng),
             0);
   EXPECT_EQ(slurp(d / "ref" / "prepared.ckpt"), slurp(k / "prepared.ckpt"));
   EXPECT_EQ(comparable(d / "ref" / "summary.json"), comparable(k / "summary.json"));
@@ -213,27 +220,37 @@ TEST(Faults, ReadOnlyOutputFolderIsOneLineExit2) {
   fs::remove_all(d);
 }
 
-// The output folder deleted while the run goes on: the writer makes it again, so the rest of
-// the run's outputs (summary, profiles, final state) are still saved and whole.
-TEST(Faults, OutputFolderDeletedMidRunIsRemadeAndTheEndSaved) {
+// The output folder deleted while the command goes on (during the preparation, and during the
+// shear run after it): the next write fails with one line naming the file and the vanished
+// folder, exit 2; the folder is not made again to hold a run with its beginning missing.
+TEST(Faults, OutputFolderDeletedMidRunIsOneLineExit2NamingTheFile) {
   const fs::path d = scratch("couette_faults_");
   const fs::path o = d / "o";
-  const pid_t pid = spawn(
-      "run " + q(kScene) + " " + kSmall + " --until-steady --out " + q(o.string()), d / "log");
-  for (int k = 0; k < 4000 && !fs::exists(o / "prepared.ckpt"); ++k)
-    std::this_thread::sleep_for(5ms);
-  std::error_code ec;
-  fs::remove_all(o, ec);
-  const int code = wait_child(pid);
-  const std::string log = slurp(d / "log");
-  if (code == 0) {
-    EXPECT_NO_THROW(couette::CheckpointIO::load((o / "final.ckpt").string()));
-    EXPECT_EQ(json::parse(slurp(o / "summary.json"))["status"], "ok");
-  } else {
-    // The folder vanished between a write and its rename: one line naming the file, exit 2.
+  // The file whose appearance marks the stage: the first periodic checkpoint of the
+  // preparation, the prepared state (the shear run starts right after it).
+  for (const auto& [command, marker] :
+       {std::pair{"prepare", "checkpoint.ckpt"}, std::pair{"run", "prepared.ckpt"}}) {
+    SCOPED_TRACE(command);
+    fs::remove_all(o);
+    const std::string extra = std::string(command) == "run" ? " --until-steady" : "";
+    const pid_t pid = spawn(
+        std::string(command) + " " + q(kScene) + " " + kSmall + extra + " --out " + q(o.string()),
+        d / "log");
+    for (int k = 0; k < 6000 && !fs::exists(o / marker); ++k) std::this_thread::sleep_for(5ms);
+    ASSERT_TRUE(fs::exists(o / marker)) << slurp(d / "log");
+    // The run may add a file while the folder is being emptied ("Directory not empty").
+    std::error_code ec;
+    for (int k = 0; k < 100 && (fs::remove_all(o, ec), ec); ++k) {}
+    ASSERT_FALSE(ec) << ec.message();
+    const int code = wait_child(pid);
+    const std::string log = slurp(d / "log");
     EXPECT_EQ(code, 2) << log;
-    EXPECT_NE(log.find(o.string()), std::string::npos) << log;
+    EXPECT_EQ(log.rfind("couette: " + o.string() + "/", 0), 0u) << "names a file in it: " << log;
+    EXPECT_NE(log.find("its output folder " + o.string() + " was removed during the run"),
+              std::string::npos)
+        << log;
     EXPECT_EQ(lines(log), 1) << log;
+    EXPECT_FALSE(fs::exists(o)) << "the vanished folder was made again";
   }
   fs::remove_all(d);
 }
