@@ -11,7 +11,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-60}
 build=${FUZZ_BUILD_DIR:-build-fuzz}
-harnesses=${HARNESSES:-"fuzz_scene fuzz_set fuzz_checkpoint"}
+harnesses=${HARNESSES:-"fuzz_scene fuzz_set fuzz_checkpoint fuzz_campaign"}
 CC=clang CXX=clang++ cmake -S . -B "$build" -DCOUETTE_FUZZ=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo > /dev/null
 # shellcheck disable=SC2086
 cmake --build "$build" -j 2 --target $harnesses

@@ -2,6 +2,7 @@
 
 #include "sim/atomic_file.hpp"
 
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -198,6 +199,47 @@ std::string CheckpointIO::serialize(const World& w, const Checkpoint& info) {
   return std::move(file.buf);
 }
 
+namespace {
+// A file with a valid checksum can still hold values that no run writes (made by hand or by
+// another program). Those the World would loop or divide on are refused here: fuzz_checkpoint
+// found a NaN position that made the neighbour grid's sizing loop run forever. Scenes bound
+// every length far below kFar (cell.Ri <= 1e4), so a coordinate beyond it is damage too.
+void check_loaded_state(const Grains& g, const Domain& dom, const WorldConfig& c, const Walls& wl,
+                        std::initializer_list<double> scalars, const std::string& name) {
+  constexpr double kFar = 1e9;
+  const auto bad = [&](const char* what) {
+    throw CheckpointError(name + ": checkpoint is corrupt (" + what + ")");
+  };
+  bool finite = true;
+  g.each_field([&](const auto& v) {
+    if constexpr (std::is_floating_point_v<typename std::decay_t<decltype(v)>::value_type>)
+      for (const double a : v) finite = finite && std::isfinite(a);
+  });
+  if (!finite) bad("a grain value is not finite");
+  for (std::size_t i = 0; i < g.size(); ++i) {
+    if (!(std::abs(g.x[i]) <= kFar && std::abs(g.y[i]) <= kFar)) bad("a grain lies out of range");
+    if (!(g.r[i] > 0 && g.r[i] <= kFar)) bad("a grain radius is out of range");
+    if (static_cast<unsigned>(g.kind[i]) > static_cast<unsigned>(GrainKind::OuterWall))
+      bad("a grain kind is unknown");
+  }
+  if (static_cast<unsigned>(dom.kind) > static_cast<unsigned>(Domain::Kind::Sector))
+    bad("unknown domain");
+  for (const double v : {dom.Lx, dom.Ly, dom.theta})
+    if (!(v >= 0 && v <= kFar)) bad("domain size out of range");
+  if (static_cast<unsigned>(c.integrator) > static_cast<unsigned>(Integrator::Verlet))
+    bad("unknown integrator");
+  if (!(c.dt >= 0 && c.dt <= kFar) || !(c.skin >= 0 && c.skin <= kFar)) // dt 0: from dt_over_tc
+    bad("time step or skin out of range");
+  for (const double v : {c.dt_over_tc, c.max_overlap, c.gravity_x, c.gravity_y, c.material.mu,
+                         c.material.e, c.material.kt_over_kn, c.material.kappa, wl.Ri, wl.Ro,
+                         wl.Omega, wl.P, wl.gp, wl.inner_angle, wl.Ro_rate, wl.inner_torque,
+                         wl.outer_radial_force, wl.sigma_rr_outer, wl.outer_damping})
+    if (!std::isfinite(v)) bad("a setting is not finite");
+  for (const double v : scalars)
+    if (!std::isfinite(v)) bad("a state value is not finite");
+}
+} // namespace
+
 World CheckpointIO::deserialize(const std::string& bytes, const std::string& name,
                                 Checkpoint* info) {
   if (bytes.size() < sizeof kMagic || std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0)
@@ -297,6 +339,15 @@ World CheckpointIO::deserialize(const std::string& bytes, const std::string& nam
   const auto step = in.pod<std::uint64_t>("state"), rebuilds = in.pod<std::uint64_t>("state");
   const bool need_rebuild = in.pod<bool>("state"), forces_valid = in.pod<bool>("state");
   if (in.pos != in.end) throw CheckpointError(name + ": checkpoint is corrupt (trailing data)");
+  check_loaded_state(g, dom, c, wl, {law_mu, dt, time, tc, dmean, mo_step, mo_seen}, name);
+  if (!(dmean > 0) || !(dt > 0))
+    throw CheckpointError(name +
+                          ": checkpoint is corrupt (mean diameter or time step not positive)");
+  for (const auto* v : {&xb, &yb})
+    for (const double a : *v)
+      if (!std::isfinite(a))
+        throw CheckpointError(name +
+                              ": checkpoint is corrupt (a neighbour-list position is not finite)");
 
   // The constructor derives the law, images and damping from the configuration; everything it
   // computes from the state (wrap, sort, pairs, forces) is then replaced by the saved values.
