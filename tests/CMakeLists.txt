@@ -6,8 +6,9 @@ include(GoogleTest)
 # `ctest -L unit` is the quick subset, `ctest -LE slow` everything but the long ones.
 #
 # LeakSanitizer (COUETTE_SANITIZE) reports Mesa's own one-time allocations at exit; tests/lsan.supp
-# names those libraries only. The variable goes to every test process, so it also reaches the
-# `couette` children that the CLI tests start (they inherit the environment).
+# names those libraries only. The variable goes to every test process (each add_test and
+# gtest_discover_tests below names it), so it also reaches the `couette` children that the CLI,
+# campaign, bad-input and fault tests start (they inherit the environment).
 set(COUETTE_TEST_ENV "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
 
 # couette_discover(<target> <slow-filter>): the tests of <target> whose full name matches the
@@ -67,13 +68,13 @@ target_compile_definitions(couette_campaign_tests PRIVATE
   COUETTE_EXE="$<TARGET_FILE:couette>"
   COUETTE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   COUETTE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
-gtest_discover_tests(couette_campaign_tests DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(couette_campaign_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${COUETTE_TEST_ENV}")
 # The same tiny campaign through a one-node Slurm started by scripts/slurm-local.sh (root,
 # slurm-wlm, munge); skipped (exit 77) where that cannot start.
 add_test(NAME campaign_slurm_matches_local
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm_campaign.sh $<TARGET_FILE:couette> ${CMAKE_CURRENT_SOURCE_DIR}/data/campaign_tiny.toml
                  ${PROJECT_SOURCE_DIR}/scripts/slurm-local.sh ${CMAKE_CURRENT_BINARY_DIR}/slurm_campaign)
-set_tests_properties(campaign_slurm_matches_local PROPERTIES LABELS slurm SKIP_RETURN_CODE 77 TIMEOUT 300 RUN_SERIAL TRUE)
+set_tests_properties(campaign_slurm_matches_local PROPERTIES LABELS slurm SKIP_RETURN_CODE 77 TIMEOUT 300 RUN_SERIAL TRUE ENVIRONMENT "${COUETTE_TEST_ENV}")
 # Numerical stability on hard cases (issue 11): `ctest -L hard`, under two minutes in all.
 add_executable(couette_hard_tests test_hard_cases.cpp)
 target_link_libraries(couette_hard_tests PRIVATE couette_sim GTest::gtest GTest::gtest_main)
@@ -82,7 +83,7 @@ target_include_directories(couette_hard_tests PRIVATE ${COUETTE_INCLUDE_ROOTS}/t
 target_compile_definitions(couette_hard_tests PRIVATE
   COUETTE_EXE="$<TARGET_FILE:couette>"
   COUETTE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-gtest_discover_tests(couette_hard_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS hard)
+gtest_discover_tests(couette_hard_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS hard ENVIRONMENT "${COUETTE_TEST_ENV}")
 
 # Writes tests/data/regression_packing.txt (run by hand, once; see the file's header).
 add_executable(couette_gen_regression EXCLUDE_FROM_ALL data/gen_regression.cpp)
@@ -145,14 +146,14 @@ add_dependencies(couette_bad_input_tests couette)
 target_include_directories(couette_bad_input_tests PRIVATE ${COUETTE_INCLUDE_ROOTS}/tests)
 target_compile_definitions(couette_bad_input_tests PRIVATE COUETTE_EXE="$<TARGET_FILE:couette>" COUETTE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   COUETTE_HAVE_RENDER=$<BOOL:${COUETTE_BUILD_RENDER}> COUETTE_HAVE_GUI=$<BOOL:${COUETTE_BUILD_GUI}>)
-gtest_discover_tests(couette_bad_input_tests DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(couette_bad_input_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${COUETTE_TEST_ENV}")
 
 add_executable(couette_fault_tests test_faults.cpp)
 target_link_libraries(couette_fault_tests PRIVATE couette_sim GTest::gtest GTest::gtest_main)
 add_dependencies(couette_fault_tests couette)
 target_include_directories(couette_fault_tests PRIVATE ${COUETTE_INCLUDE_ROOTS}/tests)
 target_compile_definitions(couette_fault_tests PRIVATE COUETTE_EXE="$<TARGET_FILE:couette>" COUETTE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-gtest_discover_tests(couette_fault_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS faults TIMEOUT 300)
+gtest_discover_tests(couette_fault_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS faults TIMEOUT 300 ENVIRONMENT "${COUETTE_TEST_ENV}")
 
 if(NOT COUETTE_BUILD_GUI)
   return()
