@@ -2,6 +2,7 @@
 // drawn offscreen with the project's own plots (render/plots, render/figure).
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <cstdio>
 #include <functional>
 #include <map>
@@ -320,45 +321,43 @@ Figure velocity_profiles(const Runs& runs, const Labels& L) {
       });
 }
 
-Figure inner_wall(const Runs& runs, const Labels& L) {
-  // Top row: nu(r) over the gap (smoothed); bottom row: the fine bins over the first 6 d
-  // (the layering at the inner wall).
-  Figure gap = per_geometry(
-      runs, "nu_profiles",
-      "Solid fraction " + L.nu +
-          "(r) across the gap (top) and the layering at the inner wall, 0.1 d bins (bottom)",
-      "r_minus_Ri_over_d", "nu",
-      [](const RunData& r, std::vector<double>& x, std::vector<double>& y) {
-        const auto& rr = col(r.smooth, "r");
-        const auto& nu = col(r.smooth, "nu");
-        for (std::size_t b = 0; b < rr.size() && b < nu.size(); ++b) {
-          x.push_back(rr[b] - r.Ri);
-          y.push_back(nu[b]);
-        }
-      },
-      [&](PlotSpec& p, const std::string& n) {
-        p.title = n + ": " + L.nu + "(r), smoothed over 3 d";
-        p.xlabel = "(r - Ri) / d";
-        p.ylabel = L.nu;
-      });
-  Figure fine = per_geometry(
-      runs, "nu_fine", "", "r_minus_Ri_over_d", "nu_fine",
-      [](const RunData& r, std::vector<double>& x, std::vector<double>& y) {
-        const auto& rr = col(r.fine, "r");
-        const auto& nu = col(r.fine, "nu");
+// nu(r) of every run of each geometry from one of its profile tables, up to xmax (r - Ri) / d.
+Figure nu_profiles(const Runs& runs, const Labels& L, const std::string& name,
+                   const std::string& title, SnapshotProfiles RunData::*table,
+                   const std::string& panel_title, double xmax) {
+  return per_geometry(
+      runs, name, title, "r_minus_Ri_over_d", "nu",
+      [table, xmax](const RunData& r, std::vector<double>& x, std::vector<double>& y) {
+        const auto& rr = col(r.*table, "r");
+        const auto& nu = col(r.*table, "nu");
         for (std::size_t b = 0; b < rr.size() && b < nu.size(); ++b)
-          if (rr[b] - r.Ri <= 6) {
+          if (rr[b] - r.Ri <= xmax) {
             x.push_back(rr[b] - r.Ri);
             y.push_back(nu[b]);
           }
       },
       [&](PlotSpec& p, const std::string& n) {
-        p.title = n + ": " + L.nu + "(r) at the inner wall, 0.1 d bins";
+        p.title = n + ": " + L.nu + "(r)" + panel_title;
         p.xlabel = "(r - Ri) / d";
         p.ylabel = L.nu;
-        p.xmin = 0;
-        p.xmax = 6;
+        if (std::isfinite(xmax)) {
+          p.xmin = 0;
+          p.xmax = xmax;
+        }
       });
+}
+
+Figure inner_wall(const Runs& runs, const Labels& L) {
+  // Top row: nu(r) over the gap (smoothed); bottom row: the fine bins over the first 6 d
+  // (the layering at the inner wall).
+  const double whole_gap = std::numeric_limits<double>::infinity();
+  Figure gap = nu_profiles(
+      runs, L, "nu_profiles",
+      "Solid fraction " + L.nu +
+          "(r) across the gap (top) and the layering at the inner wall, 0.1 d bins (bottom)",
+      &RunData::smooth, ", smoothed over 3 d", whole_gap);
+  Figure fine =
+      nu_profiles(runs, L, "nu_fine", "", &RunData::fine, " at the inner wall, 0.1 d bins", 6.0);
   // Geometry columns, the two kinds of panel in rows.
   Figure f;
   f.name = gap.name;
