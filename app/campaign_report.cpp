@@ -373,12 +373,12 @@ Figure inner_wall(const Runs& runs, const Labels& L) {
   return f;
 }
 
-// A collapse against I: law.csv of every run, one colour per geometry, the SPEC's relation
-// where there is one.
+// A collapse against I: law.csv of every run, one colour per geometry, and the reference
+// relation (the SPEC's, or the paper's fit) from I = ref_from up.
 Figure collapse(const Runs& runs, const std::string& name, const std::string& column,
                 const std::string& ylabel, const std::string& title,
-                std::function<double(double)> ref, const std::string& ref_label,
-                bool logy = false) {
+                std::function<double(double)> ref, const std::string& ref_label, bool logy = false,
+                double ref_from = 0.01) {
   Figure f;
   f.name = name;
   f.title = title;
@@ -416,8 +416,8 @@ Figure collapse(const Runs& runs, const std::string& name, const std::string& co
     line.colour = IM_COL32(20, 20, 20, 230);
     line.dashed = true;
     line.thickness = 2.2f;
-    // The SPEC's relations hold in the inertial regime (I >~ 0.02): drawn from I = 0.01.
-    const double lo = std::log10(std::max(Imin, 0.01)), hi = std::log10(std::max(Imax, 0.02));
+    const double lo = std::log10(std::max(Imin, ref_from));
+    const double hi = std::log10(std::max(Imax, 2 * ref_from));
     for (int k = 0; k <= 60; ++k) {
       const double I = std::pow(10.0, lo + (hi - lo) * k / 60);
       line.x.push_back(I);
@@ -434,6 +434,7 @@ std::vector<Figure> collapses(const Runs& runs, const Labels& L) {
   std::ostringstream mu, nu;
   mu << L.mu << " = " << law.mu_min << " + " << law.b << " I (SPEC, I >~ 0.02)";
   nu << L.nu << " = " << law.nu_max << " - " << law.a << " I (SPEC, I >~ 0.02)";
+  // The SPEC's relations hold in the inertial regime (I >~ 0.02): drawn from I = 0.01.
   return {
       collapse(
           runs, "collapse_mu_I", "mu_eff", L.mu + " = sigma_rt / sigma_rr",
@@ -442,14 +443,16 @@ std::vector<Figure> collapses(const Runs& runs, const Labels& L) {
       collapse(
           runs, "collapse_nu_I", "nu", L.nu, "Solid fraction against I, all geometries and speeds",
           [law](double I) { return law.nu_max - law.a * I; }, nu.str()),
-      collapse(runs, "collapse_Z_I", "Z", "Z (contacts per grain)",
-               "Coordination number against I (the SPEC gives no relation)", nullptr, ""),
+      // The paper's fits of Figs. 19-21 cover its whole range of I, quasistatic zone included.
+      collapse(runs, "collapse_Z_I", "Z", "Z (contacts per grain)", "Coordination number against I",
+               paper_Z, "Z = 2.95 - 7.65 I^0.65 (paper's fit, Fig. 19)", false, 1e-4),
       collapse(runs, "collapse_M_I", "M", "M (fraction of sliding contacts)",
-               "Mobilisation against I (the SPEC gives no relation)", nullptr, ""),
+               "Mobilisation against I", paper_M, "M = 0.73 I^0.29 (paper's fit, Fig. 20)", false,
+               1e-4),
       collapse(runs, "collapse_dv_I", "dv_theta_over_gamma_dot",
                "d" + L.theta + " / (" + L.gamma + " d)",
-               "Velocity fluctuation over shear rate against I (the SPEC gives no relation)",
-               nullptr, "", true)};
+               "Velocity fluctuation over shear rate against I", paper_dv_over_gamma_dot,
+               "1 + 0.07 I^-0.7 (paper's fit, Fig. 21)", true, 1e-4)};
 }
 
 Figure consistency(const Runs& runs, const Labels& L) {
