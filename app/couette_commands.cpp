@@ -685,23 +685,6 @@ static int prepare_body(World& w, const Scene& scene, const CouetteOptions& o, c
   }
 }
 
-// The prepared world, or nothing after a blow-up during preparation, reported on stderr and
-// in summary.json (so a sweep or run that dies early still leaves its status behind).
-static std::optional<World> start_or_report(const CouetteOptions& o, const Scene& scene,
-                                            const fs::path& out, Progress& pr, json& pre) {
-  try {
-    return start_world(o, scene, out, pr, pre);
-  } catch (const BlowUp& b) {
-    pr.done();
-    std::fprintf(stderr, "couette: %s (during preparation)\n", b.what());
-    write_json(out / "summary.json", json{{"type", "couette"},
-                                          {"scene", scene.source},
-                                          {"status", b.what()},
-                                          {"phase", "preparation"}});
-    return std::nullopt;
-  }
-}
-
 // summary.json of a run interrupted while preparing; returns the exit code.
 static int interrupted_in_preparation(const Interrupted& e, const Scene& scene,
                                       const fs::path& out) {
@@ -718,20 +701,38 @@ static int interrupted_in_preparation(const Interrupted& e, const Scene& scene,
   return e.exit_code();
 }
 
+// The prepared world, or nothing, with the exit code in `code`, after a blow-up or a signal
+// during preparation, reported on stderr and in summary.json (so a sweep or run that dies early
+// still leaves its status behind).
+static std::optional<World> start_or_report(const CouetteOptions& o, const Scene& scene,
+                                            const fs::path& out, Progress& pr, json& pre,
+                                            int& code) {
+  try {
+    return start_world(o, scene, out, pr, pre);
+  } catch (const BlowUp& b) {
+    pr.done();
+    std::fprintf(stderr, "couette: %s (during preparation)\n", b.what());
+    write_json(out / "summary.json", json{{"type", "couette"},
+                                          {"scene", scene.source},
+                                          {"status", b.what()},
+                                          {"phase", "preparation"}});
+    code = kExitBlowUp;
+  } catch (const Interrupted& e) {
+    pr.done();
+    code = interrupted_in_preparation(e, scene, out);
+  }
+  return std::nullopt;
+}
+
 int couette_run(const CouetteOptions& o) {
   const Scene scene = load_couette_scene(o);
   const fs::path out = o.out.empty() ? fs::path(scene.str("output.dir")) : fs::path(o.out);
   clear_stale_outputs(out, o.from);
   Progress pr(o.quiet, scene.num("output.progress_every"));
   json pre;
-  std::optional<World> w;
-  try {
-    w = start_or_report(o, scene, out, pr, pre);
-  } catch (const Interrupted& e) {
-    pr.done();
-    return interrupted_in_preparation(e, scene, out);
-  }
-  if (!w) return kExitBlowUp;
+  int code = kExitOk;
+  std::optional<World> w = start_or_report(o, scene, out, pr, pre, code);
+  if (!w) return code;
   const auto res = shear(*w, scene, o, out, pr, "", pre, run_context(o, scene));
   if (!o.quiet && o.print_summary && res.code == kExitOk)
     std::printf("%s\n", res.summary.dump(2).c_str());
@@ -823,21 +824,15 @@ int couette_sweep(const CouetteOptions& o) {
   clear_stale_outputs(out, o.from);
   Progress pr(o.quiet, scene.num("output.progress_every"));
   json pre;
-  std::optional<World> w;
-  try {
-    w = start_or_report(o, scene, out, pr, pre);
-  } catch (const Interrupted& e) {
-    pr.done();
-    return interrupted_in_preparation(e, scene, out);
-  }
-  if (!w) return kExitBlowUp;
+  int code = kExitOk;
+  std::optional<World> w = start_or_report(o, scene, out, pr, pre, code);
+  if (!w) return code;
   CouetteOptions so = o;
   so.until_steady = true;
   std::string table =
       "V_theta,S,S_profile,V_plus,S_predicted,lambda_loc,lambda_in,R_o_mean,mu_min,b,nu_max,a,fit_"
       "points,samples,status\n";
   json runs = json::array();
-  int code = kExitOk;
   for (std::size_t k = 0; k < V.size(); ++k) {
     scene.set_value("drive.V_theta", V[k]);
     const fs::path dir = out / ("V_" + fmt_V(V[k]));
