@@ -171,14 +171,31 @@ void Trails::fill(Snapshot& s, const World& w) const {
       v.push_back({p.s, p.r});
     }
   }
+  // The co-rotating angle is known modulo the sector: adding the wall's angle (which grows
+  // without bound) gives the grain's angle up to whole sectors. Each trail is turned by the
+  // whole sectors that put its newest point on the grain as the world holds it now, so it is
+  // drawn where the grain is drawn, whatever the wall's angle.
+  const Grains& g = w.grains();
+  std::vector<std::int64_t> index_of;
+  for (std::size_t i = 0; i < g.n_free; ++i) {
+    if (g.id[i] >= index_of.size()) index_of.resize(std::size_t(g.id[i]) + 1, -1);
+    index_of[g.id[i]] = std::int64_t(i);
+  }
   const auto& last = samples_.back().points;
   for (std::size_t k = 0; k < ids.size(); ++k) {
     if (pts[k].size() < 2) continue;
     SnapshotTrail t;
     t.id = ids[k];
     t.layer = last[k].layer;
+    const double newest = pts[k].front().first / wl.Ri + wl.inner_angle;
+    double now = Theta * 0.5; // a grain gone from the world: its trail in the primary sector
+    if (t.id < index_of.size() && index_of[t.id] >= 0) {
+      const std::size_t i = std::size_t(index_of[t.id]);
+      now = std::atan2(g.y[i], g.x[i]);
+    }
+    const double turn = Theta * std::round((now - newest) / Theta);
     for (auto it = pts[k].rbegin(); it != pts[k].rend(); ++it) { // oldest first
-      const double a = it->first / wl.Ri + wl.inner_angle;
+      const double a = it->first / wl.Ri + wl.inner_angle + turn;
       t.x.push_back(float(it->second * std::cos(a)));
       t.y.push_back(float(it->second * std::sin(a)));
     }

@@ -218,3 +218,30 @@ TEST(Trails, AGrainStuckToTheWallLeavesADotAndAStillOneALine) {
   }
   EXPECT_GT(whole, s.trails.size() / 2);
 }
+
+// The co-rotating angle is kept modulo the sector; once the wall has turned by more than a
+// sector the trails must still be drawn on their grains, not whole sectors ahead of them (they
+// were, outside the cell).
+TEST(Trails, DrawnOnTheirGrainsAfterTheWallTurnedSeveralSectors) {
+  World w = build_annulus(small_cell());
+  const double Theta = w.domain().sector_angle();
+  Trails t(3, 3.0, 0.05);
+  const double start = 2.3 * Theta, Ri = w.walls().Ri;
+  for (int k = 0; k <= 10; ++k) {
+    w.walls_mut().inner_angle = start + 0.1 * k / Ri;
+    t.after_step(w);
+  }
+  Snapshot s;
+  t.fill(s, w);
+  ASSERT_FALSE(s.trails.empty());
+  const Grains& g = w.grains();
+  for (const SnapshotTrail& tr : s.trails) {
+    const auto it = std::find(g.id.begin(), g.id.end(), tr.id);
+    ASSERT_NE(it, g.id.end());
+    const std::size_t i = std::size_t(it - g.id.begin());
+    // The grains stood still and the last sample is of the present state: the newest point is
+    // the grain's centre up to the float positions of the trail (1e-4 at r ~ 10).
+    EXPECT_NEAR(tr.x.back(), g.x[i], 1e-4) << "grain " << tr.id;
+    EXPECT_NEAR(tr.y.back(), g.y[i], 1e-4) << "grain " << tr.id;
+  }
+}
