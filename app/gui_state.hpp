@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "app/grain_contacts.hpp"
 #include "app/gui.hpp"
 #include "app/live_couette.hpp"
 #include "app/sim_thread.hpp"
@@ -102,6 +103,7 @@ struct GuiState {
   std::unique_ptr<MovieWriter> movie;
   std::shared_ptr<ImageTexture> layer_map_texture;
   long long layer_map_samples = -1; // of the texture's picture
+  ContactRecord pinned_contacts;    // the inspected grain's contacts since it was pinned
   int movie_w = 0, movie_h = 0;
   double movie_t0 = 0; // wall clock at its start: frames are timed to it (30 per second)
   int movie_frames = 0;

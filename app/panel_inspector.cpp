@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <numbers>
 
+#include "app/grain_contacts.hpp"
 #include "app/gui_panels.hpp"
 #include "sim/structure.hpp"
 
@@ -37,7 +38,7 @@ void highlight(const GuiState& st, const GuiLayout& L, std::size_t i) {
   }
 }
 
-void table(const Snapshot& s, std::size_t i) {
+void table(const Snapshot& s, std::size_t i, ContactRecord& record) {
   const double x = s.x[i], y = s.y[i], r = std::hypot(x, y);
   const double vr = r > 0 ? (x * s.vx[i] + y * s.vy[i]) / r : 0,
                vt = r > 0 ? (x * s.vy[i] - y * s.vx[i]) / r : 0;
@@ -55,16 +56,27 @@ void table(const Snapshot& s, std::size_t i) {
               s.order.size() > i && s.order[i] >= 0
                   ? std::to_string(s.order[i]).substr(0, 5).c_str()
                   : "-");
-  int n = 0;
-  for (const SnapshotContact& c : s.contacts) n += c.i == i || c.j == i;
-  ImGui::Text("%d contacts (force on this grain: -fn n + ft t)", n);
-  if (n == 0 ||
+  const std::vector<std::size_t> mine = contacts_of(s, i);
+  record.add(id_or_index(s, std::uint32_t(i)), s.step, mine.size());
+  ImGui::Text("%zu contacts now (force on this grain: -fn n + ft t)", mine.size());
+  if (record.snapshots > 1)
+    ImGui::Text("since pinned: in contact in %.0f %% of %lld snapshots, %.1f contacts on average",
+                100 * record.fraction_in_contact(), record.snapshots, record.mean_contacts());
+  if (mine.empty()) {
+    ImGui::PushTextWrapPos(ImGui::GetFontSize() * 26);
+    ImGui::TextDisabled(
+        "none at this instant: the grain is in flight between collisions. Near a "
+        "fast wall grains collide more than they rest on each other (the Z plot: "
+        "below 1 contact per grain there).");
+    ImGui::PopTextWrapPos();
+  }
+  if (mine.empty() ||
       !ImGui::BeginTable("contacts", 5, ImGuiTableFlags_Borders | ImGuiTableFlags_SizingFixedFit))
     return;
   for (const char* h : {"with", "fn", "ft", "|ft|/mu fn", "sliding"}) ImGui::TableSetupColumn(h);
   ImGui::TableHeadersRow();
-  for (const SnapshotContact& c : s.contacts) {
-    if (c.i != i && c.j != i) continue;
+  for (const std::size_t k : mine) {
+    const SnapshotContact& c = s.contacts[k];
     const std::uint32_t other = c.i == i ? c.j : c.i;
     ImGui::TableNextRow();
     ImGui::TableNextColumn();
@@ -102,7 +114,7 @@ void inspector_panel(GuiState& st, const GuiLayout& L) {
   char title[64];
   std::snprintf(title, sizeof title, "Grain %u###inspector", id_or_index(s, std::uint32_t(i)));
   if (ImGui::Begin(title, &open, ImGuiWindowFlags_AlwaysAutoResize)) {
-    table(s, i);
+    table(s, i, st.pinned_contacts);
     ImGui::Checkbox("follow it", &ui.follow);
     ImGui::SameLine();
     ImGui::TextDisabled("Esc lets go");

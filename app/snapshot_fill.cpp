@@ -3,6 +3,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "sim/contact_census.hpp"
 #include "sim/structure.hpp"
 
 namespace couette {
@@ -32,8 +33,11 @@ void fill_snapshot(const World& w, Snapshot& s) {
   s.mu = mu;
   s.contacts.clear();
   std::vector<std::uint16_t> count(n, 0), sliding(n, 0);
+  // The contacts the profiles count (sim/contact_census.hpp): an overlapping pair whose normal
+  // force the clip has cancelled transmits nothing, and the inspector listed it as a contact
+  // with fn = 0 that "slides".
   for (const Pair& p : w.pairs()) {
-    if (!p.touching) continue;
+    if (!is_contact(p)) continue;
     const ContactGeometry c = w.geometry(p);
     SnapshotContact sc{};
     sc.x0 = float(c.xi);
@@ -44,13 +48,13 @@ void fill_snapshot(const World& w, Snapshot& s) {
     sc.ft = float(p.ft);
     const double cap = mu * p.fn;
     sc.mobilised = cap > 0 ? float(std::min(1.0, std::fabs(p.ft) / cap)) : 0.0f;
-    sc.sliding = p.sliding;
+    sc.sliding = is_sliding(p);
     sc.i = p.i;
     sc.j = p.j;
     s.contacts.push_back(sc);
     for (std::uint32_t k : {p.i, p.j}) {
       ++count[k];
-      if (p.sliding) ++sliding[k];
+      if (sc.sliding) ++sliding[k];
     }
   }
   for (std::size_t i = 0; i < n; ++i)

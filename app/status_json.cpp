@@ -44,6 +44,10 @@ nlohmann::json status_json(const GuiState& st) {
       {"panels", panels},
       {"pinned_grain",
        st.ui.pinned_grain >= 0 ? nlohmann::json(st.ui.pinned_grain) : nlohmann::json(nullptr)},
+      {"pinned_contacts",
+       st.ui.pinned_grain >= 0 && std::size_t(st.ui.pinned_grain) < s.x.size()
+           ? nlohmann::json(contacts_of(s, std::size_t(st.ui.pinned_grain)).size())
+           : nlohmann::json(nullptr)},
       {"classroom", st.ui.classroom},
       {"widgets", st.widgets},
       {"probe_grain", {{"id", st.probe_grain}, {"x", st.probe_x}, {"y", st.probe_y}}},

@@ -103,7 +103,7 @@ endif()
 
 # The simulation thread and snapshot hand-off, without GL so ThreadSanitizer sees only our
 # threads (configure with -DCOUETTE_TSAN=ON and run this binary).
-add_executable(couette_simthread_tests test_sim_thread.cpp test_steady_start.cpp)
+add_executable(couette_simthread_tests test_sim_thread.cpp test_steady_start.cpp test_inspector.cpp)
 target_link_libraries(couette_simthread_tests PRIVATE couette_simthread GTest::gtest GTest::gtest_main)
 target_compile_definitions(couette_simthread_tests PRIVATE COUETTE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 couette_discover(couette_simthread_tests "${COUETTE_SLOW_SIMTHREAD_TESTS}")
