@@ -243,7 +243,7 @@ Figure against_V(const Runs& runs, const std::string& name, const std::string& t
 
 Figure s_vs_v(const Runs& runs, const Labels& L) {
   Figure f = against_V(runs, "S_vs_V", "Wall shear stress S against the wall speed, per geometry",
-                       "S", "S (inner-wall torque)");
+                       "S", "S / P (inner-wall torque)");
   // The SPEC's relation for R50, over a decade around the data.
   Series ref;
   ref.label =
@@ -479,7 +479,7 @@ Figure consistency(const Runs& runs, const Labels& L) {
     for (const auto& r : runs) {
       if (r.chain != names[i]) continue;
       const double S = num(r.summary, "S"), Sp = num(r.summary, "S_profile"),
-                   srr = num(r.summary, "sigma_rr_bulk_mean") / r.P;
+                   srr = num(r.summary, "sigma_rr_bulk_mean"); // summaries: units of P
       f.table.add({r.chain, g10(r.V), g10(S), g10(Sp), g10(srr)});
       if (std::isfinite(S) && std::isfinite(Sp)) {
         sa.x.push_back(S);

@@ -416,7 +416,8 @@ ShearOutcome shear(World& w, const Scene& scene, const CouetteOptions& o, const 
       }
     } else {
       j["samples"] = 0;
-      j["S"] = run.S_now();
+      j["S"] = run.S_now() / stress_unit(w.walls().P);
+      j["S_sim_units"] = run.S_now();
       j["steady"] = false;
       j["wall_travel_since_change"] = run.travel_since_change();
     }
@@ -437,7 +438,7 @@ ShearOutcome shear(World& w, const Scene& scene, const CouetteOptions& o, const 
         if (layers) layers->sample(w);
       }
       pr.update(label, run.phase(), f, run.wall_travel(), rate, f > 0 ? el * (1 - f) / f : NAN,
-                run.S_mean(), "S");
+                run.S_mean() / stress_unit(w.walls().P), "S/P");
       energy.row();
     });
     pr.done();

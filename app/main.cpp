@@ -459,7 +459,7 @@ int headless_demo(const std::string& scene_path, const std::vector<std::string>&
       const json j = json::parse(in);
       if (j.contains("S") && j["S"].is_number())
         std::printf(
-            "couette: %s sheared over a wall travel of %.1f: S = %.3f (inner-wall torque), R_o = "
+            "couette: %s sheared over a wall travel of %.1f: S = %.3f P (inner-wall torque), R_o = "
             "%.2f, %.3g particle-steps/s with drawing; averages %s (wall travel %.0f since the "
             "last change)\n",
             fs::path(scene_path).stem().c_str(), j.value("wall_travel", 0.0), j["S"].get<double>(),
@@ -567,6 +567,8 @@ int main(int argc, char** argv) {
   gui->add_flag("--trails", go.trails,
                 "draw the first three layers' trails in the inner wall's frame (key T)");
   gui->add_flag("--layer-map", go.layer_map, "open the layer map window (key L)");
+  gui->add_flag("--inner-wall", go.inner_wall,
+                "frame the first layers at the inner wall instead of the whole cell (key I)");
   gui->add_option("--status-json", go.status_json,
                   "write what the window shows to this JSON file every frame (for tests)");
   std::string gui_size;

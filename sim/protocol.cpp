@@ -310,12 +310,17 @@ nlohmann::json write_shear_outputs(const std::string& dir, const ShearRun& run, 
   j["R_o_mean"] = c.Ro;
   j["sector"] = w.domain().sector();
   j["Theta"] = w.domain().theta;
-  j["S"] = run.S_mean();
-  j["S_profile"] = a.S_profile;
+  // Stresses in units of the confining pressure P (SPEC "Units"), as the window and the frames
+  // show them; S also in the simulation's own units, for whoever compares with the torque.
+  const double P = stress_unit(c.P);
+  j["P"] = c.P;
+  j["S"] = run.S_mean() / P;
+  j["S_sim_units"] = run.S_mean();
+  j["S_profile"] = a.S_profile / P;
   j["S_profile_over_S"] = run.S_mean() != 0 ? a.S_profile / run.S_mean() : 0.0;
-  j["sigma_rt_r2_spread"] = a.S_profile_spread;
-  j["sigma_rr_bulk_mean"] = a.sigma_rr_mean;
-  j["sigma_rr_bulk_spread"] = a.sigma_rr_spread;
+  j["sigma_rt_r2_spread"] = a.S_profile_spread / P;
+  j["sigma_rr_bulk_mean"] = a.sigma_rr_mean / P;
+  j["sigma_rr_bulk_spread"] = a.sigma_rr_spread / P;
   j["bulk_range"] = {a.bulk_r_min, a.bulk_r_max};
   j["bulk_points"] = a.bulk_points;
   j["samples"] = run.profiles().samples();
@@ -351,7 +356,7 @@ nlohmann::json write_shear_outputs(const std::string& dir, const ShearRun& run, 
                "bins of 0.5 d of a profile smoothed over 3 d: neighbouring points are correlated; "
                "errors are least-squares standard errors"}};
   j["V_plus"] = num_or_null(a.V_plus);
-  j["S_predicted"] = num_or_null(a.S_predicted);
+  j["S_predicted"] = num_or_null(a.S_predicted / P);
   j["lambda_in"] = a.lambda_in;
   j["profile_grain_samples_clipped"] = run.profiles().clipped();
   return j;

@@ -11,6 +11,10 @@ namespace couette {
 // round-off of 1. The simulation (no seam) and the drawing (no sector edges) both use it.
 constexpr bool is_full_ring(double sector) { return sector >= 1.0 - 1e-9; }
 
+// The unit every shown stress is divided by (SPEC "Units": stress by the confining pressure
+// P): P, or 1 for a scene without one (box, collisions).
+constexpr double stress_unit(double P) { return P > 0 ? P : 1.0; }
+
 enum class GrainKind : std::uint8_t { Free = 0, InnerWall = 1, OuterWall = 2 };
 
 struct SnapshotContact {

@@ -137,3 +137,27 @@ TEST(SteadyStart, OnlyAMatchingStatePastTheTransientIsUsed) {
   EXPECT_NE(note.find("version"), std::string::npos) << note;
   fs::remove_all(d);
 }
+
+// summary.json gives its stresses in units of P (SPEC "Units"), as the window does, and S also
+// in the simulation's units: at P = 10 the two differ by 10.
+TEST(SteadyStart, SummaryStressesAreInUnitsOfP) {
+  // A sheared state (a fresh deposit has no contacts, so no torque yet), its pressure set to
+  // 10 for the run: the walls carry P into the summary.
+  const std::string root = COUETTE_SOURCE_DIR;
+  const Scene scene = load_scene(root + "/assets/scenes/couette_R25.toml");
+  std::string why;
+  auto st = app::load_steady(scene, root + "/assets/steady/couette_R25.ckpt", &why);
+  ASSERT_TRUE(st) << why;
+  World& w = st->world;
+  w.walls_mut().P = 10;
+  ShearRun run(w, params(0.0, 0, 40));
+  run.advance(40);
+  ASSERT_GT(run.profiles().samples(), 0);
+  const fs::path d = scratch("units");
+  const nlohmann::json j = write_shear_outputs(d.string(), run, w);
+  EXPECT_EQ(j["P"].get<double>(), 10.0);
+  ASSERT_NE(run.S_mean(), 0.0);
+  EXPECT_EQ(j["S_sim_units"].get<double>(), run.S_mean());
+  EXPECT_DOUBLE_EQ(j["S"].get<double>(), run.S_mean() / 10);
+  fs::remove_all(d);
+}
