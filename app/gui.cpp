@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cstdio>
 #include <thread>
+#include <time.h>
 #include <utility>
 
 #include "app/gui_panels.hpp"
@@ -120,26 +121,45 @@ void pace(double max_fps, Clock::time_point frame_start, Clock::time_point& next
 // Counts the frames drawn once the cell is ready (exit_after counts these) and reports, at the
 // end of a scripted run, the window path's figures for the benchmarks (tests/bench/RESULTS.md):
 // frames per second and the simulation's rate while drawing.
+// Also the CPU time of each thread (the drawing on this one: llvmpipe rasterises on it, see
+// share_cores_with_software_gl), which a loaded machine barely changes: the figures a quiet
+// two-core laptop turns into frames per second and steps per second.
 struct FrameCounter {
   Clock::time_point t_start = Clock::now(), t_counted{};
   std::uint64_t step_counted = 0;
+  double draw_cpu0 = 0, sim_cpu0 = 0;
   int shear_frames = 0;
-  void count(const GuiState& st) {
+  static double this_thread_cpu() {
+    timespec t{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+  }
+  void count(GuiState& st) {
     if (!st.ready) return;
-    if (shear_frames == 0) t_counted = Clock::now(), step_counted = st.snap.step;
+    if (shear_frames == 0) {
+      t_counted = Clock::now(), step_counted = st.snap.step;
+      draw_cpu0 = this_thread_cpu(), sim_cpu0 = st.sim().cpu_seconds();
+    }
     ++shear_frames;
   }
-  void report(const Snapshot& snap) const {
+  void report(GuiState& st) const {
+    const Snapshot& snap = st.snap;
     const double el = std::chrono::duration<double>(Clock::now() - t_counted).count();
     const std::size_t n_free =
         std::size_t(std::count(snap.kind.begin(), snap.kind.end(), GrainKind::Free));
-    const double sps = el > 0 ? double(snap.step - step_counted) / el : 0;
+    const double steps = double(snap.step - step_counted), sps = el > 0 ? steps / el : 0;
     std::fprintf(stderr,
                  "couette: %d frames in %.2f s: %.1f fps; simulation %.0f steps/s, %.3g "
                  "particle-steps/s (%zu grains); %.1f s in all\n",
                  shear_frames, el, el > 0 ? (shear_frames - 1) / el : 0.0, sps,
                  sps * double(n_free), n_free,
                  std::chrono::duration<double>(Clock::now() - t_start).count());
+    const double draw = this_thread_cpu() - draw_cpu0, sim = st.sim().cpu_seconds() - sim_cpu0;
+    if (shear_frames > 1 && steps > 0)
+      std::fprintf(stderr,
+                   "couette: CPU time: drawing thread %.2f ms per frame, simulation thread %.2f "
+                   "us per step (%.0f steps)\n",
+                   1e3 * draw / (shear_frames - 1), 1e6 * sim / steps, steps);
   }
 };
 
@@ -190,7 +210,7 @@ int run_loop(GuiState& st, GuiWindow& win) {
     switch_scene(st);
     pace(st.opt.max_fps, frame_start, next_frame);
     if (last) {
-      counter.report(st.snap);
+      counter.report(st);
       break;
     }
   }
@@ -218,6 +238,7 @@ int run_gui(const GuiOptions& opt) {
     }
     st.cur = load_session(first, opt.sets, st, opt.steps_per_frame);
     if (opt.classroom) st.set_classroom(true);
+    if (opt.inner_wall) st.ui.framing = Framing::InnerWall;
 
     // The font is made at the classroom's size and scaled down otherwise, so both are sharp
     // enough and the preset can be switched on in the window.

@@ -35,6 +35,7 @@ struct GuiOptions {
   // (-1: none), the trails, the layer map window.
   long long pin = -1;
   bool trails = false, layer_map = false;
+  bool inner_wall = false; // start framed on the first layers at the inner wall (key I)
 };
 
 // Opens the window and runs until it is closed (or exit_after frames). Returns the process

@@ -1,5 +1,9 @@
 #include "app/sim_thread.hpp"
 
+#include <pthread.h>
+#include <time.h>
+
+#include <cmath>
 #include <exception>
 
 #include "app/snapshot_fill.hpp"
@@ -190,6 +194,15 @@ void SimThread::loop() {
     }
     if (want_snapshot_.exchange(false)) make_snapshot();
   }
+}
+
+double SimThread::cpu_seconds() const {
+  clockid_t id;
+  timespec t{};
+  if (pthread_getcpuclockid(const_cast<std::thread&>(thread_).native_handle(), &id) != 0 ||
+      clock_gettime(id, &t) != 0)
+    return NAN;
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
 }
 
 } // namespace couette

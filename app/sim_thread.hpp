@@ -61,6 +61,9 @@ public:
   int steps_per_frame() const { return steps_per_frame_.load(); }
   // The last error (a blow-up, a failed task), empty if none. The thread pauses on an error.
   std::string error() const;
+  // CPU seconds the simulation thread has used (steps, intents, snapshots): what it would cost
+  // a quiet machine, whatever else loads this one.
+  double cpu_seconds() const;
 
 private:
   void loop();

@@ -12,6 +12,12 @@
 #   - the classroom target (issue 10): the window at 1280x720 with the plots on, capped at
 #     30 fps (llvmpipe drawing on one core, the simulation on the other): frames per second
 #     (target 30) and the simulation's rate against "simulation alone" (target >= 90 %).
+#     Wall-clock figures depend on the machine's load; so the same run also reports CPU time
+#     (per thread: the drawing thread per frame, llvmpipe rasterising on it, and the
+#     simulation thread per step), against the simulation alone's CPU time per step
+#     (user+sys of `couette run --steps N` less that of `--steps 1`): what a quiet 2-core
+#     laptop turns into frames per second (1 / CPU per frame, at most the 30 fps cap) and into
+#     the simulation's rate with the window (CPU per step alone / with the window).
 # R200 is prepared with looser equilibrium thresholds than the SPEC's (stress 6 %, kinetic
 # energy 1e-5 per grain, wall speed 2e-3, over 1 time unit; approach at 2): the same cell and
 # packing, a quarter of an hour instead of much longer on two loaded cores (at 3 % it hovered
@@ -40,8 +46,9 @@ for s in $SCENES; do
     steps=3000 every=100 sparse=500 frames=30
   fi
   echo "== $s: preparing or loading $CACHE"
-  "$C" run "$scene" "${sets[@]}" --cache "$CACHE" --steps 1 --out "$T/prep" --quiet
-  "$C" run "$scene" "${sets[@]}" --cache "$CACHE" --steps "$steps" --out "$T/plain" --quiet
+  /usr/bin/time -f "%U %S" -o "$T/cpu1" "$C" run "$scene" "${sets[@]}" --cache "$CACHE" --steps 1 --out "$T/prep" --quiet
+  /usr/bin/time -f "%U %S" -o "$T/cpuN" "$C" run "$scene" "${sets[@]}" --cache "$CACHE" --steps "$steps" --out "$T/plain" --quiet
+  cpu_alone_us=$(python3 -c "import sys; a=sum(map(float,open(sys.argv[1]).read().split()[-2:])); b=sum(map(float,open(sys.argv[2]).read().split()[-2:])); print(1e6*(b-a)/(int(sys.argv[3])-1))" "$T/cpu1" "$T/cpuN" "$steps")
   plain=$(json "$T/plain/summary.json" particle_steps_per_second)
   log=$("$C" run "$scene" "${sets[@]}" --cache "$CACHE" --steps "$steps" --frames "$every" --plots --size 1280x720 --out "$T/frames" 2>&1 >/dev/null | grep 'drawing took')
   nframes=$(echo "$log" | sed -n 's/^couette: \([0-9]*\) frames.*/\1/p')
@@ -51,10 +58,12 @@ for s in $SCENES; do
   sparse_rate=$(json "$T/sparse/summary.json" particle_steps_per_second)
   win_free=$(xvfb-run -a -s "-screen 0 1920x1080x24" "$C" gui "$scene" "${sets[@]}" --cache "$CACHE" --out "$T" --max-fps 0 --exit-after "$frames" 2>&1 | grep 'frames in')
   win_cap=$(xvfb-run -a -s "-screen 0 1920x1080x24" "$C" gui "$scene" "${sets[@]}" --cache "$CACHE" --out "$T" --exit-after "$frames" 2>&1 | grep 'frames in')
-  win_720=$(xvfb-run -a -s "-screen 0 1920x1080x24" "$C" gui "$scene" "${sets[@]}" --cache "$CACHE" --out "$T" --size 1280x720 --max-fps 30 --exit-after "$frames" 2>&1 | grep 'frames in')
-  python3 - "$s" "$plain" "$nframes" "$busy" "$framed" "$win_free" "$win_cap" "$every" "$sparse" "$sparse_rate" "$win_720" <<'PY'
+  win_720_log=$(xvfb-run -a -s "-screen 0 1920x1080x24" "$C" gui "$scene" "${sets[@]}" --cache "$CACHE" --out "$T" --size 1280x720 --max-fps 30 --exit-after "$frames" 2>&1)
+  win_720=$(echo "$win_720_log" | grep 'frames in')
+  cpu_720=$(echo "$win_720_log" | grep 'CPU time')
+  python3 - "$s" "$plain" "$nframes" "$busy" "$framed" "$win_free" "$win_cap" "$every" "$sparse" "$sparse_rate" "$win_720" "$cpu_720" "$cpu_alone_us" <<'PY'
 import re, sys
-s, plain, n, busy, framed, free, cap, every, sparse, sparse_rate, w720 = sys.argv[1:]
+s, plain, n, busy, framed, free, cap, every, sparse, sparse_rate, w720, cpu720, alone_us = sys.argv[1:]
 plain, framed, sparse_rate = float(plain), float(framed), float(sparse_rate)
 def parse(line):
     fps = float(re.search(r"([0-9.]+) fps", line).group(1))
@@ -68,6 +77,11 @@ print(f"{s}: offscreen, sparse frames    a frame every {sparse} steps: simulatio
 print(f"{s}: window 1600x900, no cap     {ff:.1f} fps; simulation meanwhile {fps_free:.3g} ({100*(fps_free/plain-1):+.0f} %)")
 print(f"{s}: window, default cap         {cf:.1f} fps; simulation meanwhile {fps_cap:.3g} ({100*(fps_cap/plain-1):+.0f} %)")
 tf, tps = parse(w720)
-print(f"{s}: window 1280x720 + plots, 30 fps cap  {tf:.1f} fps (target 30); simulation {tps:.3g} = {100*tps/plain:.0f} % of alone (target >= 90 %)")
+print(f"{s}: window 1280x720 + plots, 30 fps cap  {tf:.1f} fps (target 30); simulation {tps:.3g} = {100*tps/plain:.0f} % of alone (target >= 90 %)  [wall clock, load {open('/proc/loadavg').read().split()[0]}]")
+draw_ms = float(re.search(r"drawing thread ([0-9.]+) ms", cpu720).group(1))
+sim_us = float(re.search(r"simulation thread ([0-9.]+) us", cpu720).group(1))
+alone = float(alone_us)
+print(f"{s}: CPU time: drawing {draw_ms:.1f} ms/frame (budget 33.3), simulation {sim_us:.1f} us/step with the window, {alone:.1f} us/step alone")
+print(f"{s}: quiet 2-core estimate: {min(30.0, 1e3/draw_ms):.1f} fps (target 30); simulation with the window {100*alone/sim_us:.0f} % of alone (target >= 90 %)")
 PY
 done
