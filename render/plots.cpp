@@ -19,9 +19,31 @@ ImU32 from_rgb(Rgb c) {
   return IM_COL32(int(c.r * 255 + 0.5f), int(c.g * 255 + 0.5f), int(c.b * 255 + 0.5f), 255);
 }
 
+// The superscript minus of "10⁻³" is a hairline in DejaVu Sans: at tick-label size (and in
+// the window, where the font is built large and drawn scaled down) it came out as a faint
+// grey smear a class read as "10³". It is drawn again as a solid bar over the glyph's own ink
+// box, whole pixels and at least one high.
+void solid_superscript_minus(ImDrawList* dl, ImFont* f, float size, ImVec2 p, ImU32 col,
+                             const std::string& s) {
+  static const std::string minus = "\u207b";
+  const std::size_t at = s.find(minus);
+  if (at == std::string::npos) return;
+  const ImFontGlyph* g = f->FindGlyph(0x207B);
+  if (!g || g->Codepoint != 0x207B) return;
+  const float k = size / f->FontSize;
+  const std::string before = s.substr(0, at);
+  const float x = std::floor(p.x) + f->CalcTextSizeA(size, 1e9f, 0, before.c_str()).x;
+  const float yc = std::floor(p.y) + 0.5f * (g->Y0 + g->Y1) * k;
+  const float h = std::max(1.0f, std::round((g->Y1 - g->Y0) * k));
+  const float y0 = std::round(yc - 0.5f * h);
+  dl->AddRectFilled(ImVec2(x + g->X0 * k, y0), ImVec2(x + g->X1 * k, y0 + h), col);
+}
+
 void text(ImDrawList* dl, const PlotStyle& st, ImVec2 p, ImU32 col, const std::string& s,
           float scale = 1) {
-  dl->AddText(st.font ? st.font : ImGui::GetFont(), st.font_size * scale, p, col, s.c_str());
+  ImFont* f = st.font ? st.font : ImGui::GetFont();
+  dl->AddText(f, st.font_size * scale, p, col, s.c_str());
+  solid_superscript_minus(dl, f, st.font_size * scale, p, col, s);
 }
 ImVec2 text_size(const PlotStyle& st, const std::string& s, float scale = 1) {
   ImFont* f = st.font ? st.font : ImGui::GetFont();
