@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "sim/checkpoint.hpp"
+#include "sim/contact_census.hpp"
 
 int main(int argc, char** argv) {
   if (argc != 2) {
@@ -29,7 +30,8 @@ int main(int argc, char** argv) {
     nlohmann::json kind = nlohmann::json::array(), contacts = nlohmann::json::array();
     for (auto k : g.kind) kind.push_back(static_cast<int>(k));
     for (const auto& p : w.pairs())
-      if (p.touching) contacts.push_back({g.id[p.i], g.id[p.j], p.fn, p.ft, p.sliding});
+      // The contacts the snapshot and the profiles count (sim/contact_census.hpp).
+      if (is_contact(p)) contacts.push_back({g.id[p.i], g.id[p.j], p.fn, p.ft, is_sliding(p)});
     j["kind"] = kind;
     j["contacts"] = contacts; // [id_i, id_j, fn, ft, sliding]
     std::printf("%s\n", j.dump().c_str());
