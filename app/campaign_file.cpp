@@ -200,7 +200,7 @@ Scene chain_scene(const Campaign& c, const CampaignChain& ch, double V) {
   const fs::path p = chain_scene_path(c, ch);
   try {
     Scene s = load_scene(p.string());
-    for (const auto& a : ch.sets) s.set(a);
+    s.set_all(ch.sets);
     s.set_value("drive.V_theta", V);
     if (c.checkpoint_every > 0) s.set_value("output.checkpoint_every", c.checkpoint_every);
     if (s.type() != "couette")

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <functional>
 #include <limits>
@@ -39,6 +40,13 @@ constexpr double kResolved = 2.0;
 double since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
+// The process's CPU seconds: the cost figure that load on a shared machine barely changes
+// (with run.threads = 1, the stepping thread's time).
+double cpu_seconds() {
+  timespec ts{};
+  ::clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
 
 struct Measured {
   double value = kNaN, se = kNaN; // mean and its standard error
@@ -58,8 +66,8 @@ struct Variant {
   Scene scene;
   std::string status = "ok";
   bool ran = false, is_default = false, reference = false;
-  double wall_s = kNaN, sim_time = kNaN, travel = kNaN, steps = 0, rebuilds = 0, n_free = 0,
-         dt_over_tc = kNaN;
+  double wall_s = kNaN, cpu_s = kNaN, sim_time = kNaN, travel = kNaN, steps = 0, rebuilds = 0,
+         n_free = 0, dt_over_tc = kNaN;
   std::map<std::string, Measured> obs;
   std::map<std::string, ProfileStat> profiles;
   std::map<std::string, Error> err;
@@ -77,6 +85,7 @@ struct Variant {
     return per > 0 ? steps / per : kNaN;
   }
   double cost_per_travel() const { return travel > 0 ? wall_s / travel : kNaN; }
+  double cpu_per_travel() const { return travel > 0 ? cpu_s / travel : kNaN; }
   double particle_steps_per_s() const { return wall_s > 0 ? n_free * steps / wall_s : kNaN; }
   double worst_ratio() const {
     double w = kNaN;
@@ -129,10 +138,13 @@ std::vector<Variant> cross_product(
     v.scene = base;
     v.is_default = true;
     try {
-      for (const auto& [k, x] : v.keys) {
-        v.scene.set(k + "=" + x);
+      // All of a variant's keys at once: Gear at dt/tc = 0.02 is valid although Gear alone at
+      // the default dt is past its limit.
+      std::vector<std::string> sets;
+      for (const auto& [k, x] : v.keys) sets.push_back(k + "=" + x);
+      v.scene.set_all(sets);
+      for (const auto& [k, x] : v.keys)
         if (v.scene.values.at(k) != defaults.values.at(k)) v.is_default = false;
-      }
     } catch (const SceneError& e) {
       v.status =
           std::string("not run: ") + e.what(); // the scene gate: past a stability limit, bad value
@@ -304,6 +316,7 @@ void run_couette_variant(Variant& v, const std::string& from, int batches,
   const std::uint64_t s0 = w.step_count(), r0 = w.rebuilds();
   const double t_sim0 = w.time();
   const auto t0 = Clock::now();
+  const double c0 = cpu_seconds();
   double travel_done = 0;
   bool in_transient = base.transient_travel > 0;
   auto report = [&](const ShearRun& r) {
@@ -331,6 +344,7 @@ void run_couette_variant(Variant& v, const std::string& from, int batches,
     measured.push_back(measure_batch(run));
   }
   v.wall_s = since(t0);
+  v.cpu_s = cpu_seconds() - c0;
   v.ran = true;
   v.steps = double(w.step_count() - s0);
   v.rebuilds = double(w.rebuilds() - r0);
@@ -410,7 +424,7 @@ std::string csv(const std::vector<Variant>& vs, const std::vector<std::string>& 
   std::ostringstream os;
   for (const auto& k : keys) os << k << ',';
   os << "status,reference,default,steps,sim_time,wall_s,wall_s_per_time,wall_s_per_travel,particle_"
-        "steps_per_s,rebuilds";
+        "steps_per_s,rebuilds,cpu_s,cpu_s_per_travel";
   for (const auto& n : names)
     os << ',' << n << "_value," << n << "_se," << n << "_error," << n << "_sigma," << n << "_ratio,"
        << n << "_resolved";
@@ -422,7 +436,8 @@ std::string csv(const std::vector<Variant>& vs, const std::vector<std::string>& 
     std::replace(st.begin(), st.end(), '"', '\'');
     os << '"' << st << "\"," << v.reference << ',' << v.is_default << ',' << v.steps << ','
        << num(v.sim_time) << ',' << num(v.wall_s) << ',' << num(v.cost_per_time()) << ','
-       << num(v.cost_per_travel()) << ',' << num(v.particle_steps_per_s()) << ',' << v.rebuilds;
+       << num(v.cost_per_travel()) << ',' << num(v.particle_steps_per_s()) << ',' << v.rebuilds
+       << ',' << num(v.cpu_s) << ',' << num(v.cpu_per_travel());
     for (const auto& n : names) {
       const auto o = v.obs.find(n.rfind("L2_", 0) == 0 ? std::string() : n);
       const auto e = v.err.find(n);
@@ -452,6 +467,8 @@ json to_json(const Variant& v) {
   j["cost"] = {{"steps", v.steps},
                {"sim_time", n(v.sim_time)},
                {"wall_seconds", n(v.wall_s)},
+               {"cpu_seconds", n(v.cpu_s)},
+               {"cpu_seconds_per_unit_travel", n(v.cpu_per_travel())},
                {"wall_seconds_per_unit_time", n(v.cost_per_time())},
                {"wall_seconds_per_unit_travel", n(v.cost_per_travel())},
                {"particle_steps_per_second", n(v.particle_steps_per_s())},

@@ -594,7 +594,7 @@ void write_json(const fs::path& path, const json& j) {
 
 Scene load_scene_with_overrides(const CouetteOptions& o) {
   Scene s = o.scene_path.empty() ? default_scene() : load_scene(o.scene_path);
-  for (const auto& a : o.sets) s.set(a);
+  s.set_all(o.sets);
   if (o.steps >= 0) s.set_value("run.steps", static_cast<long long>(o.steps));
   if (o.time >= 0) s.set_value("run.time", o.time);
   return s;

@@ -46,7 +46,7 @@ Session load_session(const std::string& path, const std::vector<std::string>& se
   live_opt.cache_dir = st.opt.cache_dir;
   Session ss;
   ss.scene = path.empty() ? default_scene() : load_scene(path);
-  for (const auto& a : sets) ss.scene.set(a);
+  ss.scene.set_all(sets);
   // The window draws on one core; the simulation gets the others (at least one).
   if (ss.scene.integer("run.threads") == 0)
     ss.scene.set("run.threads=" + std::to_string(std::max(1, default_threads() - 1)));

@@ -82,9 +82,9 @@ const std::vector<SceneKey>& scene_schema() {
       {"collision.d2", 1.0, "collision: diameter of the target"},
       {"collision.target", S("grain"),
        "collision: \"grain\" (free, at rest) or \"wall\" (a glued grain of infinite mass)"},
-      {"run.integrator", S("gear"),
+      {"run.integrator", S("verlet"),
        "\"gear\" (four-value predictor-corrector) or \"verlet\" (velocity Verlet)"},
-      {"run.dt_over_tc", 0.02,
+      {"run.dt_over_tc", 0.12,
        "time step over the smallest contact time; at most the integrator's stability limit"},
       {"run.steps", 0LL, "number of steps (0: use run.time, or the scene's own default)"},
       {"run.time", 0.0, "simulated time to run (used when run.steps is 0)"},
@@ -382,7 +382,20 @@ void Scene::set_value(const std::string& key, SceneValue v) {
   }
 }
 
-void Scene::set(const std::string& assignment) {
+void Scene::set(const std::string& assignment) { assign(assignment, true); }
+
+void Scene::set_all(const std::vector<std::string>& assignments) {
+  const auto before = values;
+  try {
+    for (const auto& a : assignments) assign(a, false);
+    validate();
+  } catch (...) {
+    values = before;
+    throw;
+  }
+}
+
+void Scene::assign(const std::string& assignment, bool check) {
   const auto eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0)
     throw SceneError("--set " + assignment + ": expected section.key=value");
@@ -395,7 +408,9 @@ void Scene::set(const std::string& assignment) {
   } catch (const toml::parse_error&) {
     t = toml::table{{"v", text}}; // a bare word: take it as a string
   }
-  set_value(key, coerce(*k, *t.get("v"), "--set " + key));
+  SceneValue v = coerce(*k, *t.get("v"), "--set " + key);
+  if (check) set_value(key, std::move(v));
+  else values[key] = std::move(v);
 }
 
 Scene parse_scene(const std::string& text, const std::string& source) {

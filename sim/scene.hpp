@@ -41,6 +41,10 @@ struct Scene {
   // parsed as a TOML value; a bare word is taken as a string. Validates the whole scene.
   void set(const std::string& assignment);
   void set_value(const std::string& key, SceneValue v); // validates the whole scene
+  // Every assignment, then one validation of the result (nothing changed if it fails), so that
+  // a rule between keys holds for the whole list (`--set run.integrator=gear --set
+  // run.dt_over_tc=0.02` passes although Gear's limit is below the default dt).
+  void set_all(const std::vector<std::string>& assignments);
 
   // Derived views
   std::string type() const { return str("scene.type"); }
@@ -50,6 +54,9 @@ struct Scene {
 
   // Checks every range and cross-key rule; throws SceneError naming the key.
   void validate() const;
+
+private:
+  void assign(const std::string& assignment, bool check);
 };
 
 Scene default_scene();

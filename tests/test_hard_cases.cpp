@@ -111,7 +111,7 @@ INSTANTIATE_TEST_SUITE_P(Hard, EdgeOfStability,
 TEST(HardCases, TimeStepGateAtAndJustAboveTheLimit) {
   for (const char* integ : {"gear", "verlet"}) {
     Scene s = with(default_scene(), {"scene.type=\"collision\""});
-    s.set(std::string("run.integrator=") + integ);
+    s.set_all({std::string("run.integrator=") + integ, "run.dt_over_tc=0.01"});
     const double limit = World::max_dt_over_tc(s.integrator(), s.material());
     EXPECT_NO_THROW(s.set("run.dt_over_tc=" + exact(limit)));
     EXPECT_THROW(s.set("run.dt_over_tc=" + exact(limit * (1 + 1e-9))), SceneError);
@@ -189,13 +189,13 @@ TEST_P(HardBox, BoundedEnergyConservedMomentumSmallLedgerResidual) {
 
 INSTANTIATE_TEST_SUITE_P(
     Hard, HardBox,
-    ::testing::Values(BoxCase{"soft_kappa100", {"material.kappa=100"}},
-                      BoxCase{"stiff_kappa1e6", {"material.kappa=1e6"}},
-                      BoxCase{"polydisperse",
-                              {"grains.d_min=0.5", "grains.d_max=1.5", "box.phi=0.45"}},
-                      BoxCase{"frictionless", {"material.mu=0"}}, BoxCase{"mu2", {"material.mu=2"}},
-                      BoxCase{"verlet_mu2", {"material.mu=2", "run.integrator=\"verlet\""}},
-                      BoxCase{"elastic", {"material.e=1", "material.mu=0"}}),
+    ::testing::Values(
+        BoxCase{"soft_kappa100", {"material.kappa=100"}},
+        BoxCase{"stiff_kappa1e6", {"material.kappa=1e6"}},
+        BoxCase{"polydisperse", {"grains.d_min=0.5", "grains.d_max=1.5", "box.phi=0.45"}},
+        BoxCase{"frictionless", {"material.mu=0"}}, BoxCase{"mu2", {"material.mu=2"}},
+        BoxCase{"gear_mu2", {"material.mu=2", "run.dt_over_tc=0.02", "run.integrator=\"gear\""}},
+        BoxCase{"elastic", {"material.e=1", "material.mu=0"}}),
     [](const auto& i) { return std::string(i.param.name); });
 
 // ---------------------------------------------------------------------------------------------

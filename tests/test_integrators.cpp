@@ -165,7 +165,8 @@ TEST(Stability, ValidationEnforcesTheAmplificationMatrixLimit) {
       // The scene gate: 0.1 % below the limit is accepted, 0.1 % above is rejected with the key.
       for (double mu : {0.0, 0.4}) {
         Scene s = default_scene();
-        s.set_value("run.integrator", std::string(to_string(integ)));
+        // With a dt below every limit tested: the default (Verlet's) is past Gear's.
+        s.set_all({std::string("run.integrator=") + to_string(integ), "run.dt_over_tc=0.01"});
         s.set_value("material.mu", mu);
         s.set_value("material.e", e);
         m.mu = mu;

@@ -209,10 +209,11 @@ TEST(NormalLaw, ClippedELawRestitutesE) {
   }
 }
 
-// The key is checked, and the stability gate uses the chosen law's damping: the R25 scene's
+// The key is checked, and the Gear stability gate uses the chosen law's damping: Gear's
 // dt_over_tc = 0.02 is within every law's limit, and clipped_e's (near-critical) damping lowers it.
 TEST(NormalLaw, SceneKeyAndStabilityGate) {
   Scene s = default_scene();
+  s.set_all({"run.integrator=\"gear\"", "run.dt_over_tc=0.02"});
   EXPECT_THROW(s.set("material.normal=\"sticky\""), SceneError);
   EXPECT_THROW(s.set("material.normal=\"clipped_e\""), SceneError) << "e = 0.1 is below exp(-2)";
   EXPECT_EQ(s.normal_law(), NormalLaw::Clipped);
