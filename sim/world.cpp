@@ -272,6 +272,7 @@ template <bool Friction, bool Ledger> void World::pair_forces(double dt_history)
   const std::uint32_t* __restrict gather = gather_.data();
   double hmax = 0;
   double ledger_normal = 0, ledger_friction = 0; // dissipated this step (Ledger only)
+  const bool book_power = cfg_.integrator == Integrator::Gear;
   const int nt = team();
 #pragma omp parallel num_threads(nt) if (nt > 1)
   {
@@ -312,7 +313,10 @@ template <bool Friction, bool Ledger> void World::pair_forces(double dt_history)
       PairForce f{-fn * nx, -fn * ny, 0, 0};
       p.touching = true;
       p.fn = fn;
-      if constexpr (Ledger) ledger_normal += (fn - kn * h) * hdot * dt;
+      // Gear books the dashpot at the state it evaluated; Verlet at the end of the step
+      // (ledger_after_step), the velocity its two half kicks of this force amount to.
+      if constexpr (Ledger)
+        if (book_power) ledger_normal += (fn - kn * h) * hdot * dt;
       if constexpr (Friction) {
         const double bi = r[i] - 0.5 * h, bj = r[j] - 0.5 * h;
         // Velocity of i's contact point relative to j's, along t = n rotated by +90 degrees.
@@ -321,7 +325,9 @@ template <bool Friction, bool Ledger> void World::pair_forces(double dt_history)
         double ut = p.ut;
         const double ft = law.tangential(ut, vt, dt, fn, sliding);
         if constexpr (Ledger)
-          if (sliding) ledger_friction += -ft * vt * dt - 0.5 * law.kt * (ut * ut - p.ut * p.ut);
+          if (sliding)
+            ledger_friction +=
+                (book_power ? -ft * vt * dt : 0.0) - 0.5 * law.kt * (ut * ut - p.ut * p.ut);
         if (advance) p.ut = ut;
         p.sliding = sliding;
         p.ft = ft;
@@ -704,16 +710,7 @@ void World::move_walls() {
 
 void World::step() {
   if (need_rebuild_ || x_at_build_.size() != g_.size()) rebuild();
-  if (!forces_valid_) {
-    // The integrators need the acceleration of the initial state.
-    compute_forces(false);
-    for (std::size_t i = 0; i < g_.n_free; ++i) {
-      g_.ax[i] = g_.fx[i] * g_.inv_m[i];
-      g_.ay[i] = g_.fy[i] * g_.inv_m[i];
-      g_.wa[i] = g_.tq[i] * g_.inv_I[i];
-    }
-    forces_valid_ = true;
-  }
+  if (!forces_valid_) init_accelerations();
   predict();
   if (walls_.present) move_walls();
   compute_forces(true);
@@ -722,26 +719,87 @@ void World::step() {
   correct();
   time_ += dt_;
   ++step_;
-  if (cfg_.energy_ledger) ledger_.stored = kinetic_energy() + elastic_energy();
+  if (cfg_.energy_ledger) ledger_after_step();
 }
 
-// The walls' work over this step, at the forces the step evaluated (the pair loop booked the
-// dissipation at the same state).
+// The integrators need the acceleration of the current state.
+void World::init_accelerations() {
+  compute_forces(false);
+  for (std::size_t i = 0; i < g_.n_free; ++i) {
+    g_.ax[i] = g_.fx[i] * g_.inv_m[i];
+    g_.ay[i] = g_.fy[i] * g_.inv_m[i];
+    g_.wa[i] = g_.tq[i] * g_.inv_I[i];
+  }
+  forces_valid_ = true;
+}
+
+// The walls' work over this step, at the forces the step evaluated. A wall grain's velocity
+// is the same over the whole step, so this is the work of these forces for either integrator.
+// Gear books the body force and the dissipation (pair loop) at its predicted state too.
 void World::ledger_after_forces() {
   if (walls_.present) {
     ledger_.work_inner += -walls_.inner_torque * walls_.Omega * dt_;
     ledger_.work_outer += -walls_.outer_radial_force * walls_.Ro_rate * dt_;
     ledger_.pressure_work += -walls_.P * dom_.theta * walls_.Ro * walls_.Ro_rate * dt_;
   }
+  if (cfg_.integrator == Integrator::Gear) book_body_work();
+}
+
+void World::book_body_work() {
   if (cfg_.gravity_x != 0 || cfg_.gravity_y != 0)
     for (std::size_t i = 0; i < g_.n_free; ++i)
       ledger_.work_body += g_.m[i] * (cfg_.gravity_x * g_.vx[i] + cfg_.gravity_y * g_.vy[i]) * dt_;
 }
 
+// Velocity Verlet applies the force F_{n+1} of a step in two half kicks, v_{n+1/2} -> v_{n+1}
+// and v_{n+1} -> v_{n+3/2}, whose kinetic-energy change is exactly F_{n+1} . v_{n+1} dt (the
+// mean velocity of the two kicks is v_{n+1}). So Verlet books the dashpot, the sliding
+// friction and the body force at the end of the step with these velocities, and its stored
+// kinetic energy is that of v_{n+1/2} = v_n + a_n dt / 2, the kick already due: the booked
+// work of every step is then its exact change of kinetic energy, and the residual is the
+// error on the elastic energy: second order without friction; with friction first order, from
+// the steps where a contact switches between sticking and sliding (ARCHITECTURE.md).
+void World::ledger_after_step() {
+  const bool verlet = cfg_.integrator == Integrator::Verlet;
+  if (verlet) {
+    book_body_work();
+    double normal = 0, friction = 0;
+    for (const Pair& p : pairs_) {
+      if (!p.touching) continue;
+      const ContactGeometry c = geometry(p);
+      double vxj = g_.vx[p.j], vyj = g_.vy[p.j];
+      if (p.image) images_[p.image].rotate(vxj, vyj);
+      const double dvx = g_.vx[p.i] - vxj, dvy = g_.vy[p.i] - vyj;
+      normal += (p.fn - law_.kn * c.h) * (dvx * c.nx + dvy * c.ny) * dt_;
+      if (p.sliding) {
+        const double vt = -dvx * c.ny + dvy * c.nx + g_.w[p.i] * c.bi + g_.w[p.j] * c.bj;
+        friction += -p.ft * vt * dt_;
+      }
+    }
+    ledger_.dissipated_normal += normal;
+    ledger_.dissipated_friction += friction;
+  }
+  ledger_.stored = ledger_kinetic_energy() + elastic_energy();
+}
+
+double World::ledger_kinetic_energy() const {
+  if (cfg_.integrator != Integrator::Verlet) return kinetic_energy();
+  const double h = dt_ / 2;
+  double e = 0;
+  for (std::size_t i = 0; i < g_.n_free; ++i) {
+    const double vx = g_.vx[i] + g_.ax[i] * h, vy = g_.vy[i] + g_.ay[i] * h,
+                 w = g_.w[i] + g_.wa[i] * h;
+    e += 0.5 * g_.m[i] * (vx * vx + vy * vy) + 0.5 * w * w / g_.inv_I[i];
+  }
+  return e;
+}
+
 void World::set_energy_ledger(bool on) {
   cfg_.energy_ledger = on;
   ledger_ = EnergyLedger{};
-  ledger_.stored0 = ledger_.stored = kinetic_energy() + elastic_energy();
+  // Verlet's stored energy needs the accelerations of the current state.
+  if (on && cfg_.integrator == Integrator::Verlet && !forces_valid_) init_accelerations();
+  ledger_.stored0 = ledger_.stored = ledger_kinetic_energy() + elastic_energy();
 }
 
 } // namespace couette

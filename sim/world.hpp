@@ -264,6 +264,10 @@ private:
 
   template <bool Friction, bool Ledger> void pair_forces(double dt_history);
   void ledger_after_forces();
+  void ledger_after_step();
+  void book_body_work();
+  double ledger_kinetic_energy() const;
+  void init_accelerations();
   void build_gather();
   void predict();
   void correct();
