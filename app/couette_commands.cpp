@@ -425,7 +425,8 @@ ShearOutcome shear(World& w, const Scene& scene, const CouetteOptions& o, const 
       }
     } else {
       j["samples"] = 0;
-      j["S"] = run.S_now();
+      j["S"] = run.S_now() / stress_unit(w.walls().P);
+      j["S_sim_units"] = run.S_now();
       j["steady"] = false;
       j["wall_travel_since_change"] = run.travel_since_change();
     }
@@ -446,7 +447,7 @@ ShearOutcome shear(World& w, const Scene& scene, const CouetteOptions& o, const 
         if (layers) layers->sample(w);
       }
       pr.update(label, run.phase(), f, run.wall_travel(), rate, f > 0 ? el * (1 - f) / f : NAN,
-                run.S_mean(), "S");
+                run.S_mean() / stress_unit(w.walls().P), "S/P");
       energy.row();
     });
     pr.done();
@@ -603,7 +604,7 @@ void write_json(const fs::path& path, const json& j) {
 
 Scene load_scene_with_overrides(const CouetteOptions& o) {
   Scene s = o.scene_path.empty() ? default_scene() : load_scene(o.scene_path);
-  for (const auto& a : o.sets) s.set(a);
+  s.set_all(o.sets);
   if (o.steps >= 0) s.set_value("run.steps", static_cast<long long>(o.steps));
   if (o.time >= 0) s.set_value("run.time", o.time);
   return s;
