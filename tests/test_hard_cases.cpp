@@ -198,6 +198,30 @@ INSTANTIATE_TEST_SUITE_P(
         BoxCase{"elastic", {"material.e=1", "material.mu=0"}}),
     [](const auto& i) { return std::string(i.param.name); });
 
+// Verlet books the dissipation at the end-of-step velocity, consistently with its two half
+// kicks, so without friction (no stick/slip switches, whose half-step of tangential spring work
+// is still booked at first order, ARCHITECTURE.md) its ledger residual is second order in dt:
+// halving dt divides it by ~4 (measured 4.2-4.8 from dt/tc 0.04 to 0.005). A ratio above 3
+// fails a first-order booking (ratio ~2). The residual is an average over thousands of
+// collisions, so the chaos that separates the two trajectories does not blur the ratio.
+TEST(HardBoxLedger, VerletResidualWithoutFrictionIsSecondOrderInDt) {
+  auto residual_share = [](double dt_over_tc) {
+    Scene s = default_scene();
+    for (const char* a : {"scene.type=\"box\"", "grains.n=300", "box.phi=0.6", "box.speed=0.1",
+                          "run.energy_ledger=true", "material.mu=0", "run.integrator=\"verlet\""})
+      s.set(a);
+    s.set("run.dt_over_tc=" + std::to_string(dt_over_tc));
+    World w = build_box(s);
+    while (w.time() < 5.0) w.step();
+    const EnergyLedger& l = w.ledger();
+    EXPECT_GT(l.dissipated(), 0);
+    return std::abs(l.residual()) / l.dissipated();
+  };
+  const double coarse = residual_share(0.02), fine = residual_share(0.01);
+  EXPECT_GT(coarse / fine, 3.0) << "residual share " << coarse << " at dt/tc 0.02, " << fine
+                                << " at 0.01";
+}
+
 // ---------------------------------------------------------------------------------------------
 // A small annular cell, prepared once, sheared hard.
 class HardCell : public ::testing::Test {
