@@ -351,11 +351,7 @@ void CheckpointIO::change_stepping(World& w, Integrator integrator, double dt_ov
     w.cfg_.integrator = integrator;
     w.forces_valid_ = false; // accelerations from the forces of the current state
   }
-  if (!same_dt) {
-    w.cfg_.dt = 0;
-    w.cfg_.dt_over_tc = dt_over_tc;
-    w.dt_ = dt_over_tc * w.tc_min_;
-  }
+  if (!same_dt) w.set_dt_over_tc(dt_over_tc);
   if (skin != w.cfg_.skin) {
     w.cfg_.skin = skin;
     w.need_rebuild_ = true;

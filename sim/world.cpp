@@ -184,6 +184,12 @@ void World::set_friction(double mu) {
   law_.mu = mu;
 }
 
+void World::set_dt_over_tc(double dt_over_tc) {
+  cfg_.dt = 0;
+  cfg_.dt_over_tc = dt_over_tc;
+  dt_ = dt_over_tc * tc_min_;
+}
+
 void World::set_normal_law(bool clip, double e_bare) {
   Material m = cfg_.material;
   m.e = e_bare;

@@ -225,6 +225,8 @@ public:
 
   // Friction can be switched (preparation is frictionless, shear is not).
   void set_friction(double mu);
+  // The time step as a fraction of the smallest contact time (the preparation runs its own).
+  void set_dt_over_tc(double dt_over_tc);
   // Threads of the step (0: default_threads()); the trajectory is the same for every count.
   void set_threads(int n);
   int threads() const { return threads_; }

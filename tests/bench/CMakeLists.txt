@@ -10,3 +10,6 @@ endif()
 # Contact census of a sheared checkpoint (docs/fidelity.md): a measuring tool, built on demand.
 add_executable(contact_census EXCLUDE_FROM_ALL contact_census.cpp)
 target_link_libraries(contact_census PRIVATE couette_sim)
+# Where the preparation's time goes (issue 7): phases, steps, checks over time. Built on demand.
+add_executable(prepare_trace EXCLUDE_FROM_ALL prepare_trace.cpp)
+target_link_libraries(prepare_trace PRIVATE couette_sim)
