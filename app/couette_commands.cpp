@@ -649,6 +649,11 @@ static int prepare_body(World& w, const Scene& scene, const CouetteOptions& o, c
                                  {"wall_speed_below", pp.wall_speed},
                                  {"stress_and_torque_tol", pp.stress_tol},
                                  {"held_for", pp.window}};
+    // How it got there (the protocol's own settings; the step above, "dt", is the run's again).
+    j["preparation_protocol"] = {
+        {"dt_over_tc", pp.dt_over_tc > 0 ? pp.dt_over_tc : pp.run_dt_over_tc},
+        {"gp_until_loaded", pp.gp},
+        {"approach_damping_time", pp.damping_time}};
     j["R_i"] = w.walls().Ri;
     j["sector"] = scene.num("cell.sector");
     j.update(layout);

@@ -21,6 +21,9 @@ PrepareParams prepare_params(const Scene& s) {
   p.window = s.num("prepare.window");
   p.damping_time = s.num("prepare.damping_time");
   p.max_time = s.num("prepare.max_time");
+  p.gp = s.num("prepare.gp");
+  p.dt_over_tc = s.num("prepare.dt_over_tc");
+  p.run_dt_over_tc = s.num("run.dt_over_tc");
   return p;
 }
 
@@ -47,6 +50,8 @@ Preparation::Preparation(World& w, PrepareParams p) : w_(&w), p_(p) {
   step0_ = w.step_count();
   Ro0_ = wl.Ro;
   next_check_ = t0_;
+  own_dt_ = p_.dt_over_tc > 0 && p_.run_dt_over_tc > 0 && w.config().dt == 0;
+  if (own_dt_) w.set_dt_over_tc(p_.dt_over_tc);
   for (std::size_t i = 0; i < w.grains().n_free; ++i)
     area_ += std::numbers::pi * w.grains().r[i] * w.grains().r[i];
 }
@@ -61,22 +66,7 @@ void Preparation::advance(std::uint64_t max_steps) {
 void Preparation::after_step() {
   if (done_) return;
   World& w = *w_;
-  // Viscous drag on the flowing grains, preparation only: the frictionless packing otherwise
-  // creeps for hundreds of time units with kinetic energy ~1e-5 per grain before it comes to
-  // rest. Velocities and spins decay as exp(-t / damping_time) on top of the contact forces;
-  // the prepared state is a static packing, so how it came to rest does not enter the physics.
-  if (p_.damping_time > 0) {
-    if (drag_dt_ != w.dt()) {
-      drag_dt_ = w.dt();
-      drag_ = std::exp(-w.dt() / p_.damping_time);
-    }
-    Grains& g = w.grains_mut();
-    for (std::size_t i = 0; i < g.n_free; ++i) {
-      g.vx[i] *= drag_;
-      g.vy[i] *= drag_;
-      g.w[i] *= drag_;
-    }
-  }
+  if (approach_ && p_.damping_time > 0) drag();
   Walls& wl = w.walls_mut();
   sig_sum_ += wl.sigma_rr_outer;
   ++sig_n_;
@@ -86,14 +76,52 @@ void Preparation::after_step() {
       // at P/gp); the grains it meets are pushed at that speed and pile up against the inner
       // wall. Before the deposit can jam (solid fraction about 0.84), the control takes over.
       // (The wall stress is no signal here: sweeping loose grains costs rho v^2 already.)
-      if (solid_fraction() >= p_.approach_fraction || wl.Ro <= wl.Ri + 1.0) {
-        approach_ = false;
-        wl.pressure_control = true;
-        held_since_ = -1;
-      }
+      if (solid_fraction() >= p_.approach_fraction || wl.Ro <= wl.Ri + 1.0) hand_over();
     }
     next_check_ = w.time() + 0.1;
     check();
+  }
+}
+
+void Preparation::hand_over() {
+  World& w = *w_;
+  Walls& wl = w.walls_mut();
+  approach_ = false;
+  wl.pressure_control = true;
+  held_since_ = -1;
+  hand_over_time_ = w.time();
+  // The grains forget the approach's momentum: else they coast on into the inner wall at the
+  // approach speed, jam there and spring back, pushing the wall out for tens of time units.
+  Grains& g = w.grains_mut();
+  for (std::size_t i = 0; i < g.n_free; ++i) g.vx[i] = g.vy[i] = g.w[i] = 0;
+  // Until the packing carries P the wall creeps at (P - sigma_rr) / gp: a softer wall (the
+  // prepared state, at rest, does not depend on gp) halves the creep to jamming.
+  if (p_.gp > 0 && p_.gp != wl.gp) {
+    drive_gp_ = wl.gp;
+    wl.gp = p_.gp;
+  }
+}
+
+void Preparation::drag() {
+  // Viscous drag on the flowing grains during the approach, relative to the uniform radial
+  // compression that the moving wall imposes, v_r = dRo/dt (r - Ri) / (Ro - Ri): without it
+  // the wall sweeps the loose grains into a pile that jams against the inner wall and springs
+  // back; a drag on the absolute velocity would resist the compression itself. Velocities
+  // relative to that field, and spins, decay as exp(-t / damping_time) on top of the contacts.
+  World& w = *w_;
+  if (drag_dt_ != w.dt()) {
+    drag_dt_ = w.dt();
+    drag_ = std::exp(-w.dt() / p_.damping_time);
+  }
+  Grains& g = w.grains_mut();
+  const Walls& wl = w.walls();
+  const double rate = wl.Ro_rate / std::max(wl.Ro - wl.Ri, 1e-9), Ri = wl.Ri, keep = drag_;
+  for (std::size_t i = 0; i < g.n_free; ++i) {
+    const double r = std::hypot(g.x[i], g.y[i]);
+    const double s = r > Ri ? rate * (r - Ri) / r : 0.0; // v_affine = s (x, y)
+    g.vx[i] = s * g.x[i] + keep * (g.vx[i] - s * g.x[i]);
+    g.vy[i] = s * g.y[i] + keep * (g.vy[i] - s * g.y[i]);
+    g.w[i] *= keep;
   }
 }
 
@@ -127,11 +155,22 @@ void Preparation::check() {
   // holds no net torque. (Without this condition a slowly rotating packing, its contact torque
   // balanced by the drag, passes for one at rest.)
   imbalance_ = net_torque() / (w.domain().theta * wl.Ri * wl.Ri * wl.P);
-  const bool ok = !approach_ && ke_ < p_.ke_per_grain && std::fabs(wl.Ro_rate) < p_.wall_speed &&
-                  std::fabs(sig_ - 1) < p_.stress_tol && std::fabs(imbalance_) < p_.stress_tol;
+  const bool ok_now = !approach_ && ke_ < p_.ke_per_grain &&
+                      std::fabs(wl.Ro_rate) < p_.wall_speed &&
+                      std::fabs(sig_ - 1) < p_.stress_tol && std::fabs(imbalance_) < p_.stress_tol;
+  // The packing carries P: the drive's gp from here on, for the settling and the checks.
+  if (drive_gp_ > 0 && !approach_ && w.time() > hand_over_time_ + 5 && sig_ > 0.9 &&
+      std::fabs(wl.Ro_rate) < 0.01) {
+    w.walls_mut().gp = drive_gp_;
+    drive_gp_ = 0;
+  }
+  const bool ok = ok_now && drive_gp_ == 0;
   if (!ok) held_since_ = -1;
   else if (held_since_ < 0) held_since_ = w.time();
-  if (ok && w.time() - held_since_ >= p_.window) done_ = true;
+  if (ok && w.time() - held_since_ >= p_.window) {
+    done_ = true;
+    if (own_dt_) w.set_dt_over_tc(p_.run_dt_over_tc);
+  }
   if (!done_ && w.time() - t0_ > p_.max_time) {
     std::ostringstream os;
     os << "preparation found no equilibrium within prepare.max_time = " << p_.max_time

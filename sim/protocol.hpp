@@ -28,7 +28,17 @@ struct PrepareParams {
                               //     over Theta Ri^2 P below this ...
   double window = 2.0;        // ... at every check over this much time (checks every 0.1)
   double max_time = 2000;     // no equilibrium by then: an error
-  double damping_time = 1.0;  // viscous drag on the flowing grains while preparing (0: none)
+  // Viscous drag on the flowing grains during the approach, relative to the uniform
+  // compression the wall imposes (0: none).
+  double damping_time = 1.0;
+  // Outer wall damping of the pressure control until the packing first carries P (then the
+  // drive's gp): the creep towards jamming runs at (P - sigma_rr) / gp.
+  double gp = 1.0;
+  // Time step of the preparation over the smallest contact time (0: the world's); the run's
+  // (run_dt_over_tc) is restored when it is done. Only a state at rest is kept, and rest does
+  // not depend on the step: the frictionless preparation may step as far as it stays stable.
+  double dt_over_tc = 0;
+  double run_dt_over_tc = 0;
 };
 PrepareParams prepare_params(const Scene&);
 
@@ -62,6 +72,8 @@ public:
 
 private:
   void check();
+  void hand_over(); // approach -> pressure control
+  void drag();
   double solid_fraction() const; // flowing grain area over the area between the wall surfaces
   double net_torque() const;     // torque of both walls on the grains
   double imbalance_ = 0;
@@ -74,6 +86,9 @@ private:
   std::uint64_t step0_ = 0;
   double sig_sum_ = 0;
   std::uint64_t sig_n_ = 0;
+  double drive_gp_ = 0; // the scene's gp, restored once the packing carries P (0: restored)
+  double hand_over_time_ = 0;
+  bool own_dt_ = false; // stepping at p_.dt_over_tc until done
 };
 
 struct ShearParams {

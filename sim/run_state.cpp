@@ -86,7 +86,9 @@ json RunStateIO::save(const Preparation& p) {
           {"drag_dt", p.drag_dt_},
           {"step0", p.step0_},
           {"sig_sum", p.sig_sum_},
-          {"sig_n", p.sig_n_}};
+          {"sig_n", p.sig_n_},
+          {"drive_gp", p.drive_gp_},
+          {"hand_over_time", p.hand_over_time_}};
 }
 
 void RunStateIO::restore(Preparation& p, const json& j, const std::string& n) {
@@ -106,6 +108,8 @@ void RunStateIO::restore(Preparation& p, const json& j, const std::string& n) {
   p.step0_ = get<std::uint64_t>(j, "step0", n);
   p.sig_sum_ = get<double>(j, "sig_sum", n);
   p.sig_n_ = get<std::uint64_t>(j, "sig_n", n);
+  p.drive_gp_ = get<double>(j, "drive_gp", n);
+  p.hand_over_time_ = get<double>(j, "hand_over_time", n);
 }
 
 json RunStateIO::save(const ShearRun& r) {

@@ -56,8 +56,15 @@ const std::vector<SceneKey>& scene_schema() {
        "couette preparation: the conditions must hold at every check (every 0.1) for this long (> "
        "0)"},
       {"prepare.damping_time", 1.0,
-       "couette preparation: velocities of the flowing grains decay as exp(-t / this) on top of "
-       "the contacts (>= 0; 0: no drag)"},
+       "couette preparation: during the approach, velocities of the flowing grains relative to "
+       "the wall's uniform compression decay as exp(-t / this) on top of the contacts (>= 0; 0: "
+       "no drag)"},
+      {"prepare.gp", 1.0,
+       "couette preparation: outer wall damping of the pressure control until the packing first "
+       "carries P, then drive.gp (> 0)"},
+      {"prepare.dt_over_tc", 0.04,
+       "couette preparation: its time step over the smallest contact time, frictionless, up to "
+       "the integrator's stability limit (0: run.dt_over_tc); the run's step follows it"},
       {"prepare.max_time", 2000.0,
        "couette preparation: give up (error) after this simulated time (> 0)"},
       {"steady.transient_travel", 100.0,
@@ -304,6 +311,20 @@ void Scene::validate() const {
   at_most("prepare.max_time", 1e7);
   at_most("prepare.window", 1e6);
   non_negative("prepare.damping_time");
+  non_negative("prepare.dt_over_tc");
+  positive("prepare.gp");
+  at_most("prepare.gp", 1e9);
+  {
+    Material frictionless = material();
+    frictionless.mu = 0;
+    const double prep_limit = World::max_dt_over_tc(integrator(), frictionless,
+                                                    normal_law() == NormalLaw::ClippedE ? e : 0.0);
+    if (num("prepare.dt_over_tc") > prep_limit)
+      bad("prepare.dt_over_tc", "must not exceed the frictionless stability limit of the " +
+                                    str("run.integrator") + " integrator, " +
+                                    std::to_string(prep_limit) + " (got " +
+                                    std::to_string(num("prepare.dt_over_tc")) + ")");
+  }
   at_most("prepare.damping_time", 1e6);
   non_negative("steady.transient_travel");
   positive("steady.measure_travel");
