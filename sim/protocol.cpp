@@ -22,6 +22,7 @@ PrepareParams prepare_params(const Scene& s) {
   p.damping_time = s.num("prepare.damping_time");
   p.max_time = s.num("prepare.max_time");
   p.gp = s.num("prepare.gp");
+  p.approach_drag = s.str("prepare.drag") == "approach";
   p.dt_over_tc = s.num("prepare.dt_over_tc");
   p.run_dt_over_tc = s.num("run.dt_over_tc");
   return p;
@@ -66,7 +67,7 @@ void Preparation::advance(std::uint64_t max_steps) {
 void Preparation::after_step() {
   if (done_) return;
   World& w = *w_;
-  if (approach_ && p_.damping_time > 0) drag();
+  if (p_.damping_time > 0 && (approach_ || !p_.approach_drag)) drag();
   Walls& wl = w.walls_mut();
   sig_sum_ += wl.sigma_rr_outer;
   ++sig_n_;
@@ -93,7 +94,8 @@ void Preparation::hand_over() {
   // The grains forget the approach's momentum: else they coast on into the inner wall at the
   // approach speed, jam there and spring back, pushing the wall out for tens of time units.
   Grains& g = w.grains_mut();
-  for (std::size_t i = 0; i < g.n_free; ++i) g.vx[i] = g.vy[i] = g.w[i] = 0;
+  if (p_.approach_drag)
+    for (std::size_t i = 0; i < g.n_free; ++i) g.vx[i] = g.vy[i] = g.w[i] = 0;
   // Until the packing carries P the wall creeps at (P - sigma_rr) / gp: a softer wall (the
   // prepared state, at rest, does not depend on gp) halves the creep to jamming.
   if (p_.gp > 0 && p_.gp != wl.gp) {
@@ -116,6 +118,14 @@ void Preparation::drag() {
   Grains& g = w.grains_mut();
   const Walls& wl = w.walls();
   const double rate = wl.Ro_rate / std::max(wl.Ro - wl.Ri, 1e-9), Ri = wl.Ri, keep = drag_;
+  if (!p_.approach_drag) {
+    for (std::size_t i = 0; i < g.n_free; ++i) {
+      g.vx[i] *= keep;
+      g.vy[i] *= keep;
+      g.w[i] *= keep;
+    }
+    return;
+  }
   for (std::size_t i = 0; i < g.n_free; ++i) {
     const double r = std::hypot(g.x[i], g.y[i]);
     const double s = r > Ri ? rate * (r - Ri) / r : 0.0; // v_affine = s (x, y)

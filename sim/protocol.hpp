@@ -31,9 +31,13 @@ struct PrepareParams {
   // Viscous drag on the flowing grains during the approach, relative to the uniform
   // compression the wall imposes (0: none).
   double damping_time = 1.0;
+  // The wide cells' protocol (prepare.drag = "approach"): the drag acts during the approach
+  // only, relative to the wall's uniform compression, and the grains stop at the hand-over.
+  // Otherwise ("always") it acts on the absolute velocities throughout.
+  bool approach_drag = false;
   // Outer wall damping of the pressure control until the packing first carries P (then the
-  // drive's gp): the creep towards jamming runs at (P - sigma_rr) / gp.
-  double gp = 1.0;
+  // drive's gp; 0: the drive's throughout): the creep towards jamming runs at (P - sigma_rr) / gp.
+  double gp = 0;
   // Time step of the preparation over the smallest contact time (0: the world's); the run's
   // (run_dt_over_tc) is restored when it is done. Only a state at rest is kept, and rest does
   // not depend on the step: the frictionless preparation may step as far as it stays stable.

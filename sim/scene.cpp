@@ -59,10 +59,14 @@ const std::vector<SceneKey>& scene_schema() {
        "couette preparation: during the approach, velocities of the flowing grains relative to "
        "the wall's uniform compression decay as exp(-t / this) on top of the contacts (>= 0; 0: "
        "no drag)"},
-      {"prepare.gp", 1.0,
+      {"prepare.drag", S("always"),
+       "couette preparation: \"always\" (drag on the absolute velocities throughout) or "
+       "\"approach\" (during the approach only, relative to the wall's uniform compression; "
+       "the grains stop at the hand-over): the wide cells' protocol"},
+      {"prepare.gp", 0.0,
        "couette preparation: outer wall damping of the pressure control until the packing first "
-       "carries P, then drive.gp (> 0)"},
-      {"prepare.dt_over_tc", 0.04,
+       "carries P, then drive.gp (>= 0; 0: drive.gp throughout)"},
+      {"prepare.dt_over_tc", 0.0,
        "couette preparation: its time step over the smallest contact time, frictionless, up to "
        "the integrator's stability limit (0: run.dt_over_tc); the run's step follows it"},
       {"prepare.max_time", 2000.0,
@@ -312,7 +316,8 @@ void Scene::validate() const {
   at_most("prepare.window", 1e6);
   non_negative("prepare.damping_time");
   non_negative("prepare.dt_over_tc");
-  positive("prepare.gp");
+  non_negative("prepare.gp");
+  one_of("prepare.drag", {"always", "approach"});
   at_most("prepare.gp", 1e9);
   {
     Material frictionless = material();
