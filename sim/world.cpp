@@ -1,5 +1,7 @@
 #include "sim/world.hpp"
 
+#include "sim/contact_census.hpp"
+
 #include "sim/threads.hpp"
 
 #ifdef _OPENMP
@@ -207,7 +209,7 @@ void World::set_normal_law(bool clip, double e_bare) {
 
 std::size_t World::contact_count() const {
   std::size_t c = 0;
-  for (const auto& p : pairs_) c += p.touching;
+  for (const auto& p : pairs_) c += is_contact(p);
   return c;
 }
 

@@ -221,7 +221,7 @@ public:
   double max_overlap_seen() const { return max_overlap_seen_; } // over mean diameter
   double mean_diameter() const { return d_mean_; }
   std::uint64_t rebuilds() const { return rebuilds_; }
-  std::size_t contact_count() const;
+  std::size_t contact_count() const; // is_contact (sim/contact_census.hpp): carries a force
 
   // Friction can be switched (preparation is frictionless, shear is not).
   void set_friction(double mu);

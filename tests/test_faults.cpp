@@ -146,7 +146,10 @@ TEST(Faults, SigintAndSigtermSaveWriteInterruptedAndResume) {
   for (const int sig : {SIGINT, SIGTERM}) {
     const fs::path k = d / ("sig" + std::to_string(sig));
     const pid_t pid = spawn(base + q(k.string()), d / "log");
-    std::this_thread::sleep_for(800ms);
+    // Signal once the first periodic checkpoint exists: the run is then surely under way and
+    // far from its end (a fixed delay raced with the end of the run at the faster defaults).
+    for (int n = 0; n < 20000 && !fs::exists(k / "checkpoint.ckpt"); ++n)
+      std::this_thread::sleep_for(1ms);
     ::kill(pid, sig);
     ASSERT_EQ(wait_child(pid), 128 + sig) << slurp(d / "log");
     const json j = json::parse(slurp(k / "summary.json"));
