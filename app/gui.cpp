@@ -105,16 +105,21 @@ void take_snapshot(GuiState& st) {
       !st.cur.live || (ph.rfind("preparing", 0) != 0 && ph != "starting" && !st.first_snapshot);
 }
 
-// At most max_fps, and idle at least as long as the frame took: with a software rasteriser a
-// frame costs ~100 ms of CPU, and drawing flat out took ~40 % of the simulation's rate on two
-// cores (the idle half gives it back); on a GPU a frame costs a millisecond or two and only the
-// max_fps cap matters.
+// At most max_fps. On a single core, where the drawing shares the core with the simulation,
+// also idle at least as long as the frame took: a software-rasterised frame costs tens of ms of
+// CPU, and drawing flat out there would take the simulation's time. With two cores or more the
+// simulation has cores of its own (every core but the drawing one), and that idle half only cut
+// the window to 26 fps at 1280x720 (frames of ~19 ms, scripts/bench_app.sh).
 void pace(double max_fps, Clock::time_point frame_start, Clock::time_point& next_frame) {
   if (max_fps <= 0) return;
   next_frame +=
       std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / max_fps));
   const auto now = Clock::now();
-  next_frame = std::max(next_frame, now + (now - frame_start));
+  static const bool shares_core = std::thread::hardware_concurrency() < 2;
+  if (shares_core) next_frame = std::max(next_frame, now + (now - frame_start));
+  // A frame that overran its slot starts the next slot now, rather than drawing back to back
+  // to catch up.
+  next_frame = std::max(next_frame, now);
   std::this_thread::sleep_until(next_frame);
 }
 

@@ -46,8 +46,13 @@ for s in $SCENES; do
     steps=3000 every=100 sparse=500 frames=30
   fi
   echo "== $s: preparing or loading $CACHE"
-  /usr/bin/time -f "%U %S" -o "$T/cpu1" "$C" run "$scene" "${sets[@]}" --cache "$CACHE" --steps 1 --out "$T/prep" --quiet
-  /usr/bin/time -f "%U %S" -o "$T/cpuN" "$C" run "$scene" "${sets[@]}" --cache "$CACHE" --steps "$steps" --out "$T/plain" --quiet
+  "$C" run "$scene" "${sets[@]}" --cache "$CACHE" --steps 1 --out "$T/warm" --quiet
+  # Alone on one thread: the window's simulation runs on one core, beside the drawing on the
+  # other, and "its rate without a window" is that of the same one thread. The untimed run
+  # above fills the cache, so that the --steps 1 run times only the start-up, not a preparation.
+  alone=(--set run.threads=1)
+  /usr/bin/time -f "%U %S" -o "$T/cpu1" "$C" run "$scene" "${sets[@]}" "${alone[@]}" --cache "$CACHE" --steps 1 --out "$T/prep" --quiet
+  /usr/bin/time -f "%U %S" -o "$T/cpuN" "$C" run "$scene" "${sets[@]}" "${alone[@]}" --cache "$CACHE" --steps "$steps" --out "$T/plain" --quiet
   cpu_alone_us=$(python3 -c "import sys; a=sum(map(float,open(sys.argv[1]).read().split()[-2:])); b=sum(map(float,open(sys.argv[2]).read().split()[-2:])); print(1e6*(b-a)/(int(sys.argv[3])-1))" "$T/cpu1" "$T/cpuN" "$steps")
   plain=$(json "$T/plain/summary.json" particle_steps_per_second)
   log=$("$C" run "$scene" "${sets[@]}" --cache "$CACHE" --steps "$steps" --frames "$every" --plots --size 1280x720 --out "$T/frames" 2>&1 >/dev/null | grep 'drawing took')
