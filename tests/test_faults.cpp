@@ -264,9 +264,10 @@ TEST(Faults, DamagedCheckpointsAreOneLineExit2) {
   const pid_t pid =
       spawn("run " + q(kScene) + " " + kSmall + " --until-steady --out " + q((d / "k").string()),
             d / "log");
-  for (int k = 0; k < 4000 && !fs::exists(d / "k" / "prepared.ckpt"); ++k)
-    std::this_thread::sleep_for(5ms);
-  std::this_thread::sleep_for(300ms);
+  // Killed once its first periodic checkpoint exists (a fixed delay after prepared.ckpt raced
+  // with the end of the run at the faster defaults, which removes checkpoint.ckpt).
+  for (int k = 0; k < 20000 && !fs::exists(d / "k" / "checkpoint.ckpt"); ++k)
+    std::this_thread::sleep_for(1ms);
   ::kill(pid, SIGKILL);
   wait_child(pid);
   ASSERT_TRUE(fs::exists(d / "k" / "checkpoint.ckpt"));
