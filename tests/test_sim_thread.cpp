@@ -241,6 +241,7 @@ TEST(LiveCouette, PreparesCachesShearsMeasuresAndResets) {
         },
         20s))
         << s.step << " after the reset; first shearing snapshot at step " << prepared_step;
+    prepared_step = s.step; // the prepared state's own step, which the cache holds
     EXPECT_EQ(s.phase.rfind("shearing", 0), 0u) << s.phase;
     EXPECT_EQ(s.profiles.samples, 0);
   }
