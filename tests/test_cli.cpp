@@ -4,10 +4,6 @@
 // law within 1 % at dt = tc / 5000, for both integrators, e = 0.1 and 0.9.
 #include <gtest/gtest.h>
 
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -15,48 +11,20 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cli_util.hpp"
 #include "sim/contact_law.hpp"
 #include "sim/scene.hpp"
 
-namespace fs = std::filesystem;
 using namespace couette;
+using namespace couette_test;
 
 namespace {
-
-// A fresh folder per test (ctest may run tests in parallel).
-fs::path scratch() {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  fs::path p = fs::temp_directory_path() / ("couette_cli_" + std::to_string(::getpid()) + "_" +
-                                            info->test_suite_name() + "_" + info->name());
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p;
-}
-
-struct Run {
-  int code;
-  std::string out;
-};
-
-Run couette(const std::string& args) {
-  const std::string cmd = std::string(COUETTE_EXE) + " " + args + " 2>&1";
-  FILE* f = ::popen(cmd.c_str(), "r");
-  EXPECT_NE(f, nullptr);
-  Run r{-1, ""};
-  char buf[4096];
-  while (std::fgets(buf, sizeof buf, f)) r.out += buf;
-  const int status = ::pclose(f);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
 
 std::string write_scene(const fs::path& dir, const std::string& name, const std::string& text) {
   const fs::path p = dir / name;
   std::ofstream(p) << text;
   return p.string();
 }
-
-std::string q(const std::string& s) { return "'" + s + "'"; }
 
 struct BadCase {
   const char* name;
@@ -101,22 +69,22 @@ TEST(BadInput, ParseSceneNamesFileKeyAndReason) {
 
 // The same cases through the binary: exit code 2 and the one line on stderr.
 TEST(BadInput, CommandExitsWithCode2AndOneLine) {
-  const fs::path dir = scratch();
+  const fs::path dir = scratch("couette_cli_");
   for (const auto& c : kBad) {
     const std::string file = write_scene(dir, std::string(c.name) + ".toml", c.toml);
-    const auto r = couette("run " + q(file) + " --out " + q((dir / "out").string()));
+    const auto r = run_couette("run " + q(file) + " --out " + q((dir / "out").string()));
     EXPECT_EQ(r.code, 2) << c.name << ": " << r.out;
     EXPECT_NE(r.out.find(file), std::string::npos) << c.name << ": " << r.out;
     EXPECT_NE(r.out.find(c.key), std::string::npos) << c.name << ": " << r.out;
     EXPECT_NE(r.out.find(c.reason), std::string::npos) << c.name << ": " << r.out;
-    EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << c.name << ": " << r.out;
+    EXPECT_EQ(lines(r.out), 1) << c.name << ": " << r.out;
   }
   fs::remove_all(dir);
 }
 
 // --set goes through the same gate.
 TEST(BadInput, SetOverridesAreValidatedToo) {
-  const fs::path dir = scratch();
+  const fs::path dir = scratch("couette_cli_");
   const std::string scene = std::string(COUETTE_SOURCE_DIR) + "/assets/scenes/collision.toml";
   struct S {
     const char* set;
@@ -128,16 +96,16 @@ TEST(BadInput, SetOverridesAreValidatedToo) {
         S{"material.mu=abc", "expected a number"}, S{"run.dt_over_tc=0.5", "stability limit"},
         S{"run.integrator=euler", "run.integrator"},
         S{"material.e", "expected section.key=value"}}) {
-    const auto r =
-        couette("run " + q(scene) + " --set " + q(s.set) + " --out " + q((dir / "out").string()));
+    const auto r = run_couette("run " + q(scene) + " --set " + q(s.set) + " --out " +
+                               q((dir / "out").string()));
     EXPECT_EQ(r.code, 2) << s.set << ": " << r.out;
     EXPECT_NE(r.out.find(s.expect), std::string::npos) << s.set << ": " << r.out;
-    EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << s.set << ": " << r.out;
+    EXPECT_EQ(lines(r.out), 1) << s.set << ": " << r.out;
   }
-  const auto missing = couette("run " + q((dir / "nope.toml").string()));
+  const auto missing = run_couette("run " + q((dir / "nope.toml").string()));
   EXPECT_EQ(missing.code, 2) << missing.out;
   EXPECT_NE(missing.out.find("cannot open"), std::string::npos) << missing.out;
-  const auto badflag = couette("run " + q(scene) + " --no-such-flag");
+  const auto badflag = run_couette("run " + q(scene) + " --no-such-flag");
   EXPECT_EQ(badflag.code, 2) << badflag.out;
   fs::remove_all(dir);
 }
@@ -145,10 +113,10 @@ TEST(BadInput, SetOverridesAreValidatedToo) {
 // A run that blows up (an overlap threshold the impact must exceed) exits with code 3, says so
 // on one line naming step and grains, and still writes summary.json with the error as status.
 TEST(BadInput, BlowUpExitsWithCode3AndWritesTheSummary) {
-  const fs::path dir = scratch();
+  const fs::path dir = scratch("couette_cli_");
   const std::string scene = std::string(COUETTE_SOURCE_DIR) + "/assets/scenes/collision.toml";
   const auto r =
-      couette("run " + q(scene) + " --set run.max_overlap=0.001 --out " + q(dir.string()));
+      run_couette("run " + q(scene) + " --set run.max_overlap=0.001 --out " + q(dir.string()));
   EXPECT_EQ(r.code, 3) << r.out;
   EXPECT_NE(r.out.find("blow-up at step"), std::string::npos) << r.out;
   std::ifstream in(dir / "summary.json");
@@ -163,14 +131,14 @@ TEST(BadInput, BlowUpExitsWithCode3AndWritesTheSummary) {
 // The acceptance check. 1 %: the SPEC's requirement; at dt/tc = 2e-4 the first-order
 // error of either scheme is ~1e-3 relative (test_integrators), ten times less.
 TEST(DoneWhen, CollisionSummaryRestitutionMatchesClippedLaw) {
-  const fs::path dir = scratch();
+  const fs::path dir = scratch("couette_cli_");
   const std::string scene = std::string(COUETTE_SOURCE_DIR) + "/assets/scenes/collision.toml";
   for (const char* integ : {"gear", "verlet"})
     for (double e : {0.1, 0.9}) {
       const fs::path out = dir / (std::string(integ) + std::to_string(e));
-      const auto r = couette("run " + q(scene) + " --set material.e=" + std::to_string(e) +
-                             " --set run.dt_over_tc=0.0002 --set run.integrator=" + integ +
-                             " --out " + q(out.string()) + " --quiet");
+      const auto r = run_couette("run " + q(scene) + " --set material.e=" + std::to_string(e) +
+                                 " --set run.dt_over_tc=0.0002 --set run.integrator=" + integ +
+                                 " --out " + q(out.string()) + " --quiet");
       ASSERT_EQ(r.code, 0) << r.out;
       std::ifstream in(out / "summary.json");
       ASSERT_TRUE(in);
@@ -191,10 +159,10 @@ TEST(DoneWhen, CollisionSummaryRestitutionMatchesClippedLaw) {
 
 // An oblique impact's summary carries the tangential figures (values checked in test_oblique).
 TEST(DoneWhen, ObliqueCollisionSummaryHasTangentialFigures) {
-  const fs::path dir = scratch();
+  const fs::path dir = scratch("couette_cli_");
   const std::string scene = std::string(COUETTE_SOURCE_DIR) + "/assets/scenes/collision.toml";
-  const auto r = couette("run " + q(scene) + " --set collision.angle=40 --out " + q(dir.string()) +
-                         " --quiet");
+  const auto r = run_couette("run " + q(scene) + " --set collision.angle=40 --out " +
+                             q(dir.string()) + " --quiet");
   ASSERT_EQ(r.code, 0) << r.out;
   std::ifstream in(dir / "summary.json");
   const auto j = nlohmann::json::parse(in);
@@ -222,8 +190,6 @@ std::pair<int, int> png_size(const fs::path& p) {
   };
   return {be(16), be(20)};
 }
-// The couette binary (a plain `couette(...)` is ambiguous out here with the namespace).
-Run cli(const std::string& args) { return couette(args); }
 fs::path frame(const fs::path& dir, int k) {
   char name[32];
   std::snprintf(name, sizeof name, "frame_%06d.png", k);
@@ -232,11 +198,12 @@ fs::path frame(const fs::path& dir, int k) {
 } // namespace
 
 TEST(Frames, BoxRunDrawsAFrameEveryNStepsAtTheGivenSize) {
-  const fs::path d = scratch();
+  const fs::path d = scratch("couette_cli_");
   const std::string scene =
       write_scene(d, "box.toml", "[scene]\ntype = \"box\"\n[grains]\nn = 60\n[run]\nsteps = 100\n");
-  const auto r = cli("run " + q(scene) +
-                     " --frames 25 --size 160x120 --colouring spin --quiet --out " + q(d.string()));
+  const auto r =
+      run_couette("run " + q(scene) +
+                  " --frames 25 --size 160x120 --colouring spin --quiet --out " + q(d.string()));
   ASSERT_EQ(r.code, 0) << r.out;
   for (int k = 0; k <= 4; ++k)
     EXPECT_EQ(png_size(frame(d, k)), std::make_pair(160, 120)) << k; // the start + 4
@@ -245,9 +212,10 @@ TEST(Frames, BoxRunDrawsAFrameEveryNStepsAtTheGivenSize) {
 }
 
 TEST(Frames, CollisionFramesReplayTheMeasuredRun) {
-  const fs::path d = scratch();
-  const auto r = cli("run " + q(std::string(COUETTE_SOURCE_DIR) + "/assets/scenes/collision.toml") +
-                     " --frames 20 --size 64x48 --quiet --out " + q(d.string()));
+  const fs::path d = scratch("couette_cli_");
+  const auto r =
+      run_couette("run " + q(std::string(COUETTE_SOURCE_DIR) + "/assets/scenes/collision.toml") +
+                  " --frames 20 --size 64x48 --quiet --out " + q(d.string()));
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_EQ(png_size(frame(d, 0)), std::make_pair(64, 48));
   EXPECT_TRUE(fs::exists(frame(d, 1)));
@@ -255,12 +223,12 @@ TEST(Frames, CollisionFramesReplayTheMeasuredRun) {
 
 TEST(Frames, CouetteMovieHasOneFramePerIntervalAndTheStart) {
   if (std::system("command -v ffprobe > /dev/null 2>&1") != 0) GTEST_SKIP() << "no ffprobe";
-  const fs::path d = scratch();
+  const fs::path d = scratch("couette_cli_");
   // A small cell (seconds to prepare), 400 steps of shear, a frame every 100: 5 frames.
-  const auto r =
-      cli("run " + q(std::string(COUETTE_SOURCE_DIR) + "/assets/scenes/couette_R25.toml") +
-          " --set cell.Ri=8 --set cell.n=120 --steps 400 --frames 100 --movie " +
-          q((d / "m.mp4").string()) + " --plots --size 320x180 --quiet --out " + q(d.string()));
+  const auto r = run_couette(
+      "run " + q(std::string(COUETTE_SOURCE_DIR) + "/assets/scenes/couette_R25.toml") +
+      " --set cell.Ri=8 --set cell.n=120 --steps 400 --frames 100 --movie " +
+      q((d / "m.mp4").string()) + " --plots --size 320x180 --quiet --out " + q(d.string()));
   ASSERT_EQ(r.code, 0) << r.out;
   FILE* f = ::popen(("ffprobe -v error -count_frames -select_streams v:0 -show_entries "
                      "stream=nb_read_frames,width,height -of csv=p=0 " +
@@ -278,49 +246,41 @@ TEST(Frames, CouetteMovieHasOneFramePerIntervalAndTheStart) {
 }
 
 TEST(Frames, MissingFfmpegStopsTheRunBeforeItStarts) {
-  const fs::path d = scratch();
+  const fs::path d = scratch("couette_cli_");
   // Through the environment, as a machine without ffmpeg would be.
-  const std::string cmd =
-      "COUETTE_FFMPEG=/nonexistent/ffmpeg " + std::string(COUETTE_EXE) + " run " +
-      q(std::string(COUETTE_SOURCE_DIR) + "/assets/scenes/collision.toml") + " --movie " +
-      q((d / "m2.mp4").string()) + " --out " + q((d / "o2").string()) + " 2>&1";
-  FILE* f = ::popen(cmd.c_str(), "r");
-  ASSERT_NE(f, nullptr);
-  std::string out;
-  char buf[512];
-  while (std::fgets(buf, sizeof buf, f)) out += buf;
-  const int status = ::pclose(f);
-  EXPECT_NE(WEXITSTATUS(status), 0);
-  EXPECT_NE(out.find("ffmpeg"), std::string::npos) << out;
-  EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;
+  const auto r =
+      run_couette("run " + q(std::string(COUETTE_SOURCE_DIR) + "/assets/scenes/collision.toml") +
+                      " --movie " + q((d / "m2.mp4").string()) + " --out " + q((d / "o2").string()),
+                  "COUETTE_FFMPEG=/nonexistent/ffmpeg");
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.out.find("ffmpeg"), std::string::npos) << r.out;
+  EXPECT_EQ(lines(r.out), 1) << r.out;
   EXPECT_FALSE(fs::exists(d / "o2" / "summary.json")); // nothing ran
 }
 
 TEST(Frames, BadFrameOptionsExitWithCode2) {
-  const fs::path d = scratch();
+  const fs::path d = scratch("couette_cli_");
   const std::string scene = q(std::string(COUETTE_SOURCE_DIR) + "/assets/scenes/collision.toml");
-  const auto a = cli("run " + scene + " --frames 10 --size 12x5 --out " + q(d.string()));
+  const auto a = run_couette("run " + scene + " --frames 10 --size 12x5 --out " + q(d.string()));
   EXPECT_EQ(a.code, 2) << a.out;
   EXPECT_NE(a.out.find("--size"), std::string::npos) << a.out;
-  const auto b = cli("run " + scene + " --frames 10 --colouring rainbow --out " + q(d.string()));
+  const auto b =
+      run_couette("run " + scene + " --frames 10 --colouring rainbow --out " + q(d.string()));
   EXPECT_EQ(b.code, 2) << b.out;
   EXPECT_NE(b.out.find("--colouring"), std::string::npos) << b.out;
 }
 #else
 // The core-only build (COUETTE_BUILD_RENDER=OFF) refuses frames before anything runs.
-namespace {
-Run cli(const std::string& args) { return couette(args); } // `couette` alone is ambiguous here
-} // namespace
 TEST(Frames, CoreOnlyBuildRefusesFramesWithCode2) {
-  const fs::path d = scratch();
+  const fs::path d = scratch("couette_cli_");
   const std::string scene = q(std::string(COUETTE_SOURCE_DIR) + "/assets/scenes/collision.toml");
   for (const char* opt : {" --frames 10", " --movie m.mp4"}) {
-    const auto r = cli("run " + scene + opt + " --out " + q(d.string()));
+    const auto r = run_couette("run " + scene + opt + " --out " + q(d.string()));
     EXPECT_EQ(r.code, 2) << r.out;
     EXPECT_NE(r.out.find("COUETTE_BUILD_RENDER"), std::string::npos) << r.out;
     EXPECT_FALSE(fs::exists(d / "summary.json")); // nothing ran
   }
-  const auto g = cli("gui");
+  const auto g = run_couette("gui");
   EXPECT_EQ(g.code, 2) << g.out;
   EXPECT_NE(g.out.find("COUETTE_BUILD_GUI"), std::string::npos) << g.out;
 }
