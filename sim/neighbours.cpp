@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <sstream>
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -32,17 +33,24 @@ struct Grid {
   int cell_x(double x) const { return std::clamp(static_cast<int>((x - x0) / cs), 0, nx - 1); }
   int cell_y(double y) const { return std::clamp(static_cast<int>((y - y0) / cs), 0, ny - 1); }
 
-  void build(const std::vector<double>& px, const std::vector<double>& py, double cutoff,
+  // False, with nothing built, when the points cannot be gridded: a non-finite coordinate, an
+  // extent past the largest double or a cell size that is not positive (the cell count below
+  // would never come under its cap). The caller names the grain (World::rebuild).
+  bool build(const std::vector<double>& px, const std::vector<double>& py, double cutoff,
              std::vector<std::uint32_t>& cell, std::vector<std::uint32_t>& fill) {
     const std::size_t np = px.size();
     double xmin = 1e300, xmax = -1e300, ymin = 1e300, ymax = -1e300;
+    bool finite = true;
     for (std::size_t k = 0; k < np; ++k) {
+      finite = finite && std::isfinite(px[k]) && std::isfinite(py[k]);
       xmin = std::min(xmin, px[k]);
       xmax = std::max(xmax, px[k]);
       ymin = std::min(ymin, py[k]);
       ymax = std::max(ymax, py[k]);
     }
     if (np == 0) xmin = xmax = ymin = ymax = 0;
+    if (!finite || !std::isfinite(xmax - xmin) || !std::isfinite(ymax - ymin) || !(cutoff > 0))
+      return false;
     x0 = xmin;
     y0 = ymin;
     cs = cutoff;
@@ -69,8 +77,28 @@ struct Grid {
     order.resize(np);
     fill.assign(start.begin(), start.end() - 1);
     for (std::size_t k = 0; k < np; ++k) order[fill[cell[k]]++] = static_cast<std::uint32_t>(k);
+    return true;
   }
 };
+
+// When the grid refuses finite positions: the grain farthest out (its span is past the largest
+// double), or a cutoff that is not positive.
+[[noreturn]] void report_ungriddable(const Grains& g, std::uint64_t step, double cutoff) {
+  std::ostringstream os;
+  os << "blow-up at step " << step << ": ";
+  std::size_t far = 0;
+  for (std::size_t i = 1; i < g.size(); ++i)
+    if (std::max(std::abs(g.x[i]), std::abs(g.y[i])) >
+        std::max(std::abs(g.x[far]), std::abs(g.y[far])))
+      far = i;
+  if (!(cutoff > 0) || g.size() == 0) {
+    os << "the neighbour cutoff " << cutoff << " is not positive";
+    throw BlowUp(os.str(), step, 0, cutoff);
+  }
+  os << "grain " << g.id[far] << " at (" << g.x[far] << ", " << g.y[far]
+     << ") is too far out for the neighbour grid";
+  throw BlowUp(os.str(), step, g.id[far], std::max(std::abs(g.x[far]), std::abs(g.y[far])));
+}
 } // namespace
 
 void World::wrap_grains() {
@@ -100,13 +128,16 @@ void World::wrap_grains() {
 void World::sort_grains() {
   const std::size_t n = g_.size(), nf = g_.n_free;
   if (nf < 2) return;
-  double xmin = 1e300, ymin = 1e300, xmax = -1e300;
+  double xmin = 1e300, ymin = 1e300, xmax = -1e300, ymax = -1e300;
   for (std::size_t i = 0; i < nf; ++i) {
     xmin = std::min(xmin, g_.x[i]);
     ymin = std::min(ymin, g_.y[i]);
     xmax = std::max(xmax, g_.x[i]);
+    ymax = std::max(ymax, g_.y[i]);
   }
   const double cs = 2.0 * d_mean_;
+  // Cell indices past 2^31 (grains flung far out) would overflow the keys: keep the order.
+  if (!((xmax - xmin) / cs < 0x1p31) || !((ymax - ymin) / cs < 0x1p31)) return;
   const auto nx = static_cast<std::uint64_t>((xmax - xmin) / cs) + 1;
   std::vector<std::uint64_t> key(nf);
   for (std::size_t i = 0; i < nf; ++i) {
@@ -137,6 +168,11 @@ void World::sort_grains() {
 }
 
 void World::rebuild() {
+  // A non-finite position (the step's own checks catch those it makes, but the grains can be
+  // edited from outside) would make the renumbering's and the grid's float-to-int casts
+  // undefined: name the grain first.
+  for (std::size_t i = 0; i < g_.size(); ++i)
+    if (!std::isfinite(g_.x[i]) || !std::isfinite(g_.y[i])) report_non_finite();
   wrap_grains();
   // Never at the first build: a freshly built world keeps the builder's numbering, which
   // callers may rely on; afterwards indices change, and Grains::id is the stable identity.
@@ -196,7 +232,7 @@ void World::rebuild() {
   }
 
   Grid grid{0, 0, 1, 1, 1, sc.cell_start, sc.order};
-  grid.build(px, py, cutoff, sc.cell, sc.cell_fill);
+  if (!grid.build(px, py, cutoff, sc.cell, sc.cell_fill)) report_ungriddable(g_, step_, cutoff);
 
   // Old pairs are sorted by i: index them so each new pair finds its history in a few probes.
   std::vector<std::uint32_t>& old_start = sc.old_start;

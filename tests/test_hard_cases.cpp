@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
@@ -509,6 +510,69 @@ TEST(HardSeam, WallGrainAtTheSeam) {
     if (p.touching && ((p.i == 0 && p.j == wall) || (p.j == 0 && p.i == wall))) seen = p.image != 0;
   EXPECT_TRUE(seen) << "the free grain across the seam does not touch the wall grain's image";
   EXPECT_GT(std::hypot(g.fx[0], g.fy[0]), 0);
+}
+
+// ---------------------------------------------------------------------------------------------
+// A position turned non-finite mid-run. The step's own checks catch what it makes itself; a
+// position edited from outside (World::grains_mut) reaches the next neighbour rebuild, whose
+// grid once grew its cells forever over an infinite extent. Now the rebuild names the grain:
+// the documented blow-up ("blow-up at step N: grain ID has non-finite x (inf)"), exit code 3 as
+// `couette` gives it (kExitBlowUp). Each case runs in its own process (a death test) under an
+// alarm, so a hang fails it in seconds instead of stalling the suite.
+World nonfinite_world(bool cell) {
+  if (cell) {
+    AnnulusSpec a;
+    a.Ri = 10;
+    a.n = 50;
+    return build_annulus(a, WorldConfig{});
+  }
+  return build_box(parse_scene("[scene]\ntype = \"box\"\n[grains]\nn = 60\n", "box.toml"));
+}
+
+// Runs 50 steps, applies `edit`, runs on; exits 3 after printing the BlowUp, 0 if none came.
+template <class Edit> [[noreturn]] void step_after_edit(bool cell, Edit edit) {
+  ::alarm(30);
+  World w = nonfinite_world(cell);
+  w.run(50);
+  edit(w.grains_mut());
+  w.invalidate();
+  try {
+    w.run(100);
+  } catch (const BlowUp& b) {
+    std::fprintf(stderr, "%s\n", b.what());
+    std::_Exit(3);
+  }
+  std::_Exit(0);
+}
+
+TEST(HardNonFinite, PositionTurnedNonFiniteMidRunIsNamedNotHung) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe"); // re-executes the binary: safe with OpenMP
+  const double inf = std::numeric_limits<double>::infinity();
+  for (const bool cell : {false, true})
+    for (const double bad : {std::numeric_limits<double>::quiet_NaN(), inf, -inf})
+      for (const bool on_y : {false, true}) {
+        const std::uint32_t id = nonfinite_world(cell).grains().id[5];
+        const std::string expect = "blow-up at step 50: grain " + std::to_string(id) +
+                                   " has non-finite " + (on_y ? "y" : "x");
+        EXPECT_EXIT(step_after_edit(cell, [&](Grains& g) { (on_y ? g.y : g.x)[5] = bad; }),
+                    ::testing::ExitedWithCode(3), expect)
+            << (cell ? "cell" : "box") << ", " << bad;
+      }
+}
+
+// Finite positions whose extent is past the largest double cannot be gridded either: the grid
+// refuses and the grain farthest out is named. (In the periodic box the wrap leaves such
+// grains where they are; in a sector it turns them about the centre, wherever the span ends.)
+TEST(HardNonFinite, PositionsSpanningMoreThanTheLargestDoubleAreRefused) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  const std::uint32_t id = nonfinite_world(false).grains().id[3];
+  EXPECT_EXIT(step_after_edit(false,
+                              [](Grains& g) {
+                                g.x[3] = 1.5e308;
+                                g.x[4] = -1e308;
+                              }),
+              ::testing::ExitedWithCode(3),
+              "blow-up at step 50: grain " + std::to_string(id) + " at .* is too far out");
 }
 
 } // namespace
