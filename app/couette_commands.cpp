@@ -284,6 +284,22 @@ public:
                   l.work_in() != 0 ? l.residual() / l.work_in() : 0.0);
     csv_ += b;
   }
+  // What --resume needs to continue the series: its rows so far, its origin in time and the
+  // ledger's sums (the resumed run's energy.csv and totals are then a whole run's, bit for bit).
+  json save() const {
+    if (!on_) return nullptr;
+    return {{"t0", t0_}, {"csv", csv_}, {"ledger", RunStateIO::save(w_.ledger())}};
+  }
+  void restore(const json& j, const std::string& name) {
+    if (!on_ || j.is_null()) return; // a checkpoint of a run without the ledger, or before it
+    try {
+      t0_ = j.at("t0").get<double>();
+      csv_ = j.at("csv").get<std::string>();
+      w_.restore_energy_ledger(RunStateIO::energy_ledger(j.at("ledger"), name));
+    } catch (const json::exception&) {
+      throw CheckpointError(name + ": checkpoint's energy series is corrupt");
+    }
+  }
   void finish(const fs::path& out, json& j) {
     if (!on_) return;
     row();
@@ -364,12 +380,18 @@ ShearOutcome shear(World& w, const Scene& scene, const CouetteOptions& o, const 
               : profile_options(scene);
   ShearRun run(w, sp, popt);
   WallSlip slip; // the first layer's running means, sampled once a chunk of the measurement
+  EnergySeries energy(w, scene.flag("run.energy_ledger"), run.params().V_theta);
+  std::optional<LayerMap> layers;
+  if (o.layer_map) layers.emplace(w);
   if (resumed) {
-    RunStateIO::restore(run, resumed->at("stage_state"), resumed_from);
-    // Absent in checkpoints written before the first layer's means were saved.
-    if (const auto it = resumed->at("stage_state").find("first_layer");
-        it != resumed->at("stage_state").end())
+    const json& st = resumed->at("stage_state");
+    RunStateIO::restore(run, st, resumed_from);
+    // Each absent in checkpoints written before it was saved.
+    if (const auto it = st.find("first_layer"); it != st.end())
       RunStateIO::restore(slip, *it, resumed_from);
+    if (const auto it = st.find("energy"); it != st.end()) energy.restore(*it, resumed_from);
+    if (const auto it = st.find("layer_map"); layers && it != st.end())
+      RunStateIO::restore(*layers, *it, resumed_from);
     s0 = resumed->at("steps0").get<std::uint64_t>();
     prior_seconds = resumed->value("wall_seconds", 0.0);
   }
@@ -385,6 +407,8 @@ ShearOutcome shear(World& w, const Scene& scene, const CouetteOptions& o, const 
     d.stage_state = [&] {
       json st = RunStateIO::save(run);
       st["first_layer"] = RunStateIO::save(slip);
+      st["energy"] = energy.save();
+      if (layers) st["layer_map"] = RunStateIO::save(*layers);
       return st;
     };
   }
@@ -394,11 +418,7 @@ ShearOutcome shear(World& w, const Scene& scene, const CouetteOptions& o, const 
   d.meta_now = [&] {
     return shear_meta(scene.num("drive.V_theta"), scene.num("drive.P"), run.travel_since_change());
   };
-  std::optional<LayerMap> layers;
-  if (o.layer_map) {
-    layers.emplace(w);
-    d.chunk = 20; // the map's samples: 0.1 % of the stepping's cost per sample, 20x more samples
-  }
+  if (layers) d.chunk = 20; // the map's samples: 0.1 % of the stepping's cost per sample, 20x more
   Snapshot snap;
   if (o.on_frame && o.frame_every) {
     d.frame_every = o.frame_every;
@@ -411,7 +431,6 @@ ShearOutcome shear(World& w, const Scene& scene, const CouetteOptions& o, const 
     };
   }
   ShearOutcome res;
-  EnergySeries energy(w, scene.flag("run.energy_ledger"), run.params().V_theta);
   auto finish = [&](const std::string& status) {
     json j = base_summary(scene, w, seconds(), w.step_count() - s0);
     j.update(pre);
@@ -487,6 +506,7 @@ json run_context(const CouetteOptions& o, const Scene& scene) {
   return {{"command", "run"},
           {"scene_source", scene.source},
           {"until_steady", o.until_steady},
+          {"layer_map", o.layer_map},
           {"cache", o.cache_dir.string()}};
 }
 
@@ -798,6 +818,7 @@ int couette_resume(const CouetteOptions& o) {
     throw CheckpointError(name + ": checkpoint's protocol state is of an unknown command or stage");
   CouetteOptions ro = o;
   ro.until_steady = st.value("until_steady", false);
+  ro.layer_map = st.value("layer_map", false);
   ro.cache_dir = st.value("cache", std::string());
   json pre;
   if (stage == "preparation") {

@@ -339,6 +339,7 @@ int resume_command(const couette::app::CouetteOptions& o) {
   refuse(o.time >= 0, "--time");
   refuse(!o.from.empty(), "--from");
   refuse(o.until_steady, "--until-steady");
+  refuse(o.layer_map, "--layer-map");
   return couette::app::couette_resume(o);
 }
 

@@ -35,6 +35,7 @@ public:
   std::string to_csv() const;
 
 private:
+  friend struct RunStateIO; // --resume: saves and restores the counts
   LayerMapOptions opt_;
   double Ri_ = 0, Theta_ = 0, s_max_ = 0;
   int n_s_ = 0, n_r_ = 0;

@@ -50,6 +50,44 @@ void RunStateIO::restore(WallSlip& s, const json& j, const std::string& name) {
   s.n_ = get<long long>(j, "n", name);
 }
 
+json RunStateIO::save(const LayerMap& m) {
+  return {{"n_s", m.n_s_}, {"n_r", m.n_r_}, {"samples", m.samples_}, {"count", m.count_}};
+}
+
+void RunStateIO::restore(LayerMap& m, const json& j, const std::string& name) {
+  if (get<int>(j, "n_s", name) != m.n_s_ || get<int>(j, "n_r", name) != m.n_r_)
+    throw CheckpointError(name + ": checkpoint's layer map has other bins than this cell's");
+  auto count = get<std::vector<std::uint32_t>>(j, "count", name);
+  if (count.size() != m.count_.size())
+    throw CheckpointError(name + ": checkpoint's layer map has a wrong number of bins");
+  m.count_ = std::move(count);
+  m.samples_ = get<long long>(j, "samples", name);
+}
+
+json RunStateIO::save(const EnergyLedger& l) {
+  return {{"work_inner", l.work_inner},
+          {"work_outer", l.work_outer},
+          {"work_body", l.work_body},
+          {"pressure_work", l.pressure_work},
+          {"dissipated_normal", l.dissipated_normal},
+          {"dissipated_friction", l.dissipated_friction},
+          {"stored0", l.stored0},
+          {"stored", l.stored}};
+}
+
+EnergyLedger RunStateIO::energy_ledger(const json& j, const std::string& name) {
+  EnergyLedger l;
+  l.work_inner = get<double>(j, "work_inner", name);
+  l.work_outer = get<double>(j, "work_outer", name);
+  l.work_body = get<double>(j, "work_body", name);
+  l.pressure_work = get<double>(j, "pressure_work", name);
+  l.dissipated_normal = get<double>(j, "dissipated_normal", name);
+  l.dissipated_friction = get<double>(j, "dissipated_friction", name);
+  l.stored0 = get<double>(j, "stored0", name);
+  l.stored = get<double>(j, "stored", name);
+  return l;
+}
+
 json RunStateIO::params(const ShearParams& p) {
   return {{"V_theta", p.V_theta},
           {"mu", p.mu},

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "sim/checkpoint.hpp"
+#include "sim/energy_ledger.hpp"
 #include "sim/layer_map.hpp"
 #include "sim/profiles.hpp"
 #include "sim/protocol.hpp"
@@ -19,12 +20,17 @@ struct RunStateIO {
   static nlohmann::json save(const ShearRun&);
   static nlohmann::json save(const ProfileAccumulator&);
   static nlohmann::json save(const WallSlip&);
+  static nlohmann::json save(const LayerMap&);
+  static nlohmann::json save(const EnergyLedger&);
   // The objects must have been constructed on the restored world with the saved parameters;
   // these replace everything they derived from it. Throw CheckpointError naming `name`.
   static void restore(Preparation&, const nlohmann::json&, const std::string& name);
   static void restore(ShearRun&, const nlohmann::json&, const std::string& name);
   static void restore(ProfileAccumulator&, const nlohmann::json&, const std::string& name);
   static void restore(WallSlip&, const nlohmann::json&, const std::string& name);
+  // The map must have the saved bins (the same cell and LayerMapOptions).
+  static void restore(LayerMap&, const nlohmann::json&, const std::string& name);
+  static EnergyLedger energy_ledger(const nlohmann::json&, const std::string& name);
   static nlohmann::json params(const ShearParams&);
   static ShearParams shear_params(const nlohmann::json&, const std::string& name);
   static nlohmann::json options(const ProfileOptions&);

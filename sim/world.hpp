@@ -254,6 +254,11 @@ public:
   const EnergyLedger& ledger() const { return ledger_; }
   // Switches the ledger on or off; on: restarts it from the current state.
   void set_energy_ledger(bool on);
+  // Switches it on with the sums of a saved ledger (--resume continues it).
+  void restore_energy_ledger(const EnergyLedger& l) {
+    cfg_.energy_ledger = true;
+    ledger_ = l;
+  }
 
   // Largest stable dt_over_tc for an integrator and material (scene validation uses it): the
   // damped normal mode and, with friction, the undamped tangential mode of the stiffest pair.

@@ -87,6 +87,8 @@ TEST(FoundByTrying, OptionsThatDoNotApplyAreRefusedNotIgnored) {
            {"run --resume " + q((d / "none").string()), "no such folder"},
            {"run --resume " + q(d.string()) + " --set cell.n=10",
             "--resume: --set cannot be given"},
+           {"run --resume " + q(d.string()) + " --layer-map",
+            "--resume: --layer-map cannot be given"},
            {"run", "a scene file is required"},
        })
     expect_refused(c);

@@ -114,6 +114,52 @@ TEST(Faults, KillMinus9DuringPrepareThenResumeIsBitIdentical) {
   fs::remove_all(d);
 }
 
+// The energy ledger (run.energy_ledger) and the layer map (--layer-map) continue across a
+// kill -9 and --resume: energy.csv, layer_map.csv and their totals in summary.json are the
+// uninterrupted run's, bit for bit, like the rest. The run starts from a prepared state (--from),
+// and each kill comes after its first periodic checkpoint, so that the resume is always one of
+// the shear stage, where both accumulate.
+TEST(Faults, KillMinus9ThenResumeContinuesTheEnergyLedgerAndTheLayerMap) {
+  const fs::path d = scratch("couette_faults_");
+  auto rng = seeded_rng();
+  ASSERT_EQ(
+      run_couette("prepare " + q(kScene) + " " + kSmall + " --out " + q((d / "p").string())).code,
+      0);
+  const std::string base = "run " + q(kScene) + " " + kSmall +
+                           " --set run.energy_ledger=true --layer-map --until-steady --from " +
+                           q((d / "p" / "prepared.ckpt").string()) + " --out ";
+  int ref_code = -1;
+  const double T = seconds_of([&] { ref_code = run_couette(base + q((d / "ref").string())).code; });
+  ASSERT_EQ(ref_code, 0);
+  // The series and the map's totals, without the paths (the folders differ).
+  auto series = [](const fs::path& dir) {
+    json j = comparable(dir / "summary.json");
+    j["energy_ledger"].erase("series");
+    j["layer_map"].erase("csv");
+    j["layer_map"].erase("png");
+    return j;
+  };
+  const json ref = series(d / "ref");
+  ASSERT_GT(ref["layer_map"]["samples"].get<long long>(), 0);
+  ASSERT_GT(ref["energy_ledger"]["work_in"].get<double>(), 0);
+  for (int trial = 0; trial < 2; ++trial) {
+    const fs::path k = d / ("killed" + std::to_string(trial));
+    const pid_t pid = spawn(base + q(k.string()), d / "killed.log");
+    for (int n = 0; n < 60000 && !fs::exists(k / "checkpoint.ckpt"); ++n)
+      std::this_thread::sleep_for(1ms);
+    std::this_thread::sleep_for(
+        std::chrono::duration<double>(std::uniform_real_distribution<double>(0, 0.5)(rng) * T));
+    ::kill(pid, SIGKILL);
+    ASSERT_EQ(wait_child(pid), 128 + SIGKILL) << "the run ended before the kill";
+    ASSERT_TRUE(fs::exists(k / "checkpoint.ckpt"));
+    ASSERT_EQ(run_couette("run --resume " + q(k.string()) + " --quiet").code, 0);
+    for (const char* f : {"energy.csv", "layer_map.csv", "profiles.csv", "final.ckpt"})
+      EXPECT_EQ(slurp(d / "ref" / f), slurp(k / f)) << f << " differs after kill -9 and resume";
+    EXPECT_EQ(ref, series(k));
+  }
+  fs::remove_all(d);
+}
+
 // With a checkpoint at every chunk the writer is busy most of the time: kills land during
 // writes too, and whatever checkpoint.ckpt is there afterwards loads (the previous one or the
 // new one, never half of one).
