@@ -6,7 +6,7 @@
 
 #include "render/frame.hpp"
 #include "render/offscreen.hpp"
-#include "tests/render_fixtures.hpp"
+#include "tests/snapshot_fixtures.hpp"
 
 int main(int argc, char** argv) {
   using namespace couette;

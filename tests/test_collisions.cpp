@@ -81,10 +81,6 @@ TEST_P(NormalImpactTest, ClippedLawRestitutesSchwagerPoschelValue) {
 INSTANTIATE_TEST_SUITE_P(BothIntegrators, NormalImpactTest,
                          ::testing::Combine(::testing::Values(Integrator::Gear, Integrator::Verlet),
                                             ::testing::Values(0.1, 0.5, 0.9)),
-                         [](const auto& info) {
-                           return std::string(to_string(std::get<0>(info.param))) + "_e" +
-                                  std::to_string(
-                                      static_cast<int>(std::lround(std::get<1>(info.param) * 10)));
-                         });
+                         couette::testing::integrator_and_e_name);
 
 } // namespace

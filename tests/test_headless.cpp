@@ -7,7 +7,7 @@
 #include <unistd.h>
 
 #include "app/headless.hpp"
-#include "tests/render_fixtures.hpp"
+#include "tests/snapshot_fixtures.hpp"
 
 using namespace couette;
 namespace fs = std::filesystem;

@@ -9,16 +9,14 @@
 #include "app/steady_start.hpp"
 #include "sim/contact_census.hpp"
 #include "sim/scene.hpp"
+#include "steady_fixture.hpp"
 
 using namespace couette;
 
 TEST(Inspector, ListsExactlyTheWorldsContactsOfEachGrain) {
-  const std::string root = COUETTE_SOURCE_DIR;
-  const Scene scene = load_scene(root + "/assets/scenes/couette_R25.toml");
-  std::string why;
-  auto st = app::load_steady(scene, root + "/assets/steady/couette_R25.ckpt", &why);
-  ASSERT_TRUE(st) << why;
-  World& w = st->world;
+  auto shipped = couette::testing::shipped_R25_steady();
+  ASSERT_TRUE(shipped.state) << shipped.why;
+  World& w = shipped.state->world;
   for (int k = 0; k < 50; ++k) w.step();
   Snapshot s;
   fill_snapshot(w, s);

@@ -248,11 +248,7 @@ TEST_P(HeldContactStability, ClippedLawGrowsJustAboveLimitAndDecaysJustBelow) {
 INSTANTIATE_TEST_SUITE_P(BothIntegrators, HeldContactStability,
                          ::testing::Combine(::testing::Values(Integrator::Gear, Integrator::Verlet),
                                             ::testing::Values(0.1, 0.5, 0.9)),
-                         [](const auto& info) {
-                           return std::string(to_string(std::get<0>(info.param))) + "_e" +
-                                  std::to_string(
-                                      static_cast<int>(std::lround(std::get<1>(info.param) * 10)));
-                         });
+                         couette::testing::integrator_and_e_name);
 
 // A deliberately unstable dt, set directly and so past validation (4x Verlet's limit on the SPEC
 // material, a box of colliding grains), is caught as a BlowUp naming step, grain and value: the

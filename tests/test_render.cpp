@@ -12,9 +12,12 @@
 #include "render/frame.hpp"
 #include "render/offscreen.hpp"
 #include "render/renderer.hpp"
-#include "tests/render_fixtures.hpp"
+#include "tests/pixel_checks.hpp"
+#include "tests/snapshot_fixtures.hpp"
 
 using namespace couette;
+using couette::pixels::at;
+using couette::pixels::expect_rgb;
 namespace fs = std::filesystem;
 
 namespace {
@@ -41,35 +44,8 @@ Snapshot two_grains() {
   return s;
 }
 
-View fixed_view(int w, int h) {
-  View v;
-  v.cx = 0;
-  v.cy = 0;
-  v.pixels_per_unit = 20;
-  v.width = w;
-  v.height = h;
-  return v;
-}
-
-// Pixel of the image (top row first) that world point (x, y) falls on under fixed_view.
-const std::uint8_t* at(const RgbImage& img, const View& v, double x, double y) {
-  const int px = int(std::floor(0.5 * v.width + x * v.pixels_per_unit));
-  const int py = int(std::floor(0.5 * v.height - y * v.pixels_per_unit));
-  return img.pixel(px, py);
-}
-
-std::uint8_t byte(float c) { return std::uint8_t(std::lround(c * 255)); }
-
-// Tolerance on 8-bit channels: the centre of a grain is covered fully (alpha 1), so only the
-// rounding of the interpolated attribute and of the blend can move it, by at most one step;
-// 2 leaves room for a rasteriser that rounds differently (llvmpipe is exact here).
-constexpr int tol = 2;
-
-void expect_rgb(const std::uint8_t* p, Rgb c, const char* what) {
-  EXPECT_NEAR(p[0], byte(c.r), tol) << what;
-  EXPECT_NEAR(p[1], byte(c.g), tol) << what;
-  EXPECT_NEAR(p[2], byte(c.b), tol) << what;
-}
+// The view every pixel test here draws through: 20 pixels per unit, centred on the origin.
+View fixed_view(int w, int h) { return pixels::centred_view(w, h, 20); }
 
 } // namespace
 

@@ -10,59 +10,20 @@
 #include "render/offscreen.hpp"
 #include "render/renderer.hpp"
 #include "sim/structure.hpp"
-#include "tests/render_fixtures.hpp"
+#include "tests/pixel_checks.hpp"
+#include "tests/snapshot_fixtures.hpp"
 
 using namespace couette;
+using couette::pixels::at;
+using couette::pixels::expect_rgb;
 
 namespace {
-
-std::uint8_t byte(float c) { return std::uint8_t(std::lround(c * 255)); }
-// As in test_render.cpp: a grain's centre is fully covered, only rounding moves it (1 step).
-constexpr int tol = 2;
-
-void expect_rgb(const std::uint8_t* p, Rgb c, const std::string& what) {
-  EXPECT_NEAR(p[0], byte(c.r), tol) << what;
-  EXPECT_NEAR(p[1], byte(c.g), tol) << what;
-  EXPECT_NEAR(p[2], byte(c.b), tol) << what;
-}
-
-View view_of(int w, int h, double ppu) {
-  View v;
-  v.pixels_per_unit = ppu;
-  v.width = w;
-  v.height = h;
-  return v;
-}
-
-const std::uint8_t* at(const RgbImage& img, const View& v, double x, double y) {
-  return img.pixel(int(std::floor(0.5 * v.width + (x - v.cx) * v.pixels_per_unit)),
-                   int(std::floor(0.5 * v.height - (y - v.cy) * v.pixels_per_unit)));
-}
-
-void bond(Snapshot& s, std::uint32_t i, std::uint32_t j) {
-  SnapshotContact c{};
-  c.x0 = s.x[i];
-  c.y0 = s.y[i];
-  c.x1 = s.x[j];
-  c.y1 = s.y[j];
-  c.i = i;
-  c.j = j;
-  c.fn = 1;
-  s.contacts.push_back(c);
-}
 
 // Two crystals side by side: a hexagonal star centred at (-3, 0), a square one at (3, 0).
 Snapshot two_crystals() {
   Snapshot s;
-  for (auto [cx, n] : {std::pair{-3.0, 6}, std::pair{3.0, 4}}) {
-    const auto c = std::uint32_t(s.x.size());
-    fixtures::add_grain(s, cx, 0, 0.5, GrainKind::Free);
-    for (int k = 0; k < n; ++k) {
-      const double a = 0.2 + 2 * std::numbers::pi * k / n;
-      fixtures::add_grain(s, cx + std::cos(a), std::sin(a), 0.5, GrainKind::Free);
-      bond(s, c, std::uint32_t(s.x.size() - 1));
-    }
-  }
+  fixtures::add_star(s, -3, 0, 6, 0.2);
+  fixtures::add_star(s, 3, 0, 4, 0.2);
   s.xmin = -5;
   s.xmax = 5;
   s.ymin = -2;
@@ -78,7 +39,7 @@ TEST(StructureColouring, OrderShowsTheHexagonalCrystalAtOneAndTheSquareAtZero) {
   OffscreenContext ctx(W, H);
   Renderer r;
   const Snapshot s = two_crystals();
-  const View v = view_of(W, H, 20);
+  const View v = pixels::centred_view(W, H, 20);
   DrawOptions o;
   o.colouring = Colouring::LocalOrder;
   r.draw(s, v, o);
@@ -107,7 +68,7 @@ TEST(StructureColouring, LayerColouringPaintsKnownLayers) {
     fixtures::add_grain(s, (25 + rr) * std::cos(a), (25 + rr) * std::sin(a), 0.45,
                         rr == 0 ? GrainKind::InnerWall : GrainKind::Free);
   fill_structure(s);
-  View v = view_of(W, H, 12);
+  View v = pixels::centred_view(W, H, 12);
   v.cx = 30 * std::cos(a);
   v.cy = 30 * std::sin(a);
   DrawOptions o;

@@ -16,9 +16,11 @@
 #include "app/snapshot_exchange.hpp"
 #include "sim/builders.hpp"
 #include "sim/checkpoint.hpp"
+#include "test_util.hpp"
 
 using namespace couette;
 using namespace std::chrono_literals;
+using couette::testing::small_cell;
 
 namespace {
 // A snapshot whose content tells whether it was torn: every x equals the grain count and the
@@ -163,16 +165,6 @@ TEST(SimThread, TasksRunOnTheSimulationThreadBetweenSteps) {
 
 // ---- the annular cell on the simulation thread (what the window runs) ------------------------
 
-namespace {
-// A cell small enough to prepare in about a second (a fraction of one without ThreadSanitizer).
-Scene small_cell() {
-  Scene s = load_scene(std::string(COUETTE_SOURCE_DIR) + "/assets/scenes/couette_R25.toml");
-  s.set("cell.Ri=8");
-  s.set("cell.n=120");
-  return s;
-}
-} // namespace
-
 TEST(PreparedCache, HashCoversPreparationKeysOnly) {
   const Scene a = small_cell();
   Scene b = a;
@@ -293,6 +285,15 @@ TEST(SimThreadStorm, TenThousandRandomIntentsLeaveAValidWorld) {
   auto sim = make_sim();
   std::atomic<int> checked{0}, invalid{0};
   std::atomic<std::size_t> checkpoint_bytes{0};
+  // Queues a validity check of the world on the current thread and waits for its answer.
+  auto check_world = [&] {
+    const int before = checked.load();
+    sim->run_task([&](World& w) {
+      ++checked;
+      if (!valid(w)) ++invalid;
+    });
+    return wait_for([&] { return checked.load() > before; }, 60s);
+  };
   Snapshot s;
   std::uint64_t seen = 0;
   for (int k = 0; k < 10000; ++k) {
@@ -317,26 +318,12 @@ TEST(SimThreadStorm, TenThousandRandomIntentsLeaveAValidWorld) {
         }
         break;
     }
-    if (k % 100 == 99) {
-      // Waited for, so that a scene switch cannot drop the check with the thread it replaced.
-      const int before = checked.load();
-      sim->run_task([&](World& w) {
-        ++checked;
-        if (!valid(w)) ++invalid;
-      });
-      ASSERT_TRUE(wait_for([&] { return checked.load() > before; }, 60s))
-          << "the simulation thread stopped answering";
-    }
+    // Waited for, so that a scene switch cannot drop the check with the thread it replaced.
+    if (k % 100 == 99) { ASSERT_TRUE(check_world()) << "the simulation thread stopped answering"; }
     ASSERT_TRUE(sim->error().empty()) << sim->error();
   }
   // Everything queued on the last thread is applied: its last check arrives (no deadlock).
-  const int before = checked.load();
-  sim->run_task([&](World& w) {
-    ++checked;
-    if (!valid(w)) ++invalid;
-  });
-  ASSERT_TRUE(wait_for([&] { return checked.load() > before; }, 60s))
-      << "the simulation thread stopped answering";
+  ASSERT_TRUE(check_world()) << "the simulation thread stopped answering";
   EXPECT_EQ(invalid.load(), 0);
   EXPECT_EQ(checked.load(), 101); // every hundredth intent, and the last
   EXPECT_GT(checkpoint_bytes.load(), 0u);

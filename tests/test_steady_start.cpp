@@ -14,18 +14,14 @@
 #include "sim/annulus.hpp"
 #include "sim/checkpoint.hpp"
 #include "sim/protocol.hpp"
+#include "steady_fixture.hpp"
+#include "test_util.hpp"
 
 using namespace couette;
 namespace fs = std::filesystem;
+using couette::testing::small_cell;
 
 namespace {
-
-Scene small_cell() {
-  Scene s = load_scene(std::string(COUETTE_SOURCE_DIR) + "/assets/scenes/couette_R25.toml");
-  s.set("cell.Ri=8");
-  s.set("cell.n=120");
-  return s;
-}
 
 fs::path scratch(const std::string& name) {
   const fs::path d =
@@ -143,12 +139,9 @@ TEST(SteadyStart, OnlyAMatchingStatePastTheTransientIsUsed) {
 TEST(SteadyStart, SummaryStressesAreInUnitsOfP) {
   // A sheared state (a fresh deposit has no contacts, so no torque yet), its pressure set to
   // 10 for the run: the walls carry P into the summary.
-  const std::string root = COUETTE_SOURCE_DIR;
-  const Scene scene = load_scene(root + "/assets/scenes/couette_R25.toml");
-  std::string why;
-  auto st = app::load_steady(scene, root + "/assets/steady/couette_R25.ckpt", &why);
-  ASSERT_TRUE(st) << why;
-  World& w = st->world;
+  auto shipped = couette::testing::shipped_R25_steady();
+  ASSERT_TRUE(shipped.state) << shipped.why;
+  World& w = shipped.state->world;
   w.walls_mut().P = 10;
   ShearRun run(w, params(0.0, 0, 40));
   run.advance(40);

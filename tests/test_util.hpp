@@ -3,14 +3,34 @@
 #include <array>
 #include <cmath>
 #include <numbers>
+#include <string>
+#include <tuple>
 #include <vector>
 
 #include "sim/builders.hpp"
+#include "sim/scene.hpp"
 #include "sim/world.hpp"
 
 namespace couette::testing {
 
 inline const char* name(Integrator i) { return to_string(i); }
+
+// Names the cases of a suite over (integrator, restitution): "gear_e1" for Gear at e = 0.1.
+inline constexpr auto integrator_and_e_name = [](const auto& info) {
+  return std::string(to_string(std::get<0>(info.param))) + "_e" +
+         std::to_string(static_cast<int>(std::lround(std::get<1>(info.param) * 10)));
+};
+
+#ifdef COUETTE_SOURCE_DIR
+// The R25 scene shrunk to a cell small enough to prepare in about a second (a fraction of one
+// without ThreadSanitizer): Ri = 8 d, 120 grains.
+inline Scene small_cell() {
+  Scene s = load_scene(std::string(COUETTE_SOURCE_DIR) + "/assets/scenes/couette_R25.toml");
+  s.set("cell.Ri=8");
+  s.set("cell.n=120");
+  return s;
+}
+#endif
 
 // A world with the given free grains {x, y, radius} in a periodic sector of angle Theta (no walls).
 inline World sector_world(const std::vector<std::array<double, 3>>& xyr, double Theta,

@@ -11,42 +11,21 @@
 #include "sim/layer_map.hpp"
 #include "sim/scene.hpp"
 #include "sim/structure.hpp"
+#include "tests/snapshot_fixtures.hpp"
 
 using namespace couette;
 
 namespace {
 
+// A diameter-1 grain at (x, y).
 void add(Snapshot& s, double x, double y, GrainKind k = GrainKind::Free) {
-  s.x.push_back(float(x));
-  s.y.push_back(float(y));
-  s.r.push_back(0.5f);
-  s.vx.push_back(0);
-  s.vy.push_back(0);
-  s.spin.push_back(0);
-  s.kind.push_back(k);
-}
-
-void bond(Snapshot& s, std::uint32_t i, std::uint32_t j) {
-  SnapshotContact c{};
-  c.x0 = s.x[i];
-  c.y0 = s.y[i];
-  c.x1 = s.x[j];
-  c.y1 = s.y[j];
-  c.i = i;
-  c.j = j;
-  c.fn = 1;
-  s.contacts.push_back(c);
+  fixtures::add_grain(s, x, y, 0.5, k);
 }
 
 // A centre grain with `n` contact neighbours at angles phase + 2 pi k / n.
 Snapshot star(int n, double phase) {
   Snapshot s;
-  add(s, 0, 0);
-  for (int k = 0; k < n; ++k) {
-    const double a = phase + 2 * std::numbers::pi * k / n;
-    add(s, std::cos(a), std::sin(a));
-    bond(s, 0, std::uint32_t(k + 1));
-  }
+  fixtures::add_star(s, 0, 0, n, phase);
   return s;
 }
 
@@ -89,12 +68,12 @@ TEST(Structure, Psi6IsOneOnAHexagonalCrystalAndZeroOnASquareOne) {
   add(two, 1, 0);
   add(two, 0.5, std::sqrt(3.0) / 2);
   add(two, 0, 1);
-  bond(two, 0, 1);
-  bond(two, 0, 2);
+  fixtures::bond(two, 0, 1);
+  fixtures::bond(two, 0, 2);
   fill_structure(two);
   EXPECT_NEAR(two.order[0], 1.0, 1e-5);
   two.contacts.pop_back();
-  bond(two, 0, 3);
+  fixtures::bond(two, 0, 3);
   fill_structure(two);
   EXPECT_NEAR(two.order[0], 0.0, 1e-5);
 }

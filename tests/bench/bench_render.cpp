@@ -4,7 +4,7 @@
 
 #include "render/frame.hpp"
 #include "render/offscreen.hpp"
-#include "tests/render_fixtures.hpp"
+#include "tests/snapshot_fixtures.hpp"
 
 using namespace couette;
 

@@ -1,7 +1,8 @@
 #pragma once
-// Hand-made snapshots for render tests, benchmarks and preview pictures: an annular sector
-// filled with grains on jittered rings, a velocity that decays away from the inner wall, and
-// contacts between close neighbours. Looks like a sheared cell; is not physics.
+// Hand-made snapshots for the render and structure tests, benchmarks and preview pictures:
+// grains and contacts placed by hand (stars of known order), and an annular sector filled with
+// grains on jittered rings, a velocity that decays away from the inner wall, and contacts
+// between close neighbours (looks like a sheared cell; is not physics).
 #include <cmath>
 #include <cstdint>
 #include <numbers>
@@ -22,6 +23,31 @@ inline void add_grain(Snapshot& s, double x, double y, double r, GrainKind k) {
   s.spin.push_back(0);
   s.kind.push_back(k);
   s.sliding_fraction.push_back(0);
+}
+
+// A contact of unit normal force between grains i and j, drawn centre to centre.
+inline void bond(Snapshot& s, std::uint32_t i, std::uint32_t j) {
+  SnapshotContact c{};
+  c.x0 = s.x[i];
+  c.y0 = s.y[i];
+  c.x1 = s.x[j];
+  c.y1 = s.y[j];
+  c.i = i;
+  c.j = j;
+  c.fn = 1;
+  s.contacts.push_back(c);
+}
+
+// A free grain at (cx, cy) bonded to n free neighbours at unit distance, at angles
+// phase + 2 pi k / n: |psi_6| of its centre is 1 for n = 6 and 0 for n = 4. Diameter-1 grains.
+inline void add_star(Snapshot& s, double cx, double cy, int n, double phase) {
+  const auto c = std::uint32_t(s.x.size());
+  add_grain(s, cx, cy, 0.5, GrainKind::Free);
+  for (int k = 0; k < n; ++k) {
+    const double a = phase + 2 * std::numbers::pi * k / n;
+    add_grain(s, cx + std::cos(a), cy + std::sin(a), 0.5, GrainKind::Free);
+    bond(s, c, std::uint32_t(s.x.size() - 1));
+  }
 }
 
 // Ri: inner radius; sector = Theta / 2pi. R25: synthetic_annulus(25, 0.25) has ~1500 grains,
