@@ -10,6 +10,10 @@ namespace couette {
 
 void help_marker(const char* text) {
   ImGui::SameLine();
+  help_mark(text);
+}
+
+void help_mark(const char* text) {
   ImGui::TextDisabled("(?)");
   if (ImGui::IsItemHovered()) {
     ImGui::BeginTooltip();

@@ -7,6 +7,8 @@ namespace couette {
 
 // A "(?)" after the last item; hovering it shows `text` (wrapped at ~35 characters' width).
 void help_marker(const char* text);
+// The same "(?)" where the cursor is (the caller places it, e.g. a plot's corner).
+void help_mark(const char* text);
 // A title and a rule (ImGui 1.86 has no SeparatorText).
 void section(const char* label);
 const char* colouring_help(Colouring);

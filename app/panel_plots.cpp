@@ -17,14 +17,7 @@ static void plot_tooltips(const std::vector<PlotRect>& rects) {
     if (!*text) continue;
     ImGui::SetCursorScreenPos(
         ImVec2(r.p0.x + r.size.x - ImGui::CalcTextSize("(?)").x - 2, r.p0.y + 1));
-    ImGui::TextDisabled("(?)");
-    if (ImGui::IsItemHovered()) {
-      ImGui::BeginTooltip();
-      ImGui::PushTextWrapPos(ImGui::GetFontSize() * 35.0f);
-      ImGui::TextUnformatted(text);
-      ImGui::PopTextWrapPos();
-      ImGui::EndTooltip();
-    }
+    help_mark(text);
   }
 }
 

@@ -10,6 +10,30 @@
 
 namespace couette {
 
+namespace {
+
+// Starts a frame of the composer's own ImGui context (not the window's, which may be current)
+// at the framebuffer's size; returns the context to give back to end_imgui_frame.
+ImGuiContext* begin_imgui_frame(ImGuiContext* ours, int width, int height) {
+  ImGuiContext* previous = ImGui::GetCurrentContext();
+  ImGui::SetCurrentContext(ours);
+  ImGuiIO& io = ImGui::GetIO();
+  io.DisplaySize = ImVec2(float(width), float(height));
+  io.DisplayFramebufferScale = ImVec2(1, 1);
+  io.DeltaTime = 1.0f / 30.0f;
+  ImGui_ImplOpenGL3_NewFrame();
+  ImGui::NewFrame();
+  return previous;
+}
+
+void end_imgui_frame(ImGuiContext* previous) {
+  ImGui::Render();
+  ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+  ImGui::SetCurrentContext(previous);
+}
+
+} // namespace
+
 FrameComposer::FrameComposer(int frame_height) : renderer_(std::make_unique<Renderer>()) {
   // Remember whoever's context was current (the GUI's): this one must not replace it.
   ImGuiContext* previous = ImGui::GetCurrentContext();
@@ -75,14 +99,7 @@ void FrameComposer::draw(const Snapshot& s, const FrameOptions& o, int width, in
   glClear(GL_COLOR_BUFFER_BIT);
   renderer_->draw(s, view, o.draw);
 
-  ImGuiContext* previous = ImGui::GetCurrentContext();
-  ImGui::SetCurrentContext(imgui_);
-  ImGuiIO& io = ImGui::GetIO();
-  io.DisplaySize = ImVec2(float(width), float(height));
-  io.DisplayFramebufferScale = ImVec2(1, 1);
-  io.DeltaTime = 1.0f / 30.0f;
-  ImGui_ImplOpenGL3_NewFrame();
-  ImGui::NewFrame();
+  ImGuiContext* previous = begin_imgui_frame(imgui_, width, height);
   ImDrawList* dl = ImGui::GetBackgroundDrawList();
   std::string cap = caption(s, style_.unicode);
   if (!o.title.empty()) cap = o.title + "   " + cap;
@@ -96,9 +113,7 @@ void FrameComposer::draw(const Snapshot& s, const FrameOptions& o, int width, in
                         ImVec2(float(plots_w) - 2 * m, float(height) - 2 * m), s, o.profile, style_,
                         plots_w > 900 ? 3 : 2);
   }
-  ImGui::Render();
-  ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
-  ImGui::SetCurrentContext(previous);
+  end_imgui_frame(previous);
 }
 
 void FrameComposer::draw_plots(const std::vector<PlotSpec>& panels, const std::string& title,
@@ -107,14 +122,7 @@ void FrameComposer::draw_plots(const std::vector<PlotSpec>& panels, const std::s
   glDisable(GL_SCISSOR_TEST);
   glClearColor(0.91f, 0.91f, 0.89f, 1);
   glClear(GL_COLOR_BUFFER_BIT);
-  ImGuiContext* previous = ImGui::GetCurrentContext();
-  ImGui::SetCurrentContext(imgui_);
-  ImGuiIO& io = ImGui::GetIO();
-  io.DisplaySize = ImVec2(float(width), float(height));
-  io.DisplayFramebufferScale = ImVec2(1, 1);
-  io.DeltaTime = 1.0f / 30.0f;
-  ImGui_ImplOpenGL3_NewFrame();
-  ImGui::NewFrame();
+  ImGuiContext* previous = begin_imgui_frame(imgui_, width, height);
   ImDrawList* dl = ImGui::GetBackgroundDrawList();
   const float fs = style_.font_size, m = 0.6f * fs;
   const float title_h = title.empty() ? 0 : 1.6f * fs;
@@ -123,9 +131,7 @@ void FrameComposer::draw_plots(const std::vector<PlotSpec>& panels, const std::s
   draw_plot_grid(dl, ImVec2(m, title_h + m),
                  ImVec2(float(width) - 2 * m, float(height) - title_h - 2 * m), panels, style_,
                  columns);
-  ImGui::Render();
-  ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
-  ImGui::SetCurrentContext(previous);
+  end_imgui_frame(previous);
 }
 
 } // namespace couette

@@ -1,6 +1,7 @@
 #include "render/renderer.hpp"
 
 #include <algorithm>
+#include <initializer_list>
 #include <cmath>
 #include <cstring>
 #include <numbers>
@@ -344,6 +345,36 @@ GLuint link(const char* vert, const char* frag) {
 
 // Grain instance: x, y, radius (floats) and RGBA bytes. Segment: x0, y0, x1, y1, half width, RGBA.
 constexpr int grain_floats = 4, seg_floats = 6;
+// One per-instance attribute: `size` values of `type` (bytes are normalised to [0, 1]), at
+// `offset_floats` floats into the instance's record.
+struct InstanceAttrib {
+  GLint size;
+  GLenum type;
+  std::size_t offset_floats;
+};
+
+// A vertex array that draws the unit quad (attribute 0) once per record of `instances`, whose
+// fields are attributes 1, 2, ... in the order given.
+GLuint instanced_vao(GLuint quad, GLuint instances, GLsizei stride,
+                     std::initializer_list<InstanceAttrib> attribs) {
+  GLuint vao = 0;
+  glGenVertexArrays(1, &vao);
+  glBindVertexArray(vao);
+  glBindBuffer(GL_ARRAY_BUFFER, quad);
+  glEnableVertexAttribArray(0);
+  glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, 0, nullptr);
+  glBindBuffer(GL_ARRAY_BUFFER, instances);
+  GLuint index = 1;
+  for (const InstanceAttrib& at : attribs) {
+    glEnableVertexAttribArray(index);
+    glVertexAttribPointer(index, at.size, at.type, at.type == GL_UNSIGNED_BYTE ? GL_TRUE : GL_FALSE,
+                          stride, reinterpret_cast<void*>(at.offset_floats * sizeof(float)));
+    glVertexAttribDivisor(index, 1);
+    ++index;
+  }
+  return vao;
+}
+
 } // namespace
 
 struct Renderer::Gl {
@@ -376,38 +407,10 @@ Renderer::Renderer() : gl_(new Gl) {
   glGenBuffers(1, &g.grain_vbo);
   glGenBuffers(1, &g.seg_vbo);
 
-  glGenVertexArrays(1, &g.grain_vao);
-  glBindVertexArray(g.grain_vao);
-  glBindBuffer(GL_ARRAY_BUFFER, g.quad);
-  glEnableVertexAttribArray(0);
-  glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, 0, nullptr);
-  glBindBuffer(GL_ARRAY_BUFFER, g.grain_vbo);
-  constexpr GLsizei gs = grain_floats * sizeof(float);
-  glEnableVertexAttribArray(1);
-  glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, gs, nullptr);
-  glVertexAttribDivisor(1, 1);
-  glEnableVertexAttribArray(2);
-  glVertexAttribPointer(2, 4, GL_UNSIGNED_BYTE, GL_TRUE, gs,
-                        reinterpret_cast<void*>(3 * sizeof(float)));
-  glVertexAttribDivisor(2, 1);
-
-  glGenVertexArrays(1, &g.seg_vao);
-  glBindVertexArray(g.seg_vao);
-  glBindBuffer(GL_ARRAY_BUFFER, g.quad);
-  glEnableVertexAttribArray(0);
-  glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, 0, nullptr);
-  glBindBuffer(GL_ARRAY_BUFFER, g.seg_vbo);
-  constexpr GLsizei ss = seg_floats * sizeof(float);
-  glEnableVertexAttribArray(1);
-  glVertexAttribPointer(1, 4, GL_FLOAT, GL_FALSE, ss, nullptr);
-  glVertexAttribDivisor(1, 1);
-  glEnableVertexAttribArray(2);
-  glVertexAttribPointer(2, 1, GL_FLOAT, GL_FALSE, ss, reinterpret_cast<void*>(4 * sizeof(float)));
-  glVertexAttribDivisor(2, 1);
-  glEnableVertexAttribArray(3);
-  glVertexAttribPointer(3, 4, GL_UNSIGNED_BYTE, GL_TRUE, ss,
-                        reinterpret_cast<void*>(5 * sizeof(float)));
-  glVertexAttribDivisor(3, 1);
+  g.grain_vao = instanced_vao(g.quad, g.grain_vbo, grain_floats * sizeof(float),
+                              {{3, GL_FLOAT, 0}, {4, GL_UNSIGNED_BYTE, 3}});
+  g.seg_vao = instanced_vao(g.quad, g.seg_vbo, seg_floats * sizeof(float),
+                            {{4, GL_FLOAT, 0}, {1, GL_FLOAT, 4}, {4, GL_UNSIGNED_BYTE, 5}});
   glBindVertexArray(0);
 }
 
