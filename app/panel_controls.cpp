@@ -1,5 +1,6 @@
 #include <imgui.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -37,11 +38,18 @@ static void run_buttons(GuiState& st) {
 
 // Seconds until the transient of the SPEC (wall travel steady.transient_travel) is over, at the
 // current V_theta and the simulation's measured rate; NaN before the rate is known.
-static double seconds_to_steady(const GuiState& st) {
-  const Snapshot& s = st.snap;
+// The wall travel still needed before the averages are steady: the same definition as the
+// status panel's (the snapshot's transient and travel since the last drive change; a shipped
+// steady state starts past it), 0 once they are steady.
+static double travel_to_steady(const Snapshot& s) {
+  if (s.averages_steady) return 0;
+  return std::max(0.0, s.transient_travel - s.travel_since_change);
+}
+
+static double seconds_to_steady(const Snapshot& s) {
   const double dt = s.step > 0 ? s.time / double(s.step) : 0;
   const double travel_per_s = s.V_theta * s.steps_per_second * dt;
-  const double need = st.cur.scene.num("steady.transient_travel") - s.wall_travel;
+  const double need = travel_to_steady(s);
   if (need <= 0) return 0;
   return travel_per_s > 0 ? need / travel_per_s : std::nan("");
 }
@@ -76,11 +84,11 @@ static void drive_controls(GuiState& st) {
   if (s.P > 0 && !ui.classroom)
     ImGui::TextDisabled("in units of P: V = V_theta/sqrt(P) = %.3g", s.V_theta / std::sqrt(s.P));
   if (st.ready) {
-    const double sec = seconds_to_steady(st);
+    const double sec = seconds_to_steady(s);
     if (sec == 0) ImGui::Text("transient over: averages are steady");
     else if (!st.sim().playing())
-      ImGui::Text("paused (%.0f d of wall travel to steady)",
-                  st.cur.scene.num("steady.transient_travel") - s.wall_travel);
+      ImGui::Text("paused (%.0f d of wall travel to steady)", travel_to_steady(s));
+    else if (std::isnan(sec)) ImGui::Text("%.0f d of wall travel to steady", travel_to_steady(s));
     else ImGui::Text("steady in about %s", duration_words(sec).c_str());
     help_marker(
         "Steady state needs a wall travel of 100 d after any change (SPEC \"Protocol\"): at the "
