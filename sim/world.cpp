@@ -332,10 +332,15 @@ template <bool Friction, bool Ledger> void World::pair_forces(double dt_history)
         bool sliding;
         double ut = p.ut;
         const double ft = law.tangential(ut, vt, dt, fn, sliding);
-        if constexpr (Ledger)
-          if (sliding)
-            ledger_friction +=
-                (book_power ? -ft * vt * dt : 0.0) - 0.5 * law.kt * (ut * ut - p.ut * p.ut);
+        // Sliding friction, per pair over the step's interval: the mean of the tangential
+        // force at its two ends, -kt (ut_n + ut_n+1) / 2, times the slip, the part of the
+        // relative displacement vt dt that the spring did not take. A sticking step has no
+        // slip and books exactly zero, so a stick/slip switch leaves nothing unpaired; with
+        // Verlet's kicks the work of the tangential force then telescopes (ARCHITECTURE.md).
+        if constexpr (Ledger) {
+          const double slip = p.ut + vt * dt - ut;
+          ledger_friction += 0.5 * law.kt * (p.ut + ut) * slip;
+        }
         if (advance) p.ut = ut;
         p.sliding = sliding;
         p.ft = ft;
@@ -761,17 +766,18 @@ void World::book_body_work() {
 
 // Velocity Verlet applies the force F_{n+1} of a step in two half kicks, v_{n+1/2} -> v_{n+1}
 // and v_{n+1} -> v_{n+3/2}, whose kinetic-energy change is exactly F_{n+1} . v_{n+1} dt (the
-// mean velocity of the two kicks is v_{n+1}). So Verlet books the dashpot, the sliding
-// friction and the body force at the end of the step with these velocities, and its stored
+// mean velocity of the two kicks is v_{n+1}). So Verlet books the dashpot and the body force
+// at the end of the step with these velocities, and its stored
 // kinetic energy is that of v_{n+1/2} = v_n + a_n dt / 2, the kick already due: the booked
 // work of every step is then its exact change of kinetic energy, and the residual is the
-// error on the elastic energy: second order without friction; with friction first order, from
-// the steps where a contact switches between sticking and sliding (ARCHITECTURE.md).
+// error on the elastic energy, second order. Sliding friction is booked in the pair loop, per
+// interval (the slip times the mean of the tangential force at the interval's ends), so the
+// tangential force's work, booked here through the kinetic energy at n+1, telescopes with it.
 void World::ledger_after_step() {
   const bool verlet = cfg_.integrator == Integrator::Verlet;
   if (verlet) {
     book_body_work();
-    double normal = 0, friction = 0;
+    double normal = 0;
     for (const Pair& p : pairs_) {
       if (!p.touching) continue;
       const ContactGeometry c = geometry(p);
@@ -779,13 +785,8 @@ void World::ledger_after_step() {
       if (p.image) images_[p.image].rotate(vxj, vyj);
       const double dvx = g_.vx[p.i] - vxj, dvy = g_.vy[p.i] - vyj;
       normal += (p.fn - law_.kn * c.h) * (dvx * c.nx + dvy * c.ny) * dt_;
-      if (p.sliding) {
-        const double vt = -dvx * c.ny + dvy * c.nx + g_.w[p.i] * c.bi + g_.w[p.j] * c.bj;
-        friction += -p.ft * vt * dt_;
-      }
     }
     ledger_.dissipated_normal += normal;
-    ledger_.dissipated_friction += friction;
   }
   ledger_.stored = ledger_kinetic_energy() + elastic_energy();
 }

@@ -198,9 +198,8 @@ INSTANTIATE_TEST_SUITE_P(
         BoxCase{"elastic", {"material.e=1", "material.mu=0"}}),
     [](const auto& i) { return std::string(i.param.name); });
 
-// Verlet books the dissipation at the end-of-step velocity, consistently with its two half
-// kicks, so without friction (no stick/slip switches, whose half-step of tangential spring work
-// is still booked at first order, ARCHITECTURE.md) its ledger residual is second order in dt:
+// Verlet books the dashpots' dissipation at the end-of-step velocity, consistently with its two
+// half kicks, so without friction its ledger residual is second order in dt:
 // halving dt divides it by ~4 (measured 4.2-4.8 from dt/tc 0.04 to 0.005). A ratio above 3
 // fails a first-order booking (ratio ~2). The residual is an average over thousands of
 // collisions, so the chaos that separates the two trajectories does not blur the ratio.
@@ -215,6 +214,31 @@ TEST(HardBoxLedger, VerletResidualWithoutFrictionIsSecondOrderInDt) {
     while (w.time() < 5.0) w.step();
     const EnergyLedger& l = w.ledger();
     EXPECT_GT(l.dissipated(), 0);
+    return std::abs(l.residual()) / l.dissipated();
+  };
+  const double coarse = residual_share(0.02), fine = residual_share(0.01);
+  EXPECT_GT(coarse / fine, 3.0) << "residual share " << coarse << " at dt/tc 0.02, " << fine
+                                << " at 0.01";
+}
+
+// With friction (the SPEC's mu = 0.4) too: each pair's sliding friction is booked over the
+// step's interval as the mean tangential force at its two ends times the slip, which is zero
+// on a sticking step, so a stick/slip switch leaves no half step of spring work unpaired and
+// the residual stays the elastic energy's second-order error. Measured residual / dissipated
+// at dt/tc 0.04, 0.02, 0.01, 0.005: 2.2e-3, 5.4e-4, 1.4e-4, 3.4e-5 (ratios 4.2, 3.7, 4.2);
+// the booking of sliding steps alone at the end-of-step velocity gave 1.1e-2, 5.3e-3, 2.6e-3,
+// 1.3e-3 (ratio 2: it fails this test).
+TEST(HardBoxLedger, VerletResidualWithFrictionIsSecondOrderInDt) {
+  auto residual_share = [](double dt_over_tc) {
+    Scene s = default_scene();
+    for (const char* a : {"scene.type=\"box\"", "grains.n=300", "box.phi=0.6", "box.speed=0.1",
+                          "run.energy_ledger=true", "material.mu=0.4", "run.integrator=\"verlet\""})
+      s.set(a);
+    s.set("run.dt_over_tc=" + std::to_string(dt_over_tc));
+    World w = build_box(s);
+    while (w.time() < 5.0) w.step();
+    const EnergyLedger& l = w.ledger();
+    EXPECT_GT(l.dissipated_friction, 0.05 * l.dissipated()); // friction is a real share
     return std::abs(l.residual()) / l.dissipated();
   };
   const double coarse = residual_share(0.02), fine = residual_share(0.01);
