@@ -35,3 +35,8 @@ else()
   target_link_libraries(couette_sim PRIVATE OpenMP::OpenMP_CXX)
   target_compile_options(couette_sim PRIVATE -fno-math-errno -ffp-contract=off)
 endif()
+# COUETTE_ENERGY_LEDGER=OFF: the ledger's code is compiled out (World::kLedgerBuilt), so the
+# feature-off benchmark can compare the ledger switched off with a build that has none.
+if(NOT COUETTE_ENERGY_LEDGER)
+  target_compile_definitions(couette_sim PRIVATE COUETTE_ENERGY_LEDGER=0)
+endif()

@@ -14,7 +14,17 @@
 #include <numbers>
 #include <sstream>
 
+#ifndef COUETTE_ENERGY_LEDGER
+#define COUETTE_ENERGY_LEDGER 1
+#endif
+
 namespace couette {
+
+namespace {
+// False in a build configured with COUETTE_ENERGY_LEDGER=OFF: no ledger instance of the pair
+// loop and no test of the flag in step(); the reference of the feature-off benchmark.
+constexpr bool kLedgerBuilt = COUETTE_ENERGY_LEDGER != 0;
+} // namespace
 
 // ---------------------------------------------------------------------------------------------
 // Grains
@@ -410,8 +420,13 @@ void World::compute_forces(bool advance_history) {
   if (!gather_valid_ || pair_force_.size() != pairs_.size()) build_gather();
   // The ledger books only a step's own evaluation (dth > 0), never a measurement.
   const bool ledger = cfg_.energy_ledger && advance_history;
-  if (law_.mu > 0) ledger ? pair_forces<true, true>(dth) : pair_forces<true, false>(dth);
-  else ledger ? pair_forces<false, true>(dth) : pair_forces<false, false>(dth);
+  if constexpr (kLedgerBuilt) {
+    if (law_.mu > 0) ledger ? pair_forces<true, true>(dth) : pair_forces<true, false>(dth);
+    else ledger ? pair_forces<false, true>(dth) : pair_forces<false, false>(dth);
+  } else {
+    if (law_.mu > 0) pair_forces<true, false>(dth);
+    else pair_forces<false, false>(dth);
+  }
   if (cfg_.gravity_x != 0 || cfg_.gravity_y != 0)
     for (std::size_t i = 0; i < g_.n_free; ++i) {
       g_.fx[i] += g_.m[i] * cfg_.gravity_x;
@@ -728,11 +743,11 @@ void World::step() {
   if (walls_.present) move_walls();
   compute_forces(true);
   check_overlap();
-  if (cfg_.energy_ledger) ledger_after_forces();
+  if (kLedgerBuilt && cfg_.energy_ledger) ledger_after_forces();
   correct();
   time_ += dt_;
   ++step_;
-  if (cfg_.energy_ledger) ledger_after_step();
+  if (kLedgerBuilt && cfg_.energy_ledger) ledger_after_step();
 }
 
 // The integrators need the acceleration of the current state.
@@ -804,6 +819,10 @@ double World::ledger_kinetic_energy() const {
 }
 
 void World::set_energy_ledger(bool on) {
+  if (on && !kLedgerBuilt)
+    throw std::invalid_argument(
+        "run.energy_ledger: this build has no energy ledger (configured with "
+        "COUETTE_ENERGY_LEDGER=OFF)");
   cfg_.energy_ledger = on;
   ledger_ = EnergyLedger{};
   // Verlet's stored energy needs the accelerations of the current state.
