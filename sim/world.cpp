@@ -313,6 +313,9 @@ template <bool Friction, bool Ledger> void World::pair_forces(double dt_history)
           p.sliding = false;
           p.fn = p.ft = 0;
           if (advance) {
+            // The spring's energy goes with the history (Coulomb-capped to ~0 by then under
+            // the clipped law, whose force vanishes before the overlap does).
+            if constexpr (Ledger && Friction) ledger_friction += 0.5 * law.kt * p.ut * p.ut;
             p.touching = false;
             p.ut = 0;
           }
