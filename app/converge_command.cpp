@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <limits>
 #include <map>
@@ -756,6 +757,67 @@ int couette_converge(const ConvergeOptions& o) {
                 cheapest ? cheapest->label().c_str() : "none", out.string().c_str());
   }
   return code;
+}
+
+// The picture again from a converge.json: the variants' costs and errors as measured, the
+// defaults marked as they are now (a change of the defaults needs no rerun of the front).
+int couette_converge_replot(const std::string& json_path, const std::string& png) {
+  std::ifstream in(json_path);
+  if (!in) throw SceneError(json_path + ": cannot be read");
+  json j;
+  try {
+    j = json::parse(in);
+  } catch (const json::exception& e) {
+    throw SceneError(json_path + ": not a converge.json (" + e.what() + ")");
+  }
+  if (!j.contains("variants") || !j["variants"].is_array() || !j.contains("type"))
+    throw SceneError(json_path + ": not a converge.json (no variants)");
+  const bool couette = j["type"] == "couette";
+  const Scene defaults = default_scene();
+  auto num = [](const json& x) { return x.is_number() ? x.get<double>() : kNaN; };
+  std::vector<Variant> vs;
+  try {
+    for (const auto& jv : j["variants"]) {
+      Variant v;
+      std::vector<std::string> sets;
+      for (const auto& [k, x] : jv["keys"].items()) {
+        v.keys.emplace_back(k, x.get<std::string>());
+        sets.push_back(k + "=" + x.get<std::string>());
+      }
+      v.status = jv["status"].get<std::string>();
+      v.reference = jv["reference"].get<bool>();
+      v.scene = defaults;
+      v.is_default = v.status == "ok";
+      try {
+        v.scene.set_all(sets);
+        for (const auto& [k, x] : v.keys)
+          if (v.scene.values.at(k) != defaults.values.at(k)) v.is_default = false;
+      } catch (const SceneError&) {
+        v.is_default = false; // a key the defaults' gate refuses (e.g. Gear at Verlet's dt)
+        v.scene = defaults;
+      }
+      v.ran = jv.contains("cost");
+      if (v.ran) {
+        const json& c = jv["cost"];
+        v.steps = num(c["steps"]);
+        v.sim_time = num(c["sim_time"]);
+        v.travel = v.steps / num(c["steps_per_unit_travel"]);
+      }
+      if (jv.contains("errors"))
+        for (const auto& [k, e] : jv["errors"].items())
+          v.err[k] = Error{num(e["error"]), num(e["sigma"])};
+      vs.push_back(std::move(v));
+    }
+  } catch (const json::exception& e) {
+    throw SceneError(json_path + ": not a converge.json (" + e.what() + ")");
+  }
+  const std::string name = fs::path(j["scene"].get<std::string>()).stem().string();
+  const std::string against =
+      couette ? "reference " + (j["reference"].is_string() ? j["reference"].get<std::string>()
+                                                           : std::string("none"))
+              : "closed forms";
+  draw_png(png, vs, couette, name + ": error against cost (" + against + ")");
+  return COUETTE_HAVE_RENDER ? kExitOk : kExitBadInput; // core-only: nothing drawn, said so
 }
 
 } // namespace couette::app

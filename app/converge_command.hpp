@@ -22,5 +22,8 @@ struct ConvergeOptions {
 // Exit code: 0 when every variant ran or was refused by the scene gate (past a stability
 // limit), 3 when one blew up (the others still run and are reported), 2 on bad input.
 int couette_converge(const ConvergeOptions&);
+// Draws PNG again from a converge.json, with the defaults marked as they are now; throws
+// SceneError (exit 2) for a file that is not one.
+int couette_converge_replot(const std::string& json_path, const std::string& png);
 
 } // namespace couette::app

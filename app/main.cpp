@@ -631,6 +631,13 @@ int main(int argc, char** argv) {
   conv->add_option("--batches", cvo.batches,
                    "couette: batches of the measurement for the scatter (default 4)");
   conv->add_flag("--quiet", cvo.quiet, "print nothing but errors");
+  std::string replot_json, replot_png;
+  auto* replot =
+      app.add_subcommand("converge-replot",
+                         "draw a converge.png again from its converge.json, the defaults marked "
+                         "as they are now");
+  replot->add_option("json", replot_json, "converge.json of a converge run")->required();
+  replot->add_option("--out", replot_png, "the picture to write (PNG)")->required();
 
   std::string cmp_a, cmp_b;
   auto* cmp = app.add_subcommand(
@@ -696,6 +703,7 @@ int main(int argc, char** argv) {
     if (*cmp) return couette::app::couette_compare_sectors(cmp_a, cmp_b);
     if (*camp) return couette::app::couette_campaign(co);
     if (*conv) return couette::app::couette_converge(cvo);
+    if (*replot) return couette::app::couette_converge_replot(replot_json, replot_png);
 #if COUETTE_HAVE_GUI
     if (*gui) {
       if (go.scene_path.empty()) go.scene_path = find_default_scene().string();

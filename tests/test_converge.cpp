@@ -6,6 +6,7 @@
 
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -142,4 +143,41 @@ TEST(Converge, SmallCellFromOneCheckpoint) {
   }
   EXPECT_EQ(compared, 3);
   EXPECT_EQ(fs::exists(d / "converge.png"), bool(COUETTE_HAVE_RENDER));
+}
+
+// converge-replot draws the picture again from converge.json, the defaults marked as they are
+// now: a JSON whose "default" flags say otherwise (a front measured under other defaults) gives
+// the same picture as the run that wrote it, byte for byte. A file that is not one: exit 2.
+TEST(Converge, ReplotMarksTodaysDefaults) {
+  const fs::path d = temp_dir("replot");
+  ASSERT_EQ(run_cli("converge " + kScenes +
+                        "collision.toml --set collision.speed=0.01 --set collision.angle=80"
+                        " --vary run.integrator=verlet --vary run.dt_over_tc=0.02,0.12 --quiet"
+                        " --out " +
+                        d.string(),
+                    d / "log"),
+            0)
+      << slurp(d / "log");
+  json j = json::parse(slurp(d / "converge.json"));
+  ASSERT_EQ(j["variants"].size(), 2u);
+  EXPECT_EQ(j["variants"][1]["default"], true) << "verlet at 0.12 is today's default";
+  for (auto& v : j["variants"]) v["default"] = !v["default"].get<bool>();
+  std::ofstream(d / "old.json") << j.dump();
+  const int rc = run_cli(
+      "converge-replot " + (d / "old.json").string() + " --out " + (d / "replot.png").string(),
+      d / "log2");
+  if (COUETTE_HAVE_RENDER) {
+    ASSERT_EQ(rc, 0) << slurp(d / "log2");
+    EXPECT_EQ(slurp(d / "replot.png"), slurp(d / "converge.png"));
+  } else {
+    EXPECT_EQ(rc, 2) << "core-only: nothing drawn";
+  }
+  std::ofstream(d / "bad.json") << "{ not json";
+  EXPECT_EQ(
+      run_cli("converge-replot " + (d / "bad.json").string() + " --out " + (d / "bad.png").string(),
+              d / "log3"),
+      2);
+  const std::string msg = slurp(d / "log3");
+  EXPECT_NE(msg.find("not a converge.json"), std::string::npos) << msg;
+  EXPECT_EQ(std::count(msg.begin(), msg.end(), '\n'), 1) << msg;
 }

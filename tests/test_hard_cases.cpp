@@ -3,7 +3,8 @@
 // the `couette` binary itself for exit codes) and asserts a bounded, physically sane state or
 // the documented error. Each assertion is one that a broken integrator (energy created, wrong
 // restitution), a missing seam image (grains passing through each other, unbalanced forces) or
-// a silent NaN would fail.
+// a silent NaN would fail. The long run of the issue (10^6 steps of R25 with the energy ledger)
+// is tests/test_long_run.cpp, label `long`: minutes, past this label's two.
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
