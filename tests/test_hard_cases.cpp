@@ -199,25 +199,32 @@ INSTANTIATE_TEST_SUITE_P(
         BoxCase{"elastic", {"material.e=1", "material.mu=0"}}),
     [](const auto& i) { return std::string(i.param.name); });
 
+// The ledger of Verlet in a 300-grain periodic box (phi 0.6, 5 time units) at friction `mu`:
+// the residual as a share of what was dissipated, and the friction's share of that.
+struct BoxLedger {
+  double residual_share, friction_share;
+};
+BoxLedger verlet_box_ledger(const char* mu, double dt_over_tc) {
+  Scene s = default_scene();
+  for (const char* a : {"scene.type=\"box\"", "grains.n=300", "box.phi=0.6", "box.speed=0.1",
+                        "run.energy_ledger=true", mu, "run.integrator=\"verlet\""})
+    s.set(a);
+  s.set("run.dt_over_tc=" + std::to_string(dt_over_tc));
+  World w = build_box(s);
+  while (w.time() < 5.0) w.step();
+  const EnergyLedger& l = w.ledger();
+  EXPECT_GT(l.dissipated(), 0);
+  return {std::abs(l.residual()) / l.dissipated(), l.dissipated_friction / l.dissipated()};
+}
+
 // Verlet books the dashpots' dissipation at the end-of-step velocity, consistently with its two
 // half kicks, so without friction its ledger residual is second order in dt:
 // halving dt divides it by ~4 (measured 4.2-4.8 from dt/tc 0.04 to 0.005). A ratio above 3
 // fails a first-order booking (ratio ~2). The residual is an average over thousands of
 // collisions, so the chaos that separates the two trajectories does not blur the ratio.
 TEST(HardBoxLedger, VerletResidualWithoutFrictionIsSecondOrderInDt) {
-  auto residual_share = [](double dt_over_tc) {
-    Scene s = default_scene();
-    for (const char* a : {"scene.type=\"box\"", "grains.n=300", "box.phi=0.6", "box.speed=0.1",
-                          "run.energy_ledger=true", "material.mu=0", "run.integrator=\"verlet\""})
-      s.set(a);
-    s.set("run.dt_over_tc=" + std::to_string(dt_over_tc));
-    World w = build_box(s);
-    while (w.time() < 5.0) w.step();
-    const EnergyLedger& l = w.ledger();
-    EXPECT_GT(l.dissipated(), 0);
-    return std::abs(l.residual()) / l.dissipated();
-  };
-  const double coarse = residual_share(0.02), fine = residual_share(0.01);
+  const double coarse = verlet_box_ledger("material.mu=0", 0.02).residual_share,
+               fine = verlet_box_ledger("material.mu=0", 0.01).residual_share;
   EXPECT_GT(coarse / fine, 3.0) << "residual share " << coarse << " at dt/tc 0.02, " << fine
                                 << " at 0.01";
 }
@@ -230,21 +237,12 @@ TEST(HardBoxLedger, VerletResidualWithoutFrictionIsSecondOrderInDt) {
 // the booking of sliding steps alone at the end-of-step velocity gave 1.1e-2, 5.3e-3, 2.6e-3,
 // 1.3e-3 (ratio 2: it fails this test).
 TEST(HardBoxLedger, VerletResidualWithFrictionIsSecondOrderInDt) {
-  auto residual_share = [](double dt_over_tc) {
-    Scene s = default_scene();
-    for (const char* a : {"scene.type=\"box\"", "grains.n=300", "box.phi=0.6", "box.speed=0.1",
-                          "run.energy_ledger=true", "material.mu=0.4", "run.integrator=\"verlet\""})
-      s.set(a);
-    s.set("run.dt_over_tc=" + std::to_string(dt_over_tc));
-    World w = build_box(s);
-    while (w.time() < 5.0) w.step();
-    const EnergyLedger& l = w.ledger();
-    EXPECT_GT(l.dissipated_friction, 0.05 * l.dissipated()); // friction is a real share
-    return std::abs(l.residual()) / l.dissipated();
-  };
-  const double coarse = residual_share(0.02), fine = residual_share(0.01);
-  EXPECT_GT(coarse / fine, 3.0) << "residual share " << coarse << " at dt/tc 0.02, " << fine
-                                << " at 0.01";
+  const BoxLedger coarse = verlet_box_ledger("material.mu=0.4", 0.02),
+                  fine = verlet_box_ledger("material.mu=0.4", 0.01);
+  EXPECT_GT(coarse.friction_share, 0.05) << "friction is a real share of the dissipation";
+  EXPECT_GT(coarse.residual_share / fine.residual_share, 3.0)
+      << "residual share " << coarse.residual_share << " at dt/tc 0.02, " << fine.residual_share
+      << " at 0.01";
 }
 
 // ---------------------------------------------------------------------------------------------
