@@ -9,7 +9,7 @@
 # in interleaved rounds (A B, then B A, ...), so that a drift of the machine's load falls on
 # both alike; tests/bench/feature_off.py prints per build and integrator the median
 # ns per particle-step over all repetitions, its spread, and B/A with the spread of the
-# per-round ratios. Results: tests/bench/RESULTS.md, "Feature switched off".
+# per-round ratios. Results: ARCHITECTURE.md, "What each scene pays for" (energy ledger).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROUNDS=${ROUNDS:-8}
