@@ -40,10 +40,10 @@ r = l["residual_over_work_in"]
 order = ""
 if pi == i and pr:
     order = f"{math.log(abs(float(pr)) / abs(r)) / math.log(float(px) / float(x)):.2f}"
-print(f"{r!r}|| {i} | {x} | {j['steps']} | {l['work_in']:.1f} | {r:+.2e} | {order} | {float(u) + float(s):.1f} |")
+print(f"{r!r}@@| {i} | {x} | {j['steps']} | {l['work_in']:.1f} | {r:+.2e} | {order} | {float(u) + float(s):.1f} |")
 PY
   )
-  echo "${row#*||}"
-  prev_i=$I prev_x=$X prev_r=${row%%||*}
+  echo "${row#*@@}"
+  prev_i=$I prev_x=$X prev_r=${row%%@@*}
 done
 echo "end: load $(cut -d' ' -f1-3 /proc/loadavg); $(date -u +%FT%TZ)"
