@@ -88,7 +88,10 @@ gtest_discover_tests(couette_hard_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS h
 add_executable(couette_long_tests test_long_run.cpp)
 target_link_libraries(couette_long_tests PRIVATE couette_sim GTest::gtest GTest::gtest_main)
 target_compile_definitions(couette_long_tests PRIVATE COUETTE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-gtest_discover_tests(couette_long_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "long;slow" TIMEOUT 1200 ENVIRONMENT "${COUETTE_TEST_ENV}")
+# One test, added directly: gtest_discover_tests flattens a list of labels into properties.
+add_test(NAME HardLong.R25MillionStepsLedgerBoundedNoDrift COMMAND couette_long_tests)
+set_tests_properties(HardLong.R25MillionStepsLedgerBoundedNoDrift PROPERTIES
+  LABELS "long;slow" TIMEOUT 1200 ENVIRONMENT "${COUETTE_TEST_ENV}")
 
 # Writes tests/data/regression_packing.txt (run by hand, once; see the file's header).
 add_executable(couette_gen_regression EXCLUDE_FROM_ALL data/gen_regression.cpp)
