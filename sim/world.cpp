@@ -249,12 +249,26 @@ double World::elastic_energy() const {
   return e;
 }
 
+namespace {
+double correct_range(Grains& g, double dt, bool gear, std::size_t lo, std::size_t hi);
+} // namespace
+
 // The one pair loop. Friction is a template switch so that a frictionless scene (preparation)
-// pays nothing for tangential history, lever arms or torques. Pass 1 evaluates each pair into
-// its own slot of pair_force_ (pairs are independent: any thread may take any pair); pass 2
-// sums them per grain in pair order. Both passes share one parallel region, and nothing is
-// written by two threads, so the step needs no lock and gives the same bits at any count.
-template <bool Friction, bool Ledger> void World::pair_forces(double dt_history) {
+// pays nothing for tangential history, lever arms or torques. Each grain's force is the sum of
+// its pairs' terms in pair order, starting from zero, whatever the thread count:
+// - several threads: pass 1 evaluates each pair into its own slot of pair_force_ (pairs are
+//   independent: any thread may take any pair); pass 2 sums them per grain in pair order
+//   (gather_). Both passes share one parallel region, and nothing is written by two threads.
+// - one thread: the pairs are evaluated in order and scattered onto both grains, the same
+//   additions in the same order, with no slot, no gather index and no second sweep.
+// With a corrector (Corr: the step's own evaluation, ledger off), each grain is corrected as soon
+// as its force is final, while its state is still in cache: in pass 2 on several threads, and on
+// one thread once the pairs owned by a higher index begin (pairs are owned by their smaller
+// index and sorted by it, so no later pair reads a grain below its owner). The correction is
+// correct_range's, per block of grains, so every path gives the bits of the unfused step.
+// Returns the corrector's health sum (0 without one).
+template <bool Friction, bool Ledger, World::Corr C> double World::pair_forces(double dt_history) {
+  static_assert(!(Ledger && C != Corr::None), "the ledger books the predicted state: no fusion");
   const double* __restrict x = g_.x.data();
   const double* __restrict y = g_.y.data();
   const double* __restrict vx = g_.vx.data();
@@ -271,103 +285,161 @@ template <bool Friction, bool Ledger> void World::pair_forces(double dt_history)
   const LinearSpringDashpot law = law_;
   const Image* images = images_.data();
   Pair* pairs = pairs_.data();
-  PairForce* __restrict pf = pair_force_.data();
-  const std::size_t np = pairs_.size(), n = g_.size();
+  const std::size_t np = pairs_.size(), n = g_.size(), nf = g_.n_free;
   double* __restrict fx = g_.fx.data();
   double* __restrict fy = g_.fy.data();
   double* __restrict tq = g_.tq.data();
-  const std::uint32_t* __restrict gstart = gather_start_.data();
-  const std::uint32_t* __restrict gather = gather_.data();
+  const bool book_power = cfg_.integrator == Integrator::Gear;
+  const bool gear = C == Corr::Gear;
+  const double gx = cfg_.gravity_x, gy = cfg_.gravity_y;
+  const bool gravity = gx != 0 || gy != 0;
+  const double* __restrict m = g_.m.data();
+  const double step_dt = dt_;
   double hmax = 0;
   double ledger_normal = 0, ledger_friction = 0; // dissipated this step (Ledger only)
-  const bool book_power = cfg_.integrator == Integrator::Gear;
-  const int nt = team();
-#pragma omp parallel num_threads(nt) if (nt > 1)
-  {
-#pragma omp for schedule(static) reduction(max : hmax) reduction(+ : ledger_normal, ledger_friction)
-    for (std::size_t k = 0; k < np; ++k) {
-      Pair& p = pairs[k];
-      const std::uint32_t i = p.i, j = p.j;
-      double xj = x[j], yj = y[j], vxj = vx[j], vyj = vy[j];
-      if (p.image) {
-        const Image& im = images[p.image];
-        im.apply(xj, yj);
-        im.rotate(vxj, vyj);
-      }
-      const double dx = xj - x[i], dy = yj - y[i];
-      const double rs = r[i] + r[j];
-      const double d2 = dx * dx + dy * dy;
-      if (d2 >= rs * rs) {
-        if (p.touching) {
-          // A contact that opens forgets its history: the next touch starts from ut = 0.
-          p.sliding = false;
-          p.fn = p.ft = 0;
-          if (advance) {
-            p.touching = false;
-            p.ut = 0;
-          }
-        }
-        pf[k] = PairForce{0, 0, 0, 0};
-        continue;
-      }
-      const double dist = std::sqrt(d2);
-      const double inv = 1.0 / dist;
-      const double nx = dx * inv, ny = dy * inv;
-      const double h = rs - dist;
-      hmax = h > hmax ? h : hmax;
-      const double dvx = vx[i] - vxj, dvy = vy[i] - vyj;
-      const double hdot = dvx * nx + dvy * ny;
-      const double fn = LinearSpringDashpot::normal(kn, p.gn, h, hdot, fn_floor);
-      PairForce f{-fn * nx, -fn * ny, 0, 0};
-      p.touching = true;
-      p.fn = fn;
-      // Gear books the dashpot at the state it evaluated; Verlet at the end of the step
-      // (ledger_after_step), the velocity its two half kicks of this force amount to.
-      if constexpr (Ledger)
-        if (book_power) ledger_normal += (fn - kn * h) * hdot * dt;
-      if constexpr (Friction) {
-        const double bi = r[i] - 0.5 * h, bj = r[j] - 0.5 * h;
-        // Velocity of i's contact point relative to j's, along t = n rotated by +90 degrees.
-        const double vt = -dvx * ny + dvy * nx + w[i] * bi + w[j] * bj;
-        bool sliding;
-        double ut = p.ut;
-        const double ft = law.tangential(ut, vt, dt, fn, sliding);
-        if constexpr (Ledger)
-          if (sliding)
-            ledger_friction +=
-                (book_power ? -ft * vt * dt : 0.0) - 0.5 * law.kt * (ut * ut - p.ut * p.ut);
-        if (advance) p.ut = ut;
-        p.sliding = sliding;
-        p.ft = ft;
-        f.fx -= ft * ny;
-        f.fy += ft * nx;
-        f.ti = bi * ft;
-        f.tj = bj * ft;
-      }
-      pf[k] = f;
+  double check = 0;
+
+  // One pair's terms: on i (i's frame) and the torques on i and on j.
+  auto eval = [&](std::size_t k, double& hm, double& ln, double& lf) -> PairForce {
+    Pair& p = pairs[k];
+    const std::uint32_t i = p.i, j = p.j;
+    double xj = x[j], yj = y[j], vxj = vx[j], vyj = vy[j];
+    if (p.image) {
+      const Image& im = images[p.image];
+      im.apply(xj, yj);
+      im.rotate(vxj, vyj);
     }
-    // Pass 2: the same additions, in the same order, as a serial scatter over the pairs.
-#pragma omp for schedule(static)
-    for (std::size_t i = 0; i < n; ++i) {
-      double sx = 0, sy = 0, st = 0;
-      for (std::uint32_t q = gstart[i]; q < gstart[i + 1]; ++q) {
-        const std::uint32_t e = gather[q];
-        const PairForce& f = pf[e >> 2];
-        if (!(e & 2)) {
-          sx += f.fx;
-          sy += f.fy;
-          if constexpr (Friction) st += f.ti;
-        } else {
-          double Gx = -f.fx, Gy = -f.fy;
-          if (e & 1) images[pairs[e >> 2].image].rotate_back(Gx, Gy);
-          sx += Gx;
-          sy += Gy;
-          if constexpr (Friction) st += f.tj;
+    const double dx = xj - x[i], dy = yj - y[i];
+    const double rs = r[i] + r[j];
+    const double d2 = dx * dx + dy * dy;
+    if (d2 >= rs * rs) {
+      if (p.touching) {
+        // A contact that opens forgets its history: the next touch starts from ut = 0.
+        p.sliding = false;
+        p.fn = p.ft = 0;
+        if (advance) {
+          p.touching = false;
+          p.ut = 0;
         }
       }
-      fx[i] = sx;
-      fy[i] = sy;
-      tq[i] = st;
+      return PairForce{0, 0, 0, 0};
+    }
+    const double dist = std::sqrt(d2);
+    const double inv = 1.0 / dist;
+    const double nx = dx * inv, ny = dy * inv;
+    const double h = rs - dist;
+    hm = h > hm ? h : hm;
+    const double dvx = vx[i] - vxj, dvy = vy[i] - vyj;
+    const double hdot = dvx * nx + dvy * ny;
+    const double fn = LinearSpringDashpot::normal(kn, p.gn, h, hdot, fn_floor);
+    PairForce f{-fn * nx, -fn * ny, 0, 0};
+    p.touching = true;
+    p.fn = fn;
+    // Gear books the dashpot at the state it evaluated; Verlet at the end of the step
+    // (ledger_after_step), the velocity its two half kicks of this force amount to.
+    if constexpr (Ledger)
+      if (book_power) ln += (fn - kn * h) * hdot * dt;
+    if constexpr (Friction) {
+      const double bi = r[i] - 0.5 * h, bj = r[j] - 0.5 * h;
+      // Velocity of i's contact point relative to j's, along t = n rotated by +90 degrees.
+      const double vt = -dvx * ny + dvy * nx + w[i] * bi + w[j] * bj;
+      bool sliding;
+      double ut = p.ut;
+      const double ft = law.tangential(ut, vt, dt, fn, sliding);
+      if constexpr (Ledger)
+        if (sliding)
+          lf += (book_power ? -ft * vt * dt : 0.0) - 0.5 * law.kt * (ut * ut - p.ut * p.ut);
+      if (advance) p.ut = ut;
+      p.sliding = sliding;
+      p.ft = ft;
+      f.fx -= ft * ny;
+      f.fy += ft * nx;
+      f.ti = bi * ft;
+      f.tj = bj * ft;
+    }
+    return f;
+  };
+  // Grains [lo, hi) have their final pair force: the body force on the free ones, then (Corr)
+  // their correction.
+  auto finish = [&](std::size_t lo, std::size_t hi) -> double {
+    hi = std::min(hi, nf);
+    if (lo >= hi) return 0.0;
+    if (gravity)
+      for (std::size_t i = lo; i < hi; ++i) {
+        fx[i] += m[i] * gx;
+        fy[i] += m[i] * gy;
+      }
+    if constexpr (C == Corr::None) return 0.0;
+    else return correct_range(g_, step_dt, gear, lo, hi);
+  };
+
+  const int nt = team();
+  if (nt == 1) {
+    std::fill(fx, fx + n, 0.0);
+    std::fill(fy, fy + n, 0.0);
+    std::fill(tq, tq + n, 0.0);
+    // Grains below `done` are corrected; a block is corrected once it is complete and at least
+    // kFuseBlock long, so that correct_range keeps its vectors.
+    std::size_t done = 0;
+    for (std::size_t k = 0; k < np; ++k) {
+      if constexpr (C != Corr::None) {
+        const std::size_t owner = pairs[k].i;
+        if (owner >= done + kFuseBlock) {
+          check += finish(done, owner);
+          done = owner;
+        }
+      }
+      const PairForce f = eval(k, hmax, ledger_normal, ledger_friction);
+      const Pair& p = pairs[k];
+      const std::uint32_t i = p.i, j = p.j;
+      fx[i] += f.fx;
+      fy[i] += f.fy;
+      double Gx = -f.fx, Gy = -f.fy;
+      if (p.image) images[p.image].rotate_back(Gx, Gy);
+      fx[j] += Gx;
+      fy[j] += Gy;
+      if constexpr (Friction) {
+        tq[i] += f.ti;
+        tq[j] += f.tj;
+      }
+    }
+    check += finish(done, nf);
+  } else {
+    PairForce* __restrict pf = pair_force_.data();
+    const std::uint32_t* __restrict gstart = gather_start_.data();
+    const std::uint32_t* __restrict gather = gather_.data();
+    const std::size_t nblocks = (n + kFuseBlock - 1) / kFuseBlock;
+#pragma omp parallel num_threads(nt)
+    {
+#pragma omp for schedule(static) reduction(max : hmax) reduction(+ : ledger_normal, ledger_friction)
+      for (std::size_t k = 0; k < np; ++k) pf[k] = eval(k, hmax, ledger_normal, ledger_friction);
+        // Pass 2: the same additions, in the same order, as the scatter over the pairs.
+#pragma omp for schedule(static) reduction(+ : check)
+      for (std::size_t b = 0; b < nblocks; ++b) {
+        const std::size_t lo = b * kFuseBlock, hi = std::min(n, lo + kFuseBlock);
+        for (std::size_t i = lo; i < hi; ++i) {
+          double sx = 0, sy = 0, st = 0;
+          for (std::uint32_t q = gstart[i]; q < gstart[i + 1]; ++q) {
+            const std::uint32_t e = gather[q];
+            const PairForce& f = pf[e >> 2];
+            if (!(e & 2)) {
+              sx += f.fx;
+              sy += f.fy;
+              if constexpr (Friction) st += f.ti;
+            } else {
+              double Gx = -f.fx, Gy = -f.fy;
+              if (e & 1) images[pairs[e >> 2].image].rotate_back(Gx, Gy);
+              sx += Gx;
+              sy += Gy;
+              if constexpr (Friction) st += f.tj;
+            }
+          }
+          fx[i] = sx;
+          fy[i] = sy;
+          tq[i] = st;
+        }
+        check += finish(lo, hi);
+      }
     }
   }
   max_overlap_step_ = hmax;
@@ -375,6 +447,7 @@ template <bool Friction, bool Ledger> void World::pair_forces(double dt_history)
     ledger_.dissipated_normal += ledger_normal;
     ledger_.dissipated_friction += ledger_friction;
   }
+  return check;
 }
 
 // The per-grain index of pass 2: for each grain, its pairs in increasing pair index.
@@ -399,20 +472,35 @@ void World::build_gather() {
   gather_valid_ = true;
 }
 
-void World::compute_forces(bool advance_history) {
+void World::compute_forces(bool advance_history) { evaluate(advance_history, false); }
+
+double World::evaluate(bool advance_history, bool correct) {
   if (need_rebuild_) rebuild();
   const double dth = advance_history ? dt_ : 0.0;
-  if (!gather_valid_ || pair_force_.size() != pairs_.size()) build_gather();
-  // The ledger books only a step's own evaluation (dth > 0), never a measurement.
+  // Only several threads read the gather index (one thread scatters).
+  if (team() > 1 && (!gather_valid_ || pair_force_.size() != pairs_.size())) build_gather();
+  // The ledger books only a step's own evaluation (dth > 0), never a measurement, and reads the
+  // predicted state after the forces: it runs the corrector on its own (step()).
   const bool ledger = cfg_.energy_ledger && advance_history;
-  if (law_.mu > 0) ledger ? pair_forces<true, true>(dth) : pair_forces<true, false>(dth);
-  else ledger ? pair_forces<false, true>(dth) : pair_forces<false, false>(dth);
-  if (cfg_.gravity_x != 0 || cfg_.gravity_y != 0)
-    for (std::size_t i = 0; i < g_.n_free; ++i) {
-      g_.fx[i] += g_.m[i] * cfg_.gravity_x;
-      g_.fy[i] += g_.m[i] * cfg_.gravity_y;
-    }
+  const bool fric = law_.mu > 0;
+  const Corr c = !correct || ledger                    ? Corr::None
+                 : cfg_.integrator == Integrator::Gear ? Corr::Gear
+                                                       : Corr::Verlet;
+  double check = 0;
+  if (ledger)
+    check =
+        fric ? pair_forces<true, true, Corr::None>(dth) : pair_forces<false, true, Corr::None>(dth);
+  else if (c == Corr::None)
+    check = fric ? pair_forces<true, false, Corr::None>(dth)
+                 : pair_forces<false, false, Corr::None>(dth);
+  else if (c == Corr::Gear)
+    check = fric ? pair_forces<true, false, Corr::Gear>(dth)
+                 : pair_forces<false, false, Corr::Gear>(dth);
+  else
+    check = fric ? pair_forces<true, false, Corr::Verlet>(dth)
+                 : pair_forces<false, false, Corr::Verlet>(dth);
   if (walls_.present) measure_walls(advance_history || !forces_valid_);
+  return check;
 }
 
 // drive: this evaluation is the dynamics' (the step's, or the initial state's), so the wall
@@ -721,10 +809,18 @@ void World::step() {
   if (!forces_valid_) init_accelerations();
   predict();
   if (walls_.present) move_walls();
-  compute_forces(true);
-  check_overlap();
-  if (cfg_.energy_ledger) ledger_after_forces();
-  correct();
+  if (cfg_.energy_ledger) {
+    compute_forces(true);
+    check_overlap();
+    ledger_after_forces();
+    correct();
+  } else {
+    // The corrector runs inside the pair loop (pair_forces), grain by grain as forces become
+    // final; the checks come after it, in the unfused order: overlap, then health.
+    const double health = evaluate(true, true);
+    check_overlap();
+    if (!std::isfinite(health)) report_non_finite();
+  }
   time_ += dt_;
   ++step_;
   if (cfg_.energy_ledger) ledger_after_step();

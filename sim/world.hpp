@@ -264,7 +264,12 @@ public:
 private:
   friend struct CheckpointIO; // saves and restores the private neighbour state bit for bit
 
-  template <bool Friction, bool Ledger> void pair_forces(double dt_history);
+  // Which corrector pair_forces runs on each grain once its force is final (None: forces only).
+  enum class Corr { None, Verlet, Gear };
+  template <bool Friction, bool Ledger, Corr C> double pair_forces(double dt_history);
+  // compute_forces, and with `correct` the step's corrector fused into the pair loop (ledger
+  // off); returns the corrector's health sum.
+  double evaluate(bool advance_history, bool correct);
   void ledger_after_forces();
   void ledger_after_step();
   void book_body_work();
@@ -293,10 +298,11 @@ private:
   std::vector<std::uint8_t> image_inverse_;
   double zeta_ = 0;
   std::vector<Pair> pairs_;
-  // The pair loop writes each pair's forces into pair_force_ (pass 1, no two pairs share a
-  // slot), then each grain sums its pairs' entries in pair order (pass 2, gather_ lists them
-  // per grain: k << 2 | (grain is j) << 1 | (j at an image)). The sums are the serial scatter's,
-  // term for term, so the trajectory is the same for any thread count. Rebuilt with pairs_.
+  // On several threads the pair loop writes each pair's forces into pair_force_ (pass 1, no two
+  // pairs share a slot), then each grain sums its pairs' entries in pair order (pass 2, gather_
+  // lists them per grain: k << 2 | (grain is j) << 1 | (j at an image)). The sums are the serial
+  // scatter's (one thread), term for term, so the trajectory is the same for any thread count.
+  // Built after a rebuild, and only when several threads run.
   struct PairForce {
     double fx, fy, ti, tj;
   }; // on i (i's frame); torques on i and on j
@@ -307,6 +313,9 @@ private:
   // Threads that pay: a team costs a few microseconds per loop, which a small world (the
   // collision tests: a few grains, ~100 ns a step) would spend many times over.
   static constexpr std::size_t kMinGrainsPerThread = 500;
+  // Grains corrected together inside the pair loop (their state still in L1, correct_range's
+  // vectors kept).
+  static constexpr std::size_t kFuseBlock = 32;
   int team() const;
   std::vector<std::uint32_t> outer_pairs_;    // indices in pairs_ of pairs with an outer wall grain
   std::uint64_t outer_pairs_rebuild_ = ~0ull; // rebuild count that list was made for

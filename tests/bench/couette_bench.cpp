@@ -249,11 +249,12 @@ BENCHMARK(BM_Step)
     ->ArgsProduct({{1500, 3100, 8000, 15700}, {0, 1}, {0}, {1, 2}})
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
-// Fixed work for instruction counts (callgrind), n = 3100: run with --benchmark_filter=BM_Profile.
+// Fixed work (1000 steps) for instruction and cache-miss counts (callgrind), n = 1500, 3100 and
+// 15700: run with --benchmark_filter=BM_Profile/n:N/.
 BENCHMARK(BM_Step)
     ->Name("BM_Profile")
     ->ArgNames({"n", "verlet", "skin", "threads"})
-    ->ArgsProduct({{3100}, {0, 1}, {0, 10}, {1}})
+    ->ArgsProduct({{1500, 3100, 15700}, {0, 1}, {0, 10}, {1}})
     ->Iterations(1000)
     ->Unit(benchmark::kMillisecond);
 // Skin scan (run with --benchmark_filter=BM_SkinScan).
