@@ -73,8 +73,34 @@ struct Grid {
 };
 } // namespace
 
+namespace {
+// An image of the domain as its integer shift: (kx, ky) translations of the box, (turns, 0)
+// rotations by Theta of a sector. Images compose by adding shifts.
+struct Shift {
+  int a = 0, b = 0;
+};
+Shift image_shift(Domain::Kind kind, int k) {
+  if (k == 0) return {};
+  if (kind == Domain::Kind::Sector) return {k == 1 ? 1 : -1, 0};
+  const int lex = k - 1 + (k - 1 >= 4 ? 1 : 0); // inverse of Domain::box_image_index
+  return {lex / 3 - 1, lex % 3 - 1};
+}
+// The image index of a shift; -1 when the shift is no image of the domain (more than one period).
+int shift_image(Domain::Kind kind, Shift s) {
+  if (s.a == 0 && s.b == 0) return 0;
+  if (kind == Domain::Kind::Sector) return s.b != 0 ? -1 : (s.a == 1 ? 1 : (s.a == -1 ? 2 : -1));
+  if (s.a < -1 || s.a > 1 || s.b < -1 || s.b > 1) return -1;
+  return Domain::box_image_index(s.a, s.b);
+}
+} // namespace
+
 void World::wrap_grains() {
   if (!dom_.periodic()) return;
+  const Domain::Kind kind = dom_.kind;
+  // Each grain's wrap, as a shift (scratch: filled with zeros at the first wrap of a rebuild).
+  std::vector<std::int8_t>& sa = scratch_.shift_a;
+  std::vector<std::int8_t>& sb = scratch_.shift_b;
+  bool wrapped = false;
   auto wrap_one = [&](std::size_t i) -> int {
     int total = 0;
     for (int guard = 0; guard < 4; ++guard) {
@@ -86,15 +112,36 @@ void World::wrap_grains() {
       im.rotate(g_.ax[i], g_.ay[i]);
       im.rotate(g_.bx[i], g_.by[i]);
       total += (k == 1) ? 1 : -1; // sector: +Theta for image 1, -Theta for image 2
+      if (!wrapped) {
+        sa.assign(g_.size(), 0);
+        sb.assign(g_.size(), 0);
+        wrapped = true;
+      }
+      const Shift d = image_shift(kind, k);
+      sa[i] = static_cast<std::int8_t>(sa[i] + d.a);
+      sb[i] = static_cast<std::int8_t>(sb[i] + d.b);
     }
     return total;
   };
   for (std::size_t i = 0; i < g_.n_free; ++i) wrap_one(i);
-  if (dom_.kind == Domain::Kind::Sector)
+  if (kind == Domain::Kind::Sector)
     for (std::size_t i = g_.n_free; i < g_.size(); ++i) {
       const int turns = wrap_one(i);
       g_.wall_phi[i] += turns * dom_.theta; // the ring's frame follows its grain
     }
+  if (!wrapped) return;
+  // The old pairs' images follow their grains: j was seen at image a of the old positions; with
+  // x_i -> S_i x_i and x_j -> S_j x_j the same partner stands at image a + S_i - S_j. The
+  // rebuild matches histories on (j, image), so a contact keeps its history through a wrap and
+  // two contacts with the two images of one neighbour (a narrow sector) keep their own. A pair
+  // whose image would be more than one period away can carry no contact: it is dropped.
+  for (Pair& p : pairs_) {
+    const Shift a = image_shift(kind, p.image);
+    const int k = shift_image(kind, {a.a + sa[p.i] - sa[p.j], a.b + sb[p.i] - sb[p.j]});
+    p.image = static_cast<std::uint8_t>(k < 0 ? 0xFF : k);
+  }
+  std::erase_if(pairs_, [](const Pair& p) { return p.image == 0xFF; });
+  gather_valid_ = false;
 }
 
 void World::sort_grains() {
@@ -252,7 +299,7 @@ void World::rebuild() {
         const double mij = 1.0 / (g_.inv_m[i] + g_.inv_m[p.j]);
         p.gn = 2.0 * zeta_ * std::sqrt(mij * kn);
         for (std::uint32_t o = old_start[i]; o < old_start[i + 1]; ++o)
-          if (pairs_[o].j == p.j) {
+          if (pairs_[o].j == p.j && pairs_[o].image == p.image) {
             const Pair& old = pairs_[o];
             p.touching = old.touching;
             p.sliding = old.sliding;

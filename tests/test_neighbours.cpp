@@ -227,3 +227,80 @@ TEST(BoxGrains, NoInitialOverlapUpToPhi06) {
 }
 
 } // namespace
+
+// A sector narrower than two diameters: grain 0 touches grain 1 directly and, across the seam,
+// its image as well: two contacts of the same two grains, told apart by the image only. Grain 0
+// moves radially and spins, so the two contacts' tangential displacements differ (the normals
+// are opposite). A rebuild at the same state must give each contact its own history back (a
+// match on the partner alone copied the first one's onto both).
+TEST(Neighbours, NarrowSectorKeepsEachImagesHistory) {
+  const double R = 20, arc = 1.96; // the sector's width at R, in diameters (d = 1)
+  Domain dom;
+  dom.kind = Domain::Kind::Sector;
+  dom.theta = arc / R;
+  Grains g;
+  const double a0 = 0.25 * dom.theta, a1 = a0 + 0.5 * dom.theta; // 0.98 apart both ways
+  g.add(R * std::cos(a0), R * std::sin(a0), 0.5);
+  g.add(R * std::cos(a1), R * std::sin(a1), 0.5);
+  g.vx[0] = 0.05 * std::cos(a0); // outward
+  g.vy[0] = 0.05 * std::sin(a0);
+  g.w[0] = 0.2;
+  WorldConfig cfg = config();
+  cfg.sort_every = 0;
+  World w(std::move(g), dom, cfg);
+  for (int k = 0; k < 20; ++k) w.step();
+  std::map<int, double> before; // image -> ut
+  for (const Pair& p : w.pairs())
+    if (p.touching) before[p.image] = p.ut;
+  ASSERT_EQ(before.size(), 2u) << "the two grains should touch directly and through the seam";
+  ASSERT_NE(before.begin()->second, std::next(before.begin())->second);
+  w.invalidate();
+  w.compute_forces(false); // a rebuild at the same state
+  std::map<int, double> after;
+  for (const Pair& p : w.pairs())
+    if (p.touching) after[p.image] = p.ut;
+  EXPECT_EQ(after, before);
+}
+
+// A contact across the seam keeps its history when a rebuild wraps one of its grains across
+// the seam: the pair's image changes (here from the seam's image to none), the contact does not.
+TEST(Neighbours, SeamContactKeepsItsHistoryWhenAGrainWraps) {
+  const double R = 20, Theta = std::numbers::pi / 2;
+  Domain dom;
+  dom.kind = Domain::Kind::Sector;
+  dom.theta = Theta;
+  Grains g;
+  const double a0 = 0.2 / R, a1 = Theta - 0.78 / R; // 0.98 apart across the seam
+  g.add(R * std::cos(a0), R * std::sin(a0), 0.5);
+  g.add(R * std::cos(a1), R * std::sin(a1), 0.5);
+  g.vx[0] = 0.05 * std::cos(a0);
+  g.vy[0] = 0.05 * std::sin(a0);
+  g.w[0] = 0.2;
+  WorldConfig cfg = config();
+  cfg.sort_every = 0;
+  World w(std::move(g), dom, cfg);
+  for (int k = 0; k < 20; ++k) w.step();
+  ASSERT_EQ(w.pairs().size(), 1u);
+  const Pair p0 = w.pairs()[0];
+  ASSERT_TRUE(p0.touching);
+  ASSERT_NE(p0.image, 0);
+  ASSERT_NE(p0.ut, 0.0);
+  // Turn both grains by -0.3 / R: grain 0 leaves the sector below 0, the contact is unchanged.
+  Grains& gm = w.grains_mut();
+  const double c = std::cos(-0.3 / R), s = std::sin(-0.3 / R);
+  for (std::size_t i = 0; i < 2; ++i) {
+    const double x = gm.x[i], y = gm.y[i], vx = gm.vx[i], vy = gm.vy[i];
+    gm.x[i] = c * x - s * y;
+    gm.y[i] = s * x + c * y;
+    gm.vx[i] = c * vx - s * vy;
+    gm.vy[i] = s * vx + c * vy;
+  }
+  w.invalidate();
+  w.compute_forces(false); // the rebuild wraps grain 0 to just below Theta
+  ASSERT_GT(std::atan2(w.grains().y[0], w.grains().x[0]), Theta / 2) << "grain 0 did not wrap";
+  ASSERT_EQ(w.pairs().size(), 1u);
+  const Pair& p1 = w.pairs()[0];
+  EXPECT_EQ(p1.image, 0);
+  EXPECT_TRUE(p1.touching);
+  EXPECT_EQ(p1.ut, p0.ut);
+}
