@@ -251,6 +251,8 @@ double World::elastic_energy() const {
 
 namespace {
 double correct_range(Grains& g, double dt, bool gear, std::size_t lo, std::size_t hi);
+double predict_range(Grains& g, const double* __restrict x0, const double* __restrict y0, double dt,
+                     bool gear, std::size_t lo, std::size_t hi, double& health_out);
 } // namespace
 
 // The one pair loop. Friction is a template switch so that a frictionless scene (preparation)
@@ -409,36 +411,70 @@ template <bool Friction, bool Ledger, World::Corr C> double World::pair_forces(d
     const std::uint32_t* __restrict gstart = gather_start_.data();
     const std::uint32_t* __restrict gather = gather_.data();
     const std::size_t nblocks = (n + kFuseBlock - 1) / kFuseBlock;
+    // The step's prediction in the same parallel region (team_predict_.run): one region per
+    // step. It stops after the prediction when a rebuild is due (step() then rebuilds and
+    // evaluates) or the state is not finite; the walls move in between, as in step().
+    const bool predict_here = team_predict_.run;
+    const bool gear_integ = cfg_.integrator == Integrator::Gear;
+    const double* x0 = x_at_build_.data();
+    const double* y0 = y_at_build_.data();
+    const double half_skin = 0.5 * cfg_.skin * d_mean_;
+    double disp2 = 0, health = 0;
+    bool stop = false;
 #pragma omp parallel num_threads(nt)
     {
-#pragma omp for schedule(static) reduction(max : hmax) reduction(+ : ledger_normal, ledger_friction)
-      for (std::size_t k = 0; k < np; ++k) pf[k] = eval(k, hmax, ledger_normal, ledger_friction);
-        // Pass 2: the same additions, in the same order, as the scatter over the pairs.
-#pragma omp for schedule(static) reduction(+ : check)
-      for (std::size_t b = 0; b < nblocks; ++b) {
-        const std::size_t lo = b * kFuseBlock, hi = std::min(n, lo + kFuseBlock);
-        for (std::size_t i = lo; i < hi; ++i) {
-          double sx = 0, sy = 0, st = 0;
-          for (std::uint32_t q = gstart[i]; q < gstart[i + 1]; ++q) {
-            const std::uint32_t e = gather[q];
-            const PairForce& f = pf[e >> 2];
-            if (!(e & 2)) {
-              sx += f.fx;
-              sy += f.fy;
-              if constexpr (Friction) st += f.ti;
-            } else {
-              double Gx = -f.fx, Gy = -f.fy;
-              if (e & 1) images[pairs[e >> 2].image].rotate_back(Gx, Gy);
-              sx += Gx;
-              sy += Gy;
-              if constexpr (Friction) st += f.tj;
-            }
-          }
-          fx[i] = sx;
-          fy[i] = sy;
-          tq[i] = st;
+      if (predict_here) {
+#pragma omp for schedule(static) reduction(max : disp2) reduction(+ : health)
+        for (int t = 0; t < nt; ++t) {
+          const std::size_t lo = nf * t / nt, hi = nf * (t + 1) / nt;
+          double hl = 0;
+          const double d = predict_range(g_, x0, y0, step_dt, gear_integ, lo, hi, hl);
+          disp2 = d > disp2 ? d : disp2;
+          health += hl;
         }
-        check += finish(lo, hi);
+#pragma omp single
+        {
+          if (!std::isfinite(health)) {
+            team_predict_.bad = true;
+            stop = true;
+          } else {
+            if (disp2 > half_skin * half_skin) need_rebuild_ = true;
+            if (walls_.present) move_walls();
+            stop = need_rebuild_;
+          }
+          team_predict_.stopped = stop;
+        }
+      }
+      if (!stop) {
+#pragma omp for schedule(static) reduction(max : hmax) reduction(+ : ledger_normal, ledger_friction)
+        for (std::size_t k = 0; k < np; ++k) pf[k] = eval(k, hmax, ledger_normal, ledger_friction);
+          // Pass 2: the same additions, in the same order, as the scatter over the pairs.
+#pragma omp for schedule(static) reduction(+ : check)
+        for (std::size_t b = 0; b < nblocks; ++b) {
+          const std::size_t lo = b * kFuseBlock, hi = std::min(n, lo + kFuseBlock);
+          for (std::size_t i = lo; i < hi; ++i) {
+            double sx = 0, sy = 0, st = 0;
+            for (std::uint32_t q = gstart[i]; q < gstart[i + 1]; ++q) {
+              const std::uint32_t e = gather[q];
+              const PairForce& f = pf[e >> 2];
+              if (!(e & 2)) {
+                sx += f.fx;
+                sy += f.fy;
+                if constexpr (Friction) st += f.ti;
+              } else {
+                double Gx = -f.fx, Gy = -f.fy;
+                if (e & 1) images[pairs[e >> 2].image].rotate_back(Gx, Gy);
+                sx += Gx;
+                sy += Gy;
+                if constexpr (Friction) st += f.tj;
+              }
+            }
+            fx[i] = sx;
+            fy[i] = sy;
+            tq[i] = st;
+          }
+          check += finish(lo, hi);
+        }
       }
     }
   }
@@ -499,6 +535,7 @@ double World::evaluate(bool advance_history, bool correct) {
   else
     check = fric ? pair_forces<true, false, Corr::Verlet>(dth)
                  : pair_forces<false, false, Corr::Verlet>(dth);
+  if (team_predict_.stopped) return 0.0; // no forces were evaluated
   if (walls_.present) measure_walls(advance_history || !forces_valid_);
   return check;
 }
@@ -807,8 +844,12 @@ void World::move_walls() {
 void World::step() {
   if (need_rebuild_ || x_at_build_.size() != g_.size()) rebuild();
   if (!forces_valid_) init_accelerations();
-  predict();
-  if (walls_.present) move_walls();
+  // Several threads, ledger off: the prediction runs in the pair loop's parallel region.
+  const bool team_predict = !cfg_.energy_ledger && team() > 1;
+  if (!team_predict) {
+    predict();
+    if (walls_.present) move_walls();
+  }
   if (cfg_.energy_ledger) {
     compute_forces(true);
     check_overlap();
@@ -817,7 +858,18 @@ void World::step() {
   } else {
     // The corrector runs inside the pair loop (pair_forces), grain by grain as forces become
     // final; the checks come after it, in the unfused order: overlap, then health.
-    const double health = evaluate(true, true);
+    double health;
+    if (team_predict) {
+      team_predict_ = TeamPredict{true, false, false};
+      health = evaluate(true, true);
+      const TeamPredict tp = team_predict_;
+      team_predict_ = TeamPredict{};
+      // Before the forces spread it to the neighbours, a non-finite state is still one grain's.
+      if (tp.bad) report_non_finite();
+      if (tp.stopped) health = evaluate(true, true); // predicted, walls moved: rebuild, forces
+    } else {
+      health = evaluate(true, true);
+    }
     check_overlap();
     if (!std::isfinite(health)) report_non_finite();
   }

@@ -316,6 +316,11 @@ private:
   // Grains corrected together inside the pair loop (their state still in L1, correct_range's
   // vectors kept).
   static constexpr std::size_t kFuseBlock = 32;
+  // step() on several threads: pair_forces predicts first, in its own parallel region (run),
+  // and says whether it stopped there for a rebuild or a non-finite prediction.
+  struct TeamPredict {
+    bool run = false, stopped = false, bad = false;
+  } team_predict_;
   int team() const;
   std::vector<std::uint32_t> outer_pairs_;    // indices in pairs_ of pairs with an outer wall grain
   std::uint64_t outer_pairs_rebuild_ = ~0ull; // rebuild count that list was made for

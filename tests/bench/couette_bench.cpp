@@ -29,6 +29,17 @@
 
 #include "sim/builders.hpp"
 
+// Callgrind's client requests (no-ops outside valgrind): the timed loop alone is instrumented
+// when run with --instr-atstart=no, so the warm-up runs at valgrind's bare speed.
+#if __has_include(<valgrind/callgrind.h>)
+#include <valgrind/callgrind.h>
+#define CB_INSTRUMENT_ON() CALLGRIND_START_INSTRUMENTATION
+#define CB_INSTRUMENT_OFF() CALLGRIND_STOP_INSTRUMENTATION
+#else
+#define CB_INSTRUMENT_ON()
+#define CB_INSTRUMENT_OFF()
+#endif
+
 using namespace couette;
 
 namespace {
@@ -183,7 +194,9 @@ void run_bench(benchmark::State& state, std::size_t n, Integrator integ, double 
   const double Ly = packing(n).Ly;
   const auto r0 = w.rebuilds();
   const auto s0 = w.step_count();
+  CB_INSTRUMENT_ON();
   for (auto _ : state) timed_step(w, Ly);
+  CB_INSTRUMENT_OFF();
   const double steps = static_cast<double>(w.step_count() - s0);
   const double nf = static_cast<double>(w.grains().n_free);
   state.counters["particle_steps_per_second"] =
@@ -250,11 +263,12 @@ BENCHMARK(BM_Step)
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 // Fixed work (1000 steps) for instruction and cache-miss counts (callgrind), n = 1500, 3100 and
-// 15700: run with --benchmark_filter=BM_Profile/n:N/.
+// 15700: run with --benchmark_filter=BM_Profile/n:N/verlet:V/skin:0/threads:1/ (threads:2 for
+// CB_DIGEST: the same digest as threads:1).
 BENCHMARK(BM_Step)
     ->Name("BM_Profile")
     ->ArgNames({"n", "verlet", "skin", "threads"})
-    ->ArgsProduct({{1500, 3100, 15700}, {0, 1}, {0, 10}, {1}})
+    ->ArgsProduct({{1500, 3100, 15700}, {0, 1}, {0, 10}, {1, 2}})
     ->Iterations(1000)
     ->Unit(benchmark::kMillisecond);
 // Skin scan (run with --benchmark_filter=BM_SkinScan).
