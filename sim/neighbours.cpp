@@ -74,6 +74,8 @@ struct Grid {
 } // namespace
 
 namespace {
+// The image of an old pair whose wrap left the domain's images (only until the rebuild ends).
+constexpr std::uint8_t kNoImage = 0xFF;
 // An image of the domain as its integer shift: (kx, ky) translations of the box, (turns, 0)
 // rotations by Theta of a sector. Images compose by adding shifts.
 struct Shift {
@@ -133,14 +135,13 @@ void World::wrap_grains() {
   // The old pairs' images follow their grains: j was seen at image a of the old positions; with
   // x_i -> S_i x_i and x_j -> S_j x_j the same partner stands at image a + S_i - S_j. The
   // rebuild matches histories on (j, image), so a contact keeps its history through a wrap and
-  // two contacts with the two images of one neighbour (a narrow sector) keep their own. A pair
-  // whose image would be more than one period away can carry no contact: it is dropped.
+  // two contacts with the two images of one neighbour (a narrow sector) keep their own. A shift
+  // of more than one period (positions edited from outside) is kNoImage: no image to match.
   for (Pair& p : pairs_) {
     const Shift a = image_shift(kind, p.image);
     const int k = shift_image(kind, {a.a + sa[p.i] - sa[p.j], a.b + sb[p.i] - sb[p.j]});
-    p.image = static_cast<std::uint8_t>(k < 0 ? 0xFF : k);
+    p.image = static_cast<std::uint8_t>(k < 0 ? kNoImage : k);
   }
-  std::erase_if(pairs_, [](const Pair& p) { return p.image == 0xFF; });
   gather_valid_ = false;
 }
 
@@ -176,7 +177,7 @@ void World::sort_grains() {
     // only the image of the partner becomes the inverse one.
     if (p.i > p.j) {
       std::swap(p.i, p.j);
-      p.image = image_inverse_[p.image];
+      if (p.image != kNoImage) p.image = image_inverse_[p.image];
     }
   }
   std::sort(pairs_.begin(), pairs_.end(),
@@ -298,16 +299,25 @@ void World::rebuild() {
         p.image = img[q];
         const double mij = 1.0 / (g_.inv_m[i] + g_.inv_m[p.j]);
         p.gn = 2.0 * zeta_ * std::sqrt(mij * kn);
+        // The old pair of the same partner at the same image (wrap_grains moved the images
+        // with the grains); failing that, the partner's only old pair (positions edited from
+        // outside between rebuilds, e.g. a rigid turn across the seam, move no images).
+        const Pair* same = nullptr;
+        const Pair* only = nullptr;
+        int partners = 0;
         for (std::uint32_t o = old_start[i]; o < old_start[i + 1]; ++o)
-          if (pairs_[o].j == p.j && pairs_[o].image == p.image) {
-            const Pair& old = pairs_[o];
-            p.touching = old.touching;
-            p.sliding = old.sliding;
-            p.ut = old.ut;
-            p.fn = old.fn;
-            p.ft = old.ft;
-            break;
+          if (pairs_[o].j == p.j) {
+            ++partners;
+            only = &pairs_[o];
+            if (pairs_[o].image == p.image) same = &pairs_[o];
           }
+        if (const Pair* old = same ? same : (partners == 1 ? only : nullptr)) {
+          p.touching = old->touching;
+          p.sliding = old->sliding;
+          p.ut = old->ut;
+          p.fn = old->fn;
+          p.ft = old->ft;
+        }
         out.push_back(p);
       }
     }
@@ -322,6 +332,7 @@ void World::rebuild() {
   ++rebuilds_;
   need_rebuild_ = false;
   gather_valid_ = false;
+  pairs_by_owner_ = true;
 }
 
 } // namespace couette

@@ -519,7 +519,13 @@ double World::evaluate(bool advance_history, bool correct) {
   // predicted state after the forces: it runs the corrector on its own (step()).
   const bool ledger = cfg_.energy_ledger && advance_history;
   const bool fric = law_.mu > 0;
-  const Corr c = !correct || ledger                    ? Corr::None
+  // Fused only on pairs sorted by owner (the one-thread path corrects a grain once its owner's
+  // pairs are past); after pairs_mut() the corrector runs on its own until the next rebuild.
+  // Not for Gear with walls: measure_walls reads the free grains' positions (the outer wall's
+  // damping), which Gear's corrector moves; Verlet's corrector changes velocities only.
+  const bool fuse =
+      correct && pairs_by_owner_ && !(walls_.present && cfg_.integrator == Integrator::Gear);
+  const Corr c = !fuse || ledger                       ? Corr::None
                  : cfg_.integrator == Integrator::Gear ? Corr::Gear
                                                        : Corr::Verlet;
   double check = 0;
@@ -537,6 +543,10 @@ double World::evaluate(bool advance_history, bool correct) {
                  : pair_forces<false, false, Corr::Verlet>(dth);
   if (team_predict_.stopped) return 0.0; // no forces were evaluated
   if (walls_.present) measure_walls(advance_history || !forces_valid_);
+  if (correct && !fuse && !ledger) {
+    check_overlap();
+    this->correct();
+  }
   return check;
 }
 

@@ -209,6 +209,7 @@ public:
   const std::vector<Pair>& pairs() const { return pairs_; }
   std::vector<Pair>& pairs_mut() {
     gather_valid_ = false;
+    pairs_by_owner_ = false; // the fused step needs them sorted by i: unfused until a rebuild
     return pairs_;
   } // tests only
   ContactGeometry geometry(const Pair& p) const;
@@ -309,6 +310,7 @@ private:
   std::vector<PairForce> pair_force_;
   std::vector<std::uint32_t> gather_start_, gather_;
   bool gather_valid_ = false;
+  bool pairs_by_owner_ = true; // pairs_ sorted by i, as rebuild() leaves them (pairs_mut: false)
   int threads_ = 1;
   // Threads that pay: a team costs a few microseconds per loop, which a small world (the
   // collision tests: a few grains, ~100 ns a step) would spend many times over.

@@ -4,6 +4,7 @@
 // after many rebuilds and renumberings, so a race or an order that depends on the split shows.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 #include <random>
 
@@ -121,6 +122,36 @@ TEST(Threads, SetThreadsResolvesZeroToTheDefault) {
   EXPECT_GE(w.threads(), 1);
   w.set_threads(3);
   EXPECT_EQ(w.threads(), 3);
+}
+
+// The one-thread step corrects each block of grains as soon as the pairs of a higher owner
+// begin, which needs the pairs sorted by owner, as every rebuild leaves them. Pairs reordered
+// through pairs_mut() (tests only) make the step run its corrector after all the forces: the
+// same step, its sums taken in another order (a few ulps), not grains corrected with half
+// their forces.
+TEST(Threads, StepOnReorderedPairsCorrectsAfterAllForces) {
+  for (const Integrator integ : {Integrator::Gear, Integrator::Verlet}) {
+    World a = sheared_box(integ, 1);
+    a.run(300);
+    const auto r = a.rebuilds();
+    while (a.rebuilds() == r) a.step(); // just rebuilt: the next step needs no rebuild
+    ASSERT_GT(a.contact_count(), 100u);
+    World b = a;
+    auto& pairs = b.pairs_mut();
+    std::reverse(pairs.begin(), pairs.end());
+    a.step();
+    b.step();
+    ASSERT_EQ(a.rebuilds(), r + 1);
+    ASSERT_EQ(b.rebuilds(), r + 1);
+    const Grains &ga = a.grains(), &gb = b.grains();
+    double worst = 0, vmax = 0;
+    for (std::size_t i = 0; i < ga.n_free; ++i) {
+      worst = std::max({worst, std::abs(gb.vx[i] - ga.vx[i]), std::abs(gb.vy[i] - ga.vy[i]),
+                        std::abs(gb.w[i] - ga.w[i])});
+      vmax = std::max({vmax, std::abs(ga.vx[i]), std::abs(ga.vy[i]), std::abs(ga.w[i])});
+    }
+    EXPECT_LT(worst, 1e-12 * vmax) << to_string(integ);
+  }
 }
 
 } // namespace
