@@ -209,6 +209,7 @@ public:
   const std::vector<Pair>& pairs() const { return pairs_; }
   std::vector<Pair>& pairs_mut() {
     gather_valid_ = false;
+    pairs_by_owner_ = false; // the fused step needs them sorted by i: unfused until a rebuild
     return pairs_;
   } // tests only
   ContactGeometry geometry(const Pair& p) const;
@@ -264,7 +265,12 @@ public:
 private:
   friend struct CheckpointIO; // saves and restores the private neighbour state bit for bit
 
-  template <bool Friction, bool Ledger> void pair_forces(double dt_history);
+  // Which corrector pair_forces runs on each grain once its force is final (None: forces only).
+  enum class Corr { None, Verlet, Gear };
+  template <bool Friction, bool Ledger, Corr C> double pair_forces(double dt_history);
+  // compute_forces, and with `correct` the step's corrector fused into the pair loop (ledger
+  // off); returns the corrector's health sum.
+  double evaluate(bool advance_history, bool correct);
   void ledger_after_forces();
   void ledger_after_step();
   void book_body_work();
@@ -293,20 +299,30 @@ private:
   std::vector<std::uint8_t> image_inverse_;
   double zeta_ = 0;
   std::vector<Pair> pairs_;
-  // The pair loop writes each pair's forces into pair_force_ (pass 1, no two pairs share a
-  // slot), then each grain sums its pairs' entries in pair order (pass 2, gather_ lists them
-  // per grain: k << 2 | (grain is j) << 1 | (j at an image)). The sums are the serial scatter's,
-  // term for term, so the trajectory is the same for any thread count. Rebuilt with pairs_.
+  // On several threads the pair loop writes each pair's forces into pair_force_ (pass 1, no two
+  // pairs share a slot), then each grain sums its pairs' entries in pair order (pass 2, gather_
+  // lists them per grain: k << 2 | (grain is j) << 1 | (j at an image)). The sums are the serial
+  // scatter's (one thread), term for term, so the trajectory is the same for any thread count.
+  // Built after a rebuild, and only when several threads run.
   struct PairForce {
     double fx, fy, ti, tj;
   }; // on i (i's frame); torques on i and on j
   std::vector<PairForce> pair_force_;
   std::vector<std::uint32_t> gather_start_, gather_;
   bool gather_valid_ = false;
+  bool pairs_by_owner_ = true; // pairs_ sorted by i, as rebuild() leaves them (pairs_mut: false)
   int threads_ = 1;
   // Threads that pay: a team costs a few microseconds per loop, which a small world (the
   // collision tests: a few grains, ~100 ns a step) would spend many times over.
   static constexpr std::size_t kMinGrainsPerThread = 500;
+  // Grains corrected together inside the pair loop (their state still in L1, correct_range's
+  // vectors kept).
+  static constexpr std::size_t kFuseBlock = 32;
+  // step() on several threads: pair_forces predicts first, in its own parallel region (run),
+  // and says whether it stopped there for a rebuild or a non-finite prediction.
+  struct TeamPredict {
+    bool run = false, stopped = false, bad = false;
+  } team_predict_;
   int team() const;
   std::vector<std::uint32_t> outer_pairs_;    // indices in pairs_ of pairs with an outer wall grain
   std::uint64_t outer_pairs_rebuild_ = ~0ull; // rebuild count that list was made for
@@ -320,6 +336,7 @@ private:
     std::vector<std::uint32_t> cell, cell_start, cell_fill, order; // counting sort by cell
     std::vector<std::uint32_t> old_start; // old pairs of grain i: [old_start[i], old_start[i+1])
     std::vector<Pair> fresh;              // the new list, swapped with pairs_
+    std::vector<std::int8_t> shift_a, shift_b; // each grain's wrap (wrap_grains): image shift
     // One per thread, each on its own cache lines: the pairs of a contiguous range of grains.
     struct alignas(64) Part {
       std::vector<std::uint32_t> found; // candidates of one grain
