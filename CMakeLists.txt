@@ -14,6 +14,7 @@ option(COUETTE_TSAN "Build with ThreadSanitizer" OFF)
 option(COUETTE_NATIVE "Tune for the build machine (-march=native)" OFF)
 option(COUETTE_FUZZ "Build the libFuzzer harnesses of tests/fuzz (clang; ASan and UBSan on everything)" OFF)
 option(COUETTE_ENERGY_LEDGER "Compile the energy ledger (run.energy_ledger); OFF builds it out, for the feature-off benchmark (scripts/bench_feature_off.sh)" ON)
+option(COUETTE_LONG_TESTS "Register the long checks (label long: 10^6 steps of R25 with the ledger) with ctest; the suite stays minutes without them" OFF)
 option(COUETTE_WERROR "Treat compiler warnings as errors (CI's extra builds)" OFF)
 # What the build needs from the display stack. Both OFF: the core-only build for cluster nodes
 # (prepare, run, sweep without frames); its configure looks for no GL, GLFW, ImGui or OSMesa.

@@ -84,14 +84,18 @@ target_compile_definitions(couette_hard_tests PRIVATE
   COUETTE_EXE="$<TARGET_FILE:couette>"
   COUETTE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(couette_hard_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS hard ENVIRONMENT "${COUETTE_TEST_ENV}")
-# The long run of issue 11 (10^6 steps of R25, ledger on): minutes, so not in `hard`.
+# The long run of issue 11 (10^6 steps of R25, ledger on): minutes (and several times that under
+# the sanitizers), so not in `hard` and not in the default suite, which must stay well under ten
+# minutes: always built, registered with -DCOUETTE_LONG_TESTS=ON (README, "Long checks").
 add_executable(couette_long_tests test_long_run.cpp)
 target_link_libraries(couette_long_tests PRIVATE couette_sim GTest::gtest GTest::gtest_main)
 target_compile_definitions(couette_long_tests PRIVATE COUETTE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-# One test, added directly: gtest_discover_tests flattens a list of labels into properties.
-add_test(NAME HardLong.R25MillionStepsLedgerBoundedNoDrift COMMAND couette_long_tests)
-set_tests_properties(HardLong.R25MillionStepsLedgerBoundedNoDrift PROPERTIES
-  LABELS "long;slow" TIMEOUT 1200 ENVIRONMENT "${COUETTE_TEST_ENV}")
+if(COUETTE_LONG_TESTS)
+  # One test, added directly: gtest_discover_tests flattens a list of labels into properties.
+  add_test(NAME HardLong.R25MillionStepsLedgerBoundedNoDrift COMMAND couette_long_tests)
+  set_tests_properties(HardLong.R25MillionStepsLedgerBoundedNoDrift PROPERTIES
+    LABELS "long;slow" TIMEOUT 1200 ENVIRONMENT "${COUETTE_TEST_ENV}")
+endif()
 
 # Writes tests/data/regression_packing.txt (run by hand, once; see the file's header).
 add_executable(couette_gen_regression EXCLUDE_FROM_ALL data/gen_regression.cpp)
