@@ -33,7 +33,6 @@ except AttributeError:
     pass
 
 
-
 def reversed_preset(lut, preset):
     """The preset with its colours the other way round (this ParaView's "Blues" and "Reds" run
     from dark to light; here light means little)."""
@@ -42,6 +41,18 @@ def reversed_preset(lut, preset):
     pts = [p[k : k + 4] for k in range(0, len(p), 4)]
     lo, hi = pts[0][0], pts[-1][0]
     lut.RGBPoints = [v for x, r, g, b in reversed(pts) for v in (lo + hi - x, r, g, b)]
+
+
+def show_scalar_bar(display, lut, title, position):
+    """The colour bar of `lut` for `display`, black on white, its lower left corner at
+    `position` (fractions of the view)."""
+    display.SetScalarBarVisibility(view, True)
+    bar = GetScalarBar(lut, view)
+    bar.Title = title
+    bar.ComponentTitle = ""
+    bar.TitleColor = bar.LabelColor = [0, 0, 0]
+    bar.WindowLocation = "Any Location"
+    bar.Position = position
 
 
 grains = XMLPolyDataReader(FileName=[grains_file])
@@ -59,13 +70,7 @@ d.Ambient, d.Diffuse = 1.0, 0.0
 ColorBy(d, ("POINTS", "velocity", "Magnitude"))
 vlut = GetColorTransferFunction("velocity")
 reversed_preset(vlut, "Blues")  # light where still, dark in the shear band
-d.SetScalarBarVisibility(view, True)
-vbar = GetScalarBar(vlut, view)
-vbar.Title = "|v|"
-vbar.ComponentTitle = ""
-vbar.TitleColor = vbar.LabelColor = [0, 0, 0]
-vbar.WindowLocation = "Any Location"
-vbar.Position = [0.89, 0.55]
+show_scalar_bar(d, vlut, "|v|", [0.89, 0.55])
 
 # Contacts in front of the discs (above the spheres along z), coloured by fn from pale (weak)
 # to dark red (three times the mean and above): the force chains.
@@ -80,13 +85,7 @@ flut = GetColorTransferFunction("fn")
 reversed_preset(flut, "Reds")
 flut.RescaleTransferFunction(0.0, 3 * mean_fn)
 c.LineWidth = 3.0
-c.SetScalarBarVisibility(view, True)
-fbar = GetScalarBar(flut, view)
-fbar.Title = "fn"
-fbar.ComponentTitle = ""
-fbar.TitleColor = fbar.LabelColor = [0, 0, 0]
-fbar.WindowLocation = "Any Location"
-fbar.Position = [0.89, 0.1]
+show_scalar_bar(c, flut, "fn", [0.89, 0.1])
 
 view.CameraPosition = [0, 0, 100]
 view.CameraFocalPoint = [0, 0, 0]

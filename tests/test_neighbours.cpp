@@ -228,18 +228,14 @@ TEST(BoxGrains, NoInitialOverlapUpToPhi06) {
 
 } // namespace
 
-// A sector narrower than two diameters: grain 0 touches grain 1 directly and, across the seam,
-// its image as well: two contacts of the same two grains, told apart by the image only. Grain 0
-// moves radially and spins, so the two contacts' tangential displacements differ (the normals
-// are opposite). A rebuild at the same state must give each contact its own history back (a
-// match on the partner alone copied the first one's onto both).
-TEST(Neighbours, NarrowSectorKeepsEachImagesHistory) {
-  const double R = 20, arc = 1.96; // the sector's width at R, in diameters (d = 1)
+// Two diameter-1 grains on the circle r = R of a sector of angle theta, at angles a0 and a1,
+// the first moving outward and spinning so that their contacts build a tangential history,
+// after 20 steps.
+static World two_grains_on_arc(double R, double theta, double a0, double a1) {
   Domain dom;
   dom.kind = Domain::Kind::Sector;
-  dom.theta = arc / R;
+  dom.theta = theta;
   Grains g;
-  const double a0 = 0.25 * dom.theta, a1 = a0 + 0.5 * dom.theta; // 0.98 apart both ways
   g.add(R * std::cos(a0), R * std::sin(a0), 0.5);
   g.add(R * std::cos(a1), R * std::sin(a1), 0.5);
   g.vx[0] = 0.05 * std::cos(a0); // outward
@@ -249,6 +245,19 @@ TEST(Neighbours, NarrowSectorKeepsEachImagesHistory) {
   cfg.sort_every = 0;
   World w(std::move(g), dom, cfg);
   for (int k = 0; k < 20; ++k) w.step();
+  return w;
+}
+
+// A sector narrower than two diameters: grain 0 touches grain 1 directly and, across the seam,
+// its image as well: two contacts of the same two grains, told apart by the image only. Grain 0
+// moves radially and spins, so the two contacts' tangential displacements differ (the normals
+// are opposite). A rebuild at the same state must give each contact its own history back (a
+// match on the partner alone copied the first one's onto both).
+TEST(Neighbours, NarrowSectorKeepsEachImagesHistory) {
+  const double R = 20, arc = 1.96; // the sector's width at R, in diameters (d = 1)
+  const double theta = arc / R;
+  const double a0 = 0.25 * theta, a1 = a0 + 0.5 * theta; // 0.98 apart both ways
+  World w = two_grains_on_arc(R, theta, a0, a1);
   std::map<int, double> before; // image -> ut
   for (const Pair& p : w.pairs())
     if (p.touching) before[p.image] = p.ut;
@@ -266,20 +275,8 @@ TEST(Neighbours, NarrowSectorKeepsEachImagesHistory) {
 // the seam: the pair's image changes (here from the seam's image to none), the contact does not.
 TEST(Neighbours, SeamContactKeepsItsHistoryWhenAGrainWraps) {
   const double R = 20, Theta = std::numbers::pi / 2;
-  Domain dom;
-  dom.kind = Domain::Kind::Sector;
-  dom.theta = Theta;
-  Grains g;
   const double a0 = 0.2 / R, a1 = Theta - 0.78 / R; // 0.98 apart across the seam
-  g.add(R * std::cos(a0), R * std::sin(a0), 0.5);
-  g.add(R * std::cos(a1), R * std::sin(a1), 0.5);
-  g.vx[0] = 0.05 * std::cos(a0);
-  g.vy[0] = 0.05 * std::sin(a0);
-  g.w[0] = 0.2;
-  WorldConfig cfg = config();
-  cfg.sort_every = 0;
-  World w(std::move(g), dom, cfg);
-  for (int k = 0; k < 20; ++k) w.step();
+  World w = two_grains_on_arc(R, Theta, a0, a1);
   ASSERT_EQ(w.pairs().size(), 1u);
   const Pair p0 = w.pairs()[0];
   ASSERT_TRUE(p0.touching);
