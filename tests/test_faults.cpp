@@ -166,22 +166,28 @@ TEST(Faults, KillMinus9ThenResumeContinuesTheEnergyLedgerAndTheLayerMap) {
 TEST(Faults, KillDuringCheckpointWritesLeavesAValidCheckpoint) {
   const fs::path d = scratch("couette_faults_");
   auto rng = seeded_rng();
-  const std::string args = "run " + q(kScene) + " " + kSmall +
-                           " --set output.checkpoint_every=200 --until-steady --out " +
-                           q((d / "k").string());
   int kills = 0;
   for (int trial = 0; trial < 6; ++trial) {
+    // A long measurement (the run is killed, not waited for), a checkpoint every 200 steps, and
+    // the kill at a random moment after the first one exists: a fixed delay from the start
+    // raced with the end of the whole run once the step got faster.
+    const fs::path k = d / "k" / std::to_string(trial);
+    std::string args = "run " + q(kScene) + " " + kSmall;
+    args += " --set steady.measure_travel=4000 --set steady.samples=200";
+    args += " --set output.checkpoint_every=200 --until-steady --out " + q(k.string());
     const pid_t pid = spawn(args, d / "log");
-    std::this_thread::sleep_for(std::chrono::milliseconds(300 + rng() % 700));
+    for (int n = 0; n < 20000 && !fs::exists(k / "checkpoint.ckpt"); ++n)
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    std::this_thread::sleep_for(std::chrono::milliseconds(rng() % 300));
     ::kill(pid, SIGKILL);
     kills += wait_child(pid) == 128 + SIGKILL;
-    if (!fs::exists(d / "k" / "checkpoint.ckpt")) continue;
+    ASSERT_TRUE(fs::exists(k / "checkpoint.ckpt")) << "trial " << trial << ": " << slurp(d / "log");
     couette::Checkpoint info;
-    EXPECT_NO_THROW(couette::CheckpointIO::load((d / "k" / "checkpoint.ckpt").string(), &info))
+    EXPECT_NO_THROW(couette::CheckpointIO::load((k / "checkpoint.ckpt").string(), &info))
         << "trial " << trial;
     EXPECT_FALSE(info.state.empty());
   }
-  EXPECT_GT(kills, 0);
+  EXPECT_EQ(kills, 6) << "every run must still be going when it is killed";
   fs::remove_all(d);
 }
 
