@@ -1,5 +1,7 @@
 #include "sim/run_state.hpp"
 
+#include <utility>
+
 namespace couette {
 
 using nlohmann::json;
@@ -64,27 +66,28 @@ void RunStateIO::restore(LayerMap& m, const json& j, const std::string& name) {
   m.samples_ = get<long long>(j, "samples", name);
 }
 
+namespace {
+// The ledger's sums, each once: what a checkpoint saves and restores of it.
+constexpr std::pair<const char*, double EnergyLedger::*> kLedgerSums[] = {
+    {"work_inner", &EnergyLedger::work_inner},
+    {"work_outer", &EnergyLedger::work_outer},
+    {"work_body", &EnergyLedger::work_body},
+    {"pressure_work", &EnergyLedger::pressure_work},
+    {"dissipated_normal", &EnergyLedger::dissipated_normal},
+    {"dissipated_friction", &EnergyLedger::dissipated_friction},
+    {"stored0", &EnergyLedger::stored0},
+    {"stored", &EnergyLedger::stored}};
+} // namespace
+
 json RunStateIO::save(const EnergyLedger& l) {
-  return {{"work_inner", l.work_inner},
-          {"work_outer", l.work_outer},
-          {"work_body", l.work_body},
-          {"pressure_work", l.pressure_work},
-          {"dissipated_normal", l.dissipated_normal},
-          {"dissipated_friction", l.dissipated_friction},
-          {"stored0", l.stored0},
-          {"stored", l.stored}};
+  json j = json::object();
+  for (const auto& [key, sum] : kLedgerSums) j[key] = l.*sum;
+  return j;
 }
 
 EnergyLedger RunStateIO::energy_ledger(const json& j, const std::string& name) {
   EnergyLedger l;
-  l.work_inner = get<double>(j, "work_inner", name);
-  l.work_outer = get<double>(j, "work_outer", name);
-  l.work_body = get<double>(j, "work_body", name);
-  l.pressure_work = get<double>(j, "pressure_work", name);
-  l.dissipated_normal = get<double>(j, "dissipated_normal", name);
-  l.dissipated_friction = get<double>(j, "dissipated_friction", name);
-  l.stored0 = get<double>(j, "stored0", name);
-  l.stored = get<double>(j, "stored", name);
+  for (const auto& [key, sum] : kLedgerSums) l.*sum = get<double>(j, key, name);
   return l;
 }
 
