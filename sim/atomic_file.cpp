@@ -126,6 +126,11 @@ void write_file_atomic(const std::string& path, const std::string& bytes) {
     const int err = errno;
     ::unlink(tmp.c_str());
     check_guards(folder, path);
+    // The temporary file vanished between its write and its rename: the folder is being
+    // emptied (a removal caught half way, which check_guards cannot see yet).
+    if (err == ENOENT)
+      throw OutputError(path + ": cannot write (a file in its output folder " +
+                        absolute_normal(folder).string() + " was removed during the run)");
     fail(path, "replace", err);
   }
   sync_folder(p.parent_path());

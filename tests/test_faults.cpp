@@ -300,7 +300,11 @@ TEST(Faults, OutputFolderDeletedMidRunIsOneLineExit2NamingTheFile) {
     const int code = wait_child(pid);
     const std::string log = slurp(d / "log");
     EXPECT_EQ(code, 2) << log;
-    EXPECT_EQ(log.rfind("couette: " + o.string() + "/", 0), 0u) << "names a file in it: " << log;
+    // Names a file in it, or the folder itself when the deletion came between two writes and
+    // the next thing the run did was to make sure of its folder (the shear stage's start).
+    EXPECT_TRUE(log.rfind("couette: " + o.string() + "/", 0) == 0 ||
+                log.rfind("couette: " + o.string() + ": ", 0) == 0)
+        << "names a file in it or the folder: " << log;
     EXPECT_NE(log.find("its output folder " + o.string() + " was removed during the run"),
               std::string::npos)
         << log;
