@@ -357,7 +357,7 @@ World CheckpointIO::deserialize(const std::string& bytes, const std::string& nam
   w.walls_ = wl;
   w.drive_ = drive;
   w.pairs_ = std::move(pairs);
-  w.gather_valid_ = false;
+  w.split_team_ = 0;
   w.x_at_build_ = std::move(xb);
   w.y_at_build_ = std::move(yb);
   w.law_.mu = law_mu;

@@ -170,7 +170,7 @@ void World::wrap_grains() {
     const int k = shift_image(kind, {a.a + sa[p.i] - sa[p.j], a.b + sb[p.i] - sb[p.j]});
     p.image = static_cast<std::uint8_t>(k < 0 ? kNoImage : k);
   }
-  gather_valid_ = false;
+  split_team_ = 0;
 }
 
 void World::sort_grains() {
@@ -367,7 +367,7 @@ void World::rebuild() {
   y_at_build_.assign(g_.y.begin(), g_.y.end());
   ++rebuilds_;
   need_rebuild_ = false;
-  gather_valid_ = false;
+  split_team_ = 0;
   pairs_by_owner_ = true;
 }
 

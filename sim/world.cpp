@@ -9,10 +9,12 @@
 #endif
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <numbers>
 #include <sstream>
+#include <type_traits>
 
 #ifndef COUETTE_ENERGY_LEDGER
 #define COUETTE_ENERGY_LEDGER 1
@@ -267,18 +269,16 @@ double predict_range(Grains& g, const double* __restrict x0, const double* __res
 
 // The one pair loop. Friction is a template switch so that a frictionless scene (preparation)
 // pays nothing for tangential history, lever arms or torques. Each grain's force is the sum of
-// its pairs' terms in pair order, starting from zero, whatever the thread count:
-// - several threads: pass 1 evaluates each pair into its own slot of pair_force_ (pairs are
-//   independent: any thread may take any pair); pass 2 sums them per grain in pair order
-//   (gather_). Both passes share one parallel region, and nothing is written by two threads.
-// - one thread: the pairs are evaluated in order and scattered onto both grains, the same
-//   additions in the same order, with no slot, no gather index and no second sweep.
+// its pairs' terms in pair order, starting from zero, whatever the thread count: the pairs are
+// evaluated in order and scattered onto both grains. On several threads each takes a range of
+// grains and the pairs they own (split_, World.hpp); a pair reaching into a later range is
+// evaluated first into a slot, before a barrier, and added in its place in the order.
 // With a corrector (Corr: the step's own evaluation, ledger off), each grain is corrected as soon
-// as its force is final, while its state is still in cache: in pass 2 on several threads, and on
-// one thread once the pairs owned by a higher index begin (pairs are owned by their smaller
-// index and sorted by it, so no later pair reads a grain below its owner). The correction is
-// correct_range's, per block of grains, so every path gives the bits of the unfused step.
-// Returns the corrector's health sum (0 without one).
+// as its force is final, while its state is still in cache: once the pairs owned by a higher
+// index begin (pairs are owned by their smaller index and sorted by it, so no later pair reads a
+// grain below its owner, and a range's incoming slots come before its own pairs). The
+// correction is correct_range's, per block of grains, so every path gives the bits of the
+// unfused step. Returns the corrector's health sum (0 without one).
 template <bool Friction, bool Ledger, World::Corr C> double World::pair_forces(double dt_history) {
   static_assert(!(Ledger && C != Corr::None), "the ledger books the predicted state: no fusion");
   const double* __restrict x = g_.x.data();
@@ -300,7 +300,6 @@ template <bool Friction, bool Ledger, World::Corr C> double World::pair_forces(d
   const std::size_t np = pairs_.size(), n = g_.size(), nf = g_.n_free;
   double* __restrict fx = g_.fx.data();
   double* __restrict fy = g_.fy.data();
-  double* __restrict tq = g_.tq.data();
   const bool book_power = cfg_.integrator == Integrator::Gear;
   const bool gear = C == Corr::Gear;
   const double gx = cfg_.gravity_x, gy = cfg_.gravity_y;
@@ -312,7 +311,9 @@ template <bool Friction, bool Ledger, World::Corr C> double World::pair_forces(d
   double check = 0;
 
   // One pair's terms: on i (i's frame) and the torques on i and on j.
-  auto eval = [&](std::size_t k, double& hm, double& ln, double& lf) -> PairForce {
+  // By value: a copy local to each loop keeps the law's constants in registers (captured by
+  // reference, every store of a force could alias them, and they would be reloaded per pair).
+  const auto eval = [=](std::size_t k, double& hm, double& ln, double& lf) -> PairForce {
     Pair& p = pairs[k];
     const std::uint32_t i = p.i, j = p.j;
     double xj = x[j], yj = y[j], vxj = vx[j], vyj = vy[j];
@@ -394,23 +395,59 @@ template <bool Friction, bool Ledger, World::Corr C> double World::pair_forces(d
     else return correct_range(g_, step_dt, gear, lo, hi);
   };
 
-  const int nt = team();
-  if (nt == 1) {
-    std::fill(fx, fx + n, 0.0);
-    std::fill(fy, fy + n, 0.0);
-    std::fill(tq, tq + n, 0.0);
-    // Grains below `done` are corrected; a block is corrected once it is complete and at least
-    // kFuseBlock long, so that correct_range keeps its vectors.
-    std::size_t done = 0;
-    for (std::size_t k = 0; k < np; ++k) {
+  // One range of grains and the pairs they own, in order: the serial scatter (an outgoing
+  // pair's force comes from its slot, the slots coming in are added first), with the fused
+  // corrector. Grains below `done` are corrected; a block is corrected once it is complete and
+  // at least kFuseBlock long, so that correct_range keeps its vectors.
+  const PairForce* pf = pair_force_.data();
+  const std::uint32_t* out_pair = out_pair_.data();
+  const std::uint32_t* in_slot = in_slot_.data();
+  // `halo` (std::true_type on several threads) compiles the slots in; one thread has none.
+  auto run_range = [&](auto halo, const Split& s, double& hm_out, double& ln_out, double& lf_out)
+                       __attribute__((always_inline))
+                           ->double {
+    constexpr bool kHalo = decltype(halo)::value;
+    // Locals, not the references: a store through fx could alias those, and the loop would
+    // reload and store them at every pair.
+    double hm = hm_out, ln = ln_out, lf = lf_out;
+    double* __restrict fx = g_.fx.data();
+    double* __restrict fy = g_.fy.data();
+    double* __restrict tq = g_.tq.data();
+    const auto& ev = eval;
+    std::fill(fx + s.lo, fx + s.hi, 0.0);
+    std::fill(fy + s.lo, fy + s.hi, 0.0);
+    std::fill(tq + s.lo, tq + s.hi, 0.0);
+    for (std::uint32_t q = s.ilo; kHalo && q < s.ihi; ++q) {
+      const PairForce& f = pf[in_slot[q]];
+      const Pair& p = pairs[out_pair[in_slot[q]]];
+      double Gx = -f.fx, Gy = -f.fy;
+      if (p.image) images[p.image].rotate_back(Gx, Gy);
+      fx[p.j] += Gx;
+      fy[p.j] += Gy;
+      if constexpr (Friction) tq[p.j] += f.tj;
+    }
+    double chk = 0;
+    std::size_t done = s.lo;
+    std::uint32_t slot = s.olo;
+    for (std::size_t k = s.plo; k < s.phi; ++k) {
       if constexpr (C != Corr::None) {
         const std::size_t owner = pairs[k].i;
         if (owner >= done + kFuseBlock) {
-          check += finish(done, owner);
+          chk += finish(done, owner);
           done = owner;
         }
       }
-      const PairForce f = eval(k, hmax, ledger_normal, ledger_friction);
+      if constexpr (kHalo)
+        if (pairs[k].j >= s.hi) { // outgoing: evaluated before the barrier, j's side added there
+          const PairForce& f = pf[slot++];
+          const std::uint32_t i = pairs[k].i;
+          fx[i] += f.fx;
+          fy[i] += f.fy;
+          if constexpr (Friction) tq[i] += f.ti;
+          continue;
+        }
+      const PairForce f = ev(k, hm, ln, lf);
+      // Read after the evaluation, not kept across it: fewer registers live through the law.
       const Pair& p = pairs[k];
       const std::uint32_t i = p.i, j = p.j;
       fx[i] += f.fx;
@@ -424,77 +461,93 @@ template <bool Friction, bool Ledger, World::Corr C> double World::pair_forces(d
         tq[j] += f.tj;
       }
     }
-    check += finish(done, nf);
+    hm_out = hm;
+    ln_out = ln;
+    lf_out = lf;
+    return chk + finish(done, s.hi);
+  };
+
+  // Pairs not sorted by owner (pairs_mut) have no ranges: one thread, unfused.
+  const int nt = pairs_by_owner_ ? team() : 1;
+  if (nt == 1) {
+    const Split all{0, static_cast<std::uint32_t>(n), 0, static_cast<std::uint32_t>(np), 0, 0, 0,
+                    0};
+    check = run_range(std::false_type{}, all, hmax, ledger_normal, ledger_friction);
   } else {
-    PairForce* __restrict pf = pair_force_.data();
-    const std::uint32_t* __restrict gstart = gather_start_.data();
-    const std::uint32_t* __restrict gather = gather_.data();
-    const std::size_t nblocks = (n + kFuseBlock - 1) / kFuseBlock;
-    // The step's prediction in the same parallel region (team_predict_.run): one region per
-    // step. It stops after the prediction when a rebuild is due (step() then rebuilds and
-    // evaluates) or the state is not finite; the walls move in between, as in step().
+    if (split_team_ != nt) build_split(nt);
+    pf = pair_force_.data();
+    out_pair = out_pair_.data();
+    in_slot = in_slot_.data();
+    // The step's prediction in the same parallel region (team_predict_.run): one region and
+    // two barriers per step. It stops after the prediction when a rebuild is due (step() then
+    // rebuilds and evaluates) or the state is not finite. The last thread moves the walls
+    // meanwhile (they depend on the last evaluation only).
     const bool predict_here = team_predict_.run;
     const bool gear_integ = cfg_.integrator == Integrator::Gear;
     const double* x0 = x_at_build_.data();
     const double* y0 = y_at_build_.data();
     const double half_skin = 0.5 * cfg_.skin * d_mean_;
-    double disp2 = 0, health = 0;
-    bool stop = false;
+    TeamSums* sums = team_sums_.data();
+    using Clock = std::chrono::steady_clock;
 #pragma omp parallel num_threads(nt)
     {
+#ifdef _OPENMP
+      const int t = omp_get_thread_num();
+#else
+      const int t = 0;
+#endif
+      const Split& s = split_[t];
+      double hm = 0, ln = 0, lf = 0, chk = 0;
+      bool stop = false;
+      // This thread's working time, its waits at the barriers left out (build_split reads it).
+      auto busy_from = Clock::now();
+      Clock::duration busy{};
       if (predict_here) {
-#pragma omp for schedule(static) reduction(max : disp2) reduction(+ : health)
-        for (int t = 0; t < nt; ++t) {
-          const std::size_t lo = nf * t / nt, hi = nf * (t + 1) / nt;
-          double hl = 0;
-          const double d = predict_range(g_, x0, y0, step_dt, gear_integ, lo, hi, hl);
-          disp2 = d > disp2 ? d : disp2;
-          health += hl;
+        const std::size_t lo = std::min<std::size_t>(s.lo, nf),
+                          hi = std::min<std::size_t>(s.hi, nf);
+        double health = 0;
+        sums[t].disp2 = predict_range(g_, x0, y0, step_dt, gear_integ, lo, hi, health);
+        sums[t].health = health;
+        if (t == nt - 1 && walls_.present) move_walls();
+        busy += Clock::now() - busy_from;
+#pragma omp barrier
+        busy_from = Clock::now();
+        // Every thread reads the same sums in the same order: they all take the same branch.
+        double disp2 = 0, total = 0;
+        for (int u = 0; u < nt; ++u) {
+          disp2 = std::max(disp2, sums[u].disp2);
+          total += sums[u].health;
         }
-#pragma omp single
-        {
-          if (!std::isfinite(health)) {
-            team_predict_.bad = true;
-            stop = true;
-          } else {
-            if (disp2 > half_skin * half_skin) need_rebuild_ = true;
-            if (walls_.present) move_walls();
-            stop = need_rebuild_;
-          }
-          team_predict_.stopped = stop;
-        }
+        const bool bad = !std::isfinite(total);
+        const bool rebuild_due = need_rebuild_ || disp2 > half_skin * half_skin;
+        stop = bad || rebuild_due;
+        // Nobody reads team_predict_ in the region; need_rebuild_ is set after it.
+        if (t == 0) team_predict_ = TeamPredict{true, stop, bad};
       }
       if (!stop) {
-#pragma omp for schedule(static) reduction(max : hmax) reduction(+ : ledger_normal, ledger_friction)
-        for (std::size_t k = 0; k < np; ++k) pf[k] = eval(k, hmax, ledger_normal, ledger_friction);
-          // Pass 2: the same additions, in the same order, as the scatter over the pairs.
-#pragma omp for schedule(static) reduction(+ : check)
-        for (std::size_t b = 0; b < nblocks; ++b) {
-          const std::size_t lo = b * kFuseBlock, hi = std::min(n, lo + kFuseBlock);
-          for (std::size_t i = lo; i < hi; ++i) {
-            double sx = 0, sy = 0, st = 0;
-            for (std::uint32_t q = gstart[i]; q < gstart[i + 1]; ++q) {
-              const std::uint32_t e = gather[q];
-              const PairForce& f = pf[e >> 2];
-              if (!(e & 2)) {
-                sx += f.fx;
-                sy += f.fy;
-                if constexpr (Friction) st += f.ti;
-              } else {
-                double Gx = -f.fx, Gy = -f.fy;
-                if (e & 1) images[pairs[e >> 2].image].rotate_back(Gx, Gy);
-                sx += Gx;
-                sy += Gy;
-                if constexpr (Friction) st += f.tj;
-              }
-            }
-            fx[i] = sx;
-            fy[i] = sy;
-            tq[i] = st;
-          }
-          check += finish(lo, hi);
-        }
+        const auto ev = eval;
+        for (std::uint32_t o = s.olo; o < s.ohi; ++o) pair_force_[o] = ev(out_pair[o], hm, ln, lf);
+        busy += Clock::now() - busy_from;
+#pragma omp barrier
+        busy_from = Clock::now();
+        chk = run_range(std::true_type{}, s, hm, ln, lf);
       }
+      if (!stop) { // a step stopped after its prediction measures no pairs
+        busy += Clock::now() - busy_from;
+        sums[t].busy += std::chrono::duration<double>(busy).count();
+        sums[t].work += s.phi - s.plo;
+      }
+      sums[t].hmax = hm;
+      sums[t].check = chk;
+      sums[t].ledger_normal = ln;
+      sums[t].ledger_friction = lf;
+    }
+    if (team_predict_.stopped && !team_predict_.bad) need_rebuild_ = true;
+    for (int u = 0; u < nt; ++u) {
+      hmax = std::max(hmax, sums[u].hmax);
+      check += sums[u].check;
+      ledger_normal += sums[u].ledger_normal;
+      ledger_friction += sums[u].ledger_friction;
     }
   }
   max_overlap_step_ = hmax;
@@ -505,26 +558,84 @@ template <bool Friction, bool Ledger, World::Corr C> double World::pair_forces(d
   return check;
 }
 
-// The per-grain index of pass 2: for each grain, its pairs in increasing pair index.
-void World::build_gather() {
+// The team's ranges, each range's outgoing pairs (partner in a later range) and the slots coming
+// into each range. The boundaries split the pairs (most of the step's work) in shares that follow
+// each thread's measured speed: the cores of a machine need not be equally fast (a virtual
+// machine's may share a physical core), and a range per thread in equal shares would leave the
+// faster waiting at every barrier. The split changes no result (every grain's sum is the serial
+// one for any boundaries), only who waits.
+void World::build_split(int nt) {
   const std::size_t n = g_.size(), np = pairs_.size();
-  gather_start_.assign(n + 1, 0);
-  for (const Pair& p : pairs_) {
-    ++gather_start_[p.i + 1];
-    ++gather_start_[p.j + 1];
+  const auto unt = static_cast<std::size_t>(nt);
+  if (team_share_.size() != unt || team_sums_.size() != unt) {
+    team_share_.assign(unt, 1.0 / nt);
+    team_sums_.assign(unt, TeamSums{});
+  } else {
+    rebalance_team();
   }
-  for (std::size_t i = 0; i < n; ++i) gather_start_[i + 1] += gather_start_[i];
-  gather_.resize(2 * np);
-  scratch_.cell_fill.assign(gather_start_.begin(), gather_start_.end() - 1);
-  std::uint32_t* fill = scratch_.cell_fill.data();
-  for (std::size_t k = 0; k < np; ++k) {
-    const Pair& p = pairs_[k];
-    const auto e = static_cast<std::uint32_t>(k << 2);
-    gather_[fill[p.i]++] = e;
-    gather_[fill[p.j]++] = e | 2u | (p.image ? 1u : 0u);
+  split_.assign(unt, Split{});
+  std::vector<std::uint32_t> bound(unt + 1, 0);
+  bound[nt] = static_cast<std::uint32_t>(n);
+  double cum = 0;
+  for (int t = 1; t < nt; ++t) {
+    cum += team_share_[t - 1];
+    const auto k = std::min(np, static_cast<std::size_t>(cum * static_cast<double>(np)));
+    bound[t] = std::max(bound[t - 1], k < np ? pairs_[k].i : static_cast<std::uint32_t>(n));
   }
-  pair_force_.resize(np);
-  gather_valid_ = true;
+  out_pair_.clear();
+  std::size_t k = 0;
+  for (int t = 0; t < nt; ++t) {
+    Split& s = split_[t];
+    s.lo = bound[t];
+    s.hi = bound[t + 1];
+    s.plo = static_cast<std::uint32_t>(k);
+    s.olo = static_cast<std::uint32_t>(out_pair_.size());
+    for (; k < np && pairs_[k].i < s.hi; ++k)
+      if (pairs_[k].j >= s.hi) out_pair_.push_back(static_cast<std::uint32_t>(k));
+    s.phi = static_cast<std::uint32_t>(k);
+    s.ohi = static_cast<std::uint32_t>(out_pair_.size());
+  }
+  // Slots in pair order, so each range's incoming list, filled in slot order, is in pair order.
+  auto range_of = [&](std::uint32_t g) {
+    return static_cast<std::size_t>(std::upper_bound(bound.begin(), bound.end(), g) -
+                                    bound.begin() - 1);
+  };
+  std::vector<std::uint32_t> fill(static_cast<std::size_t>(nt) + 1, 0);
+  for (std::uint32_t o : out_pair_) ++fill[range_of(pairs_[o].j) + 1];
+  for (int t = 0; t < nt; ++t) {
+    fill[t + 1] += fill[t];
+    split_[t].ilo = fill[t];
+    split_[t].ihi = fill[t + 1];
+  }
+  in_slot_.resize(out_pair_.size());
+  for (std::size_t o = 0; o < out_pair_.size(); ++o)
+    in_slot_[fill[range_of(pairs_[out_pair_[o]].j)]++] = static_cast<std::uint32_t>(o);
+  pair_force_.resize(out_pair_.size());
+  split_team_ = nt;
+}
+
+// New shares from the speeds measured since the last split (pairs per second of working time),
+// averaged with the old shares so that one noisy interval (a descheduled thread) moves them by
+// half its error only. Each share stays above a tenth of the even one.
+void World::rebalance_team() {
+  const std::size_t nt = team_share_.size();
+  std::vector<double> speed(nt);
+  double total = 0;
+  for (std::size_t t = 0; t < nt; ++t) {
+    if (!(team_sums_[t].busy > 0) || !(team_sums_[t].work > 0)) return; // nothing measured yet
+    speed[t] = team_sums_[t].work / team_sums_[t].busy;
+    total += speed[t];
+  }
+  double sum = 0;
+  for (std::size_t t = 0; t < nt; ++t) {
+    const double floor = 0.1 / static_cast<double>(nt);
+    team_share_[t] = std::max(floor, 0.5 * team_share_[t] + 0.5 * speed[t] / total);
+    sum += team_share_[t];
+  }
+  for (std::size_t t = 0; t < nt; ++t) {
+    team_share_[t] /= sum;
+    team_sums_[t].busy = team_sums_[t].work = 0;
+  }
 }
 
 void World::compute_forces(bool advance_history) { evaluate(advance_history, false); }
@@ -532,8 +643,6 @@ void World::compute_forces(bool advance_history) { evaluate(advance_history, fal
 double World::evaluate(bool advance_history, bool correct) {
   if (need_rebuild_) rebuild();
   const double dth = advance_history ? dt_ : 0.0;
-  // Only several threads read the gather index (one thread scatters).
-  if (team() > 1 && (!gather_valid_ || pair_force_.size() != pairs_.size())) build_gather();
   // The ledger books only a step's own evaluation (dth > 0), never a measurement, and reads the
   // predicted state after the forces: it runs the corrector on its own (step()).
   const bool ledger = cfg_.energy_ledger && advance_history;
@@ -875,8 +984,9 @@ void World::move_walls() {
 void World::step() {
   if (need_rebuild_ || x_at_build_.size() != g_.size()) rebuild();
   if (!forces_valid_) init_accelerations();
-  // Several threads, ledger off: the prediction runs in the pair loop's parallel region.
-  const bool team_predict = !(kLedgerBuilt && cfg_.energy_ledger) && team() > 1;
+  // Several threads, ledger off, pairs in their rebuilt order: the prediction runs in the pair
+  // loop's parallel region.
+  const bool team_predict = !(kLedgerBuilt && cfg_.energy_ledger) && team() > 1 && pairs_by_owner_;
   if (!team_predict) {
     predict();
     if (walls_.present) move_walls();

@@ -208,8 +208,8 @@ public:
   Walls& walls_mut() { return walls_; }
   const std::vector<Pair>& pairs() const { return pairs_; }
   std::vector<Pair>& pairs_mut() {
-    gather_valid_ = false;
-    pairs_by_owner_ = false; // the fused step needs them sorted by i: unfused until a rebuild
+    split_team_ = 0;
+    pairs_by_owner_ = false; // the fused step and the team need them sorted by i: until a rebuild
     return pairs_;
   } // tests only
   ContactGeometry geometry(const Pair& p) const;
@@ -281,7 +281,8 @@ private:
   void book_body_work();
   double ledger_kinetic_energy() const;
   void init_accelerations();
-  void build_gather();
+  void build_split(int nt);
+  void rebalance_team();
   void predict();
   void correct();
   void move_walls();
@@ -304,17 +305,36 @@ private:
   std::vector<std::uint8_t> image_inverse_;
   double zeta_ = 0;
   std::vector<Pair> pairs_;
-  // On several threads the pair loop writes each pair's forces into pair_force_ (pass 1, no two
-  // pairs share a slot), then each grain sums its pairs' entries in pair order (pass 2, gather_
-  // lists them per grain: k << 2 | (grain is j) << 1 | (j at an image)). The sums are the serial
-  // scatter's (one thread), term for term, so the trajectory is the same for any thread count.
-  // Built after a rebuild, and only when several threads run.
+  // On several threads each thread takes a contiguous range of grains and the pairs they own
+  // (pairs are sorted by owner, their smaller index) and scatters them in order, as one thread
+  // does. A pair whose partner lies in a later thread's range ("outgoing": the range's edge, the
+  // seam's images, the walls) is evaluated first into its own slot of pair_force_; after a
+  // barrier each thread adds the slots coming into its range, in pair order (they all precede
+  // its own pairs in the serial order), then runs its own pairs, taking an outgoing pair's force
+  // from its slot. Every grain's force is the serial scatter's sum, term for term, so the
+  // trajectory is the same for any thread count and any boundaries; the boundaries follow the
+  // threads' measured speeds (build_split). Made after a rebuild for the team in use.
   struct PairForce {
     double fx, fy, ti, tj;
   }; // on i (i's frame); torques on i and on j
+  struct Split {
+    std::uint32_t lo, hi;   // grains [lo, hi)
+    std::uint32_t plo, phi; // the pairs they own
+    std::uint32_t olo, ohi; // their outgoing pairs' slots
+    std::uint32_t ilo, ihi; // the slots coming in (in_slot_), in pair order
+  };
+  // What each thread of the step reports, on its own cache line; busy (seconds of work, barrier
+  // waits left out) and work (pairs) accumulate until the next split.
+  struct alignas(64) TeamSums {
+    double disp2, health, hmax, check, ledger_normal, ledger_friction;
+    double busy, work;
+  };
+  std::vector<Split> split_;
+  std::vector<std::uint32_t> out_pair_, in_slot_; // pair of each slot; incoming slots per range
   std::vector<PairForce> pair_force_;
-  std::vector<std::uint32_t> gather_start_, gather_;
-  bool gather_valid_ = false;
+  std::vector<TeamSums> team_sums_;
+  std::vector<double> team_share_; // each thread's share of the pairs (sums to 1)
+  int split_team_ = 0;             // the team split_ was made for (0: none valid)
   bool pairs_by_owner_ = true; // pairs_ sorted by i, as rebuild() leaves them (pairs_mut: false)
   int threads_ = 1;
   // Threads that pay: a team costs a few microseconds per loop, which a small world (the
@@ -323,7 +343,7 @@ private:
   // Grains corrected together inside the pair loop (their state still in L1, correct_range's
   // vectors kept).
   static constexpr std::size_t kFuseBlock = 32;
-  // step() on several threads: pair_forces predicts first, in its own parallel region (run),
+  // step() on several threads: pair_forces predicts first, in the same parallel region (run),
   // and says whether it stopped there for a rebuild or a non-finite prediction.
   struct TeamPredict {
     bool run = false, stopped = false, bad = false;
