@@ -486,7 +486,7 @@ template <bool Friction, bool Ledger, World::Corr C> double World::pair_forces(d
     const bool gear_integ = cfg_.integrator == Integrator::Gear;
     const double* x0 = x_at_build_.data();
     const double* y0 = y_at_build_.data();
-    const double half_skin = 0.5 * cfg_.skin * d_mean_;
+    const double moved_too_far = rebuild_displacement2();
     TeamSums* sums = team_sums_.data();
     using Clock = std::chrono::steady_clock;
 #pragma omp parallel num_threads(nt)
@@ -519,7 +519,7 @@ template <bool Friction, bool Ledger, World::Corr C> double World::pair_forces(d
           total += sums[u].health;
         }
         const bool bad = !std::isfinite(total);
-        const bool rebuild_due = need_rebuild_ || disp2 > half_skin * half_skin;
+        const bool rebuild_due = need_rebuild_ || disp2 > moved_too_far;
         stop = bad || rebuild_due;
         // Nobody reads team_predict_ in the region; need_rebuild_ is set after it.
         if (t == 0) team_predict_ = TeamPredict{true, stop, bad};
@@ -867,8 +867,7 @@ void World::predict() {
   }
   // Before the forces spread it to the neighbours, a non-finite state is still one grain's.
   if (!std::isfinite(health)) report_non_finite();
-  const double half_skin = 0.5 * cfg_.skin * d_mean_;
-  if (disp2 > half_skin * half_skin) need_rebuild_ = true;
+  if (disp2 > rebuild_displacement2()) need_rebuild_ = true;
 }
 
 void World::correct() {
@@ -970,10 +969,10 @@ void World::move_walls() {
   }
   move_walls_to_state();
   if (!need_rebuild_ && !x_at_build_.empty()) {
-    const double half_skin = 0.5 * cfg_.skin * d_mean_;
+    const double moved_too_far = rebuild_displacement2();
     for (std::size_t i = g_.n_free; i < g_.size(); ++i) {
       const double ddx = g_.x[i] - x_at_build_[i], ddy = g_.y[i] - y_at_build_[i];
-      if (ddx * ddx + ddy * ddy > half_skin * half_skin) {
+      if (ddx * ddx + ddy * ddy > moved_too_far) {
         need_rebuild_ = true;
         break;
       }

@@ -281,6 +281,12 @@ private:
   void book_body_work();
   double ledger_kinetic_energy() const;
   void init_accelerations();
+  // The rebuild criterion: a grain moved by more than half the skin since the list was built
+  // (two grains then may have closed the whole skin). Squared, as the sweeps compare it.
+  double rebuild_displacement2() const {
+    const double half_skin = 0.5 * cfg_.skin * d_mean_;
+    return half_skin * half_skin;
+  }
   void build_split(int nt);
   void rebalance_team();
   void predict();
