@@ -189,8 +189,14 @@ World::World(Grains grains, Domain domain, WorldConfig config, Walls walls)
 void World::set_threads(int n) { threads_ = resolve_threads(n); }
 
 int World::team() const {
+#ifndef _OPENMP
+  // Built without OpenMP (the ThreadSanitizer build): the ranges of a team would run one after
+  // the other on one thread, with nothing gained; one range, the whole world.
+  return 1;
+#else
   const auto useful = std::max<std::size_t>(1, g_.n_free / kMinGrainsPerThread);
   return static_cast<int>(std::min<std::size_t>(useful, static_cast<std::size_t>(threads_)));
+#endif
 }
 
 void World::set_friction(double mu) {
