@@ -7,7 +7,9 @@
 # CPU) in build-bench/, runs the full step on the dense sheared packings (both integrators, 1 and
 # 2 threads), then the LAMMPS peer (../shared/peers/lammps from the project root, or $PEER) on the
 # same N, serial and with 2 MPI ranks, and prints medians, ns per particle-step and the ratios
-# couette / LAMMPS (1 thread / serial, 2 threads / 2 ranks) and 2 threads / 1 thread. LAMMPS
+# couette / LAMMPS (1 thread / serial, both pinned to core $PIN, default the fastest; 2 threads /
+# 2 ranks)
+# and 2 threads / 1 thread, with each core's speed probed before and after. LAMMPS
 # packings are prepared once (in.prep, 10 s to 3 min per N) and kept in build-bench/lammps/.
 # Last, end to end: `couette prepare` of the E2E cells (R25 R100 R200) and the R25 steady run at
 # V_theta = 2.5 from its prepared state, wall seconds from their summary.json.
@@ -37,12 +39,38 @@ echo "== build: Release, COUETTE_NATIVE=$NATIVE"
 cmake -S . -B "$B" -DCMAKE_BUILD_TYPE=Release -DCOUETTE_NATIVE="$NATIVE" > "$B/cmake.log"
 cmake --build "$B" -j "$(nproc)" --target couette_bench couette > "$B/build.log"
 
-# Google Benchmark's filter: threads:1 and threads:2 of every N and both integrators.
-filter="BM_Step/n:($(echo $NS | tr ' ' '|'))/verlet:[01]/skin:0/threads:[12]/"
-echo "== couette: $B/tests/bench/couette_bench --benchmark_filter='$filter' --benchmark_repetitions=$REPS"
-CB_CACHE_DIR="$B/cache" "$B/tests/bench/couette_bench" --benchmark_filter="$filter" \
-  --benchmark_repetitions="$REPS" --benchmark_min_time=1 --benchmark_report_aggregates_only=true \
-  --benchmark_out="$B/couette.json" --benchmark_out_format=json > "$B/couette.txt"
+# The cores of a virtual machine need not be equally fast (this guest's two have differed by 1.4x,
+# the slower one changing within minutes): one thread of couette and serial LAMMPS both run
+# pinned to one core (taskset), so that the 1-thread ratios compare like with like, and 2 threads
+# / 1 thread is against the best single core; 2 threads and 2 ranks use both. Each core's speed
+# is probed before and after (BM_Step 3100 Verlet, one thread, pinned).
+# PIN=auto (the default) takes the core the first probe found fastest.
+probe_cores() {
+  local line="   core speed (BM_Step n:3100 verlet, 1 thread, ms per step):" best="" best_ms=""
+  for c in $(seq 0 $(( $(nproc) - 1 ))); do
+    ms=$(CB_CACHE_DIR="$B/cache" taskset -c "$c" "$B/tests/bench/couette_bench" \
+      --benchmark_filter='BM_Step/n:3100/verlet:1/skin:0/threads:1/' --benchmark_min_time=0.5 \
+      --benchmark_format=json 2> /dev/null | python3 -c 'import json,sys; print("%.3f" % json.load(sys.stdin)["benchmarks"][0]["real_time"])')
+    line="$line cpu$c $ms"
+    if [ -z "$best" ] || python3 -c "import sys; sys.exit(not $ms < $best_ms)"; then best=$c; best_ms=$ms; fi
+  done
+  echo "$line" >&2
+  echo "$best"
+}
+fastest=$(probe_cores)
+PIN=${PIN:-auto}
+[ "$PIN" = auto ] && PIN=$fastest
+echo "   1 thread and 1 rank pinned to cpu$PIN"
+PIN1=(taskset -c "$PIN")
+# Google Benchmark's filter: every N and both integrators, at 1 thread (pinned) and at 2.
+for t in 1 2; do
+  filter="BM_Step/n:($(echo $NS | tr ' ' '|'))/verlet:[01]/skin:0/threads:$t/"
+  pin=(); [ "$t" -eq 1 ] && pin=("${PIN1[@]}")
+  echo "== couette: ${pin[*]} $B/tests/bench/couette_bench --benchmark_filter='$filter' --benchmark_repetitions=$REPS"
+  CB_CACHE_DIR="$B/cache" "${pin[@]}" "$B/tests/bench/couette_bench" --benchmark_filter="$filter" \
+    --benchmark_repetitions="$REPS" --benchmark_min_time=1 --benchmark_report_aggregates_only=true \
+    --benchmark_out="$B/couette_t$t.json" --benchmark_out_format=json > "$B/couette_t$t.txt"
+done
 echo "   load: $(cut -d' ' -f1-3 /proc/loadavg)"
 
 echo "== LAMMPS: $(lmp -h | sed -n 's/^Large-scale Atomic.Molecular Massively Parallel Simulator - //p') from $PEER; serial and $MPIRUN"
@@ -59,7 +87,7 @@ for N in $NS; do
     # About 2 s of loop time per serial run whatever N.
     steps=$(( 40000000 / N / 100 * 100 ))
     for np in 1 2; do
-      run=(lmp); [ "$np" -gt 1 ] && run=($MPIRUN lmp)
+      run=("${PIN1[@]}" lmp); [ "$np" -gt 1 ] && run=($MPIRUN lmp)
       for r in $(seq "$REPS"); do
         log="log.shear_${N}_np${np}_$r"
         "${run[@]}" -in in.shear -var data "packed_$N.data" -var nsteps "$steps" -log "$log" -screen none
@@ -72,13 +100,14 @@ for N in $NS; do
   )
 done
 echo "   load: $(cut -d' ' -f1-3 /proc/loadavg)"
+probe_cores > /dev/null
 
-python3 - "$B/couette.json" "$B/lammps/runs.tsv" <<'PY'
+python3 - "$B/lammps/runs.tsv" "$B"/couette_t[12].json <<'PY'
 import json, statistics, sys
 from collections import defaultdict
-bench = json.load(open(sys.argv[1]))
+benchmarks = [b for f in sys.argv[2:] for b in json.load(open(f))["benchmarks"]]
 rows = {}
-for b in bench["benchmarks"]:
+for b in benchmarks:
     # medians when there are repetitions, the single run otherwise
     if b.get("run_type") == "aggregate" and b.get("aggregate_name") != "median":
         continue
@@ -90,7 +119,7 @@ for b in bench["benchmarks"]:
     threads = int(name.split("threads:")[1].split("/")[0]) if "threads:" in name else 1
     rows[(n, integ, threads)] = b
 lmp = defaultdict(list)
-for line in open(sys.argv[2]):
+for line in open(sys.argv[1]):
     N, np, steps, loop, builds, z = line.split("\t")
     lmp[(int(N), int(np))].append((int(N) * int(steps) / float(loop), 1000 * int(builds) / int(steps), float(z)))
 def med(runs, k):
@@ -118,7 +147,8 @@ if len(ns) > 1:
                 print(f"ns/particle-step N={ns[-1]} over N={ns[0]}, {integ}, {t} thread(s): {b / a:.2f}")
 nrep = max((len(v) for v in lmp.values()), default=0)
 print(f"\n(couette: median of the repetitions, wall clock; LAMMPS: median of {nrep} runs, 1 and 2 MPI ranks;"
-      " z = 2 x contacts / N for both; couette/LAMMPS compares 1 thread with 1 rank, 2 threads with 2 ranks)")
+      " z = 2 x contacts / N for both; couette/LAMMPS compares 1 thread with 1 rank, 2 threads with 2 ranks;"
+      " 1 thread and 1 rank pinned to the same core)")
 PY
 
 # End to end: the prepare command on each cell, and the R25 steady run at V_theta = 2.5 from its

@@ -2,6 +2,11 @@
 find_package(benchmark REQUIRED)
 add_executable(couette_bench couette_bench.cpp)
 target_link_libraries(couette_bench PRIVATE couette_sim benchmark::benchmark)
+# BM_TeamSync times OpenMP's fork, join and barriers themselves (none under ThreadSanitizer).
+if(NOT COUETTE_TSAN)
+  find_package(OpenMP REQUIRED COMPONENTS CXX)
+  target_link_libraries(couette_bench PRIVATE OpenMP::OpenMP_CXX)
+endif()
 if(COUETTE_BUILD_RENDER)
   add_executable(couette_bench_render bench_render.cpp)
   target_link_libraries(couette_bench_render PRIVATE couette_render benchmark::benchmark)

@@ -26,6 +26,11 @@
 #include <numbers>
 #include <memory>
 #include <random>
+#include <vector>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 #include "sim/builders.hpp"
 
@@ -253,6 +258,37 @@ void BM_Packing(benchmark::State& state) {
 } // namespace
 
 BENCHMARK(BM_Packing)->Arg(1500)->Arg(15700)->Iterations(1)->Unit(benchmark::kSecond);
+
+#ifdef _OPENMP
+// What the team step's synchronisation costs on this machine, with no work: one parallel region
+// (fork and join) and `barriers` barriers inside it, as World::step on several threads has (two).
+// This is the floor under a step's time on 2 threads: tests/bench/RESULTS.md sets it against the
+// step's own time to bound 2 threads / 1 thread.
+void BM_TeamSync(benchmark::State& state) {
+  const int nt = static_cast<int>(state.range(0)), barriers = static_cast<int>(state.range(1));
+  struct alignas(64) Slot {
+    std::uint64_t v;
+  };
+  std::vector<Slot> slots(static_cast<std::size_t>(nt));
+  for (auto _ : state) {
+#pragma omp parallel num_threads(nt)
+    {
+      const int t = omp_get_thread_num();
+      for (int b = 0; b < barriers; ++b) {
+        ++slots[t].v;
+#pragma omp barrier
+      }
+      ++slots[t].v;
+    }
+    benchmark::DoNotOptimize(slots.data());
+  }
+}
+BENCHMARK(BM_TeamSync)
+    ->ArgNames({"threads", "barriers"})
+    ->ArgsProduct({{2}, {0, 1, 2}})
+    ->UseRealTime()
+    ->Unit(benchmark::kMicrosecond);
+#endif
 
 // Args: n, integrator (0 Gear, 1 Verlet), skin in hundredths of a mean diameter (0: default),
 // threads of the step. Wall-clock time (UseRealTime): the step's other threads are not the
