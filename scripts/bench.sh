@@ -7,8 +7,8 @@
 # CPU) in build-bench/, runs the full step on the dense sheared packings (both integrators, 1 and
 # 2 threads), then the LAMMPS peer (../shared/peers/lammps from the project root, or $PEER) on the
 # same N, serial and with 2 MPI ranks, and prints medians, ns per particle-step and the ratios
-# couette / LAMMPS (1 thread / serial, both pinned to core $PIN, default the fastest; 2 threads /
-# 2 ranks)
+# couette / LAMMPS (1 thread / serial, each pinned to every core in turn, the faster counting;
+# 2 threads / 2 ranks)
 # and 2 threads / 1 thread, with each core's speed probed before and after. LAMMPS
 # packings are prepared once (in.prep, 10 s to 3 min per N) and kept in build-bench/lammps/.
 # Last, end to end: `couette prepare` of the E2E cells (R25 R100 R200) and the R25 steady run at
@@ -40,40 +40,37 @@ cmake -S . -B "$B" -DCMAKE_BUILD_TYPE=Release -DCOUETTE_NATIVE="$NATIVE" > "$B/c
 cmake --build "$B" -j "$(nproc)" --target couette_bench couette > "$B/build.log"
 
 # The cores of a virtual machine need not be equally fast (this guest's two have differed by 1.4x,
-# the slower one changing within minutes): one thread of couette and serial LAMMPS both run
-# pinned to one core (taskset), so that the 1-thread ratios compare like with like, and 2 threads
-# / 1 thread is against the best single core; 2 threads and 2 ranks use both. Each core's speed
-# is probed before and after (BM_Step 3100 Verlet, one thread, pinned).
-# PIN=auto (the default) takes the core the first probe found fastest.
+# the slower one changing within minutes): the 1-thread rows of couette and the serial LAMMPS
+# runs are made pinned to each core in turn (taskset; CORES="0" for one), and each program's
+# faster core counts, so that the 1-thread ratios compare like with like and 2 threads / 1 thread
+# is against the best single core. 2 threads and 2 ranks use both. Each core's speed is probed
+# before and after (BM_Step 3100 Verlet, one thread, pinned) and printed.
+CORES=${CORES:-$(seq -s ' ' 0 $(( $(nproc) - 1 )))}
 probe_cores() {
-  local line="   core speed (BM_Step n:3100 verlet, 1 thread, ms per step):" best="" best_ms=""
-  for c in $(seq 0 $(( $(nproc) - 1 ))); do
+  local line="   core speed (BM_Step n:3100 verlet, 1 thread, ms per step):"
+  for c in $CORES; do
     ms=$(CB_CACHE_DIR="$B/cache" taskset -c "$c" "$B/tests/bench/couette_bench" \
       --benchmark_filter='BM_Step/n:3100/verlet:1/skin:0/threads:1/' --benchmark_min_time=0.5 \
       --benchmark_format=json 2> /dev/null | python3 -c 'import json,sys; print("%.3f" % json.load(sys.stdin)["benchmarks"][0]["real_time"])')
     line="$line cpu$c $ms"
-    if [ -z "$best" ] || python3 -c "import sys; sys.exit(not $ms < $best_ms)"; then best=$c; best_ms=$ms; fi
   done
-  echo "$line" >&2
-  echo "$best"
+  echo "$line"
 }
-fastest=$(probe_cores)
-PIN=${PIN:-auto}
-[ "$PIN" = auto ] && PIN=$fastest
-echo "   1 thread and 1 rank pinned to cpu$PIN"
-PIN1=(taskset -c "$PIN")
-# Google Benchmark's filter: every N and both integrators, at 1 thread (pinned) and at 2.
-for t in 1 2; do
+probe_cores
+rm -f "$B"/couette_t*.json
+# Google Benchmark's filter: every N and both integrators, at 1 thread (on each core) and at 2.
+for run in $(for c in $CORES; do echo "1:$c"; done) 2:all; do
+  t=${run%%:*} core=${run#*:}
   filter="BM_Step/n:($(echo $NS | tr ' ' '|'))/verlet:[01]/skin:0/threads:$t/"
-  pin=(); [ "$t" -eq 1 ] && pin=("${PIN1[@]}")
+  pin=(); [ "$core" != all ] && pin=(taskset -c "$core")
   echo "== couette: ${pin[*]} $B/tests/bench/couette_bench --benchmark_filter='$filter' --benchmark_repetitions=$REPS"
   CB_CACHE_DIR="$B/cache" "${pin[@]}" "$B/tests/bench/couette_bench" --benchmark_filter="$filter" \
     --benchmark_repetitions="$REPS" --benchmark_min_time=1 --benchmark_report_aggregates_only=true \
-    --benchmark_out="$B/couette_t$t.json" --benchmark_out_format=json > "$B/couette_t$t.txt"
+    --benchmark_out="$B/couette_t${t}_$core.json" --benchmark_out_format=json > "$B/couette_t${t}_$core.txt"
 done
 echo "   load: $(cut -d' ' -f1-3 /proc/loadavg)"
 
-echo "== LAMMPS: $(lmp -h | sed -n 's/^Large-scale Atomic.Molecular Massively Parallel Simulator - //p') from $PEER; serial and $MPIRUN"
+echo "== LAMMPS: $(lmp -h | sed -n 's/^Large-scale Atomic.Molecular Massively Parallel Simulator - //p') from $PEER; serial on each core and $MPIRUN"
 cp "$PEER"/{common.in,gen_data.py,in.prep,in.shear} "$B/lammps/"
 : > "$B/lammps/runs.tsv"
 for N in $NS; do
@@ -86,48 +83,57 @@ for N in $NS; do
     fi
     # About 2 s of loop time per serial run whatever N.
     steps=$(( 40000000 / N / 100 * 100 ))
-    for np in 1 2; do
-      run=("${PIN1[@]}" lmp); [ "$np" -gt 1 ] && run=($MPIRUN lmp)
+    for run in $(for c in $CORES; do echo "1:$c"; done) 2:all; do
+      np=${run%%:*} core=${run#*:}
+      cmd=(taskset -c "$core" lmp); [ "$np" -gt 1 ] && cmd=($MPIRUN lmp)
       for r in $(seq "$REPS"); do
-        log="log.shear_${N}_np${np}_$r"
-        "${run[@]}" -in in.shear -var data "packed_$N.data" -var nsteps "$steps" -log "$log" -screen none
+        log="log.shear_${N}_np${np}_${core}_$r"
+        "${cmd[@]}" -in in.shear -var data "packed_$N.data" -var nsteps "$steps" -log "$log" -screen none
         loop=$(grep "Loop time" "$log" | tail -1 | awk '{print $4}')
         builds=$(grep "Neighbor list builds" "$log" | tail -1 | awk '{print $NF}')
         z=$(awk -v n="$N" '$2 == n && NF == 6 {z = $6} END {print z}' "$log")
-        echo -e "$N\t$np\t$steps\t$loop\t$builds\t$z" >> runs.tsv
+        echo -e "$N\t$np\t$steps\t$loop\t$builds\t$z\t$core" >> runs.tsv
       done
     done
   )
 done
 echo "   load: $(cut -d' ' -f1-3 /proc/loadavg)"
-probe_cores > /dev/null
+probe_cores
 
-python3 - "$B/lammps/runs.tsv" "$B"/couette_t[12].json <<'PY'
+python3 - "$B/lammps/runs.tsv" "$B"/couette_t*.json <<'PY'
 import json, statistics, sys
 from collections import defaultdict
-benchmarks = [b for f in sys.argv[2:] for b in json.load(open(f))["benchmarks"]]
-rows = {}
-for b in benchmarks:
-    # medians when there are repetitions, the single run otherwise
-    if b.get("run_type") == "aggregate" and b.get("aggregate_name") != "median":
-        continue
-    if b.get("run_type") == "iteration" and b.get("repetitions", 1) > 1:
-        continue
-    name = b["run_name"]
-    n = int(name.split("n:")[1].split("/")[0])
-    integ = "verlet" if "/verlet:1/" in name else "gear"
-    threads = int(name.split("threads:")[1].split("/")[0]) if "threads:" in name else 1
-    rows[(n, integ, threads)] = b
-lmp = defaultdict(list)
+rows, cores = {}, {}
+for f in sys.argv[2:]:
+    core = f.rsplit("_", 1)[1].removesuffix(".json")
+    for b in json.load(open(f))["benchmarks"]:
+        # medians when there are repetitions, the single run otherwise
+        if b.get("run_type") == "aggregate" and b.get("aggregate_name") != "median":
+            continue
+        if b.get("run_type") == "iteration" and b.get("repetitions", 1) > 1:
+            continue
+        name = b["run_name"]
+        n = int(name.split("n:")[1].split("/")[0])
+        integ = "verlet" if "/verlet:1/" in name else "gear"
+        threads = int(name.split("threads:")[1].split("/")[0]) if "threads:" in name else 1
+        key = (n, integ, threads)
+        # one thread: the faster core's median
+        if key not in rows or b["particle_steps_per_second"] > rows[key]["particle_steps_per_second"]:
+            rows[key], cores[key] = b, core
+by_core = defaultdict(list)
 for line in open(sys.argv[1]):
-    N, np, steps, loop, builds, z = line.split("\t")
-    lmp[(int(N), int(np))].append((int(N) * int(steps) / float(loop), 1000 * int(builds) / int(steps), float(z)))
+    N, np, steps, loop, builds, z, core = line.rstrip("\n").split("\t")
+    by_core[(int(N), int(np), core)].append((int(N) * int(steps) / float(loop), 1000 * int(builds) / int(steps), float(z)))
 def med(runs, k):
     return statistics.median(r[k] for r in runs) if runs else float("nan")
 print()
 print("| N | integrator | threads | couette particle-steps/s | ns/particle-step | z | rebuilds/1000 steps "
       "| LAMMPS ranks | LAMMPS particle-steps/s | LAMMPS z | LAMMPS builds/1000 steps | couette/LAMMPS | 2 threads/1 |")
 print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+lmp, lmp_core = {}, {}
+for (n, np, core), runs in by_core.items():
+    if (n, np) not in lmp or med(runs, 0) > med(lmp[(n, np)], 0):
+        lmp[(n, np)], lmp_core[(n, np)] = runs, core
 ns_at = {}
 for (n, integ, threads), b in sorted(rows.items()):
     runs = lmp.get((n, threads))
@@ -136,8 +142,10 @@ for (n, integ, threads), b in sorted(rows.items()):
     ns_at[(n, integ, threads)] = b["ns_per_particle_step"]
     one = rows.get((n, integ, 1))
     speedup = f"{ps / one['particle_steps_per_second']:.2f}" if threads == 2 and one else ""
-    print(f"| {n} | {integ} | {threads} | {ps:.3e} | {b['ns_per_particle_step']:.1f} | {b['contacts_per_grain']:.2f} "
-          f"| {b['rebuilds_per_1000_steps']:.1f} | {threads} | {lp:.3e} | {lz:.2f} | {lb:.1f} | {ps / lp:.2f} | {speedup} |")
+    where = f" (cpu{cores[(n, integ, threads)]})" if threads == 1 else ""
+    lwhere = f" (cpu{lmp_core.get((n, threads))})" if threads == 1 else ""
+    print(f"| {n} | {integ} | {threads}{where} | {ps:.3e} | {b['ns_per_particle_step']:.1f} | {b['contacts_per_grain']:.2f} "
+          f"| {b['rebuilds_per_1000_steps']:.1f} | {threads}{lwhere} | {lp:.3e} | {lz:.2f} | {lb:.1f} | {ps / lp:.2f} | {speedup} |")
 ns = sorted({k[0] for k in rows})
 if len(ns) > 1:
     for integ in ("gear", "verlet"):
@@ -148,7 +156,7 @@ if len(ns) > 1:
 nrep = max((len(v) for v in lmp.values()), default=0)
 print(f"\n(couette: median of the repetitions, wall clock; LAMMPS: median of {nrep} runs, 1 and 2 MPI ranks;"
       " z = 2 x contacts / N for both; couette/LAMMPS compares 1 thread with 1 rank, 2 threads with 2 ranks;"
-      " 1 thread and 1 rank pinned to the same core)")
+      " 1 thread and 1 rank: each program's faster core, in brackets)")
 PY
 
 # End to end: the prepare command on each cell, and the R25 steady run at V_theta = 2.5 from its
