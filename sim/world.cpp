@@ -405,7 +405,7 @@ template <bool Friction, bool Ledger, World::Corr C> double World::pair_forces(d
   // pair's force comes from its slot, the slots coming in are added first), with the fused
   // corrector. Grains below `done` are corrected; a block is corrected once it is complete and
   // at least kFuseBlock long, so that correct_range keeps its vectors.
-  const PairForce* pf = pair_force_.data();
+  const Slot* pf = pair_force_.data();
   const std::uint32_t* out_pair = out_pair_.data();
   const std::uint32_t* in_slot = in_slot_.data();
   // `halo` (std::true_type on several threads) compiles the slots in; one thread has none.
@@ -424,13 +424,12 @@ template <bool Friction, bool Ledger, World::Corr C> double World::pair_forces(d
     std::fill(fy + s.lo, fy + s.hi, 0.0);
     std::fill(tq + s.lo, tq + s.hi, 0.0);
     for (std::uint32_t q = s.ilo; kHalo && q < s.ihi; ++q) {
-      const PairForce& f = pf[in_slot[q]];
-      const Pair& p = pairs[out_pair[in_slot[q]]];
-      double Gx = -f.fx, Gy = -f.fy;
-      if (p.image) images[p.image].rotate_back(Gx, Gy);
-      fx[p.j] += Gx;
-      fy[p.j] += Gy;
-      if constexpr (Friction) tq[p.j] += f.tj;
+      const Slot& in = pf[in_slot[q]];
+      double Gx = -in.f.fx, Gy = -in.f.fy;
+      if (in.image) images[in.image].rotate_back(Gx, Gy);
+      fx[in.j] += Gx;
+      fy[in.j] += Gy;
+      if constexpr (Friction) tq[in.j] += in.f.tj;
     }
     double chk = 0;
     std::size_t done = s.lo;
@@ -445,7 +444,7 @@ template <bool Friction, bool Ledger, World::Corr C> double World::pair_forces(d
       }
       if constexpr (kHalo)
         if (pairs[k].j >= s.hi) { // outgoing: evaluated before the barrier, j's side added there
-          const PairForce& f = pf[slot++];
+          const PairForce& f = pf[slot++].f;
           const std::uint32_t i = pairs[k].i;
           fx[i] += f.fx;
           fy[i] += f.fy;
@@ -532,7 +531,10 @@ template <bool Friction, bool Ledger, World::Corr C> double World::pair_forces(d
       }
       if (!stop) {
         const auto ev = eval;
-        for (std::uint32_t o = s.olo; o < s.ohi; ++o) pair_force_[o] = ev(out_pair[o], hm, ln, lf);
+        for (std::uint32_t o = s.olo; o < s.ohi; ++o) {
+          const std::uint32_t k = out_pair[o];
+          pair_force_[o] = Slot{ev(k, hm, ln, lf), pairs[k].j, pairs[k].image};
+        }
         busy += Clock::now() - busy_from;
 #pragma omp barrier
         busy_from = Clock::now();

@@ -323,6 +323,13 @@ private:
   struct PairForce {
     double fx, fy, ti, tj;
   }; // on i (i's frame); torques on i and on j
+  // An outgoing pair's force with the partner it goes to: the range that adds it reads this
+  // slot only, not the pair, whose line the owner's thread writes again next step.
+  struct Slot {
+    PairForce f;
+    std::uint32_t j;
+    std::uint8_t image;
+  };
   struct Split {
     std::uint32_t lo, hi;   // grains [lo, hi)
     std::uint32_t plo, phi; // the pairs they own
@@ -337,7 +344,7 @@ private:
   };
   std::vector<Split> split_;
   std::vector<std::uint32_t> out_pair_, in_slot_; // pair of each slot; incoming slots per range
-  std::vector<PairForce> pair_force_;
+  std::vector<Slot> pair_force_;
   std::vector<TeamSums> team_sums_;
   std::vector<double> team_share_; // each thread's share of the pairs (sums to 1)
   int split_team_ = 0;             // the team split_ was made for (0: none valid)
