@@ -317,8 +317,9 @@ template <bool Friction, bool Ledger, World::Corr C> double World::pair_forces(d
   double check = 0;
 
   // One pair's terms: on i (i's frame) and the torques on i and on j.
-  // By value: a copy local to each loop keeps the law's constants in registers (captured by
-  // reference, every store of a force could alias them, and they would be reloaded per pair).
+  // By value: the team's loop over outgoing pairs, which OpenMP outlines, takes a copy that keeps
+  // the law's constants in registers (captured by reference, every store of a force could alias
+  // them, and they would be reloaded per pair).
   const auto eval = [=](std::size_t k, double& hm, double& ln, double& lf) -> PairForce {
     Pair& p = pairs[k];
     const std::uint32_t i = p.i, j = p.j;
@@ -419,7 +420,6 @@ template <bool Friction, bool Ledger, World::Corr C> double World::pair_forces(d
     double* __restrict fx = g_.fx.data();
     double* __restrict fy = g_.fy.data();
     double* __restrict tq = g_.tq.data();
-    const auto& ev = eval;
     std::fill(fx + s.lo, fx + s.hi, 0.0);
     std::fill(fy + s.lo, fy + s.hi, 0.0);
     std::fill(tq + s.lo, tq + s.hi, 0.0);
@@ -451,7 +451,7 @@ template <bool Friction, bool Ledger, World::Corr C> double World::pair_forces(d
           if constexpr (Friction) tq[i] += f.ti;
           continue;
         }
-      const PairForce f = ev(k, hm, ln, lf);
+      const PairForce f = eval(k, hm, ln, lf);
       // Read after the evaluation, not kept across it: fewer registers live through the law.
       const Pair& p = pairs[k];
       const std::uint32_t i = p.i, j = p.j;
@@ -539,8 +539,7 @@ template <bool Friction, bool Ledger, World::Corr C> double World::pair_forces(d
 #pragma omp barrier
         busy_from = Clock::now();
         chk = run_range(std::true_type{}, s, hm, ln, lf);
-      }
-      if (!stop) { // a step stopped after its prediction measures no pairs
+        // A step stopped after its prediction measures no pairs: only this one counts.
         busy += Clock::now() - busy_from;
         sums[t].busy += std::chrono::duration<double>(busy).count();
         sums[t].work += s.phi - s.plo;
