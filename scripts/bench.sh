@@ -8,9 +8,8 @@
 # 2 threads), then the LAMMPS peer (../shared/peers/lammps from the project root, or $PEER) on the
 # same N, serial and with 2 MPI ranks, and prints medians, ns per particle-step and the ratios
 # couette / LAMMPS (1 thread / serial, each pinned to every core in turn, the faster counting;
-# 2 threads / 2 ranks)
-# and 2 threads / 1 thread, with each core's speed probed before and after. LAMMPS
-# packings are prepared once (in.prep, 10 s to 3 min per N) and kept in build-bench/lammps/.
+# 2 threads / 2 ranks) and 2 threads / 1 thread, with each core's speed probed before and after.
+# LAMMPS packings are prepared once (in.prep, 10 s to 3 min per N) and kept in build-bench/lammps/.
 # Last, end to end: `couette prepare` of the E2E cells (R25 R100 R200) and the R25 steady run at
 # V_theta = 2.5 from its prepared state, wall seconds from their summary.json.
 set -euo pipefail
@@ -46,6 +45,8 @@ cmake --build "$B" -j "$(nproc)" --target couette_bench couette > "$B/build.log"
 # is against the best single core. 2 threads and 2 ranks use both. Each core's speed is probed
 # before and after (BM_Step 3100 Verlet, one thread, pinned) and printed.
 CORES=${CORES:-$(seq -s ' ' 0 $(( $(nproc) - 1 )))}
+# The runs of each program: threads (or ranks):core, "all" for both cores.
+RUNS="$(for c in $CORES; do echo -n "1:$c "; done)2:all"
 probe_cores() {
   local line="   core speed (BM_Step n:3100 verlet, 1 thread, ms per step):"
   for c in $CORES; do
@@ -59,7 +60,7 @@ probe_cores() {
 probe_cores
 rm -f "$B"/couette_t*.json
 # Google Benchmark's filter: every N and both integrators, at 1 thread (on each core) and at 2.
-for run in $(for c in $CORES; do echo "1:$c"; done) 2:all; do
+for run in $RUNS; do
   t=${run%%:*} core=${run#*:}
   filter="BM_Step/n:($(echo $NS | tr ' ' '|'))/verlet:[01]/skin:0/threads:$t/"
   pin=(); [ "$core" != all ] && pin=(taskset -c "$core")
@@ -83,7 +84,7 @@ for N in $NS; do
     fi
     # About 2 s of loop time per serial run whatever N.
     steps=$(( 40000000 / N / 100 * 100 ))
-    for run in $(for c in $CORES; do echo "1:$c"; done) 2:all; do
+    for run in $RUNS; do
       np=${run%%:*} core=${run#*:}
       cmd=(taskset -c "$core" lmp); [ "$np" -gt 1 ] && cmd=($MPIRUN lmp)
       for r in $(seq "$REPS"); do
