@@ -170,7 +170,6 @@ void World::wrap_grains() {
     const int k = shift_image(kind, {a.a + sa[p.i] - sa[p.j], a.b + sb[p.i] - sb[p.j]});
     p.image = static_cast<std::uint8_t>(k < 0 ? kNoImage : k);
   }
-  split_team_ = 0;
 }
 
 void World::sort_grains() {
