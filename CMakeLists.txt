@@ -5,6 +5,13 @@ set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# ccache where installed (scripts/install-deps.sh): a second build tree of the same sources, or a
+# clean clone in CI, compiles only what changed.
+find_program(COUETTE_CCACHE ccache)
+if(COUETTE_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_C_COMPILER_LAUNCHER ${COUETTE_CCACHE})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${COUETTE_CCACHE})
+endif()
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "" FORCE)
 endif()

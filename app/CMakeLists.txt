@@ -1,39 +1,67 @@
-# The simulation thread and the snapshot hand-off: no GL, so the ThreadSanitizer test links
-# only this and the core.
-add_library(couette_simthread STATIC sim_thread.cpp snapshot_fill.cpp live_couette.cpp steady_start.cpp)
-target_include_directories(couette_simthread PUBLIC ${COUETTE_INCLUDE_ROOTS}/app)
-target_link_libraries(couette_simthread PUBLIC couette_sim Threads::Threads)
+# app/: one folder a job, one target a folder (ARCHITECTURE.md, "app/"). Each target's include
+# root (cmake/header_roots.cmake) shows its own folder only; it sees another folder's headers by
+# linking that folder's target, so the arrows below are the only ones the compiler allows:
+#   run <- live <- gui;  record <- gui;  run <- study/{campaign,converge};  everything <- cli
+# run/ and live/ see no render/ and no GL (the ctests layering.* check it).
 
-# Headless recording (`couette run --frames`) and the window (GLFW + ImGui, `couette gui`),
-# each only where its part of the display stack is built (COUETTE_BUILD_RENDER, _GUI).
+# run/: the stages of a run of any scene, their outputs and failure path. The core only.
+add_library(couette_run STATIC
+  run/interrupt.cpp run/box_steps.cpp run/couette_commands.cpp run/steady_start.cpp
+  run/prepared_cache.cpp run/snapshot_fill.cpp run/vtk_output.cpp)
+target_include_directories(couette_run PUBLIC ${COUETTE_INCLUDE_ROOTS}/app_run)
+target_link_libraries(couette_run PUBLIC couette_sim Threads::Threads)
+
+# live/: the simulation thread, the snapshot hand-off and the live cell. No GL, so the
+# ThreadSanitizer test links only this and the core.
+add_library(couette_live STATIC live/sim_thread.cpp live/live_couette.cpp)
+target_include_directories(couette_live PUBLIC ${COUETTE_INCLUDE_ROOTS}/app_live)
+target_link_libraries(couette_live PUBLIC couette_run)
+
+# study/campaign/: the campaign file's parser alone (a fuzz harness links it), then the runner,
+# the state on disk and the report.
+add_library(couette_campaign_file STATIC study/campaign/campaign_file.cpp)
+target_include_directories(couette_campaign_file PUBLIC ${COUETTE_INCLUDE_ROOTS}/app_campaign)
+target_link_libraries(couette_campaign_file PUBLIC couette_sim tomlplusplus::tomlplusplus)
+add_library(couette_campaign STATIC
+  study/campaign/campaign_command.cpp study/campaign/campaign_state.cpp study/campaign/campaign_report.cpp)
+target_link_libraries(couette_campaign PUBLIC couette_campaign_file couette_run
+                      $<TARGET_NAME_IF_EXISTS:couette_render>)
+target_compile_definitions(couette_campaign PRIVATE COUETTE_HAVE_RENDER=$<BOOL:${COUETTE_BUILD_RENDER}>)
+
+# study/converge/: the speed-against-error front.
+add_library(couette_converge STATIC study/converge/converge_command.cpp)
+target_include_directories(couette_converge PUBLIC ${COUETTE_INCLUDE_ROOTS}/app_converge)
+target_link_libraries(couette_converge PUBLIC couette_run $<TARGET_NAME_IF_EXISTS:couette_render>)
+target_compile_definitions(couette_converge PRIVATE COUETTE_HAVE_RENDER=$<BOOL:${COUETTE_BUILD_RENDER}>)
+
+# record/: headless frames, movies and the layer-map picture (OSMesa), where render/ is built.
 if(COUETTE_BUILD_RENDER)
-  set(couette_app_sources headless.cpp)
-  set(couette_app_libs couette_simthread couette_render)
-  if(COUETTE_BUILD_GUI)
-    # Debian's libimgui.a also holds a GLFW backend; we compile the shipped source next to
-    # our OpenGL3 one so both backends come from the same sources and flags (see render/).
-    find_package(PkgConfig REQUIRED)
-    pkg_check_modules(GLFW REQUIRED IMPORTED_TARGET glfw3)
-    add_library(couette_imgui_glfw STATIC ${IMGUI_BACKENDS}/imgui_impl_glfw.cpp)
-    target_compile_options(couette_imgui_glfw PRIVATE -w)
-    target_link_libraries(couette_imgui_glfw PUBLIC couette_imgui_gl3 PkgConfig::GLFW)
-    list(APPEND couette_app_sources gui.cpp gui_window.cpp gui_state.cpp gui_keys.cpp gui_help.cpp status_json.cpp
-      panel_controls.cpp panel_status.cpp panel_output.cpp panel_plots.cpp panel_grains.cpp
-      panel_layer_map.cpp panel_inspector.cpp)
-    list(APPEND couette_app_libs couette_imgui_glfw)
-  endif()
-  add_library(couette_app STATIC ${couette_app_sources})
-  target_link_libraries(couette_app PUBLIC ${couette_app_libs})
+  add_library(couette_record STATIC record/headless.cpp)
+  target_include_directories(couette_record PUBLIC ${COUETTE_INCLUDE_ROOTS}/app_record)
+  target_link_libraries(couette_record PUBLIC couette_render)
 endif()
 
-# Campaign files: the parser alone, so a fuzz harness can link it.
-add_library(couette_campaign_file STATIC campaign_file.cpp)
-target_include_directories(couette_campaign_file PUBLIC ${COUETTE_INCLUDE_ROOTS}/app)
-target_link_libraries(couette_campaign_file PUBLIC couette_sim tomlplusplus::tomlplusplus)
+# gui/: the window (GLFW + ImGui), its state, keys, help, status JSON, one file per panel.
+if(COUETTE_BUILD_GUI)
+  # Debian's libimgui.a also holds a GLFW backend; we compile the shipped source next to
+  # our OpenGL3 one so both backends come from the same sources and flags (see render/).
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(GLFW REQUIRED IMPORTED_TARGET glfw3)
+  add_library(couette_imgui_glfw STATIC ${IMGUI_BACKENDS}/imgui_impl_glfw.cpp)
+  target_compile_options(couette_imgui_glfw PRIVATE -w)
+  target_link_libraries(couette_imgui_glfw PUBLIC couette_imgui_gl3 PkgConfig::GLFW)
+  add_library(couette_gui STATIC
+    gui/gui.cpp gui/gui_window.cpp gui/gui_state.cpp gui/gui_keys.cpp gui/gui_help.cpp gui/status_json.cpp
+    gui/panels/controls.cpp gui/panels/status.cpp gui/panels/output.cpp gui/panels/plots.cpp
+    gui/panels/grains.cpp gui/panels/layer_map.cpp gui/panels/inspector.cpp)
+  target_include_directories(couette_gui PUBLIC ${COUETTE_INCLUDE_ROOTS}/app_gui)
+  target_link_libraries(couette_gui PUBLIC couette_live couette_record couette_imgui_glfw)
+endif()
 
-add_executable(couette main.cpp couette_commands.cpp interrupt.cpp box_steps.cpp vtk_output.cpp converge_command.cpp
-               campaign_command.cpp campaign_state.cpp campaign_report.cpp)
-target_link_libraries(couette PRIVATE couette_simthread couette_sim couette_campaign_file CLI11::CLI11 $<TARGET_NAME_IF_EXISTS:couette_app>)
+# cli/: the `couette` command: the table of commands and options.
+add_executable(couette cli/main.cpp)
+target_link_libraries(couette PRIVATE couette_run couette_live couette_campaign couette_converge CLI11::CLI11
+                      $<TARGET_NAME_IF_EXISTS:couette_record> $<TARGET_NAME_IF_EXISTS:couette_gui>)
 target_compile_definitions(couette PRIVATE
   COUETTE_HAVE_RENDER=$<BOOL:${COUETTE_BUILD_RENDER}> COUETTE_HAVE_GUI=$<BOOL:${COUETTE_BUILD_GUI}>)
 # The default command finds assets/scenes/couette_R25.toml here when not run from a checkout.

@@ -6,7 +6,9 @@
 #   build/include/sim/sim            -> sim/            (couette_sim, PUBLIC)
 #   build/include/snapshot/sim/snapshot.hpp -> sim/snapshot.hpp (couette_snapshot, INTERFACE)
 #   build/include/render/render      -> render/         (couette_render, PUBLIC)
-#   build/include/app/app            -> app/            (the app's libraries, PUBLIC)
+#   build/include/app_run/app/run    -> app/run/        (couette_run, PUBLIC; and so on for
+#                                                         each folder of app/: one root each,
+#                                                         so a folder sees only those below it)
 #   build/include/tests/tests        -> tests/          (test programs, PRIVATE)
 # A render/ file that includes "sim/world.hpp" then fails to compile with "No such file"
 # (the ctest layering.* checks exactly that).
@@ -25,7 +27,13 @@ endfunction()
 couette_header_root(sim sim)
 couette_header_root(snapshot sim/snapshot.hpp)
 couette_header_root(render render)
-couette_header_root(app app)
+# app/: one root a folder, given to that folder's target (app/CMakeLists.txt).
+couette_header_root(app_run app/run)
+couette_header_root(app_live app/live)
+couette_header_root(app_record app/record)
+couette_header_root(app_gui app/gui)
+couette_header_root(app_campaign app/study/campaign)
+couette_header_root(app_converge app/study/converge)
 couette_header_root(tests tests)
 
 # The one sim/ header that render/ may read: plain data, no link to the core.

@@ -104,7 +104,7 @@ target_link_libraries(couette_gen_regression PRIVATE couette_sim)
 # --- Rendering (render/): offscreen pixels, PNG, movie --------------------------------------
 if(COUETTE_BUILD_RENDER)
   add_executable(couette_render_tests test_render.cpp test_headless.cpp test_gui_units.cpp test_render_structure.cpp)
-  target_link_libraries(couette_render_tests PRIVATE couette_app GTest::gtest GTest::gtest_main)
+  target_link_libraries(couette_render_tests PRIVATE couette_record couette_live GTest::gtest GTest::gtest_main)
   target_include_directories(couette_render_tests PRIVATE ${COUETTE_INCLUDE_ROOTS}/tests)
   couette_discover(couette_render_tests "")
 
@@ -117,7 +117,7 @@ endif()
 # The simulation thread and snapshot hand-off, without GL so ThreadSanitizer sees only our
 # threads (configure with -DCOUETTE_TSAN=ON and run this binary).
 add_executable(couette_simthread_tests test_sim_thread.cpp test_steady_start.cpp test_inspector.cpp)
-target_link_libraries(couette_simthread_tests PRIVATE couette_simthread GTest::gtest GTest::gtest_main)
+target_link_libraries(couette_simthread_tests PRIVATE couette_live GTest::gtest GTest::gtest_main)
 target_compile_definitions(couette_simthread_tests PRIVATE COUETTE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 couette_discover(couette_simthread_tests "${COUETTE_SLOW_SIMTHREAD_TESTS}")
 

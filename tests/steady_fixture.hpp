@@ -4,7 +4,7 @@
 #include <optional>
 #include <string>
 
-#include "app/steady_start.hpp"
+#include "app/run/steady_start.hpp"
 #include "sim/scene.hpp"
 
 namespace couette::testing {

@@ -12,7 +12,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include "app/campaign_file.hpp"
+#include "app/study/campaign/campaign_file.hpp"
 
 namespace fs = std::filesystem;
 using couette::Campaign;

@@ -6,7 +6,7 @@
 #include <string>
 #include <unistd.h>
 
-#include "app/headless.hpp"
+#include "app/record/headless.hpp"
 #include "tests/snapshot_fixtures.hpp"
 
 using namespace couette;

@@ -1,12 +1,12 @@
-// The inspector's contacts (app/grain_contacts.hpp): on a sheared steady state, the contacts
+// The inspector's contacts (app/live/grain_contacts.hpp): on a sheared steady state, the contacts
 // it lists for a grain are exactly the World's contacts of that grain as the profiles count
 // them (sim/contact_census.hpp: no overlapping pair with a clipped Fn = 0), and its record
 // since pinning counts each snapshot once and restarts with a new grain.
 #include <gtest/gtest.h>
 
-#include "app/grain_contacts.hpp"
-#include "app/snapshot_fill.hpp"
-#include "app/steady_start.hpp"
+#include "app/live/grain_contacts.hpp"
+#include "app/run/snapshot_fill.hpp"
+#include "app/run/steady_start.hpp"
 #include "sim/contact_census.hpp"
 #include "sim/scene.hpp"
 #include "steady_fixture.hpp"

@@ -11,9 +11,9 @@
 #include <unistd.h>
 #include <thread>
 
-#include "app/live_couette.hpp"
-#include "app/sim_thread.hpp"
-#include "app/snapshot_exchange.hpp"
+#include "app/live/live_couette.hpp"
+#include "app/live/sim_thread.hpp"
+#include "app/live/snapshot_exchange.hpp"
 #include "sim/builders.hpp"
 #include "sim/checkpoint.hpp"
 #include "test_util.hpp"

@@ -1,4 +1,4 @@
-// Starting where the physics is (app/steady_start, ShearParams::travel_before): a steady state
+// Starting where the physics is (app/run/steady_start, ShearParams::travel_before): a steady state
 // is used only when it matches the scene and is past the transient; its wall travel at the
 // drive counts towards the SPEC's transient, and the averages say whether they are steady.
 #include <gtest/gtest.h>
@@ -10,7 +10,7 @@
 
 #include <unistd.h>
 
-#include "app/steady_start.hpp"
+#include "app/run/steady_start.hpp"
 #include "sim/annulus.hpp"
 #include "sim/checkpoint.hpp"
 #include "sim/protocol.hpp"

@@ -6,7 +6,7 @@
 #include <cstdlib>
 #include <string>
 
-#include "app/campaign_file.hpp"
+#include "app/study/campaign/campaign_file.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);

@@ -1,0 +1,267 @@
+#include "app/gui/gui.hpp"
+
+#include "render/gl_loader.hpp"
+
+#include <imgui.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <thread>
+#include <time.h>
+#include <utility>
+
+#include "app/gui/gui_panels.hpp"
+#include "app/run/steady_start.hpp"
+#include "app/gui/gui_state.hpp"
+#include "app/gui/gui_window.hpp"
+#include "app/gui/status_json.hpp"
+#include "render/image_io.hpp"
+#include "sim/threads.hpp"
+
+namespace couette {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+inline constexpr float kFontPixels = 16, kClassroomScale = 1.4f;
+
+namespace {
+
+std::vector<fs::path> list_scenes(const fs::path& dir) {
+  std::vector<fs::path> out;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec))
+    if (e.path().extension() == ".toml") out.push_back(e.path());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+// Steps per frame belong to the scene: a collision is over within a frame at full speed (about
+// 50 steps of contact), a cell wants every step it can get.
+int default_steps_per_frame(const Scene& s) { return s.type() == "collision" ? 1 : 0; }
+
+Session load_session(const std::string& path, const std::vector<std::string>& sets, GuiState& st,
+                     int steps_per_frame) {
+  app::LiveOptions live_opt;
+  live_opt.cache_dir = st.opt.cache_dir;
+  Session ss;
+  ss.scene = path.empty() ? default_scene() : load_scene(path);
+  ss.scene.set_all(sets);
+  // The window draws on one core; the simulation gets the others (at least one).
+  if (ss.scene.integer("run.threads") == 0)
+    ss.scene.set("run.threads=" + std::to_string(std::max(1, default_threads() - 1)));
+  // The shipped steady state, used only when it matches the scene (app/run/steady_start.hpp).
+  if (!path.empty() && ss.scene.type() == "couette")
+    live_opt.steady_file = app::shipped_steady_path(path, ss.scene);
+  ss.name = path.empty() ? "default scene" : fs::path(path).stem().string();
+  ss.sim = app::start_simulation(ss.scene, live_opt, ss.live);
+  st.ui.steps_per_frame = steps_per_frame > 0 ? steps_per_frame : default_steps_per_frame(ss.scene);
+  // The shear's friction, not the snapshot's: the preparation runs frictionless.
+  st.ui.mu = float(ss.scene.num("material.mu"));
+  ss.sim->set_steps_per_frame(st.ui.steps_per_frame);
+  return ss;
+}
+
+// The scene picker's request, acted on between frames.
+void switch_scene(GuiState& st) {
+  const int k = std::exchange(st.load_scene, -1);
+  if (k < 0) return;
+  try {
+    Session next = load_session(st.scenes[std::size_t(k)].string(), {}, st, 0);
+    st.movie.reset();
+    st.cur = std::move(next);
+    st.ui.scene_index = k;
+    st.seen = 0;
+    st.first_snapshot = true;
+    st.ready = false;
+    st.ui.framing = Framing::Fit;
+    st.ui.pinned_grain = -1, st.ui.pinned_id = -1;
+    st.series.clear();
+    st.prep_t0 = -1;
+    if (st.opt.start_playing) st.sim().play();
+    st.ui.message = "loaded " + st.cur.name;
+  } catch (const std::exception& e) { st.ui.message = e.what(); }
+}
+
+void take_snapshot(GuiState& st) {
+  SimThread& sim = st.sim();
+  sim.request_snapshot();
+  if (sim.latest(st.snap, st.seen) && st.first_snapshot) {
+    st.first_snapshot = false;
+    if (st.snap.annular) st.ui.V_theta = float(st.snap.V_theta), st.ui.P = float(st.snap.P);
+  }
+  if (st.ready) st.series.add(st.snap);
+  // The pin follows the grain's id, so it stays on the grain if the world renumbers them.
+  if (st.ui.pinned_id >= 0) {
+    st.ui.pinned_grain = -1;
+    for (std::size_t i = 0; i < st.snap.id.size(); ++i)
+      if (st.snap.id[i] == st.ui.pinned_id) st.ui.pinned_grain = int(i);
+    if (st.snap.id.empty() && std::size_t(st.ui.pinned_id) < st.snap.x.size())
+      st.ui.pinned_grain = int(st.ui.pinned_id);
+  }
+  const std::string& ph = st.snap.phase;
+  st.ready =
+      !st.cur.live || (ph.rfind("preparing", 0) != 0 && ph != "starting" && !st.first_snapshot);
+}
+
+// At most max_fps. On a single core, where the drawing shares the core with the simulation,
+// also idle at least as long as the frame took: a software-rasterised frame costs tens of ms of
+// CPU, and drawing flat out there would take the simulation's time. With two cores or more the
+// simulation has cores of its own (every core but the drawing one), and that idle half only cut
+// the window to 26 fps at 1280x720 (frames of ~19 ms, scripts/bench_app.sh).
+void pace(double max_fps, Clock::time_point frame_start, Clock::time_point& next_frame) {
+  if (max_fps <= 0) return;
+  next_frame +=
+      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / max_fps));
+  const auto now = Clock::now();
+  static const bool shares_core = std::thread::hardware_concurrency() < 2;
+  if (shares_core) next_frame = std::max(next_frame, now + (now - frame_start));
+  // A frame that overran its slot starts the next slot now, rather than drawing back to back
+  // to catch up.
+  next_frame = std::max(next_frame, now);
+  std::this_thread::sleep_until(next_frame);
+}
+
+// Counts the frames drawn once the cell is ready (exit_after counts these) and reports, at the
+// end of a scripted run, the window path's figures for the benchmarks (tests/bench/RESULTS.md):
+// frames per second and the simulation's rate while drawing.
+// Also the CPU time of each thread (the drawing on this one: llvmpipe rasterises on it, see
+// share_cores_with_software_gl), which a loaded machine barely changes: the figures a quiet
+// two-core laptop turns into frames per second and steps per second.
+struct FrameCounter {
+  Clock::time_point t_start = Clock::now(), t_counted{};
+  std::uint64_t step_counted = 0;
+  double draw_cpu0 = 0, sim_cpu0 = 0;
+  int shear_frames = 0;
+  static double this_thread_cpu() {
+    timespec t{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+  }
+  void count(GuiState& st) {
+    if (!st.ready) return;
+    if (shear_frames == 0) {
+      t_counted = Clock::now(), step_counted = st.snap.step;
+      draw_cpu0 = this_thread_cpu(), sim_cpu0 = st.sim().cpu_seconds();
+    }
+    ++shear_frames;
+  }
+  void report(GuiState& st) const {
+    const Snapshot& snap = st.snap;
+    const double el = std::chrono::duration<double>(Clock::now() - t_counted).count();
+    const std::size_t n_free =
+        std::size_t(std::count(snap.kind.begin(), snap.kind.end(), GrainKind::Free));
+    const double steps = double(snap.step - step_counted), sps = el > 0 ? steps / el : 0;
+    std::fprintf(stderr,
+                 "couette: %d frames in %.2f s: %.1f fps; simulation %.0f steps/s, %.3g "
+                 "particle-steps/s (%zu grains); %.1f s in all\n",
+                 shear_frames, el, el > 0 ? (shear_frames - 1) / el : 0.0, sps,
+                 sps * double(n_free), n_free,
+                 std::chrono::duration<double>(Clock::now() - t_start).count());
+    const double draw = this_thread_cpu() - draw_cpu0, sim = st.sim().cpu_seconds() - sim_cpu0;
+    if (shear_frames > 1 && steps > 0)
+      std::fprintf(stderr,
+                   "couette: CPU time: drawing thread %.2f ms per frame, simulation thread %.2f "
+                   "us per step (%.0f steps)\n",
+                   1e3 * draw / (shear_frames - 1), 1e6 * sim / steps, steps);
+  }
+};
+
+int run_loop(GuiState& st, GuiWindow& win) {
+  Renderer renderer;
+  if (st.opt.start_playing) st.sim().play();
+  st.sim().request_snapshot();
+  FrameCounter counter;
+  auto next_frame = Clock::now();
+  int result = 0;
+  while (!win.should_close()) {
+    const auto frame_start = Clock::now();
+    win.begin_frame();
+    take_snapshot(st);
+    st.fps = ImGui::GetIO().Framerate;
+    const float scale = st.ui.classroom ? 1.0f : 1.0f / kClassroomScale;
+    ImGui::GetIO().FontGlobalScale = scale;
+    PlotStyle style = win.style();
+    style.font_size *= scale;
+    const GuiLayout L =
+        gui_layout(st, win.width(), win.height(), win.fb_width(), win.fb_height(), win.px_scale());
+    handle_keys(st, win.take_key_presses());
+    controls_panel(st, L);
+    plots_panel(st, L, style);
+    grains_view(st, L, renderer, style);
+    trails_overlay(st, L);
+    inspector_panel(st, L);
+    layer_map_panel(st, L);
+
+    glViewport(0, 0, L.fb_w, L.fb_h);
+    glClearColor(0.9f, 0.9f, 0.89f, 1);
+    glClear(GL_COLOR_BUFFER_BIT);
+    renderer.draw(st.snap, st.ui.view, st.ui.draw);
+    win.render_imgui();
+
+    ++st.frame;
+    counter.count(st);
+    const bool last = st.opt.exit_after > 0 && counter.shear_frames >= st.opt.exit_after;
+    if (st.opt.exit_after > 0 && !st.sim().error().empty()) {
+      // A scripted run (CI) must end, not wait for a user to read the error.
+      std::fprintf(stderr, "couette: %s\n", st.sim().error().c_str());
+      result = 1;
+      break;
+    }
+    record_outputs(st, L, last);
+    if (!st.opt.status_json.empty()) write_status_json(st, st.opt.status_json);
+    win.swap();
+    switch_scene(st);
+    pace(st.opt.max_fps, frame_start, next_frame);
+    if (last) {
+      counter.report(st);
+      break;
+    }
+  }
+  if (st.movie) st.movie->close();
+  return result;
+}
+
+} // namespace
+
+int run_gui(const GuiOptions& opt) {
+  try {
+    // The scene and its world first: a bad scene is reported before any window appears.
+    GuiState st(opt);
+    st.scenes = list_scenes(opt.scenes_dir);
+    st.ui.draw.colouring = opt.colouring;
+    st.ui.pinned_id = opt.pin; // an id: resolved to its index once a snapshot holds it
+    st.ui.show_trails = opt.trails;
+    st.ui.show_layer_map = opt.layer_map;
+    st.ui.steps_per_frame = opt.steps_per_frame;
+    std::string first = opt.scene_path;
+    if (first.empty() && !st.scenes.empty()) first = st.scenes.front().string();
+    for (std::size_t k = 0; k < st.scenes.size(); ++k) {
+      std::error_code ec;
+      if (!first.empty() && fs::equivalent(st.scenes[k], first, ec)) st.ui.scene_index = int(k);
+    }
+    st.cur = load_session(first, opt.sets, st, opt.steps_per_frame);
+    if (opt.classroom) st.set_classroom(true);
+    if (opt.inner_wall) st.ui.framing = Framing::InnerWall;
+
+    // The font is made at the classroom's size and scaled down otherwise, so both are sharp
+    // enough and the preset can be switched on in the window.
+    auto win =
+        GuiWindow::open(opt.width, opt.height, opt.exit_after <= 0,
+                        kFontPixels * kClassroomScale); // a scripted run need not wait for vsync
+    if (!win) return kExitNoWindow;
+    const int result = run_loop(st, *win); // GL objects go before the context
+    st.movie.reset();
+    st.cur.sim.reset();
+    return result;
+  } catch (const SceneError& e) {
+    std::fprintf(stderr, "couette: %s\n", e.what());
+    return 2; // bad input, as for every command
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "couette: %s\n", e.what());
+    return 1;
+  }
+}
+
+} // namespace couette

@@ -1,0 +1,139 @@
+#pragma once
+// What the window's panels share: the running scene, the latest snapshot, and the UI's own
+// state. Panels (app/gui_panels.hpp) read and change it; run_gui (app/gui.cpp) owns it and acts
+// on the requests they leave in it (load a scene, take a screenshot) once per frame.
+#include <array>
+#include <cstdint>
+#include <map>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "app/live/grain_contacts.hpp"
+#include "app/gui/gui.hpp"
+#include "app/live/live_couette.hpp"
+#include "app/live/sim_thread.hpp"
+#include "render/image_io.hpp"
+#include "render/plots.hpp"
+#include "render/renderer.hpp"
+#include "sim/scene.hpp"
+#include "sim/snapshot.hpp"
+
+namespace couette {
+
+// One scene running: its simulation thread and, for the annular cell, the protocol that the
+// thread drives (prepare or load, then shear and measure). The UI reaches `live` only through
+// tasks queued on the thread.
+struct Session {
+  Scene scene;
+  std::string name;
+  std::shared_ptr<app::LiveCouette> live;
+  std::unique_ptr<SimThread> sim;
+};
+
+enum class Framing { Fit, InnerWall, Free };
+
+// Everything the window shows and the user controls, outside the simulation.
+struct Ui {
+  DrawOptions draw;
+  ProfilePlotOptions profile;
+  bool show_plots = true;
+  Framing framing = Framing::Fit;
+  View view;
+  float V_theta = 1, P = 1, mu = 0.4;
+  int steps_per_frame = 0;
+  enum class StepSize { One, N, WallTravel } step_size = StepSize::One;
+  int step_n = 100;
+  bool classroom = false; // large fonts, whole ring, velocity, three panels, status in words
+  int pinned_grain = -1;  // a click on the grains selects the nearest; Esc lets it go
+  int pinned_copy = 0;    // which rotated copy of the sector was clicked (whole-ring view)
+  double press_x = 0, press_y = 0; // where the left button went down (a click, or a drag)
+  bool output_view_only = false;   // movie and screenshot of the grains alone, no panels
+  std::string message;             // last user-facing event or error
+  int scene_index = -1;
+  int screenshots = 0, movies = 0, checkpoints = 0;
+  bool dragging = false; // panning the grains with the mouse
+  double last_x = 0, last_y = 0;
+  // The wall's structure (app/panel_layer_map.cpp, panel_inspector.cpp)
+  bool show_layer_map = false, show_trails = false;
+  // The pinned grain (pinned_grain above) is also the inspected one (panel_inspector.cpp).
+  std::int64_t pinned_id = -1; // its id (Snapshot::id), -1: none; pinned_grain follows it
+  bool follow = true;          // keep the pinned grain at the centre of the view
+  float caption_h = 0;         // the grains' view starts below the caption band
+};
+
+// The frame's layout in window coordinates: controls on the left, plots on the right, grains
+// between.
+struct GuiLayout {
+  float W = 0, H = 0;
+  float controls_w = 0, plots_w = 0;
+  float gx0 = 0, gx1 = 0; // the grains' columns
+  double px_scale = 1;
+  int fb_w = 1, fb_h = 1;
+};
+
+// S, R_o and the kinetic energy against wall travel, for the time-series panel. A change of
+// V_theta, P or mu starts a new segment (the transient starts again).
+struct TimeSeries {
+  std::vector<double> travel, S_over_P, Ro, ke;
+  std::vector<double> changes; // wall-travel values (on the series' own axis) where a drive changed
+  double offset = 0;           // travel of the segments before, so the axis keeps growing
+  double last = -1;            // last travel recorded (wall_travel restarts at a change)
+  void add(const Snapshot&);
+  void clear() { *this = TimeSeries{}; }
+};
+
+class ImageTexture;
+
+struct GuiState {
+  explicit GuiState(const GuiOptions& o) : opt(o) {}
+  const GuiOptions& opt;
+  std::vector<std::filesystem::path> scenes; // what the scene picker offers
+  Ui ui;
+  Session cur;
+  Snapshot snap;
+  std::uint64_t seen = 0;
+  bool first_snapshot = true;
+  // A couette scene is "ready" once prepared (or loaded); a box or collision at once.
+  bool ready = false;
+  double fps = 0;
+  std::uint64_t frame = 0;
+
+  std::unique_ptr<MovieWriter> movie;
+  std::shared_ptr<ImageTexture> layer_map_texture;
+  long long layer_map_samples = -1; // of the texture's picture
+  ContactRecord pinned_contacts;    // the inspected grain's contacts since it was pinned
+  int movie_w = 0, movie_h = 0;
+  double movie_t0 = 0; // wall clock at its start: frames are timed to it (30 per second)
+  int movie_frames = 0;
+  TimeSeries series;
+  // For tests that drive the window (--status-json): where some controls are, in window
+  // coordinates {x, y, w, h}, and one free grain's id and window position to click on.
+  std::map<std::string, std::array<float, 4>> widgets;
+  int probe_grain = -1;
+  float probe_x = 0, probe_y = 0;
+  void note_widget(const char* name); // the last ImGui item
+  double prep_t0 = -1;                // wall clock when this scene's preparation was first seen
+  double clock() const;               // seconds, steady clock
+
+  // Requests the panels leave for run_gui, acted on after the panels.
+  int load_scene = -1; // index into scenes
+  bool want_shot = false;
+
+  SimThread& sim() { return *cur.sim; }
+  // Drive changes through the protocol for a couette scene (they restart its averages).
+  void set_V(double V);
+  void set_P(double P);
+  void set_mu(double mu);
+  void reset_averages();
+  // Step by the chosen size (one step, N steps, or the steps of one wall travel of 1 d).
+  void step();
+  // The scene has an annular cell (profiles, inner-wall view, drive sliders).
+  bool has_cell() const { return cur.live != nullptr; }
+  void set_classroom(bool on);
+  // OUT/stem_NNN.ext
+  std::filesystem::path output_path(const char* stem, int k, const char* ext) const;
+};
+
+} // namespace couette

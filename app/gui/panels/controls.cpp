@@ -1,0 +1,188 @@
+#include <imgui.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "app/gui/gui_help.hpp"
+#include "app/gui/gui_panels.hpp"
+
+namespace couette {
+
+// V_theta's slider: a lesson's range. The paper goes down to 0.00025, whose transient takes
+// hours here; the time-to-steady line below says what any value costs.
+inline constexpr float kVmin = 0.1f, kVmax = 2.5f;
+
+static void run_buttons(GuiState& st) {
+  SimThread& sim = st.sim();
+  Ui& ui = st.ui;
+  if (ImGui::Button(sim.playing() ? "Pause" : "Play ")) sim.playing() ? sim.pause() : sim.play();
+  st.note_widget("play_pause");
+  ImGui::SameLine();
+  if (ImGui::Button("Step")) st.step();
+  ImGui::SameLine();
+  const char* sizes[] = {"1 step", "N steps", "1 wall travel"};
+  int k = int(ui.step_size);
+  ImGui::SetNextItemWidth(ImGui::GetFontSize() * 7.5f);
+  if (ImGui::Combo("##stepsize", &k, sizes, st.has_cell() ? 3 : 2)) ui.step_size = Ui::StepSize(k);
+  ImGui::SameLine();
+  if (ImGui::Button("Reset")) sim.reset();
+  if (ui.step_size == Ui::StepSize::N) {
+    ImGui::SetNextItemWidth(ImGui::GetFontSize() * 7.5f);
+    ImGui::InputInt("N steps", &ui.step_n, 10, 1000);
+  }
+  if (!ui.classroom && ImGui::SliderInt("steps/frame", &ui.steps_per_frame, 0, 2000,
+                                        ui.steps_per_frame == 0 ? "free" : "%d"))
+    sim.set_steps_per_frame(ui.steps_per_frame);
+}
+
+// Seconds until the transient of the SPEC (wall travel steady.transient_travel) is over, at the
+// current V_theta and the simulation's measured rate; NaN before the rate is known.
+// The wall travel still needed before the averages are steady: the same definition as the
+// status panel's (the snapshot's transient and travel since the last drive change; a shipped
+// steady state starts past it), 0 once they are steady.
+static double travel_to_steady(const Snapshot& s) {
+  if (s.averages_steady) return 0;
+  return std::max(0.0, s.transient_travel - s.travel_since_change);
+}
+
+static double seconds_to_steady(const Snapshot& s) {
+  const double dt = s.step > 0 ? s.time / double(s.step) : 0;
+  const double travel_per_s = s.V_theta * s.steps_per_second * dt;
+  const double need = travel_to_steady(s);
+  if (need <= 0) return 0;
+  return travel_per_s > 0 ? need / travel_per_s : std::nan("");
+}
+
+static void drive_controls(GuiState& st) {
+  if (!st.has_cell()) return;
+  Ui& ui = st.ui;
+  section("Drive");
+  ImGui::SliderFloat("V_theta", &ui.V_theta, kVmin, kVmax, "%.3g", ImGuiSliderFlags_Logarithmic);
+  if (ImGui::IsItemDeactivatedAfterEdit()) st.set_V(ui.V_theta);
+  help_marker(
+      "The inner wall's speed V_theta = Omega Ri, in d per unit time (time unit sqrt(m/P) at P = "
+      "1). "
+      "Logarithmic: the flow changes with the order of magnitude of V_theta. Every drive change is "
+      "applied "
+      "when the slider is released, between two steps, and restarts the averages and the "
+      "transient.");
+  ImGui::SliderFloat("P", &ui.P, 0.1f, 10.0f, "%.3g", ImGuiSliderFlags_Logarithmic);
+  if (ImGui::IsItemDeactivatedAfterEdit()) st.set_P(ui.P);
+  help_marker(
+      "Confining pressure on the outer wall. A change of P keeps V_theta and Omega as they are (in "
+      "the units "
+      "of P = 1); what the flow feels is the dimensionless speed V_theta / sqrt(P d/m), shown "
+      "below. "
+      "Stresses and S are shown over P.");
+  ImGui::SliderFloat("mu", &ui.mu, 0.0f, 1.0f, "%.2f");
+  if (ImGui::IsItemDeactivatedAfterEdit()) st.set_mu(ui.mu);
+  help_marker(
+      "Coulomb friction between grains (the SPEC's 0.4). Applied between steps; the averages "
+      "restart.");
+  const Snapshot& s = st.snap;
+  if (s.P > 0 && !ui.classroom)
+    ImGui::TextDisabled("in units of P: V = V_theta/sqrt(P) = %.3g", s.V_theta / std::sqrt(s.P));
+  if (st.ready) {
+    const double sec = seconds_to_steady(s);
+    if (sec == 0) ImGui::Text("transient over: averages are steady");
+    else if (!st.sim().playing())
+      ImGui::Text("paused (%.0f d of wall travel to steady)", travel_to_steady(s));
+    else if (std::isnan(sec)) ImGui::Text("%.0f d of wall travel to steady", travel_to_steady(s));
+    else ImGui::Text("steady in about %s", duration_words(sec).c_str());
+    help_marker(
+        "Steady state needs a wall travel of 100 d after any change (SPEC \"Protocol\"): at the "
+        "measured rate "
+        "that is the time shown. Slower walls need proportionally longer.");
+  }
+}
+
+static void scene_picker(GuiState& st) {
+  if (st.scenes.empty()) return;
+  const int sel = st.ui.scene_index;
+  const std::string label = sel >= 0 ? st.scenes[std::size_t(sel)].stem().string() : st.cur.name;
+  if (ImGui::BeginCombo("scene", label.c_str())) {
+    for (std::size_t k = 0; k < st.scenes.size(); ++k)
+      if (ImGui::Selectable(st.scenes[k].stem().string().c_str(), int(k) == sel))
+        st.load_scene = int(k);
+    ImGui::EndCombo();
+  }
+}
+
+static void colouring_radio(DrawOptions& d, const char* label, Colouring c) {
+  int v = int(d.colouring);
+  if (ImGui::RadioButton(label, &v, int(c))) d.colouring = c;
+  help_marker(colouring_help(c));
+}
+
+static void colouring_controls(GuiState& st) {
+  DrawOptions& d = st.ui.draw;
+  section("Colouring (keys 1-6)");
+  colouring_radio(d, "velocity", Colouring::Velocity);
+  ImGui::SameLine();
+  colouring_radio(d, "force chains", Colouring::ForceChains);
+  colouring_radio(d, "mobilisation", Colouring::Mobilisation);
+  ImGui::SameLine();
+  colouring_radio(d, "spin", Colouring::Spin);
+  colouring_radio(d, "order |psi6|", Colouring::LocalOrder);
+  ImGui::SameLine();
+  colouring_radio(d, "layer", Colouring::Layer);
+  if (st.snap.annular) {
+    ImGui::Checkbox("layer map (L)", &st.ui.show_layer_map);
+    ImGui::SameLine();
+    ImGui::Checkbox("trails (T)", &st.ui.show_trails);
+  }
+  // One row of options whatever the colouring, so the controls below never move.
+  const float y0 = ImGui::GetCursorPosY();
+  if (d.colouring == Colouring::Velocity) {
+    ImGui::Checkbox("log scale", &d.velocity_log);
+    ImGui::SameLine();
+    bool speed = !d.velocity_theta;
+    if (ImGui::Checkbox("|v|", &speed)) d.velocity_theta = !speed;
+  } else if (d.colouring == Colouring::Spin) {
+    ImGui::SliderFloat("spin range", &d.spin_range, 0.0f, 2.0f,
+                       d.spin_range <= 0 ? "auto" : "%.3f");
+  }
+  ImGui::SetCursorPosY(y0 + ImGui::GetFrameHeightWithSpacing());
+  if (st.snap.annular && !is_full_ring(st.snap.sector)) {
+    ImGui::Checkbox("whole ring", &d.replicate);
+    ImGui::SameLine();
+    ImGui::Checkbox("seams", &d.sector_edges);
+  }
+}
+
+static void view_controls(GuiState& st) {
+  section("View");
+  if (ImGui::Button("Fit")) st.ui.framing = Framing::Fit;
+  if (st.has_cell()) {
+    ImGui::SameLine();
+    if (ImGui::Button("Inner wall")) st.ui.framing = Framing::InnerWall;
+    ImGui::SameLine();
+    ImGui::Checkbox("plots", &st.ui.show_plots);
+    ImGui::SameLine();
+    if (ImGui::Button(st.ui.classroom ? "Expert" : "Classroom")) st.set_classroom(!st.ui.classroom);
+    st.note_widget("classroom");
+    help_marker(
+        "Classroom: large letters, the whole ring in velocity colours, three plots (v_theta, nu, "
+        "mu* against I) "
+        "and the status in words. Key K.");
+  }
+  if (!st.ui.classroom) ImGui::TextDisabled("drag: pan, wheel: zoom, click: pick a grain");
+}
+
+void controls_panel(GuiState& st, const GuiLayout& L) {
+  ImGui::SetNextWindowPos(ImVec2(0, 0));
+  ImGui::SetNextWindowSize(ImVec2(L.controls_w, L.H));
+  ImGui::Begin("couette", nullptr,
+               ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse);
+  run_buttons(st);
+  drive_controls(st);
+  scene_picker(st);
+  colouring_controls(st);
+  view_controls(st);
+  output_panel(st, L);
+  status_panel(st);
+  ImGui::End();
+}
+
+} // namespace couette

@@ -1,0 +1,140 @@
+#include <imgui.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "app/gui/gui_panels.hpp"
+#include "render/frame.hpp"
+
+namespace couette {
+
+// The grains' part of the framebuffer below the caption band; GL's origin is at the lower
+// left, so the viewport starts at y = 0 and stops under the band.
+static View frame_view(GuiState& st, const GuiLayout& L, const OverlayLayout& O) {
+  const int vx = int(std::lround(L.gx0 * L.px_scale)),
+            vw = std::max(1, int(std::lround((L.gx1 - L.gx0) * L.px_scale)));
+  const int vh = std::max(1, int(std::lround(O.grains_height() * L.px_scale)));
+  Ui& ui = st.ui;
+  if (ui.framing == Framing::Fit) ui.view = fit_view(st.snap, vx, 0, vw, vh, ui.draw.replicate);
+  else if (ui.framing == Framing::InnerWall) ui.view = inner_wall_view(st.snap, vx, 0, vw, vh);
+  ui.view.x = vx;
+  ui.view.y = 0;
+  ui.view.width = vw;
+  ui.view.height = vh;
+  return ui.view;
+}
+
+static int sector_copies(const Snapshot& s, const DrawOptions& d) {
+  return s.annular && !is_full_ring(s.sector) && d.replicate
+             ? std::max(1, int(std::lround(1.0 / s.sector)))
+             : 1;
+}
+
+// The free grain nearest the world point (wx, wy), looking in every copy of the sector the
+// view shows; -1 if none is within a diameter.
+static int nearest_grain(const Snapshot& s, const DrawOptions& d, double wx, double wy, int& copy) {
+  const int copies = sector_copies(s, d);
+  const double th = 2 * std::numbers::pi * s.sector;
+  int best = -1;
+  double best_d2 = 1e300;
+  for (int k = 0; k < copies; ++k) {
+    const double c = std::cos(-k * th), sn = std::sin(-k * th);
+    const double px = c * wx - sn * wy, py = sn * wx + c * wy;
+    for (std::size_t i = 0; i < s.x.size(); ++i) {
+      if (s.kind[i] != GrainKind::Free) continue;
+      const double dx = s.x[i] - px, dy = s.y[i] - py, d2 = dx * dx + dy * dy;
+      if (d2 < best_d2) best_d2 = d2, best = int(i), copy = k;
+    }
+  }
+  return best >= 0 && best_d2 <= 4.0 * s.r[std::size_t(best)] * s.r[std::size_t(best)] ? best : -1;
+}
+
+// Window coordinates of a world point: View maps pixels to the world affinely, so three
+// probes give its inverse.
+static ImVec2 window_point(const View& v, const GuiLayout& L, const OverlayLayout& O, double wx,
+                           double wy) {
+  double ox, oy, ax, ay, bx, by;
+  v.world_at(0, 0, ox, oy);
+  v.world_at(1, 0, ax, ay);
+  v.world_at(0, 1, bx, by);
+  ax -= ox, ay -= oy, bx -= ox, by -= oy;
+  const double det = ax * by - ay * bx, rx = wx - ox, ry = wy - oy;
+  const double px = (rx * by - ry * bx) / det, py = (ax * ry - ay * rx) / det;
+  return ImVec2(float(L.gx0 + px / L.px_scale), float(O.caption_h + py / L.px_scale));
+}
+
+static void mouse(GuiState& st, const GuiLayout& L, const OverlayLayout& O) {
+  const ImGuiIO& io = ImGui::GetIO();
+  Ui& ui = st.ui;
+  const ImVec2 m = io.MousePos;
+  const bool in_grains =
+      m.x >= L.gx0 && m.x < L.gx1 && m.y >= O.caption_h && m.y < L.H && !io.WantCaptureMouse;
+  if (in_grains && ImGui::IsMouseClicked(ImGuiMouseButton_Left)) {
+    ui.dragging = true, ui.last_x = m.x, ui.last_y = m.y;
+    ui.press_x = m.x, ui.press_y = m.y;
+  }
+  if (ui.dragging && ImGui::IsMouseReleased(ImGuiMouseButton_Left) &&
+      std::hypot(m.x - ui.press_x, m.y - ui.press_y) < 4) {
+    // A click, not a drag: pin the grain under it (or unpin, off the grains).
+    double wx, wy;
+    ui.view.world_at((ui.press_x - L.gx0) * L.px_scale, (ui.press_y - O.caption_h) * L.px_scale, wx,
+                     wy);
+    ui.pinned_grain = nearest_grain(st.snap, ui.draw, wx, wy, ui.pinned_copy);
+    const std::size_t k = std::size_t(ui.pinned_grain);
+    ui.pinned_id = ui.pinned_grain < 0     ? -1
+                   : k < st.snap.id.size() ? std::int64_t(st.snap.id[k])
+                                           : std::int64_t(k);
+  }
+  if (!ImGui::IsMouseDown(ImGuiMouseButton_Left)) ui.dragging = false;
+  if (ui.dragging && (m.x != ui.last_x || m.y != ui.last_y)) {
+    ui.view.pan_pixels((m.x - ui.last_x) * L.px_scale, (m.y - ui.last_y) * L.px_scale);
+    ui.last_x = m.x;
+    ui.last_y = m.y;
+    ui.framing = Framing::Free;
+  }
+  if (in_grains && io.MouseWheel != 0) {
+    ui.view.zoom_about(std::pow(1.15, io.MouseWheel), (m.x - L.gx0) * L.px_scale,
+                       (m.y - O.caption_h) * L.px_scale);
+    ui.framing = Framing::Free;
+  }
+}
+
+void grains_view(GuiState& st, const GuiLayout& L, const Renderer& renderer,
+                 const PlotStyle& style) {
+  const OverlayLayout O = overlay_layout(L.gx0, L.gx1 - L.gx0, L.H, style.font_size, true, true,
+                                         st.ui.framing == Framing::InnerWall);
+  st.ui.caption_h = O.caption_h;
+  frame_view(st, L, O);
+  mouse(st, L, O);
+  // The phase is in the status panel; without it the caption fits over the grains.
+  std::string cap = st.cur.name + "   " + caption(st.snap, style.unicode);
+  const std::string& ph = st.snap.phase;
+  if (!ph.empty() && cap.size() > ph.size() && cap.ends_with(ph)) cap.erase(cap.size() - ph.size());
+  draw_overlay(ImGui::GetBackgroundDrawList(), O, cap, renderer.legend(), style);
+  const Snapshot& s = st.snap;
+  // A grain for a test to click: the middle free grain, where it is drawn in the first copy.
+  const std::size_t n_free = std::size_t(std::count(s.kind.begin(), s.kind.end(), GrainKind::Free));
+  st.probe_grain = -1;
+  for (std::size_t k = n_free / 2; k < s.x.size(); ++k)
+    if (s.kind[k] == GrainKind::Free) {
+      const ImVec2 q = window_point(st.ui.view, L, O, s.x[k], s.y[k]);
+      st.probe_grain = int(k), st.probe_x = q.x, st.probe_y = q.y;
+      break;
+    }
+  const int i = st.ui.pinned_grain;
+  if (i >= 0 && std::size_t(i) < s.x.size()) {
+    // Follow the pinned grain: a ring around it, in the copy that was clicked.
+    const double th = 2 * std::numbers::pi * s.sector * st.ui.pinned_copy;
+    const double wx = std::cos(th) * s.x[std::size_t(i)] - std::sin(th) * s.y[std::size_t(i)];
+    const double wy = std::sin(th) * s.x[std::size_t(i)] + std::cos(th) * s.y[std::size_t(i)];
+    const ImVec2 c = window_point(st.ui.view, L, O, wx, wy);
+    const ImVec2 e = window_point(st.ui.view, L, O, wx + s.r[std::size_t(i)], wy);
+    const float rad = std::max(4.0f, std::hypot(e.x - c.x, e.y - c.y)) + 3;
+    ImDrawList* fg = ImGui::GetBackgroundDrawList();
+    fg->AddCircle(c, rad + 1.5f, IM_COL32(255, 255, 255, 255), 0, 3);
+    fg->AddCircle(c, rad, IM_COL32(220, 20, 60, 255), 0, 2.5f);
+  }
+}
+
+} // namespace couette

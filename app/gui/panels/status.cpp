@@ -1,0 +1,104 @@
+#include <imgui.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "app/gui/gui_help.hpp"
+#include "app/gui/gui_panels.hpp"
+
+namespace couette {
+
+// A first preparation of R25 took about 1.7e5 steps; at the measured rate that gives the
+// first estimate, replaced by the elapsed time as it grows (the bar is linear in time, the
+// protocol's own fraction is not: its thresholds fall exponentially).
+inline constexpr double kPreparationSteps = 1.7e5;
+
+static void preparation_status(GuiState& st) {
+  const Snapshot& s = st.snap;
+  const double now = st.clock();
+  if (st.prep_t0 < 0) st.prep_t0 = now;
+  const double elapsed = now - st.prep_t0;
+  const double estimate =
+      s.steps_per_second > 0 ? kPreparationSteps / s.steps_per_second : std::nan("");
+  const double f =
+      std::isfinite(estimate) ? std::min(0.99, elapsed / std::max(estimate, elapsed * 1.05)) : 0.0;
+  ImGui::TextWrapped("Preparing the packing (first time only: it is saved and reused next time).");
+  char label[96];
+  if (std::isfinite(estimate) && estimate > elapsed)
+    std::snprintf(label, sizeof label, "%s of about %s", duration_words(elapsed).c_str(),
+                  duration_words(estimate).c_str());
+  else std::snprintf(label, sizeof label, "%s", duration_words(elapsed).c_str());
+  ImGui::ProgressBar(float(f), ImVec2(-1, 0), label);
+  ImGui::TextDisabled("%s", s.phase.c_str());
+}
+
+static void shear_status(const GuiState& st) {
+  const Snapshot& s = st.snap;
+  const double SP = s.P > 0 ? s.S / s.P : s.S;
+  // Steady once the wall has travelled the SPEC's transient since the last change of a drive
+  // (a shipped steady state starts there: app/run/steady_start.hpp).
+  const double transient =
+      s.transient_travel > 0 ? s.transient_travel : st.cur.scene.num("steady.transient_travel");
+  const bool steady = s.averages_steady;
+  if (st.ui.classroom) {
+    ImGui::TextWrapped("The inner wall has moved %.0f grain diameters.", s.wall_travel);
+    ImGui::TextWrapped(steady
+                           ? "The flow is steady: the averages mean something now."
+                           : "The flow is still settling (it needs %.0f diameters of wall travel).",
+                       transient);
+    ImGui::TextWrapped("The grains resist the wall with a shear stress S = %.2f P.", SP);
+    return;
+  }
+  ImGui::ProgressBar(float(std::clamp(s.steady_progress, 0.0, 1.0)), ImVec2(-1, 0),
+                     steady ? "measuring (steady)" : "transient (not steady yet)");
+  ImGui::Text("wall travel %.2f   V_theta %.4g", s.wall_travel, s.V_theta);
+  ImGui::Text("S/P = %.4f   Ro = %.3f", SP, s.Ro);
+  help_marker(
+      "S: the shear stress on the inner wall, from its torque: S = torque / (Theta Ri^2) (SPEC "
+      "Appendix B), "
+      "mean since the last reset of the averages, over the confining pressure P.");
+  ImGui::Text("%d profile samples", s.profiles.samples);
+  const std::string avg = averages_label(s);
+  if (s.averages_steady) ImGui::TextWrapped("%s", avg.c_str());
+  else ImGui::TextColored(ImVec4(0.75f, 0.2f, 0.1f, 1), "%s", avg.c_str());
+  if (s.slip_samples > 0) {
+    ImGui::Text("slip at the wall (first layer, running means):");
+    ImGui::Text("  v_theta / V_theta = %.3f", s.slip_v);
+    ImGui::Text("  spin %.4f, wall %.4f", s.slip_spin, s.wall_spin);
+  }
+}
+
+void status_panel(GuiState& st) {
+  const Snapshot& snap = st.snap;
+  SimThread& sim = st.sim();
+  section("Status");
+  ImGui::Text("%s%s", snap.phase.c_str(), sim.playing() || !st.ready ? "" : "  (paused)");
+  if (!st.ui.classroom)
+    ImGui::Text("t = %.3f   step %llu", snap.time, static_cast<unsigned long long>(snap.step));
+  if (snap.annular) {
+    if (!st.ready) preparation_status(st);
+    else shear_status(st);
+  }
+  if (st.ui.pinned_grain >= 0 && std::size_t(st.ui.pinned_grain) < snap.x.size()) {
+    const std::size_t i = std::size_t(st.ui.pinned_grain);
+    ImGui::TextWrapped("grain %d (Esc: let go): d = %.3f, v = (%.3g, %.3g)", st.ui.pinned_grain,
+                       2 * snap.r[i], snap.vx[i], snap.vy[i]);
+  }
+  if (!st.ui.classroom) {
+    ImGui::Text("%.0f steps/s   %.3g particle-steps/s", snap.steps_per_second,
+                snap.particle_steps_per_second);
+    ImGui::Text("%zu grains, %zu contacts   %.0f fps", snap.x.size(), snap.contacts.size(),
+                ImGui::GetIO().Framerate);
+    // "no cached state ..." is how the cache says it will prepare: not an error, so not red.
+    if (!snap.note.empty()) {
+      ImGui::PushStyleColor(ImGuiCol_Text, ImGui::GetStyle().Colors[ImGuiCol_TextDisabled]);
+      ImGui::TextWrapped("%s", snap.note.c_str());
+      ImGui::PopStyleColor();
+    }
+  }
+  const std::string err = sim.error();
+  if (!err.empty()) ImGui::TextColored(ImVec4(0.8f, 0.1f, 0.1f, 1), "%s", err.c_str());
+  if (!st.ui.message.empty()) ImGui::TextWrapped("%s", st.ui.message.c_str());
+}
+
+} // namespace couette

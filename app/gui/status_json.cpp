@@ -1,0 +1,91 @@
+#include "app/gui/status_json.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <system_error>
+
+#include "app/gui/gui_state.hpp"
+
+namespace couette {
+
+namespace fs = std::filesystem;
+
+static const char* framing_name(Framing f) {
+  switch (f) {
+    case Framing::Fit: return "fit";
+    case Framing::InnerWall: return "inner_wall";
+    case Framing::Free: return "free";
+  }
+  return "?";
+}
+
+nlohmann::json status_json(const GuiState& st) {
+  const Snapshot& s = st.snap;
+  const auto& sim = *st.cur.sim;
+  nlohmann::json panels = nlohmann::json::array({"controls", "status"});
+  const bool plots = st.ui.show_plots && st.has_cell();
+  if (plots) panels.push_back(st.ui.classroom ? "profiles:v_theta,nu,mu_I" : "profiles");
+  if (plots && !st.ui.classroom) panels.push_back("time_series");
+  auto finite = [](double v) {
+    return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+  };
+  return {
+      {"frame", st.frame},
+      {"scene", st.cur.name},
+      {"phase", s.phase},
+      {"ready", st.ready},
+      {"playing", sim.playing()},
+      {"paused", !sim.playing()},
+      {"time", s.time},
+      {"step", s.step},
+      {"wall_travel", s.wall_travel},
+      {"colouring", to_string(st.ui.draw.colouring)},
+      {"framing", framing_name(st.ui.framing)},
+      {"panels", panels},
+      {"pinned_grain",
+       st.ui.pinned_grain >= 0 ? nlohmann::json(st.ui.pinned_grain) : nlohmann::json(nullptr)},
+      {"pinned_contacts",
+       st.ui.pinned_grain >= 0 && std::size_t(st.ui.pinned_grain) < s.x.size()
+           ? nlohmann::json(contacts_of(s, std::size_t(st.ui.pinned_grain)).size())
+           : nlohmann::json(nullptr)},
+      {"classroom", st.ui.classroom},
+      {"widgets", st.widgets},
+      {"probe_grain", {{"id", st.probe_grain}, {"x", st.probe_x}, {"y", st.probe_y}}},
+      {"window", {st.opt.width, st.opt.height}},
+      {"whole_ring", st.ui.draw.replicate},
+      {"averages_steady", s.averages_steady},
+      {"travel_since_change", s.travel_since_change},
+      {"first_layer_v_over_V", s.slip_samples > 0 ? finite(s.slip_v) : nlohmann::json(nullptr)},
+      {"layer_map_open", st.ui.show_layer_map},
+      {"trails", st.ui.show_trails},
+      {"annular", s.annular},
+      {"V_theta", s.V_theta},
+      {"P", s.P},
+      {"mu", s.mu},
+      {"S", finite(s.S)},
+      {"S_over_P", s.P > 0 ? finite(s.S / s.P) : nlohmann::json(nullptr)},
+      {"Ro", s.Ro},
+      {"samples", s.profiles.samples},
+      {"steady_progress", s.steady_progress},
+      {"grains", s.x.size()},
+      {"steps_per_second", s.steps_per_second},
+      {"fps", st.fps},
+      {"steps_per_frame", st.ui.steps_per_frame},
+      {"recording", st.movie != nullptr},
+      {"message", st.ui.message},
+      {"error", sim.error()},
+  };
+}
+
+void write_status_json(const GuiState& st, const fs::path& path) {
+  const fs::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream f(tmp);
+    f << status_json(st).dump(1) << '\n';
+    if (!f) return; // a test's file, never worth stopping the window for
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+}
+
+} // namespace couette

@@ -1,0 +1,208 @@
+#include "app/live/sim_thread.hpp"
+
+#include <pthread.h>
+#include <time.h>
+
+#include <cmath>
+#include <exception>
+
+#include "app/run/snapshot_fill.hpp"
+
+namespace couette {
+
+SimThread::SimThread(World initial, SnapshotFn fill, StepHook after_step, ResetHook on_reset)
+    : world_(initial),
+      initial_(std::move(initial)),
+      fill_(std::move(fill)),
+      after_step_(std::move(after_step)),
+      on_reset_(std::move(on_reset)) {
+  if (!fill_) fill_ = fill_snapshot;
+  rate_t0_ = std::chrono::steady_clock::now();
+  make_snapshot(); // there is a picture before the first step
+  thread_ = std::thread([this] { loop(); });
+}
+
+SimThread::~SimThread() {
+  {
+    std::lock_guard lk(m_);
+    quit_ = true;
+    has_intents_ = true; // cuts a running chunk of steps short
+  }
+  cv_.notify_all();
+  thread_.join();
+}
+
+void SimThread::queue(Task t) {
+  {
+    std::lock_guard lk(m_);
+    intents_.push_back(std::move(t));
+    has_intents_ = true;
+  }
+  cv_.notify_all();
+}
+
+void SimThread::play() {
+  queue([this](World&) {
+    std::lock_guard lk(m_);
+    error_.clear();
+    playing_ = true;
+  });
+}
+void SimThread::pause() {
+  queue([this](World&) {
+    playing_ = false;
+    std::lock_guard lk(m_);
+    single_steps_ = 0; // also stops a step of N under way
+  });
+}
+void SimThread::step_n(std::uint64_t n) {
+  queue([this, n](World&) {
+    playing_ = false;
+    std::lock_guard lk(m_);
+    single_steps_ += n;
+  });
+}
+void SimThread::reset() {
+  queue([this](World& w) {
+    playing_ = false;
+    w = initial_;
+    if (on_reset_) on_reset_(w);
+    rate_steps_ = 0;
+    rate_t0_ = std::chrono::steady_clock::now();
+    steps_per_second_ = 0;
+    std::lock_guard lk(m_);
+    error_.clear();
+    single_steps_ = 0;
+    want_snapshot_ = true; // a paused window must see the reset without asking again
+  });
+}
+void SimThread::set_steps_per_frame(int n) {
+  steps_per_frame_ = n < 0 ? 0 : n;
+  cv_.notify_all();
+}
+void SimThread::set_V_theta(double V) {
+  queue([V](World& w) {
+    Walls& wl = w.walls_mut();
+    if (wl.present && wl.Ri > 0) wl.Omega = V / wl.Ri;
+  });
+}
+void SimThread::set_P(double P) {
+  queue([P](World& w) {
+    if (P > 0) w.walls_mut().P = P;
+  });
+}
+void SimThread::run_task(Task t) { queue(std::move(t)); }
+
+void SimThread::request_snapshot() {
+  {
+    std::lock_guard lk(m_);
+    want_snapshot_ = true;
+    const int spf = steps_per_frame_.load();
+    if (spf > 0) budget_ = std::uint64_t(spf);
+  }
+  cv_.notify_all();
+}
+
+std::string SimThread::error() const {
+  std::lock_guard lk(m_);
+  return error_;
+}
+
+void SimThread::make_snapshot() {
+  // A protocol's fill names its phase ("preparing: compress", ...); a bare world has none.
+  building_.phase.clear();
+  fill_(world_, building_);
+  building_.steps_per_second = steps_per_second_;
+  building_.particle_steps_per_second = steps_per_second_ * double(world_.grains().n_free);
+  if (building_.phase.empty()) building_.phase = playing_ ? "running" : "paused";
+  {
+    std::lock_guard lk(m_);
+    building_.status = error_.empty() ? "ok" : error_;
+  }
+  exchange_.publish(building_);
+}
+
+void SimThread::loop() {
+  std::vector<Task> todo;
+  for (;;) {
+    std::uint64_t steps_allowed = 0;
+    bool stepping = false; // single steps (step_n), not a free run
+    {
+      std::unique_lock lk(m_);
+      cv_.wait(lk, [&] {
+        const bool free_run = playing_ && (steps_per_frame_ == 0 || budget_ > 0);
+        return quit_ || !intents_.empty() || want_snapshot_ || free_run || single_steps_ > 0;
+      });
+      if (quit_) return;
+      todo.swap(intents_);
+      has_intents_ = false;
+    }
+    // Intents run without the lock: they may take it themselves.
+    for (Task& t : todo) {
+      try {
+        t(world_);
+      } catch (const std::exception& e) {
+        std::lock_guard lk(m_);
+        error_ = e.what();
+        playing_ = false;
+      }
+    }
+    todo.clear();
+    {
+      std::lock_guard lk(m_);
+      if (single_steps_ > 0) {
+        steps_allowed = single_steps_;
+        single_steps_ = 0;
+        stepping = true;
+      } else if (playing_) {
+        // A chunk, cut short below by a snapshot request or an intent, so the UI stays
+        // responsive without a lock or a clock read per step.
+        steps_allowed = steps_per_frame_ > 0 ? std::min<std::uint64_t>(budget_, 4096) : 4096;
+      }
+    }
+    std::uint64_t done = 0;
+    bool failed = false;
+    try {
+      while (done < steps_allowed) {
+        world_.step();
+        if (after_step_) after_step_(world_);
+        ++done;
+        if (want_snapshot_.load(std::memory_order_relaxed) ||
+            has_intents_.load(std::memory_order_relaxed))
+          break;
+      }
+    } catch (const std::exception& e) {
+      std::lock_guard lk(m_);
+      error_ = e.what();
+      playing_ = false;
+      want_snapshot_ = true; // show the state it stopped in
+      failed = true;
+    }
+    {
+      std::lock_guard lk(m_);
+      // A step of N cut short by a snapshot request or an intent goes on after it.
+      if (stepping && !failed) single_steps_ += steps_allowed - done;
+      if (steps_per_frame_ > 0) budget_ -= std::min(budget_, done);
+    }
+    rate_steps_ += done;
+    const auto now = std::chrono::steady_clock::now();
+    const double dt = std::chrono::duration<double>(now - rate_t0_).count();
+    if (dt >= 0.5) {
+      steps_per_second_ = double(rate_steps_) / dt;
+      rate_steps_ = 0;
+      rate_t0_ = now;
+    }
+    if (want_snapshot_.exchange(false)) make_snapshot();
+  }
+}
+
+double SimThread::cpu_seconds() const {
+  clockid_t id;
+  timespec t{};
+  if (pthread_getcpuclockid(const_cast<std::thread&>(thread_).native_handle(), &id) != 0 ||
+      clock_gettime(id, &t) != 0)
+    return NAN;
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
+
+} // namespace couette

@@ -1,0 +1,98 @@
+#pragma once
+// The simulation in its own thread. The UI never touches the World: it queues intents, which
+// the simulation thread applies between steps, and it reads snapshots, which the simulation
+// thread publishes when asked (once per drawn frame), through a SnapshotExchange.
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <functional>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "app/live/snapshot_exchange.hpp"
+#include "sim/world.hpp"
+
+namespace couette {
+
+class SimThread {
+public:
+  // Fills a snapshot from the world (default: fill_snapshot). Runs on the simulation thread.
+  using SnapshotFn = std::function<void(const World&, Snapshot&)>;
+  // Runs after every step on the simulation thread (profile accumulation, protocol phases).
+  using StepHook = std::function<void(World&)>;
+  // Something to do with the world between steps (save a checkpoint, ...).
+  using Task = std::function<void(World&)>;
+  // Runs on the simulation thread after reset() has put the initial state back: a protocol
+  // restarts there, and may replace the state (the annular cell returns to its prepared state,
+  // which did not exist yet when the thread started).
+  using ResetHook = std::function<void(World&)>;
+
+  // `initial` is kept as the state that reset() returns to. The thread starts paused.
+  explicit SimThread(World initial, SnapshotFn fill = {}, StepHook after_step = {},
+                     ResetHook on_reset = {});
+  ~SimThread(); // stops the thread and joins it
+  SimThread(const SimThread&) = delete;
+  SimThread& operator=(const SimThread&) = delete;
+
+  // Intents, applied by the simulation thread between steps, in the order they were queued.
+  void play();
+  void pause();
+  void step_once() { step_n(1); }  // one step, then paused
+  void step_n(std::uint64_t n);    // n steps, then paused
+  void reset();                    // back to the initial state (then the reset hook), paused
+  void set_steps_per_frame(int n); // 0: run freely; n > 0: n steps per requested snapshot
+  void set_V_theta(double V);      // inner-wall speed, Omega = V / Ri
+  void set_P(double P);            // confining pressure of the outer wall
+  void run_task(Task task);        // anything else that needs the world
+
+  // Asks for a snapshot to be published after the current step (the renderer calls it once
+  // per frame, so snapshots are made at the rate they are drawn, not faster).
+  void request_snapshot();
+  // Copies the latest published snapshot if newer than `seen`.
+  bool latest(Snapshot& out, std::uint64_t& seen) const {
+    return exchange_.copy_if_newer(out, seen);
+  }
+  const SnapshotExchange& exchange() const { return exchange_; }
+
+  bool playing() const { return playing_.load(); }
+  int steps_per_frame() const { return steps_per_frame_.load(); }
+  // The last error (a blow-up, a failed task), empty if none. The thread pauses on an error.
+  std::string error() const;
+  // CPU seconds the simulation thread has used (steps, intents, snapshots): what it would cost
+  // a quiet machine, whatever else loads this one.
+  double cpu_seconds() const;
+
+private:
+  void loop();
+  void queue(Task t);
+  void make_snapshot();
+
+  World world_, initial_;
+  SnapshotFn fill_;
+  StepHook after_step_;
+  ResetHook on_reset_;
+  SnapshotExchange exchange_;
+  Snapshot building_; // only the simulation thread touches it
+
+  mutable std::mutex m_; // guards intents_, error_, budget_, quit_
+  std::condition_variable cv_;
+  std::vector<Task> intents_;
+  std::string error_;
+  std::uint64_t budget_ = 0; // steps left before the next request, when steps_per_frame > 0
+  bool quit_ = false;
+  std::atomic<bool> playing_{false}, want_snapshot_{false}, has_intents_{false};
+  std::atomic<int> steps_per_frame_{0};
+  std::uint64_t single_steps_ = 0; // guarded by m_
+
+  // Rate measurement, simulation thread only.
+  std::chrono::steady_clock::time_point rate_t0_;
+  std::uint64_t rate_steps_ = 0;
+  double steps_per_second_ = 0;
+
+  std::thread thread_; // last: starts after everything above exists
+};
+
+} // namespace couette

@@ -1,0 +1,77 @@
+#pragma once
+// The annular-cell commands of `couette`: prepare, run (from a checkpoint or after preparing),
+// sweep, compare-sectors. Parsing stays in main.cpp; these return the process exit code.
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "sim/checkpoint.hpp"
+#include "sim/scene.hpp"
+#include "sim/world.hpp"
+#include "sim/snapshot.hpp"
+
+namespace couette::app {
+
+constexpr int kExitOk = 0;
+constexpr int kExitBadInput = 2;
+constexpr int kExitBlowUp = 3;
+
+struct CouetteOptions {
+  std::string scene_path;
+  std::vector<std::string> sets;
+  std::string out;
+  long long steps = -1;
+  double time = -1;
+  bool quiet = false;
+  bool print_summary = true; // summary.json on stdout at the end (unless quiet)
+  std::string from;          // checkpoint to start from
+  std::string resume; // output folder of an interrupted run: continue from its checkpoint.ckpt
+  bool until_steady = false; // run the transient then the measurement of the SPEC
+  bool layer_map = false;    // layer_map.csv and .png: density of centres near the inner wall
+  std::vector<double> V;     // sweep values
+  // Prepared-state cache (app/run/prepared_cache.hpp): a run without --from loads the state from
+  // there when it matches the scene, and stores a fresh preparation there. Empty: no cache.
+  std::filesystem::path cache_dir;
+  // Frames of the shear: on_frame gets a snapshot (grains, S, profiles so far) at its start and
+  // every frame_every steps; it runs on the stepping thread, so it should hand the drawing off.
+  std::uint64_t frame_every = 0;
+  std::function<void(const Snapshot&)> on_frame;
+};
+
+// Draws layer_map.png. run/ sees no render/: the command line installs the painter of
+// app/record/ once at start where the build has one; without it `--layer-map` writes the CSV.
+using LayerMapPainter = std::function<void(const SnapshotLayerMap&, const std::filesystem::path&)>;
+void set_layer_map_painter(LayerMapPainter);
+
+// The scene file (or the defaults) with --set, --steps and --time applied, validated.
+Scene load_scene_with_overrides(const CouetteOptions& o);
+Scene load_couette_scene(const CouetteOptions& o); // the same, and it must be a couette scene
+// summary.json and friends: written atomically (temporary file, then rename), so that a reader
+// never sees half a file.
+void write_json(const std::filesystem::path& path, const nlohmann::json& j);
+// Seconds as "1h02m", "3m05s" or "42s" ("?" when unknown), for progress lines and ETAs.
+std::string hms(double seconds);
+// Removes the outputs an earlier run left in `out` (summary, checkpoints, profiles), so that a
+// new run that fails leaves no older results beside its summary; `keep` (e.g. the --from
+// checkpoint) stays.
+void clear_stale_outputs(const std::filesystem::path& out, const std::string& keep);
+
+// A couette state from a checkpoint for this scene: the geometry, material and neighbour
+// settings must be the checkpoint's (SceneError naming the key otherwise); the integrator, dt
+// and skin are switched to the scene's.
+World continue_from_checkpoint(const Scene& scene, const std::string& path,
+                               Checkpoint* info = nullptr);
+
+int couette_prepare(const CouetteOptions& o);
+int couette_run(const CouetteOptions& o);
+// Continues the run or preparation in o.resume from its periodic checkpoint, into that folder;
+// ends with the numbers of a run that never stopped, bit for bit.
+int couette_resume(const CouetteOptions& o);
+int couette_sweep(const CouetteOptions& o);
+int couette_compare_sectors(const std::string& a, const std::string& b);
+
+} // namespace couette::app
