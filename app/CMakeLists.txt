@@ -6,7 +6,7 @@
 
 # run/: the stages of a run of any scene, their outputs and failure path. The core only.
 add_library(couette_run STATIC
-  run/interrupt.cpp run/box_steps.cpp run/couette_commands.cpp run/steady_start.cpp
+  run/interrupt.cpp run/box_steps.cpp run/box_run.cpp run/couette_commands.cpp run/steady_start.cpp
   run/prepared_cache.cpp run/snapshot_fill.cpp run/vtk_output.cpp)
 target_include_directories(couette_run PUBLIC ${COUETTE_INCLUDE_ROOTS}/app_run)
 target_link_libraries(couette_run PUBLIC couette_sim Threads::Threads)
@@ -58,17 +58,30 @@ if(COUETTE_BUILD_GUI)
   target_link_libraries(couette_gui PUBLIC couette_live couette_record couette_imgui_glfw)
 endif()
 
-# cli/: the `couette` command: the table of commands and options.
-add_executable(couette cli/main.cpp)
+# cli/: the `couette` command: main.cpp the table of commands, one file a command. What needs
+# render/ or the window is chosen here, file by file (cli/drawing.hpp), not by #if.
+set(COUETTE_CLI_SOURCES cli/main.cpp cli/run.cpp cli/resume.cpp cli/prepare.cpp cli/sweep.cpp
+  cli/converge.cpp cli/converge_replot.cpp cli/compare_sectors.cpp cli/campaign.cpp cli/keys.cpp
+  cli/default_scene.cpp)
+if(COUETTE_BUILD_RENDER)
+  list(APPEND COUETTE_CLI_SOURCES cli/drawing.cpp cli/demo.cpp)
+else()
+  list(APPEND COUETTE_CLI_SOURCES cli/no_drawing.cpp)
+endif()
+if(COUETTE_BUILD_GUI)
+  list(APPEND COUETTE_CLI_SOURCES cli/gui.cpp)
+else()
+  list(APPEND COUETTE_CLI_SOURCES cli/no_gui.cpp)
+endif()
+add_executable(couette ${COUETTE_CLI_SOURCES})
+target_include_directories(couette PRIVATE ${COUETTE_INCLUDE_ROOTS}/app_cli)
 target_link_libraries(couette PRIVATE couette_run couette_live couette_campaign couette_converge CLI11::CLI11
                       $<TARGET_NAME_IF_EXISTS:couette_record> $<TARGET_NAME_IF_EXISTS:couette_gui>)
-target_compile_definitions(couette PRIVATE
-  COUETTE_HAVE_RENDER=$<BOOL:${COUETTE_BUILD_RENDER}> COUETTE_HAVE_GUI=$<BOOL:${COUETTE_BUILD_GUI}>)
 # The default command finds assets/scenes/couette_R25.toml here when not run from a checkout.
 target_compile_definitions(couette PRIVATE COUETTE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # `cmake --install build --prefix P`: P/bin/couette and its scenes in P/share/couette/assets/,
-# where main.cpp looks beside the binary. The shaders are compiled into the binary.
+# where cli/default_scene.cpp looks beside the binary. The shaders are compiled into the binary.
 include(GNUInstallDirs)
 set(COUETTE_INSTALL_DATA ${CMAKE_INSTALL_DATADIR}/couette)
 target_compile_definitions(couette PRIVATE COUETTE_INSTALL_DATA_REL="${COUETTE_INSTALL_DATA}")

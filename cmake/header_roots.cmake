@@ -34,6 +34,7 @@ couette_header_root(app_record app/record)
 couette_header_root(app_gui app/gui)
 couette_header_root(app_campaign app/study/campaign)
 couette_header_root(app_converge app/study/converge)
+couette_header_root(app_cli app/cli)
 couette_header_root(tests tests)
 
 # The one sim/ header that render/ may read: plain data, no link to the core.

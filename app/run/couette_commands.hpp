@@ -1,6 +1,6 @@
 #pragma once
 // The annular-cell commands of `couette`: prepare, run (from a checkpoint or after preparing),
-// sweep, compare-sectors. Parsing stays in main.cpp; these return the process exit code.
+// sweep, compare-sectors. Parsing stays in app/cli/; these return the process exit code.
 #include <cstdint>
 #include <filesystem>
 #include <functional>

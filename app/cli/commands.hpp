@@ -1,0 +1,53 @@
+#pragma once
+// The commands of `couette`, one file each in app/cli/; main.cpp is their table. Each adds its
+// subcommand and options to the command line and says what runs when it is the one chosen.
+#include <filesystem>
+#include <functional>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "app/run/couette_commands.hpp"
+
+namespace couette::app {
+
+struct Command {
+  CLI::App* sub = nullptr;  // the subcommand, its options bound
+  std::function<int()> run; // after parsing, if chosen: the exit code (throws on bad input)
+};
+
+Command add_run_command(CLI::App& app);
+Command add_keys_command(CLI::App& app);
+Command add_gui_command(CLI::App& app); // gui.cpp, or built without the window no_gui.cpp
+Command add_prepare_command(CLI::App& app);
+Command add_sweep_command(CLI::App& app);
+Command add_converge_command(CLI::App& app);
+Command add_converge_replot_command(CLI::App& app);
+Command add_compare_sectors_command(CLI::App& app);
+Command add_campaign_command(CLI::App& app);
+
+// `couette run`: the options shared with the annular-cell commands, plus frames and movie.
+struct RunOptions : CouetteOptions {
+  std::string cache; // couette: prepared-state cache folder (CLI11 binds a string)
+  // frames and movie
+  long long frames = 0; // draw every this many steps (PNG frames unless only --movie)
+  std::string movie;
+  std::string colouring = "velocity";
+  std::string size = "1280x720";
+  bool plots = false;
+  bool inner_wall = false;
+  long long vtk = 0; // ParaView files every this many steps (app/run/vtk_output.hpp)
+};
+
+// A run of any scene type (run.cpp): the cell's couette_run or box_run, with frames and VTK.
+int run_command(const RunOptions& o);
+// --resume DIR of `run` and `prepare` (resume.cpp): everything the run needs is in DIR's
+// checkpoint; options that would change it are refused rather than ignored.
+int resume_command(const CouetteOptions& o);
+int resume_command(const RunOptions& o);
+
+// The default scene (default_scene.cpp): under the working directory first (a checkout), then
+// beside an installed binary, then under the source tree this binary was built from.
+std::filesystem::path find_default_scene();
+
+} // namespace couette::app
