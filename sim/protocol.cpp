@@ -339,18 +339,14 @@ ShearRun::Result ShearRun::result() const {
   return r;
 }
 
-void write_text_atomic(const std::string& path, const std::string& text) {
-  write_file_atomic(path, text);
-}
-
 nlohmann::json write_shear_outputs(const std::string& dir, const ShearRun& run, const World& w) {
   namespace fs = std::filesystem;
   const auto res = run.result();
   const fs::path d(dir);
-  write_text_atomic((d / "profiles.csv").string(), to_csv(res.smooth));
-  write_text_atomic((d / "profiles_fine.csv").string(), to_csv(res.fine));
-  write_text_atomic((d / "law.csv").string(), to_csv(res.law));
-  write_text_atomic((d / "reference.csv").string(), to_csv(res.reference));
+  write_file_atomic((d / "profiles.csv").string(), to_csv(res.smooth));
+  write_file_atomic((d / "profiles_fine.csv").string(), to_csv(res.fine));
+  write_file_atomic((d / "law.csv").string(), to_csv(res.law));
+  write_file_atomic((d / "reference.csv").string(), to_csv(res.reference));
   const auto& a = res.analysis;
   const CellParams c = run.cell();
   nlohmann::json j;

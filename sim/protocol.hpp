@@ -165,7 +165,4 @@ private:
 // wall_travel, lambda_loc, the inertial fit with its range and point count, ...).
 nlohmann::json write_shear_outputs(const std::string& dir, const ShearRun& run, const World& w);
 
-// Writes text atomically (sim/atomic_file.hpp: temporary file, fsync, rename, fsync of the folder).
-void write_text_atomic(const std::string& path, const std::string& text);
-
 } // namespace couette

@@ -7,36 +7,36 @@
 namespace couette::app {
 
 Command add_campaign_command(CLI::App& app) {
-  auto co = std::make_shared<CampaignOptions>();
+  auto options = std::make_shared<CampaignOptions>();
   auto* camp = app.add_subcommand("campaign",
                                   "couette: every chain of a campaign file (scenes x wall speeds), "
                                   "resumable, here or on Slurm; DIR/report/ at the end");
-  camp->add_option("file", co->file, "campaign file (TOML), e.g. assets/campaigns/quick.toml")
+  camp->add_option("file", options->file, "campaign file (TOML), e.g. assets/campaigns/quick.toml")
       ->required();
-  camp->add_option("--out", co->out, "output folder (default: the campaign's campaign.out)");
-  camp->add_option("--jobs", co->jobs,
+  camp->add_option("--out", options->out, "output folder (default: the campaign's campaign.out)");
+  camp->add_option("--jobs", options->jobs,
                    "runs at once on this machine (default: the cores available)")
       ->check(CLI::PositiveNumber);
-  camp->add_flag("--status", co->status,
+  camp->add_flag("--status", options->status,
                  "print the state of every run (whichever mode ran it) and exit");
-  camp->add_flag("--report", co->report,
+  camp->add_flag("--report", options->report,
                  "(re)write DIR/report/ from the runs done so far and exit");
   camp->add_flag(
-      "--slurm", co->slurm,
+      "--slurm", options->slurm,
       "submit one Slurm job per run, chained with --dependency=afterok, instead of running here");
-  camp->add_flag("--dry-run", co->dry_run,
+  camp->add_flag("--dry-run", options->dry_run,
                  "with --slurm: write the job scripts and print the sbatch commands only");
-  camp->add_option("--partition", co->partition,
+  camp->add_option("--partition", options->partition,
                    "with --slurm: partition (default: the campaign's slurm.partition)");
-  camp->add_option("--time", co->time,
+  camp->add_option("--time", options->time,
                    "with --slurm: time limit of each job, HH:MM:SS (default: slurm.time)");
-  camp->add_option("--sbatch", co->sbatch,
+  camp->add_option("--sbatch", options->sbatch,
                    "with --slurm: a further sbatch option for every job, e.g. --sbatch=--account=X "
                    "(repeatable)");
-  camp->add_option("--one", co->one,
+  camp->add_option("--one", options->one,
                    "run only CHAIN/V_x (what each local child and each Slurm job executes)");
-  camp->add_flag("--quiet", co->quiet, "print nothing but errors");
-  return {camp, [co] { return couette_campaign(*co); }};
+  camp->add_flag("--quiet", options->quiet, "print nothing but errors");
+  return {camp, [options] { return couette_campaign(*options); }};
 }
 
 } // namespace couette::app

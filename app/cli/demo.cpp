@@ -53,7 +53,7 @@ fs::path steady_start_for_demo(const std::string& scene_path, const Scene& scene
 }
 
 // What the demo made, on stdout.
-void print_demo_outputs(const std::string& scene_path, const RunOptions& ro, const fs::path& out) {
+void print_demo_outputs(const std::string& scene_path, const RunOptions& run, const fs::path& out) {
   try {
     std::ifstream in(out / "summary.json");
     const json j = json::parse(in);
@@ -70,7 +70,7 @@ void print_demo_outputs(const std::string& scene_path, const RunOptions& ro, con
     // The summary is a nicety here; the files list below is what matters.
   }
   std::printf("couette: wrote\n  %s/frame_*.png\n", (out / "frames").string().c_str());
-  if (!ro.movie.empty()) std::printf("  %s\n", ro.movie.c_str());
+  if (!run.movie.empty()) std::printf("  %s\n", run.movie.c_str());
   for (const char* f : {"profiles.csv", "profiles_fine.csv", "summary.json"})
     if (fs::exists(out / f)) std::printf("  %s\n", (out / f).string().c_str());
   std::printf("a live window: ./build/app/couette gui (with a display)\n");
@@ -80,18 +80,18 @@ void print_demo_outputs(const std::string& scene_path, const RunOptions& ro, con
 
 int headless_demo(const std::string& scene_path, const std::vector<std::string>& sets,
                   const std::string& out_dir) {
-  RunOptions ro;
-  ro.scene_path = scene_path;
-  ro.sets = sets;
-  ro.out = out_dir;
-  ro.cache = (fs::path(out_dir) / "cache").string();
-  ro.plots = true;
-  ro.print_summary = false; // a few lines below instead of the whole summary.json
+  RunOptions run;
+  run.scene_path = scene_path;
+  run.sets = sets;
+  run.out = out_dir;
+  run.cache = (fs::path(out_dir) / "cache").string();
+  run.plots = true;
+  run.print_summary = false; // a few lines below instead of the whole summary.json
   const fs::path out(out_dir);
-  Scene scene = load_scene_with_overrides(ro);
+  Scene scene = load_scene_with_overrides(run);
   try {
     find_ffmpeg();
-    ro.movie = (out / "movie.mp4").string();
+    run.movie = (out / "movie.mp4").string();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "couette: %s: writing PNG frames only\n", e.what());
   }
@@ -100,23 +100,23 @@ int headless_demo(const std::string& scene_path, const std::vector<std::string>&
     // From a steady state (shipped, or rebuilt into the cache), a wall travel of 60: the
     // profiles average 200 samples of a steady state and settle on their reference lines.
     // About a minute on two cores for R25, most of it drawing.
-    ro.from = steady_start_for_demo(scene_path, scene, fs::path(ro.cache)).string();
+    run.from = steady_start_for_demo(scene_path, scene, fs::path(run.cache)).string();
     const double travel = 60;
     const World w = build_annulus(scene);
     const double V = scene.num("drive.V_theta") > 0 ? scene.num("drive.V_theta") : 1.0;
     const auto steps = static_cast<long long>(std::ceil(travel / (V * w.dt())));
-    ro.steps = steps;
-    ro.frames = std::max(1LL, steps / kFrames);
+    run.steps = steps;
+    run.frames = std::max(1LL, steps / kFrames);
   } else {
     const World w = scene.type() == "collision" ? build_collision(scene) : build_box(scene);
     const long long steps = static_cast<long long>(steps_for(scene, w, 3000));
-    ro.steps = steps;
-    ro.frames = std::max(1LL, steps / kFrames);
+    run.steps = steps;
+    run.frames = std::max(1LL, steps / kFrames);
   }
   std::fprintf(stderr, "couette: headless run of %s: frames every %lld steps into %s\n",
-               scene_path.c_str(), ro.frames, (out / "frames").string().c_str());
-  const int code = run_command(ro);
-  if (code == 0) print_demo_outputs(scene_path, ro, out);
+               scene_path.c_str(), run.frames, (out / "frames").string().c_str());
+  const int code = run_command(run);
+  if (code == 0) print_demo_outputs(scene_path, run, out);
   return code;
 }
 

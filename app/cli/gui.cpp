@@ -21,18 +21,19 @@ struct GuiArgs {
 };
 
 int gui_command(GuiArgs& a) {
-  GuiOptions& go = a.options;
-  if (go.scene_path.empty()) go.scene_path = find_default_scene().string();
+  GuiOptions& window = a.options;
+  if (window.scene_path.empty()) window.scene_path = find_default_scene().string();
   try {
-    go.colouring = colouring_from_string(a.colouring);
+    window.colouring = colouring_from_string(a.colouring);
   } catch (const std::runtime_error& e) {
     throw SceneError(std::string("--colouring: ") + e.what());
   }
-  if (!a.size.empty()) parse_size(a.size, go.width, go.height);
-  if (a.headless) return headless_demo(go.scene_path, go.sets, go.out_dir.string());
-  if (go.scenes_dir == "assets/scenes" && !fs::exists(go.scenes_dir))
-    go.scenes_dir = fs::path(go.scene_path).parent_path(); // the picker offers the shipped scenes
-  const int code = run_gui(go);
+  if (!a.size.empty()) parse_size(a.size, window.width, window.height);
+  if (a.headless) return headless_demo(window.scene_path, window.sets, window.out_dir.string());
+  if (window.scenes_dir == "assets/scenes" && !fs::exists(window.scenes_dir))
+    window.scenes_dir =
+        fs::path(window.scene_path).parent_path(); // the picker offers the shipped scenes
+  const int code = run_gui(window);
   return code == kExitNoWindow ? kExitBadInput : code;
 }
 
@@ -40,34 +41,36 @@ int gui_command(GuiArgs& a) {
 
 Command add_gui_command(CLI::App& app) {
   auto a = std::make_shared<GuiArgs>();
-  GuiOptions& go = a->options;
+  GuiOptions& window = a->options;
   auto* gui = app.add_subcommand(
       "gui", "show a scene live in a window (the default command, with the default scene)");
-  gui->add_option("scene", go.scene_path,
+  gui->add_option("scene", window.scene_path,
                   "scene file (TOML); default assets/scenes/couette_R25.toml");
-  gui->add_option("--set", go.sets, "override a scene key: section.key=value (repeatable)");
-  gui->add_option("--screenshot", go.screenshot, "write a PNG of the window after the last frame");
-  gui->add_option("--exit-after", go.exit_after,
+  gui->add_option("--set", window.sets, "override a scene key: section.key=value (repeatable)");
+  gui->add_option("--screenshot", window.screenshot,
+                  "write a PNG of the window after the last frame");
+  gui->add_option("--exit-after", window.exit_after,
                   "run this many frames (of the shear, for a couette scene), then exit");
-  gui->add_option("--out", go.out_dir,
+  gui->add_option("--out", window.out_dir,
                   "folder for screenshots, movies and checkpoints saved from the UI (default out)");
-  gui->add_option("--cache", go.cache_dir, "prepared-state cache folder (default out/cache)");
-  gui->add_option("--max-fps", go.max_fps, "frames per second at most (default 60; 0: no limit)");
-  gui->add_option("--steps-per-frame", go.steps_per_frame,
+  gui->add_option("--cache", window.cache_dir, "prepared-state cache folder (default out/cache)");
+  gui->add_option("--max-fps", window.max_fps,
+                  "frames per second at most (default 60; 0: no limit)");
+  gui->add_option("--steps-per-frame", window.steps_per_frame,
                   "simulation steps per drawn frame (default 0: as fast as it goes)");
   gui->add_option("--colouring", a->colouring,
                   "velocity, forces, mobilisation, spin, order or layer");
-  gui->add_option("--pin", go.pin,
+  gui->add_option("--pin", window.pin,
                   "inspect the grain of this id from the start (a click on a grain does the same)");
-  gui->add_flag("--trails", go.trails,
+  gui->add_flag("--trails", window.trails,
                 "draw the first three layers' trails in the inner wall's frame (key T)");
-  gui->add_flag("--layer-map", go.layer_map, "open the layer map window (key L)");
-  gui->add_flag("--inner-wall", go.inner_wall,
+  gui->add_flag("--layer-map", window.layer_map, "open the layer map window (key L)");
+  gui->add_flag("--inner-wall", window.inner_wall,
                 "frame the first layers at the inner wall instead of the whole cell (key I)");
-  gui->add_option("--status-json", go.status_json,
+  gui->add_option("--status-json", window.status_json,
                   "write what the window shows to this JSON file every frame (for tests)");
   gui->add_option("--size", a->size, "window size WIDTHxHEIGHT (default 1600x900)");
-  gui->add_flag("--classroom", go.classroom,
+  gui->add_flag("--classroom", window.classroom,
                 "large letters, the whole ring in velocity colours, three plots, status in words");
   gui->add_flag("--headless", a->headless,
                 "no window: the headless run of the scene (frames, movie, profiles in --out)");

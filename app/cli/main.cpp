@@ -1,5 +1,4 @@
-// The `couette` command: the table of its commands (one file each in app/cli/) and the exit
-// code of each kind of error.
+// The `couette` command: the table of its commands, one file each in app/cli/.
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
@@ -8,8 +7,7 @@
 
 #include "app/cli/commands.hpp"
 #include "app/cli/drawing.hpp"
-#include "sim/atomic_file.hpp"
-#include "sim/checkpoint.hpp"
+#include "app/run/summary.hpp"
 #include "sim/scene.hpp"
 
 namespace fs = std::filesystem;
@@ -18,28 +16,13 @@ using couette::SceneError;
 
 namespace {
 
-// The chosen command, or the default one; an error the commands throw becomes its exit code.
+// The chosen command, or the default one; what it throws ends in app/run/summary.hpp's fail().
 int run_chosen(const std::vector<app::Command>& commands, bool top_headless) {
   try {
     for (const app::Command& c : commands)
       if (*c.sub) return c.run();
     return app::default_command(top_headless);
-  } catch (const couette::CheckpointError& e) {
-    std::fprintf(stderr, "couette: %s\n", e.what());
-    return app::kExitBadInput;
-  } catch (const couette::OutputError& e) {
-    std::fprintf(stderr, "couette: %s\n", e.what());
-    return app::kExitBadInput;
-  } catch (const fs::filesystem_error& e) {
-    std::fprintf(stderr, "couette: %s: %s\n", e.path1().c_str(), e.code().message().c_str());
-    return app::kExitBadInput;
-  } catch (const SceneError& e) {
-    std::fprintf(stderr, "couette: %s\n", e.what());
-    return app::kExitBadInput;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "couette: error: %s\n", e.what());
-    return 1;
-  }
+  } catch (...) { return app::fail(std::current_exception()); }
 }
 
 } // namespace

@@ -7,23 +7,23 @@
 namespace couette::app {
 
 Command add_prepare_command(CLI::App& app) {
-  auto po = std::make_shared<CouetteOptions>();
+  auto options = std::make_shared<CouetteOptions>();
   auto* prep =
       app.add_subcommand("prepare",
                          "couette: deposit and compress frictionless grains to equilibrium at P; "
                          "writes DIR/prepared.ckpt and DIR/summary.json");
-  prep->add_option("scene", po->scene_path, "couette scene file (TOML); not with --resume");
+  prep->add_option("scene", options->scene_path, "couette scene file (TOML); not with --resume");
   prep->add_option(
-      "--resume", po->resume,
+      "--resume", options->resume,
       "continue the interrupted preparation in this output folder from its checkpoint.ckpt");
-  prep->add_option("--set", po->sets, "override a scene key: section.key=value (repeatable)");
-  prep->add_option("--out", po->out, "output folder (default: the scene's output.dir)");
-  prep->add_flag("--quiet", po->quiet, "print nothing but errors");
-  return {prep, [po] {
+  prep->add_option("--set", options->sets, "override a scene key: section.key=value (repeatable)");
+  prep->add_option("--out", options->out, "output folder (default: the scene's output.dir)");
+  prep->add_flag("--quiet", options->quiet, "print nothing but errors");
+  return {prep, [options] {
             install_interrupt_handlers();
-            if (po->resume.empty() && po->scene_path.empty())
+            if (options->resume.empty() && options->scene_path.empty())
               throw SceneError("scene: a scene file is required (or --resume DIR)");
-            return po->resume.empty() ? couette_prepare(*po) : resume_command(*po);
+            return options->resume.empty() ? couette_prepare(*options) : resume_command(*options);
           }};
 }
 

@@ -104,27 +104,27 @@ int run_command(const RunOptions& o) {
 }
 
 Command add_run_command(CLI::App& app) {
-  auto ro = std::make_shared<RunOptions>();
+  auto options = std::make_shared<RunOptions>();
   auto* run = app.add_subcommand("run", "run a scene and write DIR/summary.json");
-  run->add_option("scene", ro->scene_path, "scene file (TOML); not with --resume");
-  run->add_option("--set", ro->sets, "override a scene key: section.key=value (repeatable)");
-  run->add_option("--out", ro->out, "output folder (default: the scene's output.dir)");
-  auto* steps_opt = run->add_option("--steps", ro->steps, "number of steps");
-  auto* time_opt = run->add_option("--time", ro->time, "simulated time")->excludes(steps_opt);
-  run->add_flag("--quiet", ro->quiet, "print nothing but errors");
-  run->add_option("--from", ro->from,
+  run->add_option("scene", options->scene_path, "scene file (TOML); not with --resume");
+  run->add_option("--set", options->sets, "override a scene key: section.key=value (repeatable)");
+  run->add_option("--out", options->out, "output folder (default: the scene's output.dir)");
+  auto* steps_opt = run->add_option("--steps", options->steps, "number of steps");
+  auto* time_opt = run->add_option("--time", options->time, "simulated time")->excludes(steps_opt);
+  run->add_flag("--quiet", options->quiet, "print nothing but errors");
+  run->add_option("--from", options->from,
                   "couette: start from this checkpoint (default: prepare first)");
-  run->add_option("--resume", ro->resume,
+  run->add_option("--resume", options->resume,
                   "couette: continue the interrupted run in this output folder from its "
                   "checkpoint.ckpt (bit for bit as if never stopped)");
   run->add_flag(
-      "--until-steady", ro->until_steady,
+      "--until-steady", options->until_steady,
       "couette: transient (wall travel steady.transient_travel) then measurement (steady.samples "
       "samples over steady.measure_travel); the default when neither --steps nor --time is given");
-  run->add_option("--cache", ro->cache,
+  run->add_option("--cache", options->cache,
                   "couette: prepared-state cache folder (load the preparation from there if it "
                   "matches, else store it there)");
-  run->add_option("--frames", ro->frames,
+  run->add_option("--frames", options->frames,
                   "draw a frame every EVERY steps (offscreen) into DIR/frames/frame_000000.png ...")
       ->check(CLI::Validator(
           [](std::string& v) {
@@ -133,33 +133,34 @@ Command add_run_command(CLI::App& app) {
           },
           "STEPS"));
   run->add_option(
-      "--movie", ro->movie,
+      "--movie", options->movie,
       "stream the frames to ffmpeg into this .mp4 (alone: a frame every 100 steps, no PNGs)");
-  run->add_option("--colouring", ro->colouring,
+  run->add_option("--colouring", options->colouring,
                   "velocity, forces, mobilisation, spin, order (|psi_6| of contact neighbours) or "
                   "layer (default velocity)");
-  run->add_option("--size", ro->size, "frame size WIDTHxHEIGHT (default 1280x720)");
-  run->add_flag("--plots", ro->plots, "compose the radial-profile plots next to the grains");
-  run->add_flag("--inner-wall", ro->inner_wall,
+  run->add_option("--size", options->size, "frame size WIDTHxHEIGHT (default 1280x720)");
+  run->add_flag("--plots", options->plots, "compose the radial-profile plots next to the grains");
+  run->add_flag("--inner-wall", options->inner_wall,
                 "frame the first layers at the inner wall instead of the whole cell");
   run->add_option(
-         "--vtk", ro->vtk,
+         "--vtk", options->vtk,
          "ParaView files every EVERY steps: DIR/couette.pvd, DIR/vtk/*.vtp, DIR/profiles.vtp")
       ->check(CLI::PositiveNumber);
-  run->add_flag("--layer-map", ro->layer_map,
+  run->add_flag("--layer-map", options->layer_map,
                 "couette: DIR/layer_map.csv and .png, the density of grain centres over the first "
                 "8 d in the frame of the inner wall, averaged over the measurement");
-  return {run, [ro, steps_opt, time_opt] {
-            install_interrupt_handlers();
-            if (ro->resume.empty() && ro->scene_path.empty())
-              throw SceneError("scene: a scene file is required (or --resume DIR)");
-            if (steps_opt->count() && ro->steps < 0)
-              throw SceneError("--steps: must be >= 0 (got " + std::to_string(ro->steps) + ")");
-            if (time_opt->count() && !(ro->time >= 0 && std::isfinite(ro->time)))
-              throw SceneError("--time: must be a finite time >= 0 (got " +
-                               std::to_string(ro->time) + ")");
-            return ro->resume.empty() ? run_command(*ro) : resume_command(*ro);
-          }};
+  return {
+      run, [options, steps_opt, time_opt] {
+        install_interrupt_handlers();
+        if (options->resume.empty() && options->scene_path.empty())
+          throw SceneError("scene: a scene file is required (or --resume DIR)");
+        if (steps_opt->count() && options->steps < 0)
+          throw SceneError("--steps: must be >= 0 (got " + std::to_string(options->steps) + ")");
+        if (time_opt->count() && !(options->time >= 0 && std::isfinite(options->time)))
+          throw SceneError("--time: must be a finite time >= 0 (got " +
+                           std::to_string(options->time) + ")");
+        return options->resume.empty() ? run_command(*options) : resume_command(*options);
+      }};
 }
 
 } // namespace couette::app

@@ -32,19 +32,19 @@ int sweep_command(SweepArgs& a) {
 
 Command add_sweep_command(CLI::App& app) {
   auto a = std::make_shared<SweepArgs>();
-  CouetteOptions& so = a->options;
+  CouetteOptions& options = a->options;
   auto* sweep = app.add_subcommand("sweep",
                                    "couette: steady states for decreasing V_theta, each from the "
                                    "previous one; DIR/V_<v>/ per value and DIR/sweep.csv");
-  sweep->add_option("scene", so.scene_path, "couette scene file (TOML)")->required();
+  sweep->add_option("scene", options.scene_path, "couette scene file (TOML)")->required();
   sweep
       ->add_option("--V", a->v_list,
                    "comma-separated V_theta values, e.g. 2.5,1.0,0.25 (run from the highest down)")
       ->required();
-  sweep->add_option("--set", so.sets, "override a scene key: section.key=value (repeatable)");
-  sweep->add_option("--out", so.out, "output folder (default: the scene's output.dir)");
-  sweep->add_option("--from", so.from, "start from this checkpoint (default: prepare first)");
-  sweep->add_flag("--quiet", so.quiet, "print nothing but errors");
+  sweep->add_option("--set", options.sets, "override a scene key: section.key=value (repeatable)");
+  sweep->add_option("--out", options.out, "output folder (default: the scene's output.dir)");
+  sweep->add_option("--from", options.from, "start from this checkpoint (default: prepare first)");
+  sweep->add_flag("--quiet", options.quiet, "print nothing but errors");
   return {sweep, [a] {
             install_interrupt_handlers();
             return sweep_command(*a);

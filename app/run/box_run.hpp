@@ -27,7 +27,4 @@ struct BoxFrames {
 int box_run(const Scene& scene, const std::filesystem::path& out, const CouetteOptions& o,
             const BoxFrames& frames);
 
-// run.steps, else run.time over dt, else `fallback`.
-std::uint64_t steps_for(const Scene& s, const World& w, std::uint64_t fallback);
-
 } // namespace couette::app

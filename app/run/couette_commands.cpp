@@ -45,19 +45,25 @@ double since(Clock::time_point t0) {
 class Progress {
 public:
   Progress(bool quiet, double every) : quiet_(quiet), tty_(::isatty(2) == 1), every_(every) {}
-  void update(const std::string& label, const char* phase, double fraction, double travel,
-              double steps_per_s, double eta, double extra = NAN,
-              const char* extra_name = nullptr) {
+  // One line's numbers: the stage's phase, how far it is (0..1), the wall travel, the speed,
+  // the seconds left (NaN: unknown), and one more quantity where extra_name is set.
+  struct Line {
+    const char* phase;
+    double fraction, travel, steps_per_s, eta;
+    double extra = NAN;
+    const char* extra_name = nullptr;
+  };
+  void update(const std::string& label, const Line& l) {
     if (quiet_) return;
     const double now = since(start_);
     if (now - last_ < (tty_ ? 0.25 : every_)) return;
     last_ = now;
     char line[256];
     int n = std::snprintf(line, sizeof line, "%s%s%s %5.1f%%  travel %.1f  %.0f steps/s  left %s",
-                          label.c_str(), label.empty() ? "" : " ", phase, 100 * fraction, travel,
-                          steps_per_s, hms(eta).c_str());
-    if (extra_name && std::isfinite(extra) && n > 0 && n < static_cast<int>(sizeof line))
-      std::snprintf(line + n, sizeof line - n, "  %s %.4g", extra_name, extra);
+                          label.c_str(), label.empty() ? "" : " ", l.phase, 100 * l.fraction,
+                          l.travel, l.steps_per_s, hms(l.eta).c_str());
+    if (l.extra_name && std::isfinite(l.extra) && n > 0 && n < static_cast<int>(sizeof line))
+      std::snprintf(line + n, sizeof line - n, "  %s %.4g", l.extra_name, l.extra);
     if (tty_) std::fprintf(stderr, "\r%s\033[K", line);
     else std::fprintf(stderr, "%s\n", line);
     std::fflush(stderr);
@@ -81,34 +87,21 @@ private:
   bool dirty_ = false;
 };
 
-json base_summary(const Scene& s, const World& w, double wall_seconds, std::uint64_t steps) {
-  json j;
-  j["scene"] = s.source;
-  j["type"] = "couette";
-  j["n_grains"] = w.grains().n_free;
-  j["n_wall_grains"] = w.grains().size() - w.grains().n_free;
-  j["steps"] = steps;
+// base_summary and what the cell adds: its whole step count, threads, friction and outer radius.
+json cell_summary(const Scene& s, const World& w, double wall_seconds, std::uint64_t steps) {
+  json j = base_summary(s, w, wall_seconds, steps);
   j["total_steps"] = w.step_count();
-  j["sim_time"] = w.time();
-  j["dt"] = w.dt();
-  j["dt_over_tc"] = w.dt() / w.smallest_contact_time();
-  j["integrator"] = to_string(w.config().integrator);
   j["threads"] = w.threads();
-  j["wall_seconds"] = wall_seconds;
-  j["particle_steps_per_second"] =
-      wall_seconds > 0 ? static_cast<double>(w.grains().n_free) * steps / wall_seconds : 0.0;
-  j["max_overlap"] = w.max_overlap_seen();
-  j["neighbour_rebuilds"] = w.rebuilds();
   j["mu"] = w.config().material.mu;
   j["Ro"] = w.walls().Ro;
-  j["status"] = "ok";
   return j;
 }
 
-// What a long stage needs around it: progress, periodic checkpoints, a copy of the last good
-// state in memory for a blow-up.
-struct Driver {
-  Driver(World& w_, const Scene& s_, fs::path out_, Progress& p_, std::string label_)
+// Steps a stage (a Preparation or a ShearRun) to its end in chunks, with what a long stage
+// needs around it: progress, periodic checkpoints, frames, a copy of the last good state in
+// memory for a blow-up, a stop at a signal.
+struct StageDriver {
+  StageDriver(World& w_, const Scene& s_, fs::path out_, Progress& p_, std::string label_)
       : w(w_), scene(s_), out(std::move(out_)), progress(p_), label(std::move(label_)) {}
   World& w;
   const Scene& scene;
@@ -162,7 +155,7 @@ struct Driver {
       loop(st, status, t0, s0, good_step, next_frame);
     } catch (const BlowUp&) {
       // The contract: the last good state is saved, whatever stage blew up.
-      write_text_atomic((out / "last_good.ckpt").string(), last_good);
+      write_file_atomic((out / "last_good.ckpt").string(), last_good);
       throw;
     }
   }
@@ -199,15 +192,7 @@ struct Driver {
   }
 };
 
-void report_interrupt(const Interrupted& e, const World& w, const fs::path& out) {
-  std::fprintf(
-      stderr,
-      "couette: %s at step %llu; state saved in %s (continue with: couette run --resume %s)\n",
-      e.what(), static_cast<unsigned long long>(w.step_count()), (out / "checkpoint.ckpt").c_str(),
-      out.c_str());
-}
-
-void set_checkpoint_cadence(Driver& d, const Scene& scene) {
+void set_checkpoint_cadence(StageDriver& d, const Scene& scene) {
   d.checkpoint_every = static_cast<std::uint64_t>(scene.integer("output.checkpoint_every"));
   d.checkpoint_seconds = scene.num("output.checkpoint_seconds");
 }
@@ -219,7 +204,7 @@ PrepareReport prepare_world(World& w, const Scene& scene, Progress& pr, const fs
                             const std::string& resumed_from = "") {
   const Walls walls = w.walls();
   Preparation prep(w, prepare_params(scene));
-  Driver d(w, scene, out, pr, label);
+  StageDriver d(w, scene, out, pr, label);
   if (resumed) {
     w.walls_mut() = walls; // the constructor's start of the approach is not where it stopped
     RunStateIO::restore(prep, resumed->at("stage_state"), resumed_from);
@@ -231,8 +216,13 @@ PrepareReport prepare_world(World& w, const Scene& scene, Progress& pr, const fs
   d.stage_state = [&] { return RunStateIO::save(prep); };
   d.meta = R"({"stage":"preparation"})";
   d.drive(prep, [&](double el, double rate, double f) {
-    pr.update(label, prep.phase(), f, 0.0, rate, f > 0.05 ? el * (1 - f) / f : NAN,
-              w.walls().sigma_rr_outer / w.walls().P, "sigma_rr(Ro)/P");
+    pr.update(label, {.phase = prep.phase(),
+                      .fraction = f,
+                      .travel = 0.0,
+                      .steps_per_s = rate,
+                      .eta = f > 0.05 ? el * (1 - f) / f : NAN,
+                      .extra = w.walls().sigma_rr_outer / w.walls().P,
+                      .extra_name = "sigma_rr(Ro)/P"});
   });
   pr.done();
   return prep.report();
@@ -252,11 +242,7 @@ bool all_finite(const SnapshotProfiles& p) {
 }
 
 std::uint64_t fixed_steps(const CouetteOptions& o, const Scene& s, const World& w) {
-  if (o.until_steady) return 0;
-  if (s.integer("run.steps") > 0) return static_cast<std::uint64_t>(s.integer("run.steps"));
-  if (s.num("run.time") > 0)
-    return static_cast<std::uint64_t>(std::ceil(s.num("run.time") / w.dt()));
-  return 0; // nothing asked: the steady-state protocol
+  return o.until_steady ? 0 : steps_for(s, w, 0); // 0: the steady-state protocol
 }
 
 struct ShearOutcome {
@@ -300,7 +286,7 @@ public:
   void finish(const fs::path& out, json& j) {
     if (!on_) return;
     row();
-    write_text_atomic((out / "energy.csv").string(),
+    write_file_atomic((out / "energy.csv").string(),
                       "time,wall_travel,work_in,dissipated_normal,dissipated_friction,stored_"
                       "change,residual,residual_over_work_in\n" +
                           csv_);
@@ -346,7 +332,7 @@ LayerMapPainter& layer_map_painter() {
 // layer_map.csv, and layer_map.png where the build draws pictures, in `out`; the summary's note
 // of them.
 json write_layer_map(const LayerMap& m, const fs::path& out) {
-  write_text_atomic((out / "layer_map.csv").string(), m.to_csv());
+  write_file_atomic((out / "layer_map.csv").string(), m.to_csv());
   json png = nullptr; // a core-only build (COUETTE_BUILD_RENDER=OFF) draws no pictures
   if (layer_map_painter()) {
     layer_map_painter()(m.snapshot(), out / "layer_map.png");
@@ -357,90 +343,51 @@ json write_layer_map(const LayerMap& m, const fs::path& out) {
        {{"csv", (out / "layer_map.csv").string()}, {"png", png}, {"samples", m.samples()}}}};
 }
 
-// One shear run at the scene's V_theta from the world's state, writing everything into `out`.
-// `context` and `resumed` as for prepare_world.
-ShearOutcome shear(World& w, const Scene& scene, const CouetteOptions& o, const fs::path& out,
-                   Progress& pr, const std::string& label, const json& pre, json context = {},
-                   const json* resumed = nullptr, const std::string& resumed_from = "") {
-  create_output_folder(out.string()); // not again if it vanished since the preparation
-  apply_drive(w, scene);
-  const auto t0 = Clock::now();
-  std::uint64_t s0 = w.step_count();
-  double prior_seconds = 0;
-  ShearParams sp =
-      resumed ? RunStateIO::shear_params(resumed->at("stage_state").at("params"), resumed_from)
-              : shear_params(scene, o.until_steady, fixed_steps(o, scene, w));
-  // A continued steady state has already travelled at this drive (app/run/steady_start.hpp);
-  // a resumed run carries it in its protocol state.
-  if (!resumed) sp.travel_before = pre.value("travel_before", 0.0);
-  const ProfileOptions popt =
-      resumed ? RunStateIO::profile_options(resumed->at("stage_state").at("profiles").at("options"),
-                                            resumed_from)
-              : profile_options(scene);
-  ShearRun run(w, sp, popt);
+// What a shear run steps and measures: the ShearRun (torque, profiles), the first layer's
+// running means, the energy series and the layer map; a periodic checkpoint's stage state holds
+// them all. `resumed`, `resumed_from`: as for prepare_world.
+struct ShearStage {
+  ShearStage(World& w, const Scene& scene, const CouetteOptions& o, const json& pre,
+             const json* resumed, const std::string& resumed_from)
+      : run(w, params(w, scene, o, pre, resumed, resumed_from),
+            resumed ? RunStateIO::profile_options(
+                          resumed->at("stage_state").at("profiles").at("options"), resumed_from)
+                    : profile_options(scene)),
+        energy(w, scene.flag("run.energy_ledger"), run.params().V_theta) {
+    if (o.layer_map) layers.emplace(w);
+    if (resumed) restore(resumed->at("stage_state"), resumed_from);
+  }
+  ShearRun run;
   WallSlip slip; // the first layer's running means, sampled once a chunk of the measurement
-  EnergySeries energy(w, scene.flag("run.energy_ledger"), run.params().V_theta);
+  EnergySeries energy;
   std::optional<LayerMap> layers;
-  if (o.layer_map) layers.emplace(w);
-  if (resumed) {
-    const json& st = resumed->at("stage_state");
-    RunStateIO::restore(run, st, resumed_from);
-    // Each absent in checkpoints written before it was saved.
-    if (const auto it = st.find("first_layer"); it != st.end())
-      RunStateIO::restore(slip, *it, resumed_from);
-    if (const auto it = st.find("energy"); it != st.end()) energy.restore(*it, resumed_from);
-    if (const auto it = st.find("layer_map"); layers && it != st.end())
-      RunStateIO::restore(*layers, *it, resumed_from);
-    s0 = resumed->at("steps0").get<std::uint64_t>();
-    prior_seconds = resumed->value("wall_seconds", 0.0);
+
+  json save() const {
+    json st = RunStateIO::save(run);
+    st["first_layer"] = RunStateIO::save(slip);
+    st["energy"] = energy.save();
+    if (layers) st["layer_map"] = RunStateIO::save(*layers);
+    return st;
   }
-  auto seconds = [&] { return prior_seconds + since(t0); };
-  Driver d(w, scene, out, pr, label);
-  set_checkpoint_cadence(d, scene);
-  d.prior_seconds = prior_seconds;
-  if (!context.is_null()) {
-    context["stage"] = "shear";
-    context["steps0"] = s0;
-    context["pre"] = pre;
-    d.context = std::move(context);
-    d.stage_state = [&] {
-      json st = RunStateIO::save(run);
-      st["first_layer"] = RunStateIO::save(slip);
-      st["energy"] = energy.save();
-      if (layers) st["layer_map"] = RunStateIO::save(*layers);
-      return st;
-    };
+  // Once a chunk (200 steps, or 20 with the layer map; a small fraction of a diameter of travel
+  // at V = 1): the slip and the layer map average over the measurement, as the profiles do.
+  void sample(World& w) {
+    if (std::string_view(run.phase()) != "transient") {
+      slip.sample(w);
+      if (layers) layers->sample(w);
+    }
+    energy.row();
   }
-  std::ostringstream meta;
-  meta << R"({"stage":"shear","V_theta":)" << scene.num("drive.V_theta") << "}";
-  d.meta = meta.str();
-  d.meta_now = [&] {
-    return shear_meta(scene.num("drive.V_theta"), scene.num("drive.P"), run.travel_since_change());
-  };
-  if (layers) d.chunk = 20; // the map's samples: 0.1 % of the stepping's cost per sample, 20x more
-  Snapshot snap;
-  if (o.on_frame && o.frame_every) {
-    d.frame_every = o.frame_every;
-    d.frame = [&] {
-      fill_shear_snapshot(w, run, snap);
-      const double el = seconds();
-      snap.steps_per_second = el > 0 ? double(w.step_count() - s0) / el : 0;
-      snap.particle_steps_per_second = snap.steps_per_second * double(w.grains().n_free);
-      o.on_frame(snap);
-    };
-  }
-  ShearOutcome res;
-  auto finish = [&](const std::string& status) {
-    json j = base_summary(scene, w, seconds(), w.step_count() - s0);
-    j.update(pre);
+  // The summary's measurements, the output files written into `out`; `finite` false where the
+  // profiles hold a non-finite value.
+  json outputs(const World& w, const fs::path& out, bool& finite) {
+    json j;
     energy.finish(out, j);
+    finite = true;
     if (run.profiles().samples() > 0) {
       j.update(write_shear_outputs(out.string(), run, w));
       const auto r = run.result();
-      if (!all_finite(r.smooth) || !all_finite(r.fine)) {
-        j["status"] = "non-finite value in the profiles";
-        res.code = kExitBlowUp;
-      }
+      finite = all_finite(r.smooth) && all_finite(r.fine);
     } else {
       j["samples"] = 0;
       j["S"] = run.S_now() / stress_unit(w.walls().P);
@@ -451,49 +398,110 @@ ShearOutcome shear(World& w, const Scene& scene, const CouetteOptions& o, const 
     j.update(slip_json(slip));
     if (layers) j.update(write_layer_map(*layers, out));
     j["phase"] = run.phase();
-    if (!status.empty()) j["status"] = status;
-    write_json(out / "summary.json", j);
-    res.summary = j;
+    return j;
+  }
+
+private:
+  static ShearParams params(const World& w, const Scene& scene, const CouetteOptions& o,
+                            const json& pre, const json* resumed, const std::string& from) {
+    if (resumed) return RunStateIO::shear_params(resumed->at("stage_state").at("params"), from);
+    ShearParams sp = shear_params(scene, o.until_steady, fixed_steps(o, scene, w));
+    // A continued steady state has already travelled at this drive (app/run/steady_start.hpp);
+    // a resumed run carries it in its protocol state.
+    sp.travel_before = pre.value("travel_before", 0.0);
+    return sp;
+  }
+  void restore(const json& st, const std::string& from) {
+    RunStateIO::restore(run, st, from);
+    // Each absent in checkpoints written before it was saved.
+    if (const auto it = st.find("first_layer"); it != st.end())
+      RunStateIO::restore(slip, *it, from);
+    if (const auto it = st.find("energy"); it != st.end()) energy.restore(*it, from);
+    if (const auto it = st.find("layer_map"); layers && it != st.end())
+      RunStateIO::restore(*layers, *it, from);
+  }
+};
+
+// The driver's frames of a shear: the snapshot of the cell and its profiles so far, with the
+// speed since the shear started.
+void shear_frames(StageDriver& d, const CouetteOptions& o, const ShearRun& run, std::uint64_t s0,
+                  std::function<double()> seconds) {
+  if (!o.on_frame || !o.frame_every) return;
+  d.frame_every = o.frame_every;
+  d.frame = [&o, &run, &w = d.w, s0, seconds, snap = std::make_shared<Snapshot>()] {
+    fill_shear_snapshot(w, run, *snap);
+    const double el = seconds();
+    snap->steps_per_second = el > 0 ? double(w.step_count() - s0) / el : 0;
+    snap->particle_steps_per_second = snap->steps_per_second * double(w.grains().n_free);
+    o.on_frame(*snap);
   };
-  try {
-    d.drive(run, [&](double el, double rate, double f) {
-      // Once a chunk (200 steps, or 20 with the layer map; a small fraction of a diameter of
-      // travel at V = 1): the slip and the layer map average over the measurement, as the
-      // profiles do.
-      if (std::string_view(run.phase()) != "transient") {
-        slip.sample(w);
-        if (layers) layers->sample(w);
-      }
-      pr.update(label, run.phase(), f, run.wall_travel(), rate, f > 0 ? el * (1 - f) / f : NAN,
-                run.S_mean() / stress_unit(w.walls().P), "S/P");
-      energy.row();
+}
+
+// One shear run at the scene's V_theta from the world's state, writing everything into `out`.
+// `context` and `resumed` as for prepare_world.
+ShearOutcome shear(World& w, const Scene& scene, const CouetteOptions& o, const fs::path& out,
+                   Progress& pr, const std::string& label, const json& pre, json context = {},
+                   const json* resumed = nullptr, const std::string& resumed_from = "") {
+  create_output_folder(out.string()); // not again if it vanished since the preparation
+  apply_drive(w, scene);
+  const auto t0 = Clock::now();
+  const std::uint64_t s0 = resumed ? resumed->at("steps0").get<std::uint64_t>() : w.step_count();
+  const double prior_seconds = resumed ? resumed->value("wall_seconds", 0.0) : 0.0;
+  ShearStage stage(w, scene, o, pre, resumed, resumed_from);
+  const std::function<double()> seconds = [&] { return prior_seconds + since(t0); };
+  StageDriver d(w, scene, out, pr, label);
+  set_checkpoint_cadence(d, scene);
+  d.prior_seconds = prior_seconds;
+  // A sweep's runs have no context: their checkpoints are not ones to resume.
+  const bool resumable = !context.is_null();
+  if (resumable) {
+    context["stage"] = "shear";
+    context["steps0"] = s0;
+    context["pre"] = pre;
+    d.context = std::move(context);
+    d.stage_state = [&] { return stage.save(); };
+  }
+  std::ostringstream meta;
+  meta << R"({"stage":"shear","V_theta":)" << scene.num("drive.V_theta") << "}";
+  d.meta = meta.str();
+  d.meta_now = [&] {
+    return shear_meta(scene.num("drive.V_theta"), scene.num("drive.P"),
+                      stage.run.travel_since_change());
+  };
+  if (stage.layers) d.chunk = 20; // the map's samples: 0.1 % of the stepping's cost each, 20x more
+  shear_frames(d, o, stage.run, s0, seconds);
+  const std::exception_ptr stopped = stopped_by([&] {
+    d.drive(stage.run, [&](double el, double rate, double f) {
+      stage.sample(w);
+      pr.update(label, {.phase = stage.run.phase(),
+                        .fraction = f,
+                        .travel = stage.run.wall_travel(),
+                        .steps_per_s = rate,
+                        .eta = f > 0 ? el * (1 - f) / f : NAN,
+                        .extra = stage.run.S_mean() / stress_unit(w.walls().P),
+                        .extra_name = "S/P"});
     });
-    pr.done();
-  } catch (const Interrupted& e) {
-    pr.done();
-    report_interrupt(e, w, out);
-    res.code = e.exit_code();
-    finish("interrupted");
-    res.summary["checkpoint"] = (out / "checkpoint.ckpt").string();
-    res.summary["signal"] = e.signal;
-    write_json(out / "summary.json", res.summary);
-    return res;
-  } catch (const BlowUp& b) {
-    pr.done();
-    std::fprintf(stderr, "couette: %s\n", b.what());
+  });
+  pr.done();
+  if (!stopped) CheckpointIO::save(w, d.info(), (out / "final.ckpt").string());
+  ShearOutcome res;
+  res.summary = cell_summary(scene, w, seconds(), w.step_count() - s0);
+  res.summary.update(pre);
+  bool finite = true;
+  res.summary.update(stage.outputs(w, out, finite));
+  if (!finite) {
+    res.summary["status"] = "non-finite value in the profiles";
     res.code = kExitBlowUp;
-    finish(b.what());
-    res.summary["blow_up"] = {{"step", b.step},
-                              {"grain", b.grain},
-                              {"value", b.value},
-                              {"last_good_checkpoint", (out / "last_good.ckpt").string()}};
-    write_json(out / "summary.json", res.summary);
+  }
+  if (stopped) {
+    StoppedStage st{out, std::move(res.summary), w.step_count(), false,
+                    resumable ? "run" : nullptr};
+    res.code = fail(stopped, &st);
+    res.summary = std::move(st.summary);
     return res;
   }
-  CheckpointIO::save(w, d.info(), (out / "final.ckpt").string());
-  finish("");
   res.summary["checkpoint"] = (out / "final.ckpt").string();
-  write_json(out / "summary.json", res.summary);
+  write_summary(out, res.summary);
   // The run is complete: final.ckpt holds its end, and a resume has nothing left to continue.
   std::error_code ec;
   fs::remove(out / "checkpoint.ckpt", ec);
@@ -617,8 +625,11 @@ World continue_from_checkpoint(const Scene& scene, const std::string& path, Chec
   return w;
 }
 
-void write_json(const fs::path& path, const json& j) {
-  write_text_atomic(path.string(), j.dump(2) + "\n");
+std::uint64_t steps_for(const Scene& s, const World& w, std::uint64_t fallback) {
+  if (s.integer("run.steps") > 0) return static_cast<std::uint64_t>(s.integer("run.steps"));
+  if (s.num("run.time") > 0)
+    return static_cast<std::uint64_t>(std::ceil(s.num("run.time") / w.dt()));
+  return fallback;
 }
 
 Scene load_scene_with_overrides(const CouetteOptions& o) {
@@ -659,6 +670,21 @@ int couette_prepare(const CouetteOptions& o) {
   return prepare_body(w, scene, o, out, pr, layout_json(lay), nullptr, "");
 }
 
+// What "equilibrium" was held to (the scene's prepare.* thresholds) and how it got there (the
+// protocol's own settings; the summary's "dt" is the run's again), beside what was reached.
+static json preparation_settings(const Scene& scene) {
+  const PrepareParams pp = prepare_params(scene);
+  return {{"equilibrium_criteria",
+           {{"kinetic_energy_per_grain_below", pp.ke_per_grain},
+            {"wall_speed_below", pp.wall_speed},
+            {"stress_and_torque_tol", pp.stress_tol},
+            {"held_for", pp.window}}},
+          {"preparation_protocol",
+           {{"dt_over_tc", pp.dt_over_tc > 0 ? pp.dt_over_tc : pp.run_dt_over_tc},
+            {"gp_until_loaded", pp.gp},
+            {"approach_damping_time", pp.damping_time}}}};
+}
+
 // The prepare command from a built world, or from a periodic checkpoint's state (`resumed`).
 static int prepare_body(World& w, const Scene& scene, const CouetteOptions& o, const fs::path& out,
                         Progress& pr, const json& layout, const json* resumed,
@@ -668,94 +694,48 @@ static int prepare_body(World& w, const Scene& scene, const CouetteOptions& o, c
   const double prior = resumed ? resumed->value("wall_seconds", 0.0) : 0.0;
   json ctx{
       {"command", "prepare"}, {"scene_source", scene.source}, {"steps0", s0}, {"layout", layout}};
-  json j;
-  try {
-    const auto rep = prepare_world(w, scene, pr, out, "", ctx, resumed, resumed_from);
-    j = base_summary(scene, w, prior + since(t0), w.step_count() - s0);
-    j.update(rep.to_json());
-    const PrepareParams pp = prepare_params(scene);
-    // What "equilibrium" was held to (the scene's prepare.* thresholds), beside what was reached.
-    j["equilibrium_criteria"] = {{"kinetic_energy_per_grain_below", pp.ke_per_grain},
-                                 {"wall_speed_below", pp.wall_speed},
-                                 {"stress_and_torque_tol", pp.stress_tol},
-                                 {"held_for", pp.window}};
-    // How it got there (the protocol's own settings; the step above, "dt", is the run's again).
-    j["preparation_protocol"] = {
-        {"dt_over_tc", pp.dt_over_tc > 0 ? pp.dt_over_tc : pp.run_dt_over_tc},
-        {"gp_until_loaded", pp.gp},
-        {"approach_damping_time", pp.damping_time}};
-    j["R_i"] = w.walls().Ri;
-    j["sector"] = scene.num("cell.sector");
-    j.update(layout);
-    const fs::path ck = out / "prepared.ckpt";
-    CheckpointIO::save(w, Checkpoint{scene, R"({"stage":"prepared"})"}, ck.string());
-    j["checkpoint"] = ck.string();
-    write_json(out / "summary.json", j);
-    std::error_code ec;
-    fs::remove(out / "checkpoint.ckpt", ec); // done: prepared.ckpt holds the end
-
-    if (!o.quiet) std::printf("%s\n", j.dump(2).c_str());
-    return kExitOk;
-  } catch (const BlowUp& b) {
-    pr.done();
-    std::fprintf(stderr, "couette: %s\n", b.what());
-    j = base_summary(scene, w, prior + since(t0), w.step_count() - s0);
-    j["status"] = b.what();
-    write_json(out / "summary.json", j);
-    return kExitBlowUp;
-  } catch (const Interrupted& e) {
-    pr.done();
-    std::fprintf(stderr,
-                 "couette: %s at step %llu; state saved in %s (continue with: couette prepare "
-                 "--resume %s)\n",
-                 e.what(), static_cast<unsigned long long>(w.step_count()),
-                 (out / "checkpoint.ckpt").c_str(), out.c_str());
-    j = base_summary(scene, w, prior + since(t0), w.step_count() - s0);
-    j["status"] = "interrupted";
-    j["phase"] = "preparation";
-    j["signal"] = e.signal;
-    j["checkpoint"] = (out / "checkpoint.ckpt").string();
-    write_json(out / "summary.json", j);
-    return e.exit_code();
+  std::optional<PrepareReport> rep;
+  const std::exception_ptr stopped =
+      stopped_by([&] { rep = prepare_world(w, scene, pr, out, "", ctx, resumed, resumed_from); });
+  pr.done();
+  json j = cell_summary(scene, w, prior + since(t0), w.step_count() - s0);
+  if (stopped) {
+    StoppedStage st{out, std::move(j), w.step_count(), true, "prepare"};
+    return fail(stopped, &st);
   }
+  j.update(rep->to_json());
+  j.update(preparation_settings(scene));
+  j["R_i"] = w.walls().Ri;
+  j["sector"] = scene.num("cell.sector");
+  j.update(layout);
+  const fs::path ck = out / "prepared.ckpt";
+  CheckpointIO::save(w, Checkpoint{scene, R"({"stage":"prepared"})"}, ck.string());
+  j["checkpoint"] = ck.string();
+  write_summary(out, j);
+  std::error_code ec;
+  fs::remove(out / "checkpoint.ckpt", ec); // done: prepared.ckpt holds the end
+  if (!o.quiet) std::printf("%s\n", j.dump(2).c_str());
+  return kExitOk;
 }
 
-// summary.json of a run interrupted while preparing; returns the exit code.
-static int interrupted_in_preparation(const Interrupted& e, const Scene& scene,
-                                      const fs::path& out) {
-  std::fprintf(stderr,
-               "couette: %s during the preparation; state saved in %s (continue with: couette run "
-               "--resume %s)\n",
-               e.what(), (out / "checkpoint.ckpt").c_str(), out.c_str());
-  write_json(out / "summary.json", json{{"type", "couette"},
-                                        {"scene", scene.source},
-                                        {"status", "interrupted"},
-                                        {"phase", "preparation"},
-                                        {"signal", e.signal},
-                                        {"checkpoint", (out / "checkpoint.ckpt").string()}});
-  return e.exit_code();
+// A run's preparation stopped by a blow-up or a signal: reported on stderr and in summary.json
+// (so a sweep or run that dies early still leaves its status behind); the exit code.
+static int stopped_preparing(std::exception_ptr stopped, const Scene& scene, const fs::path& out) {
+  StoppedStage st{out, json{{"type", "couette"}, {"scene", scene.source}}, std::nullopt, true,
+                  "run"};
+  return fail(stopped, &st);
 }
 
 // The prepared world, or nothing, with the exit code in `code`, after a blow-up or a signal
-// during preparation, reported on stderr and in summary.json (so a sweep or run that dies early
-// still leaves its status behind).
+// during preparation.
 static std::optional<World> start_or_report(const CouetteOptions& o, const Scene& scene,
                                             const fs::path& out, Progress& pr, json& pre,
                                             int& code) {
-  try {
-    return start_world(o, scene, out, pr, pre);
-  } catch (const BlowUp& b) {
-    pr.done();
-    std::fprintf(stderr, "couette: %s (during preparation)\n", b.what());
-    write_json(out / "summary.json", json{{"type", "couette"},
-                                          {"scene", scene.source},
-                                          {"status", b.what()},
-                                          {"phase", "preparation"}});
-    code = kExitBlowUp;
-  } catch (const Interrupted& e) {
-    pr.done();
-    code = interrupted_in_preparation(e, scene, out);
-  }
+  std::optional<World> w;
+  const std::exception_ptr stopped = stopped_by([&] { w = start_world(o, scene, out, pr, pre); });
+  if (!stopped) return w;
+  pr.done();
+  code = stopped_preparing(stopped, scene, out);
   return std::nullopt;
 }
 
@@ -821,22 +801,15 @@ int couette_resume(const CouetteOptions& o) {
   ro.cache_dir = st.value("cache", std::string());
   json pre;
   if (stage == "preparation") {
-    try {
+    const std::exception_ptr stopped = stopped_by([&] {
       const auto rep = prepare_world(w, scene, pr, dir, "", run_context(ro, scene), &st, name);
       const fs::path cache =
           ro.cache_dir.empty() ? fs::path() : prepared_cache_path(scene, ro.cache_dir);
       finish_preparation(w, scene, dir, rep, st.value("wall_seconds", 0.0), cache, pr, pre);
-    } catch (const BlowUp& b) {
+    });
+    if (stopped) {
       pr.done();
-      std::fprintf(stderr, "couette: %s (during preparation)\n", b.what());
-      write_json(dir / "summary.json", json{{"type", "couette"},
-                                            {"scene", scene.source},
-                                            {"status", b.what()},
-                                            {"phase", "preparation"}});
-      return kExitBlowUp;
-    } catch (const Interrupted& e) {
-      pr.done();
-      return interrupted_in_preparation(e, scene, dir);
+      return stopped_preparing(stopped, scene, dir);
     }
   } else {
     pre = st.value("pre", json::object());
@@ -899,7 +872,7 @@ int couette_sweep(const CouetteOptions& o) {
     row << ',' << (j.contains("fit") ? j["fit"]["points"].get<int>() : 0) << ','
         << static_cast<int>(g("samples")) << ',' << (j["status"] == "ok" ? "ok" : "error") << '\n';
     table += row.str();
-    write_text_atomic((out / "sweep.csv").string(), table);
+    write_file_atomic((out / "sweep.csv").string(), table);
     runs.push_back(
         {{"V_theta", V[k]}, {"dir", dir.string()}, {"S", g("S")}, {"status", j["status"]}});
     if (res.code != kExitOk) {
@@ -914,7 +887,7 @@ int couette_sweep(const CouetteOptions& o) {
          {"status", code == kExitOk ? "ok"
                     : code > 128    ? "interrupted"
                                     : "error in a run of the sweep"}};
-  write_json(out / "summary.json", s);
+  write_summary(out, s);
   if (!o.quiet) std::printf("%s", table.c_str());
   return code;
 }

@@ -9,16 +9,13 @@
 
 #include <nlohmann/json.hpp>
 
+#include "app/run/summary.hpp"
 #include "sim/checkpoint.hpp"
 #include "sim/scene.hpp"
 #include "sim/world.hpp"
 #include "sim/snapshot.hpp"
 
 namespace couette::app {
-
-constexpr int kExitOk = 0;
-constexpr int kExitBadInput = 2;
-constexpr int kExitBlowUp = 3;
 
 struct CouetteOptions {
   std::string scene_path;
@@ -50,9 +47,8 @@ void set_layer_map_painter(LayerMapPainter);
 // The scene file (or the defaults) with --set, --steps and --time applied, validated.
 Scene load_scene_with_overrides(const CouetteOptions& o);
 Scene load_couette_scene(const CouetteOptions& o); // the same, and it must be a couette scene
-// summary.json and friends: written atomically (temporary file, then rename), so that a reader
-// never sees half a file.
-void write_json(const std::filesystem::path& path, const nlohmann::json& j);
+// The steps a scene asks for: run.steps, else run.time over dt, else `fallback`.
+std::uint64_t steps_for(const Scene& s, const World& w, std::uint64_t fallback);
 // Seconds as "1h02m", "3m05s" or "42s" ("?" when unknown), for progress lines and ETAs.
 std::string hms(double seconds);
 // Removes the outputs an earlier run left in `out` (summary, checkpoints, profiles), so that a

@@ -6,6 +6,7 @@
 
 #include "sim/profiles.hpp"
 #include "sim/protocol.hpp"
+#include "sim/atomic_file.hpp"
 
 namespace fs = std::filesystem;
 
@@ -151,8 +152,8 @@ void VtkSeries::add(const Snapshot& s) {
   char name[32];
   const int k = frames();
   std::snprintf(name, sizeof name, "%06d.vtp", k);
-  write_text_atomic((dir_ / (std::string("grains_") + name)).string(), grains_vtp(s));
-  write_text_atomic((dir_ / (std::string("contacts_") + name)).string(), contacts_vtp(s));
+  write_file_atomic((dir_ / (std::string("grains_") + name)).string(), grains_vtp(s));
+  write_file_atomic((dir_ / (std::string("contacts_") + name)).string(), contacts_vtp(s));
   times_.push_back(s.time);
   std::ostringstream os;
   os << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"1.0\">\n<Collection>\n";
@@ -166,7 +167,7 @@ void VtkSeries::add(const Snapshot& s) {
        << file << "\"/>\n";
   }
   os << "</Collection>\n</VTKFile>\n";
-  write_text_atomic((out_ / "couette.pvd").string(), os.str());
+  write_file_atomic((out_ / "couette.pvd").string(), os.str());
 }
 
 int VtkSeries::write_profiles() const {
@@ -175,7 +176,7 @@ int VtkSeries::write_profiles() const {
     const fs::path csv = out_ / (std::string(base) + ".csv");
     std::error_code ec;
     if (!fs::exists(csv, ec)) continue;
-    write_text_atomic((out_ / (std::string(base) + ".vtp")).string(),
+    write_file_atomic((out_ / (std::string(base) + ".vtp")).string(),
                       profiles_vtp(read_csv(csv.string())));
     ++n;
   }

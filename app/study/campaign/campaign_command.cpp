@@ -25,6 +25,7 @@
 #include "app/run/couette_commands.hpp"
 #include "sim/checkpoint.hpp"
 #include "sim/protocol.hpp"
+#include "sim/atomic_file.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -406,7 +407,7 @@ int run_slurm(const Campaign& c, const CampaignOptions& o, const fs::path& out) 
       fs::create_directories(r.dir);
       const fs::path script =
           scripts / (c.chains[r.chain].name + "_" + run_folder(r.V) + ".sbatch");
-      write_text_atomic(script.string(), job_script(c, o, out, r));
+      write_file_atomic(script.string(), job_script(c, o, out, r));
       std::ostringstream line;
       line << "sbatch --parsable";
       if (!prev_job.empty()) line << " --dependency=afterok:" << prev_job;

@@ -18,6 +18,7 @@
 #endif
 #include "sim/profiles.hpp"
 #include "sim/protocol.hpp"
+#include "sim/atomic_file.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -151,7 +152,7 @@ class FigureWriter {
 public:
   FigureWriter() : ctx_(1600, 1000) {}
   void write(const Figure& f, const fs::path& dir) {
-    write_text_atomic((dir / (f.name + ".csv")).string(), f.table.csv());
+    write_file_atomic((dir / (f.name + ".csv")).string(), f.table.csv());
     ctx_.resize(f.width, f.height);
     auto it = composers_.find(f.height);
     if (it == composers_.end())
@@ -593,7 +594,7 @@ int write_campaign_report(const fs::path& campaign_file, const fs::path& out, bo
       csv << '\n';
       done += st.state == RunState::Done;
     }
-  write_text_atomic((rep / "runs.csv").string(), csv.str());
+  write_file_atomic((rep / "runs.csv").string(), csv.str());
   if (!quiet)
     std::fprintf(stderr, "couette: report of %d complete runs in %s\n", done, rep.string().c_str());
   try {

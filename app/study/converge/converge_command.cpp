@@ -24,6 +24,7 @@
 #include "sim/builders.hpp"
 #include "sim/checkpoint.hpp"
 #include "sim/protocol.hpp"
+#include "sim/atomic_file.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -714,7 +715,7 @@ int couette_converge(const ConvergeOptions& o) {
     if (!cheapest || v.step_cost(couette) < cheapest->step_cost(couette)) cheapest = &v;
   }
 
-  write_text_atomic((out / "converge.csv").string(), csv(vs, keys));
+  write_file_atomic((out / "converge.csv").string(), csv(vs, keys));
   json j;
   j["scene"] = base.source;
   j["type"] = base.type();
