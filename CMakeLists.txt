@@ -51,6 +51,12 @@ if(COUETTE_NATIVE)
   add_compile_options(-march=native)
 endif()
 
+# The browser build (scripts/build-web.sh: emcmake): its own list of what is built.
+if(EMSCRIPTEN)
+  include(cmake/web.cmake)
+  return()
+endif()
+
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)

@@ -15,6 +15,9 @@ pkgs=(
   # 80 s to install on a loaded 2-core machine; the packages start nothing in a container
   # (no init), and the test starts and stops its own daemons under a temporary folder.
   slurm-wlm munge
+  # The browser build (scripts/build-web.sh) and its tests (ctest -L web): Debian's Emscripten,
+  # which brings its clang, binaryen and node.
+  emscripten
 )
 missing=()
 for p in "${pkgs[@]}"; do

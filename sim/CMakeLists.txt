@@ -24,11 +24,12 @@ target_link_libraries(couette_sim PUBLIC Eigen3::Eigen tomlplusplus::tomlplusplu
 # OpenMP does with no code of ours (a persistent, spinning team; no pool or barrier to write).
 # Under ThreadSanitizer it is left out (libgomp is not instrumented, so TSan would report its
 # own barriers): the pragmas then compile to the serial loops, and `omp simd` still applies.
+# WebAssembly has no OpenMP runtime either (the browser build, cmake/web.cmake): the same.
 # -fno-math-errno: sqrt becomes one instruction, without the errno branch (nothing here reads
 # errno); values are unchanged. -ffp-contract=off: no fused multiply-add unless written, so a
 # result does not depend on whether the target has FMA (COUETTE_NATIVE) and a checkpoint
 # continues bit for bit on another machine of the same build.
-if(COUETTE_TSAN)
+if(COUETTE_TSAN OR EMSCRIPTEN)
   target_compile_options(couette_sim PRIVATE -fopenmp-simd -fno-math-errno -ffp-contract=off)
 else()
   find_package(OpenMP REQUIRED COMPONENTS CXX)

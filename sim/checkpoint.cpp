@@ -266,7 +266,10 @@ World CheckpointIO::deserialize(const std::string& bytes, const std::string& nam
   if (sum != fnv1a(bytes.data() + start, len))
     throw CheckpointError(name + ": checkpoint is corrupt (checksum mismatch)");
 
-  Reader in{bytes, start, start + len, name};
+  // len <= bytes.size() - start (checked above), so it fits a size_t even where that is 32 bits
+  // (WebAssembly).
+  const std::size_t end = start + static_cast<std::size_t>(len);
+  Reader in{bytes, start, end, name};
   Checkpoint ck;
   ck.scene = read_scene(in);
   ck.meta = in.str("metadata");

@@ -194,3 +194,15 @@ add_test(NAME gui_classroom_xdotool
 set_tests_properties(gui_classroom_xdotool PROPERTIES LABELS "gui;slow")
 set_tests_properties(gui_classroom_xdotool PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0" TIMEOUT 900)
 set_tests_properties(gui_classroom_xdotool gui_screenshot_under_xvfb PROPERTIES RESOURCE_LOCK couette_gui_cache) # the second finds the prepared cell cached
+
+# --- The browser build's trajectory against this one (tests/web/, label web) ----------------
+# couette_trajectory steps a checkpoint on one thread and prints a digest of the grains; the
+# WebAssembly build of the same source (scripts/build-web.sh) must print the same.
+add_executable(couette_trajectory web/trajectory.cpp)
+target_link_libraries(couette_trajectory PRIVATE couette_sim)
+set(COUETTE_WEB_BUILD_DIR ${PROJECT_SOURCE_DIR}/build-web CACHE PATH "The browser build (scripts/build-web.sh) that the web tests read")
+add_test(NAME web.trajectory_matches_native
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/web/trajectory_check.sh $<TARGET_FILE:couette_trajectory>
+                 ${COUETTE_WEB_BUILD_DIR} ${CMAKE_CURRENT_BINARY_DIR}/web_trajectory
+                 ${CMAKE_CURRENT_SOURCE_DIR}/web/box_trajectory.toml 5000)
+set_tests_properties(web.trajectory_matches_native PROPERTIES LABELS web SKIP_RETURN_CODE 77 TIMEOUT 300)
