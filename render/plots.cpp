@@ -123,64 +123,65 @@ PlotStyle load_plot_font(float pixels) {
   return st;
 }
 
-void draw_plot(ImDrawList* dl, ImVec2 p0, ImVec2 size, const PlotSpec& spec, const PlotStyle& st) {
-  const float fs = st.font_size;
-  dl->AddRectFilled(p0, ImVec2(p0.x + size.x, p0.y + size.y), st.panel, 4);
-  // Margins: room for tick labels on the left and below, the title above.
-  const float left = 3.4f * fs, right = 0.8f * fs, top = 1.6f * fs, bottom = 2.6f * fs;
-  const ImVec2 a(p0.x + left, p0.y + top), b(p0.x + size.x - right, p0.y + size.y - bottom);
-  text(dl, st, ImVec2(p0.x + left, p0.y + 0.2f * fs), st.text, spec.title, 1.05f);
-  if (b.x - a.x < 20 || b.y - a.y < 20) return;
+namespace {
 
-  // Data range.
-  auto tx = [&](double x) { return spec.logx ? std::log10(x) : x; };
-  auto ty = [&](double y) { return spec.logy ? std::log10(y) : y; };
-  auto ok_x = [&](double x) { return finite(x) && (!spec.logx || x > 0); };
-  auto ok_y = [&](double y) { return finite(y) && (!spec.logy || y > 0); };
+// One plot being drawn: its box [a, b] on the draw list, the data range it shows and the
+// mapping of data to pixels; draw_plot's steps are its member functions.
+struct PlotCanvas {
+  ImDrawList* dl;
+  const PlotSpec& spec;
+  const PlotStyle& st;
+  ImVec2 a, b;
+  float fs = st.font_size;
   double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
-  bool any = false;
-  for (const Series& s : spec.series) {
-    const std::size_t n = std::min(s.x.size(), s.y.size());
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!ok_x(s.x[i]) || !ok_y(s.y[i])) continue;
-      if (finite(spec.xmin) && s.x[i] < spec.xmin) continue;
-      if (finite(spec.xmax) && s.x[i] > spec.xmax) continue;
-      x0 = std::min(x0, tx(s.x[i]));
-      x1 = std::max(x1, tx(s.x[i]));
-      y0 = std::min(y0, ty(s.y[i]));
-      y1 = std::max(y1, ty(s.y[i]));
-      any = true;
-    }
-  }
-  if (finite(spec.xmin)) x0 = tx(spec.xmin);
-  if (finite(spec.xmax)) x1 = tx(spec.xmax);
-  if (finite(spec.ymin)) y0 = ty(spec.ymin);
-  if (finite(spec.ymax)) y1 = ty(spec.ymax);
-  if (!any && !(finite(spec.xmin) && finite(spec.xmax) && finite(spec.ymin) && finite(spec.ymax))) {
-    dl->AddRect(a, b, st.axis);
-    const ImVec2 ts = text_size(st, spec.empty_note);
-    text(dl, st, ImVec2(0.5f * (a.x + b.x - ts.x), 0.5f * (a.y + b.y - ts.y)), st.axis,
-         spec.empty_note);
-    return;
-  }
-  if (!(x1 > x0)) {
-    x0 -= 0.5;
-    x1 += 0.5;
-  }
-  if (!(y1 > y0)) {
-    y0 -= spec.logy ? 0.5 : std::max(0.5 * std::fabs(y0), 1e-3);
-    y1 += spec.logy ? 0.5 : std::max(0.5 * std::fabs(y1), 1e-3);
-  }
-  if (!finite(spec.ymin) && !finite(spec.ymax) && !spec.logy) {
-    const double m = 0.06 * (y1 - y0);
-    y0 -= m;
-    y1 += m;
-  }
-  auto X = [&](double x) { return float(a.x + (tx(x) - x0) / (x1 - x0) * (b.x - a.x)); };
-  auto Y = [&](double y) { return float(b.y - (ty(y) - y0) / (y1 - y0) * (b.y - a.y)); };
 
-  // Grid and ticks.
-  auto ticks = [&](bool logax, double lo, double hi, int target, auto&& emit) {
+  double tx(double x) const { return spec.logx ? std::log10(x) : x; }
+  double ty(double y) const { return spec.logy ? std::log10(y) : y; }
+  bool ok_x(double x) const { return finite(x) && (!spec.logx || x > 0); }
+  bool ok_y(double y) const { return finite(y) && (!spec.logy || y > 0); }
+  float X(double x) const { return float(a.x + (tx(x) - x0) / (x1 - x0) * (b.x - a.x)); }
+  float Y(double y) const { return float(b.y - (ty(y) - y0) / (y1 - y0) * (b.y - a.y)); }
+
+  // The range of the data and the spec's limits, padded; false where there is nothing to show.
+  bool fit_range() {
+    bool any = false;
+    for (const Series& s : spec.series) {
+      const std::size_t n = std::min(s.x.size(), s.y.size());
+      for (std::size_t i = 0; i < n; ++i) {
+        if (!ok_x(s.x[i]) || !ok_y(s.y[i])) continue;
+        if (finite(spec.xmin) && s.x[i] < spec.xmin) continue;
+        if (finite(spec.xmax) && s.x[i] > spec.xmax) continue;
+        x0 = std::min(x0, tx(s.x[i]));
+        x1 = std::max(x1, tx(s.x[i]));
+        y0 = std::min(y0, ty(s.y[i]));
+        y1 = std::max(y1, ty(s.y[i]));
+        any = true;
+      }
+    }
+    if (finite(spec.xmin)) x0 = tx(spec.xmin);
+    if (finite(spec.xmax)) x1 = tx(spec.xmax);
+    if (finite(spec.ymin)) y0 = ty(spec.ymin);
+    if (finite(spec.ymax)) y1 = ty(spec.ymax);
+    if (!any && !(finite(spec.xmin) && finite(spec.xmax) && finite(spec.ymin) && finite(spec.ymax)))
+      return false;
+    if (!(x1 > x0)) {
+      x0 -= 0.5;
+      x1 += 0.5;
+    }
+    if (!(y1 > y0)) {
+      y0 -= spec.logy ? 0.5 : std::max(0.5 * std::fabs(y0), 1e-3);
+      y1 += spec.logy ? 0.5 : std::max(0.5 * std::fabs(y1), 1e-3);
+    }
+    if (!finite(spec.ymin) && !finite(spec.ymax) && !spec.logy) {
+      const double m = 0.06 * (y1 - y0);
+      y0 -= m;
+      y1 += m;
+    }
+    return true;
+  }
+
+  template <class Emit>
+  void ticks(bool logax, double lo, double hi, int target, Emit&& emit) const {
     if (logax) {
       const int e0 = int(std::ceil(lo - 1e-9)), e1 = int(std::floor(hi + 1e-9));
       const int stride = std::max(1, (e1 - e0 + 1 + target - 1) / target);
@@ -191,25 +192,27 @@ void draw_plot(ImDrawList* dl, ImVec2 p0, ImVec2 size, const PlotSpec& spec, con
       for (double v = std::ceil(lo / step - 1e-9) * step; v <= hi + 1e-9 * step; v += step)
         emit(v, fmt(v, step));
     }
-  };
-  const int xt = std::max(2, int((b.x - a.x) / (5.5f * fs))),
-            yt = std::max(2, int((b.y - a.y) / (2.2f * fs)));
-  ticks(spec.logx, x0, x1, xt, [&](double v, const std::string& lab) {
-    const float px = X(v);
-    dl->AddLine(ImVec2(px, a.y), ImVec2(px, b.y), st.grid);
-    dl->AddLine(ImVec2(px, b.y), ImVec2(px, b.y + 0.3f * fs), st.axis);
-    const ImVec2 ts = text_size(st, lab, 0.85f);
-    text(dl, st, ImVec2(px - 0.5f * ts.x, b.y + 0.35f * fs), st.text, lab, 0.85f);
-  });
-  ticks(spec.logy, y0, y1, yt, [&](double v, const std::string& lab) {
-    const float py = Y(v);
-    dl->AddLine(ImVec2(a.x, py), ImVec2(b.x, py), st.grid);
-    dl->AddLine(ImVec2(a.x - 0.3f * fs, py), ImVec2(a.x, py), st.axis);
-    const ImVec2 ts = text_size(st, lab, 0.85f);
-    text(dl, st, ImVec2(a.x - 0.4f * fs - ts.x, py - 0.5f * ts.y), st.text, lab, 0.85f);
-  });
-  dl->AddRect(a, b, st.axis);
-  {
+  }
+
+  // Grid, ticks, the box, the axis labels; `p0` and `left`: the panel's corner and margin.
+  void draw_axes(ImVec2 p0, float left) const {
+    const int xt = std::max(2, int((b.x - a.x) / (5.5f * fs))),
+              yt = std::max(2, int((b.y - a.y) / (2.2f * fs)));
+    ticks(spec.logx, x0, x1, xt, [&](double v, const std::string& lab) {
+      const float px = X(v);
+      dl->AddLine(ImVec2(px, a.y), ImVec2(px, b.y), st.grid);
+      dl->AddLine(ImVec2(px, b.y), ImVec2(px, b.y + 0.3f * fs), st.axis);
+      const ImVec2 ts = text_size(st, lab, 0.85f);
+      text(dl, st, ImVec2(px - 0.5f * ts.x, b.y + 0.35f * fs), st.text, lab, 0.85f);
+    });
+    ticks(spec.logy, y0, y1, yt, [&](double v, const std::string& lab) {
+      const float py = Y(v);
+      dl->AddLine(ImVec2(a.x, py), ImVec2(b.x, py), st.grid);
+      dl->AddLine(ImVec2(a.x - 0.3f * fs, py), ImVec2(a.x, py), st.axis);
+      const ImVec2 ts = text_size(st, lab, 0.85f);
+      text(dl, st, ImVec2(a.x - 0.4f * fs - ts.x, py - 0.5f * ts.y), st.text, lab, 0.85f);
+    });
+    dl->AddRect(a, b, st.axis);
     const ImVec2 ts = text_size(st, spec.xlabel, 0.9f);
     text(dl, st, ImVec2(b.x - ts.x, b.y + 1.4f * fs), st.text, spec.xlabel, 0.9f);
     // The y label goes next to the title (ImGui cannot rotate text cheaply).
@@ -218,86 +221,128 @@ void draw_plot(ImDrawList* dl, ImVec2 p0, ImVec2 size, const PlotSpec& spec, con
          0.9f);
   }
 
+  void draw_error_bars() const {
+    for (const ErrorBars& s : spec.error_bars) {
+      const std::size_t n = std::min({s.x.size(), s.y.size(), s.err.size()});
+      for (std::size_t i = 0; i < n; ++i) {
+        if (!ok_x(s.x[i]) || !ok_y(s.y[i]) || !finite(s.err[i])) continue;
+        const double lo = s.y[i] - s.err[i], hi = s.y[i] + s.err[i];
+        // On a log axis an error bar reaching zero runs off the bottom of the plot.
+        const float ylo = ok_y(lo) ? Y(lo) : b.y, yhi = Y(hi), px = X(s.x[i]), cap = 0.25f * fs;
+        dl->AddLine(ImVec2(px, ylo), ImVec2(px, yhi), s.colour, 1.2f);
+        dl->AddLine(ImVec2(px - cap, yhi), ImVec2(px + cap, yhi), s.colour, 1.2f);
+        if (ok_y(lo)) dl->AddLine(ImVec2(px - cap, ylo), ImVec2(px + cap, ylo), s.colour, 1.2f);
+      }
+    }
+  }
+
+  void draw_series() const {
+    std::vector<ImVec2> pts;
+    for (const Series& s : spec.series) {
+      pts.clear();
+      const std::size_t n = std::min(s.x.size(), s.y.size());
+      auto flush = [&] {
+        if (s.markers) {
+          for (const ImVec2& p : pts)
+            dl->AddCircleFilled(p, 0.5f * s.thickness + 1.2f, s.colour, 10);
+        } else if (pts.size() >= 2) {
+          if (s.dashed) dashed_polyline(dl, pts, s.colour, s.thickness);
+          else
+            dl->AddPolyline(pts.data(), int(pts.size()), s.colour, ImDrawFlags_None, s.thickness);
+        }
+        pts.clear();
+      };
+      for (std::size_t i = 0; i < n; ++i) {
+        // A gap in the data (NaN, or <= 0 on a log axis) breaks the line instead of bridging it.
+        if (!ok_x(s.x[i]) || !ok_y(s.y[i])) {
+          flush();
+          continue;
+        }
+        pts.emplace_back(X(s.x[i]), Y(s.y[i]));
+      }
+      flush();
+    }
+  }
+
+  // The key, top right inside the box.
+  void draw_key() const {
+    float ky = a.y + 0.4f * fs;
+    for (const Series& s : spec.series) {
+      if (s.label.empty()) continue;
+      const ImVec2 ts = text_size(st, s.label, 0.8f);
+      const float kx = b.x - ts.x - 0.5f * fs;
+      dl->AddRectFilled(ImVec2(kx - 2.6f * fs, ky - 0.1f * fs),
+                        ImVec2(b.x - 0.2f * fs, ky + ts.y + 0.1f * fs),
+                        IM_COL32(255, 255, 255, 210));
+      const ImVec2 l0(kx - 2.3f * fs, ky + 0.5f * ts.y), l1(kx - 0.5f * fs, ky + 0.5f * ts.y);
+      if (s.markers) dl->AddCircleFilled(ImVec2(0.5f * (l0.x + l1.x), l0.y), 3, s.colour);
+      else if (s.dashed) dashed_polyline(dl, {l0, l1}, s.colour, s.thickness);
+      else dl->AddLine(l0, l1, s.colour, s.thickness);
+      text(dl, st, ImVec2(kx, ky), st.text, s.label, 0.8f);
+      ky += ts.y + 0.25f * fs;
+    }
+  }
+};
+
+} // namespace
+
+void draw_plot(ImDrawList* dl, ImVec2 p0, ImVec2 size, const PlotSpec& spec, const PlotStyle& st) {
+  const float fs = st.font_size;
+  dl->AddRectFilled(p0, ImVec2(p0.x + size.x, p0.y + size.y), st.panel, 4);
+  // Margins: room for tick labels on the left and below, the title above.
+  const float left = 3.4f * fs, right = 0.8f * fs, top = 1.6f * fs, bottom = 2.6f * fs;
+  const ImVec2 a(p0.x + left, p0.y + top), b(p0.x + size.x - right, p0.y + size.y - bottom);
+  text(dl, st, ImVec2(p0.x + left, p0.y + 0.2f * fs), st.text, spec.title, 1.05f);
+  if (b.x - a.x < 20 || b.y - a.y < 20) return;
+  PlotCanvas c{dl, spec, st, a, b};
+  if (!c.fit_range()) {
+    dl->AddRect(a, b, st.axis);
+    const ImVec2 ts = text_size(st, spec.empty_note);
+    text(dl, st, ImVec2(0.5f * (a.x + b.x - ts.x), 0.5f * (a.y + b.y - ts.y)), st.axis,
+         spec.empty_note);
+    return;
+  }
+  c.draw_axes(p0, left);
   // Series, clipped to the plot box.
   dl->PushClipRect(a, b, true);
-  if (ok_y(spec.band_top)) dl->AddRectFilled(ImVec2(a.x, Y(spec.band_top)), b, spec.band_colour);
-  for (const ErrorBars& s : spec.error_bars) {
-    const std::size_t n = std::min({s.x.size(), s.y.size(), s.err.size()});
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!ok_x(s.x[i]) || !ok_y(s.y[i]) || !finite(s.err[i])) continue;
-      const double lo = s.y[i] - s.err[i], hi = s.y[i] + s.err[i];
-      // On a log axis an error bar reaching zero runs off the bottom of the plot.
-      const float ylo = ok_y(lo) ? Y(lo) : b.y, yhi = Y(hi), px = X(s.x[i]), cap = 0.25f * fs;
-      dl->AddLine(ImVec2(px, ylo), ImVec2(px, yhi), s.colour, 1.2f);
-      dl->AddLine(ImVec2(px - cap, yhi), ImVec2(px + cap, yhi), s.colour, 1.2f);
-      if (ok_y(lo)) dl->AddLine(ImVec2(px - cap, ylo), ImVec2(px + cap, ylo), s.colour, 1.2f);
-    }
-  }
-  std::vector<ImVec2> pts;
-  for (const Series& s : spec.series) {
-    pts.clear();
-    const std::size_t n = std::min(s.x.size(), s.y.size());
-    auto flush = [&] {
-      if (s.markers) {
-        for (const ImVec2& p : pts) dl->AddCircleFilled(p, 0.5f * s.thickness + 1.2f, s.colour, 10);
-      } else if (pts.size() >= 2) {
-        if (s.dashed) dashed_polyline(dl, pts, s.colour, s.thickness);
-        else dl->AddPolyline(pts.data(), int(pts.size()), s.colour, ImDrawFlags_None, s.thickness);
-      }
-      pts.clear();
-    };
-    for (std::size_t i = 0; i < n; ++i) {
-      // A gap in the data (NaN, or <= 0 on a log axis) breaks the line instead of bridging it.
-      if (!ok_x(s.x[i]) || !ok_y(s.y[i])) {
-        flush();
-        continue;
-      }
-      pts.emplace_back(X(s.x[i]), Y(s.y[i]));
-    }
-    flush();
-  }
+  if (c.ok_y(spec.band_top))
+    dl->AddRectFilled(ImVec2(a.x, c.Y(spec.band_top)), b, spec.band_colour);
+  c.draw_error_bars();
+  c.draw_series();
   dl->PopClipRect();
-
-  // Key, top right inside the box.
-  float ky = a.y + 0.4f * fs;
-  for (const Series& s : spec.series) {
-    if (s.label.empty()) continue;
-    const ImVec2 ts = text_size(st, s.label, 0.8f);
-    const float kx = b.x - ts.x - 0.5f * fs;
-    dl->AddRectFilled(ImVec2(kx - 2.6f * fs, ky - 0.1f * fs),
-                      ImVec2(b.x - 0.2f * fs, ky + ts.y + 0.1f * fs), IM_COL32(255, 255, 255, 210));
-    const ImVec2 l0(kx - 2.3f * fs, ky + 0.5f * ts.y), l1(kx - 0.5f * fs, ky + 0.5f * ts.y);
-    if (s.markers) dl->AddCircleFilled(ImVec2(0.5f * (l0.x + l1.x), l0.y), 3, s.colour);
-    else if (s.dashed) dashed_polyline(dl, {l0, l1}, s.colour, s.thickness);
-    else dl->AddLine(l0, l1, s.colour, s.thickness);
-    text(dl, st, ImVec2(kx, ky), st.text, s.label, 0.8f);
-    ky += ts.y + 0.25f * fs;
-  }
+  c.draw_key();
 }
 
-std::vector<PlotSpec> profile_plots(const Snapshot& s, const ProfilePlotOptions& o, bool u) {
-  auto L = [u](const char* uni, const char* ascii) { return std::string(u ? uni : ascii); };
-  const double Ri = s.annular ? s.Ri : 0;
-  const std::string xl = s.annular ? L("(r \u2212 R\u1d62) / d", "(r - Ri)/d") : "r / d";
-  auto xs = [&](const SnapshotProfiles& p) {
-    std::vector<double> x;
+namespace {
+
+// What every panel of profile_plots reads: the snapshot, each profile's x axis (from the inner
+// wall in a cell), the labels in Unicode or ASCII. One member function a panel.
+struct ProfilePanels {
+  const Snapshot& s;
+  bool u;
+  double Ri = s.annular ? s.Ri : 0;
+  std::string xl = s.annular ? L("(r \u2212 R\u1d62) / d", "(r - Ri)/d") : "r / d";
+  std::vector<double> x = xs(s.profiles), xf = xs(s.profiles_fine), xr = xs(s.reference);
+  std::string samples = " (" + std::to_string(s.profiles.samples) + " samples)";
+
+  std::string L(const char* uni, const char* ascii) const { return std::string(u ? uni : ascii); }
+  std::vector<double> xs(const SnapshotProfiles& p) const {
+    std::vector<double> out;
     if (const auto* r = p.column("r"))
-      for (double v : *r) x.push_back(v - Ri);
-    return x;
-  };
-  auto col = [](const SnapshotProfiles& p, const char* name) {
+      for (double v : *r) out.push_back(v - Ri);
+    return out;
+  }
+  static std::vector<double> col(const SnapshotProfiles& p, const char* name) {
     const auto* c = p.column(name);
     return c ? *c : std::vector<double>{};
-  };
-  auto has = [](const SnapshotProfiles& p, const char* name) {
+  }
+  static bool has(const SnapshotProfiles& p, const char* name) {
     const auto* c = p.column(name);
     return c && !c->empty();
-  };
-  const std::vector<double> x = xs(s.profiles), xf = xs(s.profiles_fine), xr = xs(s.reference);
-  const std::string samples = " (" + std::to_string(s.profiles.samples) + " samples)";
-  std::vector<PlotSpec> out;
+  }
 
-  { // velocity, log axis: the profile decays exponentially away from the wall
+  // Velocity, log axis: the profile decays exponentially away from the wall
+  PlotSpec velocity() const {
     PlotSpec p;
     p.title = L("v\u03b8 / V\u03b8", "v_theta / V_theta");
     p.xlabel = xl;
@@ -318,9 +363,11 @@ std::vector<PlotSpec> profile_plots(const Snapshot& s, const ProfilePlotOptions&
     for (double v : p.series[0].y)
       if (v > 0 && finite(v)) lo = std::min(lo, v);
     p.ymin = std::max(lo * 0.7, 1e-5);
-    out.push_back(std::move(p));
+    return p;
   }
-  { // solid fraction, smooth and fine-binned (wall layering)
+
+  // Solid fraction, smooth and fine-binned (wall layering)
+  PlotSpec solid_fraction(const ProfilePlotOptions& o) const {
     PlotSpec p;
     p.title = L("solid fraction \u03bd", "solid fraction nu");
     p.xlabel = xl;
@@ -335,9 +382,11 @@ std::vector<PlotSpec> profile_plots(const Snapshot& s, const ProfilePlotOptions&
     if (has(s.reference, "nu"))
       p.series.push_back({xr, col(s.reference, "nu"), c_ref, 1.6f, true, false,
                           L("\u03bd_max \u2212 a I", "nu_max - a I")});
-    out.push_back(std::move(p));
+    return p;
   }
-  { // stresses with the torque balance
+
+  // Stresses with the torque balance
+  PlotSpec stresses() const {
     PlotSpec p;
     p.title = L("stresses / P", "stresses / P");
     p.xlabel = xl;
@@ -367,12 +416,14 @@ std::vector<PlotSpec> profile_plots(const Snapshot& s, const ProfilePlotOptions&
       p.series.push_back({xr, per_P(col(s.reference, "sigma_rr")), IM_COL32(110, 110, 110, 200),
                           1.2f, true, false, ""});
     p.ymin = 0;
-    out.push_back(std::move(p));
+    return p;
   }
-  { // mu* against I: the local rheology
+
+  // Mu* against I: the local rheology
+  PlotSpec rheology() const {
     PlotSpec p;
     p.title = L("\u03bc* = \u03c3r\u03b8/\u03c3rr  against  I", "mu* = sigma_rt/sigma_rr vs I");
-    p.xlabel = "I";
+    p.xlabel = L("I", "I");
     p.logx = true;
     p.series.push_back(
         {col(s.profiles, "I"), col(s.profiles, "mu_eff"), c_data, 3.0f, false, true, "data"});
@@ -401,9 +452,11 @@ std::vector<PlotSpec> profile_plots(const Snapshot& s, const ProfilePlotOptions&
       p.xmax = hi * 1.5;
     }
     p.ymin = 0;
-    out.push_back(std::move(p));
+    return p;
   }
-  { // coordination
+
+  // Coordination
+  PlotSpec coordination() const {
     PlotSpec p;
     p.title = L("coordination Z", "coordination Z");
     p.xlabel = xl;
@@ -412,9 +465,11 @@ std::vector<PlotSpec> profile_plots(const Snapshot& s, const ProfilePlotOptions&
       p.series.push_back({xr, col(s.reference, "Z"), c_ref, 1.6f, true, false,
                           L("2.95 \u2212 7.65 I^0.65 (paper)", "2.95 - 7.65 I^0.65 (paper)")});
     p.ymin = 0;
-    out.push_back(std::move(p));
+    return p;
   }
-  { // friction mobilisation
+
+  // Friction mobilisation
+  PlotSpec mobilisation() const {
     PlotSpec p;
     p.title = L("sliding contacts M = Z\u209b / Z", "sliding contacts M = Zs/Z");
     p.xlabel = xl;
@@ -423,9 +478,16 @@ std::vector<PlotSpec> profile_plots(const Snapshot& s, const ProfilePlotOptions&
       p.series.push_back({xr, col(s.reference, "M"), c_ref, 1.6f, true, false,
                           L("0.73 I^0.29 (paper)", "0.73 I^0.29 (paper)")});
     p.ymin = 0;
-    out.push_back(std::move(p));
+    return p;
   }
-  return out;
+};
+
+} // namespace
+
+std::vector<PlotSpec> profile_plots(const Snapshot& s, const ProfilePlotOptions& o, bool u) {
+  const ProfilePanels panels{s, u};
+  return {panels.velocity(), panels.solid_fraction(o), panels.stresses(),
+          panels.rheology(), panels.coordination(),    panels.mobilisation()};
 }
 
 std::vector<PlotRect> draw_profile_panels(ImDrawList* dl, ImVec2 p0, ImVec2 size, const Snapshot& s,

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# Behaviour unchanged? Runs the same small commands (run, prepare, sweep, campaign, converge on
-# the shipped scenes) with two couette binaries and compares every file they write, one line a
-# file:
+# Behaviour unchanged? Runs the same small commands (run with VTK files and frames, prepare,
+# sweep, campaign, converge on the shipped scenes) with two couette binaries and compares every
+# file they write, one line a file:
 #   same      byte for byte
 #   masked    the same once the wall-clock fields are masked (summary.json's wall_seconds and
 #             the rates derived from it, converge's cost, a campaign's pids) and each side's
@@ -37,6 +37,11 @@ run_all() { # BINARY FOLDER: every command, from FOLDER, outputs in relative fol
   # shellcheck disable=SC2086
   "$c" run "$scenes/couette_R25.toml" $small --from prepare/prepared.ckpt --steps 1500 --vtk 500 \
     --out run_steps --quiet
+  # Frames with the profile plots beside the grains (render/plots.cpp), small to stay quick.
+  # shellcheck disable=SC2086
+  "$c" run "$scenes/couette_R25.toml" $small --from prepare/prepared.ckpt --steps 400 \
+    --frames 200 --plots --size 640x360 --out run_frames --quiet
+  "$c" run "$scenes/collision.toml" --frames 40 --size 320x240 --out collision_frames --quiet
   # shellcheck disable=SC2086
   "$c" run "$scenes/couette_R25.toml" $small --set run.energy_ledger=true --cache cache \
     --until-steady --layer-map --out run_steady --quiet
