@@ -10,7 +10,7 @@ pkgs=(
   ffmpeg xvfb xauth xdotool
   # numpy: vtk_readback.py reads the VTK arrays through vtkmodules.util.numpy_support, and
   # Debian's python3-vtk9 does not depend on it. ccache: rebuilds of a second tree (CI's clone).
-  python3-vtk9 python3-numpy clang-format ccache
+  python3 python3-vtk9 python3-numpy clang-format ccache
   # The campaign's Slurm test (scripts/slurm-local.sh): a one-node cluster on localhost. About
   # 80 s to install on a loaded 2-core machine; the packages start nothing in a container
   # (no init), and the test starts and stops its own daemons under a temporary folder.

@@ -149,6 +149,29 @@ else()
   set_tests_properties(vtk.read_back_through_vtk PROPERTIES LABELS unit ENVIRONMENT "${COUETTE_TEST_ENV}")
 endif()
 
+# The install script covers what the tests use (issue 20): scripts/install-deps.needs lists every
+# module and program, deps_check.py checks each against the machine and install-deps.sh and
+# looks through the tests for anything unlisted. Run by Debian's python3 where there is one
+# (the modules are Debian's).
+set(deps_builds all)
+if(COUETTE_BUILD_RENDER)
+  string(APPEND deps_builds ",render")
+endif()
+if(COUETTE_BUILD_GUI)
+  string(APPEND deps_builds ",gui")
+endif()
+find_program(COUETTE_DEBIAN_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(COUETTE_DEBIAN_PYTHON OR COUETTE_PYTHON_ON_PATH)
+  if(COUETTE_DEBIAN_PYTHON)
+    set(deps_python ${COUETTE_DEBIAN_PYTHON})
+  else()
+    set(deps_python ${COUETTE_PYTHON_ON_PATH})
+  endif()
+  add_test(NAME deps.install_script_covers_tests
+           COMMAND ${deps_python} ${CMAKE_CURRENT_SOURCE_DIR}/deps_check.py ${PROJECT_SOURCE_DIR} ${deps_builds})
+  set_tests_properties(deps.install_script_covers_tests PROPERTIES LABELS unit)
+endif()
+
 # Faults survived (issue 12): the real binary killed, interrupted, out of disk, fed damaged
 # checkpoints. Seconds each; the mount tests skip where tmpfs cannot be mounted.
 # "Found by trying it" (issue 12): the bad inputs a careless user typed, through the binary.
