@@ -238,6 +238,47 @@ void check_loaded_state(const Grains& g, const Domain& dom, const WorldConfig& c
   for (const double v : scalars)
     if (!std::isfinite(v)) bad("a state value is not finite");
 }
+
+// Finite values that no run can reach: a checksum proves the bytes are the ones written, not
+// that whoever wrote them wrote a state of this model (issue 20). Each would make the world
+// divide by a non-positive mass, step with a negative stiffness or integrate grains that no
+// wall holds.
+void check_physical_state(const Grains& g, const Domain& dom, const WorldConfig& c, const Walls& wl,
+                          double dmean, const std::string& name) {
+  const auto bad = [&](const std::string& what) {
+    throw CheckpointError(name + ": checkpoint holds an impossible state (" + what + ")");
+  };
+  const Material& m = c.material;
+  if (!(m.kappa > 0)) bad("material.kappa not positive");
+  if (!(m.e > 0 && m.e <= 1)) bad("material.e outside (0, 1]");
+  if (!(m.mu >= 0) || !(m.kt_over_kn >= 0)) bad("negative friction or tangential stiffness");
+  if (!(c.dt_over_tc > 0) || !(c.max_overlap > 0)) bad("dt/tc or max overlap not positive");
+  double rmax = 0;
+  for (std::size_t i = 0; i < g.size(); ++i) {
+    const bool wall = i >= g.n_free;
+    if ((g.kind[i] == GrainKind::Free) == wall)
+      bad("grain " + std::to_string(i) + " is of the wrong kind for its place");
+    if (!(g.m[i] > 0)) bad("grain " + std::to_string(i) + " has a mass that is not positive");
+    const double im = wall ? 0.0 : 1.0 / g.m[i];
+    if (!(g.inv_m[i] == im || std::abs(g.inv_m[i] * g.m[i] - 1) < 1e-12) || !(g.inv_I[i] >= 0) ||
+        (!wall && !(g.inv_I[i] > 0)))
+      bad("grain " + std::to_string(i) + " has an inverse mass or inertia that is not its own");
+    rmax = std::max(rmax, g.r[i]);
+  }
+  if (wl.present && !(wl.Ri > 0 && wl.Ro > wl.Ri && wl.P >= 0 && wl.gp >= 0))
+    bad("wall radii or pressure out of order");
+  // Grains drift up to half a skin past the domain between wraps; walls overlap by a fraction.
+  const double pad = 2 * rmax + c.skin * std::max(dmean, rmax) + dmean;
+  for (std::size_t i = 0; i < g.n_free; ++i) {
+    const double rho = std::hypot(g.x[i], g.y[i]);
+    const bool outside = wl.present ? !(rho >= wl.Ri - pad && rho <= wl.Ro + pad)
+                         : dom.kind == Domain::Kind::PeriodicBox
+                             ? !(g.x[i] >= -pad - dom.Lx && g.x[i] <= 2 * dom.Lx + pad &&
+                                 g.y[i] >= -pad - dom.Ly && g.y[i] <= 2 * dom.Ly + pad)
+                             : false;
+    if (outside) bad("grain " + std::to_string(i) + " lies outside the cell");
+  }
+}
 } // namespace
 
 World CheckpointIO::deserialize(const std::string& bytes, const std::string& name,
@@ -343,6 +384,7 @@ World CheckpointIO::deserialize(const std::string& bytes, const std::string& nam
   if (!(dmean > 0) || !(dt > 0))
     throw CheckpointError(name +
                           ": checkpoint is corrupt (mean diameter or time step not positive)");
+  check_physical_state(g, dom, c, wl, dmean, name);
   for (const auto* v : {&xb, &yb})
     for (const double a : *v)
       if (!std::isfinite(a))

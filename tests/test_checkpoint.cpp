@@ -134,6 +134,75 @@ TEST(Checkpoint, RejectsTruncatedCorruptForeignAndOtherVersions) {
   EXPECT_THROW(CheckpointIO::load(temp_path("does_not_exist.ckpt")), CheckpointError);
 }
 
+namespace {
+// The file's FNV-1a checksum of its payload, as anyone who edits a checkpoint can recompute it:
+// magic (8), version and byte order (4 + 4), payload length (8), payload, checksum (8).
+void reseal(std::string& bytes) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (std::size_t k = 24; k < bytes.size() - 8; ++k) {
+    h ^= static_cast<unsigned char>(bytes[k]);
+    h *= 1099511628211ull;
+  }
+  std::memcpy(bytes.data() + bytes.size() - 8, &h, 8);
+}
+
+// Replaces the first double of `field` (found by its whole array's bytes) with `v`.
+std::string with_value(std::string bytes, const std::vector<double>& field, std::size_t i,
+                       double v) {
+  const std::string whole(reinterpret_cast<const char*>(field.data()), field.size() * 8);
+  const std::size_t at = bytes.find(whole);
+  EXPECT_NE(at, std::string::npos);
+  std::memcpy(bytes.data() + at + 8 * i, &v, 8);
+  reseal(bytes);
+  return bytes;
+}
+} // namespace
+
+// Issue 20: a checkpoint whose bytes and checksum are sound but whose state no run can reach
+// (edited by hand or written by another program) is refused on load with the reason, in one
+// line; the unedited file with a recomputed checksum still loads (the edit is what is refused).
+TEST(Checkpoint, RefusesAPhysicallyImpossibleState) {
+  AnnulusSpec a;
+  a.Ri = 8;
+  a.n = 60;
+  const World w = build_annulus(a, WorldConfig{});
+  const Grains& g = w.grains();
+  std::string bytes = CheckpointIO::serialize(w, Checkpoint{default_scene(), "{}"});
+  std::string same = bytes;
+  reseal(same);
+  ASSERT_EQ(same, bytes) << "the test's checksum is the file's";
+  const std::vector<double> material = {w.config().material.mu, w.config().material.e,
+                                        w.config().material.kt_over_kn, w.config().material.kappa};
+  const double far = 3 * w.walls().Ro;
+  struct Case {
+    const char* what;
+    std::string bytes;
+    const char* reason;
+  };
+  const Case cases[] = {
+      {"negative mass", with_value(bytes, g.m, 0, -g.m[0]), "mass that is not positive"},
+      {"zero mass", with_value(bytes, g.m, 3, 0.0), "mass that is not positive"},
+      {"inverse mass not 1/m", with_value(bytes, g.inv_m, 0, 2 * g.inv_m[0]), "inverse mass"},
+      {"outside the cell", with_value(bytes, g.x, 0, far), "outside the cell"},
+      {"inside the inner wall", with_value(with_value(bytes, g.x, 1, 0.0), g.y, 1, 0.0),
+       "outside the cell"},
+      {"negative stiffness", with_value(bytes, material, 3, -1e4), "material.kappa"},
+      {"restitution above 1", with_value(bytes, material, 1, 1.5), "material.e"},
+      {"radius 0", with_value(bytes, g.r, 2, 0.0), "radius"},
+      {"NaN velocity", with_value(bytes, g.vx, 4, std::nan("")), "not finite"},
+  };
+  for (const Case& c : cases) {
+    std::string why = "accepted";
+    try {
+      CheckpointIO::deserialize(c.bytes, "file.ckpt");
+    } catch (const CheckpointError& e) { why = e.what(); }
+    EXPECT_NE(why.find(c.reason), std::string::npos) << c.what << ": " << why;
+    EXPECT_EQ(why.rfind("file.ckpt: ", 0), 0u) << c.what << ": " << why;
+    EXPECT_EQ(why.find('\n'), std::string::npos) << c.what;
+  }
+  EXPECT_NO_THROW(CheckpointIO::deserialize(same, "file.ckpt"));
+}
+
 // A checkpoint continues with another integrator or time step (couette converge, run --from):
 // Gear -> Verlet drops the third derivatives, Verlet -> Gear starts them at zero, a new dt
 // changes only the step. Checked against a world built with the target settings from the same
