@@ -366,3 +366,207 @@ TEST(Faults, DamagedCheckpointsAreOneLineExit2) {
   EXPECT_EQ(lines(other.out), 1) << other.out;
   fs::remove_all(d);
 }
+
+// --- issue 20: the signal contract of the campaign and of its runs ------------------------------
+
+namespace {
+const std::string kTiny = std::string(COUETTE_SOURCE_DIR) + "/tests/data/campaign_tiny.toml";
+const char* kTinyRuns[] = {"a/V_1", "a/V_0.5", "b/V_1", "b/V_0.5"};
+
+// `couette ARGS` in a process group of its own, so that a signal to the group is what a Ctrl-C
+// at a terminal sends (to the campaign and to whatever shares its group).
+pid_t spawn_group(const std::string& args, const fs::path& log) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::setpgid(0, 0);
+    const std::string cmd =
+        "exec " + std::string(COUETTE_EXE) + " " + args + " > " + q(log.string()) + " 2>&1";
+    ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  ::setpgid(pid, pid);
+  return pid;
+}
+
+// Waits (up to a minute) until one of `files` exists; returns whether one did.
+bool wait_for_any(const std::vector<fs::path>& files) {
+  for (int n = 0; n < 60000; ++n) {
+    for (const auto& f : files)
+      if (fs::exists(f)) return true;
+    std::this_thread::sleep_for(1ms);
+  }
+  return false;
+}
+
+// The tiny campaign uninterrupted, once per test binary (seconds).
+struct TinyReference {
+  fs::path dir =
+      fs::temp_directory_path() / ("couette_faults_tinyref_" + std::to_string(::getpid()));
+  TinyReference() {
+    fs::remove_all(dir);
+    const auto r = run_couette("campaign " + q(kTiny) + " --out " + q(dir.string()) + " --quiet");
+    EXPECT_EQ(r.code, 0) << r.out;
+  }
+  ~TinyReference() { fs::remove_all(dir); }
+};
+const fs::path& tiny_reference() {
+  static const TinyReference ref;
+  return ref.dir;
+}
+
+void expect_tiny_equal(const fs::path& k) {
+  for (const char* run : kTinyRuns)
+    for (const char* f : {"profiles.csv", "final.ckpt"})
+      EXPECT_EQ(slurp(k / run / f), slurp(tiny_reference() / run / f)) << run << "/" << f;
+}
+} // namespace
+
+// SIGINT to the campaign's process group (a Ctrl-C) and SIGTERM to the campaign alone: the
+// campaign passes the signal to each running child once; each saves its checkpoint and writes
+// "interrupted"; the campaign waits for them, writes campaign.json and exits 128 + signal. The
+// same command again continues every run and ends with the uninterrupted campaign's results,
+// byte for byte. On main the parent died of the signal and its children were SIGKILLed.
+TEST(Faults, CampaignInterruptedSavesEveryRunAndTheRerunIsBitIdentical) {
+  const fs::path d = scratch("couette_faults_");
+  tiny_reference();
+  for (const int sig : {SIGINT, SIGTERM}) {
+    SCOPED_TRACE(sig == SIGINT ? "SIGINT to the group" : "SIGTERM to the campaign");
+    const fs::path k = d / ("sig" + std::to_string(sig));
+    const std::string args = "campaign " + q(kTiny) + " --out " + q(k.string()) + " --jobs 2";
+    const pid_t pid = spawn_group(args, d / "log");
+    ASSERT_TRUE(wait_for_any({k / "a/V_1/checkpoint.ckpt", k / "b/V_1/checkpoint.ckpt"}))
+        << slurp(d / "log");
+    ::kill(sig == SIGINT ? -pid : pid, sig);
+    ASSERT_EQ(wait_child(pid), 128 + sig) << slurp(d / "log");
+    const json state = json::parse(slurp(k / "campaign.json"));
+    EXPECT_EQ(state["status"], "interrupted");
+    EXPECT_EQ(state["signal"], sig);
+    int saved = 0;
+    for (const char* run : kTinyRuns) {
+      if (!fs::exists(k / run / "summary.json")) continue;
+      const json j = json::parse(slurp(k / run / "summary.json"));
+      if (j["status"] == "ok") continue;
+      EXPECT_EQ(j["status"], "interrupted") << run;
+      EXPECT_TRUE(fs::exists(k / run / "checkpoint.ckpt")) << run;
+      saved += 1;
+    }
+    EXPECT_GE(saved, 1) << "no run was stopped with its state saved: " << slurp(d / "log");
+    EXPECT_NE(slurp(d / "log").find("continues them"), std::string::npos) << slurp(d / "log");
+    const auto st = run_couette("campaign " + q(kTiny) + " --out " + q(k.string()) + " --status");
+    EXPECT_NE(st.out.find("interrupted"), std::string::npos) << st.out;
+    const auto again = run_couette(args + " --quiet");
+    ASSERT_EQ(again.code, 0) << again.out;
+    expect_tiny_equal(k);
+  }
+  fs::remove_all(d);
+}
+
+// `campaign --one CHAIN/V_x` is what a Slurm job runs: SIGTERM at the job's time limit saves
+// the run's checkpoint and writes "interrupted" (exit 143); the job again ends bit for bit.
+TEST(Faults, CampaignOneRunSigtermSavesAndTheJobAgainIsBitIdentical) {
+  const fs::path d = scratch("couette_faults_");
+  tiny_reference();
+  const fs::path k = d / "k";
+  const std::string args = "campaign " + q(kTiny) + " --out " + q(k.string()) + " --one a/V_1";
+  const pid_t pid = spawn(args, d / "log");
+  ASSERT_TRUE(wait_for_any({k / "a/V_1/checkpoint.ckpt"})) << slurp(d / "log");
+  ::kill(pid, SIGTERM);
+  ASSERT_EQ(wait_child(pid), 128 + SIGTERM) << slurp(d / "log");
+  EXPECT_EQ(json::parse(slurp(k / "a/V_1/summary.json"))["status"], "interrupted");
+  ASSERT_TRUE(fs::exists(k / "a/V_1/checkpoint.ckpt"));
+  const auto again = run_couette(args);
+  ASSERT_EQ(again.code, 0) << again.out;
+  EXPECT_NE(again.out.find("continues from"), std::string::npos) << again.out;
+  for (const char* f : {"profiles.csv", "final.ckpt"})
+    EXPECT_EQ(slurp(k / "a/V_1" / f), slurp(tiny_reference() / "a/V_1" / f)) << f;
+  fs::remove_all(d);
+}
+
+// A run whose summary says ok but whose final.ckpt (its successor's start) is truncated is not
+// done: the status counts it failed and names the file, its successor refuses to start, and
+// the campaign again runs it anew and ends with the uninterrupted results. On main it counted
+// as done, its successor failed, and the status said "0 failed".
+TEST(Faults, CampaignRunWithATruncatedFinalStateIsNotDone) {
+  const fs::path d = scratch("couette_faults_");
+  const fs::path k = d / "k";
+  fs::copy(tiny_reference(), k, fs::copy_options::recursive);
+  fs::remove_all(k / "a/V_0.5");
+  const std::string fin = slurp(k / "a/V_1/final.ckpt");
+  std::ofstream(k / "a/V_1/final.ckpt", std::ios::binary) << fin.substr(0, fin.size() / 2);
+  const std::string c = "campaign " + q(kTiny) + " --out " + q(k.string());
+  const auto st = run_couette(c + " --status");
+  EXPECT_EQ(st.code, 1) << st.out;
+  EXPECT_NE(st.out.find("1 failed"), std::string::npos) << st.out;
+  EXPECT_NE(st.out.find("truncated"), std::string::npos) << st.out;
+  const auto next = run_couette(c + " --one a/V_0.5");
+  EXPECT_EQ(next.code, 2) << next.out;
+  EXPECT_NE(next.out.find("predecessor"), std::string::npos) << next.out;
+  const auto again = run_couette(c + " --quiet");
+  ASSERT_EQ(again.code, 0) << again.out;
+  expect_tiny_equal(k);
+  fs::remove_all(d);
+}
+
+// `campaign --dry-run` without --slurm prints the plan and runs nothing (on main it ran the
+// whole campaign).
+TEST(Faults, CampaignDryRunWithoutSlurmRunsNothing) {
+  const fs::path d = scratch("couette_faults_");
+  const auto r =
+      run_couette("campaign " + q(kTiny) + " --out " + q((d / "k").string()) + " --dry-run");
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("4 runs to do; nothing was run"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("--one a/V_0.5"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(d / "k" / "a")) << "a run folder was made";
+  fs::remove_all(d);
+}
+
+// converge: SIGINT or SIGTERM stops the running variant; the finished ones are kept in
+// converge_state.json and written to converge.json ("status": "interrupted"), exit 128 + signal;
+// the same command again runs only the rest and ends with the uninterrupted front, bit for bit
+// (every variant starts from the same --from state; only the measured costs differ).
+TEST(Faults, ConvergeInterruptedKeepsTheFinishedVariantsAndTheRerunIsBitIdentical) {
+  const fs::path d = scratch("couette_faults_");
+  ASSERT_EQ(
+      run_couette("prepare " + q(kScene) + " " + kSmall + " --out " + q((d / "p").string())).code,
+      0);
+  const std::string base = "converge " + q(kScene) + " " + kSmall +
+                           " --set steady.measure_travel=60 --from " +
+                           q((d / "p" / "prepared.ckpt").string()) +
+                           " --vary run.dt_over_tc=0.02,0.03,0.04 --batches 2 --out ";
+  ASSERT_EQ(run_couette(base + q((d / "ref").string())).code, 0);
+  // The front without what measures the machine (wall and CPU seconds and their rates).
+  auto front = [](const fs::path& dir) {
+    json j = json::parse(slurp(dir / "converge.json"));
+    for (auto& v : j["variants"]) v.erase("cost");
+    j.erase("status");
+    return j;
+  };
+  const json ref = front(d / "ref");
+  for (const int sig : {SIGINT, SIGTERM}) {
+    SCOPED_TRACE(sig);
+    const fs::path k = d / ("sig" + std::to_string(sig));
+    const pid_t pid = spawn(base + q(k.string()), d / "log");
+    ASSERT_TRUE(wait_for_any({k / "converge_state.json"})) << slurp(d / "log");
+    ::kill(pid, sig);
+    ASSERT_EQ(wait_child(pid), 128 + sig) << slurp(d / "log");
+    const json j = json::parse(slurp(k / "converge.json"));
+    EXPECT_EQ(j["status"], "interrupted");
+    EXPECT_NE(slurp(d / "log").find("the same command again runs the rest"), std::string::npos)
+        << slurp(d / "log");
+    const auto again = run_couette(base + q(k.string()));
+    ASSERT_EQ(again.code, 0) << again.out;
+    EXPECT_EQ(front(k), ref);
+    // The variants finished before the signal were kept, not run again: their measured cost
+    // is the interrupted run's.
+    const json after = json::parse(slurp(k / "converge.json"));
+    int kept = 0;
+    for (std::size_t i = 0; i < j["variants"].size(); ++i)
+      if (j["variants"][i].contains("cost")) {
+        EXPECT_EQ(j["variants"][i]["cost"], after["variants"][i]["cost"]) << i;
+        ++kept;
+      }
+    EXPECT_GE(kept, 1);
+    EXPECT_FALSE(fs::exists(k / "converge_state.json")) << "a complete converge keeps no state";
+  }
+  fs::remove_all(d);
+}

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cerrno>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -22,7 +23,9 @@
 
 #include "app/study/campaign/campaign_file.hpp"
 #include "app/study/campaign/campaign_state.hpp"
+#include "app/run/cost_estimate.hpp"
 #include "app/run/couette_commands.hpp"
+#include "app/run/interrupt.hpp"
 #include "sim/checkpoint.hpp"
 #include "sim/protocol.hpp"
 
@@ -114,6 +117,7 @@ int run_one(const Campaign& c, const fs::path& out, const std::string& id) {
   o.out = r->dir.string();
   o.until_steady = true;
   o.print_summary = false;
+  o.force = true; // the campaign's cost was checked where it started (or was submitted)
   if (!r->prev.empty()) o.from = (r->prev / "final.ckpt").string();
   // An interrupted run continues from its periodic checkpoint (`couette run --resume`, bit for
   // bit); one that cannot be read starts over (deterministic too, only slower).
@@ -223,7 +227,7 @@ Tally print_status(const Campaign& c, const fs::path& out, int parallel, FILE* f
         e = estimate_seconds(c, r, m, dt, n);
       if (std::isfinite(e)) left += e;
       else unknown = true;
-      if (!per_run) continue;
+      if (!per_run || !f) continue;
       std::string extra = s.detail;
       if (s.state == RunState::Done)
         extra = "S " + exact(s.summary.value("S", NAN)).substr(0, 6) + ", wall " +
@@ -233,6 +237,7 @@ Tally print_status(const Campaign& c, const fs::path& out, int parallel, FILE* f
     longest = std::max(longest, left);
     total += left;
   }
+  if (!f) return t;
   const double eta = std::max(longest, total / std::max(1, parallel));
   const bool nothing_known = unknown && eta == 0;
   std::fprintf(f, "campaign %s: %d done, %d running, %d queued, %d failed; left %s%s\n",
@@ -252,9 +257,15 @@ pid_t spawn_run(const std::vector<std::string>& args, const fs::path& log) {
   const pid_t parent = ::getpid();
   const pid_t pid = ::fork();
   if (pid < 0) throw std::runtime_error("fork failed");
-  if (pid > 0) return pid;
+  if (pid > 0) {
+    ::setpgid(pid, pid); // as the child does, whichever runs first
+    return pid;
+  }
   ::prctl(PR_SET_PDEATHSIG, SIGKILL);
   if (::getppid() != parent) ::_exit(127);
+  // Its own process group: a Ctrl-C at the terminal reaches the campaign alone, which passes
+  // it on once (a second signal would make the child quit without saving).
+  ::setpgid(0, 0);
   const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
   if (fd >= 0) {
     ::dup2(fd, 1);
@@ -285,6 +296,34 @@ int lock_out(const fs::path& out) {
   return fd;
 }
 
+// Passes the campaign's signal to every running child (each saves its checkpoint and writes
+// "interrupted"), then waits for all of them. Returns how many were still running.
+int stop_children(std::map<pid_t, std::size_t>& running,
+                  const std::vector<std::vector<CampaignRun>>& chains,
+                  const std::vector<std::size_t>& next, int sig) {
+  const int n = static_cast<int>(running.size());
+  for (const auto& [pid, chain] : running) ::kill(pid, sig);
+  for (const auto& [pid, chain] : running) {
+    int wstatus = 0;
+    while (::waitpid(pid, &wstatus, 0) < 0 && errno == EINTR) {}
+    const int code = WIFEXITED(wstatus) ? WEXITSTATUS(wstatus) : 128 + WTERMSIG(wstatus);
+    std::fprintf(stderr, "couette: campaign run %s stopped (exit %d)\n",
+                 chains[chain][next[chain]].id.c_str(), code);
+  }
+  running.clear();
+  return n;
+}
+
+// DIR/campaign.json: how the last local campaign in DIR ended, with its tally.
+void write_campaign_state(const fs::path& out, const std::string& status, int sig, const Tally& t) {
+  json j{{"status", status},
+         {"done", t.done},
+         {"failed", t.failed},
+         {"interrupted_or_queued", t.queued + t.running}};
+  if (sig) j["signal"] = sig;
+  write_json(out / "campaign.json", j);
+}
+
 int run_local(const Campaign& c, const CampaignOptions& o, const fs::path& out) {
   const int lock = lock_out(out);
   const int jobs = jobs_for(o);
@@ -299,6 +338,18 @@ int run_local(const Campaign& c, const CampaignOptions& o, const fs::path& out) 
                  c.name.c_str(), chains.size(), jobs, out.string().c_str());
   auto last_print = Clock::now() - std::chrono::hours(1);
   for (;;) {
+    if (const int sig = interrupt_signal()) {
+      const int stopped_code = stop_children(running, chains, next, sig);
+      if (!o.quiet) print_status(c, out, jobs, stderr, true);
+      write_campaign_state(out, "interrupted", sig, print_status(c, out, jobs, nullptr, false));
+      ::close(lock);
+      std::fprintf(stderr,
+                   "couette: campaign %s %s; each run saved its checkpoint, and the same command "
+                   "again continues them%s\n",
+                   c.name.c_str(), Interrupted(sig).what(),
+                   stopped_code ? "" : " (every run had finished)");
+      return 128 + sig;
+    }
     for (std::size_t i = 0; i < chains.size() && static_cast<int>(running.size()) < jobs; ++i) {
       if (stopped[i] ||
           std::any_of(running.begin(), running.end(), [&](const auto& p) { return p.second == i; }))
@@ -332,10 +383,56 @@ int run_local(const Campaign& c, const CampaignOptions& o, const fs::path& out) 
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
   }
-  if (!o.quiet) print_status(c, out, jobs, stderr, true);
+  const Tally t = print_status(c, out, jobs, o.quiet ? nullptr : stderr, true);
+  write_campaign_state(out, t.failed || code != kExitOk ? "failed" : "ok", 0, t);
   const int rep = write_campaign_report(file, out, o.quiet);
   ::close(lock);
   return code != kExitOk ? code : rep;
+}
+
+// The whole campaign's cost: each chain prepares once, then shears at each of its speeds.
+void check_campaign_cost(const Campaign& c, const CampaignOptions& o, const fs::path& out) {
+  CostEstimate all;
+  all.what = c.source;
+  for (const auto& ch : campaign_runs(c, out)) {
+    double steps = 0, grains = 0;
+    for (const auto& r : ch) {
+      if (run_complete(r.dir)) continue;
+      const Scene s = chain_scene(c, c.chains[r.chain], r.V);
+      const CostEstimate e = estimate_couette(s, r.prev.empty(), true);
+      steps += e.steps();
+      grains = e.stages.back().grains;
+      all.dt = e.dt;
+      if (all.key_to_change.empty() || e.particle_steps() > all.particle_steps())
+        all.key_to_change = e.key_to_change;
+    }
+    if (steps > 0) all.stages.push_back({"chain " + c.chains[ch[0].chain].name, steps, grains});
+  }
+  if (all.stages.empty()) return;
+  const std::string line = check_cost(all, o.force, o.quiet);
+  if (!line.empty()) std::fprintf(stderr, "%s\n", line.c_str());
+}
+
+// --dry-run without --slurm: what the local mode would do, in order, and nothing done.
+int print_local_plan(const Campaign& c, const CampaignOptions& o, const fs::path& out) {
+  const fs::path file = fs::absolute(c.source);
+  int todo = 0;
+  std::printf("campaign %s into %s, up to %d runs at once; each chain in order:\n", c.name.c_str(),
+              out.string().c_str(), jobs_for(o));
+  for (const auto& ch : campaign_runs(c, out))
+    for (const auto& r : ch) {
+      const RunStatus st = run_status(r);
+      if (st.state == RunState::Done) {
+        std::printf("  %-16s done\n", r.id.c_str());
+        continue;
+      }
+      ++todo;
+      std::string cmd;
+      for (const auto& a : one_command(file, out, r.id)) cmd += (cmd.empty() ? "" : " ") + a;
+      std::printf("  %-16s %-12s would run: %s\n", r.id.c_str(), to_string(st.state), cmd.c_str());
+    }
+  std::printf("%d runs to do; nothing was run (--dry-run)\n", todo);
+  return kExitOk;
 }
 
 // --- Slurm -------------------------------------------------------------------------------------
@@ -449,13 +546,21 @@ int couette_campaign(const CampaignOptions& o) {
   const Campaign c = load_campaign(o.file);
   check_campaign_scenes(c);
   const fs::path out = out_dir(c, o);
-  if (!o.one.empty()) return run_one(c, out, o.one);
+  if (!o.one.empty()) {
+    install_interrupt_handlers();
+    return run_one(c, out, o.one);
+  }
   if (o.status) {
     const Tally t = print_status(c, out, jobs_for(o), stdout, true);
     return t.failed ? 1 : kExitOk;
   }
   if (o.report) return write_campaign_report(fs::absolute(o.file), out, o.quiet);
+  check_campaign_cost(c, o, out);
   if (o.slurm) return run_slurm(c, o, out);
+  if (o.dry_run) return print_local_plan(c, o, out);
+  // The campaign passes SIGINT and SIGTERM on to its runs and waits for them (run_local); a
+  // run (--one, a child or a Slurm job at its time limit) saves its checkpoint.
+  install_interrupt_handlers();
   return run_local(c, o, out);
 }
 

@@ -19,6 +19,7 @@ struct CampaignOptions {
   std::vector<std::string> sbatch; // further sbatch options
   std::string one;                 // internal: run only CHAIN/V_x (what each child and job runs)
   bool quiet = false;
+  bool force = false; // start although the cost estimate is absurd
 };
 
 int couette_campaign(const CampaignOptions&);

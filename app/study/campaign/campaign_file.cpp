@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <regex>
 #include <sstream>
@@ -13,6 +14,13 @@ namespace fs = std::filesystem;
 namespace couette {
 
 namespace {
+
+// A speed as typed (17 digits round-trip a double).
+std::string exact_text(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.17g", v);
+  return b;
+}
 
 // Every message starts with the file and the key.
 struct Where {
@@ -83,6 +91,13 @@ std::vector<double> get_speeds(const Where& w, const toml::table& t, const std::
   std::sort(V.begin(), V.end(), std::greater<>());
   if (std::adjacent_find(V.begin(), V.end()) != V.end())
     w.fail(prefix + key, "a wall speed appears twice");
+  // Each run's folder is named by its speed to 6 digits: two speeds closer than that would
+  // write one folder.
+  for (std::size_t k = 1; k < V.size(); ++k)
+    if (run_folder(V[k]) == run_folder(V[k - 1]))
+      w.fail(prefix + key, "wall speeds " + exact_text(V[k - 1]) + " and " + exact_text(V[k]) +
+                               " would share the run folder " + run_folder(V[k]) +
+                               " (they differ past its 6 significant digits)");
   return V;
 }
 
@@ -166,6 +181,11 @@ Campaign parse_campaign(const std::string& text, const std::string& filename) {
     ch.name = get_string(w, t, p, "name", fs::path(ch.scene).stem().string());
     if (!std::regex_match(ch.name, word))
       w.fail(p + "name", "'" + ch.name + "': must be a word of letters, digits, '_', '-', '.'");
+    // Each chain is the folder OUT/NAME: "." and ".." are no folder of their own (a run would
+    // land in or above the campaign's), report/ and slurm/ are the campaign's.
+    if (ch.name == "." || ch.name == ".." || ch.name == "report" || ch.name == "slurm")
+      w.fail(p + "name", "'" + ch.name + "': names no folder of its own under the campaign's " +
+                             "(., .., report and slurm are taken)");
     for (const auto& other : c.chains)
       if (other.name == ch.name)
         w.fail(p + "name", "'" + ch.name + "' names two chains (their folders would collide)");

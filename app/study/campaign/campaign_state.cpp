@@ -3,9 +3,12 @@
 #include <csignal>
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <memory>
 
 #include <unistd.h>
+
+#include "sim/checkpoint.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -51,10 +54,31 @@ json read_json_or_null(const fs::path& p) {
   } catch (const std::exception&) { return nullptr; }
 }
 
+std::string final_state_problem(const fs::path& dir) {
+  const fs::path f = dir / "final.ckpt";
+  std::error_code ec;
+  const auto size = fs::file_size(f, ec);
+  if (ec) return f.string() + ": missing";
+  const auto mtime = fs::last_write_time(f, ec);
+  // A status line reads every run each few seconds: a file once loaded is not loaded again
+  // while its size and time stay.
+  static std::map<std::string, std::pair<std::uintmax_t, fs::file_time_type>> good;
+  const auto it = good.find(f.string());
+  if (it != good.end() && it->second == std::pair{size, mtime}) return "";
+  try {
+    CheckpointIO::load(f.string());
+  } catch (const CheckpointError& e) { return e.what(); }
+  good[f.string()] = {size, mtime};
+  return "";
+}
+
+// Its successor starts from final.ckpt: a summary that says ok beside a truncated or damaged
+// final state is not a complete run (issue 20: its successor failed while the status said
+// "0 failed").
 bool run_complete(const fs::path& dir) {
   const json s = read_json_or_null(dir / "summary.json");
   return s.is_object() && s.value("status", "") == "ok" && s.contains("checkpoint") &&
-         fs::exists(dir / "final.ckpt");
+         final_state_problem(dir).empty();
 }
 
 std::string last_line(const fs::path& p) {
@@ -109,6 +133,11 @@ RunStatus run_status(const CampaignRun& r) {
   const std::string job = submitted.is_object() ? submitted.value("job", "") : "";
   const bool interrupted =
       st.summary.is_object() && st.summary.value("status", "") == "interrupted";
+  if (st.summary.is_object() && st.summary.value("status", "") == "ok") {
+    st.state = RunState::Failed; // finished, but what it leaves its successor cannot be read
+    st.detail = final_state_problem(r.dir);
+    return st;
+  }
   if (st.summary.is_object() && st.summary.value("status", "ok") != "ok" && !interrupted &&
       !started.is_object()) {
     st.state = RunState::Failed;

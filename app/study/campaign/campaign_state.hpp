@@ -34,8 +34,10 @@ struct RunStatus {
   nlohmann::json summary; // summary.json when there is one
 };
 
-// A run is complete when its summary says ok and its final state is saved.
+// A run is complete when its summary says ok and its final state is saved and loads.
 bool run_complete(const std::filesystem::path& dir);
+// Why DIR/final.ckpt cannot be continued from (one line), or "" when it loads.
+std::string final_state_problem(const std::filesystem::path& dir);
 RunStatus run_status(const CampaignRun&);
 
 // The last non-empty line of a text file (progress lines of log.txt), or "".

@@ -14,10 +14,12 @@
 #include <map>
 #include <numbers>
 #include <sstream>
+#include <variant>
 
 #include <nlohmann/json.hpp>
 
 #include "app/run/couette_commands.hpp"
+#include "app/run/interrupt.hpp"
 #if COUETTE_HAVE_RENDER
 #include "render/plot_image.hpp"
 #endif
@@ -67,6 +69,7 @@ struct Variant {
   Scene scene;
   std::string status = "ok";
   bool ran = false, is_default = false, reference = false;
+  bool kept = false; // restored from an interrupted converge's converge_state.json
   double wall_s = kNaN, cpu_s = kNaN, sim_time = kNaN, travel = kNaN, steps = 0, rebuilds = 0,
          n_free = 0, dt_over_tc = kNaN;
   std::map<std::string, Measured> obs;
@@ -302,6 +305,7 @@ template <class Report> void drive(ShearRun& run, Report report) {
   while (!run.done()) {
     run.advance(500);
     report(run);
+    check_interrupt(); // the variant is dropped and runs again, from its start, on a rerun
   }
 }
 
@@ -400,6 +404,95 @@ void errors_against(Variant& v, const Variant& ref) {
     }
     if (n > 0) v.err["L2_" + name] = {std::sqrt(d2 / n), std::sqrt(s2 / n)};
   }
+}
+
+// ---------------------------------------------------------------------------------------------
+// What an interrupted converge keeps: DIR/converge_state.json, each finished variant's
+// measurements (exact doubles: JSON numbers round-trip), under the inputs that made them. The
+// same command again takes those and runs the rest; every variant starts from the same state,
+// so the front is the uninterrupted one's (its costs are measured again only where run again).
+
+json scene_json(const Scene& s) {
+  json j = json::object();
+  for (const auto& [k, v] : s.values) std::visit([&, &k = k](const auto& x) { j[k] = x; }, v);
+  return j;
+}
+
+json state_key(const ConvergeOptions& o, const Scene& base) {
+  std::error_code ec;
+  const auto size = o.from.empty() ? 0 : fs::file_size(o.from, ec);
+  return {{"scene", base.source}, {"values", scene_json(base)}, {"vary", o.vary},
+          {"from", o.from},       {"from_bytes", size},         {"batches", o.batches}};
+}
+
+json num_json(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
+double json_num(const json& x) { return x.is_number() ? x.get<double>() : kNaN; }
+
+json variant_state(const Variant& v) {
+  json j{{"status", v.status},
+         {"ran", v.ran},
+         {"wall_s", num_json(v.wall_s)},
+         {"cpu_s", num_json(v.cpu_s)},
+         {"sim_time", num_json(v.sim_time)},
+         {"travel", num_json(v.travel)},
+         {"steps", v.steps},
+         {"rebuilds", v.rebuilds},
+         {"n_free", v.n_free}};
+  for (const auto& [k, m] : v.obs) j["obs"][k] = {num_json(m.value), num_json(m.se)};
+  for (const auto& [k, e] : v.err) j["err"][k] = {num_json(e.error), num_json(e.sigma)};
+  for (const auto& [k, p] : v.profiles) {
+    json& q = j["profiles"][k];
+    for (std::size_t i = 0; i < p.r.size(); ++i)
+      q.push_back({num_json(p.r[i]), num_json(p.mean[i]), num_json(p.se[i])});
+  }
+  return j;
+}
+
+void restore_variant(Variant& v, const json& j) {
+  v.kept = true;
+  v.ran = j.at("ran").get<bool>();
+  v.status = j.at("status").get<std::string>();
+  v.wall_s = json_num(j.at("wall_s"));
+  v.cpu_s = json_num(j.at("cpu_s"));
+  v.sim_time = json_num(j.at("sim_time"));
+  v.travel = json_num(j.at("travel"));
+  v.steps = json_num(j.at("steps"));
+  v.rebuilds = json_num(j.at("rebuilds"));
+  v.n_free = json_num(j.at("n_free"));
+  const json none = json::object();
+  const json& obs = j.contains("obs") ? j["obs"] : none;
+  const json& err = j.contains("err") ? j["err"] : none;
+  const json& profiles = j.contains("profiles") ? j["profiles"] : none;
+  for (const auto& [k, m] : obs.items()) v.obs[k] = {json_num(m.at(0)), json_num(m.at(1))};
+  for (const auto& [k, e] : err.items()) v.err[k] = {json_num(e.at(0)), json_num(e.at(1))};
+  for (const auto& [k, rows] : profiles.items()) {
+    ProfileStat& p = v.profiles[k];
+    for (const auto& row : rows) {
+      p.r.push_back(json_num(row.at(0)));
+      p.mean.push_back(json_num(row.at(1)));
+      p.se.push_back(json_num(row.at(2)));
+    }
+  }
+}
+
+// The variants an interrupted converge of the same inputs finished; returns how many.
+int restore_finished(std::vector<Variant>& vs, const fs::path& file, const json& key) {
+  std::ifstream in(file);
+  if (!in) return 0;
+  int n = 0;
+  try {
+    const json st = json::parse(in);
+    if (st.at("key") != key) return 0; // another converge's: this one starts afresh
+    for (auto& v : vs)
+      if (const auto it = st.at("variants").find(v.label()); it != st["variants"].end()) {
+        restore_variant(v, *it);
+        ++n;
+      }
+  } catch (const json::exception& e) {
+    throw SceneError(file.string() + ": not a converge state (" + e.what() +
+                     "); remove it to start afresh");
+  }
+  return n;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -655,6 +748,20 @@ int couette_converge(const ConvergeOptions& o) {
   const fs::path out =
       o.out.empty() ? fs::path(base.str("output.dir")) / "converge" : fs::path(o.out);
   fs::create_directories(out);
+  const fs::path state_file = out / "converge_state.json";
+  const json key = state_key(o, base);
+  json state{{"key", key}, {"variants", json::object()}};
+  if (const int kept = restore_finished(vs, state_file, key); kept > 0) {
+    for (const auto& v : vs)
+      if (v.kept) state["variants"][v.label()] = variant_state(v);
+    if (!o.quiet)
+      std::fprintf(stderr, "couette: converge continues: %d of %zu variants kept from %s\n", kept,
+                   vs.size(), state_file.string().c_str());
+  }
+  // SIGINT, SIGTERM: the running variant stops, the finished ones are kept (converge_state.json)
+  // and written out, exit 130 / 143; the same command again runs the rest.
+  install_interrupt_handlers();
+  int sig = 0;
 
   const bool tty = ::isatty(2) == 1;
   const double every = base.num("output.progress_every");
@@ -664,10 +771,14 @@ int couette_converge(const ConvergeOptions& o) {
     Variant& v = vs[k];
     char head[64];
     std::snprintf(head, sizeof head, "converge [%zu/%zu]", k + 1, vs.size());
-    if (v.status != "ok") {
-      if (!o.quiet) std::fprintf(stderr, "%s %s: %s\n", head, v.label().c_str(), v.status.c_str());
+    if (v.status != "ok" || v.kept) {
+      if (v.kept && v.status.rfind("blow-up", 0) == 0) code = kExitBlowUp;
+      if (!o.quiet)
+        std::fprintf(stderr, "%s %s: %s%s\n", head, v.label().c_str(), v.status.c_str(),
+                     v.kept ? " (kept from the interrupted converge)" : "");
       continue;
     }
+    if ((sig = interrupt_signal()) != 0) break;
     double last = -1e9;
     const auto tv = Clock::now();
     auto progress = [&](const std::string& phase, double f) {
@@ -688,7 +799,22 @@ int couette_converge(const ConvergeOptions& o) {
       code = kExitBlowUp;
     } catch (const SceneError& e) {
       v.status = std::string("not run: ") + e.what(); // a key the checkpoint cannot honour
+    } catch (const Interrupted& e) {
+      sig = e.signal;
+      Variant fresh; // nothing of the stopped variant is kept: it runs again from its start
+      fresh.keys = v.keys;
+      fresh.scene = v.scene;
+      fresh.is_default = v.is_default;
+      fresh.dt_over_tc = v.dt_over_tc;
+      fresh.status = "interrupted";
+      v = std::move(fresh);
+      if (!o.quiet)
+        std::fprintf(stderr, "%s%s %s: interrupted\n", tty ? "\r\033[K" : "", head,
+                     v.label().c_str());
+      break;
     }
+    state["variants"][v.label()] = variant_state(v);
+    write_text_atomic(state_file.string(), state.dump());
     if (!o.quiet)
       std::fprintf(stderr,
                    "%s%s %s: %s, %.3g wall s, %.0f steps, %.3g particle-steps/s (%.0f s so far)\n",
@@ -732,6 +858,8 @@ int couette_converge(const ConvergeOptions& o) {
   j["resolved_when_ratio_at_least"] = kResolved;
   j["sets"] = o.sets;
   j["cheapest_not_resolved"] = cheapest ? json(cheapest->label()) : json(nullptr);
+  j["status"] = sig ? "interrupted" : "ok";
+  if (sig) j["signal"] = sig;
   j["variants"] = json::array();
   for (const auto& v : vs) j["variants"].push_back(to_json(v));
   write_json(out / "converge.json", j);
@@ -756,6 +884,15 @@ int couette_converge(const ConvergeOptions& o) {
     std::printf("cheapest variant with no resolved error: %s\nwrote %s/converge.{csv,json,png}\n",
                 cheapest ? cheapest->label().c_str() : "none", out.string().c_str());
   }
+  if (sig) {
+    std::fprintf(stderr,
+                 "couette: converge %s; the finished variants are kept in %s, and the same "
+                 "command again runs the rest\n",
+                 Interrupted(sig).what(), state_file.string().c_str());
+    return 128 + sig;
+  }
+  std::error_code ec;
+  fs::remove(state_file, ec); // complete: a rerun measures afresh
   return code;
 }
 
