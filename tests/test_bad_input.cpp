@@ -3,6 +3,8 @@
 // run; plus the exits that must leave the right files behind (blow-up, stale outputs).
 #include <gtest/gtest.h>
 
+#include <chrono>
+
 #include <nlohmann/json.hpp>
 
 #include "cli_util.hpp"
@@ -10,6 +12,7 @@
 #include "sim/scene.hpp"
 
 using namespace couette_test;
+using nlohmann::json;
 
 namespace {
 const std::string kCell = std::string(COUETTE_SOURCE_DIR) + "/assets/scenes/couette_R25.toml";
@@ -197,5 +200,59 @@ TEST(FoundByTrying, TomlEdgeCases) {
       run_couette("run " + q(odd + "/scène 1.toml") + " --quiet --out " + q(odd + "/sortie ü"));
   EXPECT_EQ(r.code, 0) << r.out;
   EXPECT_TRUE(fs::exists(odd + "/sortie ü/summary.json"));
+  fs::remove_all(d);
+}
+
+// Issue 20: a sweep value given twice (or two within the 6 digits of the folder names) would run
+// twice into one folder and keep only the last run: refused before anything runs.
+TEST(FoundByTrying, SweepRefusesTwoValuesForOneFolder) {
+  const fs::path d = scratch("couette_bad_");
+  const std::string o = " --out " + q((d / "o").string());
+  expect_refused({"sweep " + q(kCell) + " --V 1,1" + o, "--V: 1 given twice"});
+  expect_refused({"sweep " + q(kCell) + " --V 2,1,2.0" + o, "--V: 2 given twice"});
+  expect_refused({"sweep " + q(kCell) + " --V 1.0000001,1.0000002" + o, "share the folder V_1"});
+  EXPECT_FALSE(fs::exists(d / "o")) << "refused before anything was written";
+  fs::remove_all(d);
+}
+
+// Issue 20, item 5: a cell whose cost is absurd (10^6 grains, Ri = 10^4, P = 1e-12, kappa =
+// 1e12: about 10^16 particle-steps) is refused at once, in one line giving the estimate, the
+// key that makes it large and how to insist, before any grain is built (on main: minutes of no
+// progress, then "no equilibrium"). Each command that starts a long computation checks it.
+TEST(FoundByTrying, AbsurdCostIsRefusedAtOnceWithTheEstimateAndTheKey) {
+  const fs::path d = scratch("couette_bad_");
+  const std::string huge =
+      " --set cell.n=1000000 --set cell.Ri=10000 --set drive.P=1e-12 --set material.kappa=1e12";
+  const std::string o = " --out " + q((d / "o").string());
+  for (const std::string& cmd : {"run " + q(kCell) + huge + o, "prepare " + q(kCell) + huge + o,
+                                 "run " + q(kCell) + huge + " --until-steady" + o,
+                                 "sweep " + q(kCell) + huge + " --V 1,0.5" + o}) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto r = run_couette(cmd);
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    EXPECT_EQ(r.code, 2) << cmd << "\n" << r.out;
+    EXPECT_EQ(lines(r.out), 1) << cmd << "\n" << r.out;
+    for (const char* part : {"particle-steps", "material.kappa", "--force", "1e+06 grains"})
+      EXPECT_NE(r.out.find(part), std::string::npos) << part << " in " << r.out;
+    EXPECT_LT(s, 20) << "refused only after " << s << " s"; // loaded machine: seconds, not minutes
+  }
+  // The campaign prices all its runs.
+  std::ofstream(d / "c.toml")
+      << "[campaign]\nname = \"huge\"\nV = [1.0, 0.5]\nset = [\"cell.n=1000000\", "
+         "\"cell.Ri=10000\", \"drive.P=1e-12\", \"material.kappa=1e12\"]\n"
+         "[[chain]]\nscene = "
+      << json(kCell).dump() << "\n";
+  const auto c = run_couette("campaign " + q((d / "c.toml").string()) + o);
+  EXPECT_EQ(c.code, 2) << c.out;
+  EXPECT_NE(c.out.find("particle-steps"), std::string::npos) << c.out;
+  EXPECT_NE(c.out.find("--force"), std::string::npos) << c.out;
+  EXPECT_FALSE(fs::exists(d / "o" / "couette_R25")) << "nothing ran";
+  // A reasonable run says what it will cost, in particle-steps and in time here.
+  const auto ok =
+      run_couette("run " + q(kCell) + " --set cell.Ri=6 --set cell.n=60 --steps 10" + o);
+  EXPECT_EQ(ok.code, 0) << ok.out;
+  EXPECT_NE(ok.out.find("particle-steps (preparation"), std::string::npos) << ok.out;
+  EXPECT_NE(ok.out.find("shear 10 steps, 60 grains"), std::string::npos) << ok.out;
+  EXPECT_NE(ok.out.find("on this machine at"), std::string::npos) << ok.out;
   fs::remove_all(d);
 }

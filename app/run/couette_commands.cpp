@@ -15,6 +15,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "app/run/cost_estimate.hpp"
 #include "app/run/interrupt.hpp"
 #include "app/run/prepared_cache.hpp"
 #include "app/run/snapshot_fill.hpp"
@@ -518,6 +519,7 @@ World start_world(const CouetteOptions& o, const Scene& scene, const fs::path& o
   if (!o.from.empty()) {
     Checkpoint ck;
     World w = continue_from_checkpoint(scene, o.from, &ck);
+    if (!o.cost_note.empty()) pr.note(o.cost_note);
     pre["from"] = o.from;
     pre["travel_before"] = travel_at_drive(ck, scene);
     return w;
@@ -527,6 +529,7 @@ World start_world(const CouetteOptions& o, const Scene& scene, const fs::path& o
     cache = prepared_cache_path(scene, o.cache_dir);
     std::string why;
     if (auto c = load_prepared(scene, cache, &why)) {
+      if (!o.cost_note.empty()) pr.note(o.cost_note + " (less the preparation: it is cached)");
       pr.note("couette: prepared state from the cache " + cache.string());
       pre["from"] = cache.string();
       pre["from_cache"] = true;
@@ -535,6 +538,7 @@ World start_world(const CouetteOptions& o, const Scene& scene, const fs::path& o
   }
   AnnulusLayout lay;
   World w = build_annulus(scene, &lay);
+  if (!o.cost_note.empty()) pr.note(o.cost_note);
   const auto t0 = Clock::now();
   const auto rep = prepare_world(w, scene, pr, out, "", run_context(o, scene));
   finish_preparation(w, scene, out, rep, since(t0), cache, pr, pre);
@@ -581,11 +585,33 @@ void clear_stale_outputs(const fs::path& out, const std::string& keep) {
   const fs::path kept = keep.empty() ? fs::path() : fs::weakly_canonical(keep, ec);
   for (const char* f :
        {"summary.json", "final.ckpt", "checkpoint.ckpt", "last_good.ckpt", "prepared.ckpt",
-        "profiles.csv", "profiles_fine.csv", "law.csv", "reference.csv", "sweep.csv"}) {
+        "profiles.csv", "profiles_fine.csv", "law.csv", "reference.csv", "sweep.csv", "energy.csv",
+        "layer_map.csv", "layer_map.png", "couette.pvd", "profiles.vtp", "movie.mp4"}) {
     const fs::path p = out / f;
     if (!kept.empty() && fs::weakly_canonical(p, ec) == kept) continue;
     fs::remove(p, ec);
   }
+  // The frames and ParaView series of a run that drew them: a rerun without --frames or --vtk
+  // would leave them beside its own summary (issue 20).
+  for (const char* d : {"vtk", "frames"}) fs::remove_all(out / d, ec);
+}
+
+void check_output_folder(const fs::path& out, bool force, const std::string& from) {
+  std::error_code ec;
+  if (force || !fs::is_directory(out, ec)) return;
+  if (!from.empty() &&
+      fs::weakly_canonical(fs::path(from).parent_path(), ec) == fs::weakly_canonical(out, ec))
+    return;
+  if (fs::exists(out / "checkpoint.ckpt", ec))
+    throw SceneError(out.string() +
+                     ": holds an interrupted run (checkpoint.ckpt; continue it with --resume " +
+                     out.string() + "); --force replaces it, or choose another --out");
+  std::string held;
+  for (const char* f : {"summary.json", "final.ckpt", "prepared.ckpt", "sweep.csv"})
+    if (fs::exists(out / f, ec)) held += std::string(held.empty() ? "" : ", ") + f;
+  if (!held.empty())
+    throw SceneError(out.string() + ": holds the results of another run (" + held +
+                     "); --force replaces them, or choose another --out");
 }
 
 static void check_compatible(const Scene& scene, const Checkpoint& ck, const std::string& path) {
@@ -625,7 +651,12 @@ Scene load_scene_with_overrides(const CouetteOptions& o) {
   Scene s = o.scene_path.empty() ? default_scene() : load_scene(o.scene_path);
   s.set_all(o.sets);
   if (o.steps >= 0) s.set_value("run.steps", static_cast<long long>(o.steps));
-  if (o.time >= 0) s.set_value("run.time", o.time);
+  if (o.time >= 0) {
+    // run.steps wins over run.time: a --time given over a scene's run.steps would be ignored
+    // (issue 20). --steps with --time is refused where they are parsed.
+    if (o.steps < 0) s.set_value("run.steps", 0LL);
+    s.set_value("run.time", o.time);
+  }
   return s;
 }
 
@@ -648,14 +679,34 @@ static json layout_json(const AnnulusLayout& lay) {
           {"deposit_solid_fraction", lay.deposit_fraction}};
 }
 
+// The shear's steps when fixed (run.steps, run.time), else 0: the steady-state protocol.
+static double shear_steps_asked(const CouetteOptions& o, const Scene& s) {
+  if (o.until_steady) return 0;
+  if (s.integer("run.steps") > 0) return double(s.integer("run.steps"));
+  if (s.num("run.time") > 0) return std::ceil(s.num("run.time") / estimated_dt(s));
+  return 0;
+}
+
+// The estimate of a run or prepare command: refused when absurd (issue 20), else its line for
+// note_cost.
+static std::string check_couette_cost(const CouetteOptions& o, const Scene& s, bool shear,
+                                      int runs = 1) {
+  CostEstimate e = estimate_couette(s, o.from.empty(), shear, shear_steps_asked(o, s), runs);
+  e.what = s.source;
+  return check_cost(e, o.force, o.quiet);
+}
+
 int couette_prepare(const CouetteOptions& o) {
   const Scene scene = load_couette_scene(o);
+  const std::string cost = check_couette_cost(o, scene, false);
   const fs::path out = o.out.empty() ? fs::path(scene.str("output.dir")) : fs::path(o.out);
+  check_output_folder(out, o.force, "");
   clear_stale_outputs(out, "");
   const OutputFolderGuard guard(out.string());
   Progress pr(o.quiet, scene.num("output.progress_every"));
   AnnulusLayout lay;
   World w = build_annulus(scene, &lay);
+  if (!cost.empty()) pr.note(cost);
   return prepare_body(w, scene, o, out, pr, layout_json(lay), nullptr, "");
 }
 
@@ -759,9 +810,12 @@ static std::optional<World> start_or_report(const CouetteOptions& o, const Scene
   return std::nullopt;
 }
 
-int couette_run(const CouetteOptions& o) {
-  const Scene scene = load_couette_scene(o);
+int couette_run(const CouetteOptions& opts) {
+  const Scene scene = load_couette_scene(opts);
+  CouetteOptions o = opts;
+  o.cost_note = check_couette_cost(o, scene, true);
   const fs::path out = o.out.empty() ? fs::path(scene.str("output.dir")) : fs::path(o.out);
+  check_output_folder(out, o.force, o.from);
   clear_stale_outputs(out, o.from);
   const OutputFolderGuard guard(out.string());
   Progress pr(o.quiet, scene.num("output.progress_every"));
@@ -799,6 +853,10 @@ int couette_resume(const CouetteOptions& o) {
   const json st = decode_run_state(ck.state, name);
   const std::string command = st.value("command", std::string()),
                     stage = st.value("stage", std::string());
+  if (!o.resume_as.empty() && command != o.resume_as && (command == "run" || command == "prepare"))
+    throw SceneError(dir.string() + ": holds an interrupted `couette " + command + "`, not a " +
+                     o.resume_as + " (continue it with: couette " + command + " --resume " +
+                     dir.string() + ")");
   Scene scene = ck.scene;
   scene.source = st.value("scene_source", name);
   try {
@@ -858,13 +916,34 @@ int couette_sweep(const CouetteOptions& o) {
   // SPEC protocol: from the highest V_theta down, each run from the previous steady state.
   std::vector<double> V = o.V;
   std::sort(V.begin(), V.end(), std::greater<>());
+  std::string cost;
+  // Each speed is the folder OUT/V_x (6 digits): a value given twice, or two closer than that,
+  // would run into one folder and leave only the last run (issue 20).
+  for (std::size_t k = 1; k < V.size(); ++k)
+    if (fmt_V(V[k]) == fmt_V(V[k - 1]))
+      throw SceneError("--V: " + fmt_V(V[k]) +
+                       (V[k] == V[k - 1] ? " given twice"
+                                         : " and a value within 6 digits of it would share the "
+                                           "folder V_" +
+                                               fmt_V(V[k])) +
+                       " (each V_theta runs into its own folder V_x; give each once)");
+  {
+    CouetteOptions so = o;
+    so.until_steady = true;
+    Scene slowest = scene; // the lowest speed takes the longest: every run priced at it
+    slowest.set_value("drive.V_theta", V.back());
+    cost = check_couette_cost(so, slowest, true, static_cast<int>(V.size()));
+  }
   const fs::path out = o.out.empty() ? fs::path(scene.str("output.dir")) : fs::path(o.out);
+  check_output_folder(out, o.force, o.from);
   clear_stale_outputs(out, o.from);
   const OutputFolderGuard guard(out.string());
   Progress pr(o.quiet, scene.num("output.progress_every"));
   json pre;
   int code = kExitOk;
-  std::optional<World> w = start_or_report(o, scene, out, pr, pre, code);
+  CouetteOptions wo = o;
+  wo.cost_note = cost;
+  std::optional<World> w = start_or_report(wo, scene, out, pr, pre, code);
   if (!w) return code;
   CouetteOptions so = o;
   so.until_steady = true;

@@ -30,9 +30,14 @@ struct CouetteOptions {
   bool print_summary = true; // summary.json on stdout at the end (unless quiet)
   std::string from;          // checkpoint to start from
   std::string resume; // output folder of an interrupted run: continue from its checkpoint.ckpt
+  // The command --resume was given to ("run", "prepare"): a folder of the other is refused.
+  // Empty: either (a campaign's run continues whatever it left).
+  std::string resume_as;
   bool until_steady = false; // run the transient then the measurement of the SPEC
   bool layer_map = false;    // layer_map.csv and .png: density of centres near the inner wall
   std::vector<double> V;     // sweep values
+  bool force = false;        // run although the cost estimate is absurd (cost_estimate.hpp)
+  std::string cost_note;     // the estimate's line, printed once the world exists
   // Prepared-state cache (app/run/prepared_cache.hpp): a run without --from loads the state from
   // there when it matches the scene, and stores a fresh preparation there. Empty: no cache.
   std::filesystem::path cache_dir;
@@ -59,6 +64,11 @@ std::string hms(double seconds);
 // new run that fails leaves no older results beside its summary; `keep` (e.g. the --from
 // checkpoint) stays.
 void clear_stale_outputs(const std::filesystem::path& out, const std::string& keep);
+// Refuses (SceneError, one line saying what --force would replace) an output folder that holds
+// another run's results (summary.json, final.ckpt, prepared.ckpt) or an interrupted run
+// (checkpoint.ckpt), unless `force`, or the new run starts from a checkpoint in that folder
+// (`from`: it continues what is there, e.g. run --from D/prepared.ckpt --out D).
+void check_output_folder(const std::filesystem::path& out, bool force, const std::string& from);
 
 // A couette state from a checkpoint for this scene: the geometry, material and neighbour
 // settings must be the checkpoint's (SceneError naming the key otherwise); the integrator, dt

@@ -1,0 +1,105 @@
+#!/usr/bin/env bash
+# A hostile probe of the issue-20 classes (signals, outputs kept, options honoured, cost): each
+# case runs the real binary and checks its exit code, the one line it prints and the files it
+# leaves. Not in ctest (a few minutes); run by hand on a branch or on main:
+#   tests/probe/hostile.sh build/app/couette [WORKDIR]
+# Prints one line per case, PASS or FAIL, and the counts; exits 1 when a case failed.
+set -uo pipefail
+exe=$(readlink -f "$1")
+src=$(cd "$(dirname "$0")/../.." && pwd)
+work=${2:-$(mktemp -d /tmp/couette_probe.XXXXXX)}
+rm -rf "$work"; mkdir -p "$work"; cd "$work" || exit 2
+cell=$src/assets/scenes/couette_R25.toml
+coll=$src/assets/scenes/collision.toml
+tiny=$src/tests/data/campaign_tiny.toml
+small=(--set cell.Ri=6 --set cell.n=60 --set steady.transient_travel=20 --set steady.measure_travel=40
+       --set steady.samples=20 --set output.checkpoint_every=400)
+huge=(--set cell.n=1000000 --set cell.Ri=10000 --set drive.P=1e-12 --set material.kappa=1e12)
+pass=0 fail=0
+ok() { pass=$((pass + 1)); echo "PASS  $1"; }
+bad() { fail=$((fail + 1)); echo "FAIL  $1: $2"; }
+
+# expect NAME CODE TEXT -- COMMAND...: exit CODE, and TEXT in the output ("" for any); for exit
+# 2 the output must be one line.
+expect() {
+  local name=$1 code=$2 text=$3; shift 4
+  local out rc
+  out=$(timeout 120 "$@" 2>&1); rc=$?
+  if [ "$rc" != "$code" ]; then bad "$name" "exit $rc, expected $code: $(tail -c 300 <<< "$out")"; return; fi
+  if [ -n "$text" ] && ! grep -qF -- "$text" <<< "$out"; then bad "$name" "no '$text' in: $(tail -c 300 <<< "$out")"; return; fi
+  if [ "$code" = 2 ] && [ "$(grep -c . <<< "$out")" != 1 ]; then bad "$name" "not one line: $out"; return; fi
+  ok "$name"
+}
+
+# signal NAME SIG FILE CODE -- COMMAND...: starts COMMAND, sends SIG once FILE exists, expects
+# exit CODE.
+signal() {
+  local name=$1 sig=$2 file=$3 code=$4; shift 5
+  "$@" > "$work/sig.log" 2>&1 &
+  local pid=$!
+  for _ in $(seq 600); do [ -e "$file" ] && break; sleep 0.1; done
+  if [ ! -e "$file" ]; then kill -9 "$pid" 2>/dev/null; wait "$pid"; bad "$name" "$file never appeared"; return 1; fi
+  kill -s "$sig" "$pid"; wait "$pid"; local rc=$?
+  if [ "$rc" != "$code" ]; then bad "$name" "exit $rc, expected $code: $(tail -c 300 "$work/sig.log")"; return 1; fi
+  ok "$name"
+}
+
+status_of() { python3 -c "import json,sys; print(json.load(open(sys.argv[1])).get('status'))" "$1" 2>/dev/null; }
+check() { if eval "$2"; then ok "$1"; else bad "$1" "$2"; fi; }
+
+echo "== item 1: the signal contract"
+"$exe" campaign "$tiny" --out ref --quiet > /dev/null 2>&1
+signal "campaign SIGINT" INT c1/a/V_1/checkpoint.ckpt 130 -- "$exe" campaign "$tiny" --out c1 --quiet &&
+  check "campaign SIGINT: campaign.json interrupted" '[ "$(status_of c1/campaign.json)" = interrupted ]'
+signal "campaign SIGTERM" TERM c2/a/V_1/checkpoint.ckpt 143 -- "$exe" campaign "$tiny" --out c2 --quiet &&
+  check "campaign SIGTERM: the run saved its state" '[ -e c2/a/V_1/checkpoint.ckpt ] && [ "$(status_of c2/a/V_1/summary.json)" = interrupted ]'
+expect "campaign rerun after SIGTERM" 0 "" -- "$exe" campaign "$tiny" --out c2 --quiet
+check "campaign rerun bit-exact" 'for r in a/V_1 a/V_0.5 b/V_1 b/V_0.5; do cmp -s ref/$r/final.ckpt c2/$r/final.ckpt || exit 1; done'
+signal "campaign --one SIGTERM (Slurm's time limit)" TERM o1/a/V_1/checkpoint.ckpt 143 -- "$exe" campaign "$tiny" --out o1 --one a/V_1 &&
+  expect "campaign --one again continues" 0 "continues from" -- "$exe" campaign "$tiny" --out o1 --one a/V_1
+check "campaign --one bit-exact" 'cmp -s ref/a/V_1/profiles.csv o1/a/V_1/profiles.csv'
+signal "run SIGTERM" TERM r1/checkpoint.ckpt 143 -- "$exe" run "$cell" "${small[@]}" --quiet --until-steady --out r1 &&
+  expect "run --resume after SIGTERM" 0 "" -- "$exe" run --resume r1 --quiet
+signal "prepare SIGINT" INT p1/checkpoint.ckpt 130 -- "$exe" prepare "$cell" "${small[@]}" --quiet --out p1 &&
+  expect "prepare --resume after SIGINT" 0 "" -- "$exe" prepare --resume p1 --quiet
+signal "sweep SIGINT" INT s1/V_1/checkpoint.ckpt 130 -- "$exe" sweep "$cell" "${small[@]}" --quiet --V 1,0.5 --out s1
+"$exe" prepare "$cell" "${small[@]}" --quiet --out pc > /dev/null 2>&1
+signal "converge SIGTERM" TERM cv/converge_state.json 143 -- "$exe" converge "$cell" "${small[@]}" --quiet --set steady.measure_travel=60 \
+  --from pc/prepared.ckpt --vary run.dt_over_tc=0.02,0.03,0.04 --batches 2 --out cv &&
+  check "converge SIGTERM: converge.json interrupted" '[ "$(status_of cv/converge.json)" = interrupted ]'
+expect "converge again runs the rest" 0 "" -- "$exe" converge "$cell" "${small[@]}" --quiet --set steady.measure_travel=60 \
+  --from pc/prepared.ckpt --vary run.dt_over_tc=0.02,0.03,0.04 --batches 2 --out cv
+
+echo "== item 2: results never overwritten or lost"
+expect "sweep --V 1,1" 2 "given twice" -- "$exe" sweep "$cell" --V 1,1 --out sw
+expect "sweep --V within 6 digits" 2 "share the folder" -- "$exe" sweep "$cell" --V 1.0000001,1.0000002 --out sw
+expect "run --out on an interrupted run" 2 "--force" -- "$exe" run "$cell" "${small[@]}" --quiet --out r1b --steps 10
+cp -r r1 r1c 2>/dev/null; rm -f r1c/checkpoint.ckpt
+expect "run --out on a finished run" 2 "holds the results of another run" -- "$exe" run "$cell" "${small[@]}" --quiet --out r1c --steps 10
+mkdir -p r1b; cp p1/prepared.ckpt r1b/checkpoint.ckpt 2>/dev/null
+expect "run --out on a folder with checkpoint.ckpt" 2 "interrupted run" -- "$exe" run "$cell" "${small[@]}" --quiet --out r1b --steps 10
+cp -r ref trunc; python3 -c "import sys; p=sys.argv[1]; b=open(p,'rb').read(); open(p,'wb').write(b[:len(b)//2])" trunc/a/V_1/final.ckpt
+expect "campaign status: truncated final.ckpt counts as failed" 1 "1 failed" -- "$exe" campaign "$tiny" --out trunc --status
+printf '[campaign]\nname = "t"\nV = [1.0]\n[[chain]]\nname = ".."\nscene = "%s"\n' "$cell" > up.toml
+expect "campaign chain named .." 2 "no folder of its own" -- "$exe" campaign up.toml --out up
+printf '[campaign]\nname = "t"\nV = [1.0000001, 1.0000002]\n[[chain]]\nscene = "%s"\n' "$cell" > close.toml
+expect "campaign speeds within 6 digits" 2 "would share the run folder" -- "$exe" campaign close.toml --out close
+
+echo "== item 3: options honoured"
+expect "campaign --dry-run without --slurm" 0 "nothing was run" -- "$exe" campaign "$tiny" --out dry --dry-run
+check "campaign --dry-run ran nothing" '[ ! -e dry/a ]'
+printf '[scene]\ntype = "box"\n[grains]\nn = 50\n[run]\nsteps = 7\n' > box7.toml
+"$exe" run box7.toml --time 0.5 --quiet --out t1 > /dev/null 2>&1
+check "--time over a scene's run.steps" '[ "$(python3 -c "import json; print(json.load(open(\"t1/summary.json\"))[\"steps\"])")" != 7 ]'
+expect "prepare --resume on a run's folder" 2 "not a prepare" -- "$exe" prepare --resume r1 --quiet
+
+echo "== item 5: the cost estimate"
+expect "run of an absurd cell" 2 "particle-steps" -- "$exe" run "$cell" "${huge[@]}" --out hx
+expect "prepare of an absurd cell" 2 "material.kappa" -- "$exe" prepare "$cell" "${huge[@]}" --out hx
+expect "sweep of an absurd cell" 2 "--force" -- "$exe" sweep "$cell" "${huge[@]}" --V 1,0.5 --out hx
+printf '[campaign]\nname = "h"\nV = [1.0]\nset = ["cell.n=1000000", "cell.Ri=10000", "drive.P=1e-12", "material.kappa=1e12"]\n[[chain]]\nscene = "%s"\n' "$cell" > huge.toml
+expect "campaign of an absurd cell" 2 "particle-steps" -- "$exe" campaign huge.toml --out hx
+expect "a reasonable run prints its estimate" 0 "on this machine at" -- "$exe" run "$cell" "${small[@]}" --steps 10 --out est
+
+echo "probe: $pass passed, $fail failed ($work)"
+[ "$fail" = 0 ]
