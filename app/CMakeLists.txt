@@ -62,7 +62,7 @@ endif()
 # render/ or the window is chosen here, file by file (cli/drawing.hpp), not by #if.
 set(COUETTE_CLI_SOURCES cli/main.cpp cli/run.cpp cli/resume.cpp cli/prepare.cpp cli/sweep.cpp
   cli/converge.cpp cli/converge_replot.cpp cli/compare_sectors.cpp cli/campaign.cpp cli/keys.cpp
-  cli/default_scene.cpp)
+  cli/default_scene.cpp cli/options.cpp)
 if(COUETTE_BUILD_RENDER)
   list(APPEND COUETTE_CLI_SOURCES cli/drawing.cpp cli/demo.cpp)
 else()

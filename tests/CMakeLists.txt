@@ -187,7 +187,8 @@ add_executable(couette_fault_tests test_faults.cpp)
 target_link_libraries(couette_fault_tests PRIVATE couette_sim GTest::gtest GTest::gtest_main)
 add_dependencies(couette_fault_tests couette)
 target_include_directories(couette_fault_tests PRIVATE ${COUETTE_INCLUDE_ROOTS}/tests)
-target_compile_definitions(couette_fault_tests PRIVATE COUETTE_EXE="$<TARGET_FILE:couette>" COUETTE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(couette_fault_tests PRIVATE COUETTE_EXE="$<TARGET_FILE:couette>" COUETTE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  COUETTE_HAVE_GUI=$<BOOL:${COUETTE_BUILD_GUI}>)
 gtest_discover_tests(couette_fault_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS faults TIMEOUT 300 ENVIRONMENT "${COUETTE_TEST_ENV}")
 
 if(NOT COUETTE_BUILD_GUI)

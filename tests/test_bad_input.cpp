@@ -149,18 +149,74 @@ TEST(FoundByTrying, BoxBlowUpSavesTheLastGoodState) {
 
 // A failed run into a folder that holds an older run leaves none of the older results beside
 // its own summary.
-TEST(FoundByTrying, StaleOutputsOfAnOlderRunAreRemoved) {
+// A folder holding another run (issue 20): an interrupted one (checkpoint.ckpt, which --resume
+// continues) or a finished one is refused in one line saying what --force replaces, and left as
+// it was; with --force every output of the older run goes, the VTK series and frames included
+// (on main a run deleted an interrupted run's checkpoint without a word, and a rerun without
+// --vtk left the older VTK files beside its summary).
+TEST(FoundByTrying, StaleOutputsOfAnOlderRunAreRefusedThenRemovedWithForce) {
   const fs::path d = scratch("couette_bad_");
-  for (const char* f :
-       {"final.ckpt", "profiles.csv", "profiles_fine.csv", "law.csv", "checkpoint.ckpt"})
-    std::ofstream(d / f) << "old";
-  const auto r =
-      run_couette("run " + q(kCollision) + " --set run.max_overlap=0.001 --out " + q(d.string()));
+  const char* old[] = {"final.ckpt", "profiles.csv", "profiles_fine.csv", "law.csv",
+                       "checkpoint.ckpt"};
+  for (const char* f : old) std::ofstream(d / f) << "old";
+  const std::string cmd =
+      "run " + q(kCollision) + " --set run.max_overlap=0.001 --out " + q(d.string());
+  expect_refused({cmd, "holds an interrupted run (checkpoint.ckpt"});
+  expect_refused({cmd, "--force replaces it"});
+  for (const char* f : old) EXPECT_EQ(slurp(d / f), "old") << f << " was touched";
+  const auto r = run_couette(cmd + " --force");
   EXPECT_EQ(r.code, 3) << r.out;
-  for (const char* f :
-       {"final.ckpt", "profiles.csv", "profiles_fine.csv", "law.csv", "checkpoint.ckpt"})
+  for (const char* f : old)
     EXPECT_FALSE(fs::exists(d / f)) << f << " of the older run is still there";
   EXPECT_TRUE(fs::exists(d / "summary.json"));
+  // A finished run with its VTK series, then another without --vtk.
+  const fs::path v = d / "v";
+  ASSERT_EQ(run_couette("run " + q(kCollision) + " --quiet --vtk 20 --out " + q(v.string())).code,
+            0);
+  ASSERT_TRUE(fs::exists(v / "vtk") && fs::exists(v / "couette.pvd"));
+  expect_refused({"run " + q(kCollision) + " --quiet --out " + q(v.string()),
+                  "holds the results of another run (summary.json"});
+  EXPECT_TRUE(fs::exists(v / "couette.pvd")) << "a refused run removed the older one's files";
+  ASSERT_EQ(run_couette("run " + q(kCollision) + " --quiet --force --out " + q(v.string())).code,
+            0);
+  EXPECT_FALSE(fs::exists(v / "vtk")) << "the older run's VTK series is still there";
+  EXPECT_FALSE(fs::exists(v / "couette.pvd"));
+  fs::remove_all(d);
+}
+
+// Options that some path ignored (issue 20, item 3): --time over a scene's run.steps, --out "",
+// --one "", --steps 0 (run.steps = 0 is the scene's default length), prepare --resume on a
+// run's folder (on main it carried out the run).
+TEST(FoundByTrying, OptionsThatSomePathIgnoredAreHonouredOrRefused) {
+  const fs::path d = scratch("couette_bad_");
+  std::ofstream(d / "box.toml") << "[scene]\ntype = \"box\"\n[grains]\nn = 50\n[run]\nsteps = 7\n";
+  ASSERT_EQ(run_couette("run " + q((d / "box.toml").string()) + " --time 0.5 --quiet --out " +
+                        q((d / "t").string()))
+                .code,
+            0);
+  const auto j = json::parse(slurp(d / "t" / "summary.json"));
+  EXPECT_GT(j["steps"].get<long long>(), 7) << "--time was ignored for the scene's run.steps";
+  EXPECT_NEAR(j["sim_time"].get<double>(), 0.5, 0.01);
+  expect_refused({"run " + q(kCollision) + " --out ''", "--out: an empty folder name"});
+  expect_refused({"prepare " + q(kCell) + " --out ''", "--out: an empty folder name"});
+  expect_refused({"run " + q(kCollision) + " --steps 0 --out " + q((d / "z").string()),
+                  "--steps: must be >= 1"});
+  const std::string tiny = std::string(COUETTE_SOURCE_DIR) + "/tests/data/campaign_tiny.toml";
+  expect_refused({"campaign " + q(tiny) + " --one '' --out " + q((d / "c").string()),
+                  "--one: an empty run name"});
+  // A run interrupted (kill -9 after its first periodic checkpoint) is not a preparation.
+  const fs::path r = d / "r";
+  const pid_t pid = spawn("run " + q(kCell) +
+                              " --set cell.Ri=6 --set cell.n=60 --set output.checkpoint_every=400 "
+                              "--quiet --until-steady --out " +
+                              q(r.string()),
+                          d / "log");
+  for (int k = 0; k < 60000 && !fs::exists(r / "checkpoint.ckpt"); ++k) ::usleep(1000);
+  ::kill(pid, SIGKILL);
+  wait_child(pid);
+  ASSERT_TRUE(fs::exists(r / "checkpoint.ckpt"));
+  expect_refused({"prepare --resume " + q(r.string()), "not a prepare"});
+  EXPECT_TRUE(fs::exists(r / "checkpoint.ckpt"));
   fs::remove_all(d);
 }
 

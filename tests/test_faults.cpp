@@ -570,3 +570,28 @@ TEST(Faults, ConvergeInterruptedKeepsTheFinishedVariantsAndTheRerunIsBitIdentica
   }
   fs::remove_all(d);
 }
+
+// The headless demo (`gui SCENE --headless`, and the default command): SIGINT closes the frames
+// drawn so far, writes "interrupted" and exits 130 (on main it died of the signal); on a box or
+// collision scene it runs at all (on main: an error about --cache, which was not given).
+TEST(Faults, HeadlessDemoInterruptedWritesInterruptedAndKeepsItsFrames) {
+  if (!COUETTE_HAVE_GUI) GTEST_SKIP() << "built without the window (no gui command)";
+  const fs::path d = scratch("couette_faults_");
+  const std::string coll = std::string(COUETTE_SOURCE_DIR) + "/assets/scenes/collision.toml";
+  const auto c = run_couette("gui " + q(coll) + " --headless --out " + q((d / "c").string()),
+                             "COUETTE_FFMPEG=/nonexistent/ffmpeg");
+  EXPECT_EQ(c.code, 0) << c.out;
+  EXPECT_EQ(c.out.find("--cache"), std::string::npos) << c.out;
+  EXPECT_TRUE(fs::exists(d / "c" / "frames" / "frame_000000.png")) << c.out;
+  std::ofstream(d / "box.toml") << "[scene]\ntype = \"box\"\n[grains]\nn = 100\n[run]\nsteps = "
+                                   "3000000\n";
+  const fs::path b = d / "b";
+  const pid_t pid = spawn(
+      "gui " + q((d / "box.toml").string()) + " --headless --out " + q(b.string()), d / "log");
+  ASSERT_TRUE(wait_for_any({b / "frames" / "frame_000001.png"})) << slurp(d / "log");
+  ::kill(pid, SIGINT);
+  ASSERT_EQ(wait_child(pid), 128 + SIGINT) << slurp(d / "log");
+  EXPECT_EQ(json::parse(slurp(b / "summary.json"))["status"], "interrupted");
+  EXPECT_TRUE(fs::exists(b / "checkpoint.ckpt"));
+  fs::remove_all(d);
+}

@@ -13,7 +13,8 @@ Command add_campaign_command(CLI::App& app) {
                                   "resumable, here or on Slurm; DIR/report/ at the end");
   camp->add_option("file", co->file, "campaign file (TOML), e.g. assets/campaigns/quick.toml")
       ->required();
-  camp->add_option("--out", co->out, "output folder (default: the campaign's campaign.out)");
+  add_out_option(camp, co->out, "output folder (default: the campaign's campaign.out)");
+  add_force_flag(camp, co->force);
   camp->add_option("--jobs", co->jobs,
                    "runs at once on this machine (default: the cores available)")
       ->check(CLI::PositiveNumber);
@@ -25,7 +26,8 @@ Command add_campaign_command(CLI::App& app) {
       "--slurm", co->slurm,
       "submit one Slurm job per run, chained with --dependency=afterok, instead of running here");
   camp->add_flag("--dry-run", co->dry_run,
-                 "with --slurm: write the job scripts and print the sbatch commands only");
+                 "with --slurm: write the job scripts and print the sbatch commands only; "
+                 "alone: print what would run, in order, and run nothing");
   camp->add_option("--partition", co->partition,
                    "with --slurm: partition (default: the campaign's slurm.partition)");
   camp->add_option("--time", co->time,
@@ -34,7 +36,13 @@ Command add_campaign_command(CLI::App& app) {
                    "with --slurm: a further sbatch option for every job, e.g. --sbatch=--account=X "
                    "(repeatable)");
   camp->add_option("--one", co->one,
-                   "run only CHAIN/V_x (what each local child and each Slurm job executes)");
+                   "run only CHAIN/V_x (what each local child and each Slurm job executes)")
+      ->check(CLI::Validator(
+          [](std::string& v) {
+            return v.empty() ? std::string("an empty run name (expected CHAIN/V_x)")
+                             : std::string();
+          },
+          "CHAIN/V_x"));
   camp->add_flag("--quiet", co->quiet, "print nothing but errors");
   return {camp, [co] { return couette_campaign(*co); }};
 }

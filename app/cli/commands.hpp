@@ -46,6 +46,11 @@ int run_command(const RunOptions& o);
 int resume_command(const CouetteOptions& o);
 int resume_command(const RunOptions& o);
 
+// --force (options.cpp): replace what the output folder holds, or start an absurdly costly run.
+void add_force_flag(CLI::App* sub, bool& force);
+// --out DIR, refused when given empty (it would mean the default folder, silently).
+CLI::Option* add_out_option(CLI::App* sub, std::string& out, const std::string& doc);
+
 // The default scene (default_scene.cpp): under the working directory first (a checkout), then
 // beside an installed binary, then under the source tree this binary was built from.
 std::filesystem::path find_default_scene();

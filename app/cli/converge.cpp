@@ -19,7 +19,7 @@ Command add_converge_command(CLI::App& app) {
       ->required();
   conv->add_option("--set", cvo->sets,
                    "override a scene key for every variant: section.key=value (repeatable)");
-  conv->add_option("--out", cvo->out, "output folder (default: the scene's output.dir/converge)");
+  add_out_option(conv, cvo->out, "output folder (default: the scene's output.dir/converge)");
   conv->add_option("--batches", cvo->batches,
                    "couette: batches of the measurement for the scatter (default 4)");
   conv->add_flag("--quiet", cvo->quiet, "print nothing but errors");

@@ -8,6 +8,7 @@
 
 #include "app/cli/drawing.hpp"
 #include "app/run/box_run.hpp"
+#include "app/run/interrupt.hpp"
 #include "app/run/steady_start.hpp"
 #include "render/image_io.hpp"
 #include "sim/annulus.hpp"
@@ -84,7 +85,7 @@ int headless_demo(const std::string& scene_path, const std::vector<std::string>&
   ro.scene_path = scene_path;
   ro.sets = sets;
   ro.out = out_dir;
-  ro.cache = (fs::path(out_dir) / "cache").string();
+  ro.force = true; // the demo's folder is its own: each demo replaces the last one's
   ro.plots = true;
   ro.print_summary = false; // a few lines below instead of the whole summary.json
   const fs::path out(out_dir);
@@ -97,6 +98,8 @@ int headless_demo(const std::string& scene_path, const std::vector<std::string>&
   }
   constexpr int kFrames = 300; // 10 s of movie at 30 fps
   if (scene.type() == "couette") {
+    // Only the cell has a prepared state to cache (a collision or box scene refuses --cache).
+    ro.cache = (fs::path(out_dir) / "cache").string();
     // From a steady state (shipped, or rebuilt into the cache), a wall travel of 60: the
     // profiles average 200 samples of a steady state and settle on their reference lines.
     // About a minute on two cores for R25, most of it drawing.
@@ -113,6 +116,9 @@ int headless_demo(const std::string& scene_path, const std::vector<std::string>&
     ro.steps = steps;
     ro.frames = std::max(1LL, steps / kFrames);
   }
+  // Ctrl-C or SIGTERM: the frames so far and the movie are closed, the state saved, exit
+  // 130 / 143 (run_command's contract).
+  install_interrupt_handlers();
   std::fprintf(stderr, "couette: headless run of %s: frames every %lld steps into %s\n",
                scene_path.c_str(), ro.frames, (out / "frames").string().c_str());
   const int code = run_command(ro);

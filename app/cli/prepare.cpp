@@ -17,12 +17,14 @@ Command add_prepare_command(CLI::App& app) {
       "--resume", po->resume,
       "continue the interrupted preparation in this output folder from its checkpoint.ckpt");
   prep->add_option("--set", po->sets, "override a scene key: section.key=value (repeatable)");
-  prep->add_option("--out", po->out, "output folder (default: the scene's output.dir)");
+  add_out_option(prep, po->out, "output folder (default: the scene's output.dir)");
+  add_force_flag(prep, po->force);
   prep->add_flag("--quiet", po->quiet, "print nothing but errors");
   return {prep, [po] {
             install_interrupt_handlers();
             if (po->resume.empty() && po->scene_path.empty())
               throw SceneError("scene: a scene file is required (or --resume DIR)");
+            po->resume_as = "prepare"; // a run's folder is not continued as a preparation
             return po->resume.empty() ? couette_prepare(*po) : resume_command(*po);
           }};
 }

@@ -56,8 +56,15 @@ int run_command(const RunOptions& o) {
       throw SceneError(
           "--cache: only a couette scene has a prepared state to cache (this scene is of type \"" +
           type + "\")");
-    clear_stale_outputs(out, "");
+  } else if (!o.from.empty()) {
+    (void)CheckpointIO::load(o.from); // a bad --from is named before the folder is looked at
   }
+  check_output_folder(out, o.force, o.from);
+  clear_stale_outputs(out, o.from);
+  // The frames and ParaView series of a run that drew them: a rerun without --frames or --vtk
+  // would leave them beside its own summary (issue 20). Before the recorder makes them anew.
+  std::error_code ec;
+  for (const char* d : {"vtk", "frames"}) fs::remove_all(out / d, ec);
   const OutputFolderGuard guard(out.string());
   const std::unique_ptr<FrameRecorder> rec =
       make_frame_recorder(o, out,
@@ -108,7 +115,8 @@ Command add_run_command(CLI::App& app) {
   auto* run = app.add_subcommand("run", "run a scene and write DIR/summary.json");
   run->add_option("scene", ro->scene_path, "scene file (TOML); not with --resume");
   run->add_option("--set", ro->sets, "override a scene key: section.key=value (repeatable)");
-  run->add_option("--out", ro->out, "output folder (default: the scene's output.dir)");
+  add_out_option(run, ro->out, "output folder (default: the scene's output.dir)");
+  add_force_flag(run, ro->force);
   auto* steps_opt = run->add_option("--steps", ro->steps, "number of steps");
   auto* time_opt = run->add_option("--time", ro->time, "simulated time")->excludes(steps_opt);
   run->add_flag("--quiet", ro->quiet, "print nothing but errors");
@@ -153,11 +161,13 @@ Command add_run_command(CLI::App& app) {
             install_interrupt_handlers();
             if (ro->resume.empty() && ro->scene_path.empty())
               throw SceneError("scene: a scene file is required (or --resume DIR)");
-            if (steps_opt->count() && ro->steps < 0)
-              throw SceneError("--steps: must be >= 0 (got " + std::to_string(ro->steps) + ")");
+            // 0 would be run.steps = 0, the scene's default length: --steps 0 ignored.
+            if (steps_opt->count() && ro->steps < 1)
+              throw SceneError("--steps: must be >= 1 (got " + std::to_string(ro->steps) + ")");
             if (time_opt->count() && !(ro->time >= 0 && std::isfinite(ro->time)))
               throw SceneError("--time: must be a finite time >= 0 (got " +
                                std::to_string(ro->time) + ")");
+            ro->resume_as = "run";
             return ro->resume.empty() ? run_command(*ro) : resume_command(*ro);
           }};
 }

@@ -42,7 +42,8 @@ Command add_sweep_command(CLI::App& app) {
                    "comma-separated V_theta values, e.g. 2.5,1.0,0.25 (run from the highest down)")
       ->required();
   sweep->add_option("--set", so.sets, "override a scene key: section.key=value (repeatable)");
-  sweep->add_option("--out", so.out, "output folder (default: the scene's output.dir)");
+  add_out_option(sweep, so.out, "output folder (default: the scene's output.dir)");
+  add_force_flag(sweep, so.force);
   sweep->add_option("--from", so.from, "start from this checkpoint (default: prepare first)");
   sweep->add_flag("--quiet", so.quiet, "print nothing but errors");
   return {sweep, [a] {

@@ -11,6 +11,7 @@
 #include "app/run/interrupt.hpp"
 #include "app/run/snapshot_fill.hpp"
 #include "sim/builders.hpp"
+#include "sim/checkpoint.hpp"
 #include "sim/contact_law.hpp"
 
 namespace fs = std::filesystem;
@@ -70,6 +71,13 @@ int box_run(const Scene& scene, const fs::path& out, const CouetteOptions& o,
       w.run(k);
       done += k;
       frame(w, done == n);
+      // As run_box_steps: a signal between frames saves the state (the frames so far are
+      // closed by the caller's handler of Interrupted).
+      if (interrupt_signal() && done < n) {
+        CheckpointIO::save(w, Checkpoint{scene, R"({"stage":"box"})"},
+                           (out / "checkpoint.ckpt").string());
+        throw Interrupted(interrupt_signal());
+      }
     }
   };
   const auto t0 = std::chrono::steady_clock::now();

@@ -49,8 +49,8 @@ std::string key_to_change(const Scene& s, const CostEstimate& e, const CostEstim
   const double ratio_t = (e.steps() * e.dt) / std::max(1e-300, d.steps() * d.dt);
   const std::string n_key = couette ? "cell.n" : "grains.n";
   if (ratio_dt >= ratio_n && ratio_dt >= ratio_t)
-    return "material.kappa (" + g3(s.num("material.kappa")) + ": its contact time sets dt = " +
-           g3(e.dt) + ")";
+    return "material.kappa (" + g3(s.num("material.kappa")) +
+           ": its contact time sets dt = " + g3(e.dt) + ")";
   if (ratio_n >= ratio_t) return n_key + " (" + g3(grains) + " grains)";
   if (!couette || s.integer("run.steps") > 0 || s.num("run.time") > 0)
     return s.integer("run.steps") > 0 ? "run.steps" : "run.time";
@@ -103,14 +103,15 @@ CostEstimate estimate_couette(const Scene& s, bool prepare, bool shear, double f
         fixed_steps > 0
             ? fixed_steps
             : (s.num("steady.transient_travel") + s.num("steady.measure_travel")) / V / e.dt;
-    e.stages.push_back({runs > 1 ? "shear " + std::to_string(runs) + " x" : "shear",
-                        steps * runs, n});
+    e.stages.push_back(
+        {runs > 1 ? "shear " + std::to_string(runs) + " x" : "shear", steps * runs, n});
   }
   // The same estimate of the default cell, for the advice.
   const Scene d = default_scene();
   CostEstimate def;
   def.dt = estimated_dt(d);
-  def.stages.push_back({"", preparation_time(d) / estimated_dt(d, true), double(d.integer("cell.n"))});
+  def.stages.push_back(
+      {"", preparation_time(d) / estimated_dt(d, true), double(d.integer("cell.n"))});
   def.stages.push_back({"", 300 / def.dt, double(d.integer("cell.n"))});
   e.key_to_change = key_to_change(s, e, def);
   return e;

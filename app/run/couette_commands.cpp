@@ -591,9 +591,6 @@ void clear_stale_outputs(const fs::path& out, const std::string& keep) {
     if (!kept.empty() && fs::weakly_canonical(p, ec) == kept) continue;
     fs::remove(p, ec);
   }
-  // The frames and ParaView series of a run that drew them: a rerun without --frames or --vtk
-  // would leave them beside its own summary (issue 20).
-  for (const char* d : {"vtk", "frames"}) fs::remove_all(out / d, ec);
 }
 
 void check_output_folder(const fs::path& out, bool force, const std::string& from) {
