@@ -83,7 +83,7 @@ TEST(FoundByTrying, OptionsThatDoNotApplyAreRefusedNotIgnored) {
             "nope.ckpt: cannot open checkpoint"},
            {"run " + q(kCell) + " --from " + q(d.string()) + o, "is a folder, not a checkpoint"},
            {"run " + q(d.string()) + o, "is a folder, not a scene file"},
-           {"run " + q(kCollision) + " --steps -5" + o, "--steps: must be >= 0"},
+           {"run " + q(kCollision) + " --steps -5" + o, "--steps: must be >= 1"},
            {"run " + q(kCollision) + " --time nan" + o, "--time: must be a finite time"},
            {"run " + q(kCollision) + " --frames 0" + o,
             "--frames: must be a positive number of steps (got 0)"},
@@ -292,6 +292,14 @@ TEST(FoundByTrying, AbsurdCostIsRefusedAtOnceWithTheEstimateAndTheKey) {
       EXPECT_NE(r.out.find(part), std::string::npos) << part << " in " << r.out;
     EXPECT_LT(s, 20) << "refused only after " << s << " s"; // loaded machine: seconds, not minutes
   }
+  // A box of 10^6 grains for 10^8 steps, likewise.
+  std::ofstream(d / "box.toml") << "[scene]\ntype = \"box\"\n[grains]\nn = 1000000\n[run]\n"
+                                   "steps = 100000000\n";
+  const auto box = run_couette("run " + q((d / "box.toml").string()) + o);
+  EXPECT_EQ(box.code, 2) << box.out;
+  EXPECT_EQ(lines(box.out), 1) << box.out;
+  EXPECT_NE(box.out.find("1e+14 particle-steps"), std::string::npos) << box.out;
+  EXPECT_NE(box.out.find("change run.steps"), std::string::npos) << box.out;
   // The campaign prices all its runs.
   std::ofstream(d / "c.toml")
       << "[campaign]\nname = \"huge\"\nV = [1.0, 0.5]\nset = [\"cell.n=1000000\", "

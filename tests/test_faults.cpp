@@ -595,3 +595,31 @@ TEST(Faults, HeadlessDemoInterruptedWritesInterruptedAndKeepsItsFrames) {
   EXPECT_TRUE(fs::exists(b / "checkpoint.ckpt"));
   fs::remove_all(d);
 }
+
+// sweep: SIGINT or SIGTERM during a speed saves its state (V_x/checkpoint.ckpt) and writes
+// "interrupted" (exit 130/143); the same command again keeps the finished speeds, continues the
+// interrupted one from its checkpoint and ends with the uninterrupted sweep's files, bit for bit.
+TEST(Faults, SweepInterruptedAndTheSameCommandAgainIsBitIdentical) {
+  const fs::path d = scratch("couette_faults_");
+  const std::string base = "sweep " + q(kScene) + " " + kSmall + " --V 1,0.5 --out ";
+  ASSERT_EQ(run_couette(base + q((d / "ref").string())).code, 0);
+  // The signal during the first speed, then during the second.
+  for (const char* marker : {"V_1/checkpoint.ckpt", "V_0.5/checkpoint.ckpt"}) {
+    SCOPED_TRACE(marker);
+    const int sig = std::string(marker).rfind("V_1/", 0) == 0 ? SIGINT : SIGTERM;
+    const fs::path k = d / ("sig" + std::to_string(sig));
+    const pid_t pid = spawn(base + q(k.string()), d / "log");
+    ASSERT_TRUE(wait_for_any({k / marker})) << slurp(d / "log");
+    ::kill(pid, sig);
+    ASSERT_EQ(wait_child(pid), 128 + sig) << slurp(d / "log");
+    EXPECT_EQ(json::parse(slurp(k / "summary.json"))["status"], "interrupted");
+    const auto again = run_couette(base + q(k.string()));
+    ASSERT_EQ(again.code, 0) << again.out;
+    EXPECT_EQ(slurp(k / "sweep.csv"), slurp(d / "ref" / "sweep.csv"));
+    for (const char* v : {"V_1", "V_0.5"})
+      for (const char* f : {"profiles.csv", "final.ckpt"})
+        EXPECT_EQ(slurp(k / v / f), slurp(d / "ref" / v / f)) << v << "/" << f;
+    EXPECT_EQ(json::parse(slurp(k / "summary.json"))["status"], "ok");
+  }
+  fs::remove_all(d);
+}

@@ -11,12 +11,13 @@ void add_force_flag(CLI::App* sub, bool& force) {
 }
 
 CLI::Option* add_out_option(CLI::App* sub, std::string& out, const std::string& doc) {
-  return sub->add_option("--out", out, doc)->check(CLI::Validator(
-      [](std::string& v) {
-        return v.empty() ? std::string("an empty folder name (leave --out out for the default)")
-                         : std::string();
-      },
-      "DIR"));
+  return sub->add_option("--out", out, doc)
+      ->check(CLI::Validator(
+          [](std::string& v) {
+            return v.empty() ? std::string("an empty folder name (leave --out out for the default)")
+                             : std::string();
+          },
+          "DIR"));
 }
 
 } // namespace couette::app

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/run/box_steps.hpp"
+#include "app/run/cost_estimate.hpp"
 #include "app/run/interrupt.hpp"
 #include "app/run/snapshot_fill.hpp"
 #include "sim/builders.hpp"
@@ -54,7 +55,20 @@ json base_summary(const Scene& s, const World& w, double wall_seconds) {
 int box_run(const Scene& scene, const fs::path& out, const CouetteOptions& o,
             const BoxFrames& frames) {
   const std::string type = scene.type();
+  // A box's cost before its grains are built (issue 20: 10^6 grains for 10^8 steps is refused);
+  // a collision ends when its two grains separate.
+  std::string cost;
+  if (type == "box") {
+    const double steps = scene.integer("run.steps") > 0 ? double(scene.integer("run.steps"))
+                         : scene.num("run.time") > 0
+                             ? std::ceil(scene.num("run.time") / estimated_dt(scene))
+                             : 1000.0;
+    CostEstimate e = estimate_steps(scene, steps);
+    e.what = scene.source;
+    cost = check_cost(e, o.force, o.quiet);
+  }
   World world = type == "collision" ? build_collision(scene) : build_box(scene);
+  if (!cost.empty()) std::fprintf(stderr, "%s\n", cost.c_str());
   const bool drawing = static_cast<bool>(frames.on_frame);
   const std::uint64_t every = frames.every;
   Snapshot snap;

@@ -65,7 +65,7 @@ std::string hms(double seconds);
 // checkpoint) stays.
 void clear_stale_outputs(const std::filesystem::path& out, const std::string& keep);
 // Refuses (SceneError, one line saying what --force would replace) an output folder that holds
-// another run's results (summary.json, final.ckpt, prepared.ckpt) or an interrupted run
+// another run's results (summary.json, final.ckpt) or an interrupted run
 // (checkpoint.ckpt), unless `force`, or the new run starts from a checkpoint in that folder
 // (`from`: it continues what is there, e.g. run --from D/prepared.ckpt --out D).
 void check_output_folder(const std::filesystem::path& out, bool force, const std::string& from);

@@ -59,7 +59,10 @@ signal "campaign --one SIGTERM (Slurm's time limit)" TERM o1/a/V_1/checkpoint.ck
   expect "campaign --one again continues" 0 "continues from" -- "$exe" campaign "$tiny" --out o1 --one a/V_1
 check "campaign --one bit-exact" 'cmp -s ref/a/V_1/profiles.csv o1/a/V_1/profiles.csv'
 signal "run SIGTERM" TERM r1/checkpoint.ckpt 143 -- "$exe" run "$cell" "${small[@]}" --quiet --until-steady --out r1 &&
-  expect "run --resume after SIGTERM" 0 "" -- "$exe" run --resume r1 --quiet
+  check "run SIGTERM: summary interrupted" '[ "$(status_of r1/summary.json)" = interrupted ]'
+expect "run --out on an interrupted run" 2 "--force replaces it" -- "$exe" run "$cell" "${small[@]}" --quiet --out r1 --steps 10
+expect "prepare --resume on a run's folder" 2 "not a prepare" -- "$exe" prepare --resume r1 --quiet
+expect "run --resume after SIGTERM" 0 "" -- "$exe" run --resume r1 --quiet
 signal "prepare SIGINT" INT p1/checkpoint.ckpt 130 -- "$exe" prepare "$cell" "${small[@]}" --quiet --out p1 &&
   expect "prepare --resume after SIGINT" 0 "" -- "$exe" prepare --resume p1 --quiet
 signal "sweep SIGINT" INT s1/V_1/checkpoint.ckpt 130 -- "$exe" sweep "$cell" "${small[@]}" --quiet --V 1,0.5 --out s1
@@ -73,7 +76,6 @@ expect "converge again runs the rest" 0 "" -- "$exe" converge "$cell" "${small[@
 echo "== item 2: results never overwritten or lost"
 expect "sweep --V 1,1" 2 "given twice" -- "$exe" sweep "$cell" --V 1,1 --out sw
 expect "sweep --V within 6 digits" 2 "share the folder" -- "$exe" sweep "$cell" --V 1.0000001,1.0000002 --out sw
-expect "run --out on an interrupted run" 2 "--force" -- "$exe" run "$cell" "${small[@]}" --quiet --out r1b --steps 10
 cp -r r1 r1c 2>/dev/null; rm -f r1c/checkpoint.ckpt
 expect "run --out on a finished run" 2 "holds the results of another run" -- "$exe" run "$cell" "${small[@]}" --quiet --out r1c --steps 10
 mkdir -p r1b; cp p1/prepared.ckpt r1b/checkpoint.ckpt 2>/dev/null
@@ -91,7 +93,12 @@ check "campaign --dry-run ran nothing" '[ ! -e dry/a ]'
 printf '[scene]\ntype = "box"\n[grains]\nn = 50\n[run]\nsteps = 7\n' > box7.toml
 "$exe" run box7.toml --time 0.5 --quiet --out t1 > /dev/null 2>&1
 check "--time over a scene's run.steps" '[ "$(python3 -c "import json; print(json.load(open(\"t1/summary.json\"))[\"steps\"])")" != 7 ]'
-expect "prepare --resume on a run's folder" 2 "not a prepare" -- "$exe" prepare --resume r1 --quiet
+expect "--out \"\"" 2 "an empty folder name" -- "$exe" run "$coll" --out ""
+expect "--one \"\"" 2 "an empty run name" -- "$exe" campaign "$tiny" --out oe --one ""
+expect "--steps 0" 2 "must be >= 1" -- "$exe" run "$coll" --steps 0 --out s0
+expect "gui --headless on a collision (no --cache error)" 0 "" -- env COUETTE_FFMPEG=/nonexistent "$exe" gui "$coll" --headless --out gh
+expect "a run replacing a finished run with --force" 0 "" -- "$exe" run "$coll" --quiet --force --out gh
+check "--force removed the older run's frames" '[ ! -e gh/frames ]'
 
 echo "== item 5: the cost estimate"
 expect "run of an absurd cell" 2 "particle-steps" -- "$exe" run "$cell" "${huge[@]}" --out hx

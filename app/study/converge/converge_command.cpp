@@ -714,40 +714,10 @@ void draw_png(const fs::path& png, const std::vector<Variant>&, bool, const std:
 }
 #endif
 
-} // namespace
-
-int couette_converge(const ConvergeOptions& o) {
-  CouetteOptions co;
-  co.scene_path = o.scene_path;
-  co.sets = o.sets;
-  const Scene base = load_scene_with_overrides(co);
-  const bool couette = base.type() == "couette";
-  if (!couette && base.type() != "collision")
-    throw SceneError(
-        base.source +
-        ": scene.type: converge measures \"collision\" and \"couette\" scenes (got \"" +
-        base.type() + "\")");
-  if (couette && o.from.empty())
-    throw SceneError(
-        "--from: a couette scene needs the checkpoint every variant starts from (couette prepare, "
-        "or a sheared final.ckpt)");
-  if (!couette && !o.from.empty()) throw SceneError("--from: only for a couette scene");
-  if (o.vary.empty()) throw SceneError("--vary: give at least one section.key=a,b,c");
-  if (o.batches < 2)
-    throw SceneError("--batches: at least 2 (the scatter is measured from the batch means)");
-  const auto lists = parse_vary(o.vary);
-  std::vector<std::string> keys;
-  for (const auto& [k, vals] : lists) {
-    if (std::find(keys.begin(), keys.end(), k) != keys.end())
-      throw SceneError("--vary: " + k + " given twice");
-    if (!base.values.count(k))
-      throw SceneError("--vary: unknown key '" + k + "' (couette keys lists them)");
-    keys.push_back(k);
-  }
-  std::vector<Variant> vs = cross_product(base, lists);
-  const fs::path out =
-      o.out.empty() ? fs::path(base.str("output.dir")) / "converge" : fs::path(o.out);
-  fs::create_directories(out);
+// Runs every variant not kept from an interrupted converge (DIR/converge_state.json, written
+// after each); returns the exit code so far, `sig` the signal that stopped it (0: none).
+int run_variants(std::vector<Variant>& vs, const ConvergeOptions& o, const Scene& base,
+                 bool couette, const fs::path& out, int& sig) {
   const fs::path state_file = out / "converge_state.json";
   const json key = state_key(o, base);
   json state{{"key", key}, {"variants", json::object()}};
@@ -761,7 +731,6 @@ int couette_converge(const ConvergeOptions& o) {
   // SIGINT, SIGTERM: the running variant stops, the finished ones are kept (converge_state.json)
   // and written out, exit 130 / 143; the same command again runs the rest.
   install_interrupt_handlers();
-  int sig = 0;
 
   const bool tty = ::isatty(2) == 1;
   const double every = base.num("output.progress_every");
@@ -821,6 +790,46 @@ int couette_converge(const ConvergeOptions& o) {
                    tty ? "\r\033[K" : "", head, v.label().c_str(), v.status.c_str(), v.wall_s,
                    v.steps, v.particle_steps_per_s(), since(t_start));
   }
+  return code;
+}
+
+} // namespace
+
+int couette_converge(const ConvergeOptions& o) {
+  CouetteOptions co;
+  co.scene_path = o.scene_path;
+  co.sets = o.sets;
+  const Scene base = load_scene_with_overrides(co);
+  const bool couette = base.type() == "couette";
+  if (!couette && base.type() != "collision")
+    throw SceneError(
+        base.source +
+        ": scene.type: converge measures \"collision\" and \"couette\" scenes (got \"" +
+        base.type() + "\")");
+  if (couette && o.from.empty())
+    throw SceneError(
+        "--from: a couette scene needs the checkpoint every variant starts from (couette prepare, "
+        "or a sheared final.ckpt)");
+  if (!couette && !o.from.empty()) throw SceneError("--from: only for a couette scene");
+  if (o.vary.empty()) throw SceneError("--vary: give at least one section.key=a,b,c");
+  if (o.batches < 2)
+    throw SceneError("--batches: at least 2 (the scatter is measured from the batch means)");
+  const auto lists = parse_vary(o.vary);
+  std::vector<std::string> keys;
+  for (const auto& [k, vals] : lists) {
+    if (std::find(keys.begin(), keys.end(), k) != keys.end())
+      throw SceneError("--vary: " + k + " given twice");
+    if (!base.values.count(k))
+      throw SceneError("--vary: unknown key '" + k + "' (couette keys lists them)");
+    keys.push_back(k);
+  }
+  std::vector<Variant> vs = cross_product(base, lists);
+  const fs::path out =
+      o.out.empty() ? fs::path(base.str("output.dir")) / "converge" : fs::path(o.out);
+  fs::create_directories(out);
+  int sig = 0;
+  int code = run_variants(vs, o, base, couette, out, sig);
+  const fs::path state_file = out / "converge_state.json";
 
   std::size_t ref = vs.size();
   if (couette) {
