@@ -27,7 +27,8 @@ expect() {
   out=$(timeout 120 "$@" 2>&1); rc=$?
   if [ "$rc" != "$code" ]; then bad "$name" "exit $rc, expected $code: $(tail -c 300 <<< "$out")"; return; fi
   if [ -n "$text" ] && ! grep -qF -- "$text" <<< "$out"; then bad "$name" "no '$text' in: $(tail -c 300 <<< "$out")"; return; fi
-  if [ "$code" = 2 ] && [ "$(grep -c . <<< "$out")" != 1 ]; then bad "$name" "not one line: $out"; return; fi
+  # CLI11 adds "Run with --help for more information." to its own errors, as the tests allow.
+  if [ "$code" = 2 ] && [ "$(grep -v '^Run with --help' <<< "$out" | grep -c .)" != 1 ]; then bad "$name" "not one line: $out"; return; fi
   ok "$name"
 }
 
