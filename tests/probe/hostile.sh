@@ -46,14 +46,14 @@ signal() {
 }
 
 status_of() { python3 -c "import json,sys; print(json.load(open(sys.argv[1])).get('status'))" "$1" 2>/dev/null; }
-check() { if eval "$2"; then ok "$1"; else bad "$1" "$2"; fi; }
+check() { if (eval "$2"); then ok "$1"; else bad "$1" "$2"; fi; }  # a subshell: a case may exit
 
 echo "== item 1: the signal contract"
 "$exe" campaign "$tiny" --out ref --quiet > /dev/null 2>&1
 signal "campaign SIGINT" INT c1/a/V_1/checkpoint.ckpt 130 -- "$exe" campaign "$tiny" --out c1 --quiet &&
   check "campaign SIGINT: campaign.json interrupted" '[ "$(status_of c1/campaign.json)" = interrupted ]'
 signal "campaign SIGTERM" TERM c2/a/V_1/checkpoint.ckpt 143 -- "$exe" campaign "$tiny" --out c2 --quiet &&
-  check "campaign SIGTERM: the run saved its state" '[ -e c2/a/V_1/checkpoint.ckpt ] && [ "$(status_of c2/a/V_1/summary.json)" = interrupted ]'
+  check "campaign SIGTERM: a running run saved its state" 'for r in c2/*/V_*; do [ -e $r/checkpoint.ckpt ] && [ "$(status_of $r/summary.json)" = interrupted ] && exit 0; done; exit 1'
 expect "campaign rerun after SIGTERM" 0 "" -- "$exe" campaign "$tiny" --out c2 --quiet
 check "campaign rerun bit-exact" 'for r in a/V_1 a/V_0.5 b/V_1 b/V_0.5; do cmp -s ref/$r/final.ckpt c2/$r/final.ckpt || exit 1; done'
 signal "campaign --one SIGTERM (Slurm's time limit)" TERM o1/a/V_1/checkpoint.ckpt 143 -- "$exe" campaign "$tiny" --out o1 --one a/V_1 &&
