@@ -7,7 +7,7 @@
 # run/: the stages of a run of any scene, their outputs and failure path. The core only.
 add_library(couette_run STATIC
   run/interrupt.cpp run/summary.cpp run/box_steps.cpp run/box_run.cpp run/couette_commands.cpp run/steady_start.cpp
-  run/prepared_cache.cpp run/snapshot_fill.cpp run/vtk_output.cpp)
+  run/prepared_cache.cpp run/snapshot_fill.cpp run/vtk_output.cpp run/cost_estimate.cpp)
 target_include_directories(couette_run PUBLIC ${COUETTE_INCLUDE_ROOTS}/app_run)
 target_link_libraries(couette_run PUBLIC couette_sim Threads::Threads)
 
@@ -64,7 +64,7 @@ endif()
 # render/ or the window is chosen here, file by file (cli/drawing.hpp), not by #if.
 set(COUETTE_CLI_SOURCES cli/main.cpp cli/run.cpp cli/resume.cpp cli/prepare.cpp cli/sweep.cpp
   cli/converge.cpp cli/converge_replot.cpp cli/compare_sectors.cpp cli/campaign.cpp cli/keys.cpp
-  cli/default_scene.cpp)
+  cli/default_scene.cpp cli/options.cpp)
 if(COUETTE_BUILD_RENDER)
   list(APPEND COUETTE_CLI_SOURCES cli/drawing.cpp cli/demo.cpp)
 else()

@@ -3,6 +3,8 @@
 // run; plus the exits that must leave the right files behind (blow-up, stale outputs).
 #include <gtest/gtest.h>
 
+#include <chrono>
+
 #include <nlohmann/json.hpp>
 
 #include "cli_util.hpp"
@@ -10,6 +12,7 @@
 #include "sim/scene.hpp"
 
 using namespace couette_test;
+using nlohmann::json;
 
 namespace {
 const std::string kCell = std::string(COUETTE_SOURCE_DIR) + "/assets/scenes/couette_R25.toml";
@@ -80,7 +83,7 @@ TEST(FoundByTrying, OptionsThatDoNotApplyAreRefusedNotIgnored) {
             "nope.ckpt: cannot open checkpoint"},
            {"run " + q(kCell) + " --from " + q(d.string()) + o, "is a folder, not a checkpoint"},
            {"run " + q(d.string()) + o, "is a folder, not a scene file"},
-           {"run " + q(kCollision) + " --steps -5" + o, "--steps: must be >= 0"},
+           {"run " + q(kCollision) + " --steps -5" + o, "--steps: must be >= 1"},
            {"run " + q(kCollision) + " --time nan" + o, "--time: must be a finite time"},
            {"run " + q(kCollision) + " --frames 0" + o,
             "--frames: must be a positive number of steps (got 0)"},
@@ -146,18 +149,74 @@ TEST(FoundByTrying, BoxBlowUpSavesTheLastGoodState) {
 
 // A failed run into a folder that holds an older run leaves none of the older results beside
 // its own summary.
-TEST(FoundByTrying, StaleOutputsOfAnOlderRunAreRemoved) {
+// A folder holding another run (issue 20): an interrupted one (checkpoint.ckpt, which --resume
+// continues) or a finished one is refused in one line saying what --force replaces, and left as
+// it was; with --force every output of the older run goes, the VTK series and frames included
+// (on main a run deleted an interrupted run's checkpoint without a word, and a rerun without
+// --vtk left the older VTK files beside its summary).
+TEST(FoundByTrying, StaleOutputsOfAnOlderRunAreRefusedThenRemovedWithForce) {
   const fs::path d = scratch("couette_bad_");
-  for (const char* f :
-       {"final.ckpt", "profiles.csv", "profiles_fine.csv", "law.csv", "checkpoint.ckpt"})
-    std::ofstream(d / f) << "old";
-  const auto r =
-      run_couette("run " + q(kCollision) + " --set run.max_overlap=0.001 --out " + q(d.string()));
+  const char* old[] = {"final.ckpt", "profiles.csv", "profiles_fine.csv", "law.csv",
+                       "checkpoint.ckpt"};
+  for (const char* f : old) std::ofstream(d / f) << "old";
+  const std::string cmd =
+      "run " + q(kCollision) + " --set run.max_overlap=0.001 --out " + q(d.string());
+  expect_refused({cmd, "holds an interrupted run (checkpoint.ckpt"});
+  expect_refused({cmd, "--force replaces it"});
+  for (const char* f : old) EXPECT_EQ(slurp(d / f), "old") << f << " was touched";
+  const auto r = run_couette(cmd + " --force");
   EXPECT_EQ(r.code, 3) << r.out;
-  for (const char* f :
-       {"final.ckpt", "profiles.csv", "profiles_fine.csv", "law.csv", "checkpoint.ckpt"})
+  for (const char* f : old)
     EXPECT_FALSE(fs::exists(d / f)) << f << " of the older run is still there";
   EXPECT_TRUE(fs::exists(d / "summary.json"));
+  // A finished run with its VTK series, then another without --vtk.
+  const fs::path v = d / "v";
+  ASSERT_EQ(run_couette("run " + q(kCollision) + " --quiet --vtk 20 --out " + q(v.string())).code,
+            0);
+  ASSERT_TRUE(fs::exists(v / "vtk") && fs::exists(v / "couette.pvd"));
+  expect_refused({"run " + q(kCollision) + " --quiet --out " + q(v.string()),
+                  "holds the results of another run (summary.json"});
+  EXPECT_TRUE(fs::exists(v / "couette.pvd")) << "a refused run removed the older one's files";
+  ASSERT_EQ(run_couette("run " + q(kCollision) + " --quiet --force --out " + q(v.string())).code,
+            0);
+  EXPECT_FALSE(fs::exists(v / "vtk")) << "the older run's VTK series is still there";
+  EXPECT_FALSE(fs::exists(v / "couette.pvd"));
+  fs::remove_all(d);
+}
+
+// Options that some path ignored (issue 20, item 3): --time over a scene's run.steps, --out "",
+// --one "", --steps 0 (run.steps = 0 is the scene's default length), prepare --resume on a
+// run's folder (on main it carried out the run).
+TEST(FoundByTrying, OptionsThatSomePathIgnoredAreHonouredOrRefused) {
+  const fs::path d = scratch("couette_bad_");
+  std::ofstream(d / "box.toml") << "[scene]\ntype = \"box\"\n[grains]\nn = 50\n[run]\nsteps = 7\n";
+  ASSERT_EQ(run_couette("run " + q((d / "box.toml").string()) + " --time 0.5 --quiet --out " +
+                        q((d / "t").string()))
+                .code,
+            0);
+  const auto j = json::parse(slurp(d / "t" / "summary.json"));
+  EXPECT_GT(j["steps"].get<long long>(), 7) << "--time was ignored for the scene's run.steps";
+  EXPECT_NEAR(j["sim_time"].get<double>(), 0.5, 0.01);
+  expect_refused({"run " + q(kCollision) + " --out ''", "--out: an empty folder name"});
+  expect_refused({"prepare " + q(kCell) + " --out ''", "--out: an empty folder name"});
+  expect_refused({"run " + q(kCollision) + " --steps 0 --out " + q((d / "z").string()),
+                  "--steps: must be >= 1"});
+  const std::string tiny = std::string(COUETTE_SOURCE_DIR) + "/tests/data/campaign_tiny.toml";
+  expect_refused({"campaign " + q(tiny) + " --one '' --out " + q((d / "c").string()),
+                  "--one: an empty run name"});
+  // A run interrupted (kill -9 after its first periodic checkpoint) is not a preparation.
+  const fs::path r = d / "r";
+  const pid_t pid = spawn("run " + q(kCell) +
+                              " --set cell.Ri=6 --set cell.n=60 --set output.checkpoint_every=400 "
+                              "--quiet --until-steady --out " +
+                              q(r.string()),
+                          d / "log");
+  for (int k = 0; k < 60000 && !fs::exists(r / "checkpoint.ckpt"); ++k) ::usleep(1000);
+  ::kill(pid, SIGKILL);
+  wait_child(pid);
+  ASSERT_TRUE(fs::exists(r / "checkpoint.ckpt"));
+  expect_refused({"prepare --resume " + q(r.string()), "not a prepare"});
+  EXPECT_TRUE(fs::exists(r / "checkpoint.ckpt"));
   fs::remove_all(d);
 }
 
@@ -197,5 +256,67 @@ TEST(FoundByTrying, TomlEdgeCases) {
       run_couette("run " + q(odd + "/scène 1.toml") + " --quiet --out " + q(odd + "/sortie ü"));
   EXPECT_EQ(r.code, 0) << r.out;
   EXPECT_TRUE(fs::exists(odd + "/sortie ü/summary.json"));
+  fs::remove_all(d);
+}
+
+// Issue 20: a sweep value given twice (or two within the 6 digits of the folder names) would run
+// twice into one folder and keep only the last run: refused before anything runs.
+TEST(FoundByTrying, SweepRefusesTwoValuesForOneFolder) {
+  const fs::path d = scratch("couette_bad_");
+  const std::string o = " --out " + q((d / "o").string());
+  expect_refused({"sweep " + q(kCell) + " --V 1,1" + o, "--V: 1 given twice"});
+  expect_refused({"sweep " + q(kCell) + " --V 2,1,2.0" + o, "--V: 2 given twice"});
+  expect_refused({"sweep " + q(kCell) + " --V 1.0000001,1.0000002" + o, "share the folder V_1"});
+  EXPECT_FALSE(fs::exists(d / "o")) << "refused before anything was written";
+  fs::remove_all(d);
+}
+
+// Issue 20, item 5: a cell whose cost is absurd (10^6 grains, Ri = 10^4, P = 1e-12, kappa =
+// 1e12: about 10^16 particle-steps) is refused at once, in one line giving the estimate, the
+// key that makes it large and how to insist, before any grain is built (on main: minutes of no
+// progress, then "no equilibrium"). Each command that starts a long computation checks it.
+TEST(FoundByTrying, AbsurdCostIsRefusedAtOnceWithTheEstimateAndTheKey) {
+  const fs::path d = scratch("couette_bad_");
+  const std::string huge =
+      " --set cell.n=1000000 --set cell.Ri=10000 --set drive.P=1e-12 --set material.kappa=1e12";
+  const std::string o = " --out " + q((d / "o").string());
+  for (const std::string& cmd : {"run " + q(kCell) + huge + o, "prepare " + q(kCell) + huge + o,
+                                 "run " + q(kCell) + huge + " --until-steady" + o,
+                                 "sweep " + q(kCell) + huge + " --V 1,0.5" + o}) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto r = run_couette(cmd);
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    EXPECT_EQ(r.code, 2) << cmd << "\n" << r.out;
+    EXPECT_EQ(lines(r.out), 1) << cmd << "\n" << r.out;
+    for (const char* part : {"particle-steps", "material.kappa", "--force", "1e+06 grains"})
+      EXPECT_NE(r.out.find(part), std::string::npos) << part << " in " << r.out;
+    EXPECT_LT(s, 20) << "refused only after " << s << " s"; // loaded machine: seconds, not minutes
+  }
+  // A box of 10^6 grains for 10^8 steps, likewise.
+  std::ofstream(d / "box.toml") << "[scene]\ntype = \"box\"\n[grains]\nn = 1000000\n[run]\n"
+                                   "steps = 100000000\n";
+  const auto box = run_couette("run " + q((d / "box.toml").string()) + o);
+  EXPECT_EQ(box.code, 2) << box.out;
+  EXPECT_EQ(lines(box.out), 1) << box.out;
+  EXPECT_NE(box.out.find("1e+14 particle-steps"), std::string::npos) << box.out;
+  EXPECT_NE(box.out.find("change run.steps"), std::string::npos) << box.out;
+  // The campaign prices all its runs.
+  std::ofstream(d / "c.toml")
+      << "[campaign]\nname = \"huge\"\nV = [1.0, 0.5]\nset = [\"cell.n=1000000\", "
+         "\"cell.Ri=10000\", \"drive.P=1e-12\", \"material.kappa=1e12\"]\n"
+         "[[chain]]\nscene = "
+      << json(kCell).dump() << "\n";
+  const auto c = run_couette("campaign " + q((d / "c.toml").string()) + o);
+  EXPECT_EQ(c.code, 2) << c.out;
+  EXPECT_NE(c.out.find("particle-steps"), std::string::npos) << c.out;
+  EXPECT_NE(c.out.find("--force"), std::string::npos) << c.out;
+  EXPECT_FALSE(fs::exists(d / "o" / "couette_R25")) << "nothing ran";
+  // A reasonable run says what it will cost, in particle-steps and in time here.
+  const auto ok =
+      run_couette("run " + q(kCell) + " --set cell.Ri=6 --set cell.n=60 --steps 10" + o);
+  EXPECT_EQ(ok.code, 0) << ok.out;
+  EXPECT_NE(ok.out.find("particle-steps (preparation"), std::string::npos) << ok.out;
+  EXPECT_NE(ok.out.find("shear 10 steps, 60 grains"), std::string::npos) << ok.out;
+  EXPECT_NE(ok.out.find("on this machine at"), std::string::npos) << ok.out;
   fs::remove_all(d);
 }

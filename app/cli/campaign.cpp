@@ -13,7 +13,8 @@ Command add_campaign_command(CLI::App& app) {
                                   "resumable, here or on Slurm; DIR/report/ at the end");
   camp->add_option("file", options->file, "campaign file (TOML), e.g. assets/campaigns/quick.toml")
       ->required();
-  camp->add_option("--out", options->out, "output folder (default: the campaign's campaign.out)");
+  add_out_option(camp, options->out, "output folder (default: the campaign's campaign.out)");
+  add_force_flag(camp, options->force);
   camp->add_option("--jobs", options->jobs,
                    "runs at once on this machine (default: the cores available)")
       ->check(CLI::PositiveNumber);
@@ -25,7 +26,8 @@ Command add_campaign_command(CLI::App& app) {
       "--slurm", options->slurm,
       "submit one Slurm job per run, chained with --dependency=afterok, instead of running here");
   camp->add_flag("--dry-run", options->dry_run,
-                 "with --slurm: write the job scripts and print the sbatch commands only");
+                 "with --slurm: write the job scripts and print the sbatch commands only; "
+                 "alone: print what would run, in order, and run nothing");
   camp->add_option("--partition", options->partition,
                    "with --slurm: partition (default: the campaign's slurm.partition)");
   camp->add_option("--time", options->time,
@@ -34,7 +36,13 @@ Command add_campaign_command(CLI::App& app) {
                    "with --slurm: a further sbatch option for every job, e.g. --sbatch=--account=X "
                    "(repeatable)");
   camp->add_option("--one", options->one,
-                   "run only CHAIN/V_x (what each local child and each Slurm job executes)");
+                   "run only CHAIN/V_x (what each local child and each Slurm job executes)")
+      ->check(CLI::Validator(
+          [](std::string& v) {
+            return v.empty() ? std::string("an empty run name (expected CHAIN/V_x)")
+                             : std::string();
+          },
+          "CHAIN/V_x"));
   camp->add_flag("--quiet", options->quiet, "print nothing but errors");
   return {camp, [options] { return couette_campaign(*options); }};
 }

@@ -56,8 +56,15 @@ int run_command(const RunOptions& o) {
       throw SceneError(
           "--cache: only a couette scene has a prepared state to cache (this scene is of type \"" +
           type + "\")");
-    clear_stale_outputs(out, "");
+  } else if (!o.from.empty()) {
+    (void)CheckpointIO::load(o.from); // a bad --from is named before the folder is looked at
   }
+  check_output_folder(out, o.force, o.from);
+  clear_stale_outputs(out, o.from);
+  // The frames and ParaView series of a run that drew them: a rerun without --frames or --vtk
+  // would leave them beside its own summary (issue 20). Before the recorder makes them anew.
+  std::error_code ec;
+  for (const char* d : {"vtk", "frames"}) fs::remove_all(out / d, ec);
   const OutputFolderGuard guard(out.string());
   const std::unique_ptr<FrameRecorder> rec =
       make_frame_recorder(o, out,
@@ -108,7 +115,8 @@ Command add_run_command(CLI::App& app) {
   auto* run = app.add_subcommand("run", "run a scene and write DIR/summary.json");
   run->add_option("scene", options->scene_path, "scene file (TOML); not with --resume");
   run->add_option("--set", options->sets, "override a scene key: section.key=value (repeatable)");
-  run->add_option("--out", options->out, "output folder (default: the scene's output.dir)");
+  add_out_option(run, options->out, "output folder (default: the scene's output.dir)");
+  add_force_flag(run, options->force);
   auto* steps_opt = run->add_option("--steps", options->steps, "number of steps");
   auto* time_opt = run->add_option("--time", options->time, "simulated time")->excludes(steps_opt);
   run->add_flag("--quiet", options->quiet, "print nothing but errors");
@@ -149,18 +157,19 @@ Command add_run_command(CLI::App& app) {
   run->add_flag("--layer-map", options->layer_map,
                 "couette: DIR/layer_map.csv and .png, the density of grain centres over the first "
                 "8 d in the frame of the inner wall, averaged over the measurement");
-  return {
-      run, [options, steps_opt, time_opt] {
-        install_interrupt_handlers();
-        if (options->resume.empty() && options->scene_path.empty())
-          throw SceneError("scene: a scene file is required (or --resume DIR)");
-        if (steps_opt->count() && options->steps < 0)
-          throw SceneError("--steps: must be >= 0 (got " + std::to_string(options->steps) + ")");
-        if (time_opt->count() && !(options->time >= 0 && std::isfinite(options->time)))
-          throw SceneError("--time: must be a finite time >= 0 (got " +
-                           std::to_string(options->time) + ")");
-        return options->resume.empty() ? run_command(*options) : resume_command(*options);
-      }};
+  return {run, [options, steps_opt, time_opt] {
+            install_interrupt_handlers();
+            if (options->resume.empty() && options->scene_path.empty())
+              throw SceneError("scene: a scene file is required (or --resume DIR)");
+            // 0 would be run.steps = 0, the scene's default length: --steps 0 ignored.
+            if (steps_opt->count() && options->steps < 1)
+              throw SceneError("--steps: must be >= 1 (got " + std::to_string(options->steps) + ")");
+            if (time_opt->count() && !(options->time >= 0 && std::isfinite(options->time)))
+              throw SceneError("--time: must be a finite time >= 0 (got " +
+                               std::to_string(options->time) + ")");
+            options->resume_as = "run";
+            return options->resume.empty() ? run_command(*options) : resume_command(*options);
+          }};
 }
 
 } // namespace couette::app
