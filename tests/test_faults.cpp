@@ -520,10 +520,9 @@ TEST(Faults, CampaignDryRunWithoutSlurmRunsNothing) {
   fs::remove_all(d);
 }
 
-// converge: SIGINT or SIGTERM stops the running variant; the finished ones are kept in
-// converge_state.json and written to converge.json ("status": "interrupted"), exit 128 + signal;
-// the same command again runs only the rest and ends with the uninterrupted front, bit for bit
-// (every variant starts from the same --from state; only the measured costs differ).
+// The headless demo (`gui SCENE --headless`, and the default command): SIGINT closes the frames
+// drawn so far, writes "interrupted" and exits 130 (on main it died of the signal); on a box or
+// collision scene it runs at all (on main: an error about --cache, which was not given).
 TEST(Faults, HeadlessDemoInterruptedWritesInterruptedAndKeepsItsFrames) {
   if (!COUETTE_HAVE_GUI) GTEST_SKIP() << "built without the window (no gui command)";
   const fs::path d = scratch("couette_faults_");
