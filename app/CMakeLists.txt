@@ -31,7 +31,7 @@ target_compile_definitions(couette_campaign PRIVATE COUETTE_HAVE_RENDER=$<BOOL:$
 # study/converge/: the speed-against-error front.
 add_library(couette_converge STATIC study/converge/converge_command.cpp
   study/converge/converge_variant.cpp study/converge/converge_measure.cpp
-  study/converge/converge_report.cpp)
+  study/converge/converge_report.cpp study/converge/converge_state.cpp)
 target_include_directories(couette_converge PUBLIC ${COUETTE_INCLUDE_ROOTS}/app_converge)
 target_link_libraries(couette_converge PUBLIC couette_run $<TARGET_NAME_IF_EXISTS:couette_render>)
 target_compile_definitions(couette_converge PRIVATE COUETTE_HAVE_RENDER=$<BOOL:${COUETTE_BUILD_RENDER}>)

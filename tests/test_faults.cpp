@@ -520,6 +520,57 @@ TEST(Faults, CampaignDryRunWithoutSlurmRunsNothing) {
   fs::remove_all(d);
 }
 
+// converge: SIGINT or SIGTERM stops the running variant; the finished ones are kept in
+// converge_state.json and written to converge.json ("status": "interrupted"), exit 128 + signal;
+// the same command again runs only the rest and ends with the uninterrupted front, bit for bit
+// (every variant starts from the same --from state; only the measured costs differ).
+TEST(Faults, ConvergeInterruptedKeepsTheFinishedVariantsAndTheRerunIsBitIdentical) {
+  const fs::path d = scratch("couette_faults_");
+  ASSERT_EQ(
+      run_couette("prepare " + q(kScene) + " " + kSmall + " --out " + q((d / "p").string())).code,
+      0);
+  const std::string base = "converge " + q(kScene) + " " + kSmall +
+                           " --set steady.measure_travel=60 --from " +
+                           q((d / "p" / "prepared.ckpt").string()) +
+                           " --vary run.dt_over_tc=0.02,0.03,0.04 --batches 2 --out ";
+  ASSERT_EQ(run_couette(base + q((d / "ref").string())).code, 0);
+  // The front without what measures the machine (wall and CPU seconds and their rates).
+  auto front = [](const fs::path& dir) {
+    json j = json::parse(slurp(dir / "converge.json"));
+    for (auto& v : j["variants"]) v.erase("cost");
+    j.erase("status");
+    return j;
+  };
+  const json ref = front(d / "ref");
+  for (const int sig : {SIGINT, SIGTERM}) {
+    SCOPED_TRACE(sig);
+    const fs::path k = d / ("sig" + std::to_string(sig));
+    const pid_t pid = spawn(base + q(k.string()), d / "log");
+    ASSERT_TRUE(wait_for_any({k / "converge_state.json"})) << slurp(d / "log");
+    ::kill(pid, sig);
+    ASSERT_EQ(wait_child(pid), 128 + sig) << slurp(d / "log");
+    const json j = json::parse(slurp(k / "converge.json"));
+    EXPECT_EQ(j["status"], "interrupted");
+    EXPECT_NE(slurp(d / "log").find("the same command again runs the rest"), std::string::npos)
+        << slurp(d / "log");
+    const auto again = run_couette(base + q(k.string()));
+    ASSERT_EQ(again.code, 0) << again.out;
+    EXPECT_EQ(front(k), ref);
+    // The variants finished before the signal were kept, not run again: their measured cost
+    // is the interrupted run's.
+    const json after = json::parse(slurp(k / "converge.json"));
+    int kept = 0;
+    for (std::size_t i = 0; i < j["variants"].size(); ++i)
+      if (j["variants"][i].contains("cost")) {
+        EXPECT_EQ(j["variants"][i]["cost"], after["variants"][i]["cost"]) << i;
+        ++kept;
+      }
+    EXPECT_GE(kept, 1);
+    EXPECT_FALSE(fs::exists(k / "converge_state.json")) << "a complete converge keeps no state";
+  }
+  fs::remove_all(d);
+}
+
 // The headless demo (`gui SCENE --headless`, and the default command): SIGINT closes the frames
 // drawn so far, writes "interrupted" and exits 130 (on main it died of the signal); on a box or
 // collision scene it runs at all (on main: an error about --cache, which was not given).

@@ -157,19 +157,20 @@ Command add_run_command(CLI::App& app) {
   run->add_flag("--layer-map", options->layer_map,
                 "couette: DIR/layer_map.csv and .png, the density of grain centres over the first "
                 "8 d in the frame of the inner wall, averaged over the measurement");
-  return {run, [options, steps_opt, time_opt] {
-            install_interrupt_handlers();
-            if (options->resume.empty() && options->scene_path.empty())
-              throw SceneError("scene: a scene file is required (or --resume DIR)");
-            // 0 would be run.steps = 0, the scene's default length: --steps 0 ignored.
-            if (steps_opt->count() && options->steps < 1)
-              throw SceneError("--steps: must be >= 1 (got " + std::to_string(options->steps) + ")");
-            if (time_opt->count() && !(options->time >= 0 && std::isfinite(options->time)))
-              throw SceneError("--time: must be a finite time >= 0 (got " +
-                               std::to_string(options->time) + ")");
-            options->resume_as = "run";
-            return options->resume.empty() ? run_command(*options) : resume_command(*options);
-          }};
+  return {
+      run, [options, steps_opt, time_opt] {
+        install_interrupt_handlers();
+        if (options->resume.empty() && options->scene_path.empty())
+          throw SceneError("scene: a scene file is required (or --resume DIR)");
+        // 0 would be run.steps = 0, the scene's default length: --steps 0 ignored.
+        if (steps_opt->count() && options->steps < 1)
+          throw SceneError("--steps: must be >= 1 (got " + std::to_string(options->steps) + ")");
+        if (time_opt->count() && !(options->time >= 0 && std::isfinite(options->time)))
+          throw SceneError("--time: must be a finite time >= 0 (got " +
+                           std::to_string(options->time) + ")");
+        options->resume_as = "run";
+        return options->resume.empty() ? run_command(*options) : resume_command(*options);
+      }};
 }
 
 } // namespace couette::app

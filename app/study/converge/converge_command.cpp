@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/run/couette_commands.hpp"
+#include "app/run/interrupt.hpp"
 #include "app/study/converge/converge_variant.hpp"
 #include "sim/atomic_file.hpp"
 
@@ -61,9 +62,35 @@ std::vector<std::string> varied_keys(const Scene& base, const VaryLists& lists) 
   return keys;
 }
 
-// Runs every variant that can run, with progress on stderr; the exit code (3 if one blew up).
+// Nothing of a stopped variant is kept: it runs again from its start.
+void drop_measurements(Variant& v) {
+  Variant fresh;
+  fresh.keys = v.keys;
+  fresh.scene = v.scene;
+  fresh.is_default = v.is_default;
+  fresh.dt_over_tc = v.dt_over_tc;
+  fresh.status = "interrupted";
+  v = std::move(fresh);
+}
+
+// Runs every variant that can run and was not kept from an interrupted converge
+// (DIR/converge_state.json, written after each), with progress on stderr; the exit code so far
+// (3 if one blew up), `sig` the signal that stopped it (0: none).
 int run_variants(std::vector<Variant>& vs, const ConvergeOptions& o, const Scene& base,
-                 bool couette) {
+                 bool couette, const fs::path& out, int& sig) {
+  const fs::path state_file = out / "converge_state.json";
+  const json key = state_key(base.source, base, o.vary, o.from, o.batches);
+  json state{{"key", key}, {"variants", json::object()}};
+  if (const int kept = restore_finished(vs, state_file, key); kept > 0) {
+    for (const auto& v : vs)
+      if (v.kept) state["variants"][v.label()] = variant_state(v);
+    if (!o.quiet)
+      std::fprintf(stderr, "couette: converge continues: %d of %zu variants kept from %s\n", kept,
+                   vs.size(), state_file.string().c_str());
+  }
+  // SIGINT, SIGTERM: the running variant stops, the finished ones are kept (converge_state.json)
+  // and written out, exit 130 / 143; the same command again runs the rest.
+  install_interrupt_handlers();
   const bool tty = ::isatty(2) == 1;
   const double every = base.num("output.progress_every");
   const auto t_start = Clock::now();
@@ -72,10 +99,14 @@ int run_variants(std::vector<Variant>& vs, const ConvergeOptions& o, const Scene
     Variant& v = vs[k];
     char head[64];
     std::snprintf(head, sizeof head, "converge [%zu/%zu]", k + 1, vs.size());
-    if (v.status != "ok") {
-      if (!o.quiet) std::fprintf(stderr, "%s %s: %s\n", head, v.label().c_str(), v.status.c_str());
+    if (v.status != "ok" || v.kept) {
+      if (v.kept && v.status.rfind("blow-up", 0) == 0) code = kExitBlowUp;
+      if (!o.quiet)
+        std::fprintf(stderr, "%s %s: %s%s\n", head, v.label().c_str(), v.status.c_str(),
+                     v.kept ? " (kept from the interrupted converge)" : "");
       continue;
     }
+    if ((sig = interrupt_signal()) != 0) break;
     double last = -1e9;
     const auto tv = Clock::now();
     auto progress = [&](const std::string& phase, double f) {
@@ -96,7 +127,16 @@ int run_variants(std::vector<Variant>& vs, const ConvergeOptions& o, const Scene
       code = kExitBlowUp;
     } catch (const SceneError& e) {
       v.status = std::string("not run: ") + e.what(); // a key the checkpoint cannot honour
+    } catch (const Interrupted& e) {
+      sig = e.signal;
+      drop_measurements(v);
+      if (!o.quiet)
+        std::fprintf(stderr, "%s%s %s: interrupted\n", tty ? "\r\033[K" : "", head,
+                     v.label().c_str());
+      break;
     }
+    state["variants"][v.label()] = variant_state(v);
+    write_file_atomic(state_file.string(), state.dump());
     if (!o.quiet)
       std::fprintf(stderr,
                    "%s%s %s: %s, %.3g wall s, %.0f steps, %.3g particle-steps/s (%.0f s so far)\n",
@@ -119,7 +159,7 @@ const Variant* cheapest_unresolved(const std::vector<Variant>& vs, bool couette)
 }
 
 json converge_json(const std::vector<Variant>& vs, const ConvergeOptions& o, const Scene& base,
-                   std::size_t ref, const Variant* cheapest) {
+                   std::size_t ref, const Variant* cheapest, int sig) {
   const bool couette = base.type() == "couette";
   json j;
   j["scene"] = base.source;
@@ -138,6 +178,8 @@ json converge_json(const std::vector<Variant>& vs, const ConvergeOptions& o, con
   j["resolved_when_ratio_at_least"] = kResolved;
   j["sets"] = o.sets;
   j["cheapest_not_resolved"] = cheapest ? json(cheapest->label()) : json(nullptr);
+  j["status"] = sig ? "interrupted" : "ok";
+  if (sig) j["signal"] = sig;
   j["variants"] = json::array();
   for (const auto& v : vs) j["variants"].push_back(to_json(v));
   return j;
@@ -167,7 +209,8 @@ int couette_converge(const ConvergeOptions& o) {
   const fs::path out =
       o.out.empty() ? fs::path(base.str("output.dir")) / "converge" : fs::path(o.out);
   fs::create_directories(out);
-  const int code = run_variants(vs, o, base, couette);
+  int sig = 0;
+  const int code = run_variants(vs, o, base, couette, out, sig);
   std::size_t ref = vs.size();
   if (couette) {
     ref = choose_reference(vs);
@@ -179,7 +222,7 @@ int couette_converge(const ConvergeOptions& o) {
   }
   const Variant* cheapest = cheapest_unresolved(vs, couette);
   write_file_atomic((out / "converge.csv").string(), csv(vs, keys));
-  write_json(out / "converge.json", converge_json(vs, o, base, ref, cheapest));
+  write_json(out / "converge.json", converge_json(vs, o, base, ref, cheapest, sig));
   try {
     const std::string name = base.str("scene.name").empty() ? base.source : base.str("scene.name");
     const std::string against =
@@ -190,6 +233,16 @@ int couette_converge(const ConvergeOptions& o) {
     std::fprintf(stderr, "couette: converge.png not drawn: %s\n", e.what());
   }
   if (!o.quiet) print_front(vs, cheapest, out);
+  const fs::path state_file = out / "converge_state.json";
+  if (sig) {
+    std::fprintf(stderr,
+                 "couette: converge %s; the finished variants are kept in %s, and the same "
+                 "command again runs the rest\n",
+                 Interrupted(sig).what(), state_file.string().c_str());
+    return 128 + sig;
+  }
+  std::error_code ec;
+  fs::remove(state_file, ec); // complete: a rerun measures afresh
   return code;
 }
 

@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "app/run/couette_commands.hpp"
+#include "app/run/interrupt.hpp"
 #include "sim/builders.hpp"
 #include "sim/checkpoint.hpp"
 #include "sim/protocol.hpp"
@@ -157,6 +158,7 @@ template <class Report> void drive(ShearRun& run, Report report) {
   while (!run.done()) {
     run.advance(500);
     report(run);
+    check_interrupt(); // the variant is dropped and runs again, from its start, on a rerun
   }
 }
 

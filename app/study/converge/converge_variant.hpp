@@ -4,6 +4,7 @@
 //   converge_variant.cpp  the --vary lists and their cross product
 //   converge_measure.cpp  a variant's run and statistics, its errors against the reference
 //   converge_report.cpp   converge.csv, converge.json's variants, converge.png
+//   converge_state.cpp    what an interrupted converge keeps, and takes back on a rerun
 //   converge_command.cpp  the commands (converge, converge-replot)
 #include <chrono>
 #include <cmath>
@@ -52,6 +53,7 @@ struct Variant {
   Scene scene;
   std::string status = "ok";
   bool ran = false, is_default = false, reference = false;
+  bool kept = false; // restored from an interrupted converge's converge_state.json
   double wall_s = kNaN, cpu_s = kNaN, sim_time = kNaN, travel = kNaN, steps = 0, rebuilds = 0,
          n_free = 0, dt_over_tc = kNaN;
   std::map<std::string, Measured> obs;
@@ -102,6 +104,16 @@ void run_couette_variant(Variant& v, const std::string& from, int batches,
 std::size_t choose_reference(const std::vector<Variant>& vs);
 // v's errors against the reference variant, in units of their combined scatter.
 void errors_against(Variant& v, const Variant& ref);
+
+// What an interrupted converge keeps (converge_state.cpp): DIR/converge_state.json, each
+// finished variant's measurements under the inputs that made them (`state_key`).
+nlohmann::json state_key(const std::string& scene_source, const Scene& base,
+                         const std::vector<std::string>& vary, const std::string& from,
+                         int batches);
+nlohmann::json variant_state(const Variant& v);
+// The variants an interrupted converge of the same inputs finished (marked kept); how many.
+int restore_finished(std::vector<Variant>& vs, const std::filesystem::path& file,
+                     const nlohmann::json& key);
 
 std::string csv(const std::vector<Variant>& vs, const std::vector<std::string>& keys);
 nlohmann::json to_json(const Variant& v);
