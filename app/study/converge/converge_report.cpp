@@ -101,6 +101,8 @@ json to_json(const Variant& v) {
 }
 
 #if COUETTE_HAVE_RENDER
+namespace {
+
 // Curves: one per combination of the varied keys other than the time step (one per integrator
 // when those are the two varied), points in order of cost.
 std::map<std::string, std::vector<const Variant*>> curves(const std::vector<Variant>& vs) {
@@ -117,107 +119,128 @@ std::map<std::string, std::vector<const Variant*>> curves(const std::vector<Vari
   return out;
 }
 
-void draw_png(const fs::path& png, const std::vector<Variant>& vs, bool couette,
-              const std::string& title) {
-  const auto names = error_names(vs);
-  const auto groups = curves(vs);
-  const ImU32 colours[] = {IM_COL32(31, 90, 180, 255), IM_COL32(220, 110, 20, 255),
-                           IM_COL32(40, 150, 60, 255), IM_COL32(150, 50, 160, 255),
-                           IM_COL32(180, 40, 40, 255)};
-  auto cost = [&](const Variant& v) { return v.step_cost(couette); };
-  const std::string xlabel =
-      couette ? "steps per unit wall travel" : "steps per unit simulated time";
-  auto panel = [&](const std::string& ptitle, const std::string& ylabel, auto value, auto sigma,
-                   double band) {
-    PlotSpec p;
-    p.title = ptitle;
-    p.ylabel = ylabel;
-    p.xlabel = xlabel;
-    p.logx = p.logy = true;
-    p.band_top = band;
-    double lo = std::isfinite(band) ? band : 1e300, hi = std::isfinite(band) ? band : -1e300;
-    Series def;
-    def.markers = true;
-    def.thickness = 14;
-    def.colour = IM_COL32(0, 0, 0, 255);
-    def.label = "default";
+using Measure = std::function<double(const Variant&)>;
+
+const ImU32 kCurveColours[] = {IM_COL32(31, 90, 180, 255), IM_COL32(220, 110, 20, 255),
+                               IM_COL32(40, 150, 60, 255), IM_COL32(150, 50, 160, 255),
+                               IM_COL32(180, 40, 40, 255)};
+
+// One panel of converge.png: `value` (uncertainty `sigma`) of each variant that ran against its
+// step cost, a curve per group of `curves`, the defaults marked, errors below `band` shaded.
+class FrontPanel {
+public:
+  FrontPanel(const std::vector<Variant>& vs, bool couette, double band)
+      : vs_(vs),
+        couette_(couette),
+        lo_(std::isfinite(band) ? band : 1e300),
+        hi_(std::isfinite(band) ? band : -1e300) {
+    p_.xlabel = couette ? "steps per unit wall travel" : "steps per unit simulated time";
+    p_.logx = p_.logy = true;
+    p_.band_top = band;
+    def_.markers = true;
+    def_.thickness = 14;
+    def_.colour = IM_COL32(0, 0, 0, 255);
+    def_.label = "default";
+  }
+  PlotSpec draw(const std::string& title, const std::string& ylabel, const Measure& value,
+                const Measure& sigma) {
+    p_.title = title;
+    p_.ylabel = ylabel;
     int c = 0;
-    for (const auto& [label, pts0] : groups) {
-      auto pts = pts0;
-      std::sort(pts.begin(), pts.end(),
-                [&](const Variant* a, const Variant* b) { return cost(*a) < cost(*b); });
-      Series line, dots;
-      ErrorBars bars;
-      line.colour = dots.colour = bars.colour = colours[c++ % 5];
-      dots.markers = true;
-      dots.thickness = 6;
-      line.label = label;
-      for (const Variant* v : pts) {
-        const double y = value(*v), s = sigma(*v);
-        if (!std::isfinite(y) || !(y > 0)) continue;
-        line.x.push_back(cost(*v));
-        line.y.push_back(y);
-        dots.x.push_back(cost(*v));
-        dots.y.push_back(y);
-        bars.x.push_back(cost(*v));
-        bars.y.push_back(y);
-        bars.err.push_back(s);
-        lo = std::min(lo, std::isfinite(s) && y - s > 0 ? std::min(y, y - s) : y);
-        hi = std::max(hi, std::isfinite(s) ? y + s : y);
-        if (v->is_default) {
-          def.x.push_back(cost(*v));
-          def.y.push_back(y);
-        }
-      }
-      p.series.push_back(line);
-      p.series.push_back(dots);
-      p.error_bars.push_back(bars);
-    }
-    if (!def.x.empty()) p.series.insert(p.series.begin(), def);
-    if (lo < hi) {
-      p.ymin = lo / 3;
-      p.ymax = hi * 3;
+    for (const auto& [label, pts] : curves(vs_))
+      add_curve(label, pts, kCurveColours[c++ % 5], value, sigma);
+    if (!def_.x.empty()) p_.series.insert(p_.series.begin(), def_);
+    if (lo_ < hi_) {
+      p_.ymin = lo_ / 3;
+      p_.ymax = hi_ * 3;
     }
     double x0 = 1e300, x1 = -1e300;
-    for (const auto& v : vs)
+    for (const auto& v : vs_)
       if (v.ran && std::isfinite(cost(v))) {
         x0 = std::min(x0, cost(v));
         x1 = std::max(x1, cost(v));
       }
     if (x0 < x1) {
-      p.xmin = x0 / 1.5;
-      p.xmax = x1 * 1.5;
+      p_.xmin = x0 / 1.5;
+      p_.xmax = x1 * 1.5;
     }
-    return p;
-  };
+    return p_;
+  }
+
+private:
+  double cost(const Variant& v) const { return v.step_cost(couette_); }
+  void add_curve(const std::string& label, std::vector<const Variant*> pts, ImU32 colour,
+                 const Measure& value, const Measure& sigma) {
+    std::sort(pts.begin(), pts.end(),
+              [&](const Variant* a, const Variant* b) { return cost(*a) < cost(*b); });
+    Series line, dots;
+    ErrorBars bars;
+    line.colour = dots.colour = bars.colour = colour;
+    dots.markers = true;
+    dots.thickness = 6;
+    line.label = label;
+    for (const Variant* v : pts) {
+      const double y = value(*v), s = sigma(*v);
+      if (!std::isfinite(y) || !(y > 0)) continue;
+      line.x.push_back(cost(*v));
+      line.y.push_back(y);
+      dots.x.push_back(cost(*v));
+      dots.y.push_back(y);
+      bars.x.push_back(cost(*v));
+      bars.y.push_back(y);
+      bars.err.push_back(s);
+      lo_ = std::min(lo_, std::isfinite(s) && y - s > 0 ? std::min(y, y - s) : y);
+      hi_ = std::max(hi_, std::isfinite(s) ? y + s : y);
+      if (v->is_default) {
+        def_.x.push_back(cost(*v));
+        def_.y.push_back(y);
+      }
+    }
+    p_.series.push_back(line);
+    p_.series.push_back(dots);
+    p_.error_bars.push_back(bars);
+  }
+
+  const std::vector<Variant>& vs_;
+  bool couette_;
+  double lo_, hi_;
+  PlotSpec p_;
+  Series def_;
+};
+
+// The band of error `n`: errors below twice the typical uncertainty are not resolved. A
+// collision's restitution and spin are deterministic: their uncertainty is round-off, no band.
+double noise_band(const std::vector<Variant>& vs, const std::string& n, bool couette) {
+  std::vector<double> sig;
+  for (const auto& v : vs)
+    if (auto it = v.err.find(n); it != v.err.end() && std::isfinite(it->second.sigma))
+      sig.push_back(it->second.sigma);
+  if (sig.empty() || !(couette || n == "contact_duration")) return kNaN;
+  std::nth_element(sig.begin(), sig.begin() + sig.size() / 2, sig.end());
+  return kResolved * sig[sig.size() / 2];
+}
+
+} // namespace
+
+void draw_png(const fs::path& png, const std::vector<Variant>& vs, bool couette,
+              const std::string& title) {
   std::vector<PlotSpec> plots;
   if (couette)
-    plots.push_back(panel(
-        "worst error / uncertainty", "band: < 2", [](const Variant& v) { return v.worst_ratio(); },
-        [](const Variant&) { return kNaN; }, kResolved));
-  for (const auto& n : names) {
-    // The band: errors below twice the typical uncertainty are not resolved.
-    std::vector<double> sig;
-    for (const auto& v : vs)
-      if (auto it = v.err.find(n); it != v.err.end() && std::isfinite(it->second.sigma))
-        sig.push_back(it->second.sigma);
-    double band = kNaN;
-    // A collision's restitution and spin are deterministic: their uncertainty is round-off, no band.
-    if (!sig.empty() && (couette || n == "contact_duration")) {
-      std::nth_element(sig.begin(), sig.begin() + sig.size() / 2, sig.end());
-      band = kResolved * sig[sig.size() / 2];
-    }
-    plots.push_back(panel(
-        n, couette ? "|error| vs reference" : "|error| vs closed form",
-        [n](const Variant& v) {
-          auto it = v.err.find(n);
-          return it == v.err.end() ? kNaN : it->second.error;
-        },
-        [n](const Variant& v) {
-          auto it = v.err.find(n);
-          return it == v.err.end() ? kNaN : it->second.sigma;
-        },
-        band));
+    plots.push_back(FrontPanel(vs, couette, kResolved)
+                        .draw(
+                            "worst error / uncertainty", "band: < 2",
+                            [](const Variant& v) { return v.worst_ratio(); },
+                            [](const Variant&) { return kNaN; }));
+  for (const auto& n : error_names(vs)) {
+    auto part = [n](double Error::*field) {
+      return [n, field](const Variant& v) {
+        auto it = v.err.find(n);
+        return it == v.err.end() ? kNaN : it->second.*field;
+      };
+    };
+    plots.push_back(FrontPanel(vs, couette, noise_band(vs, n, couette))
+                        .draw(n, couette ? "|error| vs reference" : "|error| vs closed form",
+                              part(&Error::error), part(&Error::sigma)));
   }
   const int columns = plots.size() > 6 ? 4 : (plots.size() > 2 ? 3 : int(plots.size()));
   const int rows = int((plots.size() + columns - 1) / columns);
