@@ -1,5 +1,6 @@
 // DIR/report/: the paper's comparisons across a campaign's runs, as CSV tables and PNG figures
-// drawn offscreen with the project's own plots (render/plots, render/figure).
+// drawn offscreen with the project's own plots (render/plots.hpp's draw_plot, on an
+// OSMesa context of render/offscreen.hpp).
 #include <algorithm>
 #include <cmath>
 #include <limits>
