@@ -36,7 +36,7 @@ target_compile_definitions(couette_converge PRIVATE COUETTE_HAVE_RENDER=$<BOOL:$
 
 # record/: headless frames, movies and the layer-map picture (OSMesa), where render/ is built.
 if(COUETTE_BUILD_RENDER)
-  add_library(couette_record STATIC record/headless.cpp)
+  add_library(couette_record STATIC record/headless.cpp record/live_movie.cpp)
   target_include_directories(couette_record PUBLIC ${COUETTE_INCLUDE_ROOTS}/app_record)
   target_link_libraries(couette_record PUBLIC couette_render)
 endif()

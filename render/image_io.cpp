@@ -102,7 +102,7 @@ fs::path find_ffmpeg() {
       "(Debian: apt-get install ffmpeg)");
 }
 
-MovieWriter::MovieWriter(const fs::path& out, int width, int height, double fps)
+MovieWriter::MovieWriter(const fs::path& out, int width, int height, const Encoder& enc)
     : out_(out), width_(width), height_(height) {
   if (width <= 0 || height <= 0) throw std::runtime_error("movie frame size must be positive");
   const fs::path ffmpeg = find_ffmpeg();
@@ -116,13 +116,14 @@ MovieWriter::MovieWriter(const fs::path& out, int width, int height, double fps)
   std::signal(SIGPIPE, SIG_IGN);
 
   const std::string size = std::to_string(width) + "x" + std::to_string(height);
-  const std::string rate = std::to_string(fps);
+  const std::string rate = std::to_string(enc.fps);
   std::vector<std::string> args = {
       ffmpeg.string(), "-hide_banner", "-loglevel", "error", "-y", "-f", "rawvideo", "-pix_fmt",
       "rgb24", "-video_size", size, "-framerate", rate, "-i", "pipe:0",
       // yuv420p (what every player decodes) needs even sizes.
-      "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-c:v", "libx264", "-preset", "veryfast", "-crf",
-      "18", "-pix_fmt", "yuv420p", "-movflags", "+faststart", out.string()};
+      "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-c:v", "libx264", "-preset", enc.preset, "-threads",
+      std::to_string(enc.threads), "-crf", "18", "-pix_fmt", "yuv420p", "-movflags", "+faststart",
+      out.string()};
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -141,6 +142,7 @@ MovieWriter::MovieWriter(const fs::path& out, int width, int height, double fps)
     dup2(fds[0], STDIN_FILENO);
     ::close(fds[0]);
     ::close(fds[1]);
+    if (enc.niceness != 0 && nice(enc.niceness) == -1) {} // best effort: a movie either way
     execv(argv[0], argv.data());
     _exit(127);
   }

@@ -49,7 +49,18 @@ class MovieWriter {
 public:
   MovieWriter() = default;
   // Starts ffmpeg; throws std::runtime_error if ffmpeg is missing or cannot be started.
-  MovieWriter(const std::filesystem::path& out, int width, int height, double fps = 30);
+  MovieWriter(const std::filesystem::path& out, int width, int height, double fps = 30)
+      : MovieWriter(out, width, height, Encoder{fps}) {}
+  // How ffmpeg encodes: libx264's preset (speed against size), its threads (0: its choice)
+  // and a niceness added to ffmpeg's. A window's live movie (app/record/live_movie) takes
+  // "ultrafast" on one thread at niceness 10: the encoder uses what the window and the
+  // simulation leave, and a frame it cannot take in time is dropped there.
+  struct Encoder {
+    double fps = 30;
+    std::string preset = "veryfast";
+    int threads = 0, niceness = 0;
+  };
+  MovieWriter(const std::filesystem::path& out, int width, int height, const Encoder&);
   ~MovieWriter(); // closes (errors on close are then only reported on stderr)
   MovieWriter(const MovieWriter&) = delete;
   MovieWriter& operator=(const MovieWriter&) = delete;

@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include "app/record/headless.hpp"
+#include "app/record/live_movie.hpp"
 #include "tests/snapshot_fixtures.hpp"
 
 using namespace couette;
@@ -73,5 +74,77 @@ TEST(AsyncRecorder, KeepsEveryFrameInOrderAndReportsSetupErrorsAtOnce) {
   setenv("COUETTE_FFMPEG", "/nonexistent/ffmpeg", 1);
   EXPECT_THROW(AsyncRecorder rec(o), std::runtime_error);
   unsetenv("COUETTE_FFMPEG");
+  fs::remove_all(d);
+}
+
+// A frame of one colour, so that the movie's frames can be told apart.
+static RgbImage solid(int w, int h, int k) {
+  RgbImage img(w, h);
+  for (std::size_t p = 0; p < img.rgb.size(); p += 3)
+    img.rgb[p] = std::uint8_t(40 * (k % 6)), img.rgb[p + 1] = std::uint8_t(30 * (k / 6 % 8)),
+    img.rgb[p + 2] = 128;
+  return img;
+}
+
+// ffprobe's count of the frames in a movie (-1 where ffprobe is missing).
+static long probe_frames(const fs::path& movie) {
+  const std::string cmd =
+      "ffprobe -v error -count_frames -select_streams v:0 -show_entries "
+      "stream=nb_read_frames -of csv=p=0 '" +
+      movie.string() + "' 2>/dev/null";
+  FILE* f = popen(cmd.c_str(), "r");
+  if (!f) return -1;
+  long n = -1;
+  if (std::fscanf(f, "%ld", &n) != 1) n = -1;
+  pclose(f);
+  return n;
+}
+
+// The movie's clock is the wall clock: 30 frames drawn at 10 per second over 3 s make a movie
+// of 3 s at 30 fps (90 frames), each drawn frame held for the slots until the next.
+TEST(LiveMovie, LastsAsLongAsTheRecordingWhateverTheDrawingRate) {
+  const fs::path d = fs::temp_directory_path() / ("couette_live_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  const fs::path m = d / "live.mp4";
+  LiveMovieCounts c;
+  {
+    LiveMovie movie(m, 64, 48, 30, 64); // a deep queue: nothing is dropped here
+    for (int k = 0; k < 30; ++k) {
+      const double t = 0.1 * k;
+      ASSERT_TRUE(movie.wants(t)) << k;
+      movie.add(solid(64, 48, k), t);
+      EXPECT_FALSE(movie.wants(t)) << "one frame per slot";
+    }
+    c = movie.close(3.0);
+  }
+  EXPECT_EQ(c.offered, 30);
+  EXPECT_EQ(c.dropped, 0);
+  EXPECT_EQ(c.encoded, 30);
+  EXPECT_EQ(c.slots, 90);
+  const long n = probe_frames(m);
+  if (n >= 0) EXPECT_EQ(n, 90); // exact: the frame count is ours, ffmpeg only encodes it
+  fs::remove_all(d);
+}
+
+// A window drawing faster than the encoder takes frames: the frames it has no room for are
+// dropped and counted (the caller never waits), and the movie still lasts the recording.
+TEST(LiveMovie, DropsAndCountsFramesRatherThanWaitForTheEncoder) {
+  const fs::path d = fs::temp_directory_path() / ("couette_drop_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  const int w = 1280, h = 720;
+  const RgbImage frame = solid(w, h, 3);
+  LiveMovieCounts c;
+  {
+    LiveMovie movie(d / "drop.mp4", w, h, 30, 1);
+    // 300 slots offered as fast as this loop goes: far faster than libx264 encodes 720p.
+    for (int k = 0; k < 300; ++k) {
+      const double t = k / 30.0;
+      if (movie.wants(t)) movie.add(RgbImage(frame), t);
+    }
+    c = movie.close(10.0);
+  }
+  EXPECT_GT(c.dropped, 0);
+  EXPECT_EQ(c.encoded + c.dropped, 300) << "every slot either taken or counted as dropped";
+  EXPECT_EQ(c.slots, 300);
   fs::remove_all(d);
 }

@@ -69,7 +69,7 @@ void switch_scene(GuiState& st) {
   if (k < 0) return;
   try {
     Session next = load_session(st.scenes[std::size_t(k)].string(), {}, st, 0);
-    st.movie.reset();
+    stop_movie(st);
     st.cur = std::move(next);
     st.ui.scene_index = k;
     st.seen = 0;
@@ -100,6 +100,7 @@ void take_snapshot(GuiState& st) {
     if (st.snap.id.empty() && std::size_t(st.ui.pinned_id) < st.snap.x.size())
       st.ui.pinned_grain = int(st.ui.pinned_id);
   }
+  st.count_pinned_on_world();
   const std::string& ph = st.snap.phase;
   st.ready =
       !st.cur.live || (ph.rfind("preparing", 0) != 0 && ph != "starting" && !st.first_snapshot);
@@ -178,6 +179,7 @@ int run_loop(GuiState& st, GuiWindow& win) {
   while (!win.should_close()) {
     const auto frame_start = Clock::now();
     win.begin_frame();
+    st.shown_ids.clear();
     take_snapshot(st);
     st.fps = ImGui::GetIO().Framerate;
     const float scale = st.ui.classroom ? 1.0f : 1.0f / kClassroomScale;
@@ -202,6 +204,14 @@ int run_loop(GuiState& st, GuiWindow& win) {
 
     ++st.frame;
     counter.count(st);
+    if (!st.opt.record.empty() && counter.shear_frames == 1 && !st.movie) {
+      start_movie(st, L, st.opt.record);
+      if (!st.movie) { // a scripted recording that cannot start is an error, not a message
+        std::fprintf(stderr, "couette: %s\n", st.ui.message.c_str());
+        result = 2;
+        break;
+      }
+    }
     const bool last = st.opt.exit_after > 0 && counter.shear_frames >= st.opt.exit_after;
     if (st.opt.exit_after > 0 && !st.sim().error().empty()) {
       // A scripted run (CI) must end, not wait for a user to read the error.
@@ -219,7 +229,7 @@ int run_loop(GuiState& st, GuiWindow& win) {
       break;
     }
   }
-  if (st.movie) st.movie->close();
+  stop_movie(st);
   return result;
 }
 

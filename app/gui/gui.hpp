@@ -20,6 +20,7 @@ struct GuiOptions {
   std::filesystem::path cache_dir = "out/cache"; // prepared states of couette scenes
   std::filesystem::path screenshot;              // with exit_after: written after the last frame
   std::filesystem::path status_json; // written every frame (app/status_json.hpp), for tests
+  std::filesystem::path record;      // a movie of the window from the first frame exit_after counts
   // Frames to run before exiting; 0: until closed. For a couette scene the count starts once
   // the cell is prepared (or loaded from the cache), so the picture shows the shear.
   int exit_after = 0;

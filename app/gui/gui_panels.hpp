@@ -31,6 +31,11 @@ ImVec2 window_point(const GuiState&, const GuiLayout&, double x, double y);
 // `keys`: GLFW key codes pressed since the last frame, in order.
 void handle_keys(GuiState&, const std::vector<int>& keys);
 
+// The movie (app/record/live_movie.hpp): to `file`, or OUT/movie_NNN.mp4 when it is empty.
+void start_movie(GuiState&, const GuiLayout&, const std::filesystem::path& file);
+void stop_movie(GuiState&); // reports the counts in the status line
+// The blinking REC and the time recorded, at `p` (window coordinates).
+void rec_indicator(const GuiState&, ImDrawList*, ImVec2 p);
 // Movie frames and screenshots after the frame is drawn (reads the back buffer).
 void record_outputs(GuiState&, const GuiLayout&, bool last_frame);
 

@@ -3,6 +3,7 @@
 // state. Panels (app/gui_panels.hpp) read and change it; run_gui (app/gui.cpp) owns it and acts
 // on the requests they leave in it (load a scene, take a screenshot) once per frame.
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <map>
 #include <filesystem>
@@ -14,6 +15,7 @@
 #include "app/gui/gui.hpp"
 #include "app/live/live_couette.hpp"
 #include "app/live/sim_thread.hpp"
+#include "app/record/live_movie.hpp"
 #include "render/image_io.hpp"
 #include "render/plots.hpp"
 #include "render/renderer.hpp"
@@ -100,22 +102,32 @@ struct GuiState {
   double fps = 0;
   std::uint64_t frame = 0;
 
-  std::unique_ptr<MovieWriter> movie;
+  std::unique_ptr<LiveMovie> movie; // the recording, timed to the wall clock from movie_t0
   std::shared_ptr<ImageTexture> layer_map_texture;
   long long layer_map_samples = -1; // of the texture's picture
   ContactRecord pinned_contacts;    // the inspected grain's contacts since it was pinned
-  int movie_w = 0, movie_h = 0;
-  double movie_t0 = 0; // wall clock at its start: frames are timed to it (30 per second)
-  int movie_frames = 0;
+  double movie_t0 = 0;
+  LiveMovieCounts last_movie; // the counts of the last movie closed
   TimeSeries series;
   // For tests that drive the window (--status-json): where some controls are, in window
   // coordinates {x, y, w, h}, and one free grain's id and window position to click on.
   std::map<std::string, std::array<float, 4>> widgets;
-  int probe_grain = -1;
+  std::int64_t probe_grain = -1; // its id
+  // The grain id each panel printed this frame ("inspector" title, "status" line), so a test
+  // sees that they agree.
+  std::map<std::string, std::int64_t> shown_ids;
   float probe_x = 0, probe_y = 0;
   void note_widget(const char* name); // the last ImGui item
-  double prep_t0 = -1;                // wall clock when this scene's preparation was first seen
-  double clock() const;               // seconds, steady clock
+  // The pinned grain's contacts counted on the World itself (a task on the simulation thread)
+  // while paused, for the status JSON: the test that the inspector's snapshot tells the truth.
+  struct WorldCount {
+    std::atomic<long long> id{-1}, contacts{-1};
+    std::atomic<std::uint64_t> step{0};
+  };
+  std::shared_ptr<WorldCount> world_count = std::make_shared<WorldCount>();
+  void count_pinned_on_world(); // queues the count when the paused state or the pin changed
+  double prep_t0 = -1;          // wall clock when this scene's preparation was first seen
+  double clock() const;         // seconds, steady clock
 
   // Requests the panels leave for run_gui, acted on after the panels.
   int load_scene = -1; // index into scenes

@@ -28,29 +28,39 @@ static Crop output_crop(const GuiState& st, const GuiLayout& L) {
   return {x0, 0, std::max(2, (x1 - x0) & ~1), std::max(2, L.fb_h & ~1)};
 }
 
-static void start_movie(GuiState& st, const GuiLayout& L) {
+void start_movie(GuiState& st, const GuiLayout& L, const fs::path& file) {
   try {
     const Crop c = output_crop(st, L);
-    const fs::path p = st.output_path("movie", st.ui.movies++, ".mp4");
-    st.movie = std::make_unique<MovieWriter>(p, c.w, c.h, kMovieFps);
-    st.movie_w = c.w;
-    st.movie_h = c.h;
+    const fs::path p = file.empty() ? st.output_path("movie", st.ui.movies++, ".mp4") : file;
+    st.movie = std::make_unique<LiveMovie>(p, c.w, c.h, kMovieFps);
     st.movie_t0 = st.clock();
-    st.movie_frames = 0;
     st.ui.message = "recording " + p.string();
   } catch (const std::exception& e) { st.ui.message = e.what(); }
 }
 
-static void stop_movie(GuiState& st) {
+void stop_movie(GuiState& st) {
+  if (!st.movie) return;
+  const double secs = st.clock() - st.movie_t0;
   try {
-    const int n = st.movie->close();
-    const double secs = st.clock() - st.movie_t0;
-    char b[96];
-    std::snprintf(b, sizeof b, " (%d frames, %.1f s recorded, plays in real time)", n, secs);
+    st.last_movie = st.movie->close(secs);
+    char b[160];
+    std::snprintf(b, sizeof b, " (%.2f s, %lld frames drawn, %lld dropped)", secs,
+                  (long long)st.last_movie.encoded, (long long)st.last_movie.dropped);
     st.ui.message = "wrote " + st.movie->path().string() + b;
-    std::fprintf(stderr, "couette: wrote %s\n", st.movie->path().string().c_str());
+    std::fprintf(stderr, "couette: %s\n", st.ui.message.c_str());
   } catch (const std::exception& e) { st.ui.message = e.what(); }
   st.movie.reset();
+}
+
+void rec_indicator(const GuiState& st, ImDrawList* dl, ImVec2 p) {
+  if (!st.movie) return;
+  const double secs = st.clock() - st.movie_t0;
+  const bool blink = std::fmod(secs, 1.0) < 0.6;
+  const float fs = ImGui::GetFontSize(), r = 0.35f * fs;
+  dl->AddCircleFilled(ImVec2(p.x + r, p.y + 0.5f * fs), r, IM_COL32(200, 0, 0, blink ? 255 : 90));
+  char b[32];
+  std::snprintf(b, sizeof b, "REC %d:%02d", int(secs) / 60, int(secs) % 60);
+  dl->AddText(ImVec2(p.x + 2.6f * r, p.y), IM_COL32(170, 0, 0, 255), b);
 }
 
 static void save_checkpoint(GuiState& st) {
@@ -71,10 +81,11 @@ void output_panel(GuiState& st, const GuiLayout& L) {
   if (ImGui::Button("Screenshot")) st.want_shot = true;
   ImGui::SameLine();
   if (!st.movie) {
-    if (ImGui::Button("Record movie")) start_movie(st, L);
+    if (ImGui::Button("Record movie")) start_movie(st, L, {});
   } else if (ImGui::Button("Stop movie")) {
     stop_movie(st);
   }
+  st.note_widget("record");
   ImGui::SameLine();
   if (ImGui::Button("Checkpoint")) save_checkpoint(st);
   if (!st.ui.classroom) {
@@ -83,18 +94,10 @@ void output_panel(GuiState& st, const GuiLayout& L) {
     ImGui::EndDisabled();
   }
   if (st.movie) {
-    const double secs = st.clock() - st.movie_t0;
-    const bool blink = std::fmod(secs, 1.0) < 0.6;
-    const float r = 0.35f * ImGui::GetFontSize();
-    const ImVec2 p = ImGui::GetCursorScreenPos();
-    ImGui::GetWindowDrawList()->AddCircleFilled(ImVec2(p.x + r, p.y + 0.5f * ImGui::GetFontSize()),
-                                                r, IM_COL32(220, 15, 15, blink ? 255 : 90));
-    ImGui::Dummy(ImVec2(2.4f * r, ImGui::GetFontSize()));
+    rec_indicator(st, ImGui::GetWindowDrawList(), ImGui::GetCursorScreenPos());
+    ImGui::Dummy(ImVec2(6 * ImGui::GetFontSize(), ImGui::GetFontSize()));
     ImGui::SameLine();
-    ImGui::TextColored(ImVec4(0.85f, 0.05f, 0.05f, 1), "REC %d:%02d", int(secs) / 60,
-                       int(secs) % 60);
-    ImGui::SameLine();
-    ImGui::TextDisabled("%s", st.movie->path().filename().string().c_str());
+    ImGui::TextUnformatted(st.movie->path().filename().string().c_str());
   }
   if (!st.ui.classroom) {
     if (st.has_cell() && ImGui::Button("Reset averages")) st.reset_averages();
@@ -107,21 +110,15 @@ void output_panel(GuiState& st, const GuiLayout& L) {
 void record_outputs(GuiState& st, const GuiLayout& L, bool last) {
   const Crop c = output_crop(st, L);
   if (st.movie) {
-    if (c.w != st.movie_w || c.h != st.movie_h) {
+    if (c.w != st.movie->width() || c.h != st.movie->height()) {
+      stop_movie(st);
       st.ui.message = "window resized: movie stopped";
-      try {
-        st.movie->close();
-      } catch (const std::exception& e) { st.ui.message = e.what(); }
-      st.movie.reset();
     } else {
-      // Timed to the wall clock: as many frames as 30 per second of recording call for, so a
-      // slow window repeats a frame and a fast one skips one, and the movie plays in real time.
-      const int due = int((st.clock() - st.movie_t0) * kMovieFps) + 1;
+      // The framebuffer is read only for a frame the movie takes; encoding is on the movie's
+      // own thread, and a frame it has no room for is dropped, never waited for.
+      const double t = st.clock() - st.movie_t0;
       try {
-        if (due > st.movie_frames) {
-          const RgbImage img = read_framebuffer(c.x, c.y, c.w, c.h);
-          for (; st.movie_frames < due; ++st.movie_frames) st.movie->write(img);
-        }
+        if (st.movie->wants(t)) st.movie->add(read_framebuffer(c.x, c.y, c.w, c.h), t);
       } catch (const std::exception& e) {
         st.ui.message = e.what();
         st.movie.reset();

@@ -1,0 +1,133 @@
+#include "app/record/live_movie.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <utility>
+
+namespace couette {
+
+LiveMovie::LiveMovie(const std::filesystem::path& out, int width, int height, double fps,
+                     std::size_t depth)
+    // The encoder shares the cores with the window and the simulation: the cheapest preset (a
+    // bigger file is the price) on one thread, at a lower priority than both.
+    : movie_(out, width, height, MovieWriter::Encoder{fps, "ultrafast", 1, 10}), width_(width), height_(height), fps_(fps),
+      depth_(depth < 1 ? 1 : depth) {
+  thread_ = std::thread([this] { loop(); });
+}
+
+LiveMovie::~LiveMovie() {
+  try {
+    close(end_);
+  } catch (const std::exception& e) { std::fprintf(stderr, "couette: %s\n", e.what()); }
+}
+
+std::int64_t LiveMovie::slot_of(double seconds) const {
+  // The nudge keeps k / fps in slot k despite rounding (a frame's time is read off a clock).
+  return std::int64_t(std::floor(std::max(0.0, seconds) * fps_ + 1e-6));
+}
+
+bool LiveMovie::wants(double seconds) {
+  std::lock_guard lk(m_);
+  const std::int64_t due = slot_of(seconds);
+  if (closing_ || due <= last_due_) return false;
+  if (queue_.size() >= depth_) {
+    // The encoder is behind: this slot shows the frame before, and the window goes on.
+    ++counts_.dropped;
+    last_due_ = due;
+    return false;
+  }
+  return true;
+}
+
+void LiveMovie::add(RgbImage&& frame, double seconds) {
+  {
+    std::lock_guard lk(m_);
+    if (error_) std::rethrow_exception(error_);
+    if (closing_) return;
+    ++counts_.offered;
+    last_due_ = slot_of(seconds);
+    if (queue_.size() >= depth_) {
+      ++counts_.dropped;
+      return;
+    }
+    queue_.push_back({std::move(frame), seconds});
+    end_ = std::max(end_, seconds);
+  }
+  cv_.notify_all();
+}
+
+// Encoder thread only.
+void LiveMovie::fill_to(double seconds) {
+  const std::int64_t upto = slot_of(seconds);
+  std::int64_t slots;
+  {
+    std::lock_guard lk(m_);
+    slots = counts_.slots;
+  }
+  if (held_.rgb.empty()) return;
+  for (; slots < upto; ++slots) movie_.write(held_);
+  std::lock_guard lk(m_);
+  counts_.slots = slots;
+}
+
+void LiveMovie::loop() {
+  for (;;) {
+    Item it;
+    {
+      std::unique_lock lk(m_);
+      cv_.wait(lk, [&] { return closing_ || !queue_.empty(); });
+      if (queue_.empty()) break; // closing and drained
+      it = std::move(queue_.front());
+      queue_.pop_front();
+    }
+    try {
+      fill_to(it.t); // the slots before this frame showed the one before it
+      held_ = std::move(it.img);
+      if (slot_of(it.t) >= counts_.slots) {
+        movie_.write(held_);
+        std::lock_guard lk(m_);
+        ++counts_.slots;
+      }
+      std::lock_guard lk(m_);
+      ++counts_.encoded;
+    } catch (...) {
+      std::lock_guard lk(m_);
+      error_ = std::current_exception();
+      queue_.clear();
+      break;
+    }
+  }
+}
+
+LiveMovieCounts LiveMovie::close(double seconds) {
+  {
+    std::lock_guard lk(m_);
+    if (closed_) return counts_;
+    closing_ = true;
+    end_ = std::max(end_, seconds);
+  }
+  cv_.notify_all();
+  if (thread_.joinable()) thread_.join();
+  closed_ = true;
+  std::exception_ptr err;
+  {
+    std::lock_guard lk(m_);
+    err = std::exchange(error_, nullptr);
+  }
+  if (!err) {
+    try {
+      fill_to(end_); // the last frame held to the end of the recording
+      movie_.close();
+    } catch (...) { err = std::current_exception(); }
+  }
+  if (err) std::rethrow_exception(err);
+  return counts();
+}
+
+LiveMovieCounts LiveMovie::counts() const {
+  std::lock_guard lk(m_);
+  return counts_;
+}
+
+} // namespace couette
