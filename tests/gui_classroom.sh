@@ -40,8 +40,55 @@ wait_for "s['classroom'] and s['whole_ring'] and s['colouring'] == 'velocity'" 5
 wid=$(xdotool search --sync --onlyvisible --name '^couette$' | head -1)
 
 click() { xdotool mousemove --window "$wid" "$1" "$2" click 1; }
-# Pause: the button's centre, from the window's own account of its controls.
-read -r bx by < <(q "'%d %d' % (s['widgets']['play_pause'][0] + s['widgets']['play_pause'][2] / 2, s['widgets']['play_pause'][1] + s['widgets']['play_pause'][3] / 2)")
+# centre NAME: the centre of a control, from the window's own account of its controls.
+centre() { q "'%d %d' % (s['widgets']['$1'][0] + s['widgets']['$1'][2] / 2, s['widgets']['$1'][1] + s['widgets']['$1'][3] / 2)"; }
+# mean_fps SECONDS: the window's frame rate over that long (frames counted in its status).
+mean_fps() { local f0 t0; f0=$(q "s['frame']"); t0=$(date +%s.%N); sleep "$1"; q "($(q "s['frame']") - $f0) / ($(date +%s.%N) - $t0)"; }
+
+# Record 10 s as a teacher would (click, wait, click): the window keeps its frame rate, Stop
+# stops, the movie lasts the recording, and it holds every frame the window handed over.
+fps_before=$(mean_fps 4)
+read -r rx ry < <(centre record)
+click "$rx" "$ry"
+wait_for "s['recording']" 10 "Record movie starts a recording"
+# Sleeping, not polling: a poll's python would take the window's time on a small machine.
+read -r f0 t0 < <(q "'%d %f' % (s['frame'], s['movie']['seconds'])")
+sleep 10
+fps_rec=$(q "(s['frame'] - $f0) / (s['movie']['seconds'] - $t0)")
+click "$rx" "$ry"
+wait_for "not s['recording'] and 'movie_000.mp4' in s['message']" 10 "Stop movie stops it"
+recorded=$(q "s['message'].split('(')[1].split(' s,')[0]") # the window's own clock
+movie=$out/movie_000.mp4
+dur=$(ffprobe -v error -show_entries format=duration -of csv=p=0 "$movie")
+distinct=$(ffmpeg -hide_banner -i "$movie" -vf mpdecimate -vsync vfr -f null - 2>&1 | grep -o 'frame= *[0-9]*' | tail -1 | tr -dc 0-9)
+python3 - "$status" "$fps_before" "$fps_rec" "$dur" "$distinct" "$recorded" "${COUETTE_QUIET_MACHINE:-0}" <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1]))
+m = s['movie']
+before, rec, dur, distinct, recorded, quiet = map(float, sys.argv[2:])
+print(f'recording: window {before:.1f} fps before, {rec:.1f} fps while recording; {recorded} s '
+      f'recorded, movie {dur:.2f} s, {distinct:.0f} distinct frames ({distinct / dur:.1f} per s), '
+      f'{m["encoded"]} frames encoded, {m["dropped"]} dropped')
+# The movie lasts what the window recorded: 30 slots a second, to a slot (1/30 s) and the
+# container's rounding.
+assert abs(dur - recorded) < 0.1, f'the movie lasts {dur} s for {recorded} s recorded'
+assert recorded >= 10, f'{recorded} s recorded for a stop at 10 s'
+assert abs(m['slots'] / 30 - dur) < 0.1, f'{m["slots"]} slots for {dur} s'
+# What the encoder took is what the movie holds: mpdecimate finds exactly its distinct frames
+# (one either side for a frame that changed too little to count).
+assert abs(distinct - m['encoded']) <= 2, f'{distinct} distinct frames, {m["encoded"]} encoded'
+# Every frame the window offered was encoded or counted as dropped.
+assert m['encoded'] + m['dropped'] >= m['offered'], m
+if quiet:
+    # Frame rates mean something only on a machine doing nothing else (COUETTE_QUIET_MACHINE=1;
+    # on a shared one they follow the other jobs): the window kept at least 90 % of its rate,
+    # the movie has the issue's 25 distinct frames a second, and the stop came within the
+    # status polling (0.5 s) and a few frames.
+    assert rec >= 0.9 * before, f'the window fell from {before:.1f} to {rec:.1f} fps while recording'
+    assert distinct / dur >= 25, f'{distinct / dur:.1f} distinct frames per second'
+    assert recorded < 11.5, f'{recorded} s recorded for a stop at 10 s'
+PY
+read -r bx by < <(centre play_pause)
 click "$bx" "$by"
 wait_for "s['paused']" 10 "Pause click pauses the simulation"
 step=$(q "s['step']")
@@ -52,6 +99,14 @@ sleep 1
 read -r gid gx gy < <(q "'%d %d %d' % (s['probe_grain']['id'], s['probe_grain']['x'], s['probe_grain']['y'])")
 click "$gx" "$gy"
 wait_for "s['pinned_grain'] == $gid" 10 "click on grain $gid pins it"
+# Paused, the inspector's contacts are the World's (counted there by a task on the simulation
+# thread), and every panel names the grain by the same id (the checkpoint's and VTK's).
+wait_for "s['pinned_world_contacts'] is not None" 10 "the World's count of grain $gid's contacts"
+q "'pinned grain %d (mid-gap, dense): %d contacts shown, %d in the World' % (s['pinned_grain'], s['pinned_contacts'], s['pinned_world_contacts'])"
+[[ "$(q "s['pinned_contacts'] == s['pinned_world_contacts']")" == True ]] ||
+  { echo "FAIL: the inspector's contacts differ from the World's" >&2; exit 1; }
+[[ "$(q "s['shown_ids'] == {'inspector': $gid, 'status': $gid}")" == True ]] ||
+  { echo "FAIL: the panels name grain $gid differently: $(q "s['shown_ids']")" >&2; exit 1; }
 
 # Colouring by key, then a screenshot by key; quick taps are queued, not lost.
 xdotool key --window "$wid" 2
@@ -98,4 +153,4 @@ for y in range(0, h, 2):
 print(f'{w}x{h}, force-chain pink samples: {pink}')
 assert pink > 200, 'no force chains drawn in the grains view'
 PY
-echo "PASS: classroom window: pause, pin grain $gid, force chains by key, screenshot"
+echo "PASS: classroom window: record 10 s, pause, pin grain $gid (its contacts the World's, one id), force chains by key, screenshot"

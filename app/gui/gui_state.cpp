@@ -1,5 +1,7 @@
 #include "app/gui/gui_state.hpp"
 
+#include "sim/contact_census.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <chrono>
@@ -46,6 +48,20 @@ void GuiState::set_classroom(bool on) {
     ui.framing = Framing::Fit;
     ui.show_plots = true;
   }
+}
+
+void GuiState::count_pinned_on_world() {
+  if (ui.pinned_id < 0 || sim().playing()) return;
+  WorldCount& c = *world_count;
+  if (c.id == ui.pinned_id && c.step == snap.step) return;
+  c.id = ui.pinned_id, c.step = snap.step, c.contacts = -1;
+  sim().run_task([wc = world_count, id = ui.pinned_id](World& w) {
+    const auto& ids = w.grains().id;
+    long long n = 0;
+    for (const Pair& p : w.pairs())
+      if (is_contact(p) && (ids[p.i] == id || ids[p.j] == id)) ++n;
+    wc->contacts = n;
+  });
 }
 
 void GuiState::note_widget(const char* name) {

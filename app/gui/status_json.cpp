@@ -19,6 +19,17 @@ static const char* framing_name(Framing f) {
   return "?";
 }
 
+// The recording now, or the last one closed: the counts the tests check the movie against.
+static nlohmann::json movie_json(const GuiState& st) {
+  const LiveMovieCounts c = st.movie ? st.movie->counts() : st.last_movie;
+  return {
+      {"seconds", st.movie ? nlohmann::json(st.clock() - st.movie_t0) : nlohmann::json(nullptr)},
+      {"offered", c.offered},
+      {"dropped", c.dropped},
+      {"encoded", c.encoded},
+      {"slots", c.slots}};
+}
+
 nlohmann::json status_json(const GuiState& st) {
   const Snapshot& s = st.snap;
   const auto& sim = *st.cur.sim;
@@ -26,6 +37,7 @@ nlohmann::json status_json(const GuiState& st) {
   const bool plots = st.ui.show_plots && st.has_cell();
   if (plots) panels.push_back(st.ui.classroom ? "profiles:v_theta,nu,mu_I" : "profiles");
   if (plots && !st.ui.classroom) panels.push_back("time_series");
+  const bool pinned = st.ui.pinned_grain >= 0 && std::size_t(st.ui.pinned_grain) < s.x.size();
   auto finite = [](double v) {
     return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
   };
@@ -42,12 +54,17 @@ nlohmann::json status_json(const GuiState& st) {
       {"colouring", to_string(st.ui.draw.colouring)},
       {"framing", framing_name(st.ui.framing)},
       {"panels", panels},
-      {"pinned_grain",
-       st.ui.pinned_grain >= 0 ? nlohmann::json(st.ui.pinned_grain) : nlohmann::json(nullptr)},
+      // Ids, as the inspector's title and the status panel show them (Snapshot::id).
+      {"pinned_grain", pinned ? nlohmann::json(st.ui.pinned_id) : nlohmann::json(nullptr)},
       {"pinned_contacts",
-       st.ui.pinned_grain >= 0 && std::size_t(st.ui.pinned_grain) < s.x.size()
-           ? nlohmann::json(contacts_of(s, std::size_t(st.ui.pinned_grain)).size())
+       pinned ? nlohmann::json(contacts_of(s, std::size_t(st.ui.pinned_grain)).size())
+              : nlohmann::json(nullptr)},
+      {"pinned_world_contacts",
+       pinned && st.world_count->id == st.ui.pinned_id && st.world_count->contacts >= 0
+           ? nlohmann::json(st.world_count->contacts.load())
            : nlohmann::json(nullptr)},
+      {"shown_ids", st.shown_ids},
+      {"pinned_world_step", st.world_count->step.load()},
       {"classroom", st.ui.classroom},
       {"widgets", st.widgets},
       {"probe_grain", {{"id", st.probe_grain}, {"x", st.probe_x}, {"y", st.probe_y}}},
@@ -72,6 +89,7 @@ nlohmann::json status_json(const GuiState& st) {
       {"fps", st.fps},
       {"steps_per_frame", st.ui.steps_per_frame},
       {"recording", st.movie != nullptr},
+      {"movie", movie_json(st)},
       {"message", st.ui.message},
       {"error", sim.error()},
   };

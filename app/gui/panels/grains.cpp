@@ -100,6 +100,27 @@ static void mouse(GuiState& st, const GuiLayout& L, const OverlayLayout& O) {
   }
 }
 
+// A grain for a test to click, where it is drawn in the first copy: in a cell the free grain
+// nearest the middle of the gap (the dense, slow region), else the middle free grain.
+static void probe_grain(GuiState& st, const GuiLayout& L, const OverlayLayout& O) {
+  const Snapshot& s = st.snap;
+  const double r_mid = 0.5 * (s.Ri + s.Ro);
+  std::size_t best = s.x.size();
+  double best_d = 1e300;
+  const std::size_t n_free = std::size_t(std::count(s.kind.begin(), s.kind.end(), GrainKind::Free));
+  for (std::size_t k = 0; k < s.x.size(); ++k) {
+    if (s.kind[k] != GrainKind::Free) continue;
+    const double d = s.annular ? std::fabs(std::hypot(s.x[k], s.y[k]) - r_mid)
+                               : std::fabs(double(k) - double(n_free / 2));
+    if (d < best_d) best_d = d, best = k;
+  }
+  st.probe_grain = -1;
+  if (best == s.x.size()) return;
+  const ImVec2 q = window_point(st.ui.view, L, O, s.x[best], s.y[best]);
+  st.probe_grain = best < s.id.size() ? std::int64_t(s.id[best]) : std::int64_t(best);
+  st.probe_x = q.x, st.probe_y = q.y;
+}
+
 void grains_view(GuiState& st, const GuiLayout& L, const Renderer& renderer,
                  const PlotStyle& style) {
   const OverlayLayout O = overlay_layout(L.gx0, L.gx1 - L.gx0, L.H, style.font_size, true, true,
@@ -112,16 +133,12 @@ void grains_view(GuiState& st, const GuiLayout& L, const Renderer& renderer,
   const std::string& ph = st.snap.phase;
   if (!ph.empty() && cap.size() > ph.size() && cap.ends_with(ph)) cap.erase(cap.size() - ph.size());
   draw_overlay(ImGui::GetBackgroundDrawList(), O, cap, renderer.legend(), style);
+  // Over the grains' top right corner, where the teacher looks, not only in the controls.
+  rec_indicator(
+      st, ImGui::GetForegroundDrawList(),
+      ImVec2(L.gx1 - 6.5f * ImGui::GetFontSize(), O.caption_h + 0.3f * ImGui::GetFontSize()));
   const Snapshot& s = st.snap;
-  // A grain for a test to click: the middle free grain, where it is drawn in the first copy.
-  const std::size_t n_free = std::size_t(std::count(s.kind.begin(), s.kind.end(), GrainKind::Free));
-  st.probe_grain = -1;
-  for (std::size_t k = n_free / 2; k < s.x.size(); ++k)
-    if (s.kind[k] == GrainKind::Free) {
-      const ImVec2 q = window_point(st.ui.view, L, O, s.x[k], s.y[k]);
-      st.probe_grain = int(k), st.probe_x = q.x, st.probe_y = q.y;
-      break;
-    }
+  probe_grain(st, L, O);
   const int i = st.ui.pinned_grain;
   if (i >= 0 && std::size_t(i) < s.x.size()) {
     // Follow the pinned grain: a ring around it, in the copy that was clicked.

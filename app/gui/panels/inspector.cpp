@@ -113,6 +113,7 @@ void inspector_panel(GuiState& st, const GuiLayout& L) {
   bool open = true;
   char title[64];
   std::snprintf(title, sizeof title, "Grain %u###inspector", id_or_index(s, std::uint32_t(i)));
+  st.shown_ids["inspector"] = id_or_index(s, std::uint32_t(i));
   if (ImGui::Begin(title, &open, ImGuiWindowFlags_AlwaysAutoResize)) {
     table(s, i, st.pinned_contacts);
     ImGui::Checkbox("follow it", &ui.follow);

@@ -81,8 +81,11 @@ void status_panel(GuiState& st) {
   }
   if (st.ui.pinned_grain >= 0 && std::size_t(st.ui.pinned_grain) < snap.x.size()) {
     const std::size_t i = std::size_t(st.ui.pinned_grain);
-    ImGui::TextWrapped("grain %d (Esc: let go): d = %.3f, v = (%.3g, %.3g)", st.ui.pinned_grain,
-                       2 * snap.r[i], snap.vx[i], snap.vy[i]);
+    // Its id (the checkpoint's and VTK's), as the inspector's title: the index moves when the
+    // world renumbers its grains.
+    ImGui::TextWrapped("grain %lld (Esc: let go): d = %.3f, v = (%.3g, %.3g)",
+                       (long long)st.ui.pinned_id, 2 * snap.r[i], snap.vx[i], snap.vy[i]);
+    st.shown_ids["status"] = st.ui.pinned_id;
   }
   if (!st.ui.classroom) {
     ImGui::Text("%.0f steps/s   %.3g particle-steps/s", snap.steps_per_second,
