@@ -64,6 +64,8 @@ Command add_gui_command(CLI::App& app) {
   gui->add_flag("--layer-map", go.layer_map, "open the layer map window (key L)");
   gui->add_flag("--inner-wall", go.inner_wall,
                 "frame the first layers at the inner wall instead of the whole cell (key I)");
+  gui->add_option("--record", go.record,
+                  "record a movie of the window (MP4) from the first frame --exit-after counts");
   gui->add_option("--status-json", go.status_json,
                   "write what the window shows to this JSON file every frame (for tests)");
   gui->add_option("--size", a->size, "window size WIDTHxHEIGHT (default 1600x900)");
