@@ -64,6 +64,9 @@ Command add_gui_command(CLI::App& app) {
   gui->add_flag("--layer-map", go.layer_map, "open the layer map window (key L)");
   gui->add_flag("--inner-wall", go.inner_wall,
                 "frame the first layers at the inner wall instead of the whole cell (key I)");
+  gui->add_option("--ui-scale", go.ui_scale,
+                  "text size: a factor on the automatic size (from the window's height)")
+      ->check(CLI::Range(0.3, 3.0));
   gui->add_option("--record", go.record,
                   "record a movie of the window (MP4) from the first frame --exit-after counts");
   gui->add_option("--status-json", go.status_json,

@@ -24,7 +24,9 @@ namespace couette {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-inline constexpr float kFontPixels = 16, kClassroomScale = 1.4f;
+// The font atlas is made once at the largest common size and scaled down to the frame's text
+// size (GuiState::text_pixels), so text stays sharp up to a 1080p projector.
+inline constexpr float kAtlasPixels = 32;
 
 namespace {
 
@@ -182,10 +184,10 @@ int run_loop(GuiState& st, GuiWindow& win) {
     st.shown_ids.clear();
     take_snapshot(st);
     st.fps = ImGui::GetIO().Framerate;
-    const float scale = st.ui.classroom ? 1.0f : 1.0f / kClassroomScale;
-    ImGui::GetIO().FontGlobalScale = scale;
+    st.ui.font_px = st.text_pixels(win.height());
+    ImGui::GetIO().FontGlobalScale = st.ui.font_px / kAtlasPixels;
     PlotStyle style = win.style();
-    style.font_size *= scale;
+    style.font_size = st.ui.font_px;
     const GuiLayout L =
         gui_layout(st, win.width(), win.height(), win.fb_width(), win.fb_height(), win.px_scale());
     handle_keys(st, win.take_key_presses());
@@ -255,11 +257,9 @@ int run_gui(const GuiOptions& opt) {
     if (opt.classroom) st.set_classroom(true);
     if (opt.inner_wall) st.ui.framing = Framing::InnerWall;
 
-    // The font is made at the classroom's size and scaled down otherwise, so both are sharp
-    // enough and the preset can be switched on in the window.
-    auto win =
-        GuiWindow::open(opt.width, opt.height, opt.exit_after <= 0,
-                        kFontPixels * kClassroomScale); // a scripted run need not wait for vsync
+    st.ui.ui_scale = float(opt.ui_scale);
+    auto win = GuiWindow::open(opt.width, opt.height, opt.exit_after <= 0, // a scripted run need
+                               kAtlasPixels);                              // not wait for vsync
     if (!win) return kExitNoWindow;
     const int result = run_loop(st, *win); // GL objects go before the context
     st.movie.reset();

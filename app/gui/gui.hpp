@@ -32,6 +32,7 @@ struct GuiOptions {
   int steps_per_frame = 0; // 0: as fast as the simulation goes
   Colouring colouring = Colouring::Velocity;
   bool classroom = false; // start in the classroom preset (GuiState::set_classroom)
+  double ui_scale = 1;    // text size: a factor on the automatic size (from the window height)
   // The wall's structure at start (also from the keyboard and mouse): a pinned grain's id
   // (-1: none), the trails, the layer map window.
   long long pin = -1;

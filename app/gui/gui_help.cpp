@@ -24,6 +24,13 @@ void help_mark(const char* text) {
   }
 }
 
+void same_line_if_fits(const char* next) {
+  const ImGuiStyle& st = ImGui::GetStyle();
+  const float w = ImGui::CalcTextSize(next, nullptr, true).x + 2 * st.FramePadding.x;
+  const float right = ImGui::GetWindowPos().x + ImGui::GetWindowContentRegionMax().x;
+  if (ImGui::GetItemRectMax().x + st.ItemSpacing.x + w <= right) ImGui::SameLine();
+}
+
 void section(const char* label) {
   ImGui::Spacing();
   ImGui::TextDisabled("%s", label);

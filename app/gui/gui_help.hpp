@@ -9,6 +9,9 @@ namespace couette {
 void help_marker(const char* text);
 // The same "(?)" where the cursor is (the caller places it, e.g. a plot's corner).
 void help_mark(const char* text);
+// Before a button labelled `next`: on the same line as the last item if it fits there, else on
+// the next, so a row of buttons wraps instead of running off a narrow panel.
+void same_line_if_fits(const char* next);
 // A title and a rule (ImGui 1.86 has no SeparatorText).
 void section(const char* label);
 const char* colouring_help(Colouring);

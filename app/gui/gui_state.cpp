@@ -112,11 +112,17 @@ std::filesystem::path GuiState::output_path(const char* stem, int k, const char*
   return ec ? opt.out_dir / b : p;
 }
 
+float GuiState::text_pixels(float window_h) const {
+  const float automatic = ui.classroom ? std::max(18.0f, 0.027f * window_h)
+                                       : std::clamp(0.0175f * window_h, 13.0f, 20.0f);
+  return automatic * std::clamp(ui.ui_scale, 0.3f, 3.0f);
+}
+
 GuiLayout gui_layout(const GuiState& st, float W, float H, int fb_w, int fb_h, double px_scale) {
   GuiLayout L;
   L.W = W, L.H = H, L.fb_w = fb_w, L.fb_h = fb_h, L.px_scale = px_scale;
-  const float scale = st.ui.classroom ? 1.35f : 1.0f;
-  L.controls_w = std::min(340.0f * scale, 0.3f * W);
+  // Wide enough for the longest row of controls at this text size (rows of buttons wrap).
+  L.controls_w = std::min((st.ui.classroom ? 15.5f : 19.0f) * st.ui.font_px, 0.3f * W);
   // Panels belong to the scene: a box or a collision has no profiles to plot.
   L.plots_w =
       st.ui.show_plots && st.has_cell() ? std::floor((st.ui.classroom ? 0.30f : 0.36f) * W) : 0.0f;

@@ -63,6 +63,8 @@ struct Ui {
   std::int64_t pinned_id = -1; // its id (Snapshot::id), -1: none; pinned_grain follows it
   bool follow = true;          // keep the pinned grain at the centre of the view
   float caption_h = 0;         // the grains' view starts below the caption band
+  float ui_scale = 1;          // text size: a factor on the automatic one (--ui-scale, slider)
+  float font_px = 16;          // this frame's text size in pixels
 };
 
 // The frame's layout in window coordinates: controls on the left, plots on the right, grains
@@ -141,6 +143,9 @@ struct GuiState {
   void reset_averages();
   // Step by the chosen size (one step, N steps, or the steps of one wall travel of 1 d).
   void step();
+  // This frame's text size from the window's height: at least 2.7 % of it in the classroom
+  // (a projected room reads 2.5 %), times ui_scale.
+  float text_pixels(float window_h) const;
   // The scene has an annular cell (profiles, inner-wall view, drive sliders).
   bool has_cell() const { return cur.live != nullptr; }
   void set_classroom(bool on);

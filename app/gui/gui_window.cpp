@@ -63,6 +63,11 @@ std::unique_ptr<GuiWindow> GuiWindow::open(int width, int height, bool vsync, fl
   w->style_ = load_plot_font(font_pixels);
   ImGui::StyleColorsLight();
   ImGui::GetStyle().WindowRounding = 4;
+  // High contrast for a projector: the light theme's grey text (#999 on #F0F0F0, 2.5:1) is
+  // made #4D4D4D (7.6:1); normal text is near black.
+  ImVec4* c = ImGui::GetStyle().Colors;
+  c[ImGuiCol_TextDisabled] = ImVec4(0.30f, 0.30f, 0.30f, 1);
+  c[ImGuiCol_Text] = ImVec4(0.05f, 0.05f, 0.05f, 1);
   w->imgui_glfw_ = ImGui_ImplGlfw_InitForOpenGL(w->win_, true);
   w->imgui_gl3_ = ImGui_ImplOpenGL3_Init("#version 330 core");
   if (!w->imgui_gl3_)

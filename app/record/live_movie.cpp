@@ -11,7 +11,10 @@ LiveMovie::LiveMovie(const std::filesystem::path& out, int width, int height, do
                      std::size_t depth)
     // The encoder shares the cores with the window and the simulation: the cheapest preset (a
     // bigger file is the price) on one thread, at a lower priority than both.
-    : movie_(out, width, height, MovieWriter::Encoder{fps, "ultrafast", 1, 10}), width_(width), height_(height), fps_(fps),
+    : movie_(out, width, height, MovieWriter::Encoder{fps, "ultrafast", 1, 10}),
+      width_(width),
+      height_(height),
+      fps_(fps),
       depth_(depth < 1 ? 1 : depth) {
   thread_ = std::thread([this] { loop(); });
 }

@@ -18,15 +18,16 @@ static void run_buttons(GuiState& st) {
   Ui& ui = st.ui;
   if (ImGui::Button(sim.playing() ? "Pause" : "Play ")) sim.playing() ? sim.pause() : sim.play();
   st.note_widget("play_pause");
-  ImGui::SameLine();
+  same_line_if_fits("Step");
   if (ImGui::Button("Step")) st.step();
-  ImGui::SameLine();
+  same_line_if_fits("Reset");
+  if (ImGui::Button("Reset")) sim.reset();
+  st.note_widget("reset");
+  same_line_if_fits("1 wall travel  v");
   const char* sizes[] = {"1 step", "N steps", "1 wall travel"};
   int k = int(ui.step_size);
   ImGui::SetNextItemWidth(ImGui::GetFontSize() * 7.5f);
   if (ImGui::Combo("##stepsize", &k, sizes, st.has_cell() ? 3 : 2)) ui.step_size = Ui::StepSize(k);
-  ImGui::SameLine();
-  if (ImGui::Button("Reset")) sim.reset();
   if (ui.step_size == Ui::StepSize::N) {
     ImGui::SetNextItemWidth(ImGui::GetFontSize() * 7.5f);
     ImGui::InputInt("N steps", &ui.step_n, 10, 1000);
@@ -85,11 +86,12 @@ static void drive_controls(GuiState& st) {
     ImGui::TextDisabled("in units of P: V = V_theta/sqrt(P) = %.3g", s.V_theta / std::sqrt(s.P));
   if (st.ready) {
     const double sec = seconds_to_steady(s);
-    if (sec == 0) ImGui::Text("transient over: averages are steady");
+    if (sec == 0) ImGui::TextWrapped("transient over: averages are steady");
     else if (!st.sim().playing())
-      ImGui::Text("paused (%.0f d of wall travel to steady)", travel_to_steady(s));
-    else if (std::isnan(sec)) ImGui::Text("%.0f d of wall travel to steady", travel_to_steady(s));
-    else ImGui::Text("steady in about %s", duration_words(sec).c_str());
+      ImGui::TextWrapped("paused (%.0f d of wall travel to steady)", travel_to_steady(s));
+    else if (std::isnan(sec))
+      ImGui::TextWrapped("%.0f d of wall travel to steady", travel_to_steady(s));
+    else ImGui::TextWrapped("steady in about %s", duration_words(sec).c_str());
     help_marker(
         "Steady state needs a wall travel of 100 d after any change (SPEC \"Protocol\"): at the "
         "measured rate "
@@ -115,8 +117,18 @@ static void colouring_radio(DrawOptions& d, const char* label, Colouring c) {
   help_marker(colouring_help(c));
 }
 
+// The classroom's colouring: one line (a list), and the whole ring always.
+static void classroom_colouring(DrawOptions& d) {
+  const char* names[] = {"velocity", "force chains", "mobilisation",
+                         "spin",     "order |psi6|", "layer"};
+  int v = int(d.colouring);
+  if (ImGui::Combo("colour (1-6)", &v, names, 6)) d.colouring = Colouring(v);
+  help_marker(colouring_help(d.colouring));
+}
+
 static void colouring_controls(GuiState& st) {
   DrawOptions& d = st.ui.draw;
+  if (st.ui.classroom) return classroom_colouring(d);
   section("Colouring (keys 1-6)");
   colouring_radio(d, "velocity", Colouring::Velocity);
   ImGui::SameLine();
@@ -155,11 +167,11 @@ static void view_controls(GuiState& st) {
   section("View");
   if (ImGui::Button("Fit")) st.ui.framing = Framing::Fit;
   if (st.has_cell()) {
-    ImGui::SameLine();
+    same_line_if_fits("Inner wall");
     if (ImGui::Button("Inner wall")) st.ui.framing = Framing::InnerWall;
-    ImGui::SameLine();
+    same_line_if_fits("[] plots");
     ImGui::Checkbox("plots", &st.ui.show_plots);
-    ImGui::SameLine();
+    same_line_if_fits("Classroom (?)");
     if (ImGui::Button(st.ui.classroom ? "Expert" : "Classroom")) st.set_classroom(!st.ui.classroom);
     st.note_widget("classroom");
     help_marker(
@@ -167,6 +179,12 @@ static void view_controls(GuiState& st) {
         "mu* against I) "
         "and the status in words. Key K.");
   }
+  // Text size: a factor on the automatic size (which follows the window's height).
+  ImGui::SetNextItemWidth(ImGui::GetFontSize() * 7.5f);
+  ImGui::SliderFloat("text size", &st.ui.ui_scale, 0.6f, 2.0f, "x %.2f");
+  help_marker(
+      "Larger letters for a projector (also --ui-scale). 1: the automatic size, which "
+      "grows with the window's height.");
   if (!st.ui.classroom) ImGui::TextDisabled("drag: pan, wheel: zoom, click: pick a grain");
 }
 
@@ -175,6 +193,8 @@ void controls_panel(GuiState& st, const GuiLayout& L) {
   ImGui::SetNextWindowSize(ImVec2(L.controls_w, L.H));
   ImGui::Begin("couette", nullptr,
                ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse);
+  // Sliders and lists leave room for their labels and "(?)" however narrow the panel.
+  ImGui::PushItemWidth(-6.5f * ImGui::GetFontSize());
   run_buttons(st);
   drive_controls(st);
   scene_picker(st);
@@ -182,6 +202,7 @@ void controls_panel(GuiState& st, const GuiLayout& L) {
   view_controls(st);
   output_panel(st, L);
   status_panel(st);
+  ImGui::PopItemWidth();
   ImGui::End();
 }
 

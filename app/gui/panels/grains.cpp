@@ -11,18 +11,45 @@ namespace couette {
 
 // The grains' part of the framebuffer below the caption band; GL's origin is at the lower
 // left, so the viewport starts at y = 0 and stops under the band.
+// A fitted picture also stays clear of the colour bar's band at the bottom (the caption's is
+// above the viewport): the bar never covers the ring.
 static View frame_view(GuiState& st, const GuiLayout& L, const OverlayLayout& O) {
   const int vx = int(std::lround(L.gx0 * L.px_scale)),
             vw = std::max(1, int(std::lround((L.gx1 - L.gx0) * L.px_scale)));
   const int vh = std::max(1, int(std::lround(O.grains_height() * L.px_scale)));
+  const bool bar_below = O.legend && O.legend_pos.y > O.caption_h;
+  const int band =
+      bar_below ? int(std::lround((O.height - O.legend_pos.y + 0.2f * O.font_size) * L.px_scale))
+                : 0;
   Ui& ui = st.ui;
-  if (ui.framing == Framing::Fit) ui.view = fit_view(st.snap, vx, 0, vw, vh, ui.draw.replicate);
+  if (ui.framing == Framing::Fit)
+    ui.view = fit_view(st.snap, vx, band, vw, std::max(1, vh - band), ui.draw.replicate);
   else if (ui.framing == Framing::InnerWall) ui.view = inner_wall_view(st.snap, vx, 0, vw, vh);
+  // The viewport is the whole column (grains dragged over the band are still drawn), the
+  // fitted picture centred above the band.
   ui.view.x = vx;
   ui.view.y = 0;
   ui.view.width = vw;
   ui.view.height = vh;
+  if (ui.framing == Framing::Fit) ui.view.pan_pixels(0, -0.5 * band);
   return ui.view;
+}
+
+// The caption in as many lines as the column needs, broken at its "   " separators.
+static std::string wrap_caption(const std::string& cap, float width, const PlotStyle& style) {
+  std::string out, line;
+  std::size_t pos = 0;
+  while (pos <= cap.size()) {
+    std::size_t next = cap.find("   ", pos);
+    if (next == std::string::npos) next = cap.size();
+    const std::string part = cap.substr(pos, next - pos);
+    const std::string tried = line.empty() ? part : line + "   " + part;
+    const float w = style.font->CalcTextSizeA(style.font_size, 1e9f, 0, tried.c_str()).x;
+    if (!line.empty() && w > width) out += line + "\n", line = part;
+    else line = tried;
+    pos = next + 3;
+  }
+  return out + line;
 }
 
 static int sector_copies(const Snapshot& s, const DrawOptions& d) {
@@ -123,15 +150,21 @@ static void probe_grain(GuiState& st, const GuiLayout& L, const OverlayLayout& O
 
 void grains_view(GuiState& st, const GuiLayout& L, const Renderer& renderer,
                  const PlotStyle& style) {
-  const OverlayLayout O = overlay_layout(L.gx0, L.gx1 - L.gx0, L.H, style.font_size, true, true,
-                                         st.ui.framing == Framing::InnerWall);
-  st.ui.caption_h = O.caption_h;
-  frame_view(st, L, O);
-  mouse(st, L, O);
   // The phase is in the status panel; without it the caption fits over the grains.
   std::string cap = st.cur.name + "   " + caption(st.snap, style.unicode);
   const std::string& ph = st.snap.phase;
   if (!ph.empty() && cap.size() > ph.size() && cap.ends_with(ph)) cap.erase(cap.size() - ph.size());
+  while (cap.ends_with(' ')) cap.pop_back();
+  const float fs = style.font_size;
+  if (style.font) cap = wrap_caption(cap, L.gx1 - L.gx0 - 1.2f * fs, style);
+  OverlayLayout O = overlay_layout(L.gx0, L.gx1 - L.gx0, L.H, fs, true, true,
+                                   st.ui.framing == Framing::InnerWall);
+  const float lines = float(std::count(cap.begin(), cap.end(), '\n'));
+  O.caption_h += std::ceil(lines * fs * 1.2f);
+  if (O.legend_pos.y < O.caption_h + 0.6f * fs) O.legend_pos.y = O.caption_h + 0.6f * fs;
+  st.ui.caption_h = O.caption_h;
+  frame_view(st, L, O);
+  mouse(st, L, O);
   draw_overlay(ImGui::GetBackgroundDrawList(), O, cap, renderer.legend(), style);
   // Over the grains' top right corner, where the teacher looks, not only in the controls.
   rec_indicator(

@@ -79,15 +79,16 @@ static void save_checkpoint(GuiState& st) {
 void output_panel(GuiState& st, const GuiLayout& L) {
   section("Output");
   if (ImGui::Button("Screenshot")) st.want_shot = true;
-  ImGui::SameLine();
+  same_line_if_fits("Record movie");
   if (!st.movie) {
     if (ImGui::Button("Record movie")) start_movie(st, L, {});
   } else if (ImGui::Button("Stop movie")) {
     stop_movie(st);
   }
   st.note_widget("record");
-  ImGui::SameLine();
+  same_line_if_fits("Checkpoint");
   if (ImGui::Button("Checkpoint")) save_checkpoint(st);
+  st.note_widget("checkpoint");
   if (!st.ui.classroom) {
     ImGui::BeginDisabled(st.movie != nullptr);
     ImGui::Checkbox("grains only (no panels)", &st.ui.output_view_only);
@@ -101,9 +102,11 @@ void output_panel(GuiState& st, const GuiLayout& L) {
   }
   if (!st.ui.classroom) {
     if (st.has_cell() && ImGui::Button("Reset averages")) st.reset_averages();
-    ImGui::TextDisabled(
-        "keys: space play/pause, S step, R reset,\n1-4 colouring, F fit, I inner wall, P plots,\nA "
-        "reset averages, C screenshot, K classroom,\nEsc unpin");
+    ImGui::PushStyleColor(ImGuiCol_Text, ImGui::GetStyle().Colors[ImGuiCol_TextDisabled]);
+    ImGui::TextWrapped(
+        "keys: space play/pause, S step, R reset, 1-6 colouring, F fit, I inner "
+        "wall, P plots, A reset averages, C screenshot, K classroom, Esc unpin");
+    ImGui::PopStyleColor();
   }
 }
 
