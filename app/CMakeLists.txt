@@ -51,7 +51,7 @@ if(COUETTE_BUILD_GUI)
   target_compile_options(couette_imgui_glfw PRIVATE -w)
   target_link_libraries(couette_imgui_glfw PUBLIC couette_imgui_gl3 PkgConfig::GLFW)
   add_library(couette_gui STATIC
-    gui/gui.cpp gui/gui_window.cpp gui/gui_state.cpp gui/gui_keys.cpp gui/gui_help.cpp gui/status_json.cpp
+    gui/gui.cpp gui/collision_watch.cpp gui/gui_window.cpp gui/gui_state.cpp gui/gui_keys.cpp gui/gui_help.cpp gui/status_json.cpp
     gui/panels/controls.cpp gui/panels/status.cpp gui/panels/output.cpp gui/panels/plots.cpp
     gui/panels/grains.cpp gui/panels/layer_map.cpp gui/panels/inspector.cpp)
   target_include_directories(couette_gui PUBLIC ${COUETTE_INCLUDE_ROOTS}/app_gui)

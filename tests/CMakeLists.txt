@@ -194,6 +194,12 @@ add_test(NAME gui_classroom_xdotool
 set_tests_properties(gui_classroom_xdotool PROPERTIES LABELS "gui;slow")
 set_tests_properties(gui_classroom_xdotool PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0" TIMEOUT 900)
 set_tests_properties(gui_classroom_xdotool gui_screenshot_under_xvfb PROPERTIES RESOURCE_LOCK couette_gui_cache) # the second finds the prepared cell cached
+# The collision scene in the window: a gap before the contact, its restitution in the status
+# JSON against the law's closed form.
+add_test(NAME gui_collision_restitution
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/gui_collision.sh $<TARGET_FILE:couette>
+                 ${PROJECT_SOURCE_DIR}/assets/scenes/collision.toml ${CMAKE_CURRENT_BINARY_DIR}/gui_collision)
+set_tests_properties(gui_collision_restitution PROPERTIES LABELS "gui" ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0" TIMEOUT 300)
 
 # --- The browser build's trajectory against this one (tests/web/, label web) ----------------
 # couette_trajectory steps a checkpoint on one thread and prints a digest of the grains; the

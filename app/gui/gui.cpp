@@ -6,12 +6,14 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <thread>
 #include <time.h>
 #include <utility>
 
 #include "app/gui/gui_panels.hpp"
+#include "sim/builders.hpp"
 #include "app/run/steady_start.hpp"
 #include "app/gui/gui_state.hpp"
 #include "app/gui/gui_window.hpp"
@@ -40,8 +42,21 @@ std::vector<fs::path> list_scenes(const fs::path& dir) {
 }
 
 // Steps per frame belong to the scene: a collision is over within a frame at full speed (about
-// 50 steps of contact), a cell wants every step it can get.
-int default_steps_per_frame(const Scene& s) { return s.type() == "collision" ? 1 : 0; }
+// 50 steps of contact), so it runs in slow motion, its contact over a dozen frames; a cell
+// wants every step it can get.
+int default_steps_per_frame(const Scene& s) { return s.type() == "collision" ? 4 : 0; }
+
+// The collision as the window shows it: the incoming grain set back along its velocity by a
+// quarter diameter, so that Play shows the approach, the contact and the rebound in turn (the
+// builder starts it touching, for the tests of the law). The slow-motion approach takes ~5 s.
+std::unique_ptr<SimThread> collision_with_gap(const Scene& s) {
+  World w = build_collision(s);
+  Grains& g = w.grains_mut();
+  const double v = std::hypot(g.vx[0], g.vy[0]), gap = 0.25;
+  if (v > 0) g.x[0] -= gap * g.vx[0] / v, g.y[0] -= gap * g.vy[0] / v;
+  w.invalidate();
+  return std::make_unique<SimThread>(std::move(w));
+}
 
 Session load_session(const std::string& path, const std::vector<std::string>& sets, GuiState& st,
                      int steps_per_frame) {
@@ -57,7 +72,12 @@ Session load_session(const std::string& path, const std::vector<std::string>& se
   if (!path.empty() && ss.scene.type() == "couette")
     live_opt.steady_file = app::shipped_steady_path(path, ss.scene);
   ss.name = path.empty() ? "default scene" : fs::path(path).stem().string();
-  ss.sim = app::start_simulation(ss.scene, live_opt, ss.live);
+  if (ss.scene.type() == "collision") {
+    ss.sim = collision_with_gap(ss.scene);
+    ss.collision.emplace(ss.scene);
+  } else {
+    ss.sim = app::start_simulation(ss.scene, live_opt, ss.live);
+  }
   st.ui.steps_per_frame = steps_per_frame > 0 ? steps_per_frame : default_steps_per_frame(ss.scene);
   // The shear's friction, not the snapshot's: the preparation runs frictionless.
   st.ui.mu = float(ss.scene.num("material.mu"));
@@ -89,7 +109,9 @@ void switch_scene(GuiState& st) {
 void take_snapshot(GuiState& st) {
   SimThread& sim = st.sim();
   sim.request_snapshot();
-  if (sim.latest(st.snap, st.seen) && st.first_snapshot) {
+  const bool fresh = sim.latest(st.snap, st.seen);
+  if (fresh && st.cur.collision) st.cur.collision->update(st.snap);
+  if (fresh && st.first_snapshot) {
     st.first_snapshot = false;
     if (st.snap.annular) st.ui.V_theta = float(st.snap.V_theta), st.ui.P = float(st.snap.P);
   }

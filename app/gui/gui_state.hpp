@@ -8,9 +8,11 @@
 #include <map>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "app/gui/collision_watch.hpp"
 #include "app/live/grain_contacts.hpp"
 #include "app/gui/gui.hpp"
 #include "app/live/live_couette.hpp"
@@ -32,6 +34,7 @@ struct Session {
   std::string name;
   std::shared_ptr<app::LiveCouette> live;
   std::unique_ptr<SimThread> sim;
+  std::optional<CollisionWatch> collision; // the collision scene's before/after and restitution
 };
 
 enum class Framing { Fit, InnerWall, Free };

@@ -30,6 +30,20 @@ static nlohmann::json movie_json(const GuiState& st) {
       {"slots", c.slots}};
 }
 
+static nlohmann::json collision_json(const GuiState& st) {
+  if (!st.cur.collision) return nullptr;
+  const CollisionWatch& c = *st.cur.collision;
+  const auto v = [](const double(&a)[2][2]) {
+    return nlohmann::json{{a[0][0], a[0][1]}, {a[1][0], a[1][1]}};
+  };
+  return {
+      {"phase", to_string(c.phase)},
+      {"v_before", v(c.v_before)},
+      {"v_after", v(c.v_after)},
+      {"restitution", c.restitution >= 0 ? nlohmann::json(c.restitution) : nlohmann::json(nullptr)},
+      {"restitution_law", c.law}};
+}
+
 nlohmann::json status_json(const GuiState& st) {
   const Snapshot& s = st.snap;
   const auto& sim = *st.cur.sim;
@@ -90,6 +104,8 @@ nlohmann::json status_json(const GuiState& st) {
       {"steps_per_frame", st.ui.steps_per_frame},
       {"recording", st.movie != nullptr},
       {"movie", movie_json(st)},
+      {"collision", collision_json(st)},
+      {"text_px", st.ui.font_px},
       {"message", st.ui.message},
       {"error", sim.error()},
   };

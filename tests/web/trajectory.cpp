@@ -61,7 +61,8 @@ int main(int argc, char** argv) {
     g.each_field([&](const auto& field) {
       h = mix(field, h);
       // A fourth argument lists each field's own digest, to find where two builds part.
-      if (argc > 3) std::printf("field %d %016llx\n", k, static_cast<unsigned long long>(mix(field, 0)));
+      if (argc > 3)
+        std::printf("field %d %016llx\n", k, static_cast<unsigned long long>(mix(field, 0)));
       ++k;
     });
     std::printf("digest %016llx\n", static_cast<unsigned long long>(h));

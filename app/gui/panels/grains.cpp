@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 
 #include "app/gui/gui_panels.hpp"
@@ -148,6 +149,29 @@ static void probe_grain(GuiState& st, const GuiLayout& L, const OverlayLayout& O
   st.probe_x = q.x, st.probe_y = q.y;
 }
 
+// The collision's grains with their velocities: an arrow of one diameter per unit speed and
+// its value, so the rebound reads as numbers and lengths, not as a colour swap.
+static void velocity_arrows(const GuiState& st, const GuiLayout& L, const OverlayLayout& O) {
+  const Snapshot& s = st.snap;
+  ImDrawList* dl = ImGui::GetForegroundDrawList();
+  const ImU32 col = IM_COL32(200, 30, 30, 255);
+  for (std::size_t k = 0; k < s.x.size(); ++k) {
+    if (s.kind[k] != GrainKind::Free) continue;
+    const ImVec2 a = window_point(st.ui.view, L, O, s.x[k], s.y[k]);
+    const ImVec2 b = window_point(st.ui.view, L, O, s.x[k] + s.vx[k], s.y[k] + s.vy[k]);
+    const float len = std::hypot(b.x - a.x, b.y - a.y);
+    char txt[32];
+    std::snprintf(txt, sizeof txt, "v = %.3f", std::hypot(s.vx[k], s.vy[k]));
+    dl->AddText(ImVec2(a.x - 2 * ImGui::GetFontSize(), a.y + 0.4f * ImGui::GetFontSize()),
+                IM_COL32(20, 20, 20, 255), txt);
+    if (len < 3) continue;
+    const float ux = (b.x - a.x) / len, uy = (b.y - a.y) / len, h = std::min(12.0f, 0.4f * len);
+    dl->AddLine(a, b, col, 3);
+    dl->AddTriangleFilled(b, ImVec2(b.x - h * ux - 0.5f * h * uy, b.y - h * uy + 0.5f * h * ux),
+                          ImVec2(b.x - h * ux + 0.5f * h * uy, b.y - h * uy - 0.5f * h * ux), col);
+  }
+}
+
 void grains_view(GuiState& st, const GuiLayout& L, const Renderer& renderer,
                  const PlotStyle& style) {
   // The phase is in the status panel; without it the caption fits over the grains.
@@ -172,6 +196,7 @@ void grains_view(GuiState& st, const GuiLayout& L, const Renderer& renderer,
       ImVec2(L.gx1 - 6.5f * ImGui::GetFontSize(), O.caption_h + 0.3f * ImGui::GetFontSize()));
   const Snapshot& s = st.snap;
   probe_grain(st, L, O);
+  if (st.cur.collision) velocity_arrows(st, L, O);
   const int i = st.ui.pinned_grain;
   if (i >= 0 && std::size_t(i) < s.x.size()) {
     // Follow the pinned grain: a ring around it, in the copy that was clicked.

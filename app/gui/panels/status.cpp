@@ -68,6 +68,21 @@ static void shear_status(const GuiState& st) {
   }
 }
 
+// The collision in numbers: the velocities before and after, and the restitution they give
+// beside the law's.
+static void collision_status(const CollisionWatch& c) {
+  ImGui::Text("collision: %s", to_string(c.phase));
+  const auto row = [](const char* when, const double(&v)[2][2]) {
+    ImGui::Text("%s: v1 = (%+.3f, %+.3f)", when, v[0][0], v[0][1]);
+    ImGui::Text("        v2 = (%+.3f, %+.3f)", v[1][0], v[1][1]);
+  };
+  row("before", c.v_before);
+  if (c.phase != CollisionWatch::Phase::Apart) return;
+  row("after ", c.v_after);
+  ImGui::Text("restitution: measured %.3f", c.restitution);
+  ImGui::Text("the law:  %.3f (%s)", c.law, c.law_name.c_str());
+}
+
 void status_panel(GuiState& st) {
   const Snapshot& snap = st.snap;
   SimThread& sim = st.sim();
@@ -79,6 +94,7 @@ void status_panel(GuiState& st) {
     if (!st.ready) preparation_status(st);
     else shear_status(st);
   }
+  if (st.cur.collision) collision_status(*st.cur.collision);
   if (st.ui.pinned_grain >= 0 && std::size_t(st.ui.pinned_grain) < snap.x.size()) {
     const std::size_t i = std::size_t(st.ui.pinned_grain);
     // Its id (the checkpoint's and VTK's), as the inspector's title: the index moves when the
