@@ -37,6 +37,8 @@ wait_for() {
 # Preparation on a cold cache takes about a minute on two cores.
 wait_for "s['ready'] and s['playing'] and s['frame'] > 5" 600 "the cell is sheared and playing"
 wait_for "s['classroom'] and s['whole_ring'] and s['colouring'] == 'velocity'" 5 "classroom preset"
+# Text for a room: at least 2.5 % of the window's height.
+wait_for "s['text_px'] >= 0.025 * s['window'][1]" 5 "classroom text of 2.5 % of the height"
 wid=$(xdotool search --sync --onlyvisible --name '^couette$' | head -1)
 
 click() { xdotool mousemove --window "$wid" "$1" "$2" click 1; }

@@ -34,16 +34,18 @@ void CollisionWatch::update(const Snapshot& s) {
   const double dx = s.x[1] - s.x[0], dy = s.y[1] - s.y[0], d = std::hypot(dx, dy);
   const double nx = dx / d, ny = dy / d;
   // Approach speed along the line of centres (positive while closing).
-  const auto closing = [&](const double (&v)[2][2]) {
+  const auto closing = [&](const double(&v)[2][2]) {
     return (v[0][0] - v[1][0]) * nx + (v[0][1] - v[1][1]) * ny;
   };
   double now[2][2];
   for (int k = 0; k < 2; ++k) now[k][0] = s.vx[std::size_t(k)], now[k][1] = s.vy[std::size_t(k)];
   const bool touching = !s.contacts.empty();
   // Opening apart without a snapshot in contact: the whole contact fell between two frames.
-  const bool passed = phase == Phase::Approach && !touching && closing(now) < 0 && closing(v_before) > 0;
+  const bool passed =
+      phase == Phase::Approach && !touching && closing(now) < 0 && closing(v_before) > 0;
   if (phase == Phase::Approach && touching) phase = Phase::Contact;
-  else if (phase == Phase::Approach && !passed) std::copy(&now[0][0], &now[0][0] + 4, &v_before[0][0]);
+  else if (phase == Phase::Approach && !passed)
+    std::copy(&now[0][0], &now[0][0] + 4, &v_before[0][0]);
   if ((phase == Phase::Contact && !touching) || passed) {
     phase = Phase::Apart;
     std::copy(&now[0][0], &now[0][0] + 4, &v_after[0][0]);

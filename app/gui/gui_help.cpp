@@ -44,7 +44,7 @@ const char* colouring_help(Colouring c) {
              "wall's V_theta; "
              "|v| colours the speed instead. Measured: the grain's velocity at this instant. "
              "Reference: averaged over time it decays roughly exponentially from the inner wall "
-             "(Eq. fitv, SPEC \"Reference relations\").";
+             "(the dashed curve of the v_theta plot).";
     case Colouring::ForceChains:
       return "Force chains: each contact drawn as a segment whose width and shade grow with its "
              "normal force Fn over the mean <Fn>. "
@@ -56,7 +56,8 @@ const char* colouring_help(Colouring c) {
              "sliding contacts in red, "
              "grains shaded by their fraction of sliding contacts. Measured: the contacts of the "
              "last step. "
-             "Its average over circles is the M panel (SPEC Appendix B).";
+             "Averaged over circles it is the sliding fraction M = Zs / Z, plotted against r "
+             "in the expert view.";
     case Colouring::Spin:
       return "Spin: each grain's angular velocity omega (red one way, blue the other). "
              "Measured: at this instant. Reference: away from the first layers omega = "

@@ -55,19 +55,36 @@ static double seconds_to_steady(const Snapshot& s) {
   return travel_per_s > 0 ? need / travel_per_s : std::nan("");
 }
 
+// The lesson's speeds, exact: a click applies one (and restarts the transient, as any change).
+static void v_presets(GuiState& st) {
+  bool first = true;
+  for (const float V : {0.1f, 0.25f, 1.0f, 2.5f}) {
+    char label[16];
+    std::snprintf(label, sizeof label, "V %g", double(V));
+    if (!first) same_line_if_fits(label);
+    first = false;
+    const bool on = std::fabs(st.snap.V_theta - V) < 1e-6;
+    if (on) ImGui::BeginDisabled();
+    if (ImGui::Button(label)) st.ui.V_theta = V, st.set_V(V);
+    if (on) ImGui::EndDisabled();
+  }
+}
+
 static void drive_controls(GuiState& st) {
   if (!st.has_cell()) return;
   Ui& ui = st.ui;
   section("Drive");
   ImGui::SliderFloat("V_theta", &ui.V_theta, kVmin, kVmax, "%.3g", ImGuiSliderFlags_Logarithmic);
   if (ImGui::IsItemDeactivatedAfterEdit()) st.set_V(ui.V_theta);
+  v_presets(st);
   help_marker(
       "The inner wall's speed V_theta = Omega Ri, in d per unit time (time unit sqrt(m/P) at P = "
       "1). "
       "Logarithmic: the flow changes with the order of magnitude of V_theta. Every drive change is "
       "applied "
       "when the slider is released, between two steps, and restarts the averages and the "
-      "transient.");
+      "transient. Ctrl+click a slider to type an exact value; the buttons below set the lesson's "
+      "speeds.");
   ImGui::SliderFloat("P", &ui.P, 0.1f, 10.0f, "%.3g", ImGuiSliderFlags_Logarithmic);
   if (ImGui::IsItemDeactivatedAfterEdit()) st.set_P(ui.P);
   help_marker(
@@ -86,7 +103,7 @@ static void drive_controls(GuiState& st) {
     ImGui::TextDisabled("in units of P: V = V_theta/sqrt(P) = %.3g", s.V_theta / std::sqrt(s.P));
   if (st.ready) {
     const double sec = seconds_to_steady(s);
-    if (sec == 0) ImGui::TextWrapped("transient over: averages are steady");
+    if (sec == 0) ImGui::TextWrapped("steady: the transient is over");
     else if (!st.sim().playing())
       ImGui::TextWrapped("paused (%.0f d of wall travel to steady)", travel_to_steady(s));
     else if (std::isnan(sec))
@@ -180,8 +197,9 @@ static void view_controls(GuiState& st) {
         "and the status in words. Key K.");
   }
   // Text size: a factor on the automatic size (which follows the window's height).
-  ImGui::SetNextItemWidth(ImGui::GetFontSize() * 7.5f);
-  ImGui::SliderFloat("text size", &st.ui.ui_scale, 0.6f, 2.0f, "x %.2f");
+  same_line_if_fits("x 1.00 xxxx text");
+  ImGui::SetNextItemWidth(ImGui::GetFontSize() * 4.5f);
+  ImGui::SliderFloat("text", &st.ui.ui_scale, 0.6f, 2.0f, "x %.2f");
   help_marker(
       "Larger letters for a projector (also --ui-scale). 1: the automatic size, which "
       "grows with the window's height.");

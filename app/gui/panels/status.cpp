@@ -54,8 +54,7 @@ static void shear_status(const GuiState& st) {
   ImGui::Text("wall travel %.2f   V_theta %.4g", s.wall_travel, s.V_theta);
   ImGui::Text("S/P = %.4f   Ro = %.3f", SP, s.Ro);
   help_marker(
-      "S: the shear stress on the inner wall, from its torque: S = torque / (Theta Ri^2) (SPEC "
-      "Appendix B), "
+      "S: the shear stress on the inner wall, from its torque: S = torque / (Theta Ri^2), "
       "mean since the last reset of the averages, over the confining pressure P.");
   ImGui::Text("%d profile samples", s.profiles.samples);
   const std::string avg = averages_label(s);
