@@ -109,9 +109,12 @@ void switch_scene(GuiState& st) {
 void take_snapshot(GuiState& st) {
   SimThread& sim = st.sim();
   sim.request_snapshot();
+  const std::uint64_t step_before = st.snap.step;
   const bool fresh = sim.latest(st.snap, st.seen);
   if (fresh && st.cur.collision) st.cur.collision->update(st.snap);
-  if (fresh && st.first_snapshot) {
+  // The first snapshot, or the first after a reset (the step went back): the sliders show the
+  // drive the world runs at.
+  if (fresh && (st.first_snapshot || st.snap.step < step_before)) {
     st.first_snapshot = false;
     if (st.snap.annular) st.ui.V_theta = float(st.snap.V_theta), st.ui.P = float(st.snap.P);
   }

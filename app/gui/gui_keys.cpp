@@ -15,7 +15,7 @@ void handle_keys(GuiState& st, const std::vector<int>& keys) {
     switch (key) {
       case GLFW_KEY_SPACE: sim.playing() ? sim.pause() : sim.play(); break;
       case GLFW_KEY_S: st.step(); break;
-      case GLFW_KEY_R: sim.reset(); break;
+      case GLFW_KEY_R: st.reset(); break;
       case GLFW_KEY_1:
       case GLFW_KEY_2:
       case GLFW_KEY_3:

@@ -99,6 +99,12 @@ void TimeSeries::add(const Snapshot& s) {
     for (auto* v : {&travel, &S_over_P, &Ro, &ke}) v->erase(v->begin(), v->begin() + 1000);
 }
 
+void GuiState::reset() {
+  const bool playing = sim().playing();
+  sim().reset();
+  if (playing) sim().play();
+}
+
 void GuiState::reset_averages() {
   if (cur.live) sim().run_task([L = cur.live](World&) { L->reset_averages(); });
 }

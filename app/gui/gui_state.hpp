@@ -144,6 +144,9 @@ struct GuiState {
   void set_P(double P);
   void set_mu(double mu);
   void reset_averages();
+  // Back to the scene's start, still playing if it was (a teacher's Reset is "again", not
+  // "stop"); the drive sliders then show what the restored world runs at.
+  void reset();
   // Step by the chosen size (one step, N steps, or the steps of one wall travel of 1 d).
   void step();
   // This frame's text size from the window's height: at least 2.7 % of it in the classroom

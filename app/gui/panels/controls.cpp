@@ -21,7 +21,7 @@ static void run_buttons(GuiState& st) {
   same_line_if_fits("Step");
   if (ImGui::Button("Step")) st.step();
   same_line_if_fits("Reset");
-  if (ImGui::Button("Reset")) sim.reset();
+  if (ImGui::Button("Reset")) st.reset();
   st.note_widget("reset");
   same_line_if_fits("1 wall travel  v");
   const char* sizes[] = {"1 step", "N steps", "1 wall travel"};
