@@ -58,7 +58,9 @@ read -r f0 t0 < <(q "'%d %f' % (s['frame'], s['movie']['seconds'])")
 sleep 10
 fps_rec=$(q "(s['frame'] - $f0) / (s['movie']['seconds'] - $t0)")
 click "$rx" "$ry"
-wait_for "not s['recording'] and 'movie_000.mp4' in s['message']" 10 "Stop movie stops it"
+wait_for "not s['recording']" 5 "Stop movie stops it"
+# The encoder's backlog (a loaded machine drops frames and falls behind) is finished aside.
+wait_for "'movie_000.mp4' in s['message']" 120 "the movie is written"
 recorded=$(q "s['message'].split('(')[1].split(' s,')[0]") # the window's own clock
 movie=$out/movie_000.mp4
 dur=$(ffprobe -v error -show_entries format=duration -of csv=p=0 "$movie")

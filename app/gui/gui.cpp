@@ -247,6 +247,7 @@ int run_loop(GuiState& st, GuiWindow& win) {
       break;
     }
     record_outputs(st, L, last);
+    finish_movie(st, false);
     if (!st.opt.status_json.empty()) write_status_json(st, st.opt.status_json);
     win.swap();
     switch_scene(st);
@@ -257,6 +258,7 @@ int run_loop(GuiState& st, GuiWindow& win) {
     }
   }
   stop_movie(st);
+  finish_movie(st, true);
   return result;
 }
 

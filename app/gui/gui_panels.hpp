@@ -33,7 +33,9 @@ void handle_keys(GuiState&, const std::vector<int>& keys);
 
 // The movie (app/record/live_movie.hpp): to `file`, or OUT/movie_NNN.mp4 when it is empty.
 void start_movie(GuiState&, const GuiLayout&, const std::filesystem::path& file);
-void stop_movie(GuiState&); // reports the counts in the status line
+void stop_movie(GuiState&); // the encoder's backlog is finished on a thread of its own
+// Reports a stopped movie once written (wait: until it is, at exit).
+void finish_movie(GuiState&, bool wait);
 // The blinking REC and the time recorded, at `p` (window coordinates).
 void rec_indicator(const GuiState&, ImDrawList*, ImVec2 p);
 // Movie frames and screenshots after the frame is drawn (reads the back buffer).

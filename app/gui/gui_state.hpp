@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <map>
 #include <filesystem>
+#include <future>
 #include <memory>
 #include <optional>
 #include <string>
@@ -113,6 +114,7 @@ struct GuiState {
   ContactRecord pinned_contacts;    // the inspected grain's contacts since it was pinned
   double movie_t0 = 0;
   LiveMovieCounts last_movie; // the counts of the last movie closed
+  std::future<std::pair<LiveMovieCounts, std::string>> closing_movie; // a stopped one finishing
   TimeSeries series;
   // For tests that drive the window (--status-json): where some controls are, in window
   // coordinates {x, y, w, h}, and one free grain's id and window position to click on.

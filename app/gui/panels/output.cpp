@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <chrono>
 #include <filesystem>
+#include <future>
 
 #include "app/gui/gui_help.hpp"
 #include "app/gui/gui_panels.hpp"
@@ -38,18 +40,33 @@ void start_movie(GuiState& st, const GuiLayout& L, const fs::path& file) {
   } catch (const std::exception& e) { st.ui.message = e.what(); }
 }
 
+// The encoder may be behind (a loaded machine): its backlog is finished on a thread of its
+// own, so Stop never holds the window; finish_movie reports it once done.
 void stop_movie(GuiState& st) {
   if (!st.movie) return;
   const double secs = st.clock() - st.movie_t0;
-  try {
-    st.last_movie = st.movie->close(secs);
+  finish_movie(st, true); // one finishing at a time
+  std::shared_ptr<LiveMovie> m(std::move(st.movie));
+  st.closing_movie = std::async(std::launch::async, [m, secs] {
+    const LiveMovieCounts c = m->close(secs);
     char b[160];
     std::snprintf(b, sizeof b, " (%.2f s, %lld frames drawn, %lld dropped)", secs,
-                  (long long)st.last_movie.encoded, (long long)st.last_movie.dropped);
-    st.ui.message = "wrote " + st.movie->path().string() + b;
-    std::fprintf(stderr, "couette: %s\n", st.ui.message.c_str());
+                  (long long)c.encoded, (long long)c.dropped);
+    return std::make_pair(c, "wrote " + m->path().string() + b);
+  });
+  st.ui.message = "finishing the movie";
+}
+
+void finish_movie(GuiState& st, bool wait) {
+  if (!st.closing_movie.valid()) return;
+  if (!wait && st.closing_movie.wait_for(std::chrono::seconds(0)) != std::future_status::ready)
+    return;
+  try {
+    auto [counts, message] = st.closing_movie.get();
+    st.last_movie = counts;
+    st.ui.message = message;
+    std::fprintf(stderr, "couette: %s\n", message.c_str());
   } catch (const std::exception& e) { st.ui.message = e.what(); }
-  st.movie.reset();
 }
 
 void rec_indicator(const GuiState& st, ImDrawList* dl, ImVec2 p) {
