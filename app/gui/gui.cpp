@@ -6,12 +6,14 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <thread>
 #include <time.h>
 #include <utility>
 
 #include "app/gui/gui_panels.hpp"
+#include "sim/builders.hpp"
 #include "app/run/steady_start.hpp"
 #include "app/gui/gui_state.hpp"
 #include "app/gui/gui_window.hpp"
@@ -24,7 +26,9 @@ namespace couette {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-inline constexpr float kFontPixels = 16, kClassroomScale = 1.4f;
+// The font atlas is made once at the largest common size and scaled down to the frame's text
+// size (GuiState::text_pixels), so text stays sharp up to a 1080p projector.
+inline constexpr float kAtlasPixels = 32;
 
 namespace {
 
@@ -38,8 +42,21 @@ std::vector<fs::path> list_scenes(const fs::path& dir) {
 }
 
 // Steps per frame belong to the scene: a collision is over within a frame at full speed (about
-// 50 steps of contact), a cell wants every step it can get.
-int default_steps_per_frame(const Scene& s) { return s.type() == "collision" ? 1 : 0; }
+// 50 steps of contact), so it runs in slow motion, its contact over a dozen frames; a cell
+// wants every step it can get.
+int default_steps_per_frame(const Scene& s) { return s.type() == "collision" ? 4 : 0; }
+
+// The collision as the window shows it: the incoming grain set back along its velocity by a
+// quarter diameter, so that Play shows the approach, the contact and the rebound in turn (the
+// builder starts it touching, for the tests of the law). The slow-motion approach takes ~5 s.
+std::unique_ptr<SimThread> collision_with_gap(const Scene& s) {
+  World w = build_collision(s);
+  Grains& g = w.grains_mut();
+  const double v = std::hypot(g.vx[0], g.vy[0]), gap = 0.25;
+  if (v > 0) g.x[0] -= gap * g.vx[0] / v, g.y[0] -= gap * g.vy[0] / v;
+  w.invalidate();
+  return std::make_unique<SimThread>(std::move(w));
+}
 
 Session load_session(const std::string& path, const std::vector<std::string>& sets, GuiState& st,
                      int steps_per_frame) {
@@ -55,7 +72,12 @@ Session load_session(const std::string& path, const std::vector<std::string>& se
   if (!path.empty() && ss.scene.type() == "couette")
     live_opt.steady_file = app::shipped_steady_path(path, ss.scene);
   ss.name = path.empty() ? "default scene" : fs::path(path).stem().string();
-  ss.sim = app::start_simulation(ss.scene, live_opt, ss.live);
+  if (ss.scene.type() == "collision") {
+    ss.sim = collision_with_gap(ss.scene);
+    ss.collision.emplace(ss.scene);
+  } else {
+    ss.sim = app::start_simulation(ss.scene, live_opt, ss.live);
+  }
   st.ui.steps_per_frame = steps_per_frame > 0 ? steps_per_frame : default_steps_per_frame(ss.scene);
   // The shear's friction, not the snapshot's: the preparation runs frictionless.
   st.ui.mu = float(ss.scene.num("material.mu"));
@@ -69,7 +91,7 @@ void switch_scene(GuiState& st) {
   if (k < 0) return;
   try {
     Session next = load_session(st.scenes[std::size_t(k)].string(), {}, st, 0);
-    st.movie.reset();
+    stop_movie(st);
     st.cur = std::move(next);
     st.ui.scene_index = k;
     st.seen = 0;
@@ -87,7 +109,12 @@ void switch_scene(GuiState& st) {
 void take_snapshot(GuiState& st) {
   SimThread& sim = st.sim();
   sim.request_snapshot();
-  if (sim.latest(st.snap, st.seen) && st.first_snapshot) {
+  const std::uint64_t step_before = st.snap.step;
+  const bool fresh = sim.latest(st.snap, st.seen);
+  if (fresh && st.cur.collision) st.cur.collision->update(st.snap);
+  // The first snapshot, or the first after a reset (the step went back): the sliders show the
+  // drive the world runs at.
+  if (fresh && (st.first_snapshot || st.snap.step < step_before)) {
     st.first_snapshot = false;
     if (st.snap.annular) st.ui.V_theta = float(st.snap.V_theta), st.ui.P = float(st.snap.P);
   }
@@ -100,6 +127,7 @@ void take_snapshot(GuiState& st) {
     if (st.snap.id.empty() && std::size_t(st.ui.pinned_id) < st.snap.x.size())
       st.ui.pinned_grain = int(st.ui.pinned_id);
   }
+  st.count_pinned_on_world();
   const std::string& ph = st.snap.phase;
   st.ready =
       !st.cur.live || (ph.rfind("preparing", 0) != 0 && ph != "starting" && !st.first_snapshot);
@@ -178,12 +206,13 @@ int run_loop(GuiState& st, GuiWindow& win) {
   while (!win.should_close()) {
     const auto frame_start = Clock::now();
     win.begin_frame();
+    st.shown_ids.clear();
     take_snapshot(st);
     st.fps = ImGui::GetIO().Framerate;
-    const float scale = st.ui.classroom ? 1.0f : 1.0f / kClassroomScale;
-    ImGui::GetIO().FontGlobalScale = scale;
+    st.ui.font_px = st.text_pixels(win.height());
+    ImGui::GetIO().FontGlobalScale = st.ui.font_px / kAtlasPixels;
     PlotStyle style = win.style();
-    style.font_size *= scale;
+    style.font_size = st.ui.font_px;
     const GuiLayout L =
         gui_layout(st, win.width(), win.height(), win.fb_width(), win.fb_height(), win.px_scale());
     handle_keys(st, win.take_key_presses());
@@ -202,6 +231,14 @@ int run_loop(GuiState& st, GuiWindow& win) {
 
     ++st.frame;
     counter.count(st);
+    if (!st.opt.record.empty() && counter.shear_frames == 1 && !st.movie) {
+      start_movie(st, L, st.opt.record);
+      if (!st.movie) { // a scripted recording that cannot start is an error, not a message
+        std::fprintf(stderr, "couette: %s\n", st.ui.message.c_str());
+        result = 2;
+        break;
+      }
+    }
     const bool last = st.opt.exit_after > 0 && counter.shear_frames >= st.opt.exit_after;
     if (st.opt.exit_after > 0 && !st.sim().error().empty()) {
       // A scripted run (CI) must end, not wait for a user to read the error.
@@ -210,6 +247,7 @@ int run_loop(GuiState& st, GuiWindow& win) {
       break;
     }
     record_outputs(st, L, last);
+    finish_movie(st, false);
     if (!st.opt.status_json.empty()) write_status_json(st, st.opt.status_json);
     win.swap();
     switch_scene(st);
@@ -219,7 +257,8 @@ int run_loop(GuiState& st, GuiWindow& win) {
       break;
     }
   }
-  if (st.movie) st.movie->close();
+  stop_movie(st);
+  finish_movie(st, true);
   return result;
 }
 
@@ -245,11 +284,9 @@ int run_gui(const GuiOptions& opt) {
     if (opt.classroom) st.set_classroom(true);
     if (opt.inner_wall) st.ui.framing = Framing::InnerWall;
 
-    // The font is made at the classroom's size and scaled down otherwise, so both are sharp
-    // enough and the preset can be switched on in the window.
-    auto win =
-        GuiWindow::open(opt.width, opt.height, opt.exit_after <= 0,
-                        kFontPixels * kClassroomScale); // a scripted run need not wait for vsync
+    st.ui.ui_scale = float(opt.ui_scale);
+    auto win = GuiWindow::open(opt.width, opt.height, opt.exit_after <= 0, // a scripted run need
+                               kAtlasPixels);                              // not wait for vsync
     if (!win) return kExitNoWindow;
     const int result = run_loop(st, *win); // GL objects go before the context
     st.movie.reset();

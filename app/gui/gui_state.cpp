@@ -1,5 +1,7 @@
 #include "app/gui/gui_state.hpp"
 
+#include "sim/contact_census.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <chrono>
@@ -48,6 +50,20 @@ void GuiState::set_classroom(bool on) {
   }
 }
 
+void GuiState::count_pinned_on_world() {
+  if (ui.pinned_id < 0 || sim().playing()) return;
+  WorldCount& c = *world_count;
+  if (c.id == ui.pinned_id && c.step == snap.step) return;
+  c.id = ui.pinned_id, c.step = snap.step, c.contacts = -1;
+  sim().run_task([wc = world_count, id = ui.pinned_id](World& w) {
+    const auto& ids = w.grains().id;
+    long long n = 0;
+    for (const Pair& p : w.pairs())
+      if (is_contact(p) && (ids[p.i] == id || ids[p.j] == id)) ++n;
+    wc->contacts = n;
+  });
+}
+
 void GuiState::note_widget(const char* name) {
   const ImVec2 a = ImGui::GetItemRectMin(), b = ImGui::GetItemRectMax();
   widgets[name] = {a.x, a.y, b.x - a.x, b.y - a.y};
@@ -83,6 +99,12 @@ void TimeSeries::add(const Snapshot& s) {
     for (auto* v : {&travel, &S_over_P, &Ro, &ke}) v->erase(v->begin(), v->begin() + 1000);
 }
 
+void GuiState::reset() {
+  const bool playing = sim().playing();
+  sim().reset();
+  if (playing) sim().play();
+}
+
 void GuiState::reset_averages() {
   if (cur.live) sim().run_task([L = cur.live](World&) { L->reset_averages(); });
 }
@@ -96,11 +118,17 @@ std::filesystem::path GuiState::output_path(const char* stem, int k, const char*
   return ec ? opt.out_dir / b : p;
 }
 
+float GuiState::text_pixels(float window_h) const {
+  const float automatic = ui.classroom ? std::max(18.0f, 0.027f * window_h)
+                                       : std::clamp(0.0175f * window_h, 13.0f, 20.0f);
+  return automatic * std::clamp(ui.ui_scale, 0.3f, 3.0f);
+}
+
 GuiLayout gui_layout(const GuiState& st, float W, float H, int fb_w, int fb_h, double px_scale) {
   GuiLayout L;
   L.W = W, L.H = H, L.fb_w = fb_w, L.fb_h = fb_h, L.px_scale = px_scale;
-  const float scale = st.ui.classroom ? 1.35f : 1.0f;
-  L.controls_w = std::min(340.0f * scale, 0.3f * W);
+  // Wide enough for the longest row of controls at this text size (rows of buttons wrap).
+  L.controls_w = std::min((st.ui.classroom ? 15.5f : 19.0f) * st.ui.font_px, 0.3f * W);
   // Panels belong to the scene: a box or a collision has no profiles to plot.
   L.plots_w =
       st.ui.show_plots && st.has_cell() ? std::floor((st.ui.classroom ? 0.30f : 0.36f) * W) : 0.0f;

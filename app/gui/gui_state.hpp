@@ -3,17 +3,22 @@
 // state. Panels (app/gui_panels.hpp) read and change it; run_gui (app/gui.cpp) owns it and acts
 // on the requests they leave in it (load a scene, take a screenshot) once per frame.
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <map>
 #include <filesystem>
+#include <future>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "app/gui/collision_watch.hpp"
 #include "app/live/grain_contacts.hpp"
 #include "app/gui/gui.hpp"
 #include "app/live/live_couette.hpp"
 #include "app/live/sim_thread.hpp"
+#include "app/record/live_movie.hpp"
 #include "render/image_io.hpp"
 #include "render/plots.hpp"
 #include "render/renderer.hpp"
@@ -30,6 +35,7 @@ struct Session {
   std::string name;
   std::shared_ptr<app::LiveCouette> live;
   std::unique_ptr<SimThread> sim;
+  std::optional<CollisionWatch> collision; // the collision scene's before/after and restitution
 };
 
 enum class Framing { Fit, InnerWall, Free };
@@ -61,6 +67,8 @@ struct Ui {
   std::int64_t pinned_id = -1; // its id (Snapshot::id), -1: none; pinned_grain follows it
   bool follow = true;          // keep the pinned grain at the centre of the view
   float caption_h = 0;         // the grains' view starts below the caption band
+  float ui_scale = 1;          // text size: a factor on the automatic one (--ui-scale, slider)
+  float font_px = 16;          // this frame's text size in pixels
 };
 
 // The frame's layout in window coordinates: controls on the left, plots on the right, grains
@@ -100,22 +108,33 @@ struct GuiState {
   double fps = 0;
   std::uint64_t frame = 0;
 
-  std::unique_ptr<MovieWriter> movie;
+  std::unique_ptr<LiveMovie> movie; // the recording, timed to the wall clock from movie_t0
   std::shared_ptr<ImageTexture> layer_map_texture;
   long long layer_map_samples = -1; // of the texture's picture
   ContactRecord pinned_contacts;    // the inspected grain's contacts since it was pinned
-  int movie_w = 0, movie_h = 0;
-  double movie_t0 = 0; // wall clock at its start: frames are timed to it (30 per second)
-  int movie_frames = 0;
+  double movie_t0 = 0;
+  LiveMovieCounts last_movie; // the counts of the last movie closed
+  std::future<std::pair<LiveMovieCounts, std::string>> closing_movie; // a stopped one finishing
   TimeSeries series;
   // For tests that drive the window (--status-json): where some controls are, in window
   // coordinates {x, y, w, h}, and one free grain's id and window position to click on.
   std::map<std::string, std::array<float, 4>> widgets;
-  int probe_grain = -1;
+  std::int64_t probe_grain = -1; // its id
+  // The grain id each panel printed this frame ("inspector" title, "status" line), so a test
+  // sees that they agree.
+  std::map<std::string, std::int64_t> shown_ids;
   float probe_x = 0, probe_y = 0;
   void note_widget(const char* name); // the last ImGui item
-  double prep_t0 = -1;                // wall clock when this scene's preparation was first seen
-  double clock() const;               // seconds, steady clock
+  // The pinned grain's contacts counted on the World itself (a task on the simulation thread)
+  // while paused, for the status JSON: the test that the inspector's snapshot tells the truth.
+  struct WorldCount {
+    std::atomic<long long> id{-1}, contacts{-1};
+    std::atomic<std::uint64_t> step{0};
+  };
+  std::shared_ptr<WorldCount> world_count = std::make_shared<WorldCount>();
+  void count_pinned_on_world(); // queues the count when the paused state or the pin changed
+  double prep_t0 = -1;          // wall clock when this scene's preparation was first seen
+  double clock() const;         // seconds, steady clock
 
   // Requests the panels leave for run_gui, acted on after the panels.
   int load_scene = -1; // index into scenes
@@ -127,8 +146,14 @@ struct GuiState {
   void set_P(double P);
   void set_mu(double mu);
   void reset_averages();
+  // Back to the scene's start, still playing if it was (a teacher's Reset is "again", not
+  // "stop"); the drive sliders then show what the restored world runs at.
+  void reset();
   // Step by the chosen size (one step, N steps, or the steps of one wall travel of 1 d).
   void step();
+  // This frame's text size from the window's height: at least 2.7 % of it in the classroom
+  // (a projected room reads 2.5 %), times ui_scale.
+  float text_pixels(float window_h) const;
   // The scene has an annular cell (profiles, inner-wall view, drive sliders).
   bool has_cell() const { return cur.live != nullptr; }
   void set_classroom(bool on);

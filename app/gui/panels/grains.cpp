@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 
 #include "app/gui/gui_panels.hpp"
@@ -11,18 +12,45 @@ namespace couette {
 
 // The grains' part of the framebuffer below the caption band; GL's origin is at the lower
 // left, so the viewport starts at y = 0 and stops under the band.
+// A fitted picture also stays clear of the colour bar's band at the bottom (the caption's is
+// above the viewport): the bar never covers the ring.
 static View frame_view(GuiState& st, const GuiLayout& L, const OverlayLayout& O) {
   const int vx = int(std::lround(L.gx0 * L.px_scale)),
             vw = std::max(1, int(std::lround((L.gx1 - L.gx0) * L.px_scale)));
   const int vh = std::max(1, int(std::lround(O.grains_height() * L.px_scale)));
+  const bool bar_below = O.legend && O.legend_pos.y > O.caption_h;
+  const int band =
+      bar_below ? int(std::lround((O.height - O.legend_pos.y + 0.2f * O.font_size) * L.px_scale))
+                : 0;
   Ui& ui = st.ui;
-  if (ui.framing == Framing::Fit) ui.view = fit_view(st.snap, vx, 0, vw, vh, ui.draw.replicate);
+  if (ui.framing == Framing::Fit)
+    ui.view = fit_view(st.snap, vx, band, vw, std::max(1, vh - band), ui.draw.replicate);
   else if (ui.framing == Framing::InnerWall) ui.view = inner_wall_view(st.snap, vx, 0, vw, vh);
+  // The viewport is the whole column (grains dragged over the band are still drawn), the
+  // fitted picture centred above the band.
   ui.view.x = vx;
   ui.view.y = 0;
   ui.view.width = vw;
   ui.view.height = vh;
+  if (ui.framing == Framing::Fit) ui.view.pan_pixels(0, -0.5 * band);
   return ui.view;
+}
+
+// The caption in as many lines as the column needs, broken at its "   " separators.
+static std::string wrap_caption(const std::string& cap, float width, const PlotStyle& style) {
+  std::string out, line;
+  std::size_t pos = 0;
+  while (pos <= cap.size()) {
+    std::size_t next = cap.find("   ", pos);
+    if (next == std::string::npos) next = cap.size();
+    const std::string part = cap.substr(pos, next - pos);
+    const std::string tried = line.empty() ? part : line + "   " + part;
+    const float w = style.font->CalcTextSizeA(style.font_size, 1e9f, 0, tried.c_str()).x;
+    if (!line.empty() && w > width) out += line + "\n", line = part;
+    else line = tried;
+    pos = next + 3;
+  }
+  return out + line;
 }
 
 static int sector_copies(const Snapshot& s, const DrawOptions& d) {
@@ -100,28 +128,75 @@ static void mouse(GuiState& st, const GuiLayout& L, const OverlayLayout& O) {
   }
 }
 
+// A grain for a test to click, where it is drawn in the first copy: in a cell the free grain
+// nearest the middle of the gap (the dense, slow region), else the middle free grain.
+static void probe_grain(GuiState& st, const GuiLayout& L, const OverlayLayout& O) {
+  const Snapshot& s = st.snap;
+  const double r_mid = 0.5 * (s.Ri + s.Ro);
+  std::size_t best = s.x.size();
+  double best_d = 1e300;
+  const std::size_t n_free = std::size_t(std::count(s.kind.begin(), s.kind.end(), GrainKind::Free));
+  for (std::size_t k = 0; k < s.x.size(); ++k) {
+    if (s.kind[k] != GrainKind::Free) continue;
+    const double d = s.annular ? std::fabs(std::hypot(s.x[k], s.y[k]) - r_mid)
+                               : std::fabs(double(k) - double(n_free / 2));
+    if (d < best_d) best_d = d, best = k;
+  }
+  st.probe_grain = -1;
+  if (best == s.x.size()) return;
+  const ImVec2 q = window_point(st.ui.view, L, O, s.x[best], s.y[best]);
+  st.probe_grain = best < s.id.size() ? std::int64_t(s.id[best]) : std::int64_t(best);
+  st.probe_x = q.x, st.probe_y = q.y;
+}
+
+// The collision's grains with their velocities: an arrow of one diameter per unit speed and
+// its value, so the rebound reads as numbers and lengths, not as a colour swap.
+static void velocity_arrows(const GuiState& st, const GuiLayout& L, const OverlayLayout& O) {
+  const Snapshot& s = st.snap;
+  ImDrawList* dl = ImGui::GetForegroundDrawList();
+  const ImU32 col = IM_COL32(200, 30, 30, 255);
+  for (std::size_t k = 0; k < s.x.size(); ++k) {
+    if (s.kind[k] != GrainKind::Free) continue;
+    const ImVec2 a = window_point(st.ui.view, L, O, s.x[k], s.y[k]);
+    const ImVec2 b = window_point(st.ui.view, L, O, s.x[k] + s.vx[k], s.y[k] + s.vy[k]);
+    const float len = std::hypot(b.x - a.x, b.y - a.y);
+    char txt[32];
+    std::snprintf(txt, sizeof txt, "v = %.3f", std::hypot(s.vx[k], s.vy[k]));
+    dl->AddText(ImVec2(a.x - 2 * ImGui::GetFontSize(), a.y + 0.4f * ImGui::GetFontSize()),
+                IM_COL32(20, 20, 20, 255), txt);
+    if (len < 3) continue;
+    const float ux = (b.x - a.x) / len, uy = (b.y - a.y) / len, h = std::min(12.0f, 0.4f * len);
+    dl->AddLine(a, b, col, 3);
+    dl->AddTriangleFilled(b, ImVec2(b.x - h * ux - 0.5f * h * uy, b.y - h * uy + 0.5f * h * ux),
+                          ImVec2(b.x - h * ux + 0.5f * h * uy, b.y - h * uy - 0.5f * h * ux), col);
+  }
+}
+
 void grains_view(GuiState& st, const GuiLayout& L, const Renderer& renderer,
                  const PlotStyle& style) {
-  const OverlayLayout O = overlay_layout(L.gx0, L.gx1 - L.gx0, L.H, style.font_size, true, true,
-                                         st.ui.framing == Framing::InnerWall);
-  st.ui.caption_h = O.caption_h;
-  frame_view(st, L, O);
-  mouse(st, L, O);
   // The phase is in the status panel; without it the caption fits over the grains.
   std::string cap = st.cur.name + "   " + caption(st.snap, style.unicode);
   const std::string& ph = st.snap.phase;
   if (!ph.empty() && cap.size() > ph.size() && cap.ends_with(ph)) cap.erase(cap.size() - ph.size());
+  while (cap.ends_with(' ')) cap.pop_back();
+  const float fs = style.font_size;
+  if (style.font) cap = wrap_caption(cap, L.gx1 - L.gx0 - 1.2f * fs, style);
+  OverlayLayout O = overlay_layout(L.gx0, L.gx1 - L.gx0, L.H, fs, true, true,
+                                   st.ui.framing == Framing::InnerWall);
+  const float lines = float(std::count(cap.begin(), cap.end(), '\n'));
+  O.caption_h += std::ceil(lines * fs * 1.2f);
+  if (O.legend_pos.y < O.caption_h + 0.6f * fs) O.legend_pos.y = O.caption_h + 0.6f * fs;
+  st.ui.caption_h = O.caption_h;
+  frame_view(st, L, O);
+  mouse(st, L, O);
   draw_overlay(ImGui::GetBackgroundDrawList(), O, cap, renderer.legend(), style);
+  // Over the grains' top right corner, where the teacher looks, not only in the controls.
+  rec_indicator(
+      st, ImGui::GetForegroundDrawList(),
+      ImVec2(L.gx1 - 6.5f * ImGui::GetFontSize(), O.caption_h + 0.3f * ImGui::GetFontSize()));
   const Snapshot& s = st.snap;
-  // A grain for a test to click: the middle free grain, where it is drawn in the first copy.
-  const std::size_t n_free = std::size_t(std::count(s.kind.begin(), s.kind.end(), GrainKind::Free));
-  st.probe_grain = -1;
-  for (std::size_t k = n_free / 2; k < s.x.size(); ++k)
-    if (s.kind[k] == GrainKind::Free) {
-      const ImVec2 q = window_point(st.ui.view, L, O, s.x[k], s.y[k]);
-      st.probe_grain = int(k), st.probe_x = q.x, st.probe_y = q.y;
-      break;
-    }
+  probe_grain(st, L, O);
+  if (st.cur.collision) velocity_arrows(st, L, O);
   const int i = st.ui.pinned_grain;
   if (i >= 0 && std::size_t(i) < s.x.size()) {
     // Follow the pinned grain: a ring around it, in the copy that was clicked.

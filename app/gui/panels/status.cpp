@@ -54,8 +54,7 @@ static void shear_status(const GuiState& st) {
   ImGui::Text("wall travel %.2f   V_theta %.4g", s.wall_travel, s.V_theta);
   ImGui::Text("S/P = %.4f   Ro = %.3f", SP, s.Ro);
   help_marker(
-      "S: the shear stress on the inner wall, from its torque: S = torque / (Theta Ri^2) (SPEC "
-      "Appendix B), "
+      "S: the shear stress on the inner wall, from its torque: S = torque / (Theta Ri^2), "
       "mean since the last reset of the averages, over the confining pressure P.");
   ImGui::Text("%d profile samples", s.profiles.samples);
   const std::string avg = averages_label(s);
@@ -66,6 +65,21 @@ static void shear_status(const GuiState& st) {
     ImGui::Text("  v_theta / V_theta = %.3f", s.slip_v);
     ImGui::Text("  spin %.4f, wall %.4f", s.slip_spin, s.wall_spin);
   }
+}
+
+// The collision in numbers: the velocities before and after, and the restitution they give
+// beside the law's.
+static void collision_status(const CollisionWatch& c) {
+  ImGui::Text("collision: %s", to_string(c.phase));
+  const auto row = [](const char* when, const double(&v)[2][2]) {
+    ImGui::Text("%s: v1 = (%+.3f, %+.3f)", when, v[0][0], v[0][1]);
+    ImGui::Text("        v2 = (%+.3f, %+.3f)", v[1][0], v[1][1]);
+  };
+  row("before", c.v_before);
+  if (c.phase != CollisionWatch::Phase::Apart) return;
+  row("after ", c.v_after);
+  ImGui::Text("restitution: measured %.3f", c.restitution);
+  ImGui::Text("the law:  %.3f (%s)", c.law, c.law_name.c_str());
 }
 
 void status_panel(GuiState& st) {
@@ -79,10 +93,14 @@ void status_panel(GuiState& st) {
     if (!st.ready) preparation_status(st);
     else shear_status(st);
   }
+  if (st.cur.collision) collision_status(*st.cur.collision);
   if (st.ui.pinned_grain >= 0 && std::size_t(st.ui.pinned_grain) < snap.x.size()) {
     const std::size_t i = std::size_t(st.ui.pinned_grain);
-    ImGui::TextWrapped("grain %d (Esc: let go): d = %.3f, v = (%.3g, %.3g)", st.ui.pinned_grain,
-                       2 * snap.r[i], snap.vx[i], snap.vy[i]);
+    // Its id (the checkpoint's and VTK's), as the inspector's title: the index moves when the
+    // world renumbers its grains.
+    ImGui::TextWrapped("grain %lld (Esc: let go): d = %.3f, v = (%.3g, %.3g)",
+                       (long long)st.ui.pinned_id, 2 * snap.r[i], snap.vx[i], snap.vy[i]);
+    st.shown_ids["status"] = st.ui.pinned_id;
   }
   if (!st.ui.classroom) {
     ImGui::Text("%.0f steps/s   %.3g particle-steps/s", snap.steps_per_second,
