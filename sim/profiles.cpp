@@ -19,13 +19,19 @@ const std::vector<std::string>& profile_columns() {
   return c;
 }
 
-double cut_angle(double r, double rc, double a) {
-  if (r <= 0 || rc <= 0) return rc < a ? 2 * std::numbers::pi : 0.0;
+// psi = 2 acos(c) and the half angle's sine and cosine sqrt((1 - c)(1 + c)) and c: the arc
+// integrals' sin(psi / 2) and sin(psi) = 2 sin(psi / 2) cos(psi / 2) then cost no call to libm
+// (two sines per grain and bin were a third of a sample's instructions).
+DiskCut disk_cut(double r, double rc, double a) {
+  constexpr double two_pi = 2 * std::numbers::pi;
+  if (r <= 0 || rc <= 0) return {rc < a ? two_pi : 0.0, 0.0, 1.0};
   const double c = (r * r + rc * rc - a * a) / (2 * r * rc);
-  if (c >= 1) return 0.0;
-  if (c <= -1) return 2 * std::numbers::pi;
-  return 2 * std::acos(c);
+  if (c >= 1) return {0.0, 0.0, 1.0};
+  if (c <= -1) return {two_pi, 0.0, -1.0};
+  return {2 * std::acos(c), std::sqrt((1 - c) * (1 + c)), c};
 }
+
+double cut_angle(double r, double rc, double a) { return disk_cut(r, rc, a).psi; }
 
 ProfileAccumulator::ProfileAccumulator(double r_min, double r_max, double Theta, ProfileOptions opt)
     : r0_(r_min), dr_(opt.dr_fine), theta_(Theta), opt_(opt) {
@@ -50,13 +56,21 @@ void ProfileAccumulator::clear() {
 
 void ProfileAccumulator::sample(const World& w) {
   const Grains& g = w.grains();
-  const std::size_t nf = g.n_free;
+  count_contacts(w, z_, zs_);
+  contact_stress(w);
+  footprints(g, true);
+  add_velocities(g);
+  ++samples_;
+  add_stresses(g);
+}
+
+// Contact part of the Moreau stress: T = sum_c F_c (x) b_c per grain (sigma = -(T - kinetic)/A).
+void ProfileAccumulator::contact_stress(const World& w) {
+  const std::size_t nf = w.grains().n_free;
   txx_.assign(nf, 0);
   txy_.assign(nf, 0);
   tyx_.assign(nf, 0);
   tyy_.assign(nf, 0);
-  count_contacts(w, z_, zs_);
-  // Contact part of the Moreau stress: T = sum_c F_c (x) b_c per grain (sigma = -(T - kinetic)/A).
   const auto& images = w.images();
   for (const Pair& p : w.pairs()) {
     if (!is_contact(p)) continue;
@@ -81,26 +95,44 @@ void ProfileAccumulator::sample(const World& w) {
       tyy_[p.j] += Gy * cy;
     }
   }
-  auto& A = acc_;
-  const double two_pi = 2 * std::numbers::pi;
-  auto range = [&](double rc, double a, std::size_t& k0, std::size_t& k1, bool count) {
+}
+
+// Each grain's polar frame and its cuts with the fine circles it covers, once per sample: both
+// passes read them (one acos per grain and bin, where each pass took an acos and a sine).
+void ProfileAccumulator::footprints(const Grains& g, bool count) {
+  const std::size_t nf = g.n_free;
+  fp_rc_.resize(nf);
+  fp_k0_.resize(nf);
+  fp_at_.resize(nf + 1);
+  fp_cut_.clear();
+  fp_at_[0] = 0;
+  for (std::size_t i = 0; i < nf; ++i) {
+    const double rc = std::hypot(g.x[i], g.y[i]), a = g.r[i];
+    fp_rc_[i] = rc;
     const double lo = (rc - a - r0_) / dr_, hi = (rc + a - r0_) / dr_;
     if (count && (lo < 0 || hi > static_cast<double>(nk_ - 1))) ++clipped_;
-    k0 = static_cast<std::size_t>(std::clamp(std::ceil(lo), 0.0, static_cast<double>(nk_)));
-    k1 = static_cast<std::size_t>(std::clamp(std::floor(hi) + 1, 0.0, static_cast<double>(nk_)));
-  };
-  // Pass 1: velocities and spins.
-  for (std::size_t i = 0; i < nf; ++i) {
-    const double rc = std::hypot(g.x[i], g.y[i]);
+    const auto top = static_cast<double>(nk_);
+    const auto k0 = static_cast<std::size_t>(std::clamp(std::ceil(lo), 0.0, top));
+    const auto k1 = static_cast<std::size_t>(std::clamp(std::floor(hi) + 1, 0.0, top));
+    fp_k0_[i] = k0;
+    for (std::size_t k = k0; k < k1; ++k) { fp_cut_.push_back(disk_cut(r0_ + k * dr_, rc, a)); }
+    fp_at_[i + 1] = fp_cut_.size();
+  }
+}
+
+// Pass 1: velocities and spins, and the sums of the fluctuations' fits.
+void ProfileAccumulator::add_velocities(const Grains& g) {
+  auto& A = acc_;
+  for (std::size_t i = 0; i < g.n_free; ++i) {
+    const double rc = fp_rc_[i];
     const double cs = g.x[i] / rc, sn = g.y[i] / rc;
     const double ur = g.vx[i] * cs + g.vy[i] * sn, ut = -g.vx[i] * sn + g.vy[i] * cs, om = g.w[i];
-    std::size_t k0, k1;
-    range(rc, g.r[i], k0, k1, true);
-    for (std::size_t k = k0; k < k1; ++k) {
+    std::size_t k = fp_k0_[i];
+    for (std::size_t q = fp_at_[i]; q < fp_at_[i + 1]; ++q, ++k) {
       const double r = r0_ + k * dr_;
-      const double psi = cut_angle(r, rc, g.r[i]);
+      const double psi = fp_cut_[q].psi;
       if (psi <= 0) continue;
-      const double chord = psi >= two_pi ? 0.0 : 2 * std::sin(0.5 * psi);
+      const double chord = 2 * fp_cut_[q].half_sin; // 2 sin(psi / 2)
       const double vt =
           chord * (ut - om * rc) + om * r * psi; // integral of the rigid-body field . e_theta
       const double vr = chord * ur;              // the spin adds nothing along e_r
@@ -121,55 +153,64 @@ void ProfileAccumulator::sample(const World& w) {
       A[W2][k] += psi * om * om;
     }
   }
-  ++samples_;
+}
+
+// Pass 2: stresses (the kinetic part against the running mean velocity, this sample included)
+// and coordination.
+void ProfileAccumulator::add_stresses(const Grains& g) {
+  auto& A = acc_;
   // Running mean velocity, smoothed over opt_.smooth, through prefix sums of the sums.
-  std::vector<double> cp(nk_ + 1, 0), ct(nk_ + 1, 0), cr(nk_ + 1, 0);
+  std::vector<double>&cp = mean_psi_, &ct = mean_vt_, &cr = mean_vr_;
+  cp.assign(nk_ + 1, 0);
+  ct.assign(nk_ + 1, 0);
+  cr.assign(nk_ + 1, 0);
   for (std::size_t k = 0; k < nk_; ++k) {
     cp[k + 1] = cp[k] + A[Psi][k];
     ct[k + 1] = ct[k] + A[Vt][k];
     cr[k + 1] = cr[k] + A[Vr][k];
   }
   const auto half = static_cast<std::ptrdiff_t>(std::lround(0.5 * opt_.smooth / dr_));
-  auto mean_at = [&](double rc, double& vt, double& vr) {
-    const auto k = static_cast<std::ptrdiff_t>(std::lround((rc - r0_) / dr_));
-    const auto lo = std::clamp<std::ptrdiff_t>(k - half, 0, static_cast<std::ptrdiff_t>(nk_));
-    const auto hi = std::clamp<std::ptrdiff_t>(k + half + 1, 0, static_cast<std::ptrdiff_t>(nk_));
-    const double wsum = cp[hi] - cp[lo];
-    vt = wsum > 0 ? (ct[hi] - ct[lo]) / wsum : 0.0;
-    vr = wsum > 0 ? (cr[hi] - cr[lo]) / wsum : 0.0;
-  };
-  // Pass 2: stresses and coordination.
-  for (std::size_t i = 0; i < nf; ++i) {
-    const double rc = std::hypot(g.x[i], g.y[i]);
+  for (std::size_t i = 0; i < g.n_free; ++i) {
+    const double rc = fp_rc_[i];
     const double cs = g.x[i] / rc, sn = g.y[i] / rc;
-    double mvt, mvr;
-    mean_at(rc, mvt, mvr);
+    const auto kc = static_cast<std::ptrdiff_t>(std::lround((rc - r0_) / dr_));
+    const auto lo = std::clamp<std::ptrdiff_t>(kc - half, 0, static_cast<std::ptrdiff_t>(nk_));
+    const auto hi = std::clamp<std::ptrdiff_t>(kc + half + 1, 0, static_cast<std::ptrdiff_t>(nk_));
+    const double wsum = cp[hi] - cp[lo];
+    const double mvt = wsum > 0 ? (ct[hi] - ct[lo]) / wsum : 0.0;
+    const double mvr = wsum > 0 ? (cr[hi] - cr[lo]) / wsum : 0.0;
     const double dvr = g.vx[i] * cs + g.vy[i] * sn - mvr, dvt = -g.vx[i] * sn + g.vy[i] * cs - mvt;
-    // T in the polar basis at theta_i: T_ab' = e_a . T . e_b, e_r = (c, s), e_theta = (-s, c).
-    const double Txx = txx_[i], Txy = txy_[i], Tyx = tyx_[i], Tyy = tyy_[i];
-    const double Trr = cs * (Txx * cs + Txy * sn) + sn * (Tyx * cs + Tyy * sn);
-    const double Ttt = -sn * (-Txx * sn + Txy * cs) + cs * (-Tyx * sn + Tyy * cs);
-    const double Trt = cs * (-Txx * sn + Txy * cs) + sn * (-Tyx * sn + Tyy * cs);
-    const double Ttr = -sn * (Txx * cs + Txy * sn) + cs * (Tyx * cs + Tyy * sn);
-    const double area = std::numbers::pi * g.r[i] * g.r[i];
-    const double m = g.m[i];
-    const double srr = (-Trr + m * dvr * dvr) / area, stt = (-Ttt + m * dvt * dvt) / area;
-    const double srt = (-Trt + m * dvr * dvt) / area, str = (-Ttr + m * dvt * dvr) / area;
-    std::size_t k0, k1;
-    range(rc, g.r[i], k0, k1, false);
-    for (std::size_t k = k0; k < k1; ++k) {
-      const double r = r0_ + k * dr_;
-      const double psi = cut_angle(r, rc, g.r[i]);
+    const Stress s = grain_stress(g, i, cs, sn, dvr, dvt);
+    std::size_t k = fp_k0_[i];
+    for (std::size_t q = fp_at_[i]; q < fp_at_[i + 1]; ++q, ++k) {
+      const double psi = fp_cut_[q].psi;
       if (psi <= 0) continue;
-      const double sp = psi >= two_pi ? 0.0 : std::sin(psi);
+      const double sp = 2 * fp_cut_[q].half_sin * fp_cut_[q].half_cos; // sin(psi)
       // Closed forms of the integrals over the arc of e_a(phi) . sigma . e_b(phi).
-      A[Srr][k] += 0.5 * psi * (srr + stt) + 0.5 * sp * (srr - stt);
-      A[Stt][k] += 0.5 * psi * (srr + stt) - 0.5 * sp * (srr - stt);
-      A[Srt][k] += 0.5 * psi * (srt - str) + 0.5 * sp * (srt + str);
+      A[Srr][k] += 0.5 * psi * (s.rr + s.tt) + 0.5 * sp * (s.rr - s.tt);
+      A[Stt][k] += 0.5 * psi * (s.rr + s.tt) - 0.5 * sp * (s.rr - s.tt);
+      A[Srt][k] += 0.5 * psi * (s.rt - s.tr) + 0.5 * sp * (s.rt + s.tr);
       A[Zc][k] += psi * z_[i];
       A[Zs][k] += psi * zs_[i];
     }
   }
+}
+
+// Grain i's Moreau stress in the polar basis at its centre: contact part T (contact_stress)
+// and kinetic part of its velocity fluctuation (dvr, dvt), over its area.
+ProfileAccumulator::Stress ProfileAccumulator::grain_stress(const Grains& g, std::size_t i,
+                                                            double cs, double sn, double dvr,
+                                                            double dvt) const {
+  // T in the polar basis at theta_i: T_ab' = e_a . T . e_b, e_r = (c, s), e_theta = (-s, c).
+  const double Txx = txx_[i], Txy = txy_[i], Tyx = tyx_[i], Tyy = tyy_[i];
+  const double Trr = cs * (Txx * cs + Txy * sn) + sn * (Tyx * cs + Tyy * sn);
+  const double Ttt = -sn * (-Txx * sn + Txy * cs) + cs * (-Tyx * sn + Tyy * cs);
+  const double Trt = cs * (-Txx * sn + Txy * cs) + sn * (-Tyx * sn + Tyy * cs);
+  const double Ttr = -sn * (Txx * cs + Txy * sn) + cs * (Tyx * cs + Tyy * sn);
+  const double area = std::numbers::pi * g.r[i] * g.r[i];
+  const double m = g.m[i];
+  return {(-Trr + m * dvr * dvr) / area, (-Ttt + m * dvt * dvt) / area,
+          (-Trt + m * dvr * dvt) / area, (-Ttr + m * dvt * dvr) / area};
 }
 
 std::vector<std::vector<double>> ProfileAccumulator::residual_sums() const {

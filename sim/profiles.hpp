@@ -18,6 +18,11 @@ const std::vector<std::string>& profile_columns();
 // psi_i(r): angle over which the circle of radius r cuts the disk of radius a centred at
 // distance rc from the origin; 0 when it misses, 2 pi when the disk covers the whole circle.
 double cut_angle(double r, double rc, double a);
+// The same cut with the sine and cosine of psi / 2 (0 and +-1 where it misses or covers).
+struct DiskCut {
+  double psi, half_sin, half_cos;
+};
+DiskCut disk_cut(double r, double rc, double a);
 
 struct ProfileOptions {
   double dr_fine = 0.1; // spacing of the raw profile (the wall layering needs <= 0.5 d)
@@ -104,8 +109,24 @@ private:
   std::vector<std::vector<double>> acc_; // acc_[Acc][k]
   int samples_ = 0;
   std::size_t clipped_ = 0;
-  // per-grain scratch
+  // The steps of sample(); footprints with `count` books the grains partly outside the grid.
+  struct Stress {
+    double rr, tt, rt, tr;
+  };
+  void contact_stress(const World& w);
+  void footprints(const Grains& g, bool count);
+  void add_velocities(const Grains& g);
+  void add_stresses(const Grains& g);
+  Stress grain_stress(const Grains& g, std::size_t i, double cs, double sn, double dvr,
+                      double dvt) const;
+  // per-grain scratch, kept between samples so that a sample allocates nothing
   std::vector<double> txx_, txy_, tyx_, tyy_, z_, zs_;
+  // Footprints: grain i's distance to the centre, first fine bin, and its cuts with the bins
+  // it covers in fp_cut_[fp_at_[i], fp_at_[i + 1]).
+  std::vector<double> fp_rc_;
+  std::vector<std::size_t> fp_k0_, fp_at_;
+  std::vector<DiskCut> fp_cut_;
+  std::vector<double> mean_psi_, mean_vt_, mean_vr_; // prefix sums of the running mean
 };
 
 // Fills gamma_dot = -r d(v_theta/r)/dr, I = gamma_dot / sqrt(sigma_rr), mu_eff = sigma_rt/sigma_rr

@@ -3,9 +3,11 @@
 // known independently of the code under test (numerical quadrature or exact kinematics).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
+#include "sim/checkpoint.hpp"
 #include "sim/profiles.hpp"
 #include "sim/world.hpp"
 #include "test_util.hpp"
@@ -264,4 +266,39 @@ TEST(Profiles, SectorErrorIndicator) {
   // exact for the trapezoidal rule except on the bin where F_b changes sign.
   const double eps = sector_error(a, 2.0, b, 2.0);
   EXPECT_NEAR(eps, 0.1 * 25 / (25 * (0.01 + 3.61) / 4), 2e-3);
+}
+
+// The sampler takes sin(psi / 2) and sin(psi) from the cut's cosine (disk_cut) instead of libm's
+// sines: the same profiles to round-off. Reference: tests/data/profiles_R25_reference.csv, the
+// fine profiles of the shipped steady state (sampled, 50 steps, sampled again) written with
+// %.17g by the sampler of main f3907bf, which called std::sin(psi / 2) and std::sin(psi). The
+// columns made of psi-weighted sums alone (density, spin, coordination, fluctuations) take no
+// sine and must be the same bits; those with an arc integral (velocities, stresses and what is
+// derived from them) may differ by round-off: each bin sums a few hundred terms of relative
+// error ~1e-16, so 1e-12 of the column's largest value bounds it with room, and is far below
+// anything a profile resolves (its batch-mean error is ~1e-2).
+TEST(Profiles, SamplerMatchesTheLibmSinesOnTheShippedSteadyState) {
+  World w = load_checkpoint(std::string(COUETTE_SOURCE_DIR) + "/assets/steady/couette_R25.ckpt");
+  ProfileAccumulator acc = ProfileAccumulator::for_world(w);
+  acc.sample(w);
+  w.run(50);
+  acc.sample(w);
+  const SnapshotProfiles got = acc.fine();
+  const SnapshotProfiles want =
+      read_csv(std::string(COUETTE_TEST_DATA) + "/profiles_R25_reference.csv");
+  ASSERT_EQ(got.names, want.names);
+  const std::vector<std::string> exact = {"r", "nu",       "omega", "Z",
+                                          "M", "dv_theta", "dv_r",  "domega"};
+  for (std::size_t c = 0; c < got.names.size(); ++c) {
+    ASSERT_EQ(got.columns[c].size(), want.columns[c].size()) << got.names[c];
+    double scale = 0, worst = 0;
+    for (std::size_t k = 0; k < want.columns[c].size(); ++k) {
+      scale = std::max(scale, std::abs(want.columns[c][k]));
+      worst = std::max(worst, std::abs(got.columns[c][k] - want.columns[c][k]));
+    }
+    ASSERT_GT(scale, 0) << got.names[c];
+    if (std::find(exact.begin(), exact.end(), got.names[c]) != exact.end())
+      EXPECT_EQ(worst, 0.0) << got.names[c] << ": takes no sine, must be the same bits";
+    else EXPECT_LE(worst, 1e-12 * scale) << got.names[c];
+  }
 }
