@@ -2,6 +2,7 @@
 // O(n) cell-list build of the Verlet pair list that carries contact histories across builds.
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <numeric>
 #include <sstream>
 
@@ -22,9 +23,11 @@ double distance_to_ray(double px, double py, double a) {
   return std::abs(px * uy - py * ux);
 }
 
+} // namespace
+
 // A uniform grid over the points, filled by a counting sort (O(n)); the buffers are the
 // world's scratch, so that a rebuild allocates nothing once they have grown.
-struct Grid {
+struct NeighbourGrid {
   double x0 = 0, y0 = 0, cs = 1;
   int nx = 1, ny = 1;
   std::vector<std::uint32_t>& start;
@@ -81,6 +84,8 @@ struct Grid {
   }
 };
 
+namespace {
+
 // When the grid refuses finite positions: the grain farthest out (its span is past the largest
 // double), or a cutoff that is not positive.
 [[noreturn]] void report_ungriddable(const Grains& g, std::uint64_t step, double cutoff) {
@@ -131,10 +136,19 @@ void World::wrap_grains() {
   std::vector<std::int8_t>& sa = scratch_.shift_a;
   std::vector<std::int8_t>& sb = scratch_.shift_b;
   bool wrapped = false;
+  // A grain well inside a sector narrower than pi (its distance to either edge's line above 1e-9
+  // of its radius, far beyond atan2's error) is inside by wrap_index's angle too: two products
+  // decide it, where atan2 on every grain cost 13 % of a rebuild.
+  const bool narrow = kind == Domain::Kind::Sector && dom_.theta < std::numbers::pi;
+  const double cos_t = narrow ? images_[1].c : 1.0, sin_t = narrow ? images_[1].s : 0.0;
+  auto inside = [&](double px, double py) {
+    const double margin = 1e-9 * (std::abs(px) + std::abs(py));
+    return narrow && py > margin && px * sin_t - py * cos_t > margin;
+  };
   auto wrap_one = [&](std::size_t i) -> int {
     int total = 0;
     for (int guard = 0; guard < 4; ++guard) {
-      const int k = dom_.wrap_index(g_.x[i], g_.y[i]);
+      const int k = inside(g_.x[i], g_.y[i]) ? 0 : dom_.wrap_index(g_.x[i], g_.y[i]);
       if (!k) break;
       const Image& im = images_[k];
       im.apply(g_.x[i], g_.y[i]);
@@ -227,73 +241,27 @@ void World::rebuild() {
       rebuilds_ % static_cast<std::uint64_t>(cfg_.sort_every) == 0)
     sort_grains();
 
-  const std::size_t n = g_.size(), nf = g_.n_free;
   double rmax = 0;
-  for (std::size_t i = 0; i < n; ++i) rmax = std::max(rmax, g_.r[i]);
+  for (std::size_t i = 0; i < g_.size(); ++i) rmax = std::max(rmax, g_.r[i]);
   const double skin = cfg_.skin * d_mean_;
   const double cutoff = 2 * rmax + skin;
-
-  // Points of the grid: the grains, then ghost copies of the grains near an edge, placed where
-  // their images stand beyond the opposite edge: the cell list then finds seam pairs like any
-  // other, in O(n).
+  grid_points(cutoff);
   RebuildScratch& sc = scratch_;
-  std::vector<double>& px = sc.px;
-  std::vector<double>& py = sc.py;
-  std::vector<std::uint32_t>& src = sc.src;
-  std::vector<std::uint8_t>& img = sc.image;
-  px.assign(g_.x.begin(), g_.x.end());
-  py.assign(g_.y.begin(), g_.y.end());
-  src.resize(n);
-  std::iota(src.begin(), src.end(), 0u);
-  img.assign(n, 0);
-  auto add_ghost = [&](std::size_t i, int idx) {
-    double qx = g_.x[i], qy = g_.y[i];
-    images_[idx].apply(qx, qy);
-    px.push_back(qx);
-    py.push_back(qy);
-    src.push_back(static_cast<std::uint32_t>(i));
-    img.push_back(static_cast<std::uint8_t>(idx));
-  };
-  if (dom_.periodic()) {
-    for (std::size_t i = 0; i < n; ++i) {
-      const double gx = g_.x[i], gy = g_.y[i];
-      if (dom_.kind == Domain::Kind::PeriodicBox) {
-        const int sx = gx < cutoff ? 1 : (gx > dom_.Lx - cutoff ? -1 : 0);
-        const int sy = gy < cutoff ? 1 : (gy > dom_.Ly - cutoff ? -1 : 0);
-        if (!sx && !sy) continue;
-        for (int kx = -1; kx <= 1; ++kx)
-          for (int ky = -1; ky <= 1; ++ky) {
-            if ((!kx && !ky) || (kx && kx != sx) || (ky && ky != sy)) continue;
-            add_ghost(i, Domain::box_image_index(kx, ky));
-          }
-      } else {
-        for (int k : {1, 2}) {
-          // Image 1 (rotation by +Theta) of a grain near the edge theta = 0 stands beyond
-          // theta = Theta, and image 2 of one near theta = Theta stands below 0.
-          const double edge = k == 1 ? 0.0 : dom_.theta;
-          if (distance_to_ray(gx, gy, edge) >= cutoff) continue;
-          add_ghost(i, k);
-        }
-      }
-    }
-  }
-
-  Grid grid{0, 0, 1, 1, 1, sc.cell_start, sc.order};
-  if (!grid.build(px, py, cutoff, sc.cell, sc.cell_fill)) report_ungriddable(g_, step_, cutoff);
+  NeighbourGrid grid{0, 0, 1, 1, 1, sc.cell_start, sc.order};
+  if (!grid.build(sc.px, sc.py, cutoff, sc.cell, sc.cell_fill))
+    report_ungriddable(g_, step_, cutoff);
 
   // Old pairs are sorted by i: index them so each new pair finds its history in a few probes.
-  std::vector<std::uint32_t>& old_start = sc.old_start;
-  old_start.assign(nf + 1, 0);
+  const std::size_t nf = g_.n_free;
+  sc.old_start.assign(nf + 1, 0);
   for (const auto& p : pairs_)
-    if (p.i < nf) ++old_start[p.i + 1];
-  std::partial_sum(old_start.begin(), old_start.end(), old_start.begin());
+    if (p.i < nf) ++sc.old_start[p.i + 1];
+  std::partial_sum(sc.old_start.begin(), sc.old_start.end(), sc.old_start.begin());
 
   // Each thread finds the pairs of a contiguous range of grains into its own part; the parts
   // are then joined in range order, so the list is the same for every thread count.
   const int nt = team();
   if (sc.parts.size() < static_cast<std::size_t>(nt)) sc.parts.resize(nt);
-  const double kn = cfg_.material.kn();
-  const double* __restrict r = g_.r.data();
 #pragma omp parallel num_threads(nt) if (nt > 1)
   {
 #ifdef _OPENMP
@@ -302,72 +270,132 @@ void World::rebuild() {
     const int t = 0;
 #endif
     RebuildScratch::Part& part = sc.parts[t];
-    const auto lo = static_cast<std::uint32_t>(nf * t / nt),
-               hi = static_cast<std::uint32_t>(nf * (t + 1) / nt);
-    std::vector<std::uint32_t>& found = part.found;
-    std::vector<Pair>& out = part.pairs;
-    out.clear();
-    for (std::uint32_t i = lo; i < hi; ++i) {
-      const double xi = g_.x[i], yi = g_.y[i], ri = r[i];
-      const int cx = grid.cell_x(xi), cy = grid.cell_y(yi);
-      found.clear();
-      for (int yy = std::max(cy - 1, 0); yy <= std::min(cy + 1, grid.ny - 1); ++yy)
-        for (int xx = std::max(cx - 1, 0); xx <= std::min(cx + 1, grid.nx - 1); ++xx) {
-          const std::size_t c = static_cast<std::size_t>(yy) * grid.nx + xx;
-          for (std::uint32_t q = grid.start[c]; q < grid.start[c + 1]; ++q) {
-            const std::uint32_t pt = grid.order[q];
-            const std::uint32_t s = src[pt];
-            if (s <= i) continue; // each pair once, owned by its smaller (always free) index
-            const double dx = px[pt] - xi, dy = py[pt] - yi, rc = ri + r[s] + skin;
-            if (dx * dx + dy * dy < rc * rc) found.push_back(pt);
-          }
-        }
-      // Visit partners in index order: the pair list, hence the force sums, do not depend on
-      // how the cells happened to be laid out.
-      std::sort(found.begin(), found.end(), [&](std::uint32_t a, std::uint32_t b) {
-        return src[a] != src[b] ? src[a] < src[b] : img[a] < img[b];
-      });
-      for (std::uint32_t q : found) {
-        Pair p{};
-        p.i = i;
-        p.j = src[q];
-        p.image = img[q];
-        const double mij = 1.0 / (g_.inv_m[i] + g_.inv_m[p.j]);
-        p.gn = 2.0 * zeta_ * std::sqrt(mij * kn);
-        // The old pair of the same partner at the same image (wrap_grains moved the images
-        // with the grains); failing that, the partner's only old pair (positions edited from
-        // outside between rebuilds, e.g. a rigid turn across the seam, move no images).
-        const Pair* same = nullptr;
-        const Pair* only = nullptr;
-        int partners = 0;
-        for (std::uint32_t o = old_start[i]; o < old_start[i + 1]; ++o)
-          if (pairs_[o].j == p.j) {
-            ++partners;
-            only = &pairs_[o];
-            if (pairs_[o].image == p.image) same = &pairs_[o];
-          }
-        if (const Pair* old = same ? same : (partners == 1 ? only : nullptr)) {
-          p.touching = old->touching;
-          p.sliding = old->sliding;
-          p.ut = old->ut;
-          p.fn = old->fn;
-          p.ft = old->ft;
-        }
-        out.push_back(p);
-      }
-    }
+    part.pairs.clear();
+    for (auto i = static_cast<std::uint32_t>(nf * t / nt); i < nf * (t + 1) / nt; ++i)
+      find_pairs(i, grid, skin, part);
   }
-  std::vector<Pair>& fresh = sc.fresh;
-  fresh.clear();
-  for (int t = 0; t < nt; ++t)
-    fresh.insert(fresh.end(), sc.parts[t].pairs.begin(), sc.parts[t].pairs.end());
-  pairs_.swap(fresh);
+  if (nt == 1) {
+    pairs_.swap(sc.parts[0].pairs); // the old list's storage serves the next rebuild
+  } else {
+    std::vector<Pair>& fresh = sc.fresh;
+    fresh.clear();
+    for (int t = 0; t < nt; ++t)
+      fresh.insert(fresh.end(), sc.parts[t].pairs.begin(), sc.parts[t].pairs.end());
+    pairs_.swap(fresh);
+  }
   x_at_build_.assign(g_.x.begin(), g_.x.end());
   y_at_build_.assign(g_.y.begin(), g_.y.end());
   ++rebuilds_;
   need_rebuild_ = false;
   split_team_ = 0;
   pairs_by_owner_ = true;
+}
+
+// Points of the grid: the grains, then ghost copies of the grains near an edge, placed where
+// their images stand beyond the opposite edge: the cell list then finds seam pairs like any
+// other, in O(n).
+void World::grid_points(double cutoff) {
+  RebuildScratch& sc = scratch_;
+  const std::size_t n = g_.size();
+  sc.px.assign(g_.x.begin(), g_.x.end());
+  sc.py.assign(g_.y.begin(), g_.y.end());
+  sc.src.resize(n);
+  std::iota(sc.src.begin(), sc.src.end(), 0u);
+  sc.image.assign(n, 0);
+  if (!dom_.periodic()) return;
+  auto add_ghost = [&](std::size_t i, int idx) {
+    double qx = g_.x[i], qy = g_.y[i];
+    images_[idx].apply(qx, qy);
+    sc.px.push_back(qx);
+    sc.py.push_back(qy);
+    sc.src.push_back(static_cast<std::uint32_t>(i));
+    sc.image.push_back(static_cast<std::uint8_t>(idx));
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    const double gx = g_.x[i], gy = g_.y[i];
+    if (dom_.kind == Domain::Kind::PeriodicBox) {
+      const int sx = gx < cutoff ? 1 : (gx > dom_.Lx - cutoff ? -1 : 0);
+      const int sy = gy < cutoff ? 1 : (gy > dom_.Ly - cutoff ? -1 : 0);
+      if (!sx && !sy) continue;
+      for (int kx = -1; kx <= 1; ++kx)
+        for (int ky = -1; ky <= 1; ++ky) {
+          if ((!kx && !ky) || (kx && kx != sx) || (ky && ky != sy)) continue;
+          add_ghost(i, Domain::box_image_index(kx, ky));
+        }
+    } else {
+      for (int k : {1, 2}) {
+        // Image 1 (rotation by +Theta) of a grain near the edge theta = 0 stands beyond
+        // theta = Theta, and image 2 of one near theta = Theta stands below 0.
+        const double edge = k == 1 ? 0.0 : dom_.theta;
+        if (distance_to_ray(gx, gy, edge) >= cutoff) continue;
+        add_ghost(i, k);
+      }
+    }
+  }
+}
+
+// The pairs grain i owns (partners of larger index within r_i + r_j + skin), in partner order,
+// each with the history of the old pair it continues, appended to the part's list.
+void World::find_pairs(std::uint32_t i, const NeighbourGrid& grid, double skin,
+                       RebuildScratch::Part& part) {
+  const RebuildScratch& sc = scratch_;
+  const double* __restrict r = g_.r.data();
+  const std::uint32_t* src = sc.src.data();
+  const std::uint8_t* img = sc.image.data();
+  const double xi = g_.x[i], yi = g_.y[i], ri = r[i];
+  const int cx = grid.cell_x(xi), cy = grid.cell_y(yi);
+  std::vector<std::uint32_t>& found = part.found;
+  found.clear();
+  for (int yy = std::max(cy - 1, 0); yy <= std::min(cy + 1, grid.ny - 1); ++yy)
+    for (int xx = std::max(cx - 1, 0); xx <= std::min(cx + 1, grid.nx - 1); ++xx) {
+      const std::size_t c = static_cast<std::size_t>(yy) * grid.nx + xx;
+      for (std::uint32_t q = grid.start[c]; q < grid.start[c + 1]; ++q) {
+        const std::uint32_t pt = grid.order[q];
+        const std::uint32_t s = src[pt];
+        if (s <= i) continue; // each pair once, owned by its smaller (always free) index
+        const double dx = sc.px[pt] - xi, dy = sc.py[pt] - yi, rc = ri + r[s] + skin;
+        if (dx * dx + dy * dy < rc * rc) found.push_back(pt);
+      }
+    }
+  // Visit partners in index order: the pair list, hence the force sums, do not depend on
+  // how the cells happened to be laid out.
+  std::sort(found.begin(), found.end(), [&](std::uint32_t a, std::uint32_t b) {
+    return src[a] != src[b] ? src[a] < src[b] : img[a] < img[b];
+  });
+  const double kn = cfg_.material.kn();
+  for (std::uint32_t q : found) {
+    Pair p{};
+    p.i = i;
+    p.j = src[q];
+    p.image = img[q];
+    const double mij = 1.0 / (g_.inv_m[i] + g_.inv_m[p.j]);
+    p.gn = 2.0 * zeta_ * std::sqrt(mij * kn);
+    if (const Pair* old = old_pair(p)) {
+      p.touching = old->touching;
+      p.sliding = old->sliding;
+      p.ut = old->ut;
+      p.fn = old->fn;
+      p.ft = old->ft;
+    }
+    part.pairs.push_back(p);
+  }
+}
+
+// The old pair of the same partner at the same image (wrap_grains moved the images with the
+// grains); failing that, the partner's only old pair (positions edited from outside between
+// rebuilds, e.g. a rigid turn across the seam, move no images). Null for a new pair.
+const Pair* World::old_pair(const Pair& p) const {
+  const std::vector<std::uint32_t>& old_start = scratch_.old_start;
+  const Pair* same = nullptr;
+  const Pair* only = nullptr;
+  int partners = 0;
+  for (std::uint32_t o = old_start[p.i]; o < old_start[p.i + 1]; ++o)
+    if (pairs_[o].j == p.j) {
+      ++partners;
+      only = &pairs_[o];
+      if (pairs_[o].image == p.image) same = &pairs_[o];
+    }
+  return same ? same : (partners == 1 ? only : nullptr);
 }
 
 } // namespace couette

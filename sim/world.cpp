@@ -273,54 +273,31 @@ double predict_range(Grains& g, const double* __restrict x0, const double* __res
                      bool gear, std::size_t lo, std::size_t hi, double& health_out);
 } // namespace
 
-// The one pair loop. Friction is a template switch so that a frictionless scene (preparation)
-// pays nothing for tangential history, lever arms or torques. Each grain's force is the sum of
-// its pairs' terms in pair order, starting from zero, whatever the thread count: the pairs are
-// evaluated in order and scattered onto both grains. On several threads each takes a range of
-// grains and the pairs they own (split_, World.hpp); a pair reaching into a later range is
-// evaluated first into a slot, before a barrier, and added in its place in the order.
-// With a corrector (Corr: the step's own evaluation, ledger off), each grain is corrected as soon
-// as its force is final, while its state is still in cache: once the pairs owned by a higher
-// index begin (pairs are owned by their smaller index and sorted by it, so no later pair reads a
-// grain below its owner, and a range's incoming slots come before its own pairs). The
-// correction is correct_range's, per block of grains, so every path gives the bits of the
-// unfused step. Returns the corrector's health sum (0 without one).
-template <bool Friction, bool Ledger, World::Corr C> double World::pair_forces(double dt_history) {
-  static_assert(!(Ledger && C != Corr::None), "the ledger books the predicted state: no fusion");
-  const double* __restrict x = g_.x.data();
-  const double* __restrict y = g_.y.data();
-  const double* __restrict vx = g_.vx.data();
-  const double* __restrict vy = g_.vy.data();
-  const double* __restrict w = g_.w.data();
-  const double* __restrict r = g_.r.data();
-  const double kn = law_.kn, dt = dt_history;
-  // A measurement (dt_history = 0: compute_forces(false)) reports fn, ft and sliding at the
-  // current state but must not touch the history (ut, and the reset of an opening contact): the
-  // state it sees is not the one the step evaluated (Gear's corrected positions, Verlet's
-  // full-step velocities), so a Coulomb cap or an opening seen here is not the dynamics'.
-  const bool advance = dt_history > 0;
-  const double fn_floor = cfg_.clip_normal ? 0.0 : -std::numeric_limits<double>::infinity();
-  const LinearSpringDashpot law = law_;
-  const Image* images = images_.data();
-  Pair* pairs = pairs_.data();
-  const std::size_t np = pairs_.size(), n = g_.size(), nf = g_.n_free;
-  double* __restrict fx = g_.fx.data();
-  double* __restrict fy = g_.fy.data();
-  const bool book_power = cfg_.integrator == Integrator::Gear;
-  const bool gear = C == Corr::Gear;
-  const double gx = cfg_.gravity_x, gy = cfg_.gravity_y;
-  const bool gravity = gx != 0 || gy != 0;
-  const double* __restrict m = g_.m.data();
-  const double step_dt = dt_;
-  double hmax = 0;
-  double ledger_normal = 0, ledger_friction = 0; // dissipated this step (Ledger only)
-  double check = 0;
+// The contact law on one pair of the list: its terms on i (i's frame) and the torques on i and
+// on j, with the pair's history advanced. Friction is a template switch so that a frictionless
+// scene (preparation) pays nothing for tangential history, lever arms or torques. Held by value
+// in the loops that call it: its constants then stay in registers (behind a reference, every
+// store of a force could alias them, and they would be reloaded per pair).
+template <bool Friction, bool Ledger> struct World::PairKernel {
+  const double* __restrict x;
+  const double* __restrict y;
+  const double* __restrict vx;
+  const double* __restrict vy;
+  const double* __restrict w;
+  const double* __restrict r;
+  const Image* images;
+  Pair* pairs;
+  LinearSpringDashpot law;
+  double kn, dt, fn_floor;
+  // A measurement (dt = 0: compute_forces(false)) reports fn, ft and sliding at the current
+  // state but must not touch the history (ut, and the reset of an opening contact): the state
+  // it sees is not the one the step evaluated (Gear's corrected positions, Verlet's full-step
+  // velocities), so a Coulomb cap or an opening seen here is not the dynamics'.
+  bool advance;
+  bool book_power; // Gear books the dashpot at the state it evaluated (ledger only)
 
-  // One pair's terms: on i (i's frame) and the torques on i and on j.
-  // By value: the team's loop over outgoing pairs, which OpenMP outlines, takes a copy that keeps
-  // the law's constants in registers (captured by reference, every store of a force could alias
-  // them, and they would be reloaded per pair).
-  const auto eval = [=](std::size_t k, double& hm, double& ln, double& lf) -> PairForce {
+  PairForce operator()(std::size_t k, double& hm, double& ln, double& lf) const
+      __attribute__((always_inline)) {
     Pair& p = pairs[k];
     const std::uint32_t i = p.i, j = p.j;
     double xj = x[j], yj = y[j], vxj = vx[j], vyj = vy[j];
@@ -333,18 +310,7 @@ template <bool Friction, bool Ledger, World::Corr C> double World::pair_forces(d
     const double rs = r[i] + r[j];
     const double d2 = dx * dx + dy * dy;
     if (d2 >= rs * rs) {
-      if (p.touching) {
-        // A contact that opens forgets its history: the next touch starts from ut = 0.
-        p.sliding = false;
-        p.fn = p.ft = 0;
-        if (advance) {
-          // The spring's energy goes with the history (Coulomb-capped to ~0 by then under
-          // the clipped law, whose force vanishes before the overlap does).
-          if constexpr (Ledger && Friction) lf += 0.5 * law.kt * p.ut * p.ut;
-          p.touching = false;
-          p.ut = 0;
-        }
-      }
+      if (p.touching) open(p, lf);
       return PairForce{0, 0, 0, 0};
     }
     const double dist = std::sqrt(d2);
@@ -366,203 +332,260 @@ template <bool Friction, bool Ledger, World::Corr C> double World::pair_forces(d
       const double bi = r[i] - 0.5 * h, bj = r[j] - 0.5 * h;
       // Velocity of i's contact point relative to j's, along t = n rotated by +90 degrees.
       const double vt = -dvx * ny + dvy * nx + w[i] * bi + w[j] * bj;
-      bool sliding;
-      double ut = p.ut;
-      const double ft = law.tangential(ut, vt, dt, fn, sliding);
-      // Sliding friction, per pair over the step's interval: the mean of the tangential
-      // force at its two ends, -kt (ut_n + ut_n+1) / 2, times the slip, the part of the
-      // relative displacement vt dt that the spring did not take. A sticking step has no
-      // slip and books exactly zero, so a stick/slip switch leaves nothing unpaired; with
-      // Verlet's kicks the work of the tangential force then telescopes (ARCHITECTURE.md).
-      if constexpr (Ledger) {
-        const double slip = p.ut + vt * dt - ut;
-        lf += 0.5 * law.kt * (p.ut + ut) * slip;
-      }
-      if (advance) p.ut = ut;
-      p.sliding = sliding;
-      p.ft = ft;
+      const double ft = tangential(p, vt, fn, lf);
       f.fx -= ft * ny;
       f.fy += ft * nx;
       f.ti = bi * ft;
       f.tj = bj * ft;
     }
     return f;
-  };
-  // Grains [lo, hi) have their final pair force: the body force on the free ones, then (Corr)
-  // their correction.
-  auto finish = [&](std::size_t lo, std::size_t hi) -> double {
-    hi = std::min(hi, nf);
-    if (lo >= hi) return 0.0;
-    if (gravity)
-      for (std::size_t i = lo; i < hi; ++i) {
-        fx[i] += m[i] * gx;
-        fy[i] += m[i] * gy;
-      }
-    if constexpr (C == Corr::None) return 0.0;
-    else return correct_range(g_, step_dt, gear, lo, hi);
-  };
+  }
 
-  // One range of grains and the pairs they own, in order: the serial scatter (an outgoing
-  // pair's force comes from its slot, the slots coming in are added first), with the fused
-  // corrector. Grains below `done` are corrected; a block is corrected once it is complete and
-  // at least kFuseBlock long, so that correct_range keeps its vectors.
+  // A contact that opens forgets its history: the next touch starts from ut = 0.
+  void open(Pair& p, double& lf) const __attribute__((always_inline)) {
+    p.sliding = false;
+    p.fn = p.ft = 0;
+    if (advance) {
+      // The spring's energy goes with the history (Coulomb-capped to ~0 by then under the
+      // clipped law, whose force vanishes before the overlap does).
+      if constexpr (Ledger && Friction) lf += 0.5 * law.kt * p.ut * p.ut;
+      p.touching = false;
+      p.ut = 0;
+    }
+  }
+
+  // The tangential force at relative contact-point speed vt, the history advanced.
+  double tangential(Pair& p, double vt, double fn, double& lf) const
+      __attribute__((always_inline)) {
+    bool sliding;
+    double ut = p.ut;
+    const double ft = law.tangential(ut, vt, dt, fn, sliding);
+    // Sliding friction, per pair over the step's interval: the mean of the tangential force at
+    // its two ends, -kt (ut_n + ut_n+1) / 2, times the slip, the part of the relative
+    // displacement vt dt that the spring did not take. A sticking step has no slip and books
+    // exactly zero, so a stick/slip switch leaves nothing unpaired; with Verlet's kicks the
+    // work of the tangential force then telescopes (ARCHITECTURE.md).
+    if constexpr (Ledger) {
+      const double slip = p.ut + vt * dt - ut;
+      lf += 0.5 * law.kt * (p.ut + ut) * slip;
+    }
+    if (advance) p.ut = ut;
+    p.sliding = sliding;
+    p.ft = ft;
+    return ft;
+  }
+};
+
+// Grains [lo, hi) have their final pair force: the body force on the free ones, then (Corr)
+// their correction; returns the corrector's health sum.
+template <World::Corr C> double World::finish_grains(std::size_t lo, std::size_t hi) {
+  hi = std::min(hi, g_.n_free);
+  if (lo >= hi) return 0.0;
+  if (cfg_.gravity_x != 0 || cfg_.gravity_y != 0)
+    for (std::size_t i = lo; i < hi; ++i) {
+      g_.fx[i] += g_.m[i] * cfg_.gravity_x;
+      g_.fy[i] += g_.m[i] * cfg_.gravity_y;
+    }
+  if constexpr (C == Corr::None) return 0.0;
+  else return correct_range(g_, dt_, C == Corr::Gear, lo, hi);
+}
+
+// The scatter: one range of grains and the pairs they own, in order, each pair's terms added to
+// both grains (an outgoing pair's force comes from its slot, the slots coming in are added
+// first), with the fused corrector: grains below `done` are corrected; a block is corrected
+// once it is complete and at least kFuseBlock long, so that correct_range keeps its vectors.
+// Halo (several threads) compiles the slots in; one thread has none. Returns the health sum.
+template <bool Friction, bool Ledger, World::Corr C, bool Halo>
+double World::scatter(const PairKernel<Friction, Ledger>& eval, const TeamRange& s,
+                      PairSums& sums) {
+  // Locals, not the references: a store through fx could alias those, and the loop would
+  // reload and store them at every pair.
+  double hm = sums.hmax, ln = sums.ledger_normal, lf = sums.ledger_friction;
+  const Pair* pairs = pairs_.data();
+  const Image* images = images_.data();
   const Slot* pf = pair_force_.data();
-  const std::uint32_t* out_pair = out_pair_.data();
   const std::uint32_t* in_slot = in_slot_.data();
-  // `halo` (std::true_type on several threads) compiles the slots in; one thread has none.
-  auto run_range = [&](auto halo, const Split& s, double& hm_out, double& ln_out, double& lf_out)
-                       __attribute__((always_inline))
-                           ->double {
-    constexpr bool kHalo = decltype(halo)::value;
-    // Locals, not the references: a store through fx could alias those, and the loop would
-    // reload and store them at every pair.
-    double hm = hm_out, ln = ln_out, lf = lf_out;
-    double* __restrict fx = g_.fx.data();
-    double* __restrict fy = g_.fy.data();
-    double* __restrict tq = g_.tq.data();
-    std::fill(fx + s.lo, fx + s.hi, 0.0);
-    std::fill(fy + s.lo, fy + s.hi, 0.0);
-    std::fill(tq + s.lo, tq + s.hi, 0.0);
-    for (std::uint32_t q = s.ilo; kHalo && q < s.ihi; ++q) {
-      const Slot& in = pf[in_slot[q]];
-      double Gx = -in.f.fx, Gy = -in.f.fy;
-      if (in.image) images[in.image].rotate_back(Gx, Gy);
-      fx[in.j] += Gx;
-      fy[in.j] += Gy;
-      if constexpr (Friction) tq[in.j] += in.f.tj;
-    }
-    double chk = 0;
-    std::size_t done = s.lo;
-    std::uint32_t slot = s.olo;
-    for (std::size_t k = s.plo; k < s.phi; ++k) {
-      if constexpr (C != Corr::None) {
-        const std::size_t owner = pairs[k].i;
-        if (owner >= done + kFuseBlock) {
-          chk += finish(done, owner);
-          done = owner;
-        }
-      }
-      if constexpr (kHalo)
-        if (pairs[k].j >= s.hi) { // outgoing: evaluated before the barrier, j's side added there
-          const PairForce& f = pf[slot++].f;
-          const std::uint32_t i = pairs[k].i;
-          fx[i] += f.fx;
-          fy[i] += f.fy;
-          if constexpr (Friction) tq[i] += f.ti;
-          continue;
-        }
-      const PairForce f = eval(k, hm, ln, lf);
-      // Read after the evaluation, not kept across it: fewer registers live through the law.
-      const Pair& p = pairs[k];
-      const std::uint32_t i = p.i, j = p.j;
-      fx[i] += f.fx;
-      fy[i] += f.fy;
-      double Gx = -f.fx, Gy = -f.fy;
-      if (p.image) images[p.image].rotate_back(Gx, Gy);
-      fx[j] += Gx;
-      fy[j] += Gy;
-      if constexpr (Friction) {
-        tq[i] += f.ti;
-        tq[j] += f.tj;
+  double* __restrict fx = g_.fx.data();
+  double* __restrict fy = g_.fy.data();
+  double* __restrict tq = g_.tq.data();
+  std::fill(fx + s.grains_begin, fx + s.grains_end, 0.0);
+  std::fill(fy + s.grains_begin, fy + s.grains_end, 0.0);
+  std::fill(tq + s.grains_begin, tq + s.grains_end, 0.0);
+  for (std::uint32_t q = s.in_begin; Halo && q < s.in_end; ++q) {
+    const Slot& in = pf[in_slot[q]];
+    double Gx = -in.f.fx, Gy = -in.f.fy;
+    if (in.image) images[in.image].rotate_back(Gx, Gy);
+    fx[in.j] += Gx;
+    fy[in.j] += Gy;
+    if constexpr (Friction) tq[in.j] += in.f.tj;
+  }
+  double chk = 0;
+  std::size_t done = s.grains_begin;
+  std::uint32_t slot = s.out_begin;
+  for (std::size_t k = s.pairs_begin; k < s.pairs_end; ++k) {
+    if constexpr (C != Corr::None) {
+      const std::size_t owner = pairs[k].i;
+      if (owner >= done + kFuseBlock) {
+        chk += finish_grains<C>(done, owner);
+        done = owner;
       }
     }
-    hm_out = hm;
-    ln_out = ln;
-    lf_out = lf;
-    return chk + finish(done, s.hi);
-  };
+    if constexpr (Halo)
+      if (pairs[k].j >= s.grains_end) { // outgoing: evaluated before the barrier, j's side there
+        const PairForce& f = pf[slot++].f;
+        const std::uint32_t i = pairs[k].i;
+        fx[i] += f.fx;
+        fy[i] += f.fy;
+        if constexpr (Friction) tq[i] += f.ti;
+        continue;
+      }
+    const PairForce f = eval(k, hm, ln, lf);
+    // Read after the evaluation, not kept across it: fewer registers live through the law.
+    const Pair& p = pairs[k];
+    const std::uint32_t i = p.i, j = p.j;
+    fx[i] += f.fx;
+    fy[i] += f.fy;
+    double Gx = -f.fx, Gy = -f.fy;
+    if (p.image) images[p.image].rotate_back(Gx, Gy);
+    fx[j] += Gx;
+    fy[j] += Gy;
+    if constexpr (Friction) {
+      tq[i] += f.ti;
+      tq[j] += f.tj;
+    }
+  }
+  sums.hmax = hm;
+  sums.ledger_normal = ln;
+  sums.ledger_friction = lf;
+  return chk + finish_grains<C>(done, s.grains_end);
+}
 
+// The one pair loop. Each grain's force is the sum of its pairs' terms in pair order, starting
+// from zero, whatever the thread count: the pairs are evaluated in order and scattered onto both
+// grains. On several threads each takes a range of grains and the pairs they own (split_,
+// World.hpp; team_pair_forces); a pair reaching into a later range is evaluated first into a
+// slot, before a barrier, and added in its place in the order. With a corrector (Corr: the
+// step's own evaluation, ledger off), each grain is corrected as soon as its force is final,
+// while its state is still in cache: once the pairs owned by a higher index begin (pairs are
+// owned by their smaller index and sorted by it, so no later pair reads a grain below its owner,
+// and a range's incoming slots come before its own pairs). The correction is correct_range's,
+// per block of grains, so every path gives the bits of the unfused step. Returns the
+// corrector's health sum (0 without one).
+template <bool Friction, bool Ledger, World::Corr C> double World::pair_forces(double dt_history) {
+  static_assert(!(Ledger && C != Corr::None), "the ledger books the predicted state: no fusion");
+  const PairKernel<Friction, Ledger> eval{
+      g_.x.data(),    g_.y.data(),
+      g_.vx.data(),   g_.vy.data(),
+      g_.w.data(),    g_.r.data(),
+      images_.data(), pairs_.data(),
+      law_,           law_.kn,
+      dt_history,     cfg_.clip_normal ? 0.0 : -std::numeric_limits<double>::infinity(),
+      dt_history > 0, cfg_.integrator == Integrator::Gear};
+  PairSums sums;
   // Pairs not sorted by owner (pairs_mut) have no ranges: one thread, unfused.
   const int nt = pairs_by_owner_ ? team() : 1;
   if (nt == 1) {
-    const Split all{0, static_cast<std::uint32_t>(n), 0, static_cast<std::uint32_t>(np), 0, 0, 0,
-                    0};
-    check = run_range(std::false_type{}, all, hmax, ledger_normal, ledger_friction);
+    const TeamRange all{0, static_cast<std::uint32_t>(g_.size()),
+                        0, static_cast<std::uint32_t>(pairs_.size()),
+                        0, 0,
+                        0, 0};
+    sums.check = scatter<Friction, Ledger, C, false>(eval, all, sums);
   } else {
-    if (split_team_ != nt) build_split(nt);
-    pf = pair_force_.data();
-    out_pair = out_pair_.data();
-    in_slot = in_slot_.data();
-    // The step's prediction in the same parallel region (team_predict_.run): one region and
-    // two barriers per step. It stops after the prediction when a rebuild is due (step() then
-    // rebuilds and evaluates) or the state is not finite. The last thread moves the walls
-    // meanwhile (they depend on the last evaluation only).
-    const bool predict_here = team_predict_.run;
-    const bool gear_integ = cfg_.integrator == Integrator::Gear;
-    const double* x0 = x_at_build_.data();
-    const double* y0 = y_at_build_.data();
-    const double moved_too_far = rebuild_displacement2();
-    TeamSums* sums = team_sums_.data();
-    using Clock = std::chrono::steady_clock;
-#pragma omp parallel num_threads(nt)
-    {
-#ifdef _OPENMP
-      const int t = omp_get_thread_num();
-#else
-      const int t = 0;
-#endif
-      const Split& s = split_[t];
-      double hm = 0, ln = 0, lf = 0, chk = 0;
-      bool stop = false;
-      // This thread's working time, its waits at the barriers left out (build_split reads it).
-      auto busy_from = Clock::now();
-      Clock::duration busy{};
-      if (predict_here) {
-        const std::size_t lo = std::min<std::size_t>(s.lo, nf),
-                          hi = std::min<std::size_t>(s.hi, nf);
-        double health = 0;
-        sums[t].disp2 = predict_range(g_, x0, y0, step_dt, gear_integ, lo, hi, health);
-        sums[t].health = health;
-        if (t == nt - 1 && walls_.present) move_walls();
-        busy += Clock::now() - busy_from;
-#pragma omp barrier
-        busy_from = Clock::now();
-        // Every thread reads the same sums in the same order: they all take the same branch.
-        double disp2 = 0, total = 0;
-        for (int u = 0; u < nt; ++u) {
-          disp2 = std::max(disp2, sums[u].disp2);
-          total += sums[u].health;
-        }
-        const bool bad = !std::isfinite(total);
-        const bool rebuild_due = need_rebuild_ || disp2 > moved_too_far;
-        stop = bad || rebuild_due;
-        // Nobody reads team_predict_ in the region; need_rebuild_ is set after it.
-        if (t == 0) team_predict_ = TeamPredict{true, stop, bad};
-      }
-      if (!stop) {
-        const auto ev = eval;
-        for (std::uint32_t o = s.olo; o < s.ohi; ++o) {
-          const std::uint32_t k = out_pair[o];
-          pair_force_[o] = Slot{ev(k, hm, ln, lf), pairs[k].j, pairs[k].image};
-        }
-        busy += Clock::now() - busy_from;
-#pragma omp barrier
-        busy_from = Clock::now();
-        chk = run_range(std::true_type{}, s, hm, ln, lf);
-        // A step stopped after its prediction measures no pairs: only this one counts.
-        busy += Clock::now() - busy_from;
-        sums[t].busy += std::chrono::duration<double>(busy).count();
-        sums[t].work += s.phi - s.plo;
-      }
-      sums[t].hmax = hm;
-      sums[t].check = chk;
-      sums[t].ledger_normal = ln;
-      sums[t].ledger_friction = lf;
-    }
-    if (team_predict_.stopped && !team_predict_.bad) need_rebuild_ = true;
-    for (int u = 0; u < nt; ++u) {
-      hmax = std::max(hmax, sums[u].hmax);
-      check += sums[u].check;
-      ledger_normal += sums[u].ledger_normal;
-      ledger_friction += sums[u].ledger_friction;
-    }
+    sums = team_pair_forces<Friction, Ledger, C>(eval, nt);
   }
-  max_overlap_step_ = hmax;
+  max_overlap_step_ = sums.hmax;
   if constexpr (Ledger) {
-    ledger_.dissipated_normal += ledger_normal;
-    ledger_.dissipated_friction += ledger_friction;
+    ledger_.dissipated_normal += sums.ledger_normal;
+    ledger_.dissipated_friction += sums.ledger_friction;
   }
-  return check;
+  return sums.check;
+}
+
+// The team scheduler: one parallel region per step. With team_predict_.run it predicts first
+// and stops after the prediction when a rebuild is due (step() then rebuilds and evaluates) or
+// the state is not finite; the last thread moves the walls meanwhile (they depend on the last
+// evaluation only). Then each thread evaluates its outgoing pairs into their slots, and after a
+// barrier scatters its own range (scatter with the halo). Two barriers per step.
+template <bool Friction, bool Ledger, World::Corr C>
+World::PairSums World::team_pair_forces(const PairKernel<Friction, Ledger>& eval, int nt) {
+  if (split_team_ != nt) build_split(nt);
+  const bool predict_here = team_predict_.run;
+  TeamSums* sums = team_sums_.data();
+  using Clock = std::chrono::steady_clock;
+#pragma omp parallel num_threads(nt)
+  {
+#ifdef _OPENMP
+    const int t = omp_get_thread_num();
+#else
+    const int t = 0;
+#endif
+    const TeamRange& s = split_[t];
+    PairSums own;
+    bool stop = false;
+    // This thread's working time, its waits at the barriers left out (build_split reads it).
+    auto busy_from = Clock::now();
+    Clock::duration busy{};
+    if (predict_here) {
+      team_predict_range(t, nt, s);
+      busy += Clock::now() - busy_from;
+#pragma omp barrier
+      busy_from = Clock::now();
+      stop = team_prediction_stops(t, nt);
+    }
+    if (!stop) {
+      const auto ev = eval;
+      for (std::uint32_t o = s.out_begin; o < s.out_end; ++o) {
+        const std::uint32_t k = out_pair_[o];
+        pair_force_[o] = Slot{ev(k, own.hmax, own.ledger_normal, own.ledger_friction), pairs_[k].j,
+                              pairs_[k].image};
+      }
+      busy += Clock::now() - busy_from;
+#pragma omp barrier
+      busy_from = Clock::now();
+      own.check = scatter<Friction, Ledger, C, true>(ev, s, own);
+      // A step stopped after its prediction measures no pairs: only this one counts.
+      busy += Clock::now() - busy_from;
+      sums[t].busy += std::chrono::duration<double>(busy).count();
+      sums[t].work += s.pairs_end - s.pairs_begin;
+    }
+    sums[t].sums = own;
+  }
+  if (team_predict_.stopped && !team_predict_.bad) need_rebuild_ = true;
+  PairSums total;
+  for (int u = 0; u < nt; ++u) {
+    total.hmax = std::max(total.hmax, sums[u].sums.hmax);
+    total.check += sums[u].sums.check;
+    total.ledger_normal += sums[u].sums.ledger_normal;
+    total.ledger_friction += sums[u].sums.ledger_friction;
+  }
+  return total;
+}
+
+// The team's prediction of thread t's free grains (and the walls, on the last thread).
+void World::team_predict_range(int t, int nt, const TeamRange& s) {
+  const std::size_t nf = g_.n_free;
+  const std::size_t lo = std::min<std::size_t>(s.grains_begin, nf),
+                    hi = std::min<std::size_t>(s.grains_end, nf);
+  double health = 0;
+  team_sums_[t].disp2 = predict_range(g_, x_at_build_.data(), y_at_build_.data(), dt_,
+                                      cfg_.integrator == Integrator::Gear, lo, hi, health);
+  team_sums_[t].health = health;
+  if (t == nt - 1 && walls_.present) move_walls();
+}
+
+// After the team's prediction: whether the step stops there (a rebuild is due, or the state is
+// not finite). Every thread reads the same sums in the same order: they all take the same branch.
+bool World::team_prediction_stops(int t, int nt) {
+  double disp2 = 0, total = 0;
+  for (int u = 0; u < nt; ++u) {
+    disp2 = std::max(disp2, team_sums_[u].disp2);
+    total += team_sums_[u].health;
+  }
+  const bool bad = !std::isfinite(total);
+  const bool stop = bad || need_rebuild_ || disp2 > rebuild_displacement2();
+  // Nobody reads team_predict_ in the region; need_rebuild_ is set after it.
+  if (t == 0) team_predict_ = TeamPredict{true, stop, bad};
+  return stop;
 }
 
 // The team's ranges, each range's outgoing pairs (partner in a later range) and the slots coming
@@ -580,7 +603,7 @@ void World::build_split(int nt) {
   } else {
     rebalance_team();
   }
-  split_.assign(unt, Split{});
+  split_.assign(unt, TeamRange{});
   std::vector<std::uint32_t> bound(unt + 1, 0);
   bound[nt] = static_cast<std::uint32_t>(n);
   double cum = 0;
@@ -592,15 +615,15 @@ void World::build_split(int nt) {
   out_pair_.clear();
   std::size_t k = 0;
   for (int t = 0; t < nt; ++t) {
-    Split& s = split_[t];
-    s.lo = bound[t];
-    s.hi = bound[t + 1];
-    s.plo = static_cast<std::uint32_t>(k);
-    s.olo = static_cast<std::uint32_t>(out_pair_.size());
-    for (; k < np && pairs_[k].i < s.hi; ++k)
-      if (pairs_[k].j >= s.hi) out_pair_.push_back(static_cast<std::uint32_t>(k));
-    s.phi = static_cast<std::uint32_t>(k);
-    s.ohi = static_cast<std::uint32_t>(out_pair_.size());
+    TeamRange& s = split_[t];
+    s.grains_begin = bound[t];
+    s.grains_end = bound[t + 1];
+    s.pairs_begin = static_cast<std::uint32_t>(k);
+    s.out_begin = static_cast<std::uint32_t>(out_pair_.size());
+    for (; k < np && pairs_[k].i < s.grains_end; ++k)
+      if (pairs_[k].j >= s.grains_end) out_pair_.push_back(static_cast<std::uint32_t>(k));
+    s.pairs_end = static_cast<std::uint32_t>(k);
+    s.out_end = static_cast<std::uint32_t>(out_pair_.size());
   }
   // Slots in pair order, so each range's incoming list, filled in slot order, is in pair order.
   auto range_of = [&](std::uint32_t g) {
@@ -611,8 +634,8 @@ void World::build_split(int nt) {
   for (std::uint32_t o : out_pair_) ++fill[range_of(pairs_[o].j) + 1];
   for (int t = 0; t < nt; ++t) {
     fill[t + 1] += fill[t];
-    split_[t].ilo = fill[t];
-    split_[t].ihi = fill[t + 1];
+    split_[t].in_begin = fill[t];
+    split_[t].in_end = fill[t + 1];
   }
   in_slot_.resize(out_pair_.size());
   for (std::size_t o = 0; o < out_pair_.size(); ++o)

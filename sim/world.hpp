@@ -189,6 +189,7 @@ struct BlowUp : std::runtime_error {
 // sign (the grains' torque resists the wall; S is what the wall exerts). 0 without walls.
 class World;
 double inner_wall_shear_stress(const World&);
+struct NeighbourGrid; // the cell grid of a rebuild (neighbours.cpp)
 
 class World {
 public:
@@ -295,6 +296,8 @@ private:
   void move_walls_to_state();
   void measure_walls(bool drive);
   void rebuild();
+  void grid_points(double cutoff);
+  const Pair* old_pair(const Pair& p) const;
   void wrap_grains();
   void sort_grains();
   void check_overlap();
@@ -330,19 +333,35 @@ private:
     std::uint32_t j;
     std::uint8_t image;
   };
-  struct Split {
-    std::uint32_t lo, hi;   // grains [lo, hi)
-    std::uint32_t plo, phi; // the pairs they own
-    std::uint32_t olo, ohi; // their outgoing pairs' slots
-    std::uint32_t ilo, ihi; // the slots coming in (in_slot_), in pair order
+  // One thread's share of the pair loop: each field a half-open range [begin, end).
+  struct TeamRange {
+    std::uint32_t grains_begin, grains_end; // its grains
+    std::uint32_t pairs_begin, pairs_end;   // the pairs they own, in pairs_
+    std::uint32_t out_begin, out_end;       // their outgoing pairs' slots, in pair_force_
+    std::uint32_t in_begin, in_end;         // the slots coming in, in in_slot_ (pair order)
+  };
+  // What a pass of the pair loop returns: largest overlap, the corrector's health sum and the
+  // ledger's dissipation.
+  struct PairSums {
+    double hmax = 0, check = 0, ledger_normal = 0, ledger_friction = 0;
   };
   // What each thread of the step reports, on its own cache line; busy (seconds of work, barrier
   // waits left out) and work (pairs) accumulate until the next split.
   struct alignas(64) TeamSums {
-    double disp2, health, hmax, check, ledger_normal, ledger_friction;
+    double disp2, health;
+    PairSums sums;
     double busy, work;
   };
-  std::vector<Split> split_;
+  template <bool Friction, bool Ledger> struct PairKernel;
+  template <Corr C> double finish_grains(std::size_t lo, std::size_t hi);
+  template <bool Friction, bool Ledger, Corr C, bool Halo>
+  [[gnu::always_inline]] inline double scatter(const PairKernel<Friction, Ledger>& eval,
+                                               const TeamRange& s, PairSums& sums);
+  template <bool Friction, bool Ledger, Corr C>
+  PairSums team_pair_forces(const PairKernel<Friction, Ledger>& eval, int nt);
+  void team_predict_range(int t, int nt, const TeamRange& s);
+  bool team_prediction_stops(int t, int nt);
+  std::vector<TeamRange> split_;
   std::vector<std::uint32_t> out_pair_, in_slot_; // pair of each slot; incoming slots per range
   std::vector<Slot> pair_force_;
   std::vector<TeamSums> team_sums_;
@@ -382,6 +401,8 @@ private:
     };
     std::vector<Part> parts;
   } scratch_;
+  void find_pairs(std::uint32_t i, const NeighbourGrid& grid, double skin,
+                  RebuildScratch::Part& part);
   double dt_ = 0, time_ = 0, tc_min_ = 0, d_mean_ = 1;
   double max_overlap_step_ = 0, max_overlap_seen_ = 0;
   std::uint64_t step_ = 0, rebuilds_ = 0;
