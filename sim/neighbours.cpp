@@ -15,9 +15,8 @@
 namespace couette {
 
 namespace {
-// Distance from p to the half-line from the origin along angle a.
-double distance_to_ray(double px, double py, double a) {
-  const double ux = std::cos(a), uy = std::sin(a);
+// Distance from p to the half-line from the origin along the unit vector (ux, uy).
+double distance_to_ray(double px, double py, double ux, double uy) {
   const double along = px * ux + py * uy;
   if (along < 0) return std::hypot(px, py);
   return std::abs(px * uy - py * ux);
@@ -250,6 +249,19 @@ void World::rebuild() {
   NeighbourGrid grid{0, 0, 1, 1, 1, sc.cell_start, sc.order};
   if (!grid.build(sc.px, sc.py, cutoff, sc.cell, sc.cell_fill))
     report_ungriddable(g_, step_, cutoff);
+  // The points in cell order, so that the search streams through each cell's points.
+  const std::size_t np = sc.px.size();
+  sc.sorted_x.resize(np);
+  sc.sorted_y.resize(np);
+  sc.sorted_src.resize(np);
+  sc.sorted_image.resize(np);
+  for (std::size_t q = 0; q < np; ++q) {
+    const std::uint32_t pt = sc.order[q];
+    sc.sorted_x[q] = sc.px[pt];
+    sc.sorted_y[q] = sc.py[pt];
+    sc.sorted_src[q] = sc.src[pt];
+    sc.sorted_image[q] = sc.image[pt];
+  }
 
   // Old pairs are sorted by i: index them so each new pair finds its history in a few probes.
   const std::size_t nf = g_.n_free;
@@ -311,6 +323,8 @@ void World::grid_points(double cutoff) {
     sc.src.push_back(static_cast<std::uint32_t>(i));
     sc.image.push_back(static_cast<std::uint8_t>(idx));
   };
+  // The sector's edges theta = 0 and theta = Theta, their directions taken once per rebuild.
+  const double edge_x[3] = {0, 1, std::cos(dom_.theta)}, edge_y[3] = {0, 0, std::sin(dom_.theta)};
   for (std::size_t i = 0; i < n; ++i) {
     const double gx = g_.x[i], gy = g_.y[i];
     if (dom_.kind == Domain::Kind::PeriodicBox) {
@@ -326,8 +340,7 @@ void World::grid_points(double cutoff) {
       for (int k : {1, 2}) {
         // Image 1 (rotation by +Theta) of a grain near the edge theta = 0 stands beyond
         // theta = Theta, and image 2 of one near theta = Theta stands below 0.
-        const double edge = k == 1 ? 0.0 : dom_.theta;
-        if (distance_to_ray(gx, gy, edge) >= cutoff) continue;
+        if (distance_to_ray(gx, gy, edge_x[k], edge_y[k]) >= cutoff) continue;
         add_ghost(i, k);
       }
     }
@@ -340,8 +353,10 @@ void World::find_pairs(std::uint32_t i, const NeighbourGrid& grid, double skin,
                        RebuildScratch::Part& part) {
   const RebuildScratch& sc = scratch_;
   const double* __restrict r = g_.r.data();
-  const std::uint32_t* src = sc.src.data();
-  const std::uint8_t* img = sc.image.data();
+  const double* __restrict px = sc.sorted_x.data();
+  const double* __restrict py = sc.sorted_y.data();
+  const std::uint32_t* src = sc.sorted_src.data();
+  const std::uint8_t* img = sc.sorted_image.data();
   const double xi = g_.x[i], yi = g_.y[i], ri = r[i];
   const int cx = grid.cell_x(xi), cy = grid.cell_y(yi);
   std::vector<std::uint32_t>& found = part.found;
@@ -350,11 +365,10 @@ void World::find_pairs(std::uint32_t i, const NeighbourGrid& grid, double skin,
     for (int xx = std::max(cx - 1, 0); xx <= std::min(cx + 1, grid.nx - 1); ++xx) {
       const std::size_t c = static_cast<std::size_t>(yy) * grid.nx + xx;
       for (std::uint32_t q = grid.start[c]; q < grid.start[c + 1]; ++q) {
-        const std::uint32_t pt = grid.order[q];
-        const std::uint32_t s = src[pt];
+        const std::uint32_t s = src[q];
         if (s <= i) continue; // each pair once, owned by its smaller (always free) index
-        const double dx = sc.px[pt] - xi, dy = sc.py[pt] - yi, rc = ri + r[s] + skin;
-        if (dx * dx + dy * dy < rc * rc) found.push_back(pt);
+        const double dx = px[q] - xi, dy = py[q] - yi, rc = ri + r[s] + skin;
+        if (dx * dx + dy * dy < rc * rc) found.push_back(q);
       }
     }
   // Visit partners in index order: the pair list, hence the force sums, do not depend on

@@ -391,8 +391,11 @@ private:
     std::vector<std::uint32_t> src;                                // grain of each point
     std::vector<std::uint8_t> image;                               // image index of each point
     std::vector<std::uint32_t> cell, cell_start, cell_fill, order; // counting sort by cell
-    std::vector<std::uint32_t> old_start; // old pairs of grain i: [old_start[i], old_start[i+1])
-    std::vector<Pair> fresh;              // the new list, swapped with pairs_
+    std::vector<double> sorted_x, sorted_y; // the points in cell order (`order`)
+    std::vector<std::uint32_t> sorted_src;  // and their grains
+    std::vector<std::uint8_t> sorted_image; // and image indices
+    std::vector<std::uint32_t> old_start;   // old pairs of grain i: [old_start[i], old_start[i+1])
+    std::vector<Pair> fresh;                // the new list, swapped with pairs_
     std::vector<std::int8_t> shift_a, shift_b; // each grain's wrap (wrap_grains): image shift
     // One per thread, each on its own cache lines: the pairs of a contiguous range of grains.
     struct alignas(64) Part {
