@@ -18,3 +18,5 @@ target_link_libraries(contact_census PRIVATE couette_sim)
 # Where the preparation's time goes (issue 7): phases, steps, checks over time. Built on demand.
 add_executable(prepare_trace EXCLUDE_FROM_ALL prepare_trace.cpp)
 target_link_libraries(prepare_trace PRIVATE couette_sim)
+# BM_Cell reads the shipped scenes.
+target_compile_definitions(couette_bench PRIVATE COUETTE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

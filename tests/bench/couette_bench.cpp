@@ -33,6 +33,9 @@
 #endif
 
 #include "sim/builders.hpp"
+#include "sim/checkpoint.hpp"
+#include "sim/protocol.hpp"
+#include "sim/scene.hpp"
 
 // Callgrind's client requests (no-ops outside valgrind): the timed loop alone is instrumented
 // when run with --instr-atstart=no, so the warm-up runs at valgrind's bare speed.
@@ -126,19 +129,20 @@ void drive(World& w, double Ly) {
   if (w.step_count() % kDriveEvery == 0) drive(w, Ly);
 }
 
-WorldConfig bench_config(Integrator integ, double skin) {
+// dt_over_tc 0: the scenes' default (run.dt_over_tc, 0.12 tc), the step users run.
+WorldConfig bench_config(Integrator integ, double skin, double dt_over_tc = 0) {
   WorldConfig c;
   c.material.mu = 0.4;
   c.material.e = 0.1;
   c.material.kt_over_kn = 0.5;
   c.material.kappa = 1e4;
   c.integrator = integ;
-  c.dt_over_tc = 0.02;
+  c.dt_over_tc = dt_over_tc > 0 ? dt_over_tc : default_scene().num("run.dt_over_tc");
   if (skin > 0) c.skin = skin;
   return c;
 }
 
-World make_world(std::size_t n, Integrator integ, double skin) {
+World make_world(std::size_t n, Integrator integ, double skin, double dt_over_tc) {
   const Packing& p = packing(n);
   Grains g = p.g;
   // Start on the shear profile with a small random velocity on top.
@@ -153,14 +157,14 @@ World make_world(std::size_t n, Integrator integ, double skin) {
   dom.kind = Domain::Kind::PeriodicBox;
   dom.Lx = p.Lx;
   dom.Ly = p.Ly;
-  return World(std::move(g), dom, bench_config(integ, skin));
+  return World(std::move(g), dom, bench_config(integ, skin, dt_over_tc));
 }
 
-const World& warmed(std::size_t n, Integrator integ, double skin) {
-  static std::map<std::tuple<std::size_t, int, double>, std::unique_ptr<World>> cache;
-  auto& w = cache[{n, static_cast<int>(integ), skin}];
+const World& warmed(std::size_t n, Integrator integ, double skin, double dt_over_tc) {
+  static std::map<std::tuple<std::size_t, int, double, double>, std::unique_ptr<World>> cache;
+  auto& w = cache[{n, static_cast<int>(integ), skin, dt_over_tc}];
   if (!w) {
-    w = std::make_unique<World>(make_world(n, integ, skin));
+    w = std::make_unique<World>(make_world(n, integ, skin, dt_over_tc));
     for (int k = 0; k < kWarmSteps; ++k) {
       w->step();
       if (w->step_count() % kDriveEvery == 0) drive(*w, packing(n).Ly);
@@ -193,8 +197,9 @@ std::uint64_t digest(const World& w) {
   return h;
 }
 
-void run_bench(benchmark::State& state, std::size_t n, Integrator integ, double skin, int threads) {
-  World w = warmed(n, integ, skin);
+void run_bench(benchmark::State& state, std::size_t n, Integrator integ, double skin, int threads,
+               double dt_over_tc) {
+  World w = warmed(n, integ, skin, dt_over_tc);
   w.set_threads(threads); // the trajectory is the same for any count: one warmed state serves all
   const double Ly = packing(n).Ly;
   const auto r0 = w.rebuilds();
@@ -215,6 +220,7 @@ void run_bench(benchmark::State& state, std::size_t n, Integrator integ, double 
       1000.0 * static_cast<double>(w.rebuilds() - r0) / steps;
   state.counters["pressure"] = contact_pressure(w);
   state.counters["max_overlap"] = w.max_overlap_seen();
+  state.counters["dt_over_tc"] = w.dt() / w.smallest_contact_time();
   if (std::getenv("CB_DIGEST"))
     std::fprintf(stderr, "digest n=%zu %s steps=%.0f %016llx\n", w.grains().size(),
                  integ == Integrator::Gear ? "gear" : "verlet", steps,
@@ -226,8 +232,11 @@ void BM_Step(benchmark::State& state) {
   const auto integ = state.range(1) ? Integrator::Verlet : Integrator::Gear;
   const double skin = static_cast<double>(state.range(2)) / 100.0;
   const int threads = state.range(3) > 0 ? static_cast<int>(state.range(3)) : 1;
+  // dt in thousandths of tc (0: the scenes' default, 0.12 tc); a run without the argument (the
+  // BM_Profile and BM_SkinScan lists) keeps the box's customary tc/50.
+  const double dt = state.range(4) > 0 ? static_cast<double>(state.range(4)) / 1000.0 : 0.0;
   state.SetLabel(integ == Integrator::Gear ? "gear" : "verlet");
-  run_bench(state, n, integ, skin, threads);
+  run_bench(state, n, integ, skin, threads, dt);
 }
 
 // Cost and quality of the dense packing builder (one iteration = one packing).
@@ -253,6 +262,107 @@ void BM_Packing(benchmark::State& state) {
       2.0 * static_cast<double>(w.contact_count()) / static_cast<double>(n);
   state.counters["max_overlap"] = hmax / w.mean_diameter();
   state.counters["pressure"] = contact_pressure(w);
+}
+
+// ---------------------------------------------------------------------------------------------
+// BM_Cell: what users run. The annular cell RN (assets/scenes/couette_RN.toml, N = Ri) from its
+// prepared state (`couette prepare assets/scenes/couette_RN.toml --out $CB_CELL_DIR/prepare_RN`,
+// scripts/bench.sh makes them), sheared at V_theta = 2.5 with the scene's defaults (Verlet,
+// dt = 0.12 tc, its skin unless the skin argument is set), the ShearRun's bookkeeping on every
+// step and a profile sample at the SPEC's rate (200 samples over a wall travel of 200: one every
+// 1 / (V_theta dt) steps). Each benchmark starts from a copy of the state sheared CB_CELL_WARM
+// steps (default 2000) past the preparation.
+const int kCellWarm = static_cast<int>(env_or("CB_CELL_WARM", 2000));
+constexpr double kCellV = 2.5;
+
+Scene cell_scene(int R) {
+  return load_scene(std::string(COUETTE_SOURCE_DIR) + "/assets/scenes/couette_R" +
+                    std::to_string(R) + ".toml");
+}
+
+// Measuring without end: a travel of 200 x 1000 with 200 x 1000 samples keeps the SPEC's
+// sample spacing and never reaches done().
+ShearRun cell_run(World& w, const Scene& scene) {
+  ShearParams p = shear_params(scene, true, 0);
+  p.V_theta = kCellV;
+  p.transient_travel = 0;
+  p.measure_travel = 200.0 * 1000;
+  p.samples = 200 * 1000;
+  return ShearRun(w, p, profile_options(scene));
+}
+
+// The prepared state of cell R with the scene's stepping (skin: 0 the scene's), sheared
+// kCellWarm steps; nullptr (and why) without a prepared state.
+const World* warmed_cell(int R, double skin, std::string& why) {
+  static std::map<std::pair<int, double>, std::unique_ptr<World>> cache;
+  auto& w = cache[{R, skin}];
+  if (w) return w.get();
+  const char* dir = std::getenv("CB_CELL_DIR");
+  const std::string file = std::string(dir ? dir : "build-bench/e2e") + "/prepare_R" +
+                           std::to_string(R) + "/prepared.ckpt";
+  const Scene scene = cell_scene(R);
+  try {
+    w = std::make_unique<World>(load_checkpoint(file));
+  } catch (const std::exception& e) {
+    why = "no prepared state (" + std::string(e.what()) + "): couette prepare " +
+          "assets/scenes/couette_R" + std::to_string(R) + ".toml --out <CB_CELL_DIR>/prepare_R" +
+          std::to_string(R);
+    return nullptr;
+  }
+  CheckpointIO::change_stepping(*w, scene.integrator(), scene.num("run.dt_over_tc"),
+                                skin > 0 ? skin : scene.num("run.skin"));
+  ShearRun run = cell_run(*w, scene);
+  for (int k = 0; k < kCellWarm; ++k) {
+    w->step();
+    run.after_step();
+  }
+  return w.get();
+}
+
+// The timed unit of BM_Cell (callgrind: --toggle-collect='*timed_cell_step*').
+[[gnu::noinline]] void timed_cell_step(World& w, ShearRun& run) {
+  w.step();
+  run.after_step();
+}
+
+void BM_Cell(benchmark::State& state) {
+  const int R = static_cast<int>(state.range(0));
+  const int threads = std::max<int>(1, static_cast<int>(state.range(1)));
+  const double skin = static_cast<double>(state.range(2)) / 100.0;
+  std::string why;
+  const World* start = warmed_cell(R, skin, why);
+  if (!start) {
+    state.SkipWithError(why.c_str());
+    return;
+  }
+  World w = *start;
+  w.set_threads(threads);
+  const Scene scene = cell_scene(R);
+  ShearRun run = cell_run(w, scene);
+  const auto r0 = w.rebuilds();
+  const auto s0 = w.step_count();
+  const int samples0 = run.profiles().samples();
+  CB_INSTRUMENT_ON();
+  for (auto _ : state) timed_cell_step(w, run);
+  CB_INSTRUMENT_OFF();
+  const double steps = static_cast<double>(w.step_count() - s0);
+  const double nf = static_cast<double>(w.grains().n_free);
+  state.counters["particle_steps_per_second"] =
+      benchmark::Counter(nf * steps, benchmark::Counter::kIsRate);
+  state.counters["ns_per_particle_step"] = benchmark::Counter(
+      nf * steps * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["n"] = nf;
+  state.counters["contacts_per_grain"] = 2.0 * static_cast<double>(w.contact_count()) / nf;
+  state.counters["pairs_per_grain"] = static_cast<double>(w.pairs().size()) / nf;
+  state.counters["rebuilds_per_1000_steps"] =
+      1000.0 * static_cast<double>(w.rebuilds() - r0) / steps;
+  state.counters["samples_per_1000_steps"] =
+      1000.0 * static_cast<double>(run.profiles().samples() - samples0) / steps;
+  state.counters["dt_over_tc"] = w.dt() / w.smallest_contact_time();
+  state.counters["skin"] = w.config().skin;
+  // Simulated time per second of the step: what a user waits for.
+  state.counters["sim_time_per_second"] =
+      benchmark::Counter(steps * w.dt(), benchmark::Counter::kIsRate);
 }
 
 } // namespace
@@ -291,27 +401,48 @@ BENCHMARK(BM_TeamSync)
 #endif
 
 // Args: n, integrator (0 Gear, 1 Verlet), skin in hundredths of a mean diameter (0: default),
-// threads of the step. Wall-clock time (UseRealTime): the step's other threads are not the
-// benchmark's, so CPU time of the calling thread would flatter them.
+// threads of the step, dt in thousandths of tc (120: the scenes' default, with which BM_Cell
+// compares; 20: tc/50, the peer's customary step; Gear's stability limit is below 0.12 tc).
+// Wall-clock time (UseRealTime): the step's other threads are not the benchmark's, so CPU time
+// of the calling thread would flatter them.
 BENCHMARK(BM_Step)
-    ->ArgNames({"n", "verlet", "skin", "threads"})
-    ->ArgsProduct({{1500, 3100, 8000, 15700}, {0, 1}, {0}, {1, 2}})
+    ->ArgNames({"n", "verlet", "skin", "threads", "dt"})
+    ->ArgsProduct({{1500, 3100, 8000, 15700}, {1}, {0}, {1, 2}, {120, 20}})
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Step)
+    ->ArgNames({"n", "verlet", "skin", "threads", "dt"})
+    ->ArgsProduct({{1500, 3100, 8000, 15700}, {0}, {0}, {1, 2}, {20}})
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 // Fixed work (1000 steps) for instruction and cache-miss counts (callgrind), n = 1500, 3100 and
 // 15700: run with --benchmark_filter=BM_Profile/n:N/verlet:V/skin:0/threads:1/ (threads:2 for
-// CB_DIGEST: the same digest as threads:1).
+// CB_DIGEST: the same digest as threads:1). At tc/50, as before the dt argument.
 BENCHMARK(BM_Step)
     ->Name("BM_Profile")
-    ->ArgNames({"n", "verlet", "skin", "threads"})
-    ->ArgsProduct({{1500, 3100, 15700}, {0, 1}, {0, 10}, {1, 2}})
+    ->ArgNames({"n", "verlet", "skin", "threads", "dt"})
+    ->ArgsProduct({{1500, 3100, 15700}, {0, 1}, {0, 10}, {1, 2}, {20}})
     ->Iterations(1000)
     ->Unit(benchmark::kMillisecond);
 // Skin scan (run with --benchmark_filter=BM_SkinScan).
 BENCHMARK(BM_Step)
     ->Name("BM_SkinScan")
-    ->ArgNames({"n", "verlet", "skin", "threads"})
-    ->ArgsProduct({{8000}, {0, 1}, {5, 10, 15, 20, 30, 50}, {1}})
+    ->ArgNames({"n", "verlet", "skin", "threads", "dt"})
+    ->ArgsProduct({{8000}, {0, 1}, {5, 10, 15, 20, 30, 50}, {1}, {20}})
+    ->Unit(benchmark::kMillisecond);
+// Args: the cell's Ri (25, 50, 100, 200: n = 1500, 3100, 8000, 15700), threads, skin in
+// hundredths of a mean diameter (0: the scene's run.skin).
+BENCHMARK(BM_Cell)
+    ->ArgNames({"R", "threads", "skin"})
+    ->ArgsProduct({{25, 50, 100, 200}, {1, 2}, {0}})
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+// Fixed work (1000 steps) of the cell for callgrind.
+BENCHMARK(BM_Cell)
+    ->Name("BM_CellProfile")
+    ->ArgNames({"R", "threads", "skin"})
+    ->ArgsProduct({{25, 50, 200}, {1, 2}, {0, 10, 30, 50}})
+    ->Iterations(1000)
     ->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();
