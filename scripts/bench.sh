@@ -92,7 +92,7 @@ cp "$PEER"/{common.in,gen_data.py,in.prep,in.shear} "$B/lammps/"
 # The peer at couette's step too: a copy of its inputs whose dt is 0.12 tc (6 x its tc/50).
 mkdir -p "$B/lammps/dt120"
 cp "$PEER"/in.shear "$B/lammps/dt120/"
-awk '$1 == "variable" && $2 == "dt" { $5 = sprintf("%.6g", 6 * $5) } { print }' "$PEER/common.in" > "$B/lammps/dt120/common.in"
+awk '$1 == "variable" && $2 == "dt" { $4 = sprintf("%.6g", 6 * $4) } { print }' "$PEER/common.in" > "$B/lammps/dt120/common.in"
 grep -q "variable dt equal" "$B/lammps/dt120/common.in" || { echo "bench.sh: no dt in $PEER/common.in" >&2; exit 2; }
 : > "$B/lammps/runs.tsv"
 for N in $NS; do
