@@ -4,6 +4,7 @@ add_library(couette_sim STATIC
   neighbours.cpp
   world.cpp
   scene.cpp
+  number_text.cpp
   builders.cpp
   annulus.cpp
   profiles.cpp

@@ -60,28 +60,20 @@ std::vector<double> contiguous_ring(double R, double Theta, double d_min, double
   return d;
 }
 
-World build_annulus(const AnnulusSpec& a, const WorldConfig& cfg, AnnulusLayout* layout) {
-  const double Theta = a.Theta();
-  const double Ro_rest = a.Ro_over_Ri * a.Ri;
-  std::vector<double> phi_in, phi_out;
-  double s_in = 1, s_out = 1;
-  const auto d_in = contiguous_ring(a.Ri, Theta, a.d_min, a.d_max, a.seed * 3 + 101, phi_in, s_in);
-  const auto d_out =
-      contiguous_ring(Ro_rest, Theta, a.d_min, a.d_max, a.seed * 3 + 202, phi_out, s_out);
+namespace {
+struct Placed {
+  double r, phi, d;
+};
 
-  // Flowing grains on rings of radial spacing d_max + gap, each ring filled with the grains' own
-  // diameters plus a gap between neighbours (also across the seam): no contact anywhere, at rest.
-  // The gap only has to clear round-off; the smaller it is, the less compression is needed.
-  const double gap = 0.04 * a.d_min;
+// Flowing grains on rings of radial spacing d_max + gap from r_ring outwards, each ring filled
+// with the grains' own diameters plus a gap between neighbours (also across the seam): no contact
+// anywhere, at rest. Leaves r_ring at the last ring's radius.
+std::vector<Placed> place_flowing(const AnnulusSpec& a, double Theta, double gap, double& r_ring) {
   std::mt19937_64 rng(a.seed * 3 + 303);
   std::vector<double> d(a.n);
   for (auto& x : d) x = random_diameter(rng, a.d_min, a.d_max);
-  struct Placed {
-    double r, phi, d;
-  };
   std::vector<Placed> placed;
   placed.reserve(a.n);
-  double r_ring = a.Ri + 0.5 * s_in * a.d_max + 0.5 * a.d_max + gap;
   std::size_t next = 0;
   while (next < a.n) {
     // Greedy fill of one ring, then spread the leftover angle evenly over its gaps.
@@ -108,10 +100,14 @@ World build_annulus(const AnnulusSpec& a, const WorldConfig& cfg, AnnulusLayout*
     next += q;
     if (next < a.n) r_ring += a.d_max + gap;
   }
-  double Ro_start = r_ring + 0.5 * a.d_max + 0.5 * s_out * a.d_max + gap;
-  if (Ro_start < Ro_rest) Ro_start = Ro_rest;
-  // The outer ring is contiguous at Ro_rest; opened out to Ro_start its grains part a little.
-  // The smallest flowing grain must not slip through: keep every opening below d_min / 2.
+  return placed;
+}
+
+// The outer ring is contiguous at Ro_rest; opened out to Ro_start its grains part a little.
+// The smallest flowing grain must not slip through: keep every opening below d_min / 2.
+void check_outer_ring(const AnnulusSpec& a, const std::vector<double>& d_out,
+                      const std::vector<double>& phi_out, double Theta, double Ro_start,
+                      double Ro_rest) {
   double widest = 0;
   for (std::size_t k = 0; k < d_out.size(); ++k) {
     const std::size_t k1 = (k + 1) % d_out.size();
@@ -125,26 +121,17 @@ World build_annulus(const AnnulusSpec& a, const WorldConfig& cfg, AnnulusLayout*
        << " for the wall to hold them; lower cell.n or raise cell.Ro_over_Ri";
     throw SceneError(os.str());
   }
+}
 
-  Grains g;
-  double area = 0;
-  for (const auto& p : placed) {
-    g.add(p.r * std::cos(p.phi), p.r * std::sin(p.phi), 0.5 * p.d);
-    area += 0.25 * std::numbers::pi * p.d * p.d;
+void add_wall_ring(Grains& g, double r, const std::vector<double>& d,
+                   const std::vector<double>& phi, GrainKind kind) {
+  for (std::size_t k = 0; k < d.size(); ++k) {
+    const std::size_t i = g.add(r * std::cos(phi[k]), r * std::sin(phi[k]), 0.5 * d[k], kind);
+    g.wall_phi[i] = phi[k];
   }
-  for (std::size_t k = 0; k < d_in.size(); ++k) {
-    const std::size_t i = g.add(a.Ri * std::cos(phi_in[k]), a.Ri * std::sin(phi_in[k]),
-                                0.5 * d_in[k], GrainKind::InnerWall);
-    g.wall_phi[i] = phi_in[k];
-  }
-  for (std::size_t k = 0; k < d_out.size(); ++k) {
-    const std::size_t i = g.add(Ro_start * std::cos(phi_out[k]), Ro_start * std::sin(phi_out[k]),
-                                0.5 * d_out[k], GrainKind::OuterWall);
-    g.wall_phi[i] = phi_out[k];
-  }
-  Domain dom;
-  dom.kind = Domain::Kind::Sector;
-  dom.theta = Theta;
+}
+
+Walls annulus_walls(const AnnulusSpec& a, double Ro_start) {
   Walls w;
   w.present = true;
   w.Ri = a.Ri;
@@ -153,6 +140,37 @@ World build_annulus(const AnnulusSpec& a, const WorldConfig& cfg, AnnulusLayout*
   w.P = a.P;
   w.gp = a.gp;
   w.pressure_control = true;
+  return w;
+}
+} // namespace
+
+World build_annulus(const AnnulusSpec& a, const WorldConfig& cfg, AnnulusLayout* layout) {
+  const double Theta = a.Theta();
+  const double Ro_rest = a.Ro_over_Ri * a.Ri;
+  std::vector<double> phi_in, phi_out;
+  double s_in = 1, s_out = 1;
+  const auto d_in = contiguous_ring(a.Ri, Theta, a.d_min, a.d_max, a.seed * 3 + 101, phi_in, s_in);
+  const auto d_out =
+      contiguous_ring(Ro_rest, Theta, a.d_min, a.d_max, a.seed * 3 + 202, phi_out, s_out);
+  // The gap only has to clear round-off; the smaller it is, the less compression is needed.
+  const double gap = 0.04 * a.d_min;
+  double r_ring = a.Ri + 0.5 * s_in * a.d_max + 0.5 * a.d_max + gap;
+  const std::vector<Placed> placed = place_flowing(a, Theta, gap, r_ring);
+  double Ro_start = r_ring + 0.5 * a.d_max + 0.5 * s_out * a.d_max + gap;
+  if (Ro_start < Ro_rest) Ro_start = Ro_rest;
+  check_outer_ring(a, d_out, phi_out, Theta, Ro_start, Ro_rest);
+
+  Grains g;
+  double area = 0;
+  for (const auto& p : placed) {
+    g.add(p.r * std::cos(p.phi), p.r * std::sin(p.phi), 0.5 * p.d);
+    area += 0.25 * std::numbers::pi * p.d * p.d;
+  }
+  add_wall_ring(g, a.Ri, d_in, phi_in, GrainKind::InnerWall);
+  add_wall_ring(g, Ro_start, d_out, phi_out, GrainKind::OuterWall);
+  Domain dom;
+  dom.kind = Domain::Kind::Sector;
+  dom.theta = Theta;
   if (layout) {
     layout->Theta = Theta;
     layout->Ro_rest = Ro_rest;
@@ -164,7 +182,7 @@ World build_annulus(const AnnulusSpec& a, const WorldConfig& cfg, AnnulusLayout*
     layout->deposit_fraction =
         area / (0.5 * Theta * ((Ro_start - 0.5) * (Ro_start - 0.5) - (a.Ri + 0.5) * (a.Ri + 0.5)));
   }
-  return World(std::move(g), dom, cfg, w);
+  return World(std::move(g), dom, cfg, annulus_walls(a, Ro_start));
 }
 
 World build_annulus(const Scene& s, AnnulusLayout* layout) {

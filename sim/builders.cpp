@@ -84,6 +84,94 @@ Grains box_grains(const BoxSpec& b, double& Lx, double& Ly) {
   return g;
 }
 
+namespace {
+// Frictionless: the packing is a geometric object, not a dynamic state.
+World packing_world(Grains&& g, double Lx, double Ly, double e) {
+  WorldConfig c;
+  c.material.mu = 0;
+  c.material.e = e;
+  c.integrator = Integrator::Verlet;
+  c.dt_over_tc = 0.02;
+  c.max_overlap = 1.0; // transient overlaps of a compression step are not a blow-up here
+  Domain dom;
+  dom.kind = Domain::Kind::PeriodicBox;
+  dom.Lx = Lx;
+  dom.Ly = Ly;
+  return World(std::move(g), dom, c);
+}
+
+// Viscous drag on every grain, applied every 10 steps: only the velocities change, the
+// accelerations the integrator carries stay those of the current positions.
+void run_damped(World& w, int steps, double keep) {
+  Grains& gm = w.grains_mut();
+  for (int k = 0; k < steps; ++k) {
+    w.step();
+    if (k % 10 == 9)
+      for (std::size_t i = 0; i < gm.n_free; ++i) {
+        gm.vx[i] *= keep;
+        gm.vy[i] *= keep;
+        gm.w[i] *= keep;
+      }
+  }
+}
+
+// Contact pressure (force per length): (1 / 2A) sum fn |x_j - x_i|.
+double contact_pressure(const World& w, double Lx, double Ly) {
+  double sum = 0;
+  for (const auto& p : w.pairs())
+    if (p.touching) sum += p.fn * w.geometry(p).dist;
+  return sum / (2 * Lx * Ly);
+}
+
+// An almost elastic gas at phi_start forgets the lattice sites, so the compression jams at
+// random close packing, not at a strained crystal.
+Grains melt(Grains g, const DenseSpec& spec, double Lx, double Ly) {
+  std::mt19937_64 rng(spec.seed ^ 0x9e3779b97f4a7c15ull);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  for (std::size_t i = 0; i < g.size(); ++i) {
+    g.vx[i] = gauss(rng);
+    g.vy[i] = gauss(rng);
+  }
+  World w = packing_world(std::move(g), Lx, Ly, 0.9);
+  w.run(static_cast<std::uint64_t>(spec.melt_steps));
+  return w.grains();
+}
+
+// Affine shrink of the box and the positions in small increments, each followed by a few damped
+// steps that remove the overlaps it created.
+Grains compress(Grains g, const DenseSpec& spec, double area, double& Lx, double& Ly) {
+  double phi = area / (Lx * Ly);
+  while (phi < spec.phi * (1 - 1e-12)) {
+    const double s = std::max(1.0 - spec.strain_step, std::sqrt(phi / spec.phi));
+    for (std::size_t i = 0; i < g.size(); ++i) {
+      g.x[i] *= s;
+      g.y[i] *= s;
+    }
+    Lx *= s;
+    Ly *= s;
+    phi = area / (Lx * Ly);
+    World w = packing_world(std::move(g), Lx, Ly, 0.1);
+    run_damped(w, spec.steps_per_increment, 0.8);
+    g = w.grains();
+  }
+  return g;
+}
+
+// Grains at rest, wrapped into the box, in the order of their seed (the world renumbered them
+// along its cells), with no memory of the preparation.
+void deliver_at_rest(Grains& g, double Lx, double Ly) {
+  std::vector<std::uint32_t> new_to_old(g.size());
+  for (std::size_t i = 0; i < g.size(); ++i) new_to_old[g.id[i]] = static_cast<std::uint32_t>(i);
+  g.permute(new_to_old);
+  for (std::size_t i = 0; i < g.size(); ++i) {
+    g.x[i] -= Lx * std::floor(g.x[i] / Lx);
+    g.y[i] -= Ly * std::floor(g.y[i] / Ly);
+    g.vx[i] = g.vy[i] = g.ax[i] = g.ay[i] = g.bx[i] = g.by[i] = 0;
+    g.th[i] = g.w[i] = g.wa[i] = g.wb[i] = g.fx[i] = g.fy[i] = g.tq[i] = 0;
+  }
+}
+} // namespace
+
 Grains dense_box_grains(const DenseSpec& spec, double& Lx, double& Ly) {
   BoxSpec b;
   b.n = spec.n;
@@ -95,91 +183,15 @@ Grains dense_box_grains(const DenseSpec& spec, double& Lx, double& Ly) {
   Grains g = box_grains(b, Lx, Ly);
   double area = 0;
   for (std::size_t i = 0; i < g.size(); ++i) area += std::numbers::pi * g.r[i] * g.r[i];
-
-  // Frictionless: the packing is a geometric object, not a dynamic state.
-  WorldConfig cfg;
-  cfg.material.mu = 0;
-  cfg.material.e = 0.1;
-  cfg.integrator = Integrator::Verlet;
-  cfg.dt_over_tc = 0.02;
-  cfg.max_overlap = 1.0; // transient overlaps of a compression step are not a blow-up here
-  auto make_world = [&](Grains&& gg, double e) {
-    Domain dom;
-    dom.kind = Domain::Kind::PeriodicBox;
-    dom.Lx = Lx;
-    dom.Ly = Ly;
-    WorldConfig c = cfg;
-    c.material.e = e;
-    return World(std::move(gg), dom, c);
-  };
-  // Viscous drag on every grain, applied every 10 steps: only the velocities change, the
-  // accelerations the integrator carries stay those of the current positions.
-  auto run_damped = [&](World& w, int steps, double keep) {
-    Grains& gm = w.grains_mut();
-    for (int k = 0; k < steps; ++k) {
-      w.step();
-      if (k % 10 == 9)
-        for (std::size_t i = 0; i < gm.n_free; ++i) {
-          gm.vx[i] *= keep;
-          gm.vy[i] *= keep;
-          gm.w[i] *= keep;
-        }
-    }
-  };
-  // Contact pressure (force per length): (1 / 2A) sum fn |x_j - x_i|.
-  auto pressure = [&](const World& w) {
-    double sum = 0;
-    for (const auto& p : w.pairs())
-      if (p.touching) sum += p.fn * w.geometry(p).dist;
-    return sum / (2 * Lx * Ly);
-  };
-  // 1. Melt the lattice: an almost elastic gas at phi_start forgets the lattice sites, so the
-  //    compression below jams at random close packing, not at a strained crystal.
-  {
-    std::mt19937_64 rng(spec.seed ^ 0x9e3779b97f4a7c15ull);
-    std::normal_distribution<double> gauss(0.0, 1.0);
-    for (std::size_t i = 0; i < g.size(); ++i) {
-      g.vx[i] = gauss(rng);
-      g.vy[i] = gauss(rng);
-    }
-    World w = make_world(std::move(g), 0.9);
-    w.run(static_cast<std::uint64_t>(spec.melt_steps));
-    g = w.grains();
-  }
-  // 2. Compress: affine shrink of the box and the positions in small increments, each followed
-  //    by a few damped steps that remove the overlaps it created.
-  double phi = area / (Lx * Ly);
-  while (phi < spec.phi * (1 - 1e-12)) {
-    const double s = std::max(1.0 - spec.strain_step, std::sqrt(phi / spec.phi));
-    for (std::size_t i = 0; i < g.size(); ++i) {
-      g.x[i] *= s;
-      g.y[i] *= s;
-    }
-    Lx *= s;
-    Ly *= s;
-    phi = area / (Lx * Ly);
-    World w = make_world(std::move(g), 0.1);
-    run_damped(w, spec.steps_per_increment, 0.8);
-    g = w.grains();
-  }
-  // 3. Relax at the final density until the contacts carry (almost) nothing.
-  World w = make_world(std::move(g), 0.1);
+  g = compress(melt(std::move(g), spec, Lx, Ly), spec, area, Lx, Ly);
+  // Relax at the final density until the contacts carry (almost) nothing.
+  World w = packing_world(std::move(g), Lx, Ly, 0.1);
   for (int done = 0; done < spec.relax_steps; done += 100) {
     run_damped(w, 100, 0.8);
-    if (pressure(w) < spec.p_final) break;
+    if (contact_pressure(w, Lx, Ly) < spec.p_final) break;
   }
   g = w.grains();
-  // Deliver grains at rest, wrapped into the box, in the order of their seed (the world
-  // renumbered them along its cells), with no memory of the preparation.
-  std::vector<std::uint32_t> new_to_old(g.size());
-  for (std::size_t i = 0; i < g.size(); ++i) new_to_old[g.id[i]] = static_cast<std::uint32_t>(i);
-  g.permute(new_to_old);
-  for (std::size_t i = 0; i < g.size(); ++i) {
-    g.x[i] -= Lx * std::floor(g.x[i] / Lx);
-    g.y[i] -= Ly * std::floor(g.y[i] / Ly);
-    g.vx[i] = g.vy[i] = g.ax[i] = g.ay[i] = g.bx[i] = g.by[i] = 0;
-    g.th[i] = g.w[i] = g.wa[i] = g.wb[i] = g.fx[i] = g.fy[i] = g.tq[i] = 0;
-  }
+  deliver_at_rest(g, Lx, Ly);
   return g;
 }
 

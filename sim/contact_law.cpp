@@ -23,7 +23,7 @@ double bare_restitution(NormalLaw l, double e_law) {
   if (l != NormalLaw::ClippedE || e_law >= 1) return e_law;
   // clipped_restitution grows monotonically from 0 (e -> 0, zeta -> 1) to 1 (e = 1): bisect
   // in log e, where it is smooth.
-  double lo = -60.0, hi = 0.0;
+  double lo = kClippedELogFloor, hi = 0.0;
   for (int it = 0; it < 200; ++it) {
     const double mid = 0.5 * (lo + hi);
     (clipped_restitution(std::exp(mid)) < e_law ? lo : hi) = mid;
@@ -44,6 +44,8 @@ double clipped_phase(double z) {
   return std::numbers::pi - std::atan2(2.0 * z * s, 1.0 - 2.0 * z * z);
 }
 } // namespace
+
+double clipped_e_floor() { return clipped_restitution(std::exp(kClippedELogFloor)); }
 
 double clipped_restitution(double e) {
   const double z = damping_ratio(e);

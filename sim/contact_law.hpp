@@ -22,15 +22,20 @@ enum class Integrator { Gear, Verlet };
 // with gn from e through the unclipped relation (it restitutes clipped_restitution(e), 0.25 for
 // e = 0.1). Unclipped: the bare spring-dashpot, attractive at the end of a contact, restitutes e.
 // ClippedE: clipped, damped so that the clipped contact itself restitutes e; possible only for
-// e > exp(-2) = 0.1353, the restitution of the critically damped clipped contact (below it the
-// dashpot would have to be overdamped, zeta > 1, which a damping set through e cannot be).
+// e >= clipped_e_floor() = 0.13563 (the critically damped clipped contact restitutes exp(-2) =
+// 0.13534, approached only as zeta -> 1; below it the dashpot would have to be overdamped,
+// zeta > 1, which a damping set through e cannot be).
 enum class NormalLaw { Clipped, Unclipped, ClippedE };
 const char* to_string(NormalLaw);
 bool clips(NormalLaw l);
 // The e of the bare relation zeta(e) that gives a law the restitution e_law: e_law itself
-// except for ClippedE, where it inverts clipped_restitution (saturating at exp(-60), zeta =
-// 0.9986, for e_law at or below exp(-2)).
+// except for ClippedE, where it inverts clipped_restitution (saturating at exp(kClippedELogFloor),
+// zeta = 0.99863, for e_law below clipped_e_floor()).
 double bare_restitution(NormalLaw l, double e_law);
+inline constexpr double kClippedELogFloor = -60.0;
+// The least restitution the ClippedE law reaches, clipped_restitution(exp(kClippedELogFloor)):
+// the scene gate's threshold for material.e.
+double clipped_e_floor();
 const char* to_string(Integrator);
 
 // zeta = -ln e / sqrt(pi^2 + ln^2 e): the damping ratio that makes the unclipped law restitute e.

@@ -1,122 +1,202 @@
 #include "sim/scene.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <numbers>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <utility>
 
 #include <toml++/toml.h>
 
+#include "sim/number_text.hpp"
 #include "sim/world.hpp"
 
 namespace couette {
 
+namespace {
+// "[lo, hi]", "(lo, hi)", "[lo, inf)": the ends as a reader of the table writes them.
+SceneRange parse_range(const char* text) {
+  SceneRange r{};
+  char open = 0, close = 0;
+  char lo[32] = {}, hi[32] = {};
+  if (std::sscanf(text, " %c %31[^, ] , %31[^]) ] %c", &open, lo, hi, &close) != 4)
+    throw std::logic_error(std::string("scene schema: bad range ") + text);
+  r.lo = std::strtod(lo, nullptr);
+  r.hi = std::strtod(hi, nullptr);
+  r.lo_open = open == '(';
+  r.hi_open = close == ')';
+  return r;
+}
+
+SceneKey real(const char* name, double fallback, const char* range, unsigned types,
+              const char* doc) {
+  return {name, fallback, doc, parse_range(range), {}, types};
+}
+SceneKey whole(const char* name, long long fallback, const char* range, unsigned types,
+               const char* doc) {
+  return {name, fallback, doc, parse_range(range), {}, types};
+}
+SceneKey word(const char* name, const char* fallback, std::vector<std::string> choices,
+              unsigned types, const std::string& doc) {
+  return {name, std::string(fallback), doc, {}, std::move(choices), types};
+}
+SceneKey yes_no(const char* name, bool fallback, unsigned types, const char* doc) {
+  return {name, fallback, doc, {}, {}, types};
+}
+constexpr unsigned kGrainScenes = kCouette | kBox; // the scenes with a population of grains
+} // namespace
+
+bool SceneRange::contains(double v) const {
+  return (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi);
+}
+
+std::string SceneRange::text() const {
+  return std::string(lo_open ? "(" : "[") + number_text(lo) + ", " + number_text(hi) +
+         (hi_open ? ")" : "]");
+}
+
+std::string SceneKey::allowed() const {
+  if (fallback.index() == 1 || fallback.index() == 2) return range.text();
+  std::string list;
+  for (const auto& c : choices) list += (list.empty() ? "\"" : ", \"") + c + "\"";
+  return list;
+}
+
+// The upper bounds keep a run possible on one machine (memory and time): past them a value is a
+// typo or a unit mistake, and a clear refusal beats bad_alloc or a run with no end. The lower
+// bounds of material.kappa, collision.* and the rules between keys (Scene::validate) were found
+// by running the extremes (tests/test_bad_input.cpp, "AllowedExtremes").
 const std::vector<SceneKey>& scene_schema() {
-  using S = std::string;
   static const std::vector<SceneKey> schema = {
-      {"scene.type", S("couette"),
-       "what to build: \"couette\" (annular cell), \"box\" (grains in a box), \"collision\" (two "
-       "grains, or a grain and a wall grain)"},
-      {"scene.name", S(""), "label used in outputs and the window title"},
-      {"grains.n", 400LL, "box: number of grains"},
-      {"grains.d_min", 0.8,
-       "smallest diameter (diameters uniform in [d_min, d_max], in mean diameters)"},
-      {"grains.d_max", 1.2, "largest diameter"},
-      {"grains.seed", 1LL, "random seed for sizes and positions"},
-      {"material.mu", 0.4, "Coulomb friction coefficient (>= 0)"},
-      {"material.e", 0.1,
-       "normal restitution of the unclipped law, in (0, 1] (of the clipped contact itself for "
-       "material.normal = \"clipped_e\")"},
-      {"material.normal", S("clipped"),
-       "normal force law: \"clipped\" (SPEC: Fn >= 0, damping from e by the unclipped relation, "
-       "restitutes 0.25 at e = 0.1), \"unclipped\" (bare spring-dashpot, restitutes e), "
-       "\"clipped_e\" (Fn >= 0, damped to restitute e, for e > 0.1353); docs/fidelity.md"},
-      {"material.kt_over_kn", 0.5, "tangential over normal stiffness (>= 0)"},
-      {"material.kappa", 1e4, "stiffness number kn / P (> 0)"},
-      {"cell.Ri", 25.0, "couette: inner wall radius (wall grain centres), in mean diameters"},
-      {"cell.n", 1500LL, "couette: number of flowing grains"},
-      {"cell.sector", 0.25,
-       "couette: simulated sector Theta / 2 pi, in (0, 1]; 1 is the whole ring"},
-      {"cell.Ro_over_Ri", 2.0, "couette: outer over inner wall radius at rest (> 1)"},
-      {"drive.V_theta", 1.0, "couette: inner wall velocity Omega Ri"},
-      {"drive.P", 1.0, "couette: confining pressure on the outer wall (> 0)"},
-      {"drive.gp", 10.0, "couette: outer wall damping, gp dRo/dt = sigma_rr(Ro) - P (> 0)"},
-      {"prepare.approach_speed", 1.0,
-       "couette preparation: inward speed of the outer wall while the deposit is loose (> 0)"},
-      {"prepare.approach_fraction", 0.8,
-       "couette preparation: the wall approach hands over to pressure control at this solid "
-       "fraction of the deposit, in (0, 0.84) (below jamming)"},
-      {"prepare.ke_per_grain", 1e-6,
-       "couette preparation: equilibrium needs kinetic energy per grain below this (P d^2, > 0)"},
-      {"prepare.wall_speed", 5e-4,
-       "couette preparation: equilibrium needs |dRo/dt| below this (> 0)"},
-      {"prepare.stress_tol", 0.01,
-       "couette preparation: equilibrium needs |sigma_rr(Ro)/P - 1| below this, in (0, 1)"},
-      {"prepare.window", 2.0,
-       "couette preparation: the conditions must hold at every check (every 0.1) for this long (> "
-       "0)"},
-      {"prepare.damping_time", 1.0,
-       "couette preparation: during the approach, velocities of the flowing grains relative to "
-       "the wall's uniform compression decay as exp(-t / this) on top of the contacts (>= 0; 0: "
-       "no drag)"},
-      {"prepare.drag", S("always"),
-       "couette preparation: \"always\" (drag on the absolute velocities throughout) or "
-       "\"approach\" (during the approach only, relative to the wall's uniform compression; "
-       "the grains stop at the hand-over): the wide cells' protocol"},
-      {"prepare.gp", 0.0,
-       "couette preparation: outer wall damping of the pressure control until the packing first "
-       "carries P, then drive.gp (>= 0; 0: drive.gp throughout)"},
-      {"prepare.dt_over_tc", 0.0,
-       "couette preparation: its time step over the smallest contact time, frictionless, up to "
-       "the integrator's stability limit (0: run.dt_over_tc); the run's step follows it"},
-      {"prepare.max_time", 2000.0,
-       "couette preparation: give up (error) after this simulated time (> 0)"},
-      {"steady.transient_travel", 100.0,
-       "couette steady state: inner wall travel V_theta t before measuring (>= 0)"},
-      {"steady.measure_travel", 200.0,
-       "couette steady state: inner wall travel over which the samples are spread (> 0)"},
-      {"steady.samples", 200LL, "couette steady state: number of profile samples (>= 1)"},
-      {"profile.dr_fine", 0.1,
-       "couette profiles: spacing of the raw profile profiles_fine.csv, in (0, 0.5]"},
-      {"profile.smooth", 3.0,
-       "couette profiles: width of the central moving average of profiles.csv (>= "
-       "profile.dr_fine)"},
-      {"profile.dr_out", 0.5, "couette profiles: bin spacing of profiles.csv (>= profile.dr_fine)"},
-      {"box.phi", 0.5, "box: solid fraction of the initial random placement, in (0, 0.75]"},
-      {"box.periodic", true, "box: periodic in x and y (false: the grains fly in the open plane)"},
-      {"box.speed", 1.0, "box: rms initial translational speed"},
-      {"box.spin", 0.0, "box: rms initial spin"},
-      {"collision.speed", 1.0, "collision: approach speed"},
-      {"collision.angle", 0.0, "collision: impact angle from the normal, degrees in [0, 90)"},
-      {"collision.spin", 0.0, "collision: initial spin of the incoming grain"},
-      {"collision.d1", 1.0, "collision: diameter of the incoming grain"},
-      {"collision.d2", 1.0, "collision: diameter of the target"},
-      {"collision.target", S("grain"),
-       "collision: \"grain\" (free, at rest) or \"wall\" (a glued grain of infinite mass)"},
-      {"run.integrator", S("verlet"),
-       "\"gear\" (four-value predictor-corrector) or \"verlet\" (velocity Verlet)"},
-      {"run.dt_over_tc", 0.12,
-       "time step over the smallest contact time; at most the integrator's stability limit"},
-      {"run.steps", 0LL, "number of steps (0: use run.time, or the scene's own default)"},
-      {"run.time", 0.0, "simulated time to run (used when run.steps is 0)"},
-      {"run.skin", 0.1, "Verlet skin of the neighbour list, in mean diameters (> 0)"},
-      {"run.max_overlap", 0.1, "blow-up threshold: largest overlap over mean diameter, in (0, 1]"},
-      {"run.energy_ledger", false,
-       "account wall work, contact dissipation and stored energy every step; residual in "
-       "summary.json and energy.csv (costs nothing when false)"},
-      {"run.sort_every", 50LL,
-       "renumber grains along the cells every this many neighbour rebuilds (0: never)"},
-      {"run.threads", 0LL,
-       "threads of the step (0: every idle core, i.e. cores minus the load average, or "
-       "COUETTE_THREADS when set); results are the same for any count"},
-      {"output.dir", S("out"), "output folder (overridden by --out)"},
-      {"output.checkpoint_every", 0LL,
-       "couette: write DIR/checkpoint.ckpt (what --resume continues) every this many steps (0: by "
-       "output.checkpoint_seconds only)"},
-      {"output.checkpoint_seconds", 60.0,
-       "couette: write DIR/checkpoint.ckpt every this many seconds of wall-clock time (0: by "
-       "output.checkpoint_every only); a kill loses at most this much"},
-      {"output.progress_every", 2.0, "seconds between progress lines"},
+      word("scene.type", "couette", {"couette", "box", "collision"}, kEveryType,
+           "what to build: the annular cell, grains in a box, or two grains (or a grain and a "
+           "wall grain) colliding"),
+      word("scene.name", "", {}, kEveryType, "label used in outputs and the window title"),
+      whole("grains.n", 400, "[1, 1e6]", kBox, "box: number of grains"),
+      real("grains.d_min", 0.8, "(0, 100]", kGrainScenes,
+           "smallest diameter (diameters uniform in [d_min, d_max], in mean diameters)"),
+      real("grains.d_max", 1.2, "(0, 100]", kGrainScenes, "largest diameter (>= grains.d_min)"),
+      whole("grains.seed", 1, "[-9.2e18, 9.2e18]", kGrainScenes,
+            "random seed for sizes and positions"),
+      real("material.mu", 0.4, "[0, 100]", kEveryType, "Coulomb friction coefficient"),
+      real("material.e", 0.1, "(0, 1]", kEveryType,
+           "normal restitution of the unclipped law (of the clipped contact itself for "
+           "material.normal = \"clipped_e\")"),
+      word("material.normal", "clipped", {"clipped", "unclipped", "clipped_e"}, kEveryType,
+           "normal force law: \"clipped\" (SPEC: Fn >= 0, damping from e by the unclipped "
+           "relation, restitutes 0.25 at e = 0.1), \"unclipped\" (bare spring-dashpot, restitutes "
+           "e), \"clipped_e\" (Fn >= 0, damped to restitute e, for e >= " +
+               number_text(clipped_e_floor()) + "); docs/fidelity.md"),
+      real("material.kt_over_kn", 0.5, "[0, 10]", kEveryType, "tangential over normal stiffness"),
+      real("material.kappa", 1e4, "[10, 1e12]", kEveryType,
+           "stiffness number kn / P (a couette scene needs kappa run.max_overlap >= 10)"),
+      real("cell.Ri", 25.0, "[1, 1e4]", kCouette,
+           "couette: inner wall radius (wall grain centres), in mean diameters"),
+      whole("cell.n", 1500, "[1, 1e6]", kCouette,
+            "couette: number of flowing grains (at least a deposit 4 d thick)"),
+      real("cell.sector", 0.25, "(0, 1]", kCouette,
+           "couette: simulated sector Theta / 2 pi; 1 is the whole ring"),
+      real("cell.Ro_over_Ri", 2.0, "(1, 10]", kCouette,
+           "couette: outer over inner wall radius at rest"),
+      real("drive.V_theta", 1.0, "[-100, 100]", kCouette,
+           "couette: inner wall velocity Omega Ri (sqrt(P/m) units)"),
+      real("drive.P", 1.0, "(0, 1e6]", kCouette, "couette: confining pressure on the outer wall"),
+      real("drive.gp", 10.0, "(0, 1e9]", kCouette,
+           "couette: outer wall damping, gp dRo/dt = sigma_rr(Ro) - P"),
+      real("prepare.approach_speed", 1.0, "(0, 100]", kCouette,
+           "couette preparation: inward speed of the outer wall while the deposit is loose (at "
+           "most 0.5 run.max_overlap sqrt(material.kappa))"),
+      real("prepare.approach_fraction", 0.8, "(0, 0.84)", kCouette,
+           "couette preparation: the wall approach hands over to pressure control at this solid "
+           "fraction of the deposit (below jamming)"),
+      real("prepare.ke_per_grain", 1e-6, "(0, 1e6]", kCouette,
+           "couette preparation: equilibrium needs kinetic energy per grain below this (P d^2)"),
+      real("prepare.wall_speed", 5e-4, "(0, 100]", kCouette,
+           "couette preparation: equilibrium needs |dRo/dt| below this"),
+      real("prepare.stress_tol", 0.01, "(0, 1)", kCouette,
+           "couette preparation: equilibrium needs |sigma_rr(Ro)/P - 1| below this"),
+      real("prepare.window", 2.0, "(0, 1e6]", kCouette,
+           "couette preparation: the conditions must hold at every check (every 0.1) for this "
+           "long"),
+      real("prepare.damping_time", 1.0, "[0, 1e6]", kCouette,
+           "couette preparation: during the approach, velocities of the flowing grains relative "
+           "to the wall's uniform compression decay as exp(-t / this) on top of the contacts (0: "
+           "no drag)"),
+      word("prepare.drag", "always", {"always", "approach"}, kCouette,
+           "couette preparation: \"always\" (drag on the absolute velocities throughout) or "
+           "\"approach\" (during the approach only, relative to the wall's uniform compression; "
+           "the grains stop at the hand-over): the wide cells' protocol"),
+      real("prepare.gp", 0.0, "[0, 1e9]", kCouette,
+           "couette preparation: outer wall damping of the pressure control until the packing "
+           "first carries P, then drive.gp (0: drive.gp throughout)"),
+      real("prepare.dt_over_tc", 0.0, "[0, inf)", kCouette,
+           "couette preparation: its time step over the smallest contact time, frictionless, up "
+           "to the integrator's stability limit (0: run.dt_over_tc); the run's step follows it"),
+      real("prepare.max_time", 2000.0, "(0, 1e7]", kCouette,
+           "couette preparation: give up (error) after this simulated time"),
+      real("steady.transient_travel", 100.0, "[0, 1e7]", kCouette,
+           "couette steady state: inner wall travel V_theta t before measuring"),
+      real("steady.measure_travel", 200.0, "(0, 1e7]", kCouette,
+           "couette steady state: inner wall travel over which the samples are spread"),
+      whole("steady.samples", 200, "[1, 1e6]", kCouette,
+            "couette steady state: number of profile samples"),
+      real("profile.dr_fine", 0.1, "[0.01, 0.5]", kCouette,
+           "couette profiles: spacing of the raw profile profiles_fine.csv (the wall layering "
+           "needs bins of 0.5 d or finer)"),
+      real("profile.smooth", 3.0, "[0.01, 1000]", kCouette,
+           "couette profiles: width of the central moving average of profiles.csv (>= "
+           "profile.dr_fine)"),
+      real("profile.dr_out", 0.5, "[0.01, 1000]", kCouette,
+           "couette profiles: bin spacing of profiles.csv (>= profile.dr_fine)"),
+      real("box.phi", 0.5, "(0, 0.75]", kBox,
+           "box: solid fraction of the initial random placement"),
+      yes_no("box.periodic", true, kBox,
+             "box: periodic in x and y (false: the grains fly in the open plane)"),
+      real("box.speed", 1.0, "[0, 1e3]", kBox, "box: rms initial translational speed"),
+      real("box.spin", 0.0, "[0, 1e3]", kBox, "box: rms initial spin"),
+      real("collision.speed", 1.0, "[1e-3, 1e3]", kCollision, "collision: approach speed"),
+      real("collision.angle", 0.0, "[0, 90)", kCollision,
+           "collision: impact angle from the normal, degrees"),
+      real("collision.spin", 0.0, "[-1e3, 1e3]", kCollision,
+           "collision: initial spin of the incoming grain"),
+      real("collision.d1", 1.0, "[0.01, 100]", kCollision,
+           "collision: diameter of the incoming grain"),
+      real("collision.d2", 1.0, "[0.01, 100]", kCollision, "collision: diameter of the target"),
+      word("collision.target", "grain", {"grain", "wall"}, kCollision,
+           "collision: \"grain\" (free, at rest) or \"wall\" (a glued grain of infinite mass)"),
+      word("run.integrator", "verlet", {"gear", "verlet"}, kEveryType,
+           "\"gear\" (four-value predictor-corrector) or \"verlet\" (velocity Verlet)"),
+      real("run.dt_over_tc", 0.12, "(0, inf)", kEveryType,
+           "time step over the smallest contact time; at most the integrator's stability limit"),
+      whole("run.steps", 0, "[0, 1e12]", kEveryType,
+            "number of steps (0: use run.time, or the scene's own default)"),
+      real("run.time", 0.0, "[0, 1e9]", kEveryType,
+           "simulated time to run (used when run.steps is 0)"),
+      real("run.skin", 0.1, "(0, 10]", kEveryType,
+           "Verlet skin of the neighbour list, in mean diameters"),
+      real("run.max_overlap", 0.1, "(0, 1]", kEveryType,
+           "blow-up threshold: largest overlap over mean diameter"),
+      yes_no("run.energy_ledger", false, kEveryType,
+             "account wall work, contact dissipation and stored energy every step; residual in "
+             "summary.json and energy.csv (costs nothing when false)"),
+      // The configuration holds run.sort_every in 32 bits.
+      whole("run.sort_every", 50, "[0, 1e9]", kEveryType,
+            "renumber grains along the cells every this many neighbour rebuilds (0: never)"),
+      whole("run.threads", 0, "[0, 1024]", kEveryType,
+            "threads of the step (0: every idle core, i.e. cores minus the load average, or "
+            "COUETTE_THREADS when set); results are the same for any count"),
+      word("output.dir", "out", {}, kEveryType, "output folder (overridden by --out)"),
+      whole("output.checkpoint_every", 0, "[0, 1e12]", kCouette,
+            "couette: write DIR/checkpoint.ckpt (what --resume continues) every this many steps "
+            "(0: by output.checkpoint_seconds only)"),
+      real("output.checkpoint_seconds", 60.0, "[0, 1e9]", kCouette,
+           "couette: write DIR/checkpoint.ckpt every this many seconds of wall-clock time (0: by "
+           "output.checkpoint_every only); a kill loses at most this much"),
+      real("output.progress_every", 2.0, "(0, 1e6]", kEveryType, "seconds between progress lines"),
   };
   return schema;
 }
@@ -212,184 +292,106 @@ Integrator Scene::integrator() const {
   return str("run.integrator") == "verlet" ? Integrator::Verlet : Integrator::Gear;
 }
 
-void Scene::validate() const {
-  const auto bad = [&](const std::string& key, const std::string& why) {
-    throw SceneError(source + ": " + key + ": " + why);
-  };
-  const auto positive = [&](const std::string& key) {
-    const double v = num(key);
-    if (!(v > 0) || !std::isfinite(v)) bad(key, "must be positive (got " + std::to_string(v) + ")");
-  };
-  const auto non_negative = [&](const std::string& key) {
-    const double v = num(key);
-    if (!(v >= 0) || !std::isfinite(v)) bad(key, "must be >= 0 (got " + std::to_string(v) + ")");
-  };
-  const auto one_of = [&](const std::string& key, std::initializer_list<const char*> allowed) {
-    std::string list;
-    for (const char* a : allowed) {
-      if (str(key) == a) return;
-      list += std::string(list.empty() ? "" : ", ") + "\"" + a + "\"";
-    }
-    bad(key, "must be one of " + list + " (got \"" + str(key) + "\")");
-  };
-  // Upper bounds keep a run possible on one machine (memory and time): past them a value is a
-  // typo or a unit mistake, and a clear refusal beats bad_alloc or a run with no end.
-  const auto at_most = [&](const std::string& key, double hi) {
-    const double v = num(key);
-    if (!(v <= hi)) {
-      std::ostringstream os;
-      os << "must be at most " << hi << " (got ";
-      if (std::holds_alternative<long long>(values.at(key))) os << integer(key) << ")";
-      else os << v << ")";
-      bad(key, os.str());
-    }
-  };
-  const auto at_least = [&](const std::string& key, double lo) {
-    const double v = num(key);
-    if (!(v >= lo)) {
-      std::ostringstream os;
-      os << "must be at least " << lo << " (got " << v << ")";
-      bad(key, os.str());
-    }
-  };
-  for (const auto& k : scene_schema())
-    if (k.fallback.index() == 2 && !std::isfinite(num(k.name)))
-      bad(k.name, "must be a finite number (got " + std::to_string(num(k.name)) + ")");
-  one_of("scene.type", {"couette", "box", "collision"});
-  one_of("run.integrator", {"gear", "verlet"});
-  one_of("material.normal", {"clipped", "unclipped", "clipped_e"});
-  one_of("collision.target", {"grain", "wall"});
-  non_negative("material.mu");
+void Scene::refuse(const std::string& key, const std::string& why) const {
+  const auto o = origin.find(key);
+  throw SceneError((o != origin.end() ? o->second : source) + ": " + key + ": " + why);
+}
+
+// A key against its own entry of the table: finite, in its range, one of its choices.
+void Scene::check_key(const SceneKey& k) const {
+  const SceneValue& v = values.at(k.name);
+  if (const auto* d = std::get_if<double>(&v); d && !std::isfinite(*d))
+    refuse(k.name, "must be a finite number (got " + number_text(*d) + ")");
+  if (const auto* i = std::get_if<long long>(&v); i && !k.range.contains(static_cast<double>(*i)))
+    refuse(k.name, "must be in " + k.allowed() + " (got " + std::to_string(*i) + ")");
+  if (const auto* d = std::get_if<double>(&v); d && !k.range.contains(*d)) {
+    const double edge = *d <= k.range.lo ? k.range.lo : k.range.hi;
+    refuse(k.name, "must be in " + k.allowed() + " (got " + distinct_texts(*d, edge).first + ")");
+  }
+  const auto* text = std::get_if<std::string>(&v);
+  if (text && !k.choices.empty() &&
+      std::find(k.choices.begin(), k.choices.end(), *text) == k.choices.end())
+    refuse(k.name, "must be one of " + k.allowed() + " (got \"" + *text + "\")");
+}
+
+void Scene::check_types() const {
+  const std::string& t = type();
+  const unsigned mine = t == "couette" ? kCouette : (t == "box" ? kBox : kCollision);
+  for (const auto& [key, where] : origin)
+    if (const SceneKey* k = find_key(key); k && !(k->types & mine))
+      refuse(key, "has no effect on a " + t + " scene (scene.type = \"" + t + "\")");
+}
+
+// The cell's preparation (found by running the extremes): the wall sweeps in at
+// prepare.approach_speed until the deposit reaches prepare.approach_fraction. A deposit thinner
+// than about 3 d never reaches it and is crushed; a contact closing at the approach speed
+// overlaps by v sqrt(m / kn), and P alone by d / kappa, which must stay within run.max_overlap.
+void Scene::check_cell() const {
+  const double max_overlap = num("run.max_overlap"), kappa = num("material.kappa");
+  if (kappa * max_overlap < 10)
+    refuse("material.kappa",
+           "must be at least 10 / run.max_overlap = " + number_text(10 / max_overlap) +
+               " for a couette scene (got " + number_text(kappa) +
+               "): P alone overlaps the grains by d / kappa");
+  const double v_max = 0.5 * max_overlap * std::sqrt(kappa);
+  if (num("prepare.approach_speed") > v_max)
+    refuse("prepare.approach_speed",
+           "must be at most 0.5 run.max_overlap sqrt(material.kappa) = " + number_text(v_max) +
+               " (got " + number_text(num("prepare.approach_speed")) +
+               "): faster, the wall's first contacts overlap past run.max_overlap");
+  const double d0 = num("grains.d_min"), d1 = num("grains.d_max");
+  const double grain_area = std::numbers::pi / 4 * (d0 * d0 + d0 * d1 + d1 * d1) / 3;
+  const double ri = num("cell.Ri") + 0.5, theta = 2 * std::numbers::pi * num("cell.sector");
+  const double least =
+      theta / 2 * ((ri + 4) * (ri + 4) - ri * ri) * num("prepare.approach_fraction") / grain_area;
+  if (static_cast<double>(integer("cell.n")) < least)
+    refuse("cell.n", "must be at least " + number_text(std::ceil(least)) +
+                         " for this cell.Ri, cell.sector and prepare.approach_fraction (got " +
+                         std::to_string(integer("cell.n")) +
+                         "): a deposit thinner than 4 d is crushed before it packs");
+}
+
+// The time steps: each at most its integrator's stability limit for the scene's contact law.
+void Scene::check_steps() const {
   const double e = num("material.e");
-  if (!(e > 0 && e <= 1)) bad("material.e", "must be in (0, 1] (got " + std::to_string(e) + ")");
-  if (normal_law() == NormalLaw::ClippedE &&
-      !(std::fabs(clipped_restitution(bare_restitution(NormalLaw::ClippedE, e)) - e) < 1e-6 * e))
-    bad("material.e", "the clipped_e law cannot restitute " + std::to_string(e) +
-                          ": an underdamped clipped dashpot restitutes at least exp(-2) = 0.1353 "
-                          "(critical damping); "
-                          "less needs an overdamped contact (zeta = 1.24 for 0.1), which the "
-                          "damping from e cannot express");
-  non_negative("material.kt_over_kn");
-  positive("material.kappa");
-  // kappa = kn / P: below 10 grains overlap by a tenth of a diameter under P alone.
-  at_least("material.kappa", 10);
-  at_most("material.kappa", 1e12);
-  at_most("material.mu", 100);
-  at_most("material.kt_over_kn", 10);
-  positive("grains.d_min");
-  positive("grains.d_max");
-  if (num("grains.d_max") < num("grains.d_min")) bad("grains.d_max", "must be >= grains.d_min");
-  at_most("grains.d_max", 100);
-  if (integer("grains.n") < 1) bad("grains.n", "must be at least 1");
-  at_most("grains.n", 1e6);
-  positive("cell.Ri");
-  at_least("cell.Ri", 1);
-  at_most("cell.Ri", 1e4);
-  if (integer("cell.n") < 1) bad("cell.n", "must be at least 1");
-  at_most("cell.n", 1e6);
-  const double sector = num("cell.sector");
-  if (!(sector > 0 && sector <= 1))
-    bad("cell.sector", "must be in (0, 1] (got " + std::to_string(sector) + ")");
-  if (!(num("cell.Ro_over_Ri") > 1)) bad("cell.Ro_over_Ri", "must be > 1");
-  at_most("cell.Ro_over_Ri", 10);
-  if (!(std::fabs(num("drive.V_theta")) <= 100))
-    bad("drive.V_theta", "must be in [-100, 100] (sqrt(P/m) units)");
-  positive("drive.P");
-  at_most("drive.P", 1e6);
-  positive("drive.gp");
-  at_most("drive.gp", 1e9);
-  positive("prepare.approach_speed");
-  at_most("prepare.approach_speed", 100);
-  const double af = num("prepare.approach_fraction");
-  if (!(af > 0 && af < 0.84))
-    bad("prepare.approach_fraction",
-        "must be in (0, 0.84): below the jamming fraction of the deposit");
-  positive("prepare.ke_per_grain");
-  positive("prepare.wall_speed");
-  at_most("prepare.ke_per_grain", 1e6);
-  at_most("prepare.wall_speed", 100);
-  const double tol = num("prepare.stress_tol");
-  if (!(tol > 0 && tol < 1)) bad("prepare.stress_tol", "must be in (0, 1)");
-  positive("prepare.window");
-  positive("prepare.max_time");
-  at_most("prepare.max_time", 1e7);
-  at_most("prepare.window", 1e6);
-  non_negative("prepare.damping_time");
-  non_negative("prepare.dt_over_tc");
-  non_negative("prepare.gp");
-  one_of("prepare.drag", {"always", "approach"});
-  at_most("prepare.gp", 1e9);
-  {
-    Material frictionless = material();
-    frictionless.mu = 0;
-    const double prep_limit = World::max_dt_over_tc(integrator(), frictionless,
-                                                    normal_law() == NormalLaw::ClippedE ? e : 0.0);
-    if (num("prepare.dt_over_tc") > prep_limit)
-      bad("prepare.dt_over_tc", "must not exceed the frictionless stability limit of the " +
-                                    str("run.integrator") + " integrator, " +
-                                    std::to_string(prep_limit) + " (got " +
-                                    std::to_string(num("prepare.dt_over_tc")) + ")");
+  const double e_step = normal_law() == NormalLaw::ClippedE ? e : 0.0;
+  Material frictionless = material();
+  frictionless.mu = 0;
+  const double prep_limit = World::max_dt_over_tc(integrator(), frictionless, e_step);
+  if (num("prepare.dt_over_tc") > prep_limit) {
+    const auto [got, lim] = distinct_texts(num("prepare.dt_over_tc"), prep_limit);
+    refuse("prepare.dt_over_tc", "must not exceed the frictionless stability limit of the " +
+                                     str("run.integrator") + " integrator, " + lim + " (got " +
+                                     got + ")");
   }
-  at_most("prepare.damping_time", 1e6);
-  non_negative("steady.transient_travel");
-  positive("steady.measure_travel");
-  at_most("steady.transient_travel", 1e7);
-  at_most("steady.measure_travel", 1e7);
-  if (integer("steady.samples") < 1) bad("steady.samples", "must be at least 1");
-  at_most("steady.samples", 1e6);
-  const double drf = num("profile.dr_fine");
-  if (!(drf >= 0.01 && drf <= 0.5))
-    bad("profile.dr_fine",
-        "must be in [0.01, 0.5] (the wall layering needs bins of 0.5 d or finer)");
-  if (!(num("profile.smooth") >= drf)) bad("profile.smooth", "must be >= profile.dr_fine");
-  if (!(num("profile.dr_out") >= drf)) bad("profile.dr_out", "must be >= profile.dr_fine");
-  at_most("profile.smooth", 1000);
-  at_most("profile.dr_out", 1000);
-  const double phi = num("box.phi");
-  if (!(phi > 0 && phi <= 0.75))
-    bad("box.phi", "must be in (0, 0.75] (got " + std::to_string(phi) + ")");
-  non_negative("box.speed");
-  non_negative("box.spin");
-  at_most("box.speed", 1e3);
-  at_most("box.spin", 1e3);
-  positive("collision.speed");
-  at_most("collision.speed", 1e3);
-  const double angle = num("collision.angle");
-  if (!(angle >= 0 && angle < 90)) bad("collision.angle", "must be in [0, 90) degrees");
-  if (!(std::fabs(num("collision.spin")) <= 1e3)) bad("collision.spin", "must be in [-1000, 1000]");
-  positive("collision.d1");
-  positive("collision.d2");
-  at_most("collision.d1", 100);
-  at_most("collision.d2", 100);
-  positive("run.dt_over_tc");
-  const double limit = World::max_dt_over_tc(integrator(), material(),
-                                             normal_law() == NormalLaw::ClippedE ? e : 0.0);
+  const double limit = World::max_dt_over_tc(integrator(), material(), e_step);
   if (num("run.dt_over_tc") > limit) {
-    std::ostringstream os;
-    os << "must not exceed the stability limit of the " << str("run.integrator")
-       << " integrator for e = " << e << " (" << str("material.normal") << " law)"
-       << (material().mu > 0 ? " with friction" : "") << ", " << limit << " (got "
-       << num("run.dt_over_tc") << ")";
-    bad("run.dt_over_tc", os.str());
+    const auto [got, lim] = distinct_texts(num("run.dt_over_tc"), limit);
+    refuse("run.dt_over_tc",
+           "must not exceed the stability limit of the " + str("run.integrator") +
+               " integrator for e = " + number_text(e) + " (" + str("material.normal") + " law)" +
+               (material().mu > 0 ? " with friction" : "") + ", " + lim + " (got " + got + ")");
   }
-  if (integer("run.steps") < 0) bad("run.steps", "must be >= 0");
-  at_most("run.steps", 1e12);
-  non_negative("run.time");
-  at_most("run.time", 1e9);
-  positive("run.skin");
-  at_most("run.skin", 10);
-  const double mo = num("run.max_overlap");
-  if (!(mo > 0 && mo <= 1)) bad("run.max_overlap", "must be in (0, 1]");
-  if (integer("run.sort_every") < 0) bad("run.sort_every", "must be >= 0");
-  at_most("run.sort_every", 1e9); // the configuration holds it in 32 bits
-  if (integer("run.threads") < 0 || integer("run.threads") > 1024)
-    bad("run.threads", "must be in [0, 1024]");
-  if (integer("output.checkpoint_every") < 0) bad("output.checkpoint_every", "must be >= 0");
-  at_most("output.checkpoint_every", 1e12);
-  non_negative("output.checkpoint_seconds");
-  at_most("output.checkpoint_seconds", 1e9);
-  positive("output.progress_every");
-  at_most("output.progress_every", 1e6);
+}
+
+void Scene::validate() const {
+  for (const auto& k : scene_schema()) check_key(k);
+  check_types();
+  const double e = num("material.e");
+  if (normal_law() == NormalLaw::ClippedE && e < clipped_e_floor())
+    refuse("material.e", "the clipped_e law cannot restitute " + number_text(e) +
+                             ": its damping, set from e, restitutes at least " +
+                             number_text(clipped_e_floor()) +
+                             " (zeta = " + number_text(damping_ratio(std::exp(kClippedELogFloor))) +
+                             "; the critically damped limit is exp(-2) = 0.1353); less needs "
+                             "an overdamped contact (zeta = 1.24 for 0.1)");
+  if (num("grains.d_max") < num("grains.d_min")) refuse("grains.d_max", "must be >= grains.d_min");
+  if (!(num("profile.smooth") >= num("profile.dr_fine")))
+    refuse("profile.smooth", "must be >= profile.dr_fine");
+  if (!(num("profile.dr_out") >= num("profile.dr_fine")))
+    refuse("profile.dr_out", "must be >= profile.dr_fine");
+  if (type() == "couette") check_cell();
+  check_steps();
 }
 
 void Scene::set_value(const std::string& key, SceneValue v) {
@@ -398,33 +400,60 @@ void Scene::set_value(const std::string& key, SceneValue v) {
   if (v.index() == 1 && k->fallback.index() == 2) v = static_cast<double>(std::get<long long>(v));
   if (v.index() != k->fallback.index())
     throw SceneError(source + ": " + key + ": expected " + type_name(k->fallback));
-  auto previous = values[key];
+  const auto before_values = values;
+  const auto before_origin = origin;
   values[key] = std::move(v);
+  origin.try_emplace(key, source);
   try {
     validate();
   } catch (...) {
-    values[key] = previous;
+    values = before_values;
+    origin = before_origin;
     throw;
   }
 }
 
-void Scene::set(const std::string& assignment) { assign(assignment, true); }
+void Scene::set(const std::string& assignment) { set_all({assignment}); }
 
 void Scene::set_all(const std::vector<std::string>& assignments) {
-  const auto before = values;
+  const auto before_values = values;
+  const auto before_origin = origin;
   try {
-    for (const auto& a : assignments) assign(a, false);
+    for (const auto& a : assignments) assign(a);
     validate();
   } catch (...) {
-    values = before;
+    values = before_values;
+    origin = before_origin;
     throw;
   }
 }
 
-void Scene::assign(const std::string& assignment, bool check) {
+namespace {
+// The assignment as a message quotes it: a control character written as \n, \t or \xHH.
+std::string printable(const std::string& s) {
+  std::string out;
+  for (const unsigned char c : s) {
+    if (c >= 0x20 && c != 0x7f) out += static_cast<char>(c);
+    else if (c == '\n') out += "\\n";
+    else if (c == '\t') out += "\\t";
+    else {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\x%02x", c);
+      out += buf;
+    }
+  }
+  return out;
+}
+} // namespace
+
+void Scene::assign(const std::string& assignment) {
+  const std::string where = "--set " + printable(assignment);
+  // TOML would read a newline as the end of the value and the rest as more keys, dropped.
+  if (std::any_of(assignment.begin(), assignment.end(),
+                  [](unsigned char c) { return c < 0x20 || c == 0x7f; }))
+    throw SceneError(where + ": a control character in the value (one key=value per --set)");
   const auto eq = assignment.find('=');
-  if (eq == std::string::npos || eq == 0)
-    throw SceneError("--set " + assignment + ": expected section.key=value");
+  if (eq == std::string::npos || eq == 0) throw SceneError(where + ": expected section.key=value");
   const std::string key = assignment.substr(0, eq), text = assignment.substr(eq + 1);
   const SceneKey* k = find_key(key);
   if (!k) throw SceneError("--set: unknown key '" + key + "'");
@@ -434,9 +463,10 @@ void Scene::assign(const std::string& assignment, bool check) {
   } catch (const toml::parse_error&) {
     t = toml::table{{"v", text}}; // a bare word: take it as a string
   }
-  SceneValue v = coerce(*k, *t.get("v"), "--set " + key);
-  if (check) set_value(key, std::move(v));
-  else values[key] = std::move(v);
+  if (t.size() != 1) t = toml::table{{"v", text}};
+  SceneValue v = coerce(*k, *t.get("v"), where);
+  values[key] = std::move(v);
+  origin[key] = where;
 }
 
 Scene parse_scene(const std::string& text, const std::string& source) {
@@ -459,6 +489,7 @@ Scene parse_scene(const std::string& text, const std::string& source) {
       const SceneKey* k = find_key(full);
       if (!k) throw SceneError(source + ": unknown key '" + full + "'");
       s.values[full] = coerce(*k, value, source);
+      s.origin[full] = source;
     }
   }
   s.validate();
@@ -485,9 +516,20 @@ std::string describe_schema() {
           using T = std::decay_t<decltype(v)>;
           if constexpr (std::is_same_v<T, std::string>) os << '"' << v << '"';
           else if constexpr (std::is_same_v<T, bool>) os << (v ? "true" : "false");
+          else if constexpr (std::is_same_v<T, double>) os << number_text(v);
           else os << v;
         },
         k.fallback);
+    if (!k.choices.empty()) os << "    one of " << k.allowed();
+    else if (!k.allowed().empty()) os << "    in " << k.allowed();
+    if (k.types != kEveryType) {
+      os << "    (";
+      const char* sep = "";
+      for (const auto& [bit, name] : {std::pair{kCouette, "couette"}, std::pair{kBox, "box"},
+                                      std::pair{kCollision, "collision"}})
+        if (k.types & bit) os << std::exchange(sep, ", ") << name;
+      os << " scenes)";
+    }
     os << "\n    " << k.doc << "\n";
   }
   return os.str();

@@ -18,18 +18,36 @@ struct SceneError : std::runtime_error {
 
 using SceneValue = std::variant<bool, long long, double, std::string>;
 
+// The scene types that read a key (a bit set): a key set in a scene of another type would have
+// no effect, so it is refused.
+enum SceneTypes : unsigned { kCouette = 1, kBox = 2, kCollision = 4, kEveryType = 7 };
+
+// The allowed values of a number (or integer) key, as an interval with open or closed ends.
+struct SceneRange {
+  double lo, hi;
+  bool lo_open, hi_open;
+  bool contains(double v) const;
+  std::string text() const; // "(0, 1]", bounds printed compactly
+};
+
 struct SceneKey {
   std::string name;    // "section.key"
   SceneValue fallback; // the documented default; its alternative is the key's type
   std::string doc;
+  SceneRange range;                 // number and integer keys
+  std::vector<std::string> choices; // string keys with a fixed set of values (empty: any text)
+  unsigned types = kEveryType;
+  std::string allowed() const; // the range or the choices as text ("" for a free string)
 };
 
 // The schema: every key a scene may set.
 const std::vector<SceneKey>& scene_schema();
-
 struct Scene {
   std::string source = "<defaults>"; // file it was read from, for messages
   std::map<std::string, SceneValue> values;
+  // Where each key that was set came from (the file, or "--set key=value"): the messages name
+  // it, and a key set for another scene type is refused. Keys left at their default are absent.
+  std::map<std::string, std::string> origin;
 
   // Typed access to a key of the schema (throws std::logic_error for a key not in it).
   double num(const std::string& key) const;
@@ -52,11 +70,16 @@ struct Scene {
   NormalLaw normal_law() const;
   Integrator integrator() const;
 
-  // Checks every range and cross-key rule; throws SceneError naming the key.
+  // Checks every range and cross-key rule; throws SceneError naming the key and where it was set.
   void validate() const;
 
 private:
-  void assign(const std::string& assignment, bool check);
+  void assign(const std::string& assignment);
+  [[noreturn]] void refuse(const std::string& key, const std::string& why) const;
+  void check_key(const SceneKey& k) const;
+  void check_types() const;
+  void check_cell() const;
+  void check_steps() const;
 };
 
 Scene default_scene();

@@ -36,20 +36,19 @@ TEST(FoundByTrying, EveryNumericKeyIsFiniteAndBounded) {
            {"prepare " + q(kCell) + " --set cell.Ro_over_Ri=inf" + o,
             "cell.Ro_over_Ri: must be a finite number"},
            {"run " + q(kCell) + " --set steady.samples=9223372036854775807" + o,
-            "steady.samples: must be at most"},
+            "steady.samples: must be in"},
            {"run " + q(kCell) + " --set steady.samples=4294967297" + o,
-            "steady.samples: must be at most"},
+            "steady.samples: must be in"},
            {"run " + q(kCell) + " --set run.sort_every=4294967296" + o,
-            "run.sort_every: must be at most"},
-           {"run " + q(kCell) + " --set grains.n=1000000000" + o, "grains.n: must be at most"},
-           {"run " + q(kCell) + " --set cell.n=1000000000" + o, "cell.n: must be at most"},
+            "run.sort_every: must be in"},
+           {"run " + q(kCell) + " --set grains.n=1000000000" + o, "grains.n: must be in"},
+           {"run " + q(kCell) + " --set cell.n=1000000000" + o, "cell.n: must be in"},
            {"run " + q(kCell) + " --set profile.dr_fine=1e-9" + o, "profile.dr_fine"},
            {"run " + q(kCell) + " --set profile.dr_fine=1e-6" + o, "profile.dr_fine"},
-           {"run " + q(kCell) + " --set cell.Ri=1e12" + o, "cell.Ri: must be at most"},
-           {"run " + q(kCell) + " --set cell.Ro_over_Ri=1e6" + o,
-            "cell.Ro_over_Ri: must be at most"},
+           {"run " + q(kCell) + " --set cell.Ri=1e12" + o, "cell.Ri: must be in"},
+           {"run " + q(kCell) + " --set cell.Ro_over_Ri=1e6" + o, "cell.Ro_over_Ri: must be in"},
            {"run " + q(kCollision) + " --set material.kappa=1e-300" + o,
-            "material.kappa: must be at least"},
+            "material.kappa: must be in [10"},
            {"run " + q(kCell) + " --set profile.smooth=inf" + o,
             "profile.smooth: must be a finite number"},
            {"run " + q(kCell) + " --set drive.V_theta=nan" + o,
@@ -130,17 +129,18 @@ TEST(FoundByTrying, BuilderErrorsNameTheSceneFile) {
 
 TEST(FoundByTrying, BoxBlowUpSavesTheLastGoodState) {
   const fs::path d = scratch("couette_bad_");
-  const auto r = run_couette(
-      "run " + q(kCollision) +
-      " --set scene.type=box --set grains.n=50 --set run.max_overlap=0.001 --steps 20000 --out " +
-      q(d.string()));
+  std::ofstream(d / "box.toml") << "[scene]\ntype = \"box\"\n";
+  const auto r = run_couette("run " + q((d / "box.toml").string()) +
+                             " --set grains.n=50 --set run.max_overlap=0.001 --steps 20000 --out " +
+                             q((d / "o").string()));
   EXPECT_EQ(r.code, 3) << r.out;
-  ASSERT_TRUE(fs::exists(d / "last_good.ckpt")) << r.out;
+  ASSERT_TRUE(fs::exists(d / "o" / "last_good.ckpt")) << r.out;
   couette::Checkpoint info;
-  const couette::World w = couette::CheckpointIO::load((d / "last_good.ckpt").string(), &info);
+  const couette::World w =
+      couette::CheckpointIO::load((d / "o" / "last_good.ckpt").string(), &info);
   EXPECT_EQ(w.grains().n_free, 50u);
-  const auto j = nlohmann::json::parse(slurp(d / "summary.json"));
-  EXPECT_EQ(j["blow_up"]["last_good_checkpoint"], (d / "last_good.ckpt").string());
+  const auto j = nlohmann::json::parse(slurp(d / "o" / "summary.json"));
+  EXPECT_EQ(j["blow_up"]["last_good_checkpoint"], (d / "o" / "last_good.ckpt").string());
   fs::remove_all(d);
 }
 
@@ -163,10 +163,11 @@ TEST(FoundByTrying, StaleOutputsOfAnOlderRunAreRemoved) {
 
 TEST(FoundByTrying, LongBoxRunPrintsProgress) {
   const fs::path d = scratch("couette_bad_");
-  const auto r = run_couette("run " + q(kCollision) +
-                             " --set scene.type=box --set grains.n=200 --set "
-                             "output.progress_every=0.01 --steps 6000 --out " +
-                             q(d.string()));
+  std::ofstream(d / "box.toml") << "[scene]\ntype = \"box\"\n";
+  const auto r = run_couette("run " + q((d / "box.toml").string()) +
+                             " --set grains.n=200 --set output.progress_every=0.01 --steps 6000 "
+                             "--out " +
+                             q((d / "o").string()));
   EXPECT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("box "), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("steps/s"), std::string::npos) << r.out;
@@ -188,7 +189,7 @@ TEST(FoundByTrying, TomlEdgeCases) {
   expect_refused({"run " + scene("nan.toml", "[material]\nkappa = nan\n"), "material.kappa"});
   expect_refused({"run " + scene("inf.toml", "[drive]\nP = inf\n"), "drive.P"});
   expect_refused({"run " + scene("huge.toml", "[cell]\nn = 99999999999999999999\n"), "huge.toml"});
-  expect_refused({"run " + scene("float_n.toml", "[cell]\nn = 1e9\n"), "cell.n: must be at most"});
+  expect_refused({"run " + scene("float_n.toml", "[cell]\nn = 1e9\n"), "cell.n: must be in"});
   // Spaces and non-ASCII in the paths work.
   const std::string odd = (d / "dossier é ☃").string();
   fs::create_directories(odd);

@@ -85,12 +85,12 @@ TEST(Checkpoint, KeepsTheScene) {
   World w = build_annulus(a, WorldConfig{});
   Scene s = default_scene();
   s.set("drive.V_theta=0.25");
-  s.set("cell.n=60");
+  s.set("cell.n=1400");
   Checkpoint back;
   World r =
       CheckpointIO::deserialize(CheckpointIO::serialize(w, Checkpoint{s, "{}"}), "mem", &back);
   EXPECT_EQ(back.scene.num("drive.V_theta"), 0.25);
-  EXPECT_EQ(back.scene.integer("cell.n"), 60);
+  EXPECT_EQ(back.scene.integer("cell.n"), 1400);
   EXPECT_EQ(r.grains().size(), w.grains().size());
 }
 
