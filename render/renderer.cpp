@@ -7,6 +7,7 @@
 #include <numbers>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "render/embedded.hpp"
 #include "render/gl_loader.hpp"
@@ -22,27 +23,44 @@ void load_gl(GLADloadfunc get_proc) {
                              std::to_string(major) + "." + std::to_string(minor));
 }
 
+namespace {
+// Every colouring once: its name, then the other spellings it answers to.
+struct ColouringName {
+  Colouring c;
+  std::vector<const char*> names;
+};
+const std::vector<ColouringName>& colouring_names() {
+  static const std::vector<ColouringName> names = {
+      {Colouring::Velocity, {"velocity"}},
+      {Colouring::ForceChains, {"forces", "contacts", "force-chains"}},
+      {Colouring::Mobilisation, {"mobilisation", "mobilization", "friction"}},
+      {Colouring::Spin, {"spin"}},
+      {Colouring::LocalOrder, {"order", "psi6"}},
+      {Colouring::Layer, {"layer", "layers"}},
+  };
+  return names;
+}
+} // namespace
+
 const char* to_string(Colouring c) {
-  switch (c) {
-    case Colouring::Velocity: return "velocity";
-    case Colouring::ForceChains: return "forces";
-    case Colouring::Mobilisation: return "mobilisation";
-    case Colouring::Spin: return "spin";
-    case Colouring::LocalOrder: return "order";
-    case Colouring::Layer: return "layer";
-  }
+  for (const auto& n : colouring_names())
+    if (n.c == c) return n.names.front();
   return "?";
 }
 
+std::string colouring_list() {
+  std::string list;
+  for (const auto& n : colouring_names())
+    list += std::string(list.empty() ? "" : ", ") + n.names.front();
+  return list;
+}
+
 Colouring colouring_from_string(const std::string& s) {
-  if (s == "velocity") return Colouring::Velocity;
-  if (s == "forces" || s == "contacts" || s == "force-chains") return Colouring::ForceChains;
-  if (s == "mobilisation" || s == "mobilization" || s == "friction") return Colouring::Mobilisation;
-  if (s == "spin") return Colouring::Spin;
-  if (s == "order" || s == "psi6") return Colouring::LocalOrder;
-  if (s == "layer" || s == "layers") return Colouring::Layer;
-  throw std::runtime_error("unknown colouring '" + s +
-                           "' (expected velocity, forces, mobilisation or spin)");
+  for (const auto& n : colouring_names())
+    for (const char* name : n.names)
+      if (s == name) return n.c;
+  throw std::runtime_error("unknown colouring '" + s + "' (expected one of " + colouring_list() +
+                           ")");
 }
 
 // ---------------------------------------------------------------------------------------------

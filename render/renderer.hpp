@@ -16,6 +16,8 @@ const char* to_string(Colouring);
 // Accepts "velocity", "forces"/"contacts", "mobilisation"/"friction", "spin", "order"/"psi6",
 // "layer"; throws otherwise.
 Colouring colouring_from_string(const std::string&);
+// The colourings' names, "velocity, forces, ...", for help texts and messages.
+std::string colouring_list();
 
 struct DrawOptions {
   Colouring colouring = Colouring::Velocity;

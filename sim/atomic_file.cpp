@@ -8,6 +8,7 @@
 #include <vector>
 
 #include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 namespace couette {
@@ -23,6 +24,7 @@ namespace fs = std::filesystem;
 struct Guarded {
   fs::path dir;
   bool made;
+  int lock_fd = -1; // the folder, flock()ed by the first guard of it in this process
 };
 std::mutex guards_mutex;
 std::vector<Guarded> guards;
@@ -75,16 +77,47 @@ OutputFolderGuard::OutputFolderGuard(const std::string& dir) : dir_(dir) {
   const fs::path d = absolute_normal(dir);
   std::error_code ec;
   const bool exists = fs::is_directory(d, ec);
+  {
+    const std::lock_guard lock(guards_mutex);
+    const bool held =
+        std::any_of(guards.begin(), guards.end(), [&](const Guarded& g) { return g.dir == d; });
+    guards.push_back({d, exists});
+    if (held) return;
+  }
+  // Two commands writing into one folder would mix their files: the second is refused while the
+  // first runs (the lock goes with the process, also when it is killed).
+  const auto forget = [] {
+    const std::lock_guard lock(guards_mutex);
+    guards.pop_back();
+  };
+  try {
+    create_output_folder(d.string());
+  } catch (...) {
+    forget();
+    throw;
+  }
+  const int fd = ::open(d.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd >= 0 && ::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    const int err = errno;
+    ::close(fd);
+    forget();
+    if (err == EWOULDBLOCK)
+      throw OutputError(d.string() +
+                        ": another couette command is writing into this folder; wait for it "
+                        "to end or give another --out");
+    fail(d.string(), "lock the folder", err);
+  }
   const std::lock_guard lock(guards_mutex);
-  guards.push_back({d, exists});
+  guards.back().lock_fd = fd;
 }
-
 OutputFolderGuard::~OutputFolderGuard() {
   const fs::path d = absolute_normal(dir_);
   const std::lock_guard lock(guards_mutex);
   const auto it =
       std::find_if(guards.rbegin(), guards.rend(), [&](const Guarded& g) { return g.dir == d; });
-  if (it != guards.rend()) guards.erase(std::next(it).base());
+  if (it == guards.rend()) return;
+  if (it->lock_fd >= 0) ::close(it->lock_fd);
+  guards.erase(std::next(it).base());
 }
 
 void write_file_atomic(const std::string& path, const std::string& bytes) {

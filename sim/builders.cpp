@@ -266,8 +266,15 @@ CollisionResult run_collision(World& w, std::uint64_t max_steps) {
   double vn0, vt0;
   relative(vn0, vt0);
   double vn_prev = vn0, vt_prev = vt0;
-  if (max_steps == 0)
-    max_steps = static_cast<std::uint64_t>(200.0 * w.smallest_contact_time() / w.dt()) + 1000;
+  if (max_steps == 0) {
+    // The approach over the initial gap, then 200 contact times: a small or slow grain takes
+    // many steps of its own short contact time to close the gap, and stopping before the contact
+    // would report the approach as a rebound (restitution -1).
+    const double gap = std::hypot(g.x[1] - g.x[0], g.y[1] - g.y[0]) - g.r[0] - g.r[1];
+    const double approach = vn0 > 0 ? std::max(0.0, gap) / vn0 : 0.0;
+    max_steps =
+        static_cast<std::uint64_t>((approach + 200.0 * w.smallest_contact_time()) / w.dt()) + 1000;
+  }
   bool touched = false;
   double t_first = 0, t_last = 0;
   for (std::uint64_t k = 0; k < max_steps; ++k) {

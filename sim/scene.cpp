@@ -314,12 +314,23 @@ void Scene::check_key(const SceneKey& k) const {
     refuse(k.name, "must be one of " + k.allowed() + " (got \"" + *text + "\")");
 }
 
-void Scene::check_types() const {
+void Scene::check_type_of(const std::string& key) const {
   const std::string& t = type();
   const unsigned mine = t == "couette" ? kCouette : (t == "box" ? kBox : kCollision);
-  for (const auto& [key, where] : origin)
-    if (const SceneKey* k = find_key(key); k && !(k->types & mine))
-      refuse(key, "has no effect on a " + t + " scene (scene.type = \"" + t + "\")");
+  if (const SceneKey* k = find_key(key); k && !(k->types & mine))
+    refuse(key, "has no effect on a " + t + " scene (scene.type = \"" + t + "\")");
+}
+
+void Scene::check_types() const {
+  for (const auto& entry : origin) check_type_of(entry.first);
+}
+
+void Scene::check_assignment(const std::string& assignment) const {
+  Scene probe = *this;
+  probe.assign(assignment);
+  const std::string key = assignment.substr(0, assignment.find('='));
+  probe.check_key(*find_key(key));
+  probe.check_type_of(key);
 }
 
 // The cell's preparation (found by running the extremes): the wall sweeps in at

@@ -70,6 +70,10 @@ struct Scene {
   NormalLaw normal_law() const;
   Integrator integrator() const;
 
+  // One assignment checked alone against its key's entry of the table (type, range, choices,
+  // scene type), the scene unchanged: for lists of values tried one by one (converge --vary).
+  void check_assignment(const std::string& assignment) const;
+
   // Checks every range and cross-key rule; throws SceneError naming the key and where it was set.
   void validate() const;
 
@@ -78,6 +82,7 @@ private:
   [[noreturn]] void refuse(const std::string& key, const std::string& why) const;
   void check_key(const SceneKey& k) const;
   void check_types() const;
+  void check_type_of(const std::string& key) const;
   void check_cell() const;
   void check_steps() const;
 };

@@ -1,6 +1,8 @@
 #pragma once
 // The commands of `couette`, one file each in app/cli/; main.cpp is their table. Each adds its
 // subcommand and options to the command line and says what runs when it is the one chosen.
+#include <cerrno>
+#include <cstdlib>
 #include <filesystem>
 #include <functional>
 #include <string>
@@ -10,6 +12,22 @@
 #include "app/run/couette_commands.hpp"
 
 namespace couette::app {
+
+// A whole number >= 1 (--vtk, --jobs, --frames), refused with the value as typed: CLI11's own
+// range check would print its bound, 1.79769e+308, in 309 digits.
+inline CLI::Validator positive_count(const char* what) {
+  return CLI::Validator(
+      [what](std::string& v) {
+        char* end = nullptr;
+        errno = 0;
+        const long long n = std::strtoll(v.c_str(), &end, 10);
+        const bool whole = !v.empty() && end && *end == 0 && errno == 0;
+        return whole && n > 0
+                   ? std::string()
+                   : "must be a positive number of " + std::string(what) + " (got " + v + ")";
+      },
+      "N");
+}
 
 struct Command {
   CLI::App* sub = nullptr;  // the subcommand, its options bound

@@ -73,8 +73,9 @@ private:
 
 std::unique_ptr<FrameRecorder> make_frame_recorder(const RunOptions& o, const fs::path& out,
                                                    const std::string& title) {
-  if (o.frames <= 0 && o.movie.empty()) return nullptr;
+  // --size and --colouring are checked even without frames: a typo must not pass unseen.
   const RecordOptions r = record_options(o, out, title);
+  if (o.frames <= 0 && o.movie.empty()) return nullptr;
   try {
     return std::make_unique<Recorder>(r, out, o.movie);
   } catch (const SceneError&) { throw; } catch (const std::runtime_error& e) {

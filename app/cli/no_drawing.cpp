@@ -9,10 +9,11 @@ void install_drawing() {}
 std::unique_ptr<FrameRecorder> make_frame_recorder(const RunOptions& o,
                                                    const std::filesystem::path&,
                                                    const std::string&) {
-  if (o.frames > 0 || !o.movie.empty())
+  const RunOptions plain;
+  if (o.frames > 0 || !o.movie.empty() || o.size != plain.size || o.colouring != plain.colouring)
     throw SceneError(
-        "--frames, --movie: this couette is built without rendering (configure with "
-        "-DCOUETTE_BUILD_RENDER=ON)");
+        "--frames, --movie, --size, --colouring: this couette is built without rendering "
+        "(configure with -DCOUETTE_BUILD_RENDER=ON)");
   return nullptr;
 }
 

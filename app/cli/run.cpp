@@ -126,12 +126,7 @@ Command add_run_command(CLI::App& app) {
                   "matches, else store it there)");
   run->add_option("--frames", ro->frames,
                   "draw a frame every EVERY steps (offscreen) into DIR/frames/frame_000000.png ...")
-      ->check(CLI::Validator(
-          [](std::string& v) {
-            return std::atoll(v.c_str()) > 0 ? std::string()
-                                             : "must be a positive number of steps (got " + v + ")";
-          },
-          "STEPS"));
+      ->check(positive_count("steps"));
   run->add_option(
       "--movie", ro->movie,
       "stream the frames to ffmpeg into this .mp4 (alone: a frame every 100 steps, no PNGs)");
@@ -145,7 +140,7 @@ Command add_run_command(CLI::App& app) {
   run->add_option(
          "--vtk", ro->vtk,
          "ParaView files every EVERY steps: DIR/couette.pvd, DIR/vtk/*.vtp, DIR/profiles.vtp")
-      ->check(CLI::PositiveNumber);
+      ->check(positive_count("steps"));
   run->add_flag("--layer-map", ro->layer_map,
                 "couette: DIR/layer_map.csv and .png, the density of grain centres over the first "
                 "8 d in the frame of the inner wall, averaged over the measurement");

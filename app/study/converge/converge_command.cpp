@@ -649,6 +649,14 @@ int couette_converge(const ConvergeOptions& o) {
       throw SceneError("--vary: " + k + " given twice");
     if (!base.values.count(k))
       throw SceneError("--vary: unknown key '" + k + "' (couette keys lists them)");
+    // A value no scene could take (nan, abc, -1) or a key of another scene type is refused here;
+    // a variant past a rule between keys (a stability limit) is reported "not run" below.
+    for (const auto& x : vals) try {
+        base.check_assignment(k + "=" + x);
+      } catch (const SceneError& e) {
+        const std::string m = e.what();
+        throw SceneError("--vary" + (m.rfind("--set", 0) == 0 ? m.substr(5) : ": " + m));
+      }
     keys.push_back(k);
   }
   std::vector<Variant> vs = cross_product(base, lists);
