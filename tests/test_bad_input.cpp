@@ -3,10 +3,13 @@
 // run; plus the exits that must leave the right files behind (blow-up, stale outputs).
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <nlohmann/json.hpp>
 
 #include "cli_util.hpp"
 #include "sim/checkpoint.hpp"
+#include "sim/number_text.hpp"
 #include "sim/scene.hpp"
 
 using namespace couette_test;
@@ -199,4 +202,84 @@ TEST(FoundByTrying, TomlEdgeCases) {
   EXPECT_EQ(r.code, 0) << r.out;
   EXPECT_TRUE(fs::exists(odd + "/sortie ü/summary.json"));
   fs::remove_all(d);
+}
+
+// Issue 20, items 4, 6 and 7: nonsense refused by the scene gate (exit 2) before anything runs,
+// never a blow-up (exit 3) or an exit 0 that means nothing; messages that quote what was typed.
+TEST(SecondPass, NonsenseIsRefusedBeforeAnythingRuns) {
+  const fs::path d = scratch("couette_bad_");
+  const std::string o = " --out " + q((d / "o").string());
+  for (const Case& c : std::vector<Case>{
+           {"run " + q(kCollision) + " --set cell.n=5" + o, "cell.n: has no effect on a collision"},
+           {"run " + q(kCollision) + " --set box.phi=0.5" + o, "box.phi: has no effect"},
+           {"run " + q(kCollision) + " --set drive.V_theta=2" + o, "drive.V_theta: has no effect"},
+           {"converge " + q(kCollision) + " --vary drive.V_theta=1,2" + o,
+            "--vary drive.V_theta=1: drive.V_theta: has no effect"},
+           {"converge " + q(kCollision) + " --vary material.e=nan,0.5" + o,
+            "material.e: must be a finite number"},
+           {"converge " + q(kCollision) + " --vary material.mu=abc" + o, "expected a number"},
+           {"converge " + q(kCollision) + " --vary run.dt_over_tc=-1" + o,
+            "run.dt_over_tc: must be in (0, inf)"},
+           {"run " + q(kCollision) + " --colouring xyz" + o,
+            "velocity, forces, mobilisation, spin, order, layer"},
+           {"run " + q(kCollision) + " --size 3x3" + o, "--size"},
+           {"run " + q(kCollision) + " --vtk 0" + o,
+            "--vtk: must be a positive number of steps (got 0)"},
+           {"campaign " + q(std::string(COUETTE_SOURCE_DIR) + "/assets/campaigns/quick.toml") +
+                " --slurm --dry-run --time abc" + o,
+            "--time: expected a Slurm time limit"},
+           {"run " + q(kCell) + " --set material.kappa=10" + o,
+            "material.kappa: must be at least 10 / run.max_overlap"},
+           {"run " + q(kCell) + " --set cell.n=1" + o, "cell.n: must be at least"},
+           {"run " + q(kCell) + " --set prepare.approach_speed=100" + o,
+            "prepare.approach_speed: must be at most"},
+           {"run " + q(kCollision) + " --set collision.d1=1e-9" + o, "collision.d1: must be in"},
+           {"run " + q(kCollision) + " --set material.e=1e308" + o,
+            "material.e: must be in (0, 1] (got 1e+308)"},
+           {"run " + q(kCell) + " --set material.e=5" + o, "--set material.e=5: material.e"},
+       })
+    expect_refused(c);
+  fs::remove_all(d);
+}
+
+TEST(SecondPass, ControlCharacterInSetIsRefused) {
+  couette::Scene s = couette::default_scene();
+  try {
+    s.set("material.mu=0.3\nmaterial.e=5");
+    FAIL() << "a newline inside --set accepted";
+  } catch (const couette::SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find("a control character"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(s.num("material.mu"), 0.4);
+}
+
+TEST(SecondPass, LimitsAndValuesNeverReadAlike) {
+  // Gear's limit for the default material is 0.10797...: a value just past it must not print
+  // as the limit itself.
+  couette::Scene s = couette::default_scene();
+  try {
+    s.set_all({"run.integrator=gear", "run.dt_over_tc=0.107970000001"});
+    FAIL() << "past the limit accepted";
+  } catch (const couette::SceneError& e) {
+    const std::string m = e.what();
+    const auto got = m.find("(got ");
+    ASSERT_NE(got, std::string::npos) << m;
+    const auto comma = m.rfind(", ", got);
+    EXPECT_NE(m.substr(comma + 2, got - comma - 3), m.substr(got + 5, m.size() - got - 6)) << m;
+  }
+}
+
+// clipped_e: the gate's threshold is the inversion's floor, and the docs quote it.
+TEST(SecondPass, ClippedEThresholdIsTheCodes) {
+  const double floor = couette::clipped_e_floor();
+  EXPECT_GT(floor, std::exp(-2.0));
+  EXPECT_LT(floor, 0.1357);
+  couette::Scene s = couette::default_scene();
+  EXPECT_NO_THROW(s.set_all(
+      {"material.normal=clipped_e", "material.e=" + couette::number_text(floor * (1 + 1e-9))}));
+  couette::Scene t = couette::default_scene();
+  EXPECT_THROW(t.set_all({"material.normal=clipped_e",
+                          "material.e=" + couette::number_text(floor * (1 - 1e-4))}),
+               couette::SceneError);
+  EXPECT_NE(couette::describe_schema().find(couette::number_text(floor)), std::string::npos);
 }
