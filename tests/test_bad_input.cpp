@@ -4,11 +4,13 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cmath>
 
 #include <nlohmann/json.hpp>
 
 #include "cli_util.hpp"
 #include "sim/checkpoint.hpp"
+#include "sim/number_text.hpp"
 #include "sim/scene.hpp"
 
 using namespace couette_test;
@@ -39,20 +41,19 @@ TEST(FoundByTrying, EveryNumericKeyIsFiniteAndBounded) {
            {"prepare " + q(kCell) + " --set cell.Ro_over_Ri=inf" + o,
             "cell.Ro_over_Ri: must be a finite number"},
            {"run " + q(kCell) + " --set steady.samples=9223372036854775807" + o,
-            "steady.samples: must be at most"},
+            "steady.samples: must be in"},
            {"run " + q(kCell) + " --set steady.samples=4294967297" + o,
-            "steady.samples: must be at most"},
+            "steady.samples: must be in"},
            {"run " + q(kCell) + " --set run.sort_every=4294967296" + o,
-            "run.sort_every: must be at most"},
-           {"run " + q(kCell) + " --set grains.n=1000000000" + o, "grains.n: must be at most"},
-           {"run " + q(kCell) + " --set cell.n=1000000000" + o, "cell.n: must be at most"},
+            "run.sort_every: must be in"},
+           {"run " + q(kCell) + " --set grains.n=1000000000" + o, "grains.n: must be in"},
+           {"run " + q(kCell) + " --set cell.n=1000000000" + o, "cell.n: must be in"},
            {"run " + q(kCell) + " --set profile.dr_fine=1e-9" + o, "profile.dr_fine"},
            {"run " + q(kCell) + " --set profile.dr_fine=1e-6" + o, "profile.dr_fine"},
-           {"run " + q(kCell) + " --set cell.Ri=1e12" + o, "cell.Ri: must be at most"},
-           {"run " + q(kCell) + " --set cell.Ro_over_Ri=1e6" + o,
-            "cell.Ro_over_Ri: must be at most"},
+           {"run " + q(kCell) + " --set cell.Ri=1e12" + o, "cell.Ri: must be in"},
+           {"run " + q(kCell) + " --set cell.Ro_over_Ri=1e6" + o, "cell.Ro_over_Ri: must be in"},
            {"run " + q(kCollision) + " --set material.kappa=1e-300" + o,
-            "material.kappa: must be at least"},
+            "material.kappa: must be in [10"},
            {"run " + q(kCell) + " --set profile.smooth=inf" + o,
             "profile.smooth: must be a finite number"},
            {"run " + q(kCell) + " --set drive.V_theta=nan" + o,
@@ -133,17 +134,18 @@ TEST(FoundByTrying, BuilderErrorsNameTheSceneFile) {
 
 TEST(FoundByTrying, BoxBlowUpSavesTheLastGoodState) {
   const fs::path d = scratch("couette_bad_");
-  const auto r = run_couette(
-      "run " + q(kCollision) +
-      " --set scene.type=box --set grains.n=50 --set run.max_overlap=0.001 --steps 20000 --out " +
-      q(d.string()));
+  std::ofstream(d / "box.toml") << "[scene]\ntype = \"box\"\n";
+  const auto r = run_couette("run " + q((d / "box.toml").string()) +
+                             " --set grains.n=50 --set run.max_overlap=0.001 --steps 20000 --out " +
+                             q((d / "o").string()));
   EXPECT_EQ(r.code, 3) << r.out;
-  ASSERT_TRUE(fs::exists(d / "last_good.ckpt")) << r.out;
+  ASSERT_TRUE(fs::exists(d / "o" / "last_good.ckpt")) << r.out;
   couette::Checkpoint info;
-  const couette::World w = couette::CheckpointIO::load((d / "last_good.ckpt").string(), &info);
+  const couette::World w =
+      couette::CheckpointIO::load((d / "o" / "last_good.ckpt").string(), &info);
   EXPECT_EQ(w.grains().n_free, 50u);
-  const auto j = nlohmann::json::parse(slurp(d / "summary.json"));
-  EXPECT_EQ(j["blow_up"]["last_good_checkpoint"], (d / "last_good.ckpt").string());
+  const auto j = nlohmann::json::parse(slurp(d / "o" / "summary.json"));
+  EXPECT_EQ(j["blow_up"]["last_good_checkpoint"], (d / "o" / "last_good.ckpt").string());
   fs::remove_all(d);
 }
 
@@ -222,10 +224,11 @@ TEST(FoundByTrying, OptionsThatSomePathIgnoredAreHonouredOrRefused) {
 
 TEST(FoundByTrying, LongBoxRunPrintsProgress) {
   const fs::path d = scratch("couette_bad_");
-  const auto r = run_couette("run " + q(kCollision) +
-                             " --set scene.type=box --set grains.n=200 --set "
-                             "output.progress_every=0.01 --steps 6000 --out " +
-                             q(d.string()));
+  std::ofstream(d / "box.toml") << "[scene]\ntype = \"box\"\n";
+  const auto r = run_couette("run " + q((d / "box.toml").string()) +
+                             " --set grains.n=200 --set output.progress_every=0.01 --steps 6000 "
+                             "--out " +
+                             q((d / "o").string()));
   EXPECT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("box "), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("steps/s"), std::string::npos) << r.out;
@@ -247,7 +250,7 @@ TEST(FoundByTrying, TomlEdgeCases) {
   expect_refused({"run " + scene("nan.toml", "[material]\nkappa = nan\n"), "material.kappa"});
   expect_refused({"run " + scene("inf.toml", "[drive]\nP = inf\n"), "drive.P"});
   expect_refused({"run " + scene("huge.toml", "[cell]\nn = 99999999999999999999\n"), "huge.toml"});
-  expect_refused({"run " + scene("float_n.toml", "[cell]\nn = 1e9\n"), "cell.n: must be at most"});
+  expect_refused({"run " + scene("float_n.toml", "[cell]\nn = 1e9\n"), "cell.n: must be in"});
   // Spaces and non-ASCII in the paths work.
   const std::string odd = (d / "dossier é ☃").string();
   fs::create_directories(odd);
@@ -319,4 +322,83 @@ TEST(FoundByTrying, AbsurdCostIsRefusedAtOnceWithTheEstimateAndTheKey) {
   EXPECT_NE(ok.out.find("shear 10 steps, 60 grains"), std::string::npos) << ok.out;
   EXPECT_NE(ok.out.find("on this machine at"), std::string::npos) << ok.out;
   fs::remove_all(d);
+
+// Issue 20, items 4, 6 and 7: nonsense refused by the scene gate (exit 2) before anything runs,
+// never a blow-up (exit 3) or an exit 0 that means nothing; messages that quote what was typed.
+TEST(SecondPass, NonsenseIsRefusedBeforeAnythingRuns) {
+  const fs::path d = scratch("couette_bad_");
+  const std::string o = " --out " + q((d / "o").string());
+  for (const Case& c : std::vector<Case>{
+           {"run " + q(kCollision) + " --set cell.n=5" + o, "cell.n: has no effect on a collision"},
+           {"run " + q(kCollision) + " --set box.phi=0.5" + o, "box.phi: has no effect"},
+           {"run " + q(kCollision) + " --set drive.V_theta=2" + o, "drive.V_theta: has no effect"},
+           {"converge " + q(kCollision) + " --vary drive.V_theta=1,2" + o,
+            "--vary drive.V_theta=1: drive.V_theta: has no effect"},
+           {"converge " + q(kCollision) + " --vary material.e=nan,0.5" + o,
+            "material.e: must be a finite number"},
+           {"converge " + q(kCollision) + " --vary material.mu=abc" + o, "expected a number"},
+           {"converge " + q(kCollision) + " --vary run.dt_over_tc=-1" + o,
+            "run.dt_over_tc: must be in (0, inf)"},
+           {"run " + q(kCollision) + " --colouring xyz" + o,
+            "velocity, forces, mobilisation, spin, order, layer"},
+           {"run " + q(kCollision) + " --size 3x3" + o, "--size"},
+           {"run " + q(kCollision) + " --vtk 0" + o,
+            "--vtk: must be a positive number of steps (got 0)"},
+           {"campaign " + q(std::string(COUETTE_SOURCE_DIR) + "/assets/campaigns/quick.toml") +
+                " --slurm --dry-run --time abc" + o,
+            "--time: expected a Slurm time limit"},
+           {"run " + q(kCell) + " --set material.kappa=10" + o,
+            "material.kappa: must be at least 10 / run.max_overlap"},
+           {"run " + q(kCell) + " --set cell.n=1" + o, "cell.n: must be at least"},
+           {"run " + q(kCell) + " --set prepare.approach_speed=100" + o,
+            "prepare.approach_speed: must be at most"},
+           {"run " + q(kCollision) + " --set collision.d1=1e-9" + o, "collision.d1: must be in"},
+           {"run " + q(kCollision) + " --set material.e=1e308" + o,
+            "material.e: must be in (0, 1] (got 1e+308)"},
+           {"run " + q(kCell) + " --set material.e=5" + o, "--set material.e=5: material.e"},
+       })
+    expect_refused(c);
+  fs::remove_all(d);
+}
+
+TEST(SecondPass, ControlCharacterInSetIsRefused) {
+  couette::Scene s = couette::default_scene();
+  try {
+    s.set("material.mu=0.3\nmaterial.e=5");
+    FAIL() << "a newline inside --set accepted";
+  } catch (const couette::SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find("a control character"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(s.num("material.mu"), 0.4);
+}
+
+TEST(SecondPass, LimitsAndValuesNeverReadAlike) {
+  // Gear's limit for the default material is 0.10797...: a value just past it must not print
+  // as the limit itself.
+  couette::Scene s = couette::default_scene();
+  try {
+    s.set_all({"run.integrator=gear", "run.dt_over_tc=0.107970000001"});
+    FAIL() << "past the limit accepted";
+  } catch (const couette::SceneError& e) {
+    const std::string m = e.what();
+    const auto got = m.find("(got ");
+    ASSERT_NE(got, std::string::npos) << m;
+    const auto comma = m.rfind(", ", got);
+    EXPECT_NE(m.substr(comma + 2, got - comma - 3), m.substr(got + 5, m.size() - got - 6)) << m;
+  }
+}
+
+// clipped_e: the gate's threshold is the inversion's floor, and the docs quote it.
+TEST(SecondPass, ClippedEThresholdIsTheCodes) {
+  const double floor = couette::clipped_e_floor();
+  EXPECT_GT(floor, std::exp(-2.0));
+  EXPECT_LT(floor, 0.1357);
+  couette::Scene s = couette::default_scene();
+  EXPECT_NO_THROW(s.set_all(
+      {"material.normal=clipped_e", "material.e=" + couette::number_text(floor * (1 + 1e-9))}));
+  couette::Scene t = couette::default_scene();
+  EXPECT_THROW(t.set_all({"material.normal=clipped_e",
+                          "material.e=" + couette::number_text(floor * (1 - 1e-4))}),
+               couette::SceneError);
+  EXPECT_NE(couette::describe_schema().find(couette::number_text(floor)), std::string::npos);
 }

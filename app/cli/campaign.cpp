@@ -1,10 +1,22 @@
 // `couette campaign`: every chain of a campaign file (app/study/campaign/).
 #include <memory>
+#include <regex>
 
 #include "app/cli/commands.hpp"
 #include "app/study/campaign/campaign_command.hpp"
 
 namespace couette::app {
+
+namespace {
+// Slurm's time formats (sbatch --time): M, M:S, H:M:S, D-H, D-H:M, D-H:M:S. Anything else would
+// go into every job script and fail only at submission, or not at all under --dry-run.
+void check_slurm_time(const std::string& t) {
+  static const std::regex format(R"(\d+(:\d{1,2}){0,2}|\d+-\d{1,2}(:\d{1,2}){0,2})");
+  if (!t.empty() && !std::regex_match(t, format))
+    throw SceneError("--time: expected a Slurm time limit such as 4:00:00, 90 or 1-12:00 (got '" +
+                     t + "')");
+}
+} // namespace
 
 Command add_campaign_command(CLI::App& app) {
   auto options = std::make_shared<CampaignOptions>();
@@ -17,7 +29,7 @@ Command add_campaign_command(CLI::App& app) {
   add_force_flag(camp, options->force);
   camp->add_option("--jobs", options->jobs,
                    "runs at once on this machine (default: the cores available)")
-      ->check(CLI::PositiveNumber);
+      ->check(positive_count("runs"));
   camp->add_flag("--status", options->status,
                  "print the state of every run (whichever mode ran it) and exit");
   camp->add_flag("--report", options->report,
@@ -44,7 +56,10 @@ Command add_campaign_command(CLI::App& app) {
           },
           "CHAIN/V_x"));
   camp->add_flag("--quiet", options->quiet, "print nothing but errors");
-  return {camp, [options] { return couette_campaign(*options); }};
+  return {camp, [options] {
+            check_slurm_time(options->time);
+            return couette_campaign(*options);
+          }};
 }
 
 } // namespace couette::app
