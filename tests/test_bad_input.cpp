@@ -322,6 +322,7 @@ TEST(FoundByTrying, AbsurdCostIsRefusedAtOnceWithTheEstimateAndTheKey) {
   EXPECT_NE(ok.out.find("shear 10 steps, 60 grains"), std::string::npos) << ok.out;
   EXPECT_NE(ok.out.find("on this machine at"), std::string::npos) << ok.out;
   fs::remove_all(d);
+}
 
 // Issue 20, items 4, 6 and 7: nonsense refused by the scene gate (exit 2) before anything runs,
 // never a blow-up (exit 3) or an exit 0 that means nothing; messages that quote what was typed.
