@@ -340,8 +340,10 @@ TEST(SecondPass, NonsenseIsRefusedBeforeAnythingRuns) {
            {"converge " + q(kCollision) + " --vary material.mu=abc" + o, "expected a number"},
            {"converge " + q(kCollision) + " --vary run.dt_over_tc=-1" + o,
             "run.dt_over_tc: must be in (0, inf)"},
+           // The build without rendering refuses both options whatever their value.
            {"run " + q(kCollision) + " --colouring xyz" + o,
-            "velocity, forces, mobilisation, spin, order, layer"},
+            COUETTE_HAVE_RENDER ? "velocity, forces, mobilisation, spin, order, layer"
+                                : "built without rendering"},
            {"run " + q(kCollision) + " --size 3x3" + o, "--size"},
            {"run " + q(kCollision) + " --vtk 0" + o,
             "--vtk: must be a positive number of steps (got 0)"},

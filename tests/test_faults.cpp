@@ -414,6 +414,28 @@ const fs::path& tiny_reference() {
   return ref.dir;
 }
 
+// The tiny campaign's runs last milliseconds on a quiet machine, so a signal lands between them
+// as often as during one. The signal tests run the same chains with a measurement a thousand
+// wall travels long (seconds a run), and compare with that campaign uninterrupted.
+fs::path slow_campaign(const fs::path& dir) {
+  const std::string scene = std::string(COUETTE_SOURCE_DIR) + "/assets/scenes/couette_R25.toml";
+  fs::create_directories(dir);
+  std::ofstream(dir / "slow.toml")
+      << "[campaign]\nname = \"slow\"\nV = [1.0, 0.5]\n"
+         "set = [\"cell.Ri=8\", \"cell.n=120\", \"steady.transient_travel=2\", "
+         "\"steady.measure_travel=1000\", \"steady.samples=10\"]\ncheckpoint_every = 2000\n"
+         "[[chain]]\nname = \"a\"\nscene = "
+      << json(scene).dump() << "\n[[chain]]\nname = \"b\"\nscene = " << json(scene).dump()
+      << "\nset = [\"grains.seed=2\"]\n";
+  return dir / "slow.toml";
+}
+
+void expect_same_runs(const fs::path& k, const fs::path& reference) {
+  for (const char* run : kTinyRuns)
+    for (const char* f : {"profiles.csv", "final.ckpt"})
+      EXPECT_EQ(slurp(k / run / f), slurp(reference / run / f)) << run << "/" << f;
+}
+
 void expect_tiny_equal(const fs::path& k) {
   for (const char* run : kTinyRuns)
     for (const char* f : {"profiles.csv", "final.ckpt"})
@@ -428,11 +450,14 @@ void expect_tiny_equal(const fs::path& k) {
 // byte for byte. On main the parent died of the signal and its children were SIGKILLed.
 TEST(Faults, CampaignInterruptedSavesEveryRunAndTheRerunIsBitIdentical) {
   const fs::path d = scratch("couette_faults_");
-  tiny_reference();
+  const std::string slow = slow_campaign(d).string();
+  const auto ref = run_couette("campaign " + q(slow) + " --out " + q((d / "ref").string()) +
+                               " --jobs 2 --quiet");
+  ASSERT_EQ(ref.code, 0) << ref.out;
   for (const int sig : {SIGINT, SIGTERM}) {
     SCOPED_TRACE(sig == SIGINT ? "SIGINT to the group" : "SIGTERM to the campaign");
     const fs::path k = d / ("sig" + std::to_string(sig));
-    const std::string args = "campaign " + q(kTiny) + " --out " + q(k.string()) + " --jobs 2";
+    const std::string args = "campaign " + q(slow) + " --out " + q(k.string()) + " --jobs 2";
     const pid_t pid = spawn_group(args, d / "log");
     ASSERT_TRUE(wait_for_any({k / "a/V_1/checkpoint.ckpt", k / "b/V_1/checkpoint.ckpt"}))
         << slurp(d / "log");
@@ -452,11 +477,11 @@ TEST(Faults, CampaignInterruptedSavesEveryRunAndTheRerunIsBitIdentical) {
     }
     EXPECT_GE(saved, 1) << "no run was stopped with its state saved: " << slurp(d / "log");
     EXPECT_NE(slurp(d / "log").find("continues them"), std::string::npos) << slurp(d / "log");
-    const auto st = run_couette("campaign " + q(kTiny) + " --out " + q(k.string()) + " --status");
+    const auto st = run_couette("campaign " + q(slow) + " --out " + q(k.string()) + " --status");
     EXPECT_NE(st.out.find("interrupted"), std::string::npos) << st.out;
     const auto again = run_couette(args + " --quiet");
     ASSERT_EQ(again.code, 0) << again.out;
-    expect_tiny_equal(k);
+    expect_same_runs(k, d / "ref");
   }
   fs::remove_all(d);
 }
@@ -465,9 +490,12 @@ TEST(Faults, CampaignInterruptedSavesEveryRunAndTheRerunIsBitIdentical) {
 // the run's checkpoint and writes "interrupted" (exit 143); the job again ends bit for bit.
 TEST(Faults, CampaignOneRunSigtermSavesAndTheJobAgainIsBitIdentical) {
   const fs::path d = scratch("couette_faults_");
-  tiny_reference();
+  const std::string slow = slow_campaign(d).string();
+  const auto ref = run_couette("campaign " + q(slow) + " --out " + q((d / "ref").string()) +
+                               " --one a/V_1 --quiet");
+  ASSERT_EQ(ref.code, 0) << ref.out;
   const fs::path k = d / "k";
-  const std::string args = "campaign " + q(kTiny) + " --out " + q(k.string()) + " --one a/V_1";
+  const std::string args = "campaign " + q(slow) + " --out " + q(k.string()) + " --one a/V_1";
   const pid_t pid = spawn(args, d / "log");
   ASSERT_TRUE(wait_for_any({k / "a/V_1/checkpoint.ckpt"})) << slurp(d / "log");
   ::kill(pid, SIGTERM);
@@ -478,7 +506,7 @@ TEST(Faults, CampaignOneRunSigtermSavesAndTheJobAgainIsBitIdentical) {
   ASSERT_EQ(again.code, 0) << again.out;
   EXPECT_NE(again.out.find("continues from"), std::string::npos) << again.out;
   for (const char* f : {"profiles.csv", "final.ckpt"})
-    EXPECT_EQ(slurp(k / "a/V_1" / f), slurp(tiny_reference() / "a/V_1" / f)) << f;
+    EXPECT_EQ(slurp(k / "a/V_1" / f), slurp(d / "ref" / "a/V_1" / f)) << f;
   fs::remove_all(d);
 }
 
