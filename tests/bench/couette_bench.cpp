@@ -197,16 +197,9 @@ std::uint64_t digest(const World& w) {
   return h;
 }
 
-void run_bench(benchmark::State& state, std::size_t n, Integrator integ, double skin, int threads,
-               double dt_over_tc) {
-  World w = warmed(n, integ, skin, dt_over_tc);
-  w.set_threads(threads); // the trajectory is the same for any count: one warmed state serves all
-  const double Ly = packing(n).Ly;
-  const auto r0 = w.rebuilds();
-  const auto s0 = w.step_count();
-  CB_INSTRUMENT_ON();
-  for (auto _ : state) timed_step(w, Ly);
-  CB_INSTRUMENT_OFF();
+// The counters every step benchmark reports, over the steps since s0 and the rebuilds since r0;
+// returns the number of steps timed.
+double step_counters(benchmark::State& state, const World& w, std::uint64_t s0, std::uint64_t r0) {
   const double steps = static_cast<double>(w.step_count() - s0);
   const double nf = static_cast<double>(w.grains().n_free);
   state.counters["particle_steps_per_second"] =
@@ -218,6 +211,20 @@ void run_bench(benchmark::State& state, std::size_t n, Integrator integ, double 
   state.counters["pairs_per_grain"] = static_cast<double>(w.pairs().size()) / nf;
   state.counters["rebuilds_per_1000_steps"] =
       1000.0 * static_cast<double>(w.rebuilds() - r0) / steps;
+  return steps;
+}
+
+void run_bench(benchmark::State& state, std::size_t n, Integrator integ, double skin, int threads,
+               double dt_over_tc) {
+  World w = warmed(n, integ, skin, dt_over_tc);
+  w.set_threads(threads); // the trajectory is the same for any count: one warmed state serves all
+  const double Ly = packing(n).Ly;
+  const auto r0 = w.rebuilds();
+  const auto s0 = w.step_count();
+  CB_INSTRUMENT_ON();
+  for (auto _ : state) timed_step(w, Ly);
+  CB_INSTRUMENT_OFF();
+  const double steps = step_counters(state, w, s0, r0);
   state.counters["pressure"] = contact_pressure(w);
   state.counters["max_overlap"] = w.max_overlap_seen();
   state.counters["dt_over_tc"] = w.dt() / w.smallest_contact_time();
@@ -345,17 +352,8 @@ void BM_Cell(benchmark::State& state) {
   CB_INSTRUMENT_ON();
   for (auto _ : state) timed_cell_step(w, run);
   CB_INSTRUMENT_OFF();
-  const double steps = static_cast<double>(w.step_count() - s0);
-  const double nf = static_cast<double>(w.grains().n_free);
-  state.counters["particle_steps_per_second"] =
-      benchmark::Counter(nf * steps, benchmark::Counter::kIsRate);
-  state.counters["ns_per_particle_step"] = benchmark::Counter(
-      nf * steps * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
-  state.counters["n"] = nf;
-  state.counters["contacts_per_grain"] = 2.0 * static_cast<double>(w.contact_count()) / nf;
-  state.counters["pairs_per_grain"] = static_cast<double>(w.pairs().size()) / nf;
-  state.counters["rebuilds_per_1000_steps"] =
-      1000.0 * static_cast<double>(w.rebuilds() - r0) / steps;
+  const double steps = step_counters(state, w, s0, r0);
+  state.counters["n"] = static_cast<double>(w.grains().n_free);
   state.counters["samples_per_1000_steps"] =
       1000.0 * static_cast<double>(run.profiles().samples() - samples0) / steps;
   state.counters["dt_over_tc"] = w.dt() / w.smallest_contact_time();
