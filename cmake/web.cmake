@@ -1,5 +1,5 @@
-# The browser build (Emscripten, `scripts/build-web.sh`): the same sim/ as the native build,
-# compiled to WebAssembly. What has no meaning in a browser (OSMesa, ffmpeg, the CLI, campaigns,
+# The browser build (Emscripten, `scripts/build-web.sh`): the same sim/ and render/ as the native
+# build, compiled to WebAssembly and WebGL2. What has no meaning in a browser (OSMesa, ffmpeg, the CLI, campaigns,
 # Slurm, VTK files) is not part of this list.
 #
 # The header-only libraries come from Debian's /usr/include, but /usr/include itself must never
@@ -34,6 +34,30 @@ add_library(Threads::Threads INTERFACE IMPORTED)
 
 include(cmake/header_roots.cmake)
 add_subdirectory(sim)
+
+# Dear ImGui, core and the two backends, from the source package of libimgui-dev's version that
+# scripts/install-deps.sh unpacks into .deps/: Debian ships the core only as a native library.
+# The window's GLFW is Emscripten's own (-sUSE_GLFW=3, part of its JavaScript library).
+execute_process(COMMAND dpkg-query -W "-f=\${source:Version}" libimgui-dev
+                OUTPUT_VARIABLE COUETTE_IMGUI_VERSION ERROR_QUIET)
+set(COUETTE_IMGUI_SOURCE ${PROJECT_SOURCE_DIR}/.deps/imgui-${COUETTE_IMGUI_VERSION})
+if(NOT EXISTS ${COUETTE_IMGUI_SOURCE}/imgui.cpp)
+  message(FATAL_ERROR "Dear ImGui's sources are not in ${COUETTE_IMGUI_SOURCE}: run scripts/install-deps.sh")
+endif()
+add_library(couette_imgui STATIC ${COUETTE_IMGUI_SOURCE}/imgui.cpp ${COUETTE_IMGUI_SOURCE}/imgui_draw.cpp
+  ${COUETTE_IMGUI_SOURCE}/imgui_tables.cpp ${COUETTE_IMGUI_SOURCE}/imgui_widgets.cpp)
+target_include_directories(couette_imgui SYSTEM PUBLIC ${COUETTE_IMGUI_SOURCE} ${COUETTE_IMGUI_SOURCE}/backends)
+add_library(couette_imgui_gl3 STATIC ${COUETTE_IMGUI_SOURCE}/backends/imgui_impl_opengl3.cpp)
+target_link_libraries(couette_imgui_gl3 PUBLIC couette_imgui)
+add_library(couette_imgui_glfw STATIC ${COUETTE_IMGUI_SOURCE}/backends/imgui_impl_glfw.cpp)
+target_compile_options(couette_imgui_glfw PUBLIC -sUSE_GLFW=3)
+target_link_libraries(couette_imgui_glfw PUBLIC couette_imgui_gl3)
+target_link_options(couette_imgui_glfw PUBLIC -sUSE_GLFW=3 -sMAX_WEBGL_VERSION=2 -sMIN_WEBGL_VERSION=2)
+# Third-party sources: their warnings are not ours to fix.
+foreach(t couette_imgui couette_imgui_gl3 couette_imgui_glfw)
+  target_compile_options(${t} PRIVATE -w)
+endforeach()
+add_subdirectory(render)
 
 # The trajectory of the wasm build against the native one (tests/web/trajectory.cpp): run by
 # node with the host's files (NODERAWFS), so it reads the shipped steady state where it lies.

@@ -1,4 +1,6 @@
 # Drawing from snapshots only; never steps physics.
+
+if(NOT EMSCRIPTEN) # the browser's GL and ImGui: cmake/web.cmake
 find_package(PNG REQUIRED)
 find_package(PkgConfig REQUIRED)
 
@@ -40,6 +42,8 @@ target_compile_options(couette_imgui_gl3 PRIVATE -include glad/gl.h -w)
 target_include_directories(couette_imgui_gl3 PUBLIC /usr/include/imgui/backends)
 target_link_libraries(couette_imgui_gl3 PUBLIC couette_glad PkgConfig::IMGUI)
 
+endif()
+
 # --- Shaders embedded into the binary --------------------------------------------------------
 file(GLOB COUETTE_SHADERS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/shaders/*.vert ${PROJECT_SOURCE_DIR}/shaders/*.frag)
 set(EMBEDDED_CPP ${CMAKE_CURRENT_BINARY_DIR}/embedded_shaders.cpp)
@@ -50,17 +54,21 @@ add_custom_command(
   COMMENT "Embedding shaders"
   VERBATIM)
 
-add_library(couette_render STATIC
-  renderer.cpp
+# The drawing itself, for every platform; the browser has no OSMesa, no libpng and no offscreen
+# frames (its screenshots are the canvas's).
+set(COUETTE_RENDER_SOURCES renderer.cpp plots.cpp texture.cpp ${EMBEDDED_CPP})
+if(EMSCRIPTEN)
+  add_library(couette_render STATIC ${COUETTE_RENDER_SOURCES})
+  target_include_directories(couette_render PUBLIC ${COUETTE_INCLUDE_ROOTS}/render)
+  target_link_libraries(couette_render PUBLIC couette_snapshot couette_imgui_gl3)
+  return()
+endif()
+add_library(couette_render STATIC ${COUETTE_RENDER_SOURCES}
   offscreen.cpp
   image_io.cpp
-  plots.cpp
   frame.cpp
   plot_image.cpp
-  layer_map_image.cpp
-  texture.cpp
-  ${EMBEDDED_CPP}
-)
+  layer_map_image.cpp)
 # couette_render only reads couette::Snapshot: it sees render/ and sim/snapshot.hpp, no other
 # sim/ header (cmake/header_roots.cmake), and does not link the core.
 target_include_directories(couette_render PUBLIC ${COUETTE_INCLUDE_ROOTS}/render)

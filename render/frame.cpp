@@ -43,7 +43,7 @@ FrameComposer::FrameComposer(int frame_height) : renderer_(std::make_unique<Rend
   io.IniFilename = nullptr; // a headless frame has no layout to remember
   io.LogFilename = nullptr;
   style_ = load_plot_font(std::clamp(frame_height / 45.0f, 12.0f, 40.0f));
-  const bool ok = ImGui_ImplOpenGL3_Init("#version 330 core");
+  const bool ok = ImGui_ImplOpenGL3_Init(kGlslVersion);
   ImGui::SetCurrentContext(previous);
   if (!ok) {
     ImGui::DestroyContext(imgui_);

@@ -31,7 +31,7 @@ OffscreenContext::OffscreenContext(int width, int height) {
   if (!ctx_) throw std::runtime_error("cannot create an OSMesa GL 3.3 core context");
   try {
     resize(width, height);
-    load_gl(reinterpret_cast<GLADloadfunc>(OSMesaGetProcAddress));
+    load_gl(reinterpret_cast<GlProcLoader>(OSMesaGetProcAddress));
   } catch (...) {
     OSMesaDestroyContext(static_cast<OSMesaContext>(ctx_));
     throw;

@@ -30,7 +30,7 @@ void write_plot_grid_png(const std::filesystem::path& png, const std::vector<Plo
   io.IniFilename = nullptr;
   io.LogFilename = nullptr;
   const PlotStyle style = load_plot_font(std::clamp(height / 60.0f, 12.0f, 32.0f));
-  if (!ImGui_ImplOpenGL3_Init("#version 330 core")) {
+  if (!ImGui_ImplOpenGL3_Init(kGlslVersion)) {
     ImGui::DestroyContext(ctx);
     ImGui::SetCurrentContext(previous);
     throw std::runtime_error("the ImGui OpenGL3 backend does not start on the offscreen context");

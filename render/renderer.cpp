@@ -14,7 +14,10 @@
 
 namespace couette {
 
-void load_gl(GLADloadfunc get_proc) {
+#ifdef __EMSCRIPTEN__
+void load_gl(GlProcLoader) {}
+#else
+void load_gl(GlProcLoader get_proc) {
   const int version = gladLoadGL(get_proc);
   if (version == 0) throw std::runtime_error("could not load the OpenGL functions");
   const int major = GLAD_VERSION_MAJOR(version), minor = GLAD_VERSION_MINOR(version);
@@ -22,6 +25,7 @@ void load_gl(GLADloadfunc get_proc) {
     throw std::runtime_error("OpenGL 3.3 core is needed, the context offers " +
                              std::to_string(major) + "." + std::to_string(minor));
 }
+#endif
 
 namespace {
 // Every colouring once: its name, then the other spellings it answers to.
@@ -322,13 +326,16 @@ std::vector<std::uint32_t> Renderer::grain_colours(const Snapshot& s, const Draw
 // GL objects
 
 namespace {
+// Each shader file starts with its version line for GL 3.3 core, the only one a reader sees; the
+// platform's own preamble (gl_loader.hpp) replaces it, so one source serves GL and GLSL ES.
 GLuint compile(GLenum type, const char* name) {
-  const std::string_view src = embedded::find(name);
+  std::string_view src = embedded::find(name);
   if (src.empty()) throw std::runtime_error(std::string("shader ") + name + " is not embedded");
+  if (src.starts_with("#version")) src.remove_prefix(std::min(src.size(), src.find('\n') + 1));
   const GLuint sh = glCreateShader(type);
-  const char* text = src.data();
-  const GLint len = GLint(src.size());
-  glShaderSource(sh, 1, &text, &len);
+  const char* texts[2] = {kShaderPreamble, src.data()};
+  const GLint lens[2] = {GLint(std::strlen(kShaderPreamble)), GLint(src.size())};
+  glShaderSource(sh, 2, texts, lens);
   glCompileShader(sh);
   GLint ok = 0;
   glGetShaderiv(sh, GL_COMPILE_STATUS, &ok);

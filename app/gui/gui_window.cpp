@@ -54,7 +54,7 @@ std::unique_ptr<GuiWindow> GuiWindow::open(int width, int height, bool vsync, fl
       static_cast<GuiWindow*>(glfwGetWindowUserPointer(win))->keys_.push_back(key);
   });
   glfwSwapInterval(vsync ? 1 : 0);
-  load_gl(reinterpret_cast<GLADloadfunc>(glfwGetProcAddress));
+  load_gl(reinterpret_cast<GlProcLoader>(glfwGetProcAddress));
 
   IMGUI_CHECKVERSION();
   ImGui::CreateContext();
@@ -69,7 +69,7 @@ std::unique_ptr<GuiWindow> GuiWindow::open(int width, int height, bool vsync, fl
   c[ImGuiCol_TextDisabled] = ImVec4(0.30f, 0.30f, 0.30f, 1);
   c[ImGuiCol_Text] = ImVec4(0.05f, 0.05f, 0.05f, 1);
   w->imgui_glfw_ = ImGui_ImplGlfw_InitForOpenGL(w->win_, true);
-  w->imgui_gl3_ = ImGui_ImplOpenGL3_Init("#version 330 core");
+  w->imgui_gl3_ = ImGui_ImplOpenGL3_Init(kGlslVersion);
   if (!w->imgui_gl3_)
     throw std::runtime_error("the ImGui OpenGL3 backend does not start on this context");
   return w;
