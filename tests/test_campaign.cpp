@@ -15,9 +15,9 @@
 #include "app/study/campaign/campaign_file.hpp"
 
 namespace fs = std::filesystem;
-using couette::Campaign;
-using couette::CampaignError;
-using couette::parse_campaign;
+using couette::app::Campaign;
+using couette::app::CampaignError;
+using couette::app::parse_campaign;
 
 namespace {
 
@@ -131,18 +131,18 @@ TEST(CampaignFile, EveryBadInputIsOneLineNamingFileKeyAndReason) {
 
 TEST(CampaignFile, ShippedCampaignsAreThePapersTable) {
   const fs::path dir = fs::path(COUETTE_SOURCE_DIR) / "assets" / "campaigns";
-  const Campaign paper = couette::load_campaign(dir / "paper.toml");
-  couette::check_campaign_scenes(paper); // every scene with its sets at every V is valid
+  const Campaign paper = couette::app::load_campaign(dir / "paper.toml");
+  couette::app::check_campaign_scenes(paper); // every scene with its sets at every V is valid
   ASSERT_EQ(paper.chains.size(), 4u);
   const std::vector<std::string> names = {"R25", "R50", "R100", "R200"};
   const std::vector<int> n = {1500, 3100, 8000, 15700}; // Table I of the SPEC
   for (std::size_t i = 0; i < 4; ++i) {
     EXPECT_EQ(paper.chains[i].name, names[i]);
     EXPECT_EQ(paper.chains[i].V, (std::vector<double>{2.5, 1.5, 1.0, 0.5, 0.25, 0.025, 0.0025}));
-    EXPECT_EQ(couette::chain_scene(paper, paper.chains[i], 1.0).integer("cell.n"), n[i]);
+    EXPECT_EQ(couette::app::chain_scene(paper, paper.chains[i], 1.0).integer("cell.n"), n[i]);
   }
-  const Campaign quick = couette::load_campaign(dir / "quick.toml");
-  couette::check_campaign_scenes(quick);
+  const Campaign quick = couette::app::load_campaign(dir / "quick.toml");
+  couette::app::check_campaign_scenes(quick);
   ASSERT_EQ(quick.chains.size(), 2u);
   EXPECT_EQ(quick.chains[1].name, "R50");
   EXPECT_EQ(quick.chains[0].V, (std::vector<double>{2.5, 1.0, 0.25}));
@@ -156,9 +156,9 @@ TEST(CampaignFile, SceneErrorsNameTheChain) {
       << "[campaign]\nname = \"t\"\nV = [1.0]\nset = [\"cell.n=-5\"]\n[[chain]]\nname = "
          "\"x\"\nscene = \""
       << (fs::path(COUETTE_SOURCE_DIR) / "assets/scenes/couette_R25.toml").string() << "\"\n";
-  const Campaign c = couette::load_campaign(d / "c.toml");
+  const Campaign c = couette::app::load_campaign(d / "c.toml");
   try {
-    couette::check_campaign_scenes(c);
+    couette::app::check_campaign_scenes(c);
     ADD_FAILURE() << "a negative grain count was accepted";
   } catch (const CampaignError& e) {
     const std::string m = e.what();

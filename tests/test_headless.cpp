@@ -11,6 +11,7 @@
 #include "tests/snapshot_fixtures.hpp"
 
 using namespace couette;
+using namespace couette::app;
 namespace fs = std::filesystem;
 
 TEST(HeadlessRecorder, WritesNumberedFramesAndAMovie) {

@@ -12,6 +12,7 @@
 #include "steady_fixture.hpp"
 
 using namespace couette;
+using namespace couette::app;
 
 TEST(Inspector, ListsExactlyTheWorldsContactsOfEachGrain) {
   auto shipped = couette::testing::shipped_R25_steady();

@@ -19,6 +19,7 @@
 #include "test_util.hpp"
 
 using namespace couette;
+using namespace couette::app;
 using namespace std::chrono_literals;
 using couette::testing::small_cell;
 

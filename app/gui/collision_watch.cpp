@@ -6,7 +6,7 @@
 
 #include "sim/contact_law.hpp"
 
-namespace couette {
+namespace couette::app {
 
 CollisionWatch::CollisionWatch(const Scene& s) {
   const std::string normal = s.str("material.normal");
@@ -55,4 +55,4 @@ void CollisionWatch::update(const Snapshot& s) {
   }
 }
 
-} // namespace couette
+} // namespace couette::app

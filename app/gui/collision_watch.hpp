@@ -7,7 +7,7 @@
 #include "sim/scene.hpp"
 #include "sim/snapshot.hpp"
 
-namespace couette {
+namespace couette::app {
 
 struct CollisionWatch {
   enum class Phase { Approach, Contact, Apart } phase = Phase::Approach;
@@ -25,4 +25,4 @@ private:
 
 const char* to_string(CollisionWatch::Phase);
 
-} // namespace couette
+} // namespace couette::app

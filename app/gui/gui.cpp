@@ -21,7 +21,7 @@
 #include "render/image_io.hpp"
 #include "sim/threads.hpp"
 
-namespace couette {
+namespace couette::app {
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
@@ -301,4 +301,4 @@ int run_gui(const GuiOptions& opt) {
   }
 }
 
-} // namespace couette
+} // namespace couette::app

@@ -6,7 +6,7 @@
 
 #include "render/renderer.hpp"
 
-namespace couette {
+namespace couette::app {
 
 // run_gui's exit code when no window can be opened (no display, no GL 3.3): the default
 // command then runs headless instead.
@@ -45,4 +45,4 @@ struct GuiOptions {
 // anything else (a blow-up in a scripted run, no GL 3.3, ...).
 int run_gui(const GuiOptions&);
 
-} // namespace couette
+} // namespace couette::app

@@ -6,7 +6,7 @@
 #include <cstdio>
 #include <string>
 
-namespace couette {
+namespace couette::app {
 
 void help_marker(const char* text) {
   ImGui::SameLine();
@@ -87,4 +87,4 @@ std::string duration_words(double s) {
   return b;
 }
 
-} // namespace couette
+} // namespace couette::app

@@ -3,7 +3,7 @@
 // explanations of the colourings (the plots' are in render/plots: profile_plot_help).
 #include "render/renderer.hpp"
 
-namespace couette {
+namespace couette::app {
 
 // A "(?)" after the last item; hovering it shows `text` (wrapped at ~35 characters' width).
 void help_marker(const char* text);
@@ -18,4 +18,4 @@ const char* colouring_help(Colouring);
 // "1 h 20 min", "4 min", "35 s"
 std::string duration_words(double seconds);
 
-} // namespace couette
+} // namespace couette::app

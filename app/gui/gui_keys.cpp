@@ -4,7 +4,7 @@
 
 #include "app/gui/gui_panels.hpp"
 
-namespace couette {
+namespace couette::app {
 
 void handle_keys(GuiState& st, const std::vector<int>& keys) {
   // Not while a text field or slider has the keyboard.
@@ -40,4 +40,4 @@ void handle_keys(GuiState& st, const std::vector<int>& keys) {
   }
 }
 
-} // namespace couette
+} // namespace couette::app

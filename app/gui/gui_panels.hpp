@@ -5,8 +5,10 @@
 #include "app/gui/gui_state.hpp"
 
 namespace couette {
-
 class Renderer;
+} // namespace couette
+
+namespace couette::app {
 
 GuiLayout gui_layout(const GuiState&, float W, float H, int fb_w, int fb_h, double px_scale);
 
@@ -41,4 +43,4 @@ void rec_indicator(const GuiState&, ImDrawList*, ImVec2 p);
 // Movie frames and screenshots after the frame is drawn (reads the back buffer).
 void record_outputs(GuiState&, const GuiLayout&, bool last_frame);
 
-} // namespace couette
+} // namespace couette::app

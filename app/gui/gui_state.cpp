@@ -13,7 +13,7 @@
 #include "app/gui/gui_panels.hpp"
 #include "render/image_io.hpp"
 
-namespace couette {
+namespace couette::app {
 
 void GuiState::set_V(double V) {
   if (cur.live) sim().run_task([L = cur.live, V](World& w) { L->set_V_theta(w, V); });
@@ -137,4 +137,4 @@ GuiLayout gui_layout(const GuiState& st, float W, float H, int fb_w, int fb_h, d
   return L;
 }
 
-} // namespace couette
+} // namespace couette::app

@@ -26,6 +26,10 @@
 #include "sim/snapshot.hpp"
 
 namespace couette {
+class ImageTexture;
+} // namespace couette
+
+namespace couette::app {
 
 // One scene running: its simulation thread and, for the annular cell, the protocol that the
 // thread drives (prepare or load, then shear and measure). The UI reaches `live` only through
@@ -91,8 +95,6 @@ struct TimeSeries {
   void add(const Snapshot&);
   void clear() { *this = TimeSeries{}; }
 };
-
-class ImageTexture;
 
 struct GuiState {
   explicit GuiState(const GuiOptions& o) : opt(o) {}
@@ -161,4 +163,4 @@ struct GuiState {
   std::filesystem::path output_path(const char* stem, int k, const char* ext) const;
 };
 
-} // namespace couette
+} // namespace couette::app

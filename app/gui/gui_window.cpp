@@ -12,7 +12,7 @@
 #include <cstdio>
 #include <stdexcept>
 
-namespace couette {
+namespace couette::app {
 
 struct GuiWindow::GlfwLibrary {
   bool ok = false;
@@ -103,4 +103,4 @@ void GuiWindow::render_imgui() {
 
 void GuiWindow::swap() { glfwSwapBuffers(win_); }
 
-} // namespace couette
+} // namespace couette::app

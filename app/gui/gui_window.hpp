@@ -11,7 +11,7 @@
 
 struct GLFWwindow;
 
-namespace couette {
+namespace couette::app {
 
 class GuiWindow {
 public:
@@ -54,4 +54,4 @@ private:
   std::vector<int> keys_;
 };
 
-} // namespace couette
+} // namespace couette::app

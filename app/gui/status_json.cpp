@@ -6,7 +6,7 @@
 
 #include "app/gui/gui_state.hpp"
 
-namespace couette {
+namespace couette::app {
 
 namespace fs = std::filesystem;
 
@@ -122,4 +122,4 @@ void write_status_json(const GuiState& st, const fs::path& path) {
   fs::rename(tmp, path, ec);
 }
 
-} // namespace couette
+} // namespace couette::app

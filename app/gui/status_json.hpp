@@ -6,7 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
-namespace couette {
+namespace couette::app {
 
 struct GuiState;
 
@@ -14,4 +14,4 @@ nlohmann::json status_json(const GuiState&);
 // Atomic (temporary file, then rename): a reader never sees half a file.
 void write_status_json(const GuiState&, const std::filesystem::path&);
 
-} // namespace couette
+} // namespace couette::app

@@ -10,7 +10,7 @@
 
 #include "sim/snapshot.hpp"
 
-namespace couette {
+namespace couette::app {
 
 // Indices into s.contacts of the contacts of grain i (either end).
 inline std::vector<std::size_t> contacts_of(const Snapshot& s, std::size_t i) {
@@ -39,4 +39,4 @@ struct ContactRecord {
   double mean_contacts() const { return snapshots ? double(contacts) / snapshots : 0; }
 };
 
-} // namespace couette
+} // namespace couette::app

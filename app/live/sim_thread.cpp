@@ -8,7 +8,7 @@
 
 #include "app/run/snapshot_fill.hpp"
 
-namespace couette {
+namespace couette::app {
 
 SimThread::SimThread(World initial, SnapshotFn fill, StepHook after_step, ResetHook on_reset)
     : world_(initial),
@@ -205,4 +205,4 @@ double SimThread::cpu_seconds() const {
   return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
 }
 
-} // namespace couette
+} // namespace couette::app

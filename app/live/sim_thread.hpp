@@ -15,7 +15,7 @@
 #include "app/live/snapshot_exchange.hpp"
 #include "sim/world.hpp"
 
-namespace couette {
+namespace couette::app {
 
 class SimThread {
 public:
@@ -95,4 +95,4 @@ private:
   std::thread thread_; // last: starts after everything above exists
 };
 
-} // namespace couette
+} // namespace couette::app

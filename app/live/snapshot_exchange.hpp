@@ -9,7 +9,7 @@
 
 #include "sim/snapshot.hpp"
 
-namespace couette {
+namespace couette::app {
 
 class SnapshotExchange {
 public:
@@ -40,4 +40,4 @@ private:
   std::uint64_t version_ = 0;
 };
 
-} // namespace couette
+} // namespace couette::app

@@ -10,7 +10,7 @@
 #include <string>
 #include <thread>
 
-namespace couette {
+namespace couette::app {
 
 void write_layer_map_png(const SnapshotLayerMap& m, const std::filesystem::path& file) {
   write_png(file, layer_map_image(m));
@@ -155,4 +155,4 @@ double AsyncRecorder::busy_seconds() const {
   return busy_;
 }
 
-} // namespace couette
+} // namespace couette::app

@@ -15,7 +15,7 @@
 #include "render/image_io.hpp"
 #include "render/offscreen.hpp"
 
-namespace couette {
+namespace couette::app {
 
 struct RecordOptions {
   std::filesystem::path out_dir; // PNG frames go to out_dir/frames/frame_000000.png, ...
@@ -94,4 +94,4 @@ private:
   std::thread thread_;
 };
 
-} // namespace couette
+} // namespace couette::app

@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <utility>
 
-namespace couette {
+namespace couette::app {
 
 LiveMovie::LiveMovie(const std::filesystem::path& out, int width, int height, double fps,
                      std::size_t depth)
@@ -133,4 +133,4 @@ LiveMovieCounts LiveMovie::counts() const {
   return counts_;
 }
 
-} // namespace couette
+} // namespace couette::app

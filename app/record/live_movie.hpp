@@ -15,7 +15,7 @@
 
 #include "render/image_io.hpp"
 
-namespace couette {
+namespace couette::app {
 
 struct LiveMovieCounts {
   std::int64_t offered = 0; // frames handed over
@@ -72,4 +72,4 @@ private:
   std::thread thread_;
 };
 
-} // namespace couette
+} // namespace couette::app

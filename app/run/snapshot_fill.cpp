@@ -7,7 +7,7 @@
 #include "sim/contact_census.hpp"
 #include "sim/structure.hpp"
 
-namespace couette {
+namespace couette::app {
 
 void fill_snapshot(const World& w, Snapshot& s) {
   const Grains& g = w.grains();
@@ -85,10 +85,6 @@ void fill_snapshot(const World& w, Snapshot& s) {
   s.step = w.step_count();
   fill_structure(s);
 }
-
-} // namespace couette
-
-namespace couette::app {
 
 void fill_profiles(Snapshot& s, const ProfileAccumulator& acc, const CellParams& cell, double S) {
   s.profiles = SnapshotProfiles{};

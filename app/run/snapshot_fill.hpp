@@ -7,13 +7,9 @@
 #include "sim/snapshot.hpp"
 #include "sim/world.hpp"
 
-namespace couette {
+namespace couette::app {
 
 void fill_snapshot(const World&, Snapshot&);
-
-} // namespace couette
-
-namespace couette::app {
 
 // Fills the profiles (smoothed and fine), and the reference relations under the column names the
 // plots read (render/plots.cpp): sigma_rt = S (Ri/r)^2, sigma_rr = P, v_theta = Eq. fitv with

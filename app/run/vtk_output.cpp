@@ -10,7 +10,7 @@
 
 namespace fs = std::filesystem;
 
-namespace couette {
+namespace couette::app {
 
 namespace {
 
@@ -183,4 +183,4 @@ int VtkSeries::write_profiles() const {
   return n;
 }
 
-} // namespace couette
+} // namespace couette::app

@@ -19,7 +19,7 @@
 
 #include "sim/snapshot.hpp"
 
-namespace couette {
+namespace couette::app {
 
 std::string grains_vtp(const Snapshot& s);
 std::string contacts_vtp(const Snapshot& s);
@@ -39,4 +39,4 @@ private:
   std::vector<double> times_;
 };
 
-} // namespace couette
+} // namespace couette::app

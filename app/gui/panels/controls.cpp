@@ -7,7 +7,7 @@
 #include "app/gui/gui_help.hpp"
 #include "app/gui/gui_panels.hpp"
 
-namespace couette {
+namespace couette::app {
 
 // V_theta's slider: a lesson's range. The paper goes down to 0.00025, whose transient takes
 // hours here; the time-to-steady line below says what any value costs.
@@ -224,4 +224,4 @@ void controls_panel(GuiState& st, const GuiLayout& L) {
   ImGui::End();
 }
 
-} // namespace couette
+} // namespace couette::app

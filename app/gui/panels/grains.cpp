@@ -8,7 +8,7 @@
 #include "app/gui/gui_panels.hpp"
 #include "render/frame.hpp"
 
-namespace couette {
+namespace couette::app {
 
 // The grains' part of the framebuffer below the caption band; GL's origin is at the lower
 // left, so the viewport starts at y = 0 and stops under the band.
@@ -212,4 +212,4 @@ void grains_view(GuiState& st, const GuiLayout& L, const Renderer& renderer,
   }
 }
 
-} // namespace couette
+} // namespace couette::app

@@ -9,7 +9,7 @@
 #include "app/gui/gui_panels.hpp"
 #include "sim/structure.hpp"
 
-namespace couette {
+namespace couette::app {
 
 namespace {
 
@@ -124,4 +124,4 @@ void inspector_panel(GuiState& st, const GuiLayout& L) {
   if (!open) ui.pinned_grain = -1, ui.pinned_id = -1;
 }
 
-} // namespace couette
+} // namespace couette::app

@@ -7,7 +7,7 @@
 #include "render/layer_map_image.hpp"
 #include "render/texture.hpp"
 
-namespace couette {
+namespace couette::app {
 
 ImVec2 window_point(const GuiState& st, const GuiLayout& L, double x, double y) {
   double px, py;
@@ -73,4 +73,4 @@ void trails_overlay(GuiState& st, const GuiLayout& L) {
   }
 }
 
-} // namespace couette
+} // namespace couette::app

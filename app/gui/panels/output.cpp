@@ -13,7 +13,7 @@
 #include "render/offscreen.hpp"
 #include "sim/checkpoint.hpp"
 
-namespace couette {
+namespace couette::app {
 
 namespace fs = std::filesystem;
 
@@ -162,4 +162,4 @@ void record_outputs(GuiState& st, const GuiLayout& L, bool last) {
   }
 }
 
-} // namespace couette
+} // namespace couette::app

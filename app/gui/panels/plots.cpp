@@ -5,7 +5,7 @@
 #include "app/gui/gui_help.hpp"
 #include "app/gui/gui_panels.hpp"
 
-namespace couette {
+namespace couette::app {
 
 // The classroom's three panels: v_theta, nu and mu* against I (profile_plots' order).
 inline constexpr unsigned kClassroomPanels = (1u << 0) | (1u << 1) | (1u << 3);
@@ -97,4 +97,4 @@ void plots_panel(GuiState& st, const GuiLayout& L, const PlotStyle& style) {
   ImGui::End();
 }
 
-} // namespace couette
+} // namespace couette::app

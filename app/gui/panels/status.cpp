@@ -6,7 +6,7 @@
 #include "app/gui/gui_help.hpp"
 #include "app/gui/gui_panels.hpp"
 
-namespace couette {
+namespace couette::app {
 
 // A first preparation of R25 took about 1.7e5 steps; at the measured rate that gives the
 // first estimate, replaced by the elapsed time as it grows (the bar is linear in time, the
@@ -119,4 +119,4 @@ void status_panel(GuiState& st) {
   if (!st.ui.message.empty()) ImGui::TextWrapped("%s", st.ui.message.c_str());
 }
 
-} // namespace couette
+} // namespace couette::app

@@ -11,7 +11,7 @@
 
 namespace fs = std::filesystem;
 
-namespace couette {
+namespace couette::app {
 
 namespace {
 
@@ -242,4 +242,4 @@ std::string run_folder(double V) {
   return os.str();
 }
 
-} // namespace couette
+} // namespace couette::app

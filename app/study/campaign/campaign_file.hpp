@@ -8,7 +8,7 @@
 
 #include "sim/scene.hpp"
 
-namespace couette {
+namespace couette::app {
 
 // One-line, user-facing error "FILE: key: reason" (exit code 2 at the command line, like a
 // scene error).
@@ -58,4 +58,4 @@ void check_campaign_scenes(const Campaign&);
 // sweep` uses, so a sweep's folders and a campaign's are alike.
 std::string run_folder(double V);
 
-} // namespace couette
+} // namespace couette::app
