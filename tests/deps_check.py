@@ -5,7 +5,7 @@ in scripts/install-deps.sh, so a fresh clone failed one test).
   deps_check.py SOURCE_DIR BUILDS
 
 BUILDS: the comma-separated parts of scripts/install-deps.needs this build needs (all, render,
-gui). Fails (exit 1, one line per problem) when
+gui; web entries are listed but never checked here). Fails (exit 1, one line per problem) when
   - an entry of install-deps.needs is missing here (a module that does not import, a program not
     on PATH),
   - install-deps.sh does not name the entry's package, or dpkg says another package provides it,
