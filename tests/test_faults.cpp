@@ -144,13 +144,24 @@ TEST(Faults, KillMinus9ThenResumeContinuesTheEnergyLedgerAndTheLayerMap) {
   ASSERT_GT(ref["energy_ledger"]["work_in"].get<double>(), 0);
   for (int trial = 0; trial < 2; ++trial) {
     const fs::path k = d / ("killed" + std::to_string(trial));
-    const pid_t pid = spawn(base + q(k.string()), d / "killed.log");
-    for (int n = 0; n < 60000 && !fs::exists(k / "checkpoint.ckpt"); ++n)
-      std::this_thread::sleep_for(1ms);
-    std::this_thread::sleep_for(
-        std::chrono::duration<double>(std::uniform_real_distribution<double>(0, 0.5)(rng) * T));
-    ::kill(pid, SIGKILL);
-    ASSERT_EQ(wait_child(pid), 128 + SIGKILL) << "the run ended before the kill";
+    // The kill lands at a random moment between the first periodic checkpoint and the end,
+    // guessed from the reference run's length; on a loaded machine the guess can miss the end,
+    // and a run that finished proves nothing: it is run again with the delay halved.
+    double share = std::uniform_real_distribution<double>(0, 0.5)(rng);
+    int code = 0;
+    for (int attempt = 0; attempt < 4 && code != 128 + SIGKILL; ++attempt, share /= 2) {
+      fs::remove_all(k);
+      const auto t0 = std::chrono::steady_clock::now();
+      const pid_t pid = spawn(base + q(k.string()), d / "killed.log");
+      for (int n = 0; n < 60000 && !fs::exists(k / "checkpoint.ckpt"); ++n)
+        std::this_thread::sleep_for(1ms);
+      const double left =
+          T - std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      std::this_thread::sleep_for(std::chrono::duration<double>(share * std::max(left, 0.0)));
+      ::kill(pid, SIGKILL);
+      code = wait_child(pid);
+    }
+    ASSERT_EQ(code, 128 + SIGKILL) << "the run ended before the kill, four times";
     ASSERT_TRUE(fs::exists(k / "checkpoint.ckpt"));
     ASSERT_EQ(run_couette("run --resume " + q(k.string()) + " --quiet").code, 0);
     for (const char* f : {"energy.csv", "layer_map.csv", "profiles.csv", "final.ckpt"})
