@@ -1,7 +1,5 @@
 #include "sim/protocol.hpp"
 
-#include "sim/atomic_file.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -26,19 +24,6 @@ PrepareParams prepare_params(const Scene& s) {
   p.dt_over_tc = s.num("prepare.dt_over_tc");
   p.run_dt_over_tc = s.num("run.dt_over_tc");
   return p;
-}
-
-nlohmann::json PrepareReport::to_json() const {
-  return {{"equilibrium", equilibrium},
-          {"prepare_time", time},
-          {"prepare_steps", steps},
-          {"Ro_start", Ro_start},
-          {"Ro", Ro},
-          {"kinetic_energy_per_grain", kinetic_per_grain},
-          {"wall_speed", wall_speed},
-          {"sigma_rr_outer_over_P", sigma_rr},
-          {"solid_fraction", solid_fraction},
-          {"torque_imbalance", torque_imbalance}};
 }
 
 Preparation::Preparation(World& w, PrepareParams p) : w_(&w), p_(p) {
@@ -337,74 +322,6 @@ ShearRun::Result ShearRun::result() const {
   r.reference = reference_profiles(r.smooth, c, S_mean(), r.analysis.V_plus, r.analysis.fit.law());
   r.law = law_table(r.smooth, c);
   return r;
-}
-
-nlohmann::json write_shear_outputs(const std::string& dir, const ShearRun& run, const World& w) {
-  namespace fs = std::filesystem;
-  const auto res = run.result();
-  const fs::path d(dir);
-  write_file_atomic((d / "profiles.csv").string(), to_csv(res.smooth));
-  write_file_atomic((d / "profiles_fine.csv").string(), to_csv(res.fine));
-  write_file_atomic((d / "law.csv").string(), to_csv(res.law));
-  write_file_atomic((d / "reference.csv").string(), to_csv(res.reference));
-  const auto& a = res.analysis;
-  const CellParams c = run.cell();
-  nlohmann::json j;
-  j["V_theta"] = run.params().V_theta;
-  j["R_i"] = c.Ri;
-  j["R_o_mean"] = c.Ro;
-  j["sector"] = w.domain().sector();
-  j["Theta"] = w.domain().theta;
-  // Stresses in units of the confining pressure P (SPEC "Units"), as the window and the frames
-  // show them; S also in the simulation's own units, for whoever compares with the torque.
-  const double P = stress_unit(c.P);
-  j["P"] = c.P;
-  j["S"] = run.S_mean() / P;
-  j["S_sim_units"] = run.S_mean();
-  j["S_profile"] = a.S_profile / P;
-  j["S_profile_over_S"] = run.S_mean() != 0 ? a.S_profile / run.S_mean() : 0.0;
-  j["sigma_rt_r2_spread"] = a.S_profile_spread / P;
-  j["sigma_rr_bulk_mean"] = a.sigma_rr_mean / P;
-  j["sigma_rr_bulk_spread"] = a.sigma_rr_spread / P;
-  j["bulk_range"] = {a.bulk_r_min, a.bulk_r_max};
-  j["bulk_points"] = a.bulk_points;
-  j["samples"] = run.profiles().samples();
-  j["wall_travel"] = run.wall_travel();
-  j["measured_wall_travel"] = std::max(
-      0.0, run.wall_travel() -
-               (run.params().fixed_steps
-                    ? 0.0
-                    : std::max(0.0, run.params().transient_travel - run.params().travel_before)));
-  j["steady"] = run.averages_steady();
-  j["wall_travel_since_change"] = run.travel_since_change();
-  j["transient_travel"] = run.params().transient_travel;
-  j["lambda_loc"] = a.lambda_loc >= 0 ? nlohmann::json(a.lambda_loc)
-                                      : nlohmann::json(nullptr); // null: v never drops to V/10
-  // Fewer than 3 bins in the inertial zone (slow shear: I < 0.02 beyond the wall layers): no
-  // fit, and null rather than a number that looks like one.
-  const bool fitted = a.fit.mu.ok() && a.fit.nu.ok();
-  auto num_or_null = [&](double v) { return fitted ? nlohmann::json(v) : nlohmann::json(nullptr); };
-  j["mu_min"] = num_or_null(a.fit.mu.intercept);
-  j["b"] = num_or_null(a.fit.mu.slope);
-  j["nu_max"] = num_or_null(a.fit.nu.intercept);
-  j["a"] = num_or_null(-a.fit.nu.slope);
-  j["fit"] = {{"points", a.fit.points},
-              {"I_range", {a.fit.I_min, a.fit.I_max}},
-              {"r_range", {a.fit.r_min, a.fit.r_max}},
-              {"mu_min_err", num_or_null(a.fit.mu.intercept_err)},
-              {"b_err", num_or_null(a.fit.mu.slope_err)},
-              {"nu_max_err", num_or_null(a.fit.nu.intercept_err)},
-              {"a_err", num_or_null(a.fit.nu.slope_err)},
-              {"layers_excluded", 5},
-              {"I_above", 0.02},
-              {"note",
-               "bins of 0.5 d of a profile smoothed over 3 d: neighbouring points are correlated; "
-               "errors are least-squares standard errors"}};
-  j["V_plus"] = num_or_null(a.V_plus);
-  j["S_predicted"] = num_or_null(a.S_predicted / P);
-  j["lambda_in"] = a.lambda_in;
-  j["profile_grain_samples_clipped"] = run.profiles().clipped();
-  return j;
 }
 
 } // namespace couette

@@ -9,8 +9,6 @@
 #include <cstdint>
 #include <string>
 
-#include <nlohmann/json.hpp>
-
 #include "sim/profiles.hpp"
 #include "sim/scene.hpp"
 #include "sim/world.hpp"
@@ -54,7 +52,6 @@ struct PrepareReport {
   double kinetic_per_grain = 0, wall_speed = 0, sigma_rr = 0;
   double solid_fraction = 0;   // flowing grain area over the area between the wall grain centres
   double torque_imbalance = 0; // net torque of the walls on the grains / (Theta Ri^2 P)
-  nlohmann::json to_json() const;
 };
 
 class Preparation {
@@ -159,10 +156,5 @@ private:
   double S_sum_ = 0, Ro_sum_ = 0;
   std::uint64_t n_sum_ = 0;
 };
-
-// Output files of a shear run in DIR: profiles.csv, profiles_fine.csv, law.csv, reference.csv;
-// returns the summary.json additions (V_theta, R_i, R_o_mean, sector, S, S_profile, samples,
-// wall_travel, lambda_loc, the inertial fit with its range and point count, ...).
-nlohmann::json write_shear_outputs(const std::string& dir, const ShearRun& run, const World& w);
 
 } // namespace couette

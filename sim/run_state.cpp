@@ -182,6 +182,14 @@ json RunStateIO::save(const ShearRun& r) {
           {"n_sum", r.n_sum_}};
 }
 
+ShearParams RunStateIO::saved_shear_params(const json& j, const std::string& n) {
+  return shear_params(get<json>(j, "params", n), n);
+}
+
+ProfileOptions RunStateIO::saved_profile_options(const json& j, const std::string& n) {
+  return profile_options(get<json>(get<json>(j, "profiles", n), "options", n), n);
+}
+
 void RunStateIO::restore(ShearRun& r, const json& j, const std::string& n) {
   restore(r.acc_, get<json>(j, "profiles", n), n);
   r.transient_steps_ = get<std::uint64_t>(j, "transient_steps", n);

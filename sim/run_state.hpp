@@ -35,6 +35,11 @@ struct RunStateIO {
   static ShearParams shear_params(const nlohmann::json&, const std::string& name);
   static nlohmann::json options(const ProfileOptions&);
   static ProfileOptions profile_options(const nlohmann::json&, const std::string& name);
+  // The parameters and profile options inside a save(ShearRun), to construct the run that
+  // restore() then fills.
+  static ShearParams saved_shear_params(const nlohmann::json& shear_run, const std::string& name);
+  static ProfileOptions saved_profile_options(const nlohmann::json& shear_run,
+                                              const std::string& name);
 };
 
 // Checkpoint::state bytes of a JSON object (CBOR: exact doubles, NaN included) and back.

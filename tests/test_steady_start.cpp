@@ -10,6 +10,7 @@
 
 #include <unistd.h>
 
+#include "app/run/shear_outputs.hpp"
 #include "app/run/steady_start.hpp"
 #include "sim/annulus.hpp"
 #include "sim/checkpoint.hpp"
@@ -147,7 +148,7 @@ TEST(SteadyStart, SummaryStressesAreInUnitsOfP) {
   run.advance(40);
   ASSERT_GT(run.profiles().samples(), 0);
   const fs::path d = scratch("units");
-  const nlohmann::json j = write_shear_outputs(d.string(), run, w);
+  const nlohmann::json j = app::write_shear_outputs(d, run, w);
   EXPECT_EQ(j["P"].get<double>(), 10.0);
   ASSERT_NE(run.S_mean(), 0.0);
   EXPECT_EQ(j["S_sim_units"].get<double>(), run.S_mean());

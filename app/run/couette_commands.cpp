@@ -18,7 +18,9 @@
 #include "app/run/cost_estimate.hpp"
 #include "app/run/interrupt.hpp"
 #include "app/run/prepared_cache.hpp"
+#include "app/run/shear_outputs.hpp"
 #include "app/run/snapshot_fill.hpp"
+#include "app/run/stage_state.hpp"
 #include "app/run/steady_start.hpp"
 #include "sim/layer_map.hpp"
 #include "sim/annulus.hpp"
@@ -115,34 +117,30 @@ struct StageDriver {
   std::uint64_t checkpoint_every = 0, last_checkpoint = 0;
   double checkpoint_seconds = 0;
   Clock::time_point last_checkpoint_time = Clock::now();
-  std::string meta;
+  CheckpointMeta meta;
   // The protocol state a periodic checkpoint carries: `context` (command, options, what came
   // before this stage), the stage's own state, and the wall-clock seconds spent so far.
-  nlohmann::json context;
+  StageContext context;
   std::function<nlohmann::json()> stage_state;
   double prior_seconds = 0; // spent before a --resume
   Clock::time_point t_start = Clock::now();
 
   void save_periodic() {
     Checkpoint ck = info();
-    if (stage_state) {
-      json st = context;
-      st["stage_state"] = stage_state();
-      st["wall_seconds"] = prior_seconds + since(t_start);
-      ck.state = encode_run_state(st);
-    }
+    if (stage_state)
+      ck.state = encode_checkpoint_state({context, stage_state(), prior_seconds + since(t_start)});
     CheckpointIO::save(w, ck, (out / "checkpoint.ckpt").string());
     last_checkpoint = w.step_count();
     last_checkpoint_time = Clock::now();
   }
-  std::function<std::string()> meta_now; // when set, the metadata at the time of saving
+  std::function<CheckpointMeta()> meta_now; // when set, the metadata at the time of saving
   // Frames: frame() at the start and after every frame_every steps of the stage (chunks end
   // there, so frames are evenly spaced in steps whatever the chunk size).
   std::uint64_t frame_every = 0;
   std::function<void()> frame;
   std::uint64_t chunk = 200; // steps between progress checks (and the status callback's samples)
 
-  Checkpoint info() const { return Checkpoint{scene, meta_now ? meta_now() : meta}; }
+  Checkpoint info() const { return Checkpoint{scene, (meta_now ? meta_now() : meta).text()}; }
 
   template <class Stage, class Status> void drive(Stage& st, Status status) {
     const auto t0 = Clock::now();
@@ -201,21 +199,22 @@ void set_checkpoint_cadence(StageDriver& d, const Scene& scene) {
 // Preparation with progress; returns its report. Throws what the world throws. `context`: what
 // a periodic checkpoint needs to resume the command; `resumed`: the state of such a checkpoint.
 PrepareReport prepare_world(World& w, const Scene& scene, Progress& pr, const fs::path& out,
-                            const std::string& label, json context, const json* resumed = nullptr,
+                            const std::string& label, StageContext context,
+                            const CheckpointState* resumed = nullptr,
                             const std::string& resumed_from = "") {
   const Walls walls = w.walls();
   Preparation prep(w, prepare_params(scene));
   StageDriver d(w, scene, out, pr, label);
   if (resumed) {
     w.walls_mut() = walls; // the constructor's start of the approach is not where it stopped
-    RunStateIO::restore(prep, resumed->at("stage_state"), resumed_from);
-    d.prior_seconds = resumed->value("wall_seconds", 0.0);
+    RunStateIO::restore(prep, resumed->stage_state, resumed_from);
+    d.prior_seconds = resumed->wall_seconds;
   }
   set_checkpoint_cadence(d, scene);
-  context["stage"] = "preparation";
+  context.stage = "preparation";
   d.context = std::move(context);
   d.stage_state = [&] { return RunStateIO::save(prep); };
-  d.meta = R"({"stage":"preparation"})";
+  d.meta = CheckpointMeta::of("preparation");
   d.drive(prep, [&](double el, double rate, double f) {
     pr.update(label, {.phase = prep.phase(),
                       .fraction = f,
@@ -348,15 +347,14 @@ json write_layer_map(const LayerMap& m, const fs::path& out) {
 // running means, the energy series and the layer map; a periodic checkpoint's stage state holds
 // them all. `resumed`, `resumed_from`: as for prepare_world.
 struct ShearStage {
-  ShearStage(World& w, const Scene& scene, const CouetteOptions& o, const json& pre,
-             const json* resumed, const std::string& resumed_from)
-      : run(w, params(w, scene, o, pre, resumed, resumed_from),
-            resumed ? RunStateIO::profile_options(
-                          resumed->at("stage_state").at("profiles").at("options"), resumed_from)
+  ShearStage(World& w, const Scene& scene, const CouetteOptions& o, const ShearStart& start,
+             const CheckpointState* resumed, const std::string& resumed_from)
+      : run(w, params(w, scene, o, start, resumed, resumed_from),
+            resumed ? RunStateIO::saved_profile_options(resumed->stage_state, resumed_from)
                     : profile_options(scene)),
         energy(w, scene.flag("run.energy_ledger"), run.params().V_theta) {
     if (o.layer_map) layers.emplace(w);
-    if (resumed) restore(resumed->at("stage_state"), resumed_from);
+    if (resumed) restore(resumed->stage_state, resumed_from);
   }
   ShearRun run;
   WallSlip slip; // the first layer's running means, sampled once a chunk of the measurement
@@ -386,7 +384,7 @@ struct ShearStage {
     energy.finish(out, j);
     finite = true;
     if (run.profiles().samples() > 0) {
-      j.update(write_shear_outputs(out.string(), run, w));
+      j.update(write_shear_outputs(out, run, w));
       const auto r = run.result();
       finite = all_finite(r.smooth) && all_finite(r.fine);
     } else {
@@ -404,12 +402,13 @@ struct ShearStage {
 
 private:
   static ShearParams params(const World& w, const Scene& scene, const CouetteOptions& o,
-                            const json& pre, const json* resumed, const std::string& from) {
-    if (resumed) return RunStateIO::shear_params(resumed->at("stage_state").at("params"), from);
+                            const ShearStart& start, const CheckpointState* resumed,
+                            const std::string& from) {
+    if (resumed) return RunStateIO::saved_shear_params(resumed->stage_state, from);
     ShearParams sp = shear_params(scene, o.until_steady, fixed_steps(o, scene, w));
     // A continued steady state has already travelled at this drive (app/run/steady_start.hpp);
     // a resumed run carries it in its protocol state.
-    sp.travel_before = pre.value("travel_before", 0.0);
+    sp.travel_before = start.travel_before.value_or(0.0);
     return sp;
   }
   void restore(const json& st, const std::string& from) {
@@ -438,36 +437,30 @@ void shear_frames(StageDriver& d, const CouetteOptions& o, const ShearRun& run, 
   };
 }
 
-// One shear run at the scene's V_theta from the world's state, writing everything into `out`.
-// `context` and `resumed` as for prepare_world.
+// One shear run at the scene's V_theta from the world's state (which `start` describes),
+// writing everything into `out`. `context` and `resumed` as for prepare_world.
 ShearOutcome shear(World& w, const Scene& scene, const CouetteOptions& o, const fs::path& out,
-                   Progress& pr, const std::string& label, const json& pre, json context = {},
-                   const json* resumed = nullptr, const std::string& resumed_from = "") {
+                   Progress& pr, const std::string& label, const ShearStart& start,
+                   StageContext context, const CheckpointState* resumed = nullptr,
+                   const std::string& resumed_from = "") {
   create_output_folder(out.string()); // not again if it vanished since the preparation
   apply_drive(w, scene);
   const auto t0 = Clock::now();
-  const std::uint64_t s0 = resumed ? resumed->at("steps0").get<std::uint64_t>() : w.step_count();
-  const double prior_seconds = resumed ? resumed->value("wall_seconds", 0.0) : 0.0;
-  ShearStage stage(w, scene, o, pre, resumed, resumed_from);
+  const std::uint64_t s0 = resumed ? resumed->context.steps0 : w.step_count();
+  const double prior_seconds = resumed ? resumed->wall_seconds : 0.0;
+  ShearStage stage(w, scene, o, start, resumed, resumed_from);
   const std::function<double()> seconds = [&] { return prior_seconds + since(t0); };
   StageDriver d(w, scene, out, pr, label);
   set_checkpoint_cadence(d, scene);
   d.prior_seconds = prior_seconds;
-  // A sweep's runs have no context: their checkpoints are not ones to resume.
-  const bool resumable = !context.is_null();
-  if (resumable) {
-    context["stage"] = "shear";
-    context["steps0"] = s0;
-    context["pre"] = pre;
-    d.context = std::move(context);
-    d.stage_state = [&] { return stage.save(); };
-  }
-  std::ostringstream meta;
-  meta << R"({"stage":"shear","V_theta":)" << scene.num("drive.V_theta") << "}";
-  d.meta = meta.str();
+  context.stage = "shear";
+  context.steps0 = s0;
+  context.start = start;
+  d.context = std::move(context);
+  d.stage_state = [&] { return stage.save(); };
   d.meta_now = [&] {
-    return shear_meta(scene.num("drive.V_theta"), scene.num("drive.P"),
-                      stage.run.travel_since_change());
+    return CheckpointMeta::shear(scene.num("drive.V_theta"), scene.num("drive.P"),
+                                 stage.run.travel_since_change());
   };
   if (stage.layers) d.chunk = 20; // the map's samples: 0.1 % of the stepping's cost each, 20x more
   shear_frames(d, o, stage.run, s0, seconds);
@@ -487,7 +480,7 @@ ShearOutcome shear(World& w, const Scene& scene, const CouetteOptions& o, const 
   if (!stopped) CheckpointIO::save(w, d.info(), (out / "final.ckpt").string());
   ShearOutcome res;
   res.summary = cell_summary(scene, w, seconds(), w.step_count() - s0);
-  res.summary.update(pre);
+  res.summary.update(start_json(start));
   bool finite = true;
   res.summary.update(stage.outputs(w, out, finite));
   if (!finite) {
@@ -495,8 +488,7 @@ ShearOutcome shear(World& w, const Scene& scene, const CouetteOptions& o, const 
     res.code = kExitBlowUp;
   }
   if (stopped) {
-    StoppedStage st{out, std::move(res.summary), w.step_count(), false,
-                    resumable ? "run" : nullptr};
+    StoppedStage st{out, std::move(res.summary), w.step_count(), false, "run"};
     res.code = fail(stopped, &st);
     res.summary = std::move(st.summary);
     return res;
@@ -510,26 +502,29 @@ ShearOutcome shear(World& w, const Scene& scene, const CouetteOptions& o, const 
 }
 
 // What a periodic checkpoint of `run` needs besides the stage's state to resume the command.
-json run_context(const CouetteOptions& o, const Scene& scene) {
-  return {{"command", "run"},
-          {"scene_source", scene.source},
-          {"until_steady", o.until_steady},
-          {"layer_map", o.layer_map},
-          {"cache", o.cache_dir.string()}};
+StageContext run_context(const CouetteOptions& o, const Scene& scene) {
+  StageContext c;
+  c.command = "run";
+  c.scene_source = scene.source;
+  c.until_steady = o.until_steady;
+  c.layer_map = o.layer_map;
+  c.cache = o.cache_dir.string();
+  return c;
 }
 
 void finish_preparation(World& w, const Scene& scene, const fs::path& out, const PrepareReport& rep,
-                        double seconds, const fs::path& cache, Progress& pr, json& pre);
+                        double seconds, const fs::path& cache, Progress& pr, ShearStart& start);
 
-// The world a run or sweep starts from: a checkpoint, or a fresh preparation (saved in out).
+// The world a run or sweep starts from: a checkpoint, or a fresh preparation (saved in out);
+// `start` says which.
 World start_world(const CouetteOptions& o, const Scene& scene, const fs::path& out, Progress& pr,
-                  json& pre) {
+                  ShearStart& start) {
   if (!o.from.empty()) {
     Checkpoint ck;
     World w = continue_from_checkpoint(scene, o.from, &ck);
     if (!o.cost_note.empty()) pr.note(o.cost_note);
-    pre["from"] = o.from;
-    pre["travel_before"] = travel_at_drive(ck, scene);
+    start.from = o.from;
+    start.travel_before = travel_at_drive(ck, scene);
     return w;
   }
   fs::path cache;
@@ -539,8 +534,8 @@ World start_world(const CouetteOptions& o, const Scene& scene, const fs::path& o
     if (auto c = load_prepared(scene, cache, &why)) {
       if (!o.cost_note.empty()) pr.note(o.cost_note + " (less the preparation: it is cached)");
       pr.note("couette: prepared state from the cache " + cache.string());
-      pre["from"] = cache.string();
-      pre["from_cache"] = true;
+      start.from = cache.string();
+      start.from_cache = true;
       return std::move(*c);
     }
   }
@@ -549,21 +544,20 @@ World start_world(const CouetteOptions& o, const Scene& scene, const fs::path& o
   if (!o.cost_note.empty()) pr.note(o.cost_note);
   const auto t0 = Clock::now();
   const auto rep = prepare_world(w, scene, pr, out, "", run_context(o, scene));
-  finish_preparation(w, scene, out, rep, since(t0), cache, pr, pre);
+  finish_preparation(w, scene, out, rep, since(t0), cache, pr, start);
   return w;
 }
 
 void finish_preparation(World& w, const Scene& scene, const fs::path& out, const PrepareReport& rep,
-                        double seconds, const fs::path& cache, Progress& pr, json& pre) {
-  pre["preparation"] = rep.to_json();
-  pre["preparation"]["wall_seconds"] = seconds;
-  CheckpointIO::save(w, Checkpoint{scene, R"({"stage":"prepared"})"},
+                        double seconds, const fs::path& cache, Progress& pr, ShearStart& start) {
+  start.preparation = PreparationRecord{rep, seconds};
+  CheckpointIO::save(w, Checkpoint{scene, CheckpointMeta::of("prepared").text()},
                      (out / "prepared.ckpt").string());
-  pre["from"] = (out / "prepared.ckpt").string();
+  start.from = (out / "prepared.ckpt").string();
   if (!cache.empty()) {
     try {
       save_prepared(w, scene, cache);
-      pre["cached_as"] = cache.string();
+      start.cached_as = cache.string();
     } catch (const std::exception& e) {
       pr.note(std::string("couette: warning: cannot cache the prepared state: ") + e.what());
     }
@@ -679,15 +673,8 @@ Scene load_couette_scene(const CouetteOptions& o) {
 }
 
 static int prepare_body(World& w, const Scene& scene, const CouetteOptions& o, const fs::path& out,
-                        Progress& pr, const json& layout, const json* resumed,
-                        const std::string& resumed_from);
-
-static json layout_json(const AnnulusLayout& lay) {
-  return {{"Ro_rest", lay.Ro_rest},
-          {"inner_wall_grains", lay.inner_grains},
-          {"outer_wall_grains", lay.outer_grains},
-          {"deposit_solid_fraction", lay.deposit_fraction}};
-}
+                        Progress& pr, const std::optional<AnnulusLayout>& layout,
+                        const CheckpointState* resumed, const std::string& resumed_from);
 
 // The shear's steps when fixed (run.steps, run.time), else 0: the steady-state protocol.
 static double shear_steps_asked(const CouetteOptions& o, const Scene& s) {
@@ -717,7 +704,7 @@ int couette_prepare(const CouetteOptions& o) {
   AnnulusLayout lay;
   World w = build_annulus(scene, &lay);
   if (!cost.empty()) pr.note(cost);
-  return prepare_body(w, scene, o, out, pr, layout_json(lay), nullptr, "");
+  return prepare_body(w, scene, o, out, pr, lay, nullptr, "");
 }
 
 // What "equilibrium" was held to (the scene's prepare.* thresholds) and how it got there (the
@@ -737,13 +724,16 @@ static json preparation_settings(const Scene& scene) {
 
 // The prepare command from a built world, or from a periodic checkpoint's state (`resumed`).
 static int prepare_body(World& w, const Scene& scene, const CouetteOptions& o, const fs::path& out,
-                        Progress& pr, const json& layout, const json* resumed,
-                        const std::string& resumed_from) {
+                        Progress& pr, const std::optional<AnnulusLayout>& layout,
+                        const CheckpointState* resumed, const std::string& resumed_from) {
   const auto t0 = Clock::now();
-  const std::uint64_t s0 = resumed ? resumed->at("steps0").get<std::uint64_t>() : w.step_count();
-  const double prior = resumed ? resumed->value("wall_seconds", 0.0) : 0.0;
-  json ctx{
-      {"command", "prepare"}, {"scene_source", scene.source}, {"steps0", s0}, {"layout", layout}};
+  const std::uint64_t s0 = resumed ? resumed->context.steps0 : w.step_count();
+  const double prior = resumed ? resumed->wall_seconds : 0.0;
+  StageContext ctx;
+  ctx.command = "prepare";
+  ctx.scene_source = scene.source;
+  ctx.steps0 = s0;
+  ctx.layout = layout;
   std::optional<PrepareReport> rep;
   const std::exception_ptr stopped =
       stopped_by([&] { rep = prepare_world(w, scene, pr, out, "", ctx, resumed, resumed_from); });
@@ -753,13 +743,13 @@ static int prepare_body(World& w, const Scene& scene, const CouetteOptions& o, c
     StoppedStage st{out, std::move(j), w.step_count(), true, "prepare"};
     return fail(stopped, &st);
   }
-  j.update(rep->to_json());
+  j.update(report_json(*rep));
   j.update(preparation_settings(scene));
   j["R_i"] = w.walls().Ri;
   j["sector"] = scene.num("cell.sector");
-  j.update(layout);
+  if (layout) j.update(layout_json(*layout));
   const fs::path ck = out / "prepared.ckpt";
-  CheckpointIO::save(w, Checkpoint{scene, R"({"stage":"prepared"})"}, ck.string());
+  CheckpointIO::save(w, Checkpoint{scene, CheckpointMeta::of("prepared").text()}, ck.string());
   j["checkpoint"] = ck.string();
   write_summary(out, j);
   std::error_code ec;
@@ -779,10 +769,10 @@ static int stopped_preparing(std::exception_ptr stopped, const Scene& scene, con
 // The prepared world, or nothing, with the exit code in `code`, after a blow-up or a signal
 // during preparation.
 static std::optional<World> start_or_report(const CouetteOptions& o, const Scene& scene,
-                                            const fs::path& out, Progress& pr, json& pre,
+                                            const fs::path& out, Progress& pr, ShearStart& start,
                                             int& code) {
   std::optional<World> w;
-  const std::exception_ptr stopped = stopped_by([&] { w = start_world(o, scene, out, pr, pre); });
+  const std::exception_ptr stopped = stopped_by([&] { w = start_world(o, scene, out, pr, start); });
   if (!stopped) return w;
   pr.done();
   code = stopped_preparing(stopped, scene, out);
@@ -798,11 +788,11 @@ int couette_run(const CouetteOptions& opts) {
   clear_stale_outputs(out, o.from);
   const OutputFolderGuard guard(out.string());
   Progress pr(o.quiet, scene.num("output.progress_every"));
-  json pre;
+  ShearStart start;
   int code = kExitOk;
-  std::optional<World> w = start_or_report(o, scene, out, pr, pre, code);
+  std::optional<World> w = start_or_report(o, scene, out, pr, start, code);
   if (!w) return code;
-  const auto res = shear(*w, scene, o, out, pr, "", pre, run_context(o, scene));
+  const auto res = shear(*w, scene, o, out, pr, "", start, run_context(o, scene));
   if (!o.quiet && o.print_summary && res.code == kExitOk)
     std::printf("%s\n", res.summary.dump(2).c_str());
   return res.code;
@@ -829,15 +819,14 @@ int couette_resume(const CouetteOptions& o) {
   Checkpoint ck;
   World w = CheckpointIO::load(file.string(), &ck);
   const std::string name = file.string();
-  const json st = decode_run_state(ck.state, name);
-  const std::string command = st.value("command", std::string()),
-                    stage = st.value("stage", std::string());
+  const CheckpointState st = decode_checkpoint_state(ck.state, name);
+  const std::string &command = st.context.command, &stage = st.context.stage;
   if (!o.resume_as.empty() && command != o.resume_as && (command == "run" || command == "prepare"))
     throw SceneError(dir.string() + ": holds an interrupted `couette " + command + "`, not a " +
                      o.resume_as + " (continue it with: couette " + command + " --resume " +
                      dir.string() + ")");
   Scene scene = ck.scene;
-  scene.source = st.value("scene_source", name);
+  scene.source = st.context.scene_source;
   try {
     scene.validate();
   } catch (const SceneError& e) {
@@ -849,31 +838,31 @@ int couette_resume(const CouetteOptions& o) {
     pr.note("couette: resuming " + command + " (" + stage + ") from " + name + " at step " +
             std::to_string(w.step_count()));
   if (command == "prepare" && stage == "preparation")
-    return prepare_body(w, scene, o, dir, pr, st.value("layout", json::object()), &st, name);
+    return prepare_body(w, scene, o, dir, pr, st.context.layout, &st, name);
   if (command != "run" || (stage != "preparation" && stage != "shear"))
     throw CheckpointError(name + ": checkpoint's protocol state is of an unknown command or stage");
   CouetteOptions ro = o;
-  ro.until_steady = st.value("until_steady", false);
-  ro.layer_map = st.value("layer_map", false);
-  ro.cache_dir = st.value("cache", std::string());
-  json pre;
+  ro.until_steady = st.context.until_steady;
+  ro.layer_map = st.context.layer_map;
+  ro.cache_dir = st.context.cache;
+  ShearStart start;
   if (stage == "preparation") {
     const std::exception_ptr stopped = stopped_by([&] {
       const auto rep = prepare_world(w, scene, pr, dir, "", run_context(ro, scene), &st, name);
       const fs::path cache =
           ro.cache_dir.empty() ? fs::path() : prepared_cache_path(scene, ro.cache_dir);
-      finish_preparation(w, scene, dir, rep, st.value("wall_seconds", 0.0), cache, pr, pre);
+      finish_preparation(w, scene, dir, rep, st.wall_seconds, cache, pr, start);
     });
     if (stopped) {
       pr.done();
       return stopped_preparing(stopped, scene, dir);
     }
   } else {
-    pre = st.value("pre", json::object());
+    start = st.context.start;
   }
   const auto res = stage == "shear"
-                       ? shear(w, scene, ro, dir, pr, "", pre, run_context(ro, scene), &st, name)
-                       : shear(w, scene, ro, dir, pr, "", pre, run_context(ro, scene));
+                       ? shear(w, scene, ro, dir, pr, "", start, run_context(ro, scene), &st, name)
+                       : shear(w, scene, ro, dir, pr, "", start, run_context(ro, scene));
   if (!o.quiet && o.print_summary && res.code == kExitOk)
     std::printf("%s\n", res.summary.dump(2).c_str());
   return res.code;
@@ -953,21 +942,22 @@ static bool sweep_run_done(const fs::path& dir, json& summary) {
 // Where a continued sweep resumes the speed k0: its periodic checkpoint (with the sweep's state),
 // else the previous speed's final state; nothing when it starts from the beginning.
 static std::optional<World> resume_point(const fs::path& out, const std::vector<double>& V,
-                                         std::size_t k0, json& pre, json& st, std::string& name) {
+                                         std::size_t k0, ShearStart& start, CheckpointState& st,
+                                         std::string& name) {
   const fs::path ck = out / ("V_" + fmt_V(V[k0])) / "checkpoint.ckpt";
   if (std::error_code ec; fs::exists(ck, ec)) {
     Checkpoint info;
     World w = CheckpointIO::load(ck.string(), &info);
-    st = decode_run_state(info.state, ck.string());
-    if (st.value("command", "") == "sweep" && st.value("stage", "") == "shear") {
+    st = decode_checkpoint_state(info.state, ck.string());
+    if (st.context.command == "sweep" && st.context.stage == "shear") {
       name = ck.string();
-      pre = st.value("pre", json::object());
+      start = st.context.start;
       return w;
     }
   }
   if (k0 == 0) return std::nullopt;
   const fs::path prev = out / ("V_" + fmt_V(V[k0 - 1])) / "final.ckpt";
-  pre = json{{"from", prev.string()}};
+  start = ShearStart::from_file(prev.string());
   return CheckpointIO::load(prev.string());
 }
 
@@ -990,7 +980,9 @@ int couette_sweep(const CouetteOptions& o) {
   std::string table =
       "V_theta,S,S_profile,V_plus,S_predicted,lambda_loc,lambda_in,R_o_mean,mu_min,b,nu_max,a,fit_"
       "points,samples,status\n";
-  json runs = json::array(), pre, st, done;
+  json runs = json::array(), done;
+  ShearStart start;
+  CheckpointState st;
   std::size_t k0 = 0;
   for (; again && k0 < V.size() && sweep_run_done(out / ("V_" + fmt_V(V[k0])), done); ++k0) {
     table += sweep_row(V[k0], done);
@@ -1003,21 +995,21 @@ int couette_sweep(const CouetteOptions& o) {
   std::string resumed_from;
   std::optional<World> w;
   if (k0 < V.size()) {
-    if (again) w = resume_point(out, V, k0, pre, st, resumed_from);
-    if (!w) w = start_or_report(so, scene, out, pr, pre, code);
+    if (again) w = resume_point(out, V, k0, start, st, resumed_from);
+    if (!w) w = start_or_report(so, scene, out, pr, start, code);
     if (!w) return code;
   }
-  json ctx = run_context(so, scene);
-  ctx["command"] = "sweep"; // what only the sweep continues: `run --resume` refuses it
+  StageContext ctx = run_context(so, scene);
+  ctx.command = "sweep"; // what only the sweep continues: `run --resume` refuses it
   for (std::size_t k = k0; k < V.size(); ++k) {
     scene.set_value("drive.V_theta", V[k]);
     const fs::path dir = out / ("V_" + fmt_V(V[k]));
     char label[64];
     std::snprintf(label, sizeof label, "[%zu/%zu V=%s]", k + 1, V.size(), fmt_V(V[k]).c_str());
     const auto res = k == k0 && !resumed_from.empty()
-                         ? shear(*w, scene, so, dir, pr, label, pre, ctx, &st, resumed_from)
-                         : shear(*w, scene, so, dir, pr, label, pre, ctx);
-    pre = json{{"from", (dir / "final.ckpt").string()}};
+                         ? shear(*w, scene, so, dir, pr, label, start, ctx, &st, resumed_from)
+                         : shear(*w, scene, so, dir, pr, label, start, ctx);
+    start = ShearStart::from_file((dir / "final.ckpt").string());
     const json& j = res.summary;
     table += sweep_row(V[k], j);
     write_file_atomic((out / "sweep.csv").string(), table);

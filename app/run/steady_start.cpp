@@ -3,32 +3,28 @@
 #include <cmath>
 #include <sstream>
 
-#include <nlohmann/json.hpp>
-
 #include "app/run/prepared_cache.hpp"
 #include "app/run/snapshot_fill.hpp"
+#include "app/run/stage_state.hpp"
 
 namespace fs = std::filesystem;
 
 namespace couette::app {
 
 std::string shear_meta(double V_theta, double P, double travel) {
-  nlohmann::json j{
-      {"stage", "shear"}, {"V_theta", V_theta}, {"P", P}, {"travel_since_change", travel}};
-  return j.dump();
+  return CheckpointMeta::shear(V_theta, P, travel).text();
 }
 
 double travel_at_drive(const Checkpoint& ck, const Scene& s) {
+  const CheckpointMeta m = CheckpointMeta::parse(ck.meta); // no drive in older free text
+  if (m.stage != "shear" || !m.drive) return 0;
   try {
-    const auto j = nlohmann::json::parse(ck.meta);
-    if (j.value("stage", "") != "shear" || !j.contains("travel_since_change")) return 0;
     // Exact equality: the drive of a steady state is a value someone set, not a result.
-    if (j.value("V_theta", NAN) != s.num("drive.V_theta") || j.value("P", NAN) != s.num("drive.P"))
-      return 0;
+    if (m.drive->V_theta != s.num("drive.V_theta") || m.drive->P != s.num("drive.P")) return 0;
     if (ck.scene.num("material.mu") != s.num("material.mu")) return 0;
-    return j["travel_since_change"].get<double>();
+    return m.drive->travel_since_change;
   } catch (const std::exception&) {
-    return 0; // older metadata (free text) or a scene without these keys: nothing to count
+    return 0; // a scene without these keys: nothing to count
   }
 }
 
