@@ -6,8 +6,11 @@
 
 # run/: the stages of a run of any scene, their outputs and failure path. The core only.
 add_library(couette_run STATIC
-  run/interrupt.cpp run/summary.cpp run/box_steps.cpp run/box_run.cpp run/couette_commands.cpp run/steady_start.cpp
-  run/prepared_cache.cpp run/snapshot_fill.cpp run/stage_state.cpp run/shear_outputs.cpp run/vtk_output.cpp run/cost_estimate.cpp)
+  run/interrupt.cpp run/summary.cpp run/box_steps.cpp run/box_run.cpp run/steady_start.cpp
+  run/prepared_cache.cpp run/snapshot_fill.cpp run/stage_state.cpp
+  run/progress.cpp run/stage_driver.cpp run/cell_outputs.cpp run/energy_series.cpp run/preparation_stage.cpp
+  run/shear_stage.cpp run/prepare_command.cpp run/run_command.cpp run/resume_command.cpp run/sweep_command.cpp
+  run/compare_sectors.cpp run/run_folder.cpp run/vtk_output.cpp run/cost_estimate.cpp)
 target_include_directories(couette_run PUBLIC ${COUETTE_INCLUDE_ROOTS}/app_run)
 target_link_libraries(couette_run PUBLIC couette_sim Threads::Threads)
 

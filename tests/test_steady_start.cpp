@@ -10,7 +10,7 @@
 
 #include <unistd.h>
 
-#include "app/run/shear_outputs.hpp"
+#include "app/run/cell_outputs.hpp"
 #include "app/run/steady_start.hpp"
 #include "sim/annulus.hpp"
 #include "sim/checkpoint.hpp"

@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "app/run/stage_state.hpp"
 #include "app/run/box_steps.hpp"
 #include "app/run/cost_estimate.hpp"
 #include "app/run/interrupt.hpp"
@@ -41,7 +42,7 @@ void run_with_frames(World& w, std::uint64_t n, const BoxFrames& frames, const S
     done += k;
     frame(done == n);
     if (interrupt_signal() && done < n) {
-      CheckpointIO::save(w, Checkpoint{scene, R"({"stage":"box"})"},
+      CheckpointIO::save(w, Checkpoint{scene, CheckpointMeta::of("box").text()},
                          (out / "checkpoint.ckpt").string());
       throw Interrupted(interrupt_signal());
     }

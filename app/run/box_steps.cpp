@@ -6,6 +6,7 @@
 
 #include <unistd.h>
 
+#include "app/run/stage_state.hpp"
 #include "app/run/interrupt.hpp"
 #include "sim/atomic_file.hpp"
 #include "sim/checkpoint.hpp"
@@ -19,7 +20,7 @@ void run_box_steps(World& w, const Scene& scene, std::uint64_t steps,
   auto last_line = t0;
   const double every = scene.num("output.progress_every");
   const bool tty = ::isatty(2) == 1;
-  const Checkpoint info{scene, R"({"stage":"box"})"};
+  const Checkpoint info{scene, CheckpointMeta::of("box").text()};
   std::string last_good = CheckpointIO::serialize(w, info);
   std::uint64_t good_at = 0;
   for (std::uint64_t done = 0; done < steps;) {

@@ -1,6 +1,8 @@
 #pragma once
 // The annular-cell commands of `couette`: prepare, run (from a checkpoint or after preparing),
-// sweep, compare-sectors. Parsing stays in app/cli/; these return the process exit code.
+// resume, sweep, compare-sectors. Parsing stays in app/cli/; these return the process exit code.
+// One file a command (prepare_command, run_command, resume_command, sweep_command,
+// compare_sectors), their stages in cell_stages.hpp, the output folder in run_folder.cpp.
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -52,10 +54,10 @@ void set_layer_map_painter(LayerMapPainter);
 // The scene file (or the defaults) with --set, --steps and --time applied, validated.
 Scene load_scene_with_overrides(const CouetteOptions& o);
 Scene load_couette_scene(const CouetteOptions& o); // the same, and it must be a couette scene
-// The steps a scene asks for: run.steps, else run.time over dt, else `fallback`.
-std::uint64_t steps_for(const Scene& s, const World& w, std::uint64_t fallback);
 // Seconds as "1h02m", "3m05s" or "42s" ("?" when unknown), for progress lines and ETAs.
 std::string hms(double seconds);
+// The steps a scene asks for: run.steps, else run.time over dt, else `fallback`.
+std::uint64_t steps_for(const Scene& s, const World& w, std::uint64_t fallback);
 // Removes the outputs an earlier run left in `out` (summary, checkpoints, profiles), so that a
 // new run that fails leaves no older results beside its summary; `keep` (e.g. the --from
 // checkpoint) stays.

@@ -3,6 +3,7 @@
 #include <cctype>
 #include <cstdio>
 
+#include "app/run/stage_state.hpp"
 #include "sim/checkpoint.hpp"
 
 namespace fs = std::filesystem;
@@ -76,7 +77,7 @@ std::optional<World> load_prepared(const Scene& s, const fs::path& file, std::st
 
 void save_prepared(const World& w, const Scene& s, const fs::path& file) {
   if (file.has_parent_path()) fs::create_directories(file.parent_path());
-  CheckpointIO::save(w, Checkpoint{s, R"({"stage":"prepared"})"}, file.string());
+  CheckpointIO::save(w, Checkpoint{s, CheckpointMeta::of("prepared").text()}, file.string());
 }
 
 } // namespace couette::app

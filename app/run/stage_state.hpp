@@ -21,11 +21,11 @@ struct PreparationRecord {
 
 // What a shear starts from, as its summary reports it (and a checkpoint carries it on).
 struct ShearStart {
-  std::string from;                         // the checkpoint it starts from (empty: unknown)
-  bool from_cache = false;                  // `from` is the prepared-state cache's file
-  std::optional<double> travel_before;      // wall travel `from` did at this drive (--from)
+  std::string from;                             // the checkpoint it starts from (empty: unknown)
+  bool from_cache = false;                      // `from` is the prepared-state cache's file
+  std::optional<double> travel_before;          // wall travel `from` did at this drive (--from)
   std::optional<PreparationRecord> preparation; // prepared by this command
-  std::string cached_as;                    // the preparation stored in the cache as this file
+  std::string cached_as;                        // the preparation stored in the cache as this file
   static ShearStart from_file(std::string file) {
     ShearStart s;
     s.from = std::move(file);

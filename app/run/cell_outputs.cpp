@@ -1,6 +1,11 @@
-#include "app/run/shear_outputs.hpp"
+#include "app/run/cell_outputs.hpp"
+
+#include <cmath>
 
 #include <algorithm>
+
+#include "app/run/couette_commands.hpp"
+#include "app/run/summary.hpp"
 
 #include "sim/atomic_file.hpp"
 #include "sim/snapshot.hpp"
@@ -9,6 +14,56 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace couette::app {
+
+namespace {
+
+LayerMapPainter& layer_map_painter() {
+  static LayerMapPainter painter;
+  return painter;
+}
+
+} // namespace
+
+json cell_summary(const Scene& s, const World& w, double wall_seconds, std::uint64_t steps) {
+  json j = base_summary(s, w, wall_seconds, steps);
+  j["total_steps"] = w.step_count();
+  j["threads"] = w.threads();
+  j["mu"] = w.config().material.mu;
+  j["Ro"] = w.walls().Ro;
+  return j;
+}
+
+bool all_finite(const SnapshotProfiles& p) {
+  for (const auto& c : p.columns)
+    for (double v : c)
+      if (!std::isfinite(v)) return false;
+  return true;
+}
+
+json slip_json(const WallSlip& s) {
+  if (s.samples() == 0) return json{{"first_layer", nullptr}};
+  return json{
+      {"first_layer",
+       {{"v_theta_over_V_theta", s.v_ratio()},
+        {"spin", s.spin()},
+        {"wall_spin", s.wall_spin()},
+        {"spin_over_wall_spin", s.wall_spin() != 0 ? s.spin() / s.wall_spin() : 0.0},
+        {"samples", s.samples()},
+        {"definition",
+         "grains with r - Ri in [0.5, 1.5) d (layer 1), running means over the measurement"}}}};
+}
+
+json write_layer_map(const LayerMap& m, const fs::path& out) {
+  write_file_atomic((out / "layer_map.csv").string(), m.to_csv());
+  json png = nullptr; // a core-only build (COUETTE_BUILD_RENDER=OFF) draws no pictures
+  if (layer_map_painter()) {
+    layer_map_painter()(m.snapshot(), out / "layer_map.png");
+    png = (out / "layer_map.png").string();
+  }
+  return json{
+      {"layer_map",
+       {{"csv", (out / "layer_map.csv").string()}, {"png", png}, {"samples", m.samples()}}}};
+}
 
 json write_shear_outputs(const std::filesystem::path& dir, const ShearRun& run, const World& w) {
   const auto res = run.result();
@@ -76,5 +131,7 @@ json write_shear_outputs(const std::filesystem::path& dir, const ShearRun& run, 
   j["profile_grain_samples_clipped"] = run.profiles().clipped();
   return j;
 }
+
+void set_layer_map_painter(LayerMapPainter painter) { layer_map_painter() = std::move(painter); }
 
 } // namespace couette::app
