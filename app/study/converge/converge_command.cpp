@@ -28,10 +28,10 @@ namespace {
 
 // The scene every variant starts from, checked against the options (SceneError).
 Scene base_scene(const ConvergeOptions& o) {
-  CouetteOptions co;
-  co.scene_path = o.scene_path;
-  co.sets = o.sets;
-  const Scene base = load_scene_with_overrides(co);
+  CouetteOptions scene_only;
+  scene_only.scene_path = o.scene_path;
+  scene_only.sets = o.sets;
+  const Scene base = load_scene_with_overrides(scene_only);
   const bool couette = base.type() == "couette";
   if (!couette && base.type() != "collision")
     throw SceneError(
