@@ -469,28 +469,17 @@ void world_to_clip(const View& v, double copy_angle, float m[9]) {
   m[7] = float(-sy * ccy);
   m[8] = 1;
 }
-} // namespace
 
-void Renderer::draw(const Snapshot& s, const View& v, const DrawOptions& o) {
-  Gl& g = *gl_;
-  const std::size_t n = std::min({s.x.size(), s.y.size(), s.r.size()});
-  const std::vector<std::uint32_t> colours = grain_colours(s, o, &legend_);
+// A segment of the contact and seam layer: ends, half width, colour.
+void push_seg(std::vector<float>& buf, float x0, float y0, float x1, float y1, float hw,
+              std::uint32_t rgba) {
+  buf.insert(buf.end(), {x0, y0, x1, y1, hw});
+  push_u32(buf, rgba);
+}
 
-  grain_buf_.clear();
-  grain_buf_.reserve(n * grain_floats);
-  for (std::size_t i = 0; i < n; ++i) {
-    grain_buf_.push_back(s.x[i]);
-    grain_buf_.push_back(s.y[i]);
-    grain_buf_.push_back(s.r[i]);
-    push_u32(grain_buf_, colours[i]);
-  }
-
-  // Contacts (only the colourings that show them), weak ones first so strong ones lie on top.
-  seg_buf_.clear();
-  auto push_seg = [this](float x0, float y0, float x1, float y1, float hw, std::uint32_t rgba) {
-    seg_buf_.insert(seg_buf_.end(), {x0, y0, x1, y1, hw});
-    push_u32(seg_buf_, rgba);
-  };
+// Contacts (only the colourings that show them), weak ones first so strong ones lie on top.
+void contact_segments(const Snapshot& s, const DrawOptions& o, const Legend& legend,
+                      std::vector<float>& buf) {
   if (o.colouring == Colouring::ForceChains) {
     double scale = o.force_scale;
     if (!(scale > 0)) {
@@ -507,31 +496,57 @@ void Renderer::draw(const Snapshot& s, const View& v, const DrawOptions& o) {
     std::sort(order.begin(), order.end(),
               [](const auto& a, const auto& b) { return a.first < b.first; });
     for (const auto& [q, c] : order) {
-      const float u = std::clamp(q / legend_.hi, 0.0f, 1.0f);
-      const Rgb col = sample(legend_.map, legend_.t_lo + (legend_.t_hi - legend_.t_lo) * u);
+      const float u = std::clamp(q / legend.hi, 0.0f, 1.0f);
+      const Rgb col = sample(legend.map, legend.t_lo + (legend.t_hi - legend.t_lo) * u);
       // Width grows with the force, so chains stand out by shape as well as by shade.
       const float hw = std::clamp(0.025f + 0.05f * q, 0.025f, 0.2f);
-      push_seg(c->x0, c->y0, c->x1, c->y1, hw, pack_rgba(col, 0.3f + 0.7f * std::min(q, 1.0f)));
+      push_seg(buf, c->x0, c->y0, c->x1, c->y1, hw,
+               pack_rgba(col, 0.3f + 0.7f * std::min(q, 1.0f)));
     }
   } else if (o.colouring == Colouring::Mobilisation) {
     for (int pass = 0; pass < 2; ++pass)
       for (const auto& c : s.contacts) {
         if (c.sliding != (pass == 1)) continue;
-        if (c.sliding) push_seg(c.x0, c.y0, c.x1, c.y1, 0.11f, pack_rgba(sliding_colour));
+        if (c.sliding) push_seg(buf, c.x0, c.y0, c.x1, c.y1, 0.11f, pack_rgba(sliding_colour));
         else
-          push_seg(c.x0, c.y0, c.x1, c.y1, 0.07f,
+          push_seg(buf, c.x0, c.y0, c.x1, c.y1, 0.07f,
                    pack_rgba(sample(ColorMap::Viridis, c.mobilised), 0.9f));
       }
   }
-  const std::size_t n_contact_segs = seg_buf_.size() / seg_floats;
+}
+
+// The simulated sector's seam lines.
+void sector_edge_segments(const Snapshot& s, const DrawOptions& o, std::vector<float>& buf) {
   if (o.sector_edges && s.annular && !is_full_ring(s.sector) && s.Ro > 0) {
     const double th = sector_angle(s);
     for (double a : {0.0, th}) {
       const float c = float(std::cos(a)), sn = float(std::sin(a));
       const float r0 = float(s.Ri - 0.6), r1 = float(s.Ro + 0.6);
-      push_seg(r0 * c, r0 * sn, r1 * c, r1 * sn, 0.05f, pack_rgba({0.35f, 0.35f, 0.38f}, 0.7f));
+      push_seg(buf, r0 * c, r0 * sn, r1 * c, r1 * sn, 0.05f,
+               pack_rgba({0.35f, 0.35f, 0.38f}, 0.7f));
     }
   }
+}
+} // namespace
+
+void Renderer::draw(const Snapshot& s, const View& v, const DrawOptions& o) {
+  Gl& g = *gl_;
+  const std::size_t n = std::min({s.x.size(), s.y.size(), s.r.size()});
+  const std::vector<std::uint32_t> colours = grain_colours(s, o, &legend_);
+
+  grain_buf_.clear();
+  grain_buf_.reserve(n * grain_floats);
+  for (std::size_t i = 0; i < n; ++i) {
+    grain_buf_.push_back(s.x[i]);
+    grain_buf_.push_back(s.y[i]);
+    grain_buf_.push_back(s.r[i]);
+    push_u32(grain_buf_, colours[i]);
+  }
+
+  seg_buf_.clear();
+  contact_segments(s, o, legend_, seg_buf_);
+  const std::size_t n_contact_segs = seg_buf_.size() / seg_floats;
+  sector_edge_segments(s, o, seg_buf_);
 
   glViewport(v.x, v.y, v.width, v.height);
   glEnable(GL_SCISSOR_TEST);
