@@ -103,8 +103,8 @@ json write_shear_outputs(const std::filesystem::path& dir, const ShearRun& run, 
   j["steady"] = run.averages_steady();
   j["wall_travel_since_change"] = run.travel_since_change();
   j["transient_travel"] = run.params().transient_travel;
-  j["lambda_loc"] = a.lambda_loc >= 0 ? json(a.lambda_loc)
-                                      : json(nullptr); // null: v never drops to V/10
+  j["lambda_loc"] =
+      a.lambda_loc >= 0 ? json(a.lambda_loc) : json(nullptr); // null: v never drops to V/10
   // Fewer than 3 bins in the inertial zone (slow shear: I < 0.02 beyond the wall layers): no
   // fit, and null rather than a number that looks like one.
   const bool fitted = a.fit.mu.ok() && a.fit.nu.ok();

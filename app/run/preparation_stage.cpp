@@ -104,8 +104,8 @@ void finish_preparation(World& w, const Scene& scene, const fs::path& out, const
 }
 
 std::optional<World> start_or_report(const CouetteOptions& o, const Scene& scene,
-                                            const fs::path& out, Progress& pr, ShearStart& start,
-                                            int& code) {
+                                     const fs::path& out, Progress& pr, ShearStart& start,
+                                     int& code) {
   std::optional<World> w;
   const std::exception_ptr stopped = stopped_by([&] { w = start_world(o, scene, out, pr, start); });
   if (!stopped) return w;

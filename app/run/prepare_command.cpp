@@ -53,8 +53,8 @@ int couette_prepare(const CouetteOptions& o) {
 }
 
 int prepare_body(World& w, const Scene& scene, const CouetteOptions& o, const fs::path& out,
-                        Progress& pr, const std::optional<AnnulusLayout>& layout,
-                        const CheckpointState* resumed, const std::string& resumed_from) {
+                 Progress& pr, const std::optional<AnnulusLayout>& layout,
+                 const CheckpointState* resumed, const std::string& resumed_from) {
   const auto t0 = Clock::now();
   const std::uint64_t s0 = resumed ? resumed->context.steps0 : w.step_count();
   const double prior = resumed ? resumed->wall_seconds : 0.0;

@@ -69,9 +69,11 @@ int couette_resume(const CouetteOptions& o) {
   ShearStart start;
   if (stage == "preparation") {
     const std::exception_ptr stopped = stopped_by([&] {
-      const auto rep = prepare_world(w, scene, pr, dir, "", run_context(as_started, scene), &st, name);
-      const fs::path cache =
-          as_started.cache_dir.empty() ? fs::path() : prepared_cache_path(scene, as_started.cache_dir);
+      const auto rep =
+          prepare_world(w, scene, pr, dir, "", run_context(as_started, scene), &st, name);
+      const fs::path cache = as_started.cache_dir.empty()
+                                 ? fs::path()
+                                 : prepared_cache_path(scene, as_started.cache_dir);
       finish_preparation(w, scene, dir, rep, st.wall_seconds, cache, pr, start);
     });
     if (stopped) {
@@ -81,9 +83,10 @@ int couette_resume(const CouetteOptions& o) {
   } else {
     start = st.context.start;
   }
-  const auto res = stage == "shear"
-                       ? shear(w, scene, as_started, dir, pr, "", start, run_context(as_started, scene), &st, name)
-                       : shear(w, scene, as_started, dir, pr, "", start, run_context(as_started, scene));
+  const auto res = stage == "shear" ? shear(w, scene, as_started, dir, pr, "", start,
+                                            run_context(as_started, scene), &st, name)
+                                    : shear(w, scene, as_started, dir, pr, "", start,
+                                            run_context(as_started, scene));
   if (!o.quiet && o.print_summary && res.code == kExitOk)
     std::printf("%s\n", res.summary.dump(2).c_str());
   return res.code;

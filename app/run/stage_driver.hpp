@@ -22,7 +22,8 @@ namespace couette::app {
 // needs around it: progress, periodic checkpoints, frames, a copy of the last good state in
 // memory for a blow-up, a stop at a signal.
 struct StageDriver {
-  StageDriver(World& w_, const Scene& s_, std::filesystem::path out_, Progress& p_, std::string label_)
+  StageDriver(World& w_, const Scene& s_, std::filesystem::path out_, Progress& p_,
+              std::string label_)
       : w(w_), scene(s_), out(std::move(out_)), progress(p_), label(std::move(label_)) {}
   World& w;
   const Scene& scene;

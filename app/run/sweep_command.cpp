@@ -77,7 +77,7 @@ std::string sweep_row(double V, const json& j) {
 // An interrupted sweep of the same scene, speeds, overrides and start in `out`: the same command
 // again continues it (issue 20) instead of refusing the folder.
 bool continues_sweep(const fs::path& out, const Scene& scene, const CouetteOptions& o,
-                            const std::vector<double>& V) {
+                     const std::vector<double>& V) {
   try {
     std::ifstream in(out / "summary.json");
     const json j = json::parse(in);
@@ -100,9 +100,8 @@ bool sweep_run_done(const fs::path& dir, json& summary) {
 
 // Where a continued sweep resumes the speed k0: its periodic checkpoint (with the sweep's state),
 // else the previous speed's final state; nothing when it starts from the beginning.
-std::optional<World> resume_point(const fs::path& out, const std::vector<double>& V,
-                                         std::size_t k0, ShearStart& start, CheckpointState& st,
-                                         std::string& name) {
+std::optional<World> resume_point(const fs::path& out, const std::vector<double>& V, std::size_t k0,
+                                  ShearStart& start, CheckpointState& st, std::string& name) {
   const fs::path ck = out / ("V_" + fmt_V(V[k0])) / "checkpoint.ckpt";
   if (std::error_code ec; fs::exists(ck, ec)) {
     Checkpoint info;
