@@ -55,6 +55,7 @@ add_library(couette_render STATIC
   offscreen.cpp
   image_io.cpp
   plots.cpp
+  steadiness.cpp
   frame.cpp
   plot_image.cpp
   layer_map_image.cpp

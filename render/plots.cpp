@@ -1,4 +1,5 @@
 #include "render/plots.hpp"
+#include "render/steadiness.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -501,14 +502,14 @@ std::vector<PlotRect> draw_profile_panels(ImDrawList* dl, ImVec2 p0, ImVec2 size
   std::vector<PlotRect> rects = draw_plot_grid(dl, p0, size, plots, st, columns);
   for (PlotRect& r : rects) {
     r.index = index[std::size_t(r.index)];
-    // Averages from before the SPEC's transient ended are no steady state: say so on the plot.
-    if (s.annular && !s.averages_steady && !s.profiles.columns.empty()) {
+    // Averages from before the flow is steady are no steady state: say so on the plot.
+    if (s.annular && !steadiness(s).steady() && !s.profiles.columns.empty()) {
       const float w = r.size.x, h = r.size.y;
       const ImVec2 q = r.p0;
       const float scale = std::clamp(0.16f * w / st.font_size, 1.0f, 3.0f);
-      const ImVec2 ts = text_size(st, "transient", scale);
+      const ImVec2 ts = text_size(st, "settling", scale);
       text(dl, st, ImVec2(q.x + 0.5f * (w - ts.x), q.y + 0.5f * (h - ts.y)),
-           IM_COL32(200, 30, 30, 80), "transient", scale);
+           IM_COL32(200, 30, 30, 80), "settling", scale);
     }
   }
   return rects;
@@ -530,18 +531,6 @@ std::vector<PlotRect> draw_plot_grid(ImDrawList* dl, ImVec2 p0, ImVec2 size,
     rects.push_back({q, ImVec2(w, h), int(k)});
   }
   return rects;
-}
-
-std::string averages_label(const Snapshot& s) {
-  char b[160];
-  if (s.averages_steady)
-    std::snprintf(b, sizeof b, "steady averages (wall travel %.0f since the last change)",
-                  s.travel_since_change);
-  else
-    std::snprintf(b, sizeof b,
-                  "transient: averages not steady (wall travel %.0f of %.0f since the last change)",
-                  s.travel_since_change, s.transient_travel);
-  return b;
 }
 
 std::string slip_label(const Snapshot& s, bool u) {
@@ -650,8 +639,9 @@ std::string caption(const Snapshot& s, bool u) {
                   static_cast<unsigned long long>(s.step));
   }
   std::string out = b;
-  if (!s.phase.empty()) out += "   " + s.phase;
-  if (s.annular) out += std::string("   ") + (s.averages_steady ? "steady" : "transient");
+  // A cell says how steady it is (render/steadiness.hpp), the one word every panel uses.
+  if (s.annular) out += std::string("   ") + steadiness(s).word();
+  else if (!s.phase.empty()) out += "   " + s.phase;
   return out;
 }
 

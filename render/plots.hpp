@@ -93,10 +93,8 @@ std::vector<PlotRect> draw_plot_grid(ImDrawList*, ImVec2 p0, ImVec2 size,
 // A horizontal colour bar with ticks and its title, in [p0, p0 + size].
 void draw_legend(ImDrawList*, ImVec2 p0, ImVec2 size, const Legend&, const PlotStyle&);
 
-// A one-line summary of the state (time, wall travel, V_theta, S, R_o, ..., steady or transient).
+// A one-line summary of the state (time, wall travel, V_theta, S, R_o, ..., steady or settling).
 std::string caption(const Snapshot&, bool unicode);
-// Whether the averages are steady, in words, with the wall travel since the drive last changed.
-std::string averages_label(const Snapshot&);
 // The slip at the wall in one line (empty before the first sample).
 std::string slip_label(const Snapshot&, bool unicode);
 

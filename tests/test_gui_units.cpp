@@ -53,3 +53,103 @@ TEST(PlotHelp, EveryProfilePanelIsExplainedWithItsSource) {
         << "panel " << k << " says not how it is measured";
   }
 }
+
+// ---- one notion of steady, and the time-to-steady estimate (render/steadiness.hpp) ----------
+
+#include <random>
+
+#include "render/steadiness.hpp"
+
+namespace {
+Snapshot shearing(double travel_since_change, bool averages_steady) {
+  Snapshot s;
+  s.annular = true;
+  s.phase = "shearing";
+  s.transient_travel = 100;
+  s.travel_since_change = travel_since_change;
+  s.averages_steady = averages_steady;
+  return s;
+}
+} // namespace
+
+TEST(Steadiness, OneStateInWordsAndNumbers) {
+  // A run from a saved steady state: the wall has moved 13 d in this run, 113 since the change.
+  const Steadiness from_saved = steadiness(shearing(113, true));
+  EXPECT_TRUE(from_saved.steady());
+  EXPECT_STREQ(from_saved.word(), "steady");
+  EXPECT_EQ(from_saved.travel_left(), 0);
+  EXPECT_NE(from_saved.sentence().find("113 grain diameters"), std::string::npos)
+      << from_saved.sentence();
+  EXPECT_NE(from_saved.sentence().find("100 needed"), std::string::npos);
+
+  const Steadiness settling = steadiness(shearing(37, false));
+  EXPECT_STREQ(settling.word(), "settling");
+  EXPECT_DOUBLE_EQ(settling.travel_left(), 63);
+  EXPECT_DOUBLE_EQ(settling.fraction(), 0.37);
+  EXPECT_EQ(settling.label(), "settling: 37 of 100 d");
+  EXPECT_NE(settling.sentence().find("37 of the 100"), std::string::npos) << settling.sentence();
+
+  Snapshot prep = shearing(0, false);
+  prep.phase = "preparing: compress";
+  EXPECT_STREQ(steadiness(prep).word(), "preparing");
+}
+
+// A rate with 25 % noise frame to frame (30 frames a second), as a loaded machine measures it:
+// the raw travel_left / rate jumps by tens of percent, the estimate by at most its noise per
+// second, and it stays near the truth.
+TEST(SteadyEstimate, NoisyRateGivesBoundedJumps) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> jitter(-0.25, 0.25);
+  const double rate = 2.0, dt = 1.0 / 30;
+  double left = 200, raw_max_jump = 0, prev_raw = -1, max_rel_jump = 0, worst_error = 0;
+  SteadyEstimate e;
+  double last_second = std::nan(""), t_last_second = 0;
+  for (int k = 0; k < 30 * 90; ++k) {
+    const double t = k * dt;
+    const double measured = rate * (1 + jitter(rng));
+    const double shown = e.update(left, measured, t);
+    const double truth = left / rate;
+    const double raw = left / measured;
+    if (prev_raw > 0) raw_max_jump = std::max(raw_max_jump, std::fabs(raw - prev_raw) / truth);
+    prev_raw = raw;
+    if (t >= 1.5) {
+      ASSERT_TRUE(std::isfinite(shown)) << "at t = " << t;
+      worst_error = std::max(worst_error, std::fabs(shown - truth) / truth);
+    }
+    // Once a second: the change beyond counting down, against the remaining time.
+    if (std::isfinite(shown) && t - t_last_second >= 1.0 - 1e-9) {
+      if (std::isfinite(last_second))
+        max_rel_jump =
+            std::max(max_rel_jump, std::fabs(shown - (last_second - (t - t_last_second))) / truth);
+      last_second = shown, t_last_second = t;
+    }
+    left -= rate * dt;
+  }
+  // The input is noisy enough that the raw estimate fails: it jumps by over 20 % per frame.
+  EXPECT_GT(raw_max_jump, 0.2);
+  // The shown estimate moves beyond its countdown by under 3 % of the time left in any second
+  // (the mean of 30 rates with 14 % standard deviation has a 2.6 % standard error, and the
+  // weighting averages over more), and it stays within 12 % of the truth after its first second.
+  EXPECT_LT(max_rel_jump, 0.03);
+  RecordProperty("max_rel_jump",
+                 std::to_string(max_rel_jump) + " worst " + std::to_string(worst_error));
+  EXPECT_LT(worst_error, 0.12);
+}
+
+TEST(SteadyEstimate, FollowsARealChangeAndRestartsOnANewTransient) {
+  SteadyEstimate e;
+  const double dt = 1.0 / 30;
+  double left = 400, rate = 4, t = 0;
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> jitter(-0.1, 0.1);
+  for (; t < 20; t += dt, left -= rate * dt) e.update(left, rate * (1 + jitter(rng)), t);
+  EXPECT_NEAR(e.shown(), left / rate, 0.05 * left / rate);
+  rate = 2; // the machine gets busier: the wall travels half as fast
+  for (const double t1 = t; t < t1 + 40; t += dt, left -= rate * dt)
+    e.update(left, rate * (1 + jitter(rng)), t);
+  EXPECT_NEAR(e.shown(), left / rate, 0.1 * left / rate) << "after 40 s at the new rate";
+  // A drive change: 100 d to go again; the old figure is not kept.
+  e.update(left + 100, rate, t);
+  EXPECT_TRUE(std::isnan(e.shown()));
+  EXPECT_EQ(e.update(0, rate, t + 1), 0);
+}

@@ -208,6 +208,7 @@ int run_loop(GuiState& st, GuiWindow& win) {
     win.begin_frame();
     st.shown_ids.clear();
     take_snapshot(st);
+    st.update_steady_estimate();
     st.fps = ImGui::GetIO().Framerate;
     st.ui.font_px = st.text_pixels(win.height());
     ImGui::GetIO().FontGlobalScale = st.ui.font_px / kAtlasPixels;

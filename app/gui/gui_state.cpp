@@ -64,6 +64,15 @@ void GuiState::count_pinned_on_world() {
   });
 }
 
+void GuiState::update_steady_estimate() {
+  const Steadiness sd = steadiness(snap);
+  const double dt = snap.step > 0 ? snap.time / double(snap.step) : 0;
+  // Paused, the rate is 0 and the estimate holds its figure.
+  const double rate = sim().playing() ? snap.V_theta * snap.steps_per_second * dt : 0.0;
+  if (sd.state != Steadiness::State::Preparing)
+    steady_estimate.update(sd.travel_left(), rate, clock());
+}
+
 void GuiState::note_widget(const char* name) {
   const ImVec2 a = ImGui::GetItemRectMin(), b = ImGui::GetItemRectMax();
   widgets[name] = {a.x, a.y, b.x - a.x, b.y - a.y};

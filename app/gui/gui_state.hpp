@@ -22,6 +22,7 @@
 #include "render/image_io.hpp"
 #include "render/plots.hpp"
 #include "render/renderer.hpp"
+#include "render/steadiness.hpp"
 #include "sim/scene.hpp"
 #include "sim/snapshot.hpp"
 
@@ -116,6 +117,10 @@ struct GuiState {
   LiveMovieCounts last_movie; // the counts of the last movie closed
   std::future<std::pair<LiveMovieCounts, std::string>> closing_movie; // a stopped one finishing
   TimeSeries series;
+  // Seconds until steady at the measured rate, smoothed (render/steadiness.hpp); updated once a
+  // frame from the snapshot.
+  SteadyEstimate steady_estimate;
+  void update_steady_estimate();
   // For tests that drive the window (--status-json): where some controls are, in window
   // coordinates {x, y, w, h}, and one free grain's id and window position to click on.
   std::map<std::string, std::array<float, 4>> widgets;

@@ -84,7 +84,12 @@ nlohmann::json status_json(const GuiState& st) {
       {"probe_grain", {{"id", st.probe_grain}, {"x", st.probe_x}, {"y", st.probe_y}}},
       {"window", {st.opt.width, st.opt.height}},
       {"whole_ring", st.ui.draw.replicate},
-      {"averages_steady", s.averages_steady},
+      // Steady or settling in the words of the panels (render/steadiness.hpp).
+      {"steady", steadiness(s).word()},
+      {"steady_words", steadiness(s).sentence()},
+      {"travel_to_steady", steadiness(s).travel_left()},
+      {"seconds_to_steady", finite(st.steady_estimate.shown())},
+      {"averages_steady", steadiness(s).steady()},
       {"travel_since_change", s.travel_since_change},
       {"first_layer_v_over_V", s.slip_samples > 0 ? finite(s.slip_v) : nlohmann::json(nullptr)},
       {"layer_map_open", st.ui.show_layer_map},

@@ -171,7 +171,9 @@ void LiveCouette::fill(const World& w, Snapshot& s) {
     s.profiles = s.profiles_fine = s.reference = SnapshotProfiles{};
     return;
   }
-  s.phase = run_->done() ? "steady" : std::string("shearing: ") + run_->phase();
+  // Shearing, whatever the protocol's own stage: whether the flow is steady is said in one place
+  // (render/steadiness.hpp, from averages_steady below).
+  s.phase = "shearing";
   s.steady_progress = run_->fraction();
   s.wall_travel = run_->wall_travel();
   s.S = mean_or(S_sum_, S_n_, inner_wall_shear_stress(w));

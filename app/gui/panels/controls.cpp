@@ -6,6 +6,7 @@
 
 #include "app/gui/gui_help.hpp"
 #include "app/gui/gui_panels.hpp"
+#include "render/steadiness.hpp"
 
 namespace couette {
 
@@ -35,24 +36,6 @@ static void run_buttons(GuiState& st) {
   if (!ui.classroom && ImGui::SliderInt("steps/frame", &ui.steps_per_frame, 0, 2000,
                                         ui.steps_per_frame == 0 ? "free" : "%d"))
     sim.set_steps_per_frame(ui.steps_per_frame);
-}
-
-// Seconds until the transient of the SPEC (wall travel steady.transient_travel) is over, at the
-// current V_theta and the simulation's measured rate; NaN before the rate is known.
-// The wall travel still needed before the averages are steady: the same definition as the
-// status panel's (the snapshot's transient and travel since the last drive change; a shipped
-// steady state starts past it), 0 once they are steady.
-static double travel_to_steady(const Snapshot& s) {
-  if (s.averages_steady) return 0;
-  return std::max(0.0, s.transient_travel - s.travel_since_change);
-}
-
-static double seconds_to_steady(const Snapshot& s) {
-  const double dt = s.step > 0 ? s.time / double(s.step) : 0;
-  const double travel_per_s = s.V_theta * s.steps_per_second * dt;
-  const double need = travel_to_steady(s);
-  if (need <= 0) return 0;
-  return travel_per_s > 0 ? need / travel_per_s : std::nan("");
 }
 
 // The lesson's speeds, exact: a click applies one (and restarts the transient, as any change).
@@ -102,17 +85,23 @@ static void drive_controls(GuiState& st) {
   if (s.P > 0 && !ui.classroom)
     ImGui::TextDisabled("in units of P: V = V_theta/sqrt(P) = %.3g", s.V_theta / std::sqrt(s.P));
   if (st.ready) {
-    const double sec = seconds_to_steady(s);
-    if (sec == 0) ImGui::TextWrapped("steady: the transient is over");
+    // Steady as every panel says it, and the smoothed estimate at the measured rate.
+    const Steadiness sd = steadiness(s);
+    const double sec = st.steady_estimate.shown();
+    if (sd.steady()) ImGui::TextWrapped("steady: the averages mean something");
     else if (!st.sim().playing())
-      ImGui::TextWrapped("paused (%.0f d of wall travel to steady)", travel_to_steady(s));
+      ImGui::TextWrapped("paused (%.0f d of wall travel to steady)", sd.travel_left());
     else if (std::isnan(sec))
-      ImGui::TextWrapped("%.0f d of wall travel to steady", travel_to_steady(s));
+      ImGui::TextWrapped("%.0f d of wall travel to steady", sd.travel_left());
     else ImGui::TextWrapped("steady in about %s", duration_words(sec).c_str());
-    help_marker(
-        "Steady state needs a wall travel of 100 d after any change (SPEC \"Protocol\"): at the "
-        "measured rate "
-        "that is the time shown. Slower walls need proportionally longer.");
+    char help[320];
+    std::snprintf(help, sizeof help,
+                  "The flow is steady once the wall has moved %.0f grain diameters since the last "
+                  "change of V_theta, P or mu: then the averages (S, the profiles) belong to this "
+                  "drive. The time shown is that travel at the measured speed of the simulation, "
+                  "smoothed. Slower walls need proportionally longer.",
+                  sd.travel_needed);
+    help_marker(help);
   }
 }
 

@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 #include "app/gui/gui_panels.hpp"
 #include "render/layer_map_image.hpp"
+#include "render/steadiness.hpp"
 #include "render/texture.hpp"
 
 namespace couette {
@@ -38,8 +40,8 @@ void layer_map_panel(GuiState& st, const GuiLayout& L) {
   ImGui::TextWrapped(
       "density of grain centres, arc along the wall (0 to %.0f d) by r - Ri (%.0f to %.0f d, up), "
       "%lld samples%s; ticks at every d; magma, top = %.2f per d^2",
-      m.s_max, m.r_min, m.r_max, m.samples, st.snap.averages_steady ? ", steady" : ", transient",
-      layer_map_scale(m));
+      m.s_max, m.r_min, m.r_max, m.samples,
+      (std::string(", ") + steadiness(st.snap).word()).c_str(), layer_map_scale(m));
   const ImVec2 avail = ImGui::GetContentRegionAvail();
   const float aspect = float(m.s_max / (m.r_max - m.r_min));
   // Fit the height and scroll sideways: the sector is long, the layers are thin.

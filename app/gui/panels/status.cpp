@@ -5,6 +5,7 @@
 
 #include "app/gui/gui_help.hpp"
 #include "app/gui/gui_panels.hpp"
+#include "render/steadiness.hpp"
 
 namespace couette {
 
@@ -35,31 +36,20 @@ static void preparation_status(GuiState& st) {
 static void shear_status(const GuiState& st) {
   const Snapshot& s = st.snap;
   const double SP = s.P > 0 ? s.S / s.P : s.S;
-  // Steady once the wall has travelled the SPEC's transient since the last change of a drive
-  // (a shipped steady state starts there: app/run/steady_start.hpp).
-  const double transient =
-      s.transient_travel > 0 ? s.transient_travel : st.cur.scene.num("steady.transient_travel");
-  const bool steady = s.averages_steady;
+  // Steady or settling as every panel says it (render/steadiness.hpp).
+  const Steadiness steady = steadiness(s);
   if (st.ui.classroom) {
-    ImGui::TextWrapped("The inner wall has moved %.0f grain diameters.", s.wall_travel);
-    ImGui::TextWrapped(steady
-                           ? "The flow is steady: the averages mean something now."
-                           : "The flow is still settling (it needs %.0f diameters of wall travel).",
-                       transient);
+    ImGui::TextWrapped("%s", steady.sentence().c_str());
     ImGui::TextWrapped("The grains resist the wall with a shear stress S = %.2f P.", SP);
     return;
   }
-  ImGui::ProgressBar(float(std::clamp(s.steady_progress, 0.0, 1.0)), ImVec2(-1, 0),
-                     steady ? "measuring (steady)" : "transient (not steady yet)");
+  ImGui::ProgressBar(float(steady.fraction()), ImVec2(-1, 0), steady.label().c_str());
   ImGui::Text("wall travel %.2f   V_theta %.4g", s.wall_travel, s.V_theta);
   ImGui::Text("S/P = %.4f   Ro = %.3f", SP, s.Ro);
   help_marker(
       "S: the shear stress on the inner wall, from its torque: S = torque / (Theta Ri^2), "
       "mean since the last reset of the averages, over the confining pressure P.");
   ImGui::Text("%d profile samples", s.profiles.samples);
-  const std::string avg = averages_label(s);
-  if (s.averages_steady) ImGui::TextWrapped("%s", avg.c_str());
-  else ImGui::TextColored(ImVec4(0.75f, 0.2f, 0.1f, 1), "%s", avg.c_str());
   if (s.slip_samples > 0) {
     ImGui::Text("slip at the wall (first layer, running means):");
     ImGui::Text("  v_theta / V_theta = %.3f", s.slip_v);
