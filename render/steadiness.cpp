@@ -31,17 +31,14 @@ double Steadiness::fraction() const {
 
 std::string Steadiness::sentence() const {
   char b[256];
-  if (state == State::Preparing)
-    return "Preparing the packing: the shear has not started.";
+  if (state == State::Preparing) return "Preparing the packing: the shear has not started.";
   if (state == State::Settling)
     std::snprintf(b, sizeof b,
-                  "The flow is still settling: the wall has moved %.0f of the %.0f grain diameters "
-                  "it needs after a change of the drive.",
+                  "Settling: the wall has moved %.0f of the %.0f d the flow needs after a change.",
                   travel_done, travel_needed);
   else
     std::snprintf(b, sizeof b,
-                  "The flow is steady: the wall has moved %.0f grain diameters since the last change "
-                  "(%.0f needed), so the averages mean something.",
+                  "Steady: the wall has moved %.0f d since the last change (%.0f needed).",
                   travel_done, travel_needed);
   return b;
 }

@@ -18,7 +18,9 @@ struct Steadiness {
   State state = State::Preparing;
   double travel_done = 0;   // wall travel since the last change, in d
   double travel_needed = 0; // the transient, in d
-  double travel_left() const { return state == State::Steady ? 0.0 : std::fmax(0.0, travel_needed - travel_done); }
+  double travel_left() const {
+    return state == State::Steady ? 0.0 : std::fmax(0.0, travel_needed - travel_done);
+  }
   bool steady() const { return state == State::Steady; }
   const char* word() const; // "preparing", "settling", "steady"
   // One sentence for a class: what the state is, how far the wall has gone, how far it must.

@@ -78,7 +78,7 @@ TEST(Steadiness, OneStateInWordsAndNumbers) {
   EXPECT_TRUE(from_saved.steady());
   EXPECT_STREQ(from_saved.word(), "steady");
   EXPECT_EQ(from_saved.travel_left(), 0);
-  EXPECT_NE(from_saved.sentence().find("113 grain diameters"), std::string::npos)
+  EXPECT_NE(from_saved.sentence().find("113 d since the last change"), std::string::npos)
       << from_saved.sentence();
   EXPECT_NE(from_saved.sentence().find("100 needed"), std::string::npos);
 
@@ -87,7 +87,7 @@ TEST(Steadiness, OneStateInWordsAndNumbers) {
   EXPECT_DOUBLE_EQ(settling.travel_left(), 63);
   EXPECT_DOUBLE_EQ(settling.fraction(), 0.37);
   EXPECT_EQ(settling.label(), "settling: 37 of 100 d");
-  EXPECT_NE(settling.sentence().find("37 of the 100"), std::string::npos) << settling.sentence();
+  EXPECT_NE(settling.sentence().find("37 of the 100 d"), std::string::npos) << settling.sentence();
 
   Snapshot prep = shearing(0, false);
   prep.phase = "preparing: compress";

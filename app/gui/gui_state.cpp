@@ -5,8 +5,9 @@
 #include <algorithm>
 #include <cmath>
 #include <chrono>
-#include <chrono>
 #include <cstdio>
+#include <tuple>
+#include <utility>
 
 #include <imgui.h>
 
@@ -62,6 +63,11 @@ void GuiState::count_pinned_on_world() {
       if (is_contact(p) && (ids[p.i] == id || ids[p.j] == id)) ++n;
     wc->contacts = n;
   });
+}
+
+void Ui::escape() {
+  pinned_grain = -1, pinned_id = -1;
+  if (view_before) std::tie(framing, view) = *std::exchange(view_before, std::nullopt);
 }
 
 void GuiState::update_steady_estimate() {

@@ -67,9 +67,16 @@ struct Ui {
   // The pinned grain (pinned_grain above) is also the inspected one (panel_inspector.cpp).
   std::int64_t pinned_id = -1; // its id (Snapshot::id), -1: none; pinned_grain follows it
   bool follow = true;          // keep the pinned grain at the centre of the view
-  float caption_h = 0;         // the grains' view starts below the caption band
-  float ui_scale = 1;          // text size: a factor on the automatic one (--ui-scale, slider)
-  float font_px = 16;          // this frame's text size in pixels
+  // The view before the first zoom, pan or follow since the last Esc, which Esc brings back.
+  std::optional<std::pair<Framing, View>> view_before;
+  void keep_view() {
+    if (!view_before) view_before.emplace(framing, view);
+  }
+  // Esc: the pin goes and the view returns to what it was before following or zooming.
+  void escape();
+  float caption_h = 0; // the grains' view starts below the caption band
+  float ui_scale = 1;  // text size: a factor on the automatic one (--ui-scale, slider)
+  float font_px = 16;  // this frame's text size in pixels
 };
 
 // The frame's layout in window coordinates: controls on the left, plots on the right, grains
@@ -129,6 +136,9 @@ struct GuiState {
   // sees that they agree.
   std::map<std::string, std::int64_t> shown_ids;
   float probe_x = 0, probe_y = 0;
+  // Where this frame drew the pinned grain ({-1, -1}: none) and the grains view's centre, in
+  // window coordinates: a test sees that Follow keeps the grain centred.
+  std::array<float, 2> pinned_window{-1, -1}, view_centre{0, 0};
   void note_widget(const char* name); // the last ImGui item
   // The pinned grain's contacts counted on the World itself (a task on the simulation thread)
   // while paused, for the status JSON: the test that the inspector's snapshot tells the truth.

@@ -78,6 +78,10 @@ nlohmann::json status_json(const GuiState& st) {
            ? nlohmann::json(st.world_count->contacts.load())
            : nlohmann::json(nullptr)},
       {"shown_ids", st.shown_ids},
+      {"pinned_at", st.pinned_window},
+      {"view_centre", st.view_centre},
+      {"view", {{"cx", st.ui.view.cx}, {"cy", st.ui.view.cy}, {"ppu", st.ui.view.pixels_per_unit}}},
+      {"follow", st.ui.follow},
       {"pinned_world_step", st.world_count->step.load()},
       {"classroom", st.ui.classroom},
       {"widgets", st.widgets},

@@ -10,11 +10,31 @@
 
 namespace couette {
 
+// The pinned grain, where it is drawn: in the rotated copy of the sector that was clicked.
+static bool pinned_point(const GuiState& st, double& wx, double& wy) {
+  const Snapshot& s = st.snap;
+  const int i = st.ui.pinned_grain;
+  if (i < 0 || std::size_t(i) >= s.x.size()) return false;
+  const double th = 2 * std::numbers::pi * s.sector * st.ui.pinned_copy;
+  wx = std::cos(th) * s.x[std::size_t(i)] - std::sin(th) * s.y[std::size_t(i)];
+  wy = std::sin(th) * s.x[std::size_t(i)] + std::cos(th) * s.y[std::size_t(i)];
+  return true;
+}
+
+// Follow: the view's centre on the pinned grain, every frame, before anything is drawn with
+// the view (the grains, the ring around the pin, its contacts), so the picture never lags.
+static void follow_pinned(GuiState& st) {
+  double wx, wy;
+  if (!st.ui.follow || !pinned_point(st, wx, wy)) return;
+  st.ui.keep_view();
+  st.ui.view.cx = wx, st.ui.view.cy = wy;
+}
+
 // The grains' part of the framebuffer below the caption band; GL's origin is at the lower
 // left, so the viewport starts at y = 0 and stops under the band.
 // A fitted picture also stays clear of the colour bar's band at the bottom (the caption's is
 // above the viewport): the bar never covers the ring.
-static View frame_view(GuiState& st, const GuiLayout& L, const OverlayLayout& O) {
+static const View& frame_view(GuiState& st, const GuiLayout& L, const OverlayLayout& O) {
   const int vx = int(std::lround(L.gx0 * L.px_scale)),
             vw = std::max(1, int(std::lround((L.gx1 - L.gx0) * L.px_scale)));
   const int vh = std::max(1, int(std::lround(O.grains_height() * L.px_scale)));
@@ -33,6 +53,7 @@ static View frame_view(GuiState& st, const GuiLayout& L, const OverlayLayout& O)
   ui.view.width = vw;
   ui.view.height = vh;
   if (ui.framing == Framing::Fit) ui.view.pan_pixels(0, -0.5 * band);
+  follow_pinned(st);
   return ui.view;
 }
 
@@ -119,9 +140,11 @@ static void mouse(GuiState& st, const GuiLayout& L, const OverlayLayout& O) {
     ui.view.pan_pixels((m.x - ui.last_x) * L.px_scale, (m.y - ui.last_y) * L.px_scale);
     ui.last_x = m.x;
     ui.last_y = m.y;
+    ui.keep_view();
     ui.framing = Framing::Free;
   }
   if (in_grains && io.MouseWheel != 0) {
+    ui.keep_view();
     ui.view.zoom_about(std::pow(1.15, io.MouseWheel), (m.x - L.gx0) * L.px_scale,
                        (m.y - O.caption_h) * L.px_scale);
     ui.framing = Framing::Free;
@@ -187,7 +210,10 @@ void grains_view(GuiState& st, const GuiLayout& L, const Renderer& renderer,
   O.caption_h += std::ceil(lines * fs * 1.2f);
   if (O.legend_pos.y < O.caption_h + 0.6f * fs) O.legend_pos.y = O.caption_h + 0.6f * fs;
   st.ui.caption_h = O.caption_h;
-  frame_view(st, L, O);
+  const View& v = frame_view(st, L, O);
+  st.pinned_window = {-1, -1};
+  st.view_centre = {float(L.gx0 + 0.5 * v.width / L.px_scale),
+                    float(O.caption_h + 0.5 * v.height / L.px_scale)};
   mouse(st, L, O);
   draw_overlay(ImGui::GetBackgroundDrawList(), O, cap, renderer.legend(), style);
   // Over the grains' top right corner, where the teacher looks, not only in the controls.
@@ -198,12 +224,11 @@ void grains_view(GuiState& st, const GuiLayout& L, const Renderer& renderer,
   probe_grain(st, L, O);
   if (st.cur.collision) velocity_arrows(st, L, O);
   const int i = st.ui.pinned_grain;
-  if (i >= 0 && std::size_t(i) < s.x.size()) {
-    // Follow the pinned grain: a ring around it, in the copy that was clicked.
-    const double th = 2 * std::numbers::pi * s.sector * st.ui.pinned_copy;
-    const double wx = std::cos(th) * s.x[std::size_t(i)] - std::sin(th) * s.y[std::size_t(i)];
-    const double wy = std::sin(th) * s.x[std::size_t(i)] + std::cos(th) * s.y[std::size_t(i)];
+  double wx, wy;
+  if (pinned_point(st, wx, wy)) {
+    // A ring around the pinned grain, in the copy that was clicked.
     const ImVec2 c = window_point(st.ui.view, L, O, wx, wy);
+    st.pinned_window = {c.x, c.y};
     const ImVec2 e = window_point(st.ui.view, L, O, wx + s.r[std::size_t(i)], wy);
     const float rad = std::max(4.0f, std::hypot(e.x - c.x, e.y - c.y)) + 3;
     ImDrawList* fg = ImGui::GetBackgroundDrawList();

@@ -101,12 +101,6 @@ void inspector_panel(GuiState& st, const GuiLayout& L) {
   const Snapshot& s = st.snap;
   if (ui.pinned_grain < 0 || std::size_t(ui.pinned_grain) >= s.x.size()) return;
   const std::size_t i = std::size_t(ui.pinned_grain);
-  if (ui.follow) {
-    const double th = 2 * std::numbers::pi * s.sector * ui.pinned_copy;
-    ui.view.cx = std::cos(th) * s.x[i] - std::sin(th) * s.y[i];
-    ui.view.cy = std::sin(th) * s.x[i] + std::cos(th) * s.y[i];
-    if (ui.framing != Framing::Free) ui.framing = Framing::Free;
-  }
   highlight(st, L, i);
   ImGui::SetNextWindowPos(ImVec2(L.gx1 - 10, st.ui.caption_h + 10), ImGuiCond_FirstUseEver,
                           ImVec2(1, 0));
@@ -118,10 +112,10 @@ void inspector_panel(GuiState& st, const GuiLayout& L) {
     table(s, i, st.pinned_contacts);
     ImGui::Checkbox("follow it", &ui.follow);
     ImGui::SameLine();
-    ImGui::TextDisabled("Esc lets go");
+    ImGui::TextDisabled("Esc lets go, the view returns");
   }
   ImGui::End();
-  if (!open) ui.pinned_grain = -1, ui.pinned_id = -1;
+  if (!open) ui.escape();
 }
 
 } // namespace couette
