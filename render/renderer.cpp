@@ -471,9 +471,19 @@ void world_to_clip(const View& v, double copy_angle, float m[9]) {
 }
 } // namespace
 
-void Renderer::draw(const Snapshot& s, const View& v, const DrawOptions& o) {
+// The grains' and segments' instance data of a snapshot, uploaded once: a frame that shows the
+// same snapshot with the same options (paused, or drawn faster than the simulation publishes)
+// draws the buffers already on the GPU.
+void Renderer::fill_buffers(const Snapshot& s, const DrawOptions& o) {
+  const BufferKey key{s.x.data(),        s.step,        s.time,       s.x.size(),
+                      s.contacts.size(), s.V_theta,     o.colouring,  o.velocity_theta,
+                      o.velocity_log,    o.log_decades, o.spin_range, o.force_scale,
+                      o.sector_edges};
+  if (uploaded_ && key == key_) return;
+  key_ = key, uploaded_ = true;
   Gl& g = *gl_;
   const std::size_t n = std::min({s.x.size(), s.y.size(), s.r.size()});
+  n_grains_ = n;
   const std::vector<std::uint32_t> colours = grain_colours(s, o, &legend_);
 
   grain_buf_.clear();
@@ -523,7 +533,7 @@ void Renderer::draw(const Snapshot& s, const View& v, const DrawOptions& o) {
                    pack_rgba(sample(ColorMap::Viridis, c.mobilised), 0.9f));
       }
   }
-  const std::size_t n_contact_segs = seg_buf_.size() / seg_floats;
+  n_contact_segs_ = seg_buf_.size() / seg_floats;
   if (o.sector_edges && s.annular && !is_full_ring(s.sector) && s.Ro > 0) {
     const double th = sector_angle(s);
     for (double a : {0.0, th}) {
@@ -532,7 +542,20 @@ void Renderer::draw(const Snapshot& s, const View& v, const DrawOptions& o) {
       push_seg(r0 * c, r0 * sn, r1 * c, r1 * sn, 0.05f, pack_rgba({0.35f, 0.35f, 0.38f}, 0.7f));
     }
   }
+  glBindBuffer(GL_ARRAY_BUFFER, g.grain_vbo);
+  glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(grain_buf_.size() * sizeof(float)), grain_buf_.data(),
+               GL_STREAM_DRAW);
+  if (!seg_buf_.empty()) {
+    glBindBuffer(GL_ARRAY_BUFFER, g.seg_vbo);
+    glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(seg_buf_.size() * sizeof(float)), seg_buf_.data(),
+                 GL_STREAM_DRAW);
+  }
+}
 
+void Renderer::draw(const Snapshot& s, const View& v, const DrawOptions& o) {
+  Gl& g = *gl_;
+  fill_buffers(s, o);
+  const std::size_t n = n_grains_, n_contact_segs = n_contact_segs_;
   glViewport(v.x, v.y, v.width, v.height);
   glEnable(GL_SCISSOR_TEST);
   glScissor(v.x, v.y, v.width, v.height);
@@ -548,14 +571,15 @@ void Renderer::draw(const Snapshot& s, const View& v, const DrawOptions& o) {
   const double th = sector_angle(s);
   float m[9];
 
-  glBindBuffer(GL_ARRAY_BUFFER, g.grain_vbo);
-  glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(grain_buf_.size() * sizeof(float)), grain_buf_.data(),
-               GL_STREAM_DRAW);
   glUseProgram(g.grain_prog);
   glUniform1f(g.g_ppu, float(v.pixels_per_unit));
   glUniform1f(g.g_outline, float(std::clamp(0.07 * v.pixels_per_unit, 0.0, 1.6)));
   glUniform1f(g.g_shade, 0.62f);
   glBindVertexArray(g.grain_vao);
+  // The whole ring: the sector's one buffer, uploaded once, drawn once per rotated copy. One
+  // instanced draw of every copy (items interleaved with copies through the attribute divisor)
+  // was tried and cost llvmpipe more: 61 against 54 ms of CPU a frame for R25's force chains,
+  // the same for velocity (couette_bench_render, ring:1, three runs each).
   for (int k = 0; k < copies; ++k) {
     world_to_clip(v, k * th, m);
     glUniformMatrix3fv(g.g_mat, 1, GL_FALSE, m);
@@ -564,9 +588,6 @@ void Renderer::draw(const Snapshot& s, const View& v, const DrawOptions& o) {
 
   const std::size_t n_segs = seg_buf_.size() / seg_floats;
   if (n_segs) {
-    glBindBuffer(GL_ARRAY_BUFFER, g.seg_vbo);
-    glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(seg_buf_.size() * sizeof(float)), seg_buf_.data(),
-                 GL_STREAM_DRAW);
     glUseProgram(g.seg_prog);
     glUniform1f(g.s_ppu, float(v.pixels_per_unit));
     glBindVertexArray(g.seg_vao);

@@ -97,10 +97,27 @@ public:
   static std::vector<std::uint32_t> grain_colours(const Snapshot&, const DrawOptions&, Legend*);
 
 private:
+  // What the uploaded buffers were made from (fill_buffers).
+  struct BufferKey {
+    const void* x = nullptr;
+    std::uint64_t step = 0;
+    double time = 0;
+    std::size_t grains = 0, contacts = 0;
+    double V_theta = 0;
+    Colouring colouring{};
+    bool velocity_theta = false, velocity_log = false;
+    float log_decades = 0, spin_range = 0, force_scale = 0;
+    bool sector_edges = false;
+    bool operator==(const BufferKey&) const = default;
+  };
+  void fill_buffers(const Snapshot&, const DrawOptions&);
   struct Gl;
   Gl* gl_;
   Legend legend_;
   std::vector<float> grain_buf_, seg_buf_;
+  BufferKey key_;
+  bool uploaded_ = false;
+  std::size_t n_grains_ = 0, n_contact_segs_ = 0;
 };
 
 } // namespace couette
