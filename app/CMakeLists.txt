@@ -55,7 +55,8 @@ if(COUETTE_BUILD_GUI)
   add_library(couette_gui STATIC
     gui/gui.cpp gui/collision_watch.cpp gui/gui_window.cpp gui/gui_state.cpp gui/gui_keys.cpp gui/gui_help.cpp gui/status_json.cpp
     gui/panels/controls.cpp gui/panels/status.cpp gui/panels/output.cpp gui/panels/plots.cpp
-    gui/panels/grains.cpp gui/panels/layer_map.cpp gui/panels/inspector.cpp)
+    gui/panels/grains.cpp gui/panels/layer_map.cpp gui/panels/inspector.cpp
+    gui/panels/fast_forward.cpp)
   target_include_directories(couette_gui PUBLIC ${COUETTE_INCLUDE_ROOTS}/app_gui)
   target_link_libraries(couette_gui PUBLIC couette_live couette_record couette_imgui_glfw)
 endif()

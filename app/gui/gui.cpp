@@ -29,6 +29,7 @@ using Clock = std::chrono::steady_clock;
 // The font atlas is made once at the largest common size and scaled down to the frame's text
 // size (GuiState::text_pixels), so text stays sharp up to a 1080p projector.
 inline constexpr float kAtlasPixels = 32;
+inline constexpr double kFastForwardFps = 4;
 
 namespace {
 
@@ -41,16 +42,20 @@ std::vector<fs::path> list_scenes(const fs::path& dir) {
   return out;
 }
 
-// Steps per frame belong to the scene: a collision is over within a frame at full speed (about
-// 50 steps of contact), so it runs in slow motion, its contact over a dozen frames; a cell
-// wants every step it can get.
-int default_steps_per_frame(const Scene& s) { return s.type() == "collision" ? 4 : 0; }
+// Slow motion belongs to the scene: a collision is over within a frame at full speed (about
+// 50 steps of contact), so it starts in slow motion, 120 steps a second (its contact over
+// about half a second, a dozen frames at 30 fps), whatever the frame rate; a cell wants every
+// step it can get. Its slow motion, when chosen, moves the wall one diameter a second.
+double default_slow_rate(const Scene& s, double dt) {
+  return s.type() == "collision" ? 120 * dt : 1.0 / std::max(0.01, s.num("drive.V_theta"));
+}
 
 // The collision as the window shows it: the incoming grain set back along its velocity by a
 // quarter diameter, so that Play shows the approach, the contact and the rebound in turn (the
 // builder starts it touching, for the tests of the law). The slow-motion approach takes ~5 s.
-std::unique_ptr<SimThread> collision_with_gap(const Scene& s) {
+std::unique_ptr<SimThread> collision_with_gap(const Scene& s, double& dt) {
   World w = build_collision(s);
+  dt = w.dt();
   Grains& g = w.grains_mut();
   const double v = std::hypot(g.vx[0], g.vy[0]), gap = 0.25;
   if (v > 0) g.x[0] -= gap * g.vx[0] / v, g.y[0] -= gap * g.vy[0] / v;
@@ -73,15 +78,19 @@ Session load_session(const std::string& path, const std::vector<std::string>& se
     live_opt.steady_file = app::shipped_steady_path(path, ss.scene);
   ss.name = path.empty() ? "default scene" : fs::path(path).stem().string();
   if (ss.scene.type() == "collision") {
-    ss.sim = collision_with_gap(ss.scene);
+    ss.sim = collision_with_gap(ss.scene, ss.collision_dt);
     ss.collision.emplace(ss.scene);
   } else {
     ss.sim = app::start_simulation(ss.scene, live_opt, ss.live);
   }
-  st.ui.steps_per_frame = steps_per_frame > 0 ? steps_per_frame : default_steps_per_frame(ss.scene);
+  st.ui.steps_per_frame = std::max(0, steps_per_frame);
   // The shear's friction, not the snapshot's: the preparation runs frictionless.
   st.ui.mu = float(ss.scene.num("material.mu"));
   ss.sim->set_steps_per_frame(st.ui.steps_per_frame);
+  const double dt = ss.scene.type() == "collision" ? ss.collision_dt : 0.0;
+  st.ui.slow_rate = float(default_slow_rate(ss.scene, dt));
+  st.ui.time_rate = ss.scene.type() == "collision" ? st.ui.slow_rate : 0.0f;
+  ss.sim->set_time_rate(st.ui.time_rate);
   return ss;
 }
 
@@ -217,17 +226,21 @@ int run_loop(GuiState& st, GuiWindow& win) {
     const GuiLayout L =
         gui_layout(st, win.width(), win.height(), win.fb_width(), win.fb_height(), win.px_scale());
     handle_keys(st, win.take_key_presses());
-    controls_panel(st, L);
-    plots_panel(st, L, style);
-    grains_view(st, L, renderer, style);
-    trails_overlay(st, L);
-    inspector_panel(st, L);
-    layer_map_panel(st, L);
+    // Fast-forward draws its progress alone: the simulation gets the drawing's time.
+    const bool drawn = !st.ui.fast_forward;
+    if (drawn) {
+      controls_panel(st, L);
+      plots_panel(st, L, style);
+      grains_view(st, L, renderer, style);
+      trails_overlay(st, L);
+      inspector_panel(st, L);
+      layer_map_panel(st, L);
+    } else fast_forward_panel(st, L);
 
     glViewport(0, 0, L.fb_w, L.fb_h);
     glClearColor(0.9f, 0.9f, 0.89f, 1);
     glClear(GL_COLOR_BUFFER_BIT);
-    renderer.draw(st.snap, st.ui.view, st.ui.draw);
+    if (drawn) renderer.draw(st.snap, st.ui.view, st.ui.draw);
     win.render_imgui();
 
     ++st.frame;
@@ -252,7 +265,8 @@ int run_loop(GuiState& st, GuiWindow& win) {
     if (!st.opt.status_json.empty()) write_status_json(st, st.opt.status_json);
     win.swap();
     switch_scene(st);
-    pace(st.opt.max_fps, frame_start, next_frame);
+    // A few frames a second keep the progress bar and Cancel alive while fast-forwarding.
+    pace(st.ui.fast_forward ? kFastForwardFps : st.opt.max_fps, frame_start, next_frame);
     if (last) {
       counter.report(st);
       break;

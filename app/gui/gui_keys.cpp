@@ -11,6 +11,11 @@ void handle_keys(GuiState& st, const std::vector<int>& keys) {
   if (ImGui::GetIO().WantCaptureKeyboard) return;
   SimThread& sim = st.sim();
   Ui& ui = st.ui;
+  if (ui.fast_forward) { // only Esc, which cancels it
+    for (const int key : keys)
+      if (key == GLFW_KEY_ESCAPE) stop_fast_forward(st, "cancelled");
+    return;
+  }
   for (const int key : keys) {
     switch (key) {
       case GLFW_KEY_SPACE: sim.playing() ? sim.pause() : sim.play(); break;

@@ -27,6 +27,12 @@ void trails_overlay(GuiState&, const GuiLayout&);
 void inspector_panel(GuiState&, const GuiLayout&);
 // Window coordinates of world point (x, y) in the grains' view.
 ImVec2 window_point(const GuiState&, const GuiLayout&, double x, double y);
+// Fast-forward to steady (panels/fast_forward.cpp): the simulation at full speed and nothing
+// drawn but a progress bar with Cancel, until the flow is steady. fast_forward_panel draws that
+// window and ends it once steady; while it runs, run_gui draws no other panel.
+void start_fast_forward(GuiState&);
+void stop_fast_forward(GuiState&, const char* why);
+void fast_forward_panel(GuiState&, const GuiLayout&);
 // Keyboard shortcuts (not while a text field or slider has the keyboard).
 // `keys`: GLFW key codes pressed since the last frame, in order.
 void handle_keys(GuiState&, const std::vector<int>& keys);

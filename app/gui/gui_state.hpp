@@ -37,6 +37,7 @@ struct Session {
   std::shared_ptr<app::LiveCouette> live;
   std::unique_ptr<SimThread> sim;
   std::optional<CollisionWatch> collision; // the collision scene's before/after and restitution
+  double collision_dt = 0;                 // its time step (slow motion's default)
 };
 
 enum class Framing { Fit, InnerWall, Free };
@@ -50,6 +51,12 @@ struct Ui {
   View view;
   float V_theta = 1, P = 1, mu = 0.4;
   int steps_per_frame = 0;
+  // Slow motion: simulated time per second of wall time (0: full speed), one control for every
+  // scene; slow_rate is the rate the slider keeps while slow motion is off.
+  float time_rate = 0, slow_rate = 1;
+  // Fast-forward to steady: the simulation runs undrawn until the flow is steady (or Cancel).
+  bool fast_forward = false;
+  double ff_t0 = 0, ff_travel0 = 0; // wall clock and travel when it started
   enum class StepSize { One, N, WallTravel } step_size = StepSize::One;
   int step_n = 100;
   bool classroom = false; // large fonts, whole ring, velocity, three panels, status in words

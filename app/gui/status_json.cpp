@@ -111,6 +111,8 @@ nlohmann::json status_json(const GuiState& st) {
       {"steps_per_second", s.steps_per_second},
       {"fps", st.fps},
       {"steps_per_frame", st.ui.steps_per_frame},
+      {"time_rate", st.ui.time_rate},
+      {"fast_forward", st.ui.fast_forward},
       {"recording", st.movie != nullptr},
       {"movie", movie_json(st)},
       {"collision", collision_json(st)},

@@ -80,6 +80,32 @@ void SimThread::set_steps_per_frame(int n) {
   steps_per_frame_ = n < 0 ? 0 : n;
   cv_.notify_all();
 }
+void SimThread::set_time_rate(double rate) {
+  time_rate_ = rate > 0 && std::isfinite(rate) ? rate : 0.0;
+  cv_.notify_all();
+}
+
+// The steps slow motion allows now: as many as bring the simulated time since pace_t0_ to the
+// wall time since it times the rate. A pause, a change of rate or a lag of more than a quarter
+// second starts the count again from now, so slow motion never races to catch up.
+std::uint64_t SimThread::paced_steps(std::chrono::steady_clock::time_point now) {
+  const double rate = time_rate_.load(), dt = world_.dt();
+  const std::uint64_t step = world_.step_count();
+  const double wall = std::chrono::duration<double>(now - pace_t0_).count();
+  const double due = wall * rate / dt - double(step - pace_step0_);
+  if (rate != pace_rate_ || step < pace_step0_ || due > 0.25 * rate / dt + 1) {
+    pace_t0_ = now, pace_step0_ = step, pace_rate_ = rate;
+    return 1;
+  }
+  return due >= 1 ? std::uint64_t(due) : 0;
+}
+
+std::chrono::steady_clock::time_point SimThread::next_paced_step() const {
+  const double s = double(world_.step_count() - pace_step0_ + 1) * world_.dt() / pace_rate_;
+  return pace_t0_ + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                        std::chrono::duration<double>(s));
+}
+
 void SimThread::set_V_theta(double V) {
   queue([V](World& w) {
     Walls& wl = w.walls_mut();
@@ -129,6 +155,10 @@ void SimThread::loop() {
     bool stepping = false; // single steps (step_n), not a free run
     {
       std::unique_lock lk(m_);
+      // Slow motion: sleep until the next step is due, unless the UI wants something first.
+      if (playing_ && time_rate_ > 0 && pace_rate_ == time_rate_ && single_steps_ == 0)
+        cv_.wait_until(lk, next_paced_step(),
+                       [&] { return quit_ || !intents_.empty() || want_snapshot_.load(); });
       cv_.wait(lk, [&] {
         const bool free_run = playing_ && (steps_per_frame_ == 0 || budget_ > 0);
         return quit_ || !intents_.empty() || want_snapshot_ || free_run || single_steps_ > 0;
@@ -158,6 +188,9 @@ void SimThread::loop() {
         // A chunk, cut short below by a snapshot request or an intent, so the UI stays
         // responsive without a lock or a clock read per step.
         steps_allowed = steps_per_frame_ > 0 ? std::min<std::uint64_t>(budget_, 4096) : 4096;
+        if (time_rate_ > 0)
+          steps_allowed = std::min(steps_allowed, paced_steps(std::chrono::steady_clock::now()));
+        else pace_rate_ = 0;
       }
     }
     std::uint64_t done = 0;

@@ -44,9 +44,13 @@ public:
   void step_n(std::uint64_t n);    // n steps, then paused
   void reset();                    // back to the initial state (then the reset hook), paused
   void set_steps_per_frame(int n); // 0: run freely; n > 0: n steps per requested snapshot
-  void set_V_theta(double V);      // inner-wall speed, Omega = V / Ri
-  void set_P(double P);            // confining pressure of the outer wall
-  void run_task(Task task);        // anything else that needs the world
+  // Slow motion: at most `rate` units of simulated time per second of wall time (0: as fast as
+  // it runs). Paced by the wall clock on this thread, whatever the frame rate.
+  void set_time_rate(double rate);
+  double time_rate() const { return time_rate_.load(); }
+  void set_V_theta(double V); // inner-wall speed, Omega = V / Ri
+  void set_P(double P);       // confining pressure of the outer wall
+  void run_task(Task task);   // anything else that needs the world
 
   // Asks for a snapshot to be published after the current step (the renderer calls it once
   // per frame, so snapshots are made at the rate they are drawn, not faster).
@@ -85,6 +89,13 @@ private:
   bool quit_ = false;
   std::atomic<bool> playing_{false}, want_snapshot_{false}, has_intents_{false};
   std::atomic<int> steps_per_frame_{0};
+  std::atomic<double> time_rate_{0};
+  // Slow motion's clock, simulation thread only: the wall time and step count it counts from.
+  std::chrono::steady_clock::time_point pace_t0_;
+  std::uint64_t pace_step0_ = 0;
+  double pace_rate_ = 0; // the rate pace_t0_ was set for
+  std::uint64_t paced_steps(std::chrono::steady_clock::time_point now);
+  std::chrono::steady_clock::time_point next_paced_step() const;
   std::uint64_t single_steps_ = 0; // guarded by m_
 
   // Rate measurement, simulation thread only.

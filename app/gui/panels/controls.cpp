@@ -14,6 +14,28 @@ namespace couette {
 // hours here; the time-to-steady line below says what any value costs.
 inline constexpr float kVmin = 0.1f, kVmax = 2.5f;
 
+// Slow motion, one control for every scene: simulated time per second of wall time, paced on
+// the simulation thread (SimThread::set_time_rate).
+static void slow_motion(GuiState& st) {
+  Ui& ui = st.ui;
+  bool slow = ui.time_rate > 0;
+  if (ImGui::Checkbox("slow motion", &slow)) {
+    ui.time_rate = slow ? ui.slow_rate : 0.0f;
+    st.sim().set_time_rate(ui.time_rate);
+  }
+  st.note_widget("slow_motion");
+  help_marker(
+      "Slow motion: the simulation runs at most this much simulated time per second of wall "
+      "time, so a collision or the grains by the wall can be watched. Off: as fast as the "
+      "computer goes. Fast-forward to steady runs it flat out without drawing.");
+  if (!slow) return;
+  ImGui::SliderFloat("time/s", &ui.slow_rate, 1e-3f, 100.0f, "%.3g", ImGuiSliderFlags_Logarithmic);
+  if (ImGui::IsItemDeactivatedAfterEdit()) {
+    ui.time_rate = ui.slow_rate;
+    st.sim().set_time_rate(ui.time_rate);
+  }
+}
+
 static void run_buttons(GuiState& st) {
   SimThread& sim = st.sim();
   Ui& ui = st.ui;
@@ -36,6 +58,7 @@ static void run_buttons(GuiState& st) {
   if (!ui.classroom && ImGui::SliderInt("steps/frame", &ui.steps_per_frame, 0, 2000,
                                         ui.steps_per_frame == 0 ? "free" : "%d"))
     sim.set_steps_per_frame(ui.steps_per_frame);
+  slow_motion(st);
 }
 
 // The lesson's speeds, exact: a click applies one (and restarts the transient, as any change).
@@ -49,6 +72,7 @@ static void v_presets(GuiState& st) {
     const bool on = std::fabs(st.snap.V_theta - V) < 1e-6;
     if (on) ImGui::BeginDisabled();
     if (ImGui::Button(label)) st.ui.V_theta = V, st.set_V(V);
+    st.note_widget(label);
     if (on) ImGui::EndDisabled();
   }
 }
@@ -88,6 +112,10 @@ static void drive_controls(GuiState& st) {
     // Steady as every panel says it, and the smoothed estimate at the measured rate.
     const Steadiness sd = steadiness(s);
     const double sec = st.steady_estimate.shown();
+    if (!sd.steady()) {
+      if (ImGui::Button("Fast-forward to steady")) start_fast_forward(st);
+      st.note_widget("fast_forward");
+    }
     if (sd.steady()) ImGui::TextWrapped("steady: the averages mean something");
     else if (!st.sim().playing())
       ImGui::TextWrapped("paused (%.0f d of wall travel to steady)", sd.travel_left());
