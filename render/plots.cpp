@@ -485,10 +485,30 @@ struct ProfilePanels {
 
 } // namespace
 
+// The ghost's measured curves (not its dashed references) in grey, under the live ones, the
+// first of each panel labelled.
+static void add_ghost(std::vector<PlotSpec>& live, const std::vector<PlotSpec>& ghost,
+                      const std::string& label) {
+  for (std::size_t k = 0; k < live.size() && k < ghost.size(); ++k) {
+    std::vector<Series> grey;
+    for (const Series& g : ghost[k].series) {
+      if (g.dashed || g.y.empty()) continue;
+      Series q = g;
+      q.colour = IM_COL32(150, 150, 150, 200);
+      q.thickness = std::max(2.5f, g.thickness);
+      q.label = grey.empty() ? label : "";
+      grey.push_back(std::move(q));
+    }
+    live[k].series.insert(live[k].series.begin(), grey.begin(), grey.end());
+  }
+}
+
 std::vector<PlotSpec> profile_plots(const Snapshot& s, const ProfilePlotOptions& o, bool u) {
   const ProfilePanels panels{s, u};
-  return {panels.velocity(), panels.solid_fraction(o), panels.stresses(),
-          panels.rheology(), panels.coordination(),    panels.mobilisation()};
+  std::vector<PlotSpec> out = {panels.velocity(), panels.solid_fraction(o), panels.stresses(),
+                               panels.rheology(), panels.coordination(),    panels.mobilisation()};
+  if (o.ghost && o.ghost != &s) add_ghost(out, profile_plots(*o.ghost, {}, u), o.ghost_label);
+  return out;
 }
 
 std::vector<PlotRect> draw_profile_panels(ImDrawList* dl, ImVec2 p0, ImVec2 size, const Snapshot& s,

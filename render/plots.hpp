@@ -63,7 +63,11 @@ void draw_plot(ImDrawList*, ImVec2 p0, ImVec2 size, const PlotSpec&, const PlotS
 
 struct ProfilePlotOptions {
   bool nu_first_layers = false; // nu on the fine bins over the first layers only
-  double first_layers = 6;      // how many diameters "the first layers" are
+  // The steady profiles from before the last change of V, P or mu, drawn grey under the live
+  // ones and labelled (null: none), so a change shows against what it changed from.
+  const Snapshot* ghost = nullptr;
+  std::string ghost_label;
+  double first_layers = 6; // how many diameters "the first layers" are
   // Which of profile_plots' panels to draw, bit k for panel k (the classroom preset shows three).
   unsigned panels = ~0u;
 };

@@ -109,6 +109,7 @@ void switch_scene(GuiState& st) {
     st.ui.framing = Framing::Fit;
     st.ui.pinned_grain = -1, st.ui.pinned_id = -1;
     st.series.clear();
+    st.ghost.reset(), st.dye = {};
     st.prep_t0 = -1;
     if (st.opt.start_playing) st.sim().play();
     st.ui.message = "loaded " + st.cur.name;

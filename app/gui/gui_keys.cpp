@@ -39,6 +39,7 @@ void handle_keys(GuiState& st, const std::vector<int>& keys) {
       case GLFW_KEY_K: st.set_classroom(!ui.classroom); break;
       case GLFW_KEY_L: ui.show_layer_map = !ui.show_layer_map; break;
       case GLFW_KEY_T: ui.show_trails = !ui.show_trails; break;
+      case GLFW_KEY_D: st.reset_dye(); break;
       case GLFW_KEY_ESCAPE: ui.escape(); break;
       default: break;
     }

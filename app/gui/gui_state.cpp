@@ -6,6 +6,7 @@
 #include <cmath>
 #include <chrono>
 #include <cstdio>
+#include <numbers>
 #include <tuple>
 #include <utility>
 
@@ -16,17 +17,78 @@
 
 namespace couette {
 
+void GuiState::keep_ghost() {
+  if (!snap.annular || !steadiness(snap).steady() || snap.profiles.columns.empty()) return;
+  Snapshot g;
+  g.annular = true, g.Ri = snap.Ri, g.Ro = snap.Ro, g.sector = snap.sector;
+  g.V_theta = snap.V_theta, g.P = snap.P, g.mu = snap.mu, g.S = snap.S;
+  g.profiles = snap.profiles, g.profiles_fine = snap.profiles_fine;
+  ghost = std::move(g);
+  char b[96];
+  std::snprintf(b, sizeof b, "before: V %.3g, P %.3g, mu %.2f", snap.V_theta, snap.P, snap.mu);
+  ghost_label = b;
+}
+
+void GuiState::reset_dye() {
+  dye = {};
+  if (!snap.annular) return;
+  // Along the middle of the simulated sector, one grain diameter wide.
+  const double mid = std::numbers::pi * (snap.sector > 0 ? snap.sector : 1.0);
+  for (std::size_t i = 0; i < snap.x.size(); ++i) {
+    if (snap.kind[i] != GrainKind::Free) continue;
+    const double r = std::hypot(snap.x[i], snap.y[i]), a = std::atan2(snap.y[i], snap.x[i]);
+    if (std::fabs(std::remainder(a - mid, 2 * std::numbers::pi)) * r > 0.5) continue;
+    dye.ids.push_back(i < snap.id.size() ? std::int64_t(snap.id[i]) : std::int64_t(i));
+    dye.last_angle.push_back(a);
+    dye.turns.push_back(0);
+  }
+}
+
+std::vector<ImVec2> GuiState::dye_points(const GuiLayout& L) {
+  std::vector<ImVec2> out;
+  if (dye.ids.empty() || !snap.annular) return out;
+  const double theta = 2 * std::numbers::pi * (snap.sector > 0 ? snap.sector : 1.0);
+  const int copies = ui.draw.replicate && !is_full_ring(snap.sector)
+                         ? std::max(1, int(std::lround(1.0 / snap.sector)))
+                         : 1;
+  std::vector<int> index_of;
+  for (std::size_t i = 0; i < snap.x.size(); ++i) {
+    const std::int64_t id = i < snap.id.size() ? std::int64_t(snap.id[i]) : std::int64_t(i);
+    if (id >= std::int64_t(index_of.size())) index_of.resize(std::size_t(id) + 1, -1);
+    index_of[std::size_t(id)] = int(i);
+  }
+  for (std::size_t k = 0; k < dye.ids.size(); ++k) {
+    const std::int64_t id = dye.ids[k];
+    if (id >= std::int64_t(index_of.size()) || index_of[std::size_t(id)] < 0) continue;
+    const std::size_t i = std::size_t(index_of[std::size_t(id)]);
+    const double a = std::atan2(snap.y[i], snap.x[i]);
+    // A jump of more than half the sector is a crossing of the seam, not a move.
+    const double da = a - dye.last_angle[k];
+    if (copies > 1 && da > 0.5 * theta) --dye.turns[k];
+    if (copies > 1 && da < -0.5 * theta) ++dye.turns[k];
+    dye.last_angle[k] = a;
+    const int copy = ((dye.turns[k] % copies) + copies) % copies;
+    const double c = std::cos(copy * theta), sn = std::sin(copy * theta);
+    out.push_back(
+        window_point(*this, L, c * snap.x[i] - sn * snap.y[i], sn * snap.x[i] + c * snap.y[i]));
+  }
+  return out;
+}
+
 void GuiState::set_V(double V) {
+  keep_ghost();
   if (cur.live) sim().run_task([L = cur.live, V](World& w) { L->set_V_theta(w, V); });
   else sim().set_V_theta(V);
 }
 
 void GuiState::set_P(double P) {
+  keep_ghost();
   if (cur.live) sim().run_task([L = cur.live, P](World& w) { L->set_P(w, P); });
   else sim().set_P(P);
 }
 
 void GuiState::set_mu(double mu) {
+  keep_ghost();
   if (cur.live) sim().run_task([L = cur.live, mu](World& w) { L->set_mu(w, mu); });
   else sim().run_task([mu](World& w) { w.set_friction(mu); });
 }
@@ -116,6 +178,7 @@ void TimeSeries::add(const Snapshot& s) {
 
 void GuiState::reset() {
   const bool playing = sim().playing();
+  dye = {}; // its grains go back to where they started
   sim().reset();
   if (playing) sim().play();
 }

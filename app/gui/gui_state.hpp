@@ -162,6 +162,20 @@ struct GuiState {
   int load_scene = -1; // index into scenes
   bool want_shot = false;
 
+  // The last steady profiles before a change of V, P or mu, drawn grey in the plots.
+  std::optional<Snapshot> ghost;
+  std::string ghost_label;
+  void keep_ghost(); // before a drive change: the current profiles if they are steady
+  // The dye stripe: a radial line of marked grains, by id, which the flow shears (D, a button).
+  struct Dye {
+    std::vector<std::int64_t> ids;
+    std::vector<double> last_angle; // of each, in the sector, to count its turns across the seam
+    std::vector<int> turns;
+  } dye;
+  void reset_dye();
+  // Window positions of the dye's grains, each in the rotated copy of the sector it has reached.
+  std::vector<ImVec2> dye_points(const GuiLayout&);
+
   SimThread& sim() { return *cur.sim; }
   // Drive changes through the protocol for a couette scene (they restart its averages).
   void set_V(double V);

@@ -113,6 +113,8 @@ nlohmann::json status_json(const GuiState& st) {
       {"steps_per_frame", st.ui.steps_per_frame},
       {"time_rate", st.ui.time_rate},
       {"fast_forward", st.ui.fast_forward},
+      {"dye_grains", st.dye.ids.size()},
+      {"ghost", st.ghost ? nlohmann::json(st.ghost_label) : nlohmann::json(nullptr)},
       {"recording", st.movie != nullptr},
       {"movie", movie_json(st)},
       {"collision", collision_json(st)},

@@ -58,6 +58,7 @@ static void run_buttons(GuiState& st) {
   if (!ui.classroom && ImGui::SliderInt("steps/frame", &ui.steps_per_frame, 0, 2000,
                                         ui.steps_per_frame == 0 ? "free" : "%d"))
     sim.set_steps_per_frame(ui.steps_per_frame);
+  same_line_if_fits("slow motion (?)xxxx");
   slow_motion(st);
 }
 
@@ -113,21 +114,23 @@ static void drive_controls(GuiState& st) {
     const Steadiness sd = steadiness(s);
     const double sec = st.steady_estimate.shown();
     if (!sd.steady()) {
-      if (ImGui::Button("Fast-forward to steady")) start_fast_forward(st);
+      // One row: the button and the estimate beside it.
+      if (ImGui::Button("Fast-forward")) start_fast_forward(st);
       st.note_widget("fast_forward");
+      ImGui::SameLine();
     }
     if (sd.steady()) ImGui::TextWrapped("steady: the averages mean something");
-    else if (!st.sim().playing())
-      ImGui::TextWrapped("paused (%.0f d of wall travel to steady)", sd.travel_left());
+    else if (!st.sim().playing()) ImGui::TextWrapped("paused, %.0f d to steady", sd.travel_left());
     else if (std::isnan(sec))
       ImGui::TextWrapped("%.0f d of wall travel to steady", sd.travel_left());
-    else ImGui::TextWrapped("steady in about %s", duration_words(sec).c_str());
+    else ImGui::TextWrapped("steady in %s", duration_words(sec).c_str());
     char help[320];
     std::snprintf(help, sizeof help,
                   "The flow is steady once the wall has moved %.0f grain diameters since the last "
                   "change of V_theta, P or mu: then the averages (S, the profiles) belong to this "
                   "drive. The time shown is that travel at the measured speed of the simulation, "
-                  "smoothed. Slower walls need proportionally longer.",
+                  "smoothed. Slower walls need proportionally longer. Fast-forward runs there "
+                  "at full speed without drawing.",
                   sd.travel_needed);
     help_marker(help);
   }
@@ -212,6 +215,18 @@ static void view_controls(GuiState& st) {
         "Classroom: large letters, the whole ring in velocity colours, three plots (v_theta, nu, "
         "mu* against I) "
         "and the status in words. Key K.");
+  }
+  if (st.snap.annular) {
+    same_line_if_fits("Dye stripe (D)");
+    if (ImGui::Button("Dye stripe (D)")) st.reset_dye();
+    st.note_widget("dye");
+    // Its help on the button itself: the row has no room for a "(?)".
+    if (ImGui::IsItemHovered())
+      ImGui::SetTooltip(
+          "Marks a radial line of grains in pink. The flow shears it: grains by the moving wall "
+          "run "
+          "ahead, the slow ones far from it stay behind, and the line bends into the velocity "
+          "profile. Press again to draw a new straight line.");
   }
   // Text size: a factor on the automatic size (which follows the window's height).
   same_line_if_fits("x 1.00 xxxx text");

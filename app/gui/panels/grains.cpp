@@ -195,6 +195,16 @@ static void velocity_arrows(const GuiState& st, const GuiLayout& L, const Overla
   }
 }
 
+// The dye stripe's grains, filled in one colour no colouring uses, with a dark rim.
+static void dye_stripe(GuiState& st, const GuiLayout& L) {
+  const float rad = std::max(2.0f, float(0.45 * st.ui.view.pixels_per_unit / L.px_scale));
+  ImDrawList* dl = ImGui::GetBackgroundDrawList();
+  for (const ImVec2& p : st.dye_points(L)) {
+    dl->AddCircleFilled(p, rad, IM_COL32(230, 0, 140, 255));
+    if (rad > 4) dl->AddCircle(p, rad, IM_COL32(60, 0, 30, 255), 0, 1.2f);
+  }
+}
+
 void grains_view(GuiState& st, const GuiLayout& L, const Renderer& renderer,
                  const PlotStyle& style) {
   // The phase is in the status panel; without it the caption fits over the grains.
@@ -221,6 +231,7 @@ void grains_view(GuiState& st, const GuiLayout& L, const Renderer& renderer,
       st, ImGui::GetForegroundDrawList(),
       ImVec2(L.gx1 - 6.5f * ImGui::GetFontSize(), O.caption_h + 0.3f * ImGui::GetFontSize()));
   const Snapshot& s = st.snap;
+  dye_stripe(st, L);
   probe_grain(st, L, O);
   if (st.cur.collision) velocity_arrows(st, L, O);
   const int i = st.ui.pinned_grain;

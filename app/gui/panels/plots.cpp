@@ -81,6 +81,8 @@ void plots_panel(GuiState& st, const GuiLayout& L, const PlotStyle& style) {
   ImGui::Begin("radial profiles", nullptr,
                ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse);
   ProfilePlotOptions po = st.ui.profile;
+  po.ghost = st.ghost ? &*st.ghost : nullptr;
+  po.ghost_label = st.ghost_label;
   if (st.ui.classroom) po.panels = kClassroomPanels;
   else ImGui::Checkbox("nu: first layers (fine bins)", &st.ui.profile.nu_first_layers);
   const ImVec2 p0 = ImGui::GetCursorScreenPos(), avail = ImGui::GetContentRegionAvail();

@@ -76,7 +76,10 @@ void status_panel(GuiState& st) {
   const Snapshot& snap = st.snap;
   SimThread& sim = st.sim();
   section("Status");
-  ImGui::Text("%s%s", snap.phase.c_str(), sim.playing() || !st.ready ? "" : "  (paused)");
+  // The classroom's sentence below says what the shear is doing; the phase name is for experts
+  // (and for the preparation).
+  if (!st.ui.classroom || !st.ready || !sim.playing())
+    ImGui::Text("%s%s", snap.phase.c_str(), sim.playing() || !st.ready ? "" : "  (paused)");
   if (!st.ui.classroom)
     ImGui::Text("t = %.3f   step %llu", snap.time, static_cast<unsigned long long>(snap.step));
   if (snap.annular) {
