@@ -358,12 +358,19 @@ struct ProfilePanels {
         {x, scaled(col(s.profiles, "v_theta")), c_data, 2.2f, false, false, "data" + samples});
     if (has(s.reference, "v_theta"))
       p.series.push_back(
-          {xr, scaled(col(s.reference, "v_theta")), c_ref, 1.6f, true, false, "Eq. fitv"});
+          {xr, scaled(col(s.reference, "v_theta")), c_ref, 1.6f, true, false, "law mu*(I)"});
     // A floor for the log axis: noise far from the wall must not squash the decay.
     double lo = 1.0;
     for (double v : p.series[0].y)
       if (v > 0 && finite(v)) lo = std::min(lo, v);
     p.ymin = std::max(lo * 0.7, 1e-5);
+    // The law holds in the inertial regime (I > 0.02); a slow wall's flow is quasi-static and
+    // the law's curve falls below the axis at once: the key says so rather than lose it.
+    if (p.series.size() > 1) {
+      const auto& y = p.series[1].y;
+      if (std::count_if(y.begin(), y.end(), [&](double v) { return v > p.ymin; }) < 2)
+        p.series[1].label += " (off the axis: I < 0.02)";
+    }
     return p;
   }
 
@@ -613,36 +620,36 @@ const char* profile_plot_help(int k) {
     case 0:
       return "Tangential velocity v_theta(r), over the wall's V_theta, log scale.\n"
              "Measured: each grain's velocity projected on e_theta across its arc, averaged over "
-             "theta and time (SPEC Appendix B).\n"
-             "Dashed: Eq. fitv, v_theta(r) = V+ r/Ri + r[S/(2b)((Ri/r)^2 - 1) + (mu*_min/b) "
-             "ln(r/Ri)] (SPEC \"Reference relations\").";
+             "theta and time.\n"
+             "Dashed: the rheology's velocity law, v_theta(r) = V+ r/Ri + r[S/(2b)((Ri/r)^2 - 1) + "
+             "(mu*_min/b) "
+             "ln(r/Ri)].";
     case 1:
       return "Solid fraction nu(r): the area of grains the circle of radius r crosses.\n"
              "Measured: (1/Theta) sum psi_i(r), the arc of each disk on the circle; fine bins show "
-             "the layering at the walls (SPEC Appendix B).\n"
-             "Dashed: nu = nu_max - a I, nu_max about 0.82, a about 0.37 (SPEC \"Reference "
-             "relations\").";
+             "the layering at the walls.\n"
+             "Dashed: nu = nu_max - a I, nu_max about 0.82, a about 0.37.";
     case 2:
       return "Stresses sigma_rr and sigma_rtheta over the pressure P.\n"
              "Measured: Moreau's grain stress (contact forces times branch vectors, plus velocity "
-             "fluctuations) averaged on circles (SPEC Appendix B).\n"
+             "fluctuations) averaged on circles.\n"
              "Dashed: the torque balance sigma_rt = S (Ri/r)^2 with S from the wall torque; grey: "
-             "sigma_rr = P (SPEC \"Reference relations\").";
+             "sigma_rr = P.";
     case 3:
       return "Effective friction mu* = sigma_rt/sigma_rr against the inertial number I = gamma_dot "
              "/ sqrt(sigma_rr), one point per bin.\n"
              "Measured: from the stress and velocity profiles, gamma_dot = -r d/dr (v_theta/r) "
-             "(SPEC Appendix B).\n"
+             ".\n"
              "Dashed: mu*(I) = mu*_min + b I, mu*_min about 0.26, b about 1, inertial regime I > "
-             "0.02 (SPEC \"Reference relations\").";
+             "0.02.";
     case 4:
       return "Coordination Z(r): contacts per flowing grain, wall contacts included.\n"
-             "Measured: contacts of each grain, averaged on circles (SPEC Appendix B). No "
+             "Measured: contacts of each grain, averaged on circles. No "
              "reference relation: the paper shows it falling in the shear zone.";
     case 5:
       return "Friction mobilisation M = Z_s/Z: the fraction of contacts that slide (|f_t| = mu "
              "f_n).\n"
-             "Measured: sliding contacts per grain over contacts per grain (SPEC Appendix B). No "
+             "Measured: sliding contacts per grain over contacts per grain. No "
              "reference relation.";
     default: return "";
   }

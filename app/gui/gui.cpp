@@ -112,7 +112,15 @@ void switch_scene(GuiState& st) {
     st.ghost.reset(), st.dye = {};
     st.prep_t0 = -1;
     if (st.opt.start_playing) st.sim().play();
+    // Every scene starts at its own drive (its file's V_theta, P, mu), as Reset returns to it.
     st.ui.message = "loaded " + st.cur.name;
+    if (st.cur.scene.type() == "couette") {
+      char b[128];
+      std::snprintf(b, sizeof b, " at its own V_theta %.3g, P %.3g, mu %.2f",
+                    st.cur.scene.num("drive.V_theta"), st.cur.scene.num("drive.P"),
+                    st.cur.scene.num("material.mu"));
+      st.ui.message += b;
+    }
   } catch (const std::exception& e) { st.ui.message = e.what(); }
 }
 
@@ -127,6 +135,9 @@ void take_snapshot(GuiState& st) {
   if (fresh && (st.first_snapshot || st.snap.step < step_before)) {
     st.first_snapshot = false;
     if (st.snap.annular) st.ui.V_theta = float(st.snap.V_theta), st.ui.P = float(st.snap.P);
+    // The shear's friction once shearing (the preparation runs frictionless).
+    if (st.snap.annular && steadiness(st.snap).state != Steadiness::State::Preparing)
+      st.ui.mu = float(st.snap.mu);
   }
   if (st.ready) st.series.add(st.snap);
   // The pin follows the grain's id, so it stays on the grain if the world renumbers them.

@@ -23,6 +23,9 @@ void grains_view(GuiState&, const GuiLayout&, const Renderer&, const PlotStyle&)
 // the grains (key T), the pinned grain's inspector and its contacts in the view (click a
 // grain; Esc unpins).
 void layer_map_panel(GuiState&, const GuiLayout&);
+// The height of the band at the bottom of the grains' column the open layer map takes (0:
+// closed): the fitted picture stays above it.
+float layer_map_band(const GuiState&, const GuiLayout&);
 void trails_overlay(GuiState&, const GuiLayout&);
 void inspector_panel(GuiState&, const GuiLayout&);
 // Window coordinates of world point (x, y) in the grains' view.

@@ -75,19 +75,25 @@ std::vector<ImVec2> GuiState::dye_points(const GuiLayout& L) {
   return out;
 }
 
+// A drive set to the value it has is no change: no ghost, no new transient.
+static bool same(double a, double b) { return std::fabs(a - b) <= 1e-6 * std::fabs(b); }
+
 void GuiState::set_V(double V) {
+  if (cur.live && same(V, snap.V_theta)) return;
   keep_ghost();
   if (cur.live) sim().run_task([L = cur.live, V](World& w) { L->set_V_theta(w, V); });
   else sim().set_V_theta(V);
 }
 
 void GuiState::set_P(double P) {
+  if (cur.live && same(P, snap.P)) return;
   keep_ghost();
   if (cur.live) sim().run_task([L = cur.live, P](World& w) { L->set_P(w, P); });
   else sim().set_P(P);
 }
 
 void GuiState::set_mu(double mu) {
+  if (cur.live && same(mu, snap.mu)) return;
   keep_ghost();
   if (cur.live) sim().run_task([L = cur.live, mu](World& w) { L->set_mu(w, mu); });
   else sim().run_task([mu](World& w) { w.set_friction(mu); });

@@ -199,22 +199,30 @@ void LiveCouette::fill(const World& w, Snapshot& s) {
   s.reference = cached_.reference;
 }
 
-void LiveCouette::on_reset(World& w) { start(w); }
+// Reset is "the scene again": its own V_theta, P and mu, whatever the sliders were moved to.
+void LiveCouette::on_reset(World& w) {
+  V_theta_ = scene_.num("drive.V_theta");
+  if (!(V_theta_ > 0)) V_theta_ = 1;
+  P_ = scene_.num("drive.P");
+  mu_ = scene_.num("material.mu");
+  start(w);
+}
 
 void LiveCouette::set_V_theta(World& w, double V) {
-  if (!(V > 0) || !std::isfinite(V)) return;
+  // The same value again (a click on the slider that moved nothing) keeps the run as it is.
+  if (!(V > 0) || !std::isfinite(V) || V == V_theta_) return;
   V_theta_ = V;
   if (run_) begin_shear(w);
 }
 
 void LiveCouette::set_P(World& w, double P) {
-  if (!(P > 0) || !std::isfinite(P)) return;
+  if (!(P > 0) || !std::isfinite(P) || P == P_) return;
   P_ = P;
   if (run_) begin_shear(w);
 }
 
 void LiveCouette::set_mu(World& w, double mu) {
-  if (!(mu >= 0) || !std::isfinite(mu)) return;
+  if (!(mu >= 0) || !std::isfinite(mu) || mu == mu_) return;
   mu_ = mu;
   if (run_) begin_shear(w);
 }

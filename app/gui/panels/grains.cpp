@@ -39,9 +39,10 @@ static const View& frame_view(GuiState& st, const GuiLayout& L, const OverlayLay
             vw = std::max(1, int(std::lround((L.gx1 - L.gx0) * L.px_scale)));
   const int vh = std::max(1, int(std::lround(O.grains_height() * L.px_scale)));
   const bool bar_below = O.legend && O.legend_pos.y > O.caption_h;
-  const int band =
+  const int band = std::max(
       bar_below ? int(std::lround((O.height - O.legend_pos.y + 0.2f * O.font_size) * L.px_scale))
-                : 0;
+                : 0,
+      int(std::lround(layer_map_band(st, L) * L.px_scale)));
   Ui& ui = st.ui;
   if (ui.framing == Framing::Fit)
     ui.view = fit_view(st.snap, vx, band, vw, std::max(1, vh - band), ui.draw.replicate);

@@ -17,6 +17,11 @@ ImVec2 window_point(const GuiState& st, const GuiLayout& L, double x, double y) 
   return ImVec2(L.gx0 + float(px / L.px_scale), st.ui.caption_h + float(py / L.px_scale));
 }
 
+float layer_map_band(const GuiState& st, const GuiLayout& L) {
+  const bool open = st.ui.show_layer_map && st.snap.annular && st.snap.layer_map.n_s > 0;
+  return open ? std::floor(0.3f * L.H) : 0.0f;
+}
+
 // The density of grain centres in the frame co-rotating with the inner wall, averaged like
 // the plots (restarted with them): the wall at the bottom, its grains' bumps as the bright row
 // at r - Ri = 0, the layers as bright bands above.
@@ -24,10 +29,13 @@ void layer_map_panel(GuiState& st, const GuiLayout& L) {
   Ui& ui = st.ui;
   const SnapshotLayerMap& m = st.snap.layer_map;
   if (!ui.show_layer_map || !st.snap.annular || m.n_s == 0) return;
-  const float w = std::max(200.0f, L.gx1 - L.gx0 - 20);
-  ImGui::SetNextWindowPos(ImVec2(L.gx0 + 10, L.H * 0.62f), ImGuiCond_FirstUseEver);
-  ImGui::SetNextWindowSize(ImVec2(w, L.H * 0.36f), ImGuiCond_FirstUseEver);
-  if (!ImGui::Begin("Layer map: centres in the inner wall's frame", &ui.show_layer_map)) {
+  // Docked in the band under the grains that the fitted ring leaves free (layer_map_band).
+  const float h = layer_map_band(st, L);
+  ImGui::SetNextWindowPos(ImVec2(L.gx0, L.H - h), ImGuiCond_Always);
+  ImGui::SetNextWindowSize(ImVec2(L.gx1 - L.gx0, h), ImGuiCond_Always);
+  if (!ImGui::Begin("Layer map: centres in the inner wall's frame", &ui.show_layer_map,
+                    ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize |
+                        ImGuiWindowFlags_NoScrollbar | ImGuiWindowFlags_NoCollapse)) {
     ImGui::End();
     return;
   }
@@ -44,12 +52,9 @@ void layer_map_panel(GuiState& st, const GuiLayout& L) {
       (std::string(", ") + steadiness(st.snap).word()).c_str(), layer_map_scale(m));
   const ImVec2 avail = ImGui::GetContentRegionAvail();
   const float aspect = float(m.s_max / (m.r_max - m.r_min));
-  // Fit the height and scroll sideways: the sector is long, the layers are thin.
-  const float h = std::max(40.0f, avail.y), iw = h * aspect;
-  ImGui::BeginChild("map", ImVec2(0, h + ImGui::GetStyle().ScrollbarSize), false,
-                    ImGuiWindowFlags_HorizontalScrollbar);
-  ImGui::Image(reinterpret_cast<ImTextureID>(st.layer_map_texture->id()), ImVec2(iw, h));
-  ImGui::EndChild();
+  // The whole map in the space left, no scrolling: as wide as it fits, its height to match.
+  const float iw = std::max(1.0f, std::min(avail.x, std::max(20.0f, avail.y) * aspect));
+  ImGui::Image(reinterpret_cast<ImTextureID>(st.layer_map_texture->id()), ImVec2(iw, iw / aspect));
   ImGui::End();
 }
 
@@ -59,7 +64,9 @@ void layer_map_panel(GuiState& st, const GuiLayout& L) {
 void trails_overlay(GuiState& st, const GuiLayout& L) {
   if (!st.ui.show_trails || st.snap.trails.empty()) return;
   ImDrawList* dl = ImGui::GetBackgroundDrawList();
-  const float thick = std::clamp(float(0.12 * st.ui.view.pixels_per_unit / L.px_scale), 1.0f, 4.0f);
+  // Never thinner than 2.5 px, over a white halo: the whole ring's zoom made them 1 px of dark
+  // colour over dark grains, invisible.
+  const float thick = std::clamp(float(0.12 * st.ui.view.pixels_per_unit / L.px_scale), 2.5f, 4.0f);
   for (const SnapshotTrail& t : st.snap.trails) {
     const Rgb c = layer_colour(t.layer);
     const std::size_t n = t.x.size();
@@ -67,6 +74,8 @@ void trails_overlay(GuiState& st, const GuiLayout& L) {
     for (std::size_t k = 1; k < n; ++k) {
       const ImVec2 p = window_point(st, L, t.x[k], t.y[k]);
       const float alpha = 0.15f + 0.85f * float(k) / float(n - 1);
+      dl->AddLine(prev, p, ImGui::ColorConvertFloat4ToU32(ImVec4(1, 1, 1, 0.8f * alpha)),
+                  thick + 2);
       dl->AddLine(prev, p,
                   ImGui::ColorConvertFloat4ToU32(ImVec4(c.r * 0.8f, c.g * 0.8f, c.b * 0.8f, alpha)),
                   thick);
