@@ -15,7 +15,7 @@
 #include "app/gui/gui_panels.hpp"
 #include "render/image_io.hpp"
 
-namespace couette {
+namespace couette::app {
 
 void GuiState::keep_ghost() {
   if (!snap.annular || !steadiness(snap).steady() || snap.profiles.columns.empty()) return;
@@ -221,4 +221,4 @@ GuiLayout gui_layout(const GuiState& st, float W, float H, int fb_w, int fb_h, d
   return L;
 }
 
-} // namespace couette
+} // namespace couette::app

@@ -8,7 +8,7 @@
 #include "app/gui/gui_panels.hpp"
 #include "render/steadiness.hpp"
 
-namespace couette {
+namespace couette::app {
 
 // V_theta's slider: a lesson's range. The paper goes down to 0.00025, whose transient takes
 // hours here; the time-to-steady line below says what any value costs.
@@ -256,4 +256,4 @@ void controls_panel(GuiState& st, const GuiLayout& L) {
   ImGui::End();
 }
 
-} // namespace couette
+} // namespace couette::app

@@ -6,7 +6,7 @@
 #include "app/gui/gui_panels.hpp"
 #include "render/steadiness.hpp"
 
-namespace couette {
+namespace couette::app {
 
 // Full speed: no slow motion, no steps-per-frame budget, playing; what was set comes back
 // when it ends (Ui keeps the settings, only the simulation's are changed).
@@ -56,4 +56,4 @@ void fast_forward_panel(GuiState& st, const GuiLayout& L) {
   ImGui::End();
 }
 
-} // namespace couette
+} // namespace couette::app

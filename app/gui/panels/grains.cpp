@@ -8,7 +8,7 @@
 #include "app/gui/gui_panels.hpp"
 #include "render/frame.hpp"
 
-namespace couette {
+namespace couette::app {
 
 // The pinned grain, where it is drawn: in the rotated copy of the sector that was clicked.
 static bool pinned_point(const GuiState& st, double& wx, double& wy) {
@@ -249,4 +249,4 @@ void grains_view(GuiState& st, const GuiLayout& L, const Renderer& renderer,
   }
 }
 
-} // namespace couette
+} // namespace couette::app

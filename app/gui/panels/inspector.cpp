@@ -9,7 +9,7 @@
 #include "app/gui/gui_panels.hpp"
 #include "sim/structure.hpp"
 
-namespace couette {
+namespace couette::app {
 
 namespace {
 
@@ -118,4 +118,4 @@ void inspector_panel(GuiState& st, const GuiLayout& L) {
   if (!open) ui.escape();
 }
 
-} // namespace couette
+} // namespace couette::app

@@ -9,7 +9,7 @@
 #include "render/steadiness.hpp"
 #include "render/texture.hpp"
 
-namespace couette {
+namespace couette::app {
 
 ImVec2 window_point(const GuiState& st, const GuiLayout& L, double x, double y) {
   double px, py;
@@ -84,4 +84,4 @@ void trails_overlay(GuiState& st, const GuiLayout& L) {
   }
 }
 
-} // namespace couette
+} // namespace couette::app
