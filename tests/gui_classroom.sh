@@ -157,4 +157,52 @@ for y in range(0, h, 2):
 print(f'{w}x{h}, force-chain pink samples: {pink}')
 assert pink > 200, 'no force chains drawn in the grains view'
 PY
-echo "PASS: classroom window: record 10 s, pause, pin grain $gid (its contacts the World's, one id), force chains by key, screenshot"
+
+# Follow keeps the pinned grain at the centre of the grains' view (to a pixel: both are this
+# frame's window coordinates), also after a zoom with the wheel; Esc lets go and the view comes
+# back to the fitted one it was before.
+ppu_fit=$(q "s['view']['ppu']")
+[[ "$(q "abs(s['pinned_at'][0] - s['view_centre'][0]) < 1.5 and abs(s['pinned_at'][1] - s['view_centre'][1]) < 1.5")" == True ]] ||
+  { echo "FAIL: Follow leaves the grain off-centre: $(q "s['pinned_at'], s['view_centre']")" >&2; exit 1; }
+read -r vx vy < <(q "'%d %d' % (s['view_centre'][0], s['view_centre'][1])")
+xdotool mousemove --window "$wid" "$vx" "$vy" click 4 click 4 click 4
+wait_for "s['framing'] == 'free' and s['view']['ppu'] > 1.3 * $ppu_fit" 10 "the wheel zooms in"
+wait_for "abs(s['pinned_at'][0] - s['view_centre'][0]) < 1.5 and abs(s['pinned_at'][1] - s['view_centre'][1]) < 1.5" 10 "the zoomed view still centred on the grain"
+xdotool key --window "$wid" Escape
+wait_for "s['pinned_grain'] is None and s['framing'] == 'fit' and abs(s['view']['ppu'] - $ppu_fit) < 1e-6 * $ppu_fit" 10 "Esc lets go and returns the fitted view"
+
+# The dye stripe: a radial line of grains (about one per diameter of the gap).
+xdotool key --window "$wid" 1 d
+wait_for "s['dye_grains'] >= 10" 10 "key D marks a dye stripe"
+
+# Slow motion: one control for the cell too; the simulated time per second of wall time stays
+# within the rate (a loaded machine gives less, never more).
+xdotool key --window "$wid" space
+wait_for "s['playing']" 10 "space plays"
+read -r sx sy < <(centre slow_motion)
+click "$sx" "$sy"
+wait_for "s['time_rate'] > 0" 10 "slow motion on"
+sleep 1
+st0=$(q "s['time']"); w0=$(date +%s.%N); sleep 4; st1=$(q "s['time']"); w1=$(date +%s.%N)
+python3 -c "
+rate = ($st1 - $st0) / ($w1 - $w0); limit = $(q "s['time_rate']")
+print(f'slow motion: {rate:.3f} time units per second for {limit:.3f} asked')
+assert rate <= 1.1 * limit, 'slow motion runs faster than asked'
+assert rate > 0, 'slow motion stopped the simulation'"
+click "$sx" "$sy"
+wait_for "s['time_rate'] == 0" 10 "slow motion off"
+
+# A change of V: the steady profiles before it stay as a ghost, the flow is settling again (in
+# the words every panel uses), and Fast-forward runs undrawn until it is steady.
+read -r vx vy < <(centre "V 0.25")
+click "$vx" "$vy"
+wait_for "s['V_theta'] == 0.25 and s['steady'] == 'settling'" 10 "V 0.25 starts a new transient"
+wait_for "s['ghost'] is not None and 'V 1' in s['ghost']" 5 "the profiles before the change kept as a ghost"
+wait_for "'fast_forward' in s['widgets']" 10 "the Fast-forward button"
+read -r fx fy < <(centre fast_forward)
+click "$fx" "$fy"
+wait_for "s['fast_forward']" 10 "Fast-forward starts"
+wait_for "not s['fast_forward']" 600 "Fast-forward ends"
+wait_for "s['steady'] == 'steady' and s['averages_steady'] and 'fast-forward done' in s['message']" 10 "steady after fast-forward"
+q "'fast-forward: %s' % s['message']"
+echo "PASS: classroom window: record 10 s, pause, pin grain $gid (its contacts the World's, one id), force chains by key, screenshot, follow and Esc, dye stripe, slow motion, ghost, fast-forward to steady"
