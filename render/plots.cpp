@@ -658,9 +658,12 @@ const char* profile_plot_help(int k) {
 std::string caption(const Snapshot& s, bool u) {
   char b[256];
   if (s.annular) {
+    // The wall travel the steadiness counts (since the last change, a saved steady start's
+    // included), so the caption and the status never give two travels.
+    const double travel = std::max(s.wall_travel, s.travel_since_change);
     std::snprintf(b, sizeof b, "t = %.1f   wall travel %.1f   %s = %g   S/P = %.3f   %s = %.2f",
-                  s.time, s.wall_travel, u ? "V\u03b8" : "V_theta", s.V_theta,
-                  s.P > 0 ? s.S / s.P : s.S, u ? "R\u2092" : "Ro", s.Ro);
+                  s.time, travel, u ? "V\u03b8" : "V_theta", s.V_theta, s.P > 0 ? s.S / s.P : s.S,
+                  u ? "R\u2092" : "Ro", s.Ro);
   } else {
     std::snprintf(b, sizeof b, "t = %.2f   step %llu", s.time,
                   static_cast<unsigned long long>(s.step));

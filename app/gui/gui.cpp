@@ -124,9 +124,18 @@ void switch_scene(GuiState& st) {
   } catch (const std::exception& e) { st.ui.message = e.what(); }
 }
 
+// A packing being prepared needs no 30 pictures a second: 4 keep its progress alive, and the
+// frames between them copy no snapshot and rebuild no buffer (the renderer keeps the last), so
+// R200's menus stay quick while its 15700 grains settle.
+inline constexpr double kPreparingSnapshotsPerSecond = 4;
+
 void take_snapshot(GuiState& st) {
   SimThread& sim = st.sim();
-  sim.request_snapshot();
+  const double now = st.clock();
+  if (st.ready || !st.has_cell() || now - st.last_request >= 1 / kPreparingSnapshotsPerSecond) {
+    sim.request_snapshot();
+    st.last_request = now;
+  }
   const std::uint64_t step_before = st.snap.step;
   const bool fresh = sim.latest(st.snap, st.seen);
   if (fresh && st.cur.collision) st.cur.collision->update(st.snap);

@@ -158,6 +158,7 @@ struct GuiState {
   std::shared_ptr<WorldCount> world_count = std::make_shared<WorldCount>();
   void count_pinned_on_world(); // queues the count when the paused state or the pin changed
   double prep_t0 = -1;          // wall clock when this scene's preparation was first seen
+  double last_request = -1e9;   // wall clock of the last snapshot asked for
   double clock() const;         // seconds, steady clock
 
   // Requests the panels leave for run_gui, acted on after the panels.
