@@ -638,8 +638,7 @@ const char* profile_plot_help(int k) {
     case 3:
       return "Effective friction mu* = sigma_rt/sigma_rr against the inertial number I = gamma_dot "
              "/ sqrt(sigma_rr), one point per bin.\n"
-             "Measured: from the stress and velocity profiles, gamma_dot = -r d/dr (v_theta/r) "
-             ".\n"
+             "Measured: from the stress and velocity profiles, gamma_dot = -r d/dr (v_theta/r).\n"
              "Dashed: mu*(I) = mu*_min + b I, mu*_min about 0.26, b about 1, inertial regime I > "
              "0.02.";
     case 4:

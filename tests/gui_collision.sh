@@ -6,9 +6,10 @@ set -euo pipefail
 couette=$1 scene=$2 out=$3
 rm -rf "$out" && mkdir -p "$out"
 # 300 frames of 4 steps: the approach over a quarter diameter (~570 steps), the contact (~50)
-# and the rebound; --max-fps 0: a test need not watch in real time.
+# and the rebound; --max-fps 0: a test need not watch in real time (and --steps-per-frame
+# replaces the window's slow motion, which is paced by the wall clock).
 xvfb-run -a -s "-screen 0 1280x720x24" "$couette" gui "$scene" --classroom --out "$out" \
-  --size 1280x720 --max-fps 0 --exit-after 300 --status-json "$out/status.json" \
+  --size 1280x720 --max-fps 0 --exit-after 300 --steps-per-frame 4 --status-json "$out/status.json" \
   --screenshot "$out/collision.png" >"$out/couette.log" 2>&1 || { cat "$out/couette.log" >&2; exit 1; }
 python3 - "$out/status.json" <<'PY'
 import json, sys

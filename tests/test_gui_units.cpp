@@ -43,12 +43,17 @@ TEST(UnitsOfP, CaptionShowsSOverP) {
   EXPECT_NE(caption(cell_at_pressure(1), false).find("S/P = 0.500"), std::string::npos);
 }
 
-TEST(PlotHelp, EveryProfilePanelIsExplainedWithItsSource) {
+TEST(PlotHelp, EveryProfilePanelIsExplainedWithItsReferenceInWords) {
   const std::size_t n = profile_plots(cell_at_pressure(1), {}, false).size();
   for (std::size_t k = 0; k < n; ++k) {
     const std::string h = profile_plot_help(int(k));
     EXPECT_FALSE(h.empty()) << "panel " << k;
-    EXPECT_NE(h.find("SPEC"), std::string::npos) << "panel " << k << " names no SPEC section";
+    // The reference relation is named by what it says (a classroom has no SPEC to look up).
+    EXPECT_TRUE(h.find("Dashed:") != std::string::npos ||
+                h.find("No reference relation") != std::string::npos)
+        << "panel " << k << " names no reference relation";
+    EXPECT_EQ(h.find("SPEC"), std::string::npos) << "panel " << k << " cites the SPEC";
+    EXPECT_EQ(h.find("Eq. "), std::string::npos) << "panel " << k << " cites an equation label";
     EXPECT_NE(h.find("Measured"), std::string::npos)
         << "panel " << k << " says not how it is measured";
   }

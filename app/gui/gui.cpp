@@ -89,7 +89,9 @@ Session load_session(const std::string& path, const std::vector<std::string>& se
   ss.sim->set_steps_per_frame(st.ui.steps_per_frame);
   const double dt = ss.scene.type() == "collision" ? ss.collision_dt : 0.0;
   st.ui.slow_rate = float(default_slow_rate(ss.scene, dt));
-  st.ui.time_rate = ss.scene.type() == "collision" ? st.ui.slow_rate : 0.0f;
+  // --steps-per-frame N paces the scene itself (tests that want a collision in a set number
+  // of frames): then no slow motion on top.
+  st.ui.time_rate = ss.scene.type() == "collision" && steps_per_frame <= 0 ? st.ui.slow_rate : 0.0f;
   ss.sim->set_time_rate(st.ui.time_rate);
   return ss;
 }
