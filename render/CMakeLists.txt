@@ -56,7 +56,7 @@ add_custom_command(
 
 # The drawing itself, for every platform; the browser has no OSMesa, no libpng and no offscreen
 # frames (its screenshots are the canvas's).
-set(COUETTE_RENDER_SOURCES renderer.cpp plots.cpp texture.cpp ${EMBEDDED_CPP})
+set(COUETTE_RENDER_SOURCES renderer.cpp plots.cpp steadiness.cpp texture.cpp ${EMBEDDED_CPP})
 if(EMSCRIPTEN)
   add_library(couette_render STATIC ${COUETTE_RENDER_SOURCES})
   target_include_directories(couette_render PUBLIC ${COUETTE_INCLUDE_ROOTS}/render)

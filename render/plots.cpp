@@ -1,4 +1,5 @@
 #include "render/plots.hpp"
+#include "render/steadiness.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -357,12 +358,19 @@ struct ProfilePanels {
         {x, scaled(col(s.profiles, "v_theta")), c_data, 2.2f, false, false, "data" + samples});
     if (has(s.reference, "v_theta"))
       p.series.push_back(
-          {xr, scaled(col(s.reference, "v_theta")), c_ref, 1.6f, true, false, "Eq. fitv"});
+          {xr, scaled(col(s.reference, "v_theta")), c_ref, 1.6f, true, false, "law mu*(I)"});
     // A floor for the log axis: noise far from the wall must not squash the decay.
     double lo = 1.0;
     for (double v : p.series[0].y)
       if (v > 0 && finite(v)) lo = std::min(lo, v);
     p.ymin = std::max(lo * 0.7, 1e-5);
+    // The law holds in the inertial regime (I > 0.02); a slow wall's flow is quasi-static and
+    // the law's curve falls below the axis at once: the key says so rather than lose it.
+    if (p.series.size() > 1) {
+      const auto& y = p.series[1].y;
+      if (std::count_if(y.begin(), y.end(), [&](double v) { return v > p.ymin; }) < 2)
+        p.series[1].label += " (off the axis: I < 0.02)";
+    }
     return p;
   }
 
@@ -484,10 +492,30 @@ struct ProfilePanels {
 
 } // namespace
 
+// The ghost's measured curves (not its dashed references) in grey, under the live ones, the
+// first of each panel labelled.
+static void add_ghost(std::vector<PlotSpec>& live, const std::vector<PlotSpec>& ghost,
+                      const std::string& label) {
+  for (std::size_t k = 0; k < live.size() && k < ghost.size(); ++k) {
+    std::vector<Series> grey;
+    for (const Series& g : ghost[k].series) {
+      if (g.dashed || g.y.empty()) continue;
+      Series q = g;
+      q.colour = IM_COL32(150, 150, 150, 200);
+      q.thickness = std::max(2.5f, g.thickness);
+      q.label = grey.empty() ? label : "";
+      grey.push_back(std::move(q));
+    }
+    live[k].series.insert(live[k].series.begin(), grey.begin(), grey.end());
+  }
+}
+
 std::vector<PlotSpec> profile_plots(const Snapshot& s, const ProfilePlotOptions& o, bool u) {
   const ProfilePanels panels{s, u};
-  return {panels.velocity(), panels.solid_fraction(o), panels.stresses(),
-          panels.rheology(), panels.coordination(),    panels.mobilisation()};
+  std::vector<PlotSpec> out = {panels.velocity(), panels.solid_fraction(o), panels.stresses(),
+                               panels.rheology(), panels.coordination(),    panels.mobilisation()};
+  if (o.ghost && o.ghost != &s) add_ghost(out, profile_plots(*o.ghost, {}, u), o.ghost_label);
+  return out;
 }
 
 std::vector<PlotRect> draw_profile_panels(ImDrawList* dl, ImVec2 p0, ImVec2 size, const Snapshot& s,
@@ -501,14 +529,14 @@ std::vector<PlotRect> draw_profile_panels(ImDrawList* dl, ImVec2 p0, ImVec2 size
   std::vector<PlotRect> rects = draw_plot_grid(dl, p0, size, plots, st, columns);
   for (PlotRect& r : rects) {
     r.index = index[std::size_t(r.index)];
-    // Averages from before the SPEC's transient ended are no steady state: say so on the plot.
-    if (s.annular && !s.averages_steady && !s.profiles.columns.empty()) {
+    // Averages from before the flow is steady are no steady state: say so on the plot.
+    if (s.annular && !steadiness(s).steady() && !s.profiles.columns.empty()) {
       const float w = r.size.x, h = r.size.y;
       const ImVec2 q = r.p0;
       const float scale = std::clamp(0.16f * w / st.font_size, 1.0f, 3.0f);
-      const ImVec2 ts = text_size(st, "transient", scale);
+      const ImVec2 ts = text_size(st, "settling", scale);
       text(dl, st, ImVec2(q.x + 0.5f * (w - ts.x), q.y + 0.5f * (h - ts.y)),
-           IM_COL32(200, 30, 30, 80), "transient", scale);
+           IM_COL32(200, 30, 30, 80), "settling", scale);
     }
   }
   return rects;
@@ -530,18 +558,6 @@ std::vector<PlotRect> draw_plot_grid(ImDrawList* dl, ImVec2 p0, ImVec2 size,
     rects.push_back({q, ImVec2(w, h), int(k)});
   }
   return rects;
-}
-
-std::string averages_label(const Snapshot& s) {
-  char b[160];
-  if (s.averages_steady)
-    std::snprintf(b, sizeof b, "steady averages (wall travel %.0f since the last change)",
-                  s.travel_since_change);
-  else
-    std::snprintf(b, sizeof b,
-                  "transient: averages not steady (wall travel %.0f of %.0f since the last change)",
-                  s.travel_since_change, s.transient_travel);
-  return b;
 }
 
 std::string slip_label(const Snapshot& s, bool u) {
@@ -604,36 +620,35 @@ const char* profile_plot_help(int k) {
     case 0:
       return "Tangential velocity v_theta(r), over the wall's V_theta, log scale.\n"
              "Measured: each grain's velocity projected on e_theta across its arc, averaged over "
-             "theta and time (SPEC Appendix B).\n"
-             "Dashed: Eq. fitv, v_theta(r) = V+ r/Ri + r[S/(2b)((Ri/r)^2 - 1) + (mu*_min/b) "
-             "ln(r/Ri)] (SPEC \"Reference relations\").";
+             "theta and time.\n"
+             "Dashed: the rheology's velocity law, v_theta(r) = V+ r/Ri + r[S/(2b)((Ri/r)^2 - 1) + "
+             "(mu*_min/b) "
+             "ln(r/Ri)].";
     case 1:
       return "Solid fraction nu(r): the area of grains the circle of radius r crosses.\n"
              "Measured: (1/Theta) sum psi_i(r), the arc of each disk on the circle; fine bins show "
-             "the layering at the walls (SPEC Appendix B).\n"
-             "Dashed: nu = nu_max - a I, nu_max about 0.82, a about 0.37 (SPEC \"Reference "
-             "relations\").";
+             "the layering at the walls.\n"
+             "Dashed: nu = nu_max - a I, nu_max about 0.82, a about 0.37.";
     case 2:
       return "Stresses sigma_rr and sigma_rtheta over the pressure P.\n"
              "Measured: Moreau's grain stress (contact forces times branch vectors, plus velocity "
-             "fluctuations) averaged on circles (SPEC Appendix B).\n"
+             "fluctuations) averaged on circles.\n"
              "Dashed: the torque balance sigma_rt = S (Ri/r)^2 with S from the wall torque; grey: "
-             "sigma_rr = P (SPEC \"Reference relations\").";
+             "sigma_rr = P.";
     case 3:
       return "Effective friction mu* = sigma_rt/sigma_rr against the inertial number I = gamma_dot "
              "/ sqrt(sigma_rr), one point per bin.\n"
-             "Measured: from the stress and velocity profiles, gamma_dot = -r d/dr (v_theta/r) "
-             "(SPEC Appendix B).\n"
+             "Measured: from the stress and velocity profiles, gamma_dot = -r d/dr (v_theta/r).\n"
              "Dashed: mu*(I) = mu*_min + b I, mu*_min about 0.26, b about 1, inertial regime I > "
-             "0.02 (SPEC \"Reference relations\").";
+             "0.02.";
     case 4:
       return "Coordination Z(r): contacts per flowing grain, wall contacts included.\n"
-             "Measured: contacts of each grain, averaged on circles (SPEC Appendix B). No "
+             "Measured: contacts of each grain, averaged on circles. No "
              "reference relation: the paper shows it falling in the shear zone.";
     case 5:
       return "Friction mobilisation M = Z_s/Z: the fraction of contacts that slide (|f_t| = mu "
              "f_n).\n"
-             "Measured: sliding contacts per grain over contacts per grain (SPEC Appendix B). No "
+             "Measured: sliding contacts per grain over contacts per grain. No "
              "reference relation.";
     default: return "";
   }
@@ -642,16 +657,20 @@ const char* profile_plot_help(int k) {
 std::string caption(const Snapshot& s, bool u) {
   char b[256];
   if (s.annular) {
+    // The wall travel the steadiness counts (since the last change, a saved steady start's
+    // included), so the caption and the status never give two travels.
+    const double travel = std::max(s.wall_travel, s.travel_since_change);
     std::snprintf(b, sizeof b, "t = %.1f   wall travel %.1f   %s = %g   S/P = %.3f   %s = %.2f",
-                  s.time, s.wall_travel, u ? "V\u03b8" : "V_theta", s.V_theta,
-                  s.P > 0 ? s.S / s.P : s.S, u ? "R\u2092" : "Ro", s.Ro);
+                  s.time, travel, u ? "V\u03b8" : "V_theta", s.V_theta, s.P > 0 ? s.S / s.P : s.S,
+                  u ? "R\u2092" : "Ro", s.Ro);
   } else {
     std::snprintf(b, sizeof b, "t = %.2f   step %llu", s.time,
                   static_cast<unsigned long long>(s.step));
   }
   std::string out = b;
-  if (!s.phase.empty()) out += "   " + s.phase;
-  if (s.annular) out += std::string("   ") + (s.averages_steady ? "steady" : "transient");
+  // A cell says how steady it is (render/steadiness.hpp), the one word every panel uses.
+  if (s.annular) out += std::string("   ") + steadiness(s).word();
+  else if (!s.phase.empty()) out += "   " + s.phase;
   return out;
 }
 

@@ -63,7 +63,11 @@ void draw_plot(ImDrawList*, ImVec2 p0, ImVec2 size, const PlotSpec&, const PlotS
 
 struct ProfilePlotOptions {
   bool nu_first_layers = false; // nu on the fine bins over the first layers only
-  double first_layers = 6;      // how many diameters "the first layers" are
+  // The steady profiles from before the last change of V, P or mu, drawn grey under the live
+  // ones and labelled (null: none), so a change shows against what it changed from.
+  const Snapshot* ghost = nullptr;
+  std::string ghost_label;
+  double first_layers = 6; // how many diameters "the first layers" are
   // Which of profile_plots' panels to draw, bit k for panel k (the classroom preset shows three).
   unsigned panels = ~0u;
 };
@@ -93,10 +97,8 @@ std::vector<PlotRect> draw_plot_grid(ImDrawList*, ImVec2 p0, ImVec2 size,
 // A horizontal colour bar with ticks and its title, in [p0, p0 + size].
 void draw_legend(ImDrawList*, ImVec2 p0, ImVec2 size, const Legend&, const PlotStyle&);
 
-// A one-line summary of the state (time, wall travel, V_theta, S, R_o, ..., steady or transient).
+// A one-line summary of the state (time, wall travel, V_theta, S, R_o, ..., steady or settling).
 std::string caption(const Snapshot&, bool unicode);
-// Whether the averages are steady, in words, with the wall travel since the drive last changed.
-std::string averages_label(const Snapshot&);
 // The slip at the wall in one line (empty before the first sample).
 std::string slip_label(const Snapshot&, bool unicode);
 

@@ -29,6 +29,7 @@ using Clock = std::chrono::steady_clock;
 // The font atlas is made once at the largest common size and scaled down to the frame's text
 // size (GuiState::text_pixels), so text stays sharp up to a 1080p projector.
 inline constexpr float kAtlasPixels = 32;
+inline constexpr double kFastForwardFps = 4;
 
 namespace {
 
@@ -41,16 +42,20 @@ std::vector<fs::path> list_scenes(const fs::path& dir) {
   return out;
 }
 
-// Steps per frame belong to the scene: a collision is over within a frame at full speed (about
-// 50 steps of contact), so it runs in slow motion, its contact over a dozen frames; a cell
-// wants every step it can get.
-int default_steps_per_frame(const Scene& s) { return s.type() == "collision" ? 4 : 0; }
+// Slow motion belongs to the scene: a collision is over within a frame at full speed (about
+// 50 steps of contact), so it starts in slow motion, 120 steps a second (its contact over
+// about half a second, a dozen frames at 30 fps), whatever the frame rate; a cell wants every
+// step it can get. Its slow motion, when chosen, moves the wall one diameter a second.
+double default_slow_rate(const Scene& s, double dt) {
+  return s.type() == "collision" ? 120 * dt : 1.0 / std::max(0.01, s.num("drive.V_theta"));
+}
 
 // The collision as the window shows it: the incoming grain set back along its velocity by a
 // quarter diameter, so that Play shows the approach, the contact and the rebound in turn (the
 // builder starts it touching, for the tests of the law). The slow-motion approach takes ~5 s.
-std::unique_ptr<SimThread> collision_with_gap(const Scene& s) {
+std::unique_ptr<SimThread> collision_with_gap(const Scene& s, double& dt) {
   World w = build_collision(s);
+  dt = w.dt();
   Grains& g = w.grains_mut();
   const double v = std::hypot(g.vx[0], g.vy[0]), gap = 0.25;
   if (v > 0) g.x[0] -= gap * g.vx[0] / v, g.y[0] -= gap * g.vy[0] / v;
@@ -73,15 +78,21 @@ Session load_session(const std::string& path, const std::vector<std::string>& se
     live_opt.steady_file = app::shipped_steady_path(path, ss.scene);
   ss.name = path.empty() ? "default scene" : fs::path(path).stem().string();
   if (ss.scene.type() == "collision") {
-    ss.sim = collision_with_gap(ss.scene);
+    ss.sim = collision_with_gap(ss.scene, ss.collision_dt);
     ss.collision.emplace(ss.scene);
   } else {
     ss.sim = app::start_simulation(ss.scene, live_opt, ss.live);
   }
-  st.ui.steps_per_frame = steps_per_frame > 0 ? steps_per_frame : default_steps_per_frame(ss.scene);
+  st.ui.steps_per_frame = std::max(0, steps_per_frame);
   // The shear's friction, not the snapshot's: the preparation runs frictionless.
   st.ui.mu = float(ss.scene.num("material.mu"));
   ss.sim->set_steps_per_frame(st.ui.steps_per_frame);
+  const double dt = ss.scene.type() == "collision" ? ss.collision_dt : 0.0;
+  st.ui.slow_rate = float(default_slow_rate(ss.scene, dt));
+  // --steps-per-frame N paces the scene itself (tests that want a collision in a set number
+  // of frames): then no slow motion on top.
+  st.ui.time_rate = ss.scene.type() == "collision" && steps_per_frame <= 0 ? st.ui.slow_rate : 0.0f;
+  ss.sim->set_time_rate(st.ui.time_rate);
   return ss;
 }
 
@@ -100,15 +111,33 @@ void switch_scene(GuiState& st) {
     st.ui.framing = Framing::Fit;
     st.ui.pinned_grain = -1, st.ui.pinned_id = -1;
     st.series.clear();
+    st.ghost.reset(), st.dye = {};
     st.prep_t0 = -1;
     if (st.opt.start_playing) st.sim().play();
+    // Every scene starts at its own drive (its file's V_theta, P, mu), as Reset returns to it.
     st.ui.message = "loaded " + st.cur.name;
+    if (st.cur.scene.type() == "couette") {
+      char b[128];
+      std::snprintf(b, sizeof b, " at its own V_theta %.3g, P %.3g, mu %.2f",
+                    st.cur.scene.num("drive.V_theta"), st.cur.scene.num("drive.P"),
+                    st.cur.scene.num("material.mu"));
+      st.ui.message += b;
+    }
   } catch (const std::exception& e) { st.ui.message = e.what(); }
 }
 
+// A packing being prepared needs no 30 pictures a second: 4 keep its progress alive, and the
+// frames between them copy no snapshot and rebuild no buffer (the renderer keeps the last), so
+// R200's menus stay quick while its 15700 grains settle.
+inline constexpr double kPreparingSnapshotsPerSecond = 4;
+
 void take_snapshot(GuiState& st) {
   SimThread& sim = st.sim();
-  sim.request_snapshot();
+  const double now = st.clock();
+  if (st.ready || !st.has_cell() || now - st.last_request >= 1 / kPreparingSnapshotsPerSecond) {
+    sim.request_snapshot();
+    st.last_request = now;
+  }
   const std::uint64_t step_before = st.snap.step;
   const bool fresh = sim.latest(st.snap, st.seen);
   if (fresh && st.cur.collision) st.cur.collision->update(st.snap);
@@ -117,6 +146,9 @@ void take_snapshot(GuiState& st) {
   if (fresh && (st.first_snapshot || st.snap.step < step_before)) {
     st.first_snapshot = false;
     if (st.snap.annular) st.ui.V_theta = float(st.snap.V_theta), st.ui.P = float(st.snap.P);
+    // The shear's friction once shearing (the preparation runs frictionless).
+    if (st.snap.annular && steadiness(st.snap).state != Steadiness::State::Preparing)
+      st.ui.mu = float(st.snap.mu);
   }
   if (st.ready) st.series.add(st.snap);
   // The pin follows the grain's id, so it stays on the grain if the world renumbers them.
@@ -208,6 +240,7 @@ int run_loop(GuiState& st, GuiWindow& win) {
     win.begin_frame();
     st.shown_ids.clear();
     take_snapshot(st);
+    st.update_steady_estimate();
     st.fps = ImGui::GetIO().Framerate;
     st.ui.font_px = st.text_pixels(win.height());
     ImGui::GetIO().FontGlobalScale = st.ui.font_px / kAtlasPixels;
@@ -216,17 +249,21 @@ int run_loop(GuiState& st, GuiWindow& win) {
     const GuiLayout L =
         gui_layout(st, win.width(), win.height(), win.fb_width(), win.fb_height(), win.px_scale());
     handle_keys(st, win.take_key_presses());
-    controls_panel(st, L);
-    plots_panel(st, L, style);
-    grains_view(st, L, renderer, style);
-    trails_overlay(st, L);
-    inspector_panel(st, L);
-    layer_map_panel(st, L);
+    // Fast-forward draws its progress alone: the simulation gets the drawing's time.
+    const bool drawn = !st.ui.fast_forward;
+    if (drawn) {
+      controls_panel(st, L);
+      plots_panel(st, L, style);
+      grains_view(st, L, renderer, style);
+      trails_overlay(st, L);
+      inspector_panel(st, L);
+      layer_map_panel(st, L);
+    } else fast_forward_panel(st, L);
 
     glViewport(0, 0, L.fb_w, L.fb_h);
     glClearColor(0.9f, 0.9f, 0.89f, 1);
     glClear(GL_COLOR_BUFFER_BIT);
-    renderer.draw(st.snap, st.ui.view, st.ui.draw);
+    if (drawn) renderer.draw(st.snap, st.ui.view, st.ui.draw);
     win.render_imgui();
 
     ++st.frame;
@@ -251,7 +288,8 @@ int run_loop(GuiState& st, GuiWindow& win) {
     if (!st.opt.status_json.empty()) write_status_json(st, st.opt.status_json);
     win.swap();
     switch_scene(st);
-    pace(st.opt.max_fps, frame_start, next_frame);
+    // A few frames a second keep the progress bar and Cancel alive while fast-forwarding.
+    pace(st.ui.fast_forward ? kFastForwardFps : st.opt.max_fps, frame_start, next_frame);
     if (last) {
       counter.report(st);
       break;

@@ -11,6 +11,11 @@ void handle_keys(GuiState& st, const std::vector<int>& keys) {
   if (ImGui::GetIO().WantCaptureKeyboard) return;
   SimThread& sim = st.sim();
   Ui& ui = st.ui;
+  if (ui.fast_forward) { // only Esc, which cancels it
+    for (const int key : keys)
+      if (key == GLFW_KEY_ESCAPE) stop_fast_forward(st, "cancelled");
+    return;
+  }
   for (const int key : keys) {
     switch (key) {
       case GLFW_KEY_SPACE: sim.playing() ? sim.pause() : sim.play(); break;
@@ -34,7 +39,8 @@ void handle_keys(GuiState& st, const std::vector<int>& keys) {
       case GLFW_KEY_K: st.set_classroom(!ui.classroom); break;
       case GLFW_KEY_L: ui.show_layer_map = !ui.show_layer_map; break;
       case GLFW_KEY_T: ui.show_trails = !ui.show_trails; break;
-      case GLFW_KEY_ESCAPE: ui.pinned_grain = -1, ui.pinned_id = -1; break;
+      case GLFW_KEY_D: st.reset_dye(); break;
+      case GLFW_KEY_ESCAPE: ui.escape(); break;
       default: break;
     }
   }

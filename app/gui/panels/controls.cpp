@@ -6,12 +6,35 @@
 
 #include "app/gui/gui_help.hpp"
 #include "app/gui/gui_panels.hpp"
+#include "render/steadiness.hpp"
 
 namespace couette::app {
 
 // V_theta's slider: a lesson's range. The paper goes down to 0.00025, whose transient takes
 // hours here; the time-to-steady line below says what any value costs.
 inline constexpr float kVmin = 0.1f, kVmax = 2.5f;
+
+// Slow motion, one control for every scene: simulated time per second of wall time, paced on
+// the simulation thread (SimThread::set_time_rate).
+static void slow_motion(GuiState& st) {
+  Ui& ui = st.ui;
+  bool slow = ui.time_rate > 0;
+  if (ImGui::Checkbox("slow motion", &slow)) {
+    ui.time_rate = slow ? ui.slow_rate : 0.0f;
+    st.sim().set_time_rate(ui.time_rate);
+  }
+  st.note_widget("slow_motion");
+  help_marker(
+      "Slow motion: the simulation runs at most this much simulated time per second of wall "
+      "time, so a collision or the grains by the wall can be watched. Off: as fast as the "
+      "computer goes. Fast-forward to steady runs it flat out without drawing.");
+  if (!slow) return;
+  ImGui::SliderFloat("time/s", &ui.slow_rate, 1e-3f, 100.0f, "%.3g", ImGuiSliderFlags_Logarithmic);
+  if (ImGui::IsItemDeactivatedAfterEdit()) {
+    ui.time_rate = ui.slow_rate;
+    st.sim().set_time_rate(ui.time_rate);
+  }
+}
 
 static void run_buttons(GuiState& st) {
   SimThread& sim = st.sim();
@@ -35,24 +58,8 @@ static void run_buttons(GuiState& st) {
   if (!ui.classroom && ImGui::SliderInt("steps/frame", &ui.steps_per_frame, 0, 2000,
                                         ui.steps_per_frame == 0 ? "free" : "%d"))
     sim.set_steps_per_frame(ui.steps_per_frame);
-}
-
-// Seconds until the transient of the SPEC (wall travel steady.transient_travel) is over, at the
-// current V_theta and the simulation's measured rate; NaN before the rate is known.
-// The wall travel still needed before the averages are steady: the same definition as the
-// status panel's (the snapshot's transient and travel since the last drive change; a shipped
-// steady state starts past it), 0 once they are steady.
-static double travel_to_steady(const Snapshot& s) {
-  if (s.averages_steady) return 0;
-  return std::max(0.0, s.transient_travel - s.travel_since_change);
-}
-
-static double seconds_to_steady(const Snapshot& s) {
-  const double dt = s.step > 0 ? s.time / double(s.step) : 0;
-  const double travel_per_s = s.V_theta * s.steps_per_second * dt;
-  const double need = travel_to_steady(s);
-  if (need <= 0) return 0;
-  return travel_per_s > 0 ? need / travel_per_s : std::nan("");
+  same_line_if_fits("slow motion (?)xxxx");
+  slow_motion(st);
 }
 
 // The lesson's speeds, exact: a click applies one (and restarts the transient, as any change).
@@ -66,6 +73,7 @@ static void v_presets(GuiState& st) {
     const bool on = std::fabs(st.snap.V_theta - V) < 1e-6;
     if (on) ImGui::BeginDisabled();
     if (ImGui::Button(label)) st.ui.V_theta = V, st.set_V(V);
+    st.note_widget(label);
     if (on) ImGui::EndDisabled();
   }
 }
@@ -102,17 +110,29 @@ static void drive_controls(GuiState& st) {
   if (s.P > 0 && !ui.classroom)
     ImGui::TextDisabled("in units of P: V = V_theta/sqrt(P) = %.3g", s.V_theta / std::sqrt(s.P));
   if (st.ready) {
-    const double sec = seconds_to_steady(s);
-    if (sec == 0) ImGui::TextWrapped("steady: the transient is over");
-    else if (!st.sim().playing())
-      ImGui::TextWrapped("paused (%.0f d of wall travel to steady)", travel_to_steady(s));
+    // Steady as every panel says it, and the smoothed estimate at the measured rate.
+    const Steadiness sd = steadiness(s);
+    const double sec = st.steady_estimate.shown();
+    if (!sd.steady()) {
+      // One row: the button and the estimate beside it.
+      if (ImGui::Button("Fast-forward")) start_fast_forward(st);
+      st.note_widget("fast_forward");
+      ImGui::SameLine();
+    }
+    if (sd.steady()) ImGui::TextWrapped("steady: the averages mean something");
+    else if (!st.sim().playing()) ImGui::TextWrapped("paused, %.0f d to steady", sd.travel_left());
     else if (std::isnan(sec))
-      ImGui::TextWrapped("%.0f d of wall travel to steady", travel_to_steady(s));
-    else ImGui::TextWrapped("steady in about %s", duration_words(sec).c_str());
-    help_marker(
-        "Steady state needs a wall travel of 100 d after any change (SPEC \"Protocol\"): at the "
-        "measured rate "
-        "that is the time shown. Slower walls need proportionally longer.");
+      ImGui::TextWrapped("%.0f d of wall travel to steady", sd.travel_left());
+    else ImGui::TextWrapped("steady in %s", duration_words(sec).c_str());
+    char help[320];
+    std::snprintf(help, sizeof help,
+                  "The flow is steady once the wall has moved %.0f grain diameters since the last "
+                  "change of V_theta, P or mu: then the averages (S, the profiles) belong to this "
+                  "drive. The time shown is that travel at the measured speed of the simulation, "
+                  "smoothed. Slower walls need proportionally longer. Fast-forward runs there "
+                  "at full speed without drawing.",
+                  sd.travel_needed);
+    help_marker(help);
   }
 }
 
@@ -195,6 +215,18 @@ static void view_controls(GuiState& st) {
         "Classroom: large letters, the whole ring in velocity colours, three plots (v_theta, nu, "
         "mu* against I) "
         "and the status in words. Key K.");
+  }
+  if (st.snap.annular) {
+    same_line_if_fits("Dye stripe (D)");
+    if (ImGui::Button("Dye stripe (D)")) st.reset_dye();
+    st.note_widget("dye");
+    // Its help on the button itself: the row has no room for a "(?)".
+    if (ImGui::IsItemHovered())
+      ImGui::SetTooltip(
+          "Marks a radial line of grains in pink. The flow shears it: grains by the moving wall "
+          "run "
+          "ahead, the slow ones far from it stay behind, and the line bends into the velocity "
+          "profile. Press again to draw a new straight line.");
   }
   // Text size: a factor on the automatic size (which follows the window's height).
   same_line_if_fits("x 1.00 xxxx text");
