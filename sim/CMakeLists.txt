@@ -13,6 +13,7 @@ add_library(couette_sim STATIC
   protocol.cpp
   run_state.cpp
   atomic_file.cpp
+  input_file.cpp
   structure.cpp
   layer_map.cpp
   threads.cpp

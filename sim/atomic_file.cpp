@@ -4,12 +4,18 @@
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <mutex>
+#include <sstream>
 #include <vector>
 
 #include <fcntl.h>
 #include <sys/file.h>
+#include <sys/stat.h>
+#include <sys/sysmacros.h>
 #include <unistd.h>
+
+#include "sim/input_file.hpp"
 
 namespace couette {
 
@@ -59,7 +65,13 @@ void make_folders(const fs::path& dir, const std::string& path) {
   check_guards(dir, path);
   std::error_code ec;
   fs::create_directories(dir, ec);
-  if (ec && !fs::is_directory(dir)) fail(dir.string(), "create the folder", ec.value());
+  if (ec && !fs::is_directory(dir)) {
+    // --out naming a file or a device: say what is there rather than "Not a directory".
+    std::error_code there;
+    if (fs::exists(dir, there))
+      throw OutputError(not_a_folder(dir.string(), "folder") + " (an output folder is expected)");
+    fail(dir.string(), "create the folder", ec.value());
+  }
   check_guards(dir, path); // marks the guarded folders it made as made
 }
 
@@ -70,6 +82,26 @@ void sync_folder(const std::filesystem::path& dir) {
   ::close(fd);
 }
 } // namespace
+
+// Linux's /proc/locks: "1: FLOCK ADVISORY WRITE PID MAJ:MIN:INODE 0 EOF", device numbers in hex.
+long lock_holder(int fd) {
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) return 0;
+  std::ifstream locks("/proc/locks");
+  std::string line;
+  while (std::getline(locks, line)) {
+    std::istringstream is(line);
+    std::string id, type, mode, access, where;
+    long pid = 0;
+    if (!(is >> id >> type >> mode >> access >> pid >> where) || type != "FLOCK") continue;
+    unsigned maj = 0, min = 0;
+    unsigned long long ino = 0;
+    if (std::sscanf(where.c_str(), "%x:%x:%llu", &maj, &min, &ino) == 3 && ino == st.st_ino &&
+        maj == major(st.st_dev) && min == minor(st.st_dev))
+      return pid;
+  }
+  return 0;
+}
 
 void create_output_folder(const std::string& dir) { make_folders(dir, dir); }
 
@@ -99,12 +131,14 @@ OutputFolderGuard::OutputFolderGuard(const std::string& dir) : dir_(dir) {
   const int fd = ::open(d.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
   if (fd >= 0 && ::flock(fd, LOCK_EX | LOCK_NB) != 0) {
     const int err = errno;
+    const long holder = err == EWOULDBLOCK ? lock_holder(fd) : 0;
     ::close(fd);
     forget();
     if (err == EWOULDBLOCK)
-      throw OutputError(d.string() +
-                        ": another couette command is writing into this folder; wait for it "
-                        "to end or give another --out");
+      throw OutputError(d.string() + ": the folder is in use by " +
+                        (holder > 0 ? "pid " + std::to_string(holder) : "another process") +
+                        " (another couette command writing into it); wait for it to end or "
+                        "give another --out");
     fail(d.string(), "lock the folder", err);
   }
   const std::lock_guard lock(guards_mutex);

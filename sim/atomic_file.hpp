@@ -20,6 +20,10 @@ void write_file_atomic(const std::string& path, const std::string& bytes);
 // Makes `dir` and its parents, as write_file_atomic does for its file's folder.
 void create_output_folder(const std::string& dir);
 
+// The process that holds the flock() of the file or folder open as `fd`, for a message that
+// names it; 0 when it cannot be told.
+long lock_holder(int fd);
+
 // The output folder of a command, for the command's whole length. Once it exists, a write into
 // it or below it after it has vanished (deleted mid-run) fails with an OutputError naming the
 // file, rather than making the folder again: the run stops with a one-line error instead of

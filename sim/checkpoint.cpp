@@ -1,6 +1,7 @@
 #include "sim/checkpoint.hpp"
 
 #include "sim/atomic_file.hpp"
+#include "sim/input_file.hpp"
 
 #include <cmath>
 #include <cstring>
@@ -425,14 +426,12 @@ void CheckpointIO::save(const World& w, const Checkpoint& info, const std::strin
 }
 
 World CheckpointIO::load(const std::string& path, Checkpoint* info) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec))
-    throw CheckpointError(path + ": is a folder, not a checkpoint");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw CheckpointError(path + ": cannot open checkpoint");
-  std::ostringstream os;
-  os << in.rdbuf();
-  return deserialize(os.str(), path, info);
+  if (const std::string why = not_a_regular_file(path, "checkpoint"); !why.empty())
+    throw CheckpointError(why);
+  std::string bytes, why;
+  if (!read_whole_file(path, bytes, why))
+    throw CheckpointError(path + ": cannot open checkpoint (" + why + ")");
+  return deserialize(bytes, path, info);
 }
 
 void CheckpointIO::change_stepping(World& w, Integrator integrator, double dt_over_tc,

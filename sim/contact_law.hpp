@@ -22,7 +22,7 @@ enum class Integrator { Gear, Verlet };
 // with gn from e through the unclipped relation (it restitutes clipped_restitution(e), 0.25 for
 // e = 0.1). Unclipped: the bare spring-dashpot, attractive at the end of a contact, restitutes e.
 // ClippedE: clipped, damped so that the clipped contact itself restitutes e; possible only for
-// e >= clipped_e_floor() = 0.13563 (the critically damped clipped contact restitutes exp(-2) =
+// e >= clipped_e_floor() = 0.13558 (the critically damped clipped contact restitutes exp(-2) =
 // 0.13534, approached only as zeta -> 1; below it the dashpot would have to be overdamped,
 // zeta > 1, which a damping set through e cannot be).
 enum class NormalLaw { Clipped, Unclipped, ClippedE };

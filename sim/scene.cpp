@@ -1,5 +1,7 @@
 #include "sim/scene.hpp"
 
+#include "sim/input_file.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -12,6 +14,7 @@
 
 #include <toml++/toml.h>
 
+#include "sim/input_file.hpp"
 #include "sim/number_text.hpp"
 #include "sim/world.hpp"
 
@@ -405,7 +408,7 @@ void Scene::validate() const {
   check_steps();
 }
 
-void Scene::set_value(const std::string& key, SceneValue v) {
+void Scene::set_value(const std::string& key, SceneValue v, const std::string& from) {
   const SceneKey* k = find_key(key);
   if (!k) throw SceneError(source + ": unknown key '" + key + "'");
   if (v.index() == 1 && k->fallback.index() == 2) v = static_cast<double>(std::get<long long>(v));
@@ -414,7 +417,8 @@ void Scene::set_value(const std::string& key, SceneValue v) {
   const auto before_values = values;
   const auto before_origin = origin;
   values[key] = std::move(v);
-  origin.try_emplace(key, source);
+  if (from.empty()) origin.try_emplace(key, source);
+  else origin[key] = from;
   try {
     validate();
   } catch (...) {
@@ -508,14 +512,12 @@ Scene parse_scene(const std::string& text, const std::string& source) {
 }
 
 Scene load_scene(const std::string& path) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec))
-    throw SceneError(path + ": is a folder, not a scene file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw SceneError(path + ": cannot open scene file");
-  std::ostringstream os;
-  os << in.rdbuf();
-  return parse_scene(os.str(), path);
+  if (const std::string why = not_a_regular_file(path, "scene file"); !why.empty())
+    throw SceneError(why);
+  std::string text, why;
+  if (!read_whole_file(path, text, why))
+    throw SceneError(path + ": cannot open scene file (" + why + ")");
+  return parse_scene(text, path);
 }
 
 std::string describe_schema() {

@@ -58,7 +58,9 @@ struct Scene {
   // Sets "section.key" from text as written on a command line (`--set run.steps=100`),
   // parsed as a TOML value; a bare word is taken as a string. Validates the whole scene.
   void set(const std::string& assignment);
-  void set_value(const std::string& key, SceneValue v); // validates the whole scene
+  // Validates the whole scene. `from`: what a message about the key names (an option such as
+  // "--steps"); "" keeps where it was set before, else the scene file.
+  void set_value(const std::string& key, SceneValue v, const std::string& from = "");
   // Every assignment, then one validation of the result (nothing changed if it fails), so that
   // a rule between keys holds for the whole list (`--set run.integrator=gear --set
   // run.dt_over_tc=0.02` passes although Gear's limit is below the default dt).

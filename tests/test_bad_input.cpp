@@ -3,6 +3,8 @@
 // run; plus the exits that must leave the right files behind (blow-up, stale outputs).
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+
 #include <chrono>
 #include <cmath>
 
@@ -25,8 +27,9 @@ struct Case {
   std::string expect; // in the one line
 };
 
-void expect_refused(const Case& c) {
-  const auto r = run_couette(c.args);
+// `env`: a prefix to the command, e.g. "timeout 20" where the bug was a hang.
+void expect_refused(const Case& c, const std::string& env = "") {
+  const auto r = run_couette(c.args, env);
   EXPECT_EQ(r.code, 2) << c.args << "\n" << r.out;
   EXPECT_NE(r.out.find(c.expect), std::string::npos) << c.args << "\n" << r.out;
   EXPECT_LE(lines(r.out), 2) << c.args << "\n"
@@ -85,7 +88,8 @@ TEST(FoundByTrying, OptionsThatDoNotApplyAreRefusedNotIgnored) {
            {"run " + q(kCell) + " --from " + q(d.string()) + o, "is a folder, not a checkpoint"},
            {"run " + q(d.string()) + o, "is a folder, not a scene file"},
            {"run " + q(kCollision) + " --steps -5" + o, "--steps: must be >= 1"},
-           {"run " + q(kCollision) + " --time nan" + o, "--time: must be a finite time"},
+           {"run " + q(kCollision) + " --time nan" + o,
+            "--time: must be a finite number (got 'nan')"},
            {"run " + q(kCollision) + " --frames 0" + o,
             "--frames: must be a positive number of steps (got 0)"},
            {"run --resume " + q((d / "none").string()), "no such folder"},
@@ -404,4 +408,109 @@ TEST(SecondPass, ClippedEThresholdIsTheCodes) {
                           "material.e=" + couette::number_text(floor * (1 - 1e-4))}),
                couette::SceneError);
   EXPECT_NE(couette::describe_schema().find(couette::number_text(floor)), std::string::npos);
+  // The README and docs/fidelity.md quote it to 5 digits (they said 0.13563, above the gate's
+  // 0.135582: e = 0.1356 was accepted where the README said it would be refused).
+  char five[32];
+  std::snprintf(five, sizeof five, "%.5g", floor);
+  for (const char* doc : {"README.md", "docs/fidelity.md"}) {
+    const std::string text = slurp(fs::path(COUETTE_SOURCE_DIR) / doc);
+    EXPECT_NE(text.find(five), std::string::npos) << doc << " does not quote " << five;
+    EXPECT_EQ(text.find("0.13563"), std::string::npos) << doc << " quotes the old 0.13563";
+  }
+}
+
+// Issue 20, item 7 and its class: a path of the wrong kind says what it is. On main a FIFO as a
+// scene, a checkpoint or a campaign file hung, /dev/null ran the default scene, a folder as a
+// campaign file was "missing [campaign] table", --resume FILE said "no such folder", --cache
+// FILE ran the whole preparation first and a folder as --movie failed after the run (exit 1).
+TEST(FoundByTrying, PathsOfTheWrongKindSayWhatTheyAre) {
+  const fs::path d = scratch("couette_bad_");
+  const std::string fifo = (d / "fifo").string(), file = (d / "afile").string(),
+                    dir = (d / "adir").string(), o = " --out " + q((d / "o").string());
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0644), 0);
+  std::ofstream(file) << "x";
+  fs::create_directories(dir);
+  std::vector<Case> cases{
+      {"run " + q(fifo) + o, "is a FIFO, not a scene file"},
+      {"run /dev/null" + o, "/dev/null: is a character device, not a scene file"},
+      {"run " + q(kCell) + " --from " + q(fifo) + o, "is a FIFO, not a checkpoint"},
+      {"run " + q(kCell) + " --from /dev/zero" + o, "is a character device, not a checkpoint"},
+      {"campaign " + q(dir), "is a folder, not a campaign file"},
+      {"campaign " + q(fifo), "is a FIFO, not a campaign file"},
+      {"converge-replot " + q(fifo) + " --out x.png", "is a FIFO, not a converge.json"},
+      {"converge-replot " + q(dir) + " --out x.png", "is a folder, not a converge.json"},
+      {"run --resume " + q(file), "is a file, not a run folder"},
+      {"prepare --resume " + q(fifo), "is a FIFO, not a run folder"},
+      {"compare-sectors " + q(file) + " " + q(dir), "is a file, not a run folder"},
+      {"run " + q(kCollision) + " --out " + q(file), "is a file, not a folder"},
+      {"run " + q(kCollision) + " --out /dev/null", "is a character device, not a folder"},
+      {"campaign " + q(std::string(COUETTE_SOURCE_DIR) + "/tests/data/campaign_tiny.toml") +
+           " --out " + q(file),
+       "is a file, not a folder"},
+      {"run " + q(kCell) + " --cache " + q(file) + o, "--cache: " + file + ": is a file"},
+  };
+  if (COUETTE_HAVE_RENDER) {
+    cases.push_back(
+        {"run " + q(kCollision) + " --movie " + q(dir) + o, "is a folder, not a movie"});
+    cases.push_back({"run " + q(kCollision) + " --movie " + q(fifo) + o, "is a FIFO"});
+    cases.push_back({"run " + q(kCollision) + " --movie m.avi" + o, "ending in .mp4"});
+  }
+  for (const Case& c : cases) expect_refused(c, "timeout 20"); // 124 where it hung or ran
+  fs::remove_all(d);
+}
+
+// Issue 20, item 7: `--steps 99999999999999999999` was quoted back as 9223372036854775807 (CLI11
+// saturates), and 010 ran 8 steps (read as octal). Every integer option: the value as typed and
+// "overflows"; a number past a scene key's range names the option, not the scene file.
+TEST(FoundByTrying, IntegerOptionsOverflowingAreQuotedAsTyped) {
+  const fs::path d = scratch("couette_bad_");
+  const std::string o = " --out " + q((d / "o").string()), big = " 99999999999999999999";
+  const std::string tiny = q(std::string(COUETTE_SOURCE_DIR) + "/tests/data/campaign_tiny.toml");
+  std::vector<Case> cases{
+      {"run " + q(kCollision) + " --steps" + big + o, "--steps: 99999999999999999999 overflows"},
+      {"run " + q(kCollision) + " --vtk" + big + o, "--vtk: 99999999999999999999 overflows"},
+      {"run " + q(kCollision) + " --frames" + big + o, "--frames: 99999999999999999999 overflows"},
+      {"campaign " + tiny + " --jobs 3000000000" + o, "--jobs: 3000000000 overflows"},
+      {"converge " + q(kCollision) + " --vary run.dt_over_tc=0.02,0.03 --batches 3000000000" + o,
+       "--batches: 3000000000 overflows"},
+      {"run " + q(kCollision) + " --steps 0x10" + o, "--steps: expected a whole number"},
+      {"run " + q(kCollision) + " --time 1e999" + o, "--time: 1e999 overflows"},
+      {"run " + q(kCollision) + " --steps 2000000000000" + o, "couette: --steps: run.steps:"},
+  };
+  if (COUETTE_HAVE_GUI)
+    for (const char* opt : {"--exit-after", "--steps-per-frame", "--pin"})
+      cases.push_back({"gui " + q(kCollision) + " " + opt + big,
+                       std::string(opt) + ": 99999999999999999999 overflows"});
+  for (const Case& c : cases) expect_refused(c);
+  const auto ten = run_couette("run " + q(kCollision) + " --quiet --steps 010" + o);
+  ASSERT_EQ(ten.code, 0) << ten.out;
+  EXPECT_EQ(json::parse(slurp(d / "o" / "summary.json"))["steps"], 10);
+  fs::remove_all(d);
+}
+
+// Issue 20, item 3's class in `gui`: --out "" wrote into out/, and with --headless every window
+// option (--size, --cache, --exit-after, ...) was silently dropped; a folder given with --out
+// holding another run was replaced without a word; negative window numbers meant "no limit".
+TEST(FoundByTrying, GuiOptionsAreUsedOrRefused) {
+  if (!COUETTE_HAVE_GUI) GTEST_SKIP() << "built without the window (no gui command)";
+  const fs::path d = scratch("couette_bad_");
+  const std::string gui = "gui " + q(kCollision), o = " --out " + q((d / "o").string());
+  std::vector<Case> cases{{gui + " --headless --out ''", "--out: an empty folder name"},
+                          {gui + " --force", "--force: only with --headless"},
+                          {gui + " --max-fps -1", "--max-fps: must be >= 0"},
+                          {gui + " --max-fps nan", "--max-fps: must be a finite number"},
+                          {gui + " --exit-after -3", "--exit-after: must be a positive number"},
+                          {gui + " --steps-per-frame -5", "--steps-per-frame: must be >= 0"},
+                          {gui + " --pin -5", "--pin: must be a grain id"}};
+  for (const char* opt : {"--size 640x480", "--cache c", "--exit-after 5", "--colouring spin",
+                          "--classroom", "--trails", "--max-fps 10"})
+    cases.push_back(
+        {gui + " --headless " + opt + o,
+         std::string(opt).substr(0, std::string(opt).find(' ')) + ": not used by --headless"});
+  for (const Case& c : cases) expect_refused(c);
+  ASSERT_EQ(run_couette("run " + q(kCollision) + " --quiet" + o).code, 0);
+  expect_refused({gui + " --headless" + o, "holds the results of another run"});
+  const auto forced = run_couette(gui + " --headless --force" + o, "COUETTE_FFMPEG=/nonexistent");
+  EXPECT_EQ(forced.code, 0) << forced.out;
+  fs::remove_all(d);
 }

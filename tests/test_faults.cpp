@@ -651,3 +651,35 @@ TEST(Faults, SweepInterruptedAndTheSameCommandAgainIsBitIdentical) {
   }
   fs::remove_all(d);
 }
+
+// Two commands into one folder (issue 20: the loser said a file "was removed during the run"):
+// while a run writes into F, every command that would write there is refused at once, exit 2,
+// one line naming the folder and the pid of the run, and the run ends as if alone, bit for bit.
+TEST(Faults, ASecondCommandIntoARunningCommandsFolderIsRefusedAtOnce) {
+  const fs::path d = scratch("couette_faults_");
+  const std::string run = "run " + q(kScene) + " " + kSmall + " --until-steady --out ";
+  ASSERT_EQ(run_couette(run + q((d / "ref").string())).code, 0);
+  const fs::path f = d / "f";
+  const pid_t pid = spawn(run + q(f.string()), d / "log");
+  ASSERT_TRUE(wait_for_any({f / "checkpoint.ckpt"})) << slurp(d / "log");
+  const std::string sets = " " + kSmall + " --force --out " + q(f.string());
+  const std::string holder = "in use by pid " + std::to_string(pid);
+  for (const std::string& second :
+       {run + q(f.string()), "run " + q(kScene) + sets + " --steps 10",
+        "prepare " + q(kScene) + sets, "sweep " + q(kScene) + sets + " --V 1",
+        "run --resume " + q(f.string()),
+        "converge " + q(kScene) + sets + " --vary run.dt_over_tc=0.02,0.03"}) {
+    SCOPED_TRACE(second);
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto r = run_couette(second);
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    EXPECT_EQ(r.code, 2) << r.out;
+    EXPECT_EQ(lines(r.out), 1) << r.out;
+    EXPECT_NE(r.out.find(holder), std::string::npos) << r.out;
+    EXPECT_LT(s, 5.0) << "refused only after " << s << " s"; // no preparation before the lock
+    ASSERT_TRUE(fs::exists(f / "checkpoint.ckpt") || fs::exists(f / "final.ckpt"));
+  }
+  ASSERT_EQ(wait_child(pid), 0) << slurp(d / "log");
+  for (const char* file : kExact) EXPECT_EQ(slurp(d / "ref" / file), slurp(f / file)) << file;
+  fs::remove_all(d);
+}

@@ -16,6 +16,27 @@ void check_slurm_time(const std::string& t) {
     throw SceneError("--time: expected a Slurm time limit such as 4:00:00, 90 or 1-12:00 (got '" +
                      t + "')");
 }
+// Which options each mode reads: one given where its mode does not run would be ignored
+// (issue 20: --report --one ran the run, --partition without --slurm did nothing).
+void check_campaign_modes(const CLI::App& camp) {
+  const auto given = [&](const char* name) { return camp.get_option(name)->count() > 0; };
+  std::string mode;
+  for (const char* m : {"--status", "--report", "--one", "--slurm"}) {
+    if (!given(m)) continue;
+    if (!mode.empty())
+      throw SceneError(std::string(m) + ": not with " + mode + " (one mode at once)");
+    mode = m;
+  }
+  for (const char* o : {"--partition", "--time", "--sbatch"})
+    if (given(o) && mode != "--slurm") throw SceneError(std::string(o) + ": only with --slurm");
+  // --status reads --jobs too (how many runs it shows as running at once).
+  if (given("--jobs") && mode != "" && mode != "--status")
+    throw SceneError("--jobs: not with " + mode + " (it is the number of runs at once here)");
+  for (const char* o : {"--dry-run", "--force"})
+    if (given(o) && (mode == "--status" || mode == "--report" || mode == "--one"))
+      throw SceneError(std::string(o) + ": not with " + mode);
+}
+
 } // namespace
 
 Command add_campaign_command(CLI::App& app) {
@@ -29,6 +50,7 @@ Command add_campaign_command(CLI::App& app) {
   add_force_flag(camp, options->force);
   camp->add_option("--jobs", options->jobs,
                    "runs at once on this machine (default: the cores available)")
+      ->transform(whole_number<int>())
       ->check(positive_count("runs"));
   camp->add_flag("--status", options->status,
                  "print the state of every run (whichever mode ran it) and exit");
@@ -56,7 +78,8 @@ Command add_campaign_command(CLI::App& app) {
           },
           "CHAIN/V_x"));
   camp->add_flag("--quiet", options->quiet, "print nothing but errors");
-  return {camp, [options] {
+  return {camp, [options, camp] {
+            check_campaign_modes(*camp);
             check_slurm_time(options->time);
             return couette_campaign(*options);
           }};

@@ -2,9 +2,11 @@
 // The commands of `couette`, one file each in app/cli/; main.cpp is their table. Each adds its
 // subcommand and options to the command line and says what runs when it is the one chosen.
 #include <cerrno>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <functional>
+#include <limits>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -12,6 +14,43 @@
 #include "app/run/couette_commands.hpp"
 
 namespace couette::app {
+
+// A whole number in decimal that fits T, as typed. CLI11 alone reads 010 as octal 8 and 0x10 as
+// 16, and turns 99999999999999999999 into INT64_MAX, which a later check then quotes back as
+// the value given (issue 20). Leading zeros are dropped, so 010 is ten: a transform(), since
+// check() discards what a validator changes.
+template <class T> CLI::Validator whole_number() {
+  return CLI::Validator(
+      [](std::string& v) -> std::string {
+        const std::size_t sign = !v.empty() && (v[0] == '+' || v[0] == '-') ? 1 : 0;
+        if (v.size() == sign || v.find_first_not_of("0123456789", sign) != std::string::npos)
+          return "expected a whole number (got '" + v + "')";
+        errno = 0;
+        const long long n = std::strtoll(v.c_str(), nullptr, 10);
+        if (errno == ERANGE || n < std::numeric_limits<T>::min() ||
+            n > std::numeric_limits<T>::max())
+          return v + " overflows (at most " + std::to_string(std::numeric_limits<T>::max()) + ")";
+        v = std::to_string(n);
+        return {};
+      },
+      "");
+}
+
+// A finite number as typed: CLI11 reads 1e999 as inf and nan as NaN, which a later check would
+// quote back as "inf" or let through.
+inline CLI::Validator finite_number() {
+  return CLI::Validator(
+      [](std::string& v) -> std::string {
+        char* end = nullptr;
+        errno = 0;
+        const double x = std::strtod(v.c_str(), &end);
+        if (v.empty() || !end || *end != 0) return "expected a number (got '" + v + "')";
+        if (errno == ERANGE && std::isinf(x)) return v + " overflows (a finite number is expected)";
+        if (!std::isfinite(x)) return "must be a finite number (got '" + v + "')";
+        return {};
+      },
+      "");
+}
 
 // A whole number >= 1 (--vtk, --jobs, --frames), refused with the value as typed: CLI11's own
 // range check would print its bound, 1.79769e+308, in 309 digits.

@@ -22,7 +22,8 @@ Command add_converge_command(CLI::App& app) {
                    "override a scene key for every variant: section.key=value (repeatable)");
   add_out_option(conv, options->out, "output folder (default: the scene's output.dir/converge)");
   conv->add_option("--batches", options->batches,
-                   "couette: batches of the measurement for the scatter (default 4)");
+                   "couette: batches of the measurement for the scatter (default 4)")
+      ->transform(whole_number<decltype(options->batches)>());
   conv->add_flag("--quiet", options->quiet, "print nothing but errors");
   return {conv, [options] { return couette_converge(*options); }};
 }

@@ -80,12 +80,14 @@ void print_demo_outputs(const std::string& scene_path, const RunOptions& run, co
 } // namespace
 
 int headless_demo(const std::string& scene_path, const std::vector<std::string>& sets,
-                  const std::string& out_dir) {
+                  const std::string& out_dir, bool replace) {
   RunOptions run;
   run.scene_path = scene_path;
   run.sets = sets;
   run.out = out_dir;
-  run.force = true; // the demo's folder is its own: each demo replaces the last one's
+  // out/ is the demo's own: each demo replaces the last one's. A folder given with --out may hold
+  // another run's results, which are kept unless --force (issue 20).
+  run.force = replace;
   run.plots = true;
   run.print_summary = false; // a few lines below instead of the whole summary.json
   const fs::path out(out_dir);
@@ -130,7 +132,7 @@ int default_command(bool headless) {
   const fs::path scene = find_default_scene();
   if (!headless)
     if (const std::optional<int> code = open_default_window(scene)) return *code;
-  return headless_demo(scene.string(), {}, "out");
+  return headless_demo(scene.string(), {}, "out", true);
 }
 
 } // namespace couette::app

@@ -6,6 +6,7 @@
 
 #include "app/record/headless.hpp"
 #include "sim/atomic_file.hpp"
+#include "sim/input_file.hpp"
 
 namespace fs = std::filesystem;
 
@@ -36,6 +37,15 @@ RecordOptions record_options(const RunOptions& o, const fs::path& out, const std
   r.out_dir = out;
   r.frames = o.frames > 0;
   r.movie = o.movie;
+  if (!o.movie.empty()) {
+    // ffmpeg picks the format from the name, and would block on a FIFO or fail after the run.
+    std::error_code ec;
+    if (fs::exists(o.movie, ec))
+      if (const std::string why = not_a_regular_file(o.movie, "movie file"); !why.empty())
+        throw SceneError("--movie: " + why);
+    if (fs::path(o.movie).extension() != ".mp4")
+      throw SceneError("--movie: expected a file name ending in .mp4 (got '" + o.movie + "')");
+  }
   parse_size(o.size, r.width, r.height);
   try {
     r.frame.draw.colouring = colouring_from_string(o.colouring);

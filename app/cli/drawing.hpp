@@ -48,8 +48,9 @@ std::optional<int> open_default_window(const std::filesystem::path& scene);
 // --size WIDTHxHEIGHT of `run` and `gui`.
 void parse_size(const std::string& size, int& width, int& height);
 // The headless demo: prepare (or load the cache), shear a few wall travels, frames + movie with
-// the plots beside the grains, profiles and summary in out_dir.
+// the plots beside the grains, profiles and summary in out_dir. `replace`: out_dir is the demo's
+// own (out/ of the default command) or --force was given; else a run already there is refused.
 int headless_demo(const std::string& scene_path, const std::vector<std::string>& sets,
-                  const std::string& out_dir);
+                  const std::string& out_dir, bool replace);
 
 } // namespace couette::app

@@ -5,6 +5,7 @@
 #include "app/cli/drawing.hpp"
 #include "app/gui/gui.hpp"
 #include "app/record/headless.hpp"
+#include "sim/number_text.hpp"
 
 namespace fs = std::filesystem;
 
@@ -15,13 +16,34 @@ namespace {
 // What the command line gives beyond GuiOptions: strings parsed after the command is chosen.
 struct GuiArgs {
   GuiOptions options;
+  CLI::App* cli = nullptr;
   bool headless = false;
+  bool force = false;
+  std::string out = "out"; // window.out_dir, with add_out_option's check of ""
   std::string colouring = "velocity";
   std::string size;
 };
 
+// The window's numbers: a negative one would silently mean "no limit", "never" or "no grain".
+void check_window_numbers(const GuiArgs& a) {
+  const GuiOptions& w = a.options;
+  const auto refuse = [](const std::string& what, const std::string& got) {
+    throw SceneError(what + " (got " + got + ")");
+  };
+  if (!(w.max_fps >= 0)) refuse("--max-fps: must be >= 0 (0: no limit)", number_text(w.max_fps));
+  if (a.cli->get_option("--exit-after")->count() && w.exit_after < 1)
+    refuse("--exit-after: must be a positive number of frames", std::to_string(w.exit_after));
+  if (w.steps_per_frame < 0)
+    refuse("--steps-per-frame: must be >= 0 (0: as fast as it goes)",
+           std::to_string(w.steps_per_frame));
+  if (a.cli->get_option("--pin")->count() && w.pin < 0)
+    refuse("--pin: must be a grain id, >= 0", std::to_string(w.pin));
+}
+
 int gui_command(GuiArgs& a) {
   GuiOptions& window = a.options;
+  window.out_dir = a.out;
+  check_window_numbers(a);
   if (window.scene_path.empty()) window.scene_path = find_default_scene().string();
   try {
     window.colouring = colouring_from_string(a.colouring);
@@ -29,7 +51,19 @@ int gui_command(GuiArgs& a) {
     throw SceneError(std::string("--colouring: ") + e.what());
   }
   if (!a.size.empty()) parse_size(a.size, window.width, window.height);
-  if (a.headless) return headless_demo(window.scene_path, window.sets, window.out_dir.string());
+  if (a.headless) {
+    // The demo draws its own frames at its own size and length: a window's option given with
+    // --headless would be silently ignored (issue 20).
+    for (const CLI::Option* opt : a.cli->get_options())
+      if (opt->count() && opt->get_name() != "--headless" && opt->get_name() != "scene" &&
+          opt->get_name() != "--set" && opt->get_name() != "--out" && opt->get_name() != "--force")
+        throw SceneError(opt->get_name() +
+                         ": not used by --headless (the headless demo takes a scene, --set, "
+                         "--out and --force only)");
+    const bool own = !a.cli->get_option("--out")->count() || a.force;
+    return headless_demo(window.scene_path, window.sets, window.out_dir.string(), own);
+  }
+  if (a.force) throw SceneError("--force: only with --headless (a window replaces no run)");
   if (window.scenes_dir == "assets/scenes" && !fs::exists(window.scenes_dir))
     window.scenes_dir =
         fs::path(window.scene_path).parent_path(); // the picker offers the shipped scenes
@@ -50,18 +84,25 @@ Command add_gui_command(CLI::App& app) {
   gui->add_option("--screenshot", window.screenshot,
                   "write a PNG of the window after the last frame");
   gui->add_option("--exit-after", window.exit_after,
-                  "run this many frames (of the shear, for a couette scene), then exit");
-  gui->add_option("--out", window.out_dir,
-                  "folder for screenshots, movies and checkpoints saved from the UI (default out)");
+                  "run this many frames (of the shear, for a couette scene), then exit")
+      ->transform(whole_number<decltype(window.exit_after)>());
+  a->cli = gui;
+  add_out_option(gui, a->out,
+                 "folder for screenshots, movies and checkpoints saved from the UI (default out); "
+                 "with --headless, the demo's outputs");
+  add_force_flag(gui, a->force);
   gui->add_option("--cache", window.cache_dir, "prepared-state cache folder (default out/cache)");
   gui->add_option("--max-fps", window.max_fps,
-                  "frames per second at most (default 60; 0: no limit)");
+                  "frames per second at most (default 60; 0: no limit)")
+      ->check(finite_number());
   gui->add_option("--steps-per-frame", window.steps_per_frame,
-                  "simulation steps per drawn frame (default 0: as fast as it goes)");
+                  "simulation steps per drawn frame (default 0: as fast as it goes)")
+      ->transform(whole_number<decltype(window.steps_per_frame)>());
   gui->add_option("--colouring", a->colouring,
                   "velocity, forces, mobilisation, spin, order or layer");
   gui->add_option("--pin", window.pin,
-                  "inspect the grain of this id from the start (a click on a grain does the same)");
+                  "inspect the grain of this id from the start (a click on a grain does the same)")
+      ->transform(whole_number<decltype(window.pin)>());
   gui->add_flag("--trails", window.trails,
                 "draw the first three layers' trails in the inner wall's frame (key T)");
   gui->add_flag("--layer-map", window.layer_map, "open the layer map window (key L)");

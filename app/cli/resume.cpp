@@ -2,10 +2,14 @@
 #include <string>
 
 #include "app/cli/commands.hpp"
+#include "sim/input_file.hpp"
 
 namespace couette::app {
 
 int resume_command(const CouetteOptions& o) {
+  // A checkpoint or a scene given to --resume: say what it is, not "no such folder".
+  if (const std::string why = not_a_folder(o.resume, "run folder"); !why.empty())
+    throw SceneError(why + " (--resume needs the output folder of an interrupted run)");
   const auto refuse = [](bool given, const char* what) {
     if (given)
       throw SceneError(std::string("--resume: ") + what +

@@ -12,6 +12,7 @@
 #include "app/run/interrupt.hpp"
 #include "app/run/vtk_output.hpp"
 #include "sim/atomic_file.hpp"
+#include "sim/input_file.hpp"
 
 namespace fs = std::filesystem;
 
@@ -56,16 +57,23 @@ int run_command(const RunOptions& o) {
       throw SceneError(
           "--cache: only a couette scene has a prepared state to cache (this scene is of type \"" +
           type + "\")");
-  } else if (!o.from.empty()) {
+  } else if (!o.cache.empty() && fs::exists(o.cache)) {
+    // A file given as the cache would be found only when the preparation is stored, at its end.
+    if (const std::string why = not_a_folder(o.cache, "cache folder"); !why.empty())
+      throw SceneError("--cache: " + why);
+  }
+  if (type == "couette" && !o.from.empty()) {
     (void)CheckpointIO::load(o.from); // a bad --from is named before the folder is looked at
   }
+  // Locked before its files are looked at: a second command into the folder of a running one is
+  // refused at once, the first's files untouched (the commands below lock it again, harmlessly).
+  const OutputFolderGuard guard(out.string());
   check_output_folder(out, o.force, o.from);
   clear_stale_outputs(out, o.from);
   // The frames and ParaView series of a run that drew them: a rerun without --frames or --vtk
   // would leave them beside its own summary (issue 20). Before the recorder makes them anew.
   std::error_code ec;
   for (const char* d : {"vtk", "frames"}) fs::remove_all(out / d, ec);
-  const OutputFolderGuard guard(out.string());
   const std::unique_ptr<FrameRecorder> rec =
       make_frame_recorder(o, out,
                           scene.str("scene.name").empty() ? fs::path(o.scene_path).stem().string()
@@ -117,8 +125,11 @@ Command add_run_command(CLI::App& app) {
   run->add_option("--set", options->sets, "override a scene key: section.key=value (repeatable)");
   add_out_option(run, options->out, "output folder (default: the scene's output.dir)");
   add_force_flag(run, options->force);
-  auto* steps_opt = run->add_option("--steps", options->steps, "number of steps");
-  auto* time_opt = run->add_option("--time", options->time, "simulated time")->excludes(steps_opt);
+  auto* steps_opt = run->add_option("--steps", options->steps, "number of steps")
+                        ->transform(whole_number<long long>());
+  auto* time_opt = run->add_option("--time", options->time, "simulated time")
+                       ->check(finite_number())
+                       ->excludes(steps_opt);
   run->add_flag("--quiet", options->quiet, "print nothing but errors");
   run->add_option("--from", options->from,
                   "couette: start from this checkpoint (default: prepare first)");
@@ -134,6 +145,7 @@ Command add_run_command(CLI::App& app) {
                   "matches, else store it there)");
   run->add_option("--frames", options->frames,
                   "draw a frame every EVERY steps (offscreen) into DIR/frames/frame_000000.png ...")
+      ->transform(whole_number<long long>())
       ->check(positive_count("steps"));
   run->add_option(
       "--movie", options->movie,
@@ -148,6 +160,7 @@ Command add_run_command(CLI::App& app) {
   run->add_option(
          "--vtk", options->vtk,
          "ParaView files every EVERY steps: DIR/couette.pvd, DIR/vtk/*.vtp, DIR/profiles.vtp")
+      ->transform(whole_number<long long>())
       ->check(positive_count("steps"));
   run->add_flag("--layer-map", options->layer_map,
                 "couette: DIR/layer_map.csv and .png, the density of grain centres over the first "

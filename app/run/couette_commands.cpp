@@ -660,12 +660,13 @@ std::uint64_t steps_for(const Scene& s, const World& w, std::uint64_t fallback) 
 Scene load_scene_with_overrides(const CouetteOptions& o) {
   Scene s = o.scene_path.empty() ? default_scene() : load_scene(o.scene_path);
   s.set_all(o.sets);
-  if (o.steps >= 0) s.set_value("run.steps", static_cast<long long>(o.steps));
+  // A range error names the option, not the scene file (issue 20).
+  if (o.steps >= 0) s.set_value("run.steps", static_cast<long long>(o.steps), "--steps");
   if (o.time >= 0) {
     // run.steps wins over run.time: a --time given over a scene's run.steps would be ignored
     // (issue 20). --steps with --time is refused where they are parsed.
-    if (o.steps < 0) s.set_value("run.steps", 0LL);
-    s.set_value("run.time", o.time);
+    if (o.steps < 0) s.set_value("run.steps", 0LL, "--time");
+    s.set_value("run.time", o.time, "--time");
   }
   return s;
 }
@@ -710,9 +711,9 @@ int couette_prepare(const CouetteOptions& o) {
   const Scene scene = load_couette_scene(o);
   const std::string cost = check_couette_cost(o, scene, false);
   const fs::path out = o.out.empty() ? fs::path(scene.str("output.dir")) : fs::path(o.out);
+  const OutputFolderGuard guard(out.string());
   check_output_folder(out, o.force, "");
   clear_stale_outputs(out, "");
-  const OutputFolderGuard guard(out.string());
   Progress pr(o.quiet, scene.num("output.progress_every"));
   AnnulusLayout lay;
   World w = build_annulus(scene, &lay);
@@ -794,9 +795,9 @@ int couette_run(const CouetteOptions& opts) {
   CouetteOptions o = opts;
   o.cost_note = check_couette_cost(o, scene, true);
   const fs::path out = o.out.empty() ? fs::path(scene.str("output.dir")) : fs::path(o.out);
+  const OutputFolderGuard guard(out.string());
   check_output_folder(out, o.force, o.from);
   clear_stale_outputs(out, o.from);
-  const OutputFolderGuard guard(out.string());
   Progress pr(o.quiet, scene.num("output.progress_every"));
   json pre;
   int code = kExitOk;
@@ -980,12 +981,12 @@ int couette_sweep(const CouetteOptions& o) {
   slowest.set_value("drive.V_theta", V.back());
   so.cost_note = check_couette_cost(so, slowest, true, static_cast<int>(V.size()));
   const fs::path out = o.out.empty() ? fs::path(scene.str("output.dir")) : fs::path(o.out);
+  const OutputFolderGuard guard(out.string()); // before the folder's files are read or cleared
   const bool again = continues_sweep(out, scene, o, V);
   if (!again) {
     check_output_folder(out, o.force, o.from);
     clear_stale_outputs(out, o.from);
   }
-  const OutputFolderGuard guard(out.string());
   Progress pr(o.quiet, scene.num("output.progress_every"));
   std::string table =
       "V_theta,S,S_profile,V_plus,S_predicted,lambda_loc,lambda_in,R_o_mean,mu_min,b,nu_max,a,fit_"

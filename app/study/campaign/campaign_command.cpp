@@ -290,10 +290,14 @@ int jobs_for(const CampaignOptions& o) {
 // Holds DIR/.campaign.lock for the life of the process: two campaigns writing one folder would
 // run the same runs twice.
 int lock_out(const fs::path& out) {
-  fs::create_directories(out);
+  create_output_folder(out.string()); // a file named as --out: said so, in one line
   const int fd = ::open((out / ".campaign.lock").c_str(), O_RDWR | O_CREAT, 0644);
-  if (fd < 0 || ::flock(fd, LOCK_EX | LOCK_NB) != 0)
-    throw CampaignError(out.string() + ": another campaign is running in this folder");
+  if (fd < 0 || ::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    const long holder = fd < 0 ? 0 : lock_holder(fd);
+    throw CampaignError(out.string() + ": the folder is in use by " +
+                        (holder > 0 ? "pid " + std::to_string(holder) : "another process") +
+                        " (another campaign is running in this folder)");
+  }
   return fd;
 }
 

@@ -9,6 +9,8 @@
 
 #include <toml++/toml.h>
 
+#include "sim/input_file.hpp"
+
 namespace fs = std::filesystem;
 
 namespace couette {
@@ -204,11 +206,12 @@ Campaign parse_campaign(const std::string& text, const std::string& filename) {
 }
 
 Campaign load_campaign(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw CampaignError(path.string() + ": cannot open campaign file");
-  std::ostringstream os;
-  os << in.rdbuf();
-  return parse_campaign(os.str(), path.string());
+  if (const std::string why = not_a_regular_file(path.string(), "campaign file"); !why.empty())
+    throw CampaignError(why);
+  std::string text, why;
+  if (!read_whole_file(path.string(), text, why))
+    throw CampaignError(path.string() + ": cannot open campaign file (" + why + ")");
+  return parse_campaign(text, path.string());
 }
 
 fs::path chain_scene_path(const Campaign& c, const CampaignChain& ch) {

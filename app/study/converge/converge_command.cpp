@@ -16,6 +16,7 @@
 #include "app/run/interrupt.hpp"
 #include "app/study/converge/converge_variant.hpp"
 #include "sim/atomic_file.hpp"
+#include "sim/input_file.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -216,7 +217,7 @@ int couette_converge(const ConvergeOptions& o) {
   std::vector<Variant> vs = cross_product(base, lists);
   const fs::path out =
       o.out.empty() ? fs::path(base.str("output.dir")) / "converge" : fs::path(o.out);
-  fs::create_directories(out);
+  const OutputFolderGuard guard(out.string()); // two converges into one folder: the second refused
   int sig = 0;
   const int code = run_variants(vs, o, base, couette, out, sig);
   std::size_t ref = vs.size();
@@ -257,11 +258,14 @@ int couette_converge(const ConvergeOptions& o) {
 // The picture again from a converge.json: the variants' costs and errors as measured, the
 // defaults marked as they are now (a change of the defaults needs no rerun of the front).
 int couette_converge_replot(const std::string& json_path, const std::string& png) {
-  std::ifstream in(json_path);
-  if (!in) throw SceneError(json_path + ": cannot be read");
+  if (const std::string why = not_a_regular_file(json_path, "converge.json"); !why.empty())
+    throw SceneError(why);
+  std::string text, why;
+  if (!read_whole_file(json_path, text, why))
+    throw SceneError(json_path + ": cannot be read (" + why + ")");
   json j;
   try {
-    j = json::parse(in);
+    j = json::parse(text);
   } catch (const json::exception& e) {
     throw SceneError(json_path + ": not a converge.json (" + e.what() + ")");
   }
