@@ -4,7 +4,8 @@
 # build-fuzz/corpus/<harness>/, crash inputs to build-fuzz/findings/<harness>/). Builds them
 # first with clang, ASan and UBSan (-DCOUETTE_FUZZ=ON). A finding: copy its input into the seed
 # corpus, fix it, and the `fuzz` ctest replays it from then on.
-# Needs Debian's clang and libfuzzer-14-dev (not in scripts/install-deps.sh: CI only replays).
+# Needs Debian's clang-14 and libclang-rt-14-dev (libFuzzer and the sanitizer runtimes); not in
+# scripts/install-deps.sh, since CI only replays the corpus (the `fuzz` ctest label, no clang).
 #   scripts/fuzz.sh 600            # ten minutes per harness
 #   HARNESSES="fuzz_scene" scripts/fuzz.sh 60
 set -euo pipefail
