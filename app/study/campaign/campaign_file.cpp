@@ -13,7 +13,7 @@
 
 namespace fs = std::filesystem;
 
-namespace couette {
+namespace couette::app {
 
 namespace {
 
@@ -245,4 +245,4 @@ std::string run_folder(double V) {
   return os.str();
 }
 
-} // namespace couette
+} // namespace couette::app
