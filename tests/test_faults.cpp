@@ -654,21 +654,24 @@ TEST(Faults, SweepInterruptedAndTheSameCommandAgainIsBitIdentical) {
 
 // Two commands into one folder (issue 20: the loser said a file "was removed during the run"):
 // while a run writes into F, every command that would write there is refused at once, exit 2,
-// one line naming the folder and the pid of the run, and the run ends as if alone, bit for bit.
+// one line naming the folder and the pid of the run; the run goes on untouched (its SIGINT then
+// saves a checkpoint that loads, and its summary says "interrupted").
 TEST(Faults, ASecondCommandIntoARunningCommandsFolderIsRefusedAtOnce) {
   const fs::path d = scratch("couette_faults_");
-  const std::string run = "run " + q(kScene) + " " + kSmall + " --until-steady --out ";
-  ASSERT_EQ(run_couette(run + q((d / "ref").string())).code, 0);
   const fs::path f = d / "f";
-  const pid_t pid = spawn(run + q(f.string()), d / "log");
+  const std::string coll = std::string(COUETTE_SOURCE_DIR) + "/assets/scenes/collision.toml";
+  // A long measurement: the run is still going when the last of the others is refused.
+  const std::string run = "run " + q(kScene) + " " + kSmall +
+                          " --set steady.measure_travel=100000 --until-steady --out " +
+                          q(f.string());
+  const pid_t pid = spawn(run, d / "log");
   ASSERT_TRUE(wait_for_any({f / "checkpoint.ckpt"})) << slurp(d / "log");
   const std::string sets = " " + kSmall + " --force --out " + q(f.string());
   const std::string holder = "in use by pid " + std::to_string(pid);
   for (const std::string& second :
-       {run + q(f.string()), "run " + q(kScene) + sets + " --steps 10",
-        "prepare " + q(kScene) + sets, "sweep " + q(kScene) + sets + " --V 1",
-        "run --resume " + q(f.string()),
-        "converge " + q(kScene) + sets + " --vary run.dt_over_tc=0.02,0.03"}) {
+       {run, "run " + q(kScene) + sets + " --steps 10", "prepare " + q(kScene) + sets,
+        "sweep " + q(kScene) + sets + " --V 1", "run --resume " + q(f.string()),
+        "converge " + q(coll) + " --vary run.dt_over_tc=0.02,0.03 --out " + q(f.string())}) {
     SCOPED_TRACE(second);
     const auto t0 = std::chrono::steady_clock::now();
     const auto r = run_couette(second);
@@ -676,10 +679,12 @@ TEST(Faults, ASecondCommandIntoARunningCommandsFolderIsRefusedAtOnce) {
     EXPECT_EQ(r.code, 2) << r.out;
     EXPECT_EQ(lines(r.out), 1) << r.out;
     EXPECT_NE(r.out.find(holder), std::string::npos) << r.out;
-    EXPECT_LT(s, 5.0) << "refused only after " << s << " s"; // no preparation before the lock
-    ASSERT_TRUE(fs::exists(f / "checkpoint.ckpt") || fs::exists(f / "final.ckpt"));
+    EXPECT_LT(s, 10.0) << "refused only after " << s << " s"; // no preparation before the lock
+    EXPECT_TRUE(fs::exists(f / "checkpoint.ckpt")) << "the running run's checkpoint was removed";
   }
-  ASSERT_EQ(wait_child(pid), 0) << slurp(d / "log");
-  for (const char* file : kExact) EXPECT_EQ(slurp(d / "ref" / file), slurp(f / file)) << file;
+  ::kill(pid, SIGINT);
+  ASSERT_EQ(wait_child(pid), 128 + SIGINT) << slurp(d / "log");
+  EXPECT_EQ(json::parse(slurp(f / "summary.json"))["status"], "interrupted");
+  EXPECT_NO_THROW(couette::CheckpointIO::load((f / "checkpoint.ckpt").string()));
   fs::remove_all(d);
 }

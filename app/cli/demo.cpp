@@ -92,6 +92,7 @@ int headless_demo(const std::string& scene_path, const std::vector<std::string>&
   run.print_summary = false; // a few lines below instead of the whole summary.json
   const fs::path out(out_dir);
   Scene scene = load_scene_with_overrides(run);
+  check_output_folder(out, run.force, ""); // refused in one line, before the notices below
   try {
     find_ffmpeg();
     run.movie = (out / "movie.mp4").string();

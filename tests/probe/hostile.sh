@@ -1,9 +1,38 @@
 #!/usr/bin/env bash
-# A hostile probe of the issue-20 classes (signals, outputs kept, options honoured, cost): each
-# case runs the real binary and checks its exit code, the one line it prints and the files it
-# leaves. Not in ctest (a few minutes); run by hand on a branch or on main:
+# A hostile probe of the issue-20 classes: each case runs the real binary and checks its exit
+# code, the one line it prints and the files it leaves. Not in ctest (several minutes); run by
+# hand on a branch or on main:
 #   tests/probe/hostile.sh build/app/couette [WORKDIR]
 # Prints one line per case, PASS or FAIL, and the counts; exits 1 when a case failed.
+#
+# The cases, by the issue's items (each listed case of issue 20, then others of its class):
+#  1 signals: campaign SIGINT to the parent and Ctrl-C to its process group, SIGTERM, the rerun
+#    bit-exact; --one under SIGTERM; run, prepare, sweep, converge, the headless demo (gui
+#    --headless and the default command) under SIGINT and SIGTERM, each continued.
+#  2 results kept: sweep --V 1,1 (and speeds within 6 digits); run --out on an interrupted and on
+#    a finished run; a rerun without --vtk; a truncated final.ckpt in a campaign; chain names
+#    sending a run outside its campaign folder or two runs to one folder; two commands (run,
+#    prepare, sweep, converge, --resume, campaign) into a folder in use; gui --headless --out on
+#    a folder holding another run.
+#  3 options honoured: --time over run.steps, --dry-run alone, --out "" (every command), --one "",
+#    prepare --resume on a run's folder, gui --headless on collision and box scenes; options a
+#    path would ignore (window options with --headless, --cache/--from/--until-steady on a box,
+#    --frames/--steps with --resume, Slurm options without --slurm, --force on a window).
+#  4 nonsense: another scene type's keys, converge --vary of them and of nan, abc, -1, --slurm
+#    --time abc, --size and --colouring without frames, a newline in --set, negative window
+#    numbers.
+#  5 cost: the 10^6-grain cell refused by run, prepare, sweep and campaign; an estimate printed.
+#  6 class of error: cell.n = 1, kappa = 10, collision.d1 = 1e-9, clipped_e at e = 0.1354 (and
+#    0.13563 accepted).
+#  7 messages: a value and its limit printed apart; no 309-digit ranges (--vtk 0, --jobs 0,
+#    e = 1e308); integer options overflowing (quoted as typed), octal-looking and hex numbers;
+#    --set errors naming the --set, --steps errors naming --steps; the 6 colourings; a folder, a
+#    FIFO or a device as a scene, campaign, checkpoint, converge.json; a file as --resume,
+#    --out, --cache, compare-sectors folder; a folder or FIFO as --movie; two runs into one
+#    --out (the loser names the pid of the winner).
+#  8 checkpoints: well-formed and checksummed but impossible (a negative stiffness; the same
+#    file resealed unedited loads), truncated, bit-flipped.
+# Last run: see tests/probe/README.md.
 set -uo pipefail
 exe=$(readlink -f "$1")
 src=$(cd "$(dirname "$0")/../.." && pwd)
@@ -108,6 +137,8 @@ expect "sweep of an absurd cell" 2 "--force" -- "$exe" sweep "$cell" "${huge[@]}
 printf '[campaign]\nname = "h"\nV = [1.0]\nset = ["cell.n=1000000", "cell.Ri=10000", "drive.P=1e-12", "material.kappa=1e12"]\n[[chain]]\nscene = "%s"\n' "$cell" > huge.toml
 expect "campaign of an absurd cell" 2 "particle-steps" -- "$exe" campaign huge.toml --out hx
 expect "a reasonable run prints its estimate" 0 "on this machine at" -- "$exe" run "$cell" "${small[@]}" --steps 10 --out est
+
+source "$src/tests/probe/more_cases.sh"
 
 echo "probe: $pass passed, $fail failed ($work)"
 [ "$fail" = 0 ]

@@ -29,6 +29,7 @@
 #include "sim/checkpoint.hpp"
 #include "sim/protocol.hpp"
 #include "sim/atomic_file.hpp"
+#include "sim/input_file.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -551,6 +552,9 @@ int couette_campaign(const CampaignOptions& o) {
   const Campaign c = load_campaign(o.file);
   check_campaign_scenes(c);
   const fs::path out = out_dir(c, o);
+  std::error_code ec;
+  if (fs::exists(out, ec) && !fs::is_directory(out, ec)) // said before the cost, in one line
+    throw CampaignError(not_a_folder(out.string(), "folder") + " (an output folder is expected)");
   if (!o.one.empty()) {
     install_interrupt_handlers();
     return run_one(c, out, o.one);
