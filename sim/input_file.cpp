@@ -15,13 +15,13 @@ std::string kind_of(const std::string& path) {
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0) return "";
   switch (st.st_mode & S_IFMT) {
-  case S_IFREG: return "a file";
-  case S_IFDIR: return "a folder";
-  case S_IFIFO: return "a FIFO";
-  case S_IFCHR: return "a character device";
-  case S_IFBLK: return "a block device";
-  case S_IFSOCK: return "a socket";
-  default: return "not a file";
+    case S_IFREG: return "a file";
+    case S_IFDIR: return "a folder";
+    case S_IFIFO: return "a FIFO";
+    case S_IFCHR: return "a character device";
+    case S_IFBLK: return "a block device";
+    case S_IFSOCK: return "a socket";
+    default: return "not a file";
   }
 }
 } // namespace
