@@ -42,9 +42,9 @@ int couette_prepare(const CouetteOptions& o) {
   const Scene scene = load_couette_scene(o);
   const std::string cost = check_couette_cost(o, scene, false);
   const fs::path out = o.out.empty() ? fs::path(scene.str("output.dir")) : fs::path(o.out);
+  const OutputFolderGuard guard(out.string());
   check_output_folder(out, o.force, "");
   clear_stale_outputs(out, "");
-  const OutputFolderGuard guard(out.string());
   Progress pr(o.quiet, scene.num("output.progress_every"));
   AnnulusLayout lay;
   World w = build_annulus(scene, &lay);

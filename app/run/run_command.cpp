@@ -41,9 +41,9 @@ int couette_run(const CouetteOptions& opts) {
   CouetteOptions o = opts;
   o.cost_note = check_couette_cost(o, scene, true);
   const fs::path out = o.out.empty() ? fs::path(scene.str("output.dir")) : fs::path(o.out);
+  const OutputFolderGuard guard(out.string());
   check_output_folder(out, o.force, o.from);
   clear_stale_outputs(out, o.from);
-  const OutputFolderGuard guard(out.string());
   Progress pr(o.quiet, scene.num("output.progress_every"));
   ShearStart start;
   int code = kExitOk;

@@ -93,12 +93,13 @@ std::uint64_t steps_for(const Scene& s, const World& w, std::uint64_t fallback) 
 Scene load_scene_with_overrides(const CouetteOptions& o) {
   Scene s = o.scene_path.empty() ? default_scene() : load_scene(o.scene_path);
   s.set_all(o.sets);
-  if (o.steps >= 0) s.set_value("run.steps", static_cast<long long>(o.steps));
+  // A range error names the option, not the scene file (issue 20).
+  if (o.steps >= 0) s.set_value("run.steps", static_cast<long long>(o.steps), "--steps");
   if (o.time >= 0) {
     // run.steps wins over run.time: a --time given over a scene's run.steps would be ignored
     // (issue 20). --steps with --time is refused where they are parsed.
-    if (o.steps < 0) s.set_value("run.steps", 0LL);
-    s.set_value("run.time", o.time);
+    if (o.steps < 0) s.set_value("run.steps", 0LL, "--time");
+    s.set_value("run.time", o.time, "--time");
   }
   return s;
 }

@@ -130,12 +130,12 @@ int couette_sweep(const CouetteOptions& o) {
   slowest.set_value("drive.V_theta", V.back());
   each_run.cost_note = check_couette_cost(each_run, slowest, true, static_cast<int>(V.size()));
   const fs::path out = o.out.empty() ? fs::path(scene.str("output.dir")) : fs::path(o.out);
+  const OutputFolderGuard guard(out.string()); // before the folder's files are read or cleared
   const bool again = continues_sweep(out, scene, o, V);
   if (!again) {
     check_output_folder(out, o.force, o.from);
     clear_stale_outputs(out, o.from);
   }
-  const OutputFolderGuard guard(out.string());
   Progress pr(o.quiet, scene.num("output.progress_every"));
   std::string table =
       "V_theta,S,S_profile,V_plus,S_predicted,lambda_loc,lambda_in,R_o_mean,mu_min,b,nu_max,a,fit_"

@@ -29,6 +29,7 @@
 #include "sim/checkpoint.hpp"
 #include "sim/protocol.hpp"
 #include "sim/atomic_file.hpp"
+#include "sim/input_file.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -290,10 +291,14 @@ int jobs_for(const CampaignOptions& o) {
 // Holds DIR/.campaign.lock for the life of the process: two campaigns writing one folder would
 // run the same runs twice.
 int lock_out(const fs::path& out) {
-  fs::create_directories(out);
+  create_output_folder(out.string()); // a file named as --out: said so, in one line
   const int fd = ::open((out / ".campaign.lock").c_str(), O_RDWR | O_CREAT, 0644);
-  if (fd < 0 || ::flock(fd, LOCK_EX | LOCK_NB) != 0)
-    throw CampaignError(out.string() + ": another campaign is running in this folder");
+  if (fd < 0 || ::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    const long holder = fd < 0 ? 0 : lock_holder(fd);
+    throw CampaignError(out.string() + ": the folder is in use by " +
+                        (holder > 0 ? "pid " + std::to_string(holder) : "another process") +
+                        " (another campaign is running in this folder)");
+  }
   return fd;
 }
 
@@ -547,6 +552,9 @@ int couette_campaign(const CampaignOptions& o) {
   const Campaign c = load_campaign(o.file);
   check_campaign_scenes(c);
   const fs::path out = out_dir(c, o);
+  std::error_code ec;
+  if (fs::exists(out, ec) && !fs::is_directory(out, ec)) // said before the cost, in one line
+    throw CampaignError(not_a_folder(out.string(), "folder") + " (an output folder is expected)");
   if (!o.one.empty()) {
     install_interrupt_handlers();
     return run_one(c, out, o.one);
