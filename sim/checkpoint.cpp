@@ -416,6 +416,8 @@ World CheckpointIO::deserialize(const std::string& bytes, const std::string& nam
   w.rebuilds_ = rebuilds;
   w.need_rebuild_ = need_rebuild;
   w.forces_valid_ = forces_valid;
+  // Not in the file: the protocol state of a periodic checkpoint carries it (RunStateIO).
+  w.build_step_ = World::kUnknownStep;
   if (info) *info = std::move(ck);
   return w;
 }

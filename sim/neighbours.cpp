@@ -227,12 +227,48 @@ void World::sort_grains() {
             [](const Pair& a, const Pair& b) { return a.i != b.i ? a.i < b.i : a.j < b.j; });
 }
 
-void World::rebuild() {
+namespace {
+// The cost model of the adaptive skin, per free grain, in instructions: a step's pair loop costs
+// p0 + kPairsPerSkin s (the list grows with the skin s, in mean diameters) and a rebuild
+// kRebuildBase + r1 s, every s / (2 u) steps when the fastest grain moves u per step. Per step
+// that is p0 + 2 u r1 + kPairsPerSkin s + 2 u kRebuildBase / s, least at
+// s = sqrt(2 u kRebuildBase / kPairsPerSkin). Fitted from callgrind (R50, 3100 grains, V = 2.5,
+// 1500 steps at fixed skins 0.1, 0.25, 0.45; tests/bench/RESULTS.md "The adaptive skin"): the pair
+// loop's slope between 0.25 and 0.45, where the least cost lies (the list grows more slowly
+// there than below 0.25: the gap between the first and second shells of neighbours), and the
+// rebuild's cost at s = 0 with the wall's list of outer pairs it renews (measure_walls).
+constexpr double kPairsPerSkin = 104.0;
+constexpr double kRebuildBase = 1180.0;
+// Bounds of the choice: below kSkinMin a grain resting between rebuilds would still rebuild the
+// list for every small jolt; above kSkinMax the list holds pairs of the second neighbours.
+constexpr double kSkinMin = 0.05, kSkinMax = 0.6;
+} // namespace
+
+// The skin of the next list: the cost model's least cost per step at the largest displacement
+// per step of any grain since the last rebuild (the one that tripped it, mostly). Positions and
+// the step count only: every thread count, and a resumed run, choose the same. The same skin
+// when nothing was measured (the first rebuild of a world, or of one loaded from a checkpoint).
+double World::choose_skin(std::uint64_t at) const {
+  const std::size_t n = g_.size();
+  if (build_step_ == kUnknownStep || at <= build_step_ || x_at_build_.size() != n) return cfg_.skin;
+  double d2 = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double dx = g_.x[i] - x_at_build_[i], dy = g_.y[i] - y_at_build_[i];
+    d2 = std::max(d2, dx * dx + dy * dy);
+  }
+  const double u = std::sqrt(d2) / (static_cast<double>(at - build_step_) * d_mean_);
+  return std::clamp(std::sqrt(2.0 * u * kRebuildBase / kPairsPerSkin), kSkinMin, kSkinMax);
+}
+
+void World::rebuild(bool predicted) {
+  const std::uint64_t at = step_ + (predicted ? 1 : 0); // the step of these positions
   // A non-finite position (the step's own checks catch those it makes, but the grains can be
   // edited from outside) would make the renumbering's and the grid's float-to-int casts
   // undefined: name the grain first.
   for (std::size_t i = 0; i < g_.size(); ++i)
     if (!std::isfinite(g_.x[i]) || !std::isfinite(g_.y[i])) report_non_finite();
+  // Before the wrap: the displacements since the last list are those of the unwrapped grains.
+  if (adapt_skin_) cfg_.skin = choose_skin(at);
   wrap_grains();
   // Never at the first build: a freshly built world keeps the builder's numbering, which
   // callers may rely on; afterwards indices change, and Grains::id is the stable identity.
@@ -298,6 +334,7 @@ void World::rebuild() {
   x_at_build_.assign(g_.x.begin(), g_.x.end());
   y_at_build_.assign(g_.y.begin(), g_.y.end());
   ++rebuilds_;
+  build_step_ = at;
   need_rebuild_ = false;
   split_team_ = 0;
   pairs_by_owner_ = true;

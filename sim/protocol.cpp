@@ -43,6 +43,7 @@ nlohmann::json PrepareReport::to_json() const {
 
 Preparation::Preparation(World& w, PrepareParams p) : w_(&w), p_(p) {
   w.set_friction(0.0);
+  w.set_adaptive_skin(false); // the prepared state is the one of run.skin (its cache key)
   Walls& wl = w.walls_mut();
   wl.Omega = 0;
   wl.pressure_control = false;
@@ -248,6 +249,7 @@ ShearParams shear_params(const Scene& s, bool until_steady, std::uint64_t fixed_
   p.measure_travel = s.num("steady.measure_travel");
   p.samples = static_cast<int>(s.integer("steady.samples"));
   p.fixed_steps = until_steady ? 0 : fixed_steps;
+  p.adapt_skin = s.flag("run.adapt_skin");
   return p;
 }
 
@@ -257,6 +259,7 @@ ShearRun::ShearRun(World& w, ShearParams p, ProfileOptions opt)
   if (p_.fixed_steps == 0 && !(std::fabs(p_.V_theta) > 0))
     throw SceneError("drive.V_theta: a steady-state run needs a moving inner wall (got 0)");
   w.set_friction(p_.mu);
+  w.set_adaptive_skin(p_.adapt_skin);
   if (p_.e_bare > 0 &&
       (p_.clip_normal != w.config().clip_normal || p_.e_bare != w.config().material.e))
     w.set_normal_law(p_.clip_normal, p_.e_bare);

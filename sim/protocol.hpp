@@ -109,6 +109,8 @@ struct ShearParams {
   // Wall travel already done at this V_theta and P before this run (a run continuing from a
   // checkpoint of the same drive): it counts towards the transient.
   double travel_before = 0;
+  // The skin chosen at each rebuild (World::set_adaptive_skin; scene key run.adapt_skin).
+  bool adapt_skin = false;
 };
 ShearParams shear_params(const Scene&, bool until_steady, std::uint64_t fixed_steps);
 // Profile binning and smoothing of a scene (keys profile.*).

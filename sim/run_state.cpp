@@ -15,6 +15,15 @@ template <class T> T get(const json& j, const char* key, const std::string& name
     throw CheckpointError(name + ": checkpoint's protocol state lacks a valid '" + key + "'");
   }
 }
+
+// The step of the world's last rebuild, from which the adaptive skin measures (the world's
+// checkpoint does not hold it); absent in a state of the fixed skin's time: unknown, as after
+// loading the world alone.
+void restore_build_step(World& w, const json& j) {
+  const auto it = j.find("build_step");
+  w.restore_build_step(it != j.end() && it->is_number_unsigned() ? it->get<std::uint64_t>()
+                                                                 : World::kUnknownStep);
+}
 } // namespace
 
 std::string encode_run_state(const json& j) {
@@ -98,7 +107,8 @@ json RunStateIO::params(const ShearParams& p) {
           {"measure_travel", p.measure_travel},
           {"samples", p.samples},
           {"fixed_steps", p.fixed_steps},
-          {"travel_before", p.travel_before}};
+          {"travel_before", p.travel_before},
+          {"adapt_skin", p.adapt_skin}};
 }
 
 ShearParams RunStateIO::shear_params(const json& j, const std::string& name) {
@@ -112,6 +122,7 @@ ShearParams RunStateIO::shear_params(const json& j, const std::string& name) {
   // Wall travel done at this drive before the run (a continued steady state); absent in the
   // first version-4 files, which never had any.
   p.travel_before = j.value("travel_before", 0.0);
+  p.adapt_skin = j.value("adapt_skin", false); // absent: a state of the fixed skin's time
   return p;
 }
 
@@ -145,7 +156,8 @@ json RunStateIO::save(const Preparation& p) {
           {"sig_sum", p.sig_sum_},
           {"sig_n", p.sig_n_},
           {"drive_gp", p.drive_gp_},
-          {"hand_over_time", p.hand_over_time_}};
+          {"hand_over_time", p.hand_over_time_},
+          {"build_step", p.w_->build_step()}};
 }
 
 void RunStateIO::restore(Preparation& p, const json& j, const std::string& n) {
@@ -167,6 +179,7 @@ void RunStateIO::restore(Preparation& p, const json& j, const std::string& n) {
   p.sig_n_ = get<std::uint64_t>(j, "sig_n", n);
   p.drive_gp_ = get<double>(j, "drive_gp", n);
   p.hand_over_time_ = get<double>(j, "hand_over_time", n);
+  restore_build_step(*p.w_, j);
 }
 
 json RunStateIO::save(const ShearRun& r) {
@@ -179,7 +192,8 @@ json RunStateIO::save(const ShearRun& r) {
           {"angle0", r.angle0_},
           {"S_sum", r.S_sum_},
           {"Ro_sum", r.Ro_sum_},
-          {"n_sum", r.n_sum_}};
+          {"n_sum", r.n_sum_},
+          {"build_step", r.w_->build_step()}};
 }
 
 void RunStateIO::restore(ShearRun& r, const json& j, const std::string& n) {
@@ -194,6 +208,7 @@ void RunStateIO::restore(ShearRun& r, const json& j, const std::string& n) {
   r.S_sum_ = get<double>(j, "S_sum", n);
   r.Ro_sum_ = get<double>(j, "Ro_sum", n);
   r.n_sum_ = get<std::uint64_t>(j, "n_sum", n);
+  restore_build_step(*r.w_, j);
 }
 
 json RunStateIO::save(const ProfileAccumulator& a) {

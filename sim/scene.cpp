@@ -177,7 +177,12 @@ const std::vector<SceneKey>& scene_schema() {
       real("run.time", 0.0, "[0, 1e9]", kEveryType,
            "simulated time to run (used when run.steps is 0)"),
       real("run.skin", 0.1, "(0, 10]", kEveryType,
-           "Verlet skin of the neighbour list, in mean diameters"),
+           "Verlet skin of the neighbour list, in mean diameters (with run.adapt_skin: the "
+           "preparation's, and the first of a shear that does not continue a checkpoint)"),
+      yes_no("run.adapt_skin", true, kCouette,
+             "the shear chooses the skin at each neighbour rebuild from the largest displacement "
+             "per step since the last one, for the least cost per step (false: run.skin "
+             "throughout)"),
       real("run.max_overlap", 0.1, "(0, 1]", kEveryType,
            "blow-up threshold: largest overlap over mean diameter"),
       yes_no("run.energy_ledger", false, kEveryType,

@@ -671,7 +671,7 @@ void World::rebalance_team() {
 void World::compute_forces(bool advance_history) { evaluate(advance_history, false); }
 
 double World::evaluate(bool advance_history, bool correct) {
-  if (need_rebuild_) rebuild();
+  if (need_rebuild_) rebuild(advance_history); // the step's own evaluation follows its prediction
   const double dth = advance_history ? dt_ : 0.0;
   // The ledger books only a step's own evaluation (dth > 0), never a measurement, and reads the
   // predicted state after the forces: it runs the corrector on its own (step()).

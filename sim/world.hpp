@@ -229,6 +229,19 @@ public:
   void set_friction(double mu);
   // The time step as a fraction of the smallest contact time (the preparation runs its own).
   void set_dt_over_tc(double dt_over_tc);
+  // The shear's skin (ShearRun switches it on, Preparation off): at each rebuild the skin of
+  // the next list is chosen from the largest displacement per step since the previous rebuild
+  // (choose_skin, neighbours.cpp). Off: cfg_.skin throughout, as set. The choice reads the state
+  // only (positions, the step of the last rebuild), so it is the same for every thread count.
+  void set_adaptive_skin(bool on) { adapt_skin_ = on; }
+  bool adaptive_skin() const { return adapt_skin_; }
+  // The step of the positions of the last rebuild (step_count() then, or one more when the
+  // step rebuilt after its prediction), which the choice measures from. Not in the world's
+  // checkpoint (a loaded world has kUnknownStep, and its first rebuild keeps the skin); a
+  // periodic checkpoint's protocol state carries it (RunStateIO): --resume is bit for bit.
+  static constexpr std::uint64_t kUnknownStep = ~0ull;
+  std::uint64_t build_step() const { return build_step_; }
+  void restore_build_step(std::uint64_t s) { build_step_ = s; }
   // Threads of the step (0: default_threads()); the trajectory is the same for every count.
   void set_threads(int n);
   int threads() const { return threads_; }
@@ -295,7 +308,10 @@ private:
   void move_walls();
   void move_walls_to_state();
   void measure_walls(bool drive);
-  void rebuild();
+  // `predicted`: called by the step's own evaluation, after its prediction, so the positions
+  // are those of step_ + 1 (the adaptive skin counts the steps between lists by them).
+  void rebuild(bool predicted = false);
+  double choose_skin(std::uint64_t at) const;
   void grid_points(double cutoff);
   const Pair* old_pair(const Pair& p) const;
   void wrap_grains();
@@ -409,6 +425,8 @@ private:
   double dt_ = 0, time_ = 0, tc_min_ = 0, d_mean_ = 1;
   double max_overlap_step_ = 0, max_overlap_seen_ = 0;
   std::uint64_t step_ = 0, rebuilds_ = 0;
+  std::uint64_t build_step_ = kUnknownStep;
+  bool adapt_skin_ = false;
   bool need_rebuild_ = true;
   bool forces_valid_ = false; // accelerations of the current state are known
   EnergyLedger ledger_;

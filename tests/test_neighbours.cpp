@@ -48,6 +48,7 @@ std::set<Key> listed(const World& w) {
 
 struct Stats {
   int rebuilds_checked = 0, steps_checked = 0, wraps = 0, seam_pairs = 0;
+  std::set<double> skins; // of the lists checked
 };
 
 // Runs `steps` Verlet steps (its corrector leaves positions as the build saw them). At each
@@ -56,9 +57,10 @@ struct Stats {
 // wrapping and renumbering) must also match, and keep the tangential history of every contact.
 Stats check_run(World& w, int steps) {
   Stats s;
-  const double skin = w.config().skin * w.mean_diameter();
+  // The skin of the list now (an adaptive skin changes at rebuilds).
+  auto skin_now = [&] { return w.config().skin * w.mean_diameter(); };
   std::uint64_t rebuilds = w.rebuilds();
-  EXPECT_EQ(listed(w), brute_force(w, skin)) << "at construction";
+  EXPECT_EQ(listed(w), brute_force(w, skin_now())) << "at construction";
   std::vector<double> last_x(w.grains().size()), last_y(w.grains().size());
   auto track = [&] { // positions by stable id: a jump of more than a diameter is a periodic wrap
     const Grains& g = w.grains();
@@ -78,7 +80,8 @@ Stats check_run(World& w, int steps) {
     rebuilds = w.rebuilds();
     if (rebuilt) {
       ++s.rebuilds_checked;
-      const auto got = listed(w), want = brute_force(w, skin);
+      s.skins.insert(w.config().skin);
+      const auto got = listed(w), want = brute_force(w, skin_now());
       EXPECT_EQ(got, want) << "step " << k << ": " << got.size() << " listed, " << want.size()
                            << " by brute force";
     }
@@ -100,7 +103,7 @@ Stats check_run(World& w, int steps) {
       rebuilds = w.rebuilds();
       track();
       ++s.rebuilds_checked;
-      EXPECT_EQ(listed(w), brute_force(w, skin)) << "forced rebuild at step " << k;
+      EXPECT_EQ(listed(w), brute_force(w, skin_now())) << "forced rebuild at step " << k;
       std::size_t seen = 0;
       for (const Pair& p : w.pairs()) {
         if (!p.touching) continue;
@@ -175,6 +178,81 @@ TEST(Neighbours, PeriodicBoxMatchesBruteForceAcrossRebuilds) {
   EXPECT_GE(s.seam_pairs, 20); // and touched across them
   std::printf("box: %d rebuilds, %d steps checked, %d wraps, %d seam contact-steps\n",
               s.rebuilds_checked, s.steps_checked, s.wraps, s.seam_pairs);
+}
+
+// The adaptive skin (World::set_adaptive_skin): each list is still exactly the brute force's at
+// its own skin, and no contact is missed between rebuilds, while the skin moves.
+TEST(Neighbours, AdaptiveSkinListMatchesBruteForceAtEachChosenSkin) {
+  BoxSpec b;
+  b.n = 200;
+  b.speed = 2;
+  b.seed = 4;
+  Domain dom;
+  dom.kind = Domain::Kind::PeriodicBox;
+  Grains g = box_grains(b, dom.Lx, dom.Ly);
+  World w(std::move(g), dom, config());
+  w.set_adaptive_skin(true);
+  const auto s = check_run(w, 1500);
+  EXPECT_GE(s.rebuilds_checked, 20);
+  EXPECT_GE(s.skins.size(), 2u) << "the skin never moved from " << *s.skins.begin();
+  for (double sk : s.skins) {
+    EXPECT_GE(sk, 0.05);
+    EXPECT_LE(sk, 0.6);
+  }
+}
+
+// Grains drifting at one velocity, out of contact (a dilute lattice), move exactly u d per step:
+// the chosen skin follows the cost model's least cost, which grows as sqrt(u), and is the same
+// at every rebuild once measured. A world at rest between forced rebuilds takes the smallest.
+TEST(Neighbours, AdaptiveSkinFollowsTheSquareRootOfTheDisplacementPerStep) {
+  auto skin_at = [](double u) {
+    BoxSpec b;
+    b.n = 100;
+    b.phi = 0.05;
+    b.speed = 0;
+    Domain dom;
+    dom.kind = Domain::Kind::PeriodicBox;
+    Grains g = box_grains(b, dom.Lx, dom.Ly);
+    World w(std::move(g), dom, config());
+    const double v = u * w.mean_diameter() / w.dt();
+    Grains& gm = w.grains_mut();
+    for (std::size_t i = 0; i < gm.n_free; ++i) {
+      gm.vx[i] = 0.6 * v;
+      gm.vy[i] = 0.8 * v;
+    }
+    w.invalidate();
+    w.set_adaptive_skin(true);
+    std::vector<double> seen;
+    std::uint64_t r = w.rebuilds();
+    while (seen.size() < 6) {
+      w.step();
+      if (w.rebuilds() != r) seen.push_back(w.config().skin);
+      r = w.rebuilds();
+    }
+    EXPECT_EQ(w.contact_count(), 0u);
+    // The first list of a world keeps its skin; then each rebuild measures u (to the rounding
+    // of positions summed over the steps).
+    EXPECT_EQ(seen[0], 0.1);
+    for (std::size_t k = 2; k < seen.size(); ++k) EXPECT_NEAR(seen[k], seen[1], 1e-9 * seen[1]);
+    return seen.back();
+  };
+  const double s1 = skin_at(0.0015), s4 = skin_at(0.006);
+  EXPECT_GT(s1, 0.05);
+  EXPECT_LT(s4, 0.6);
+  EXPECT_NEAR(s4 / s1, 2.0, 1e-6) << "skins " << s1 << " and " << s4;
+
+  BoxSpec b;
+  b.n = 100;
+  b.phi = 0.05;
+  b.speed = 0;
+  Domain dom;
+  dom.kind = Domain::Kind::PeriodicBox;
+  World rest(box_grains(b, dom.Lx, dom.Ly), dom, config());
+  rest.set_adaptive_skin(true);
+  rest.run(10);
+  rest.invalidate();
+  rest.run(1);
+  EXPECT_EQ(rest.config().skin, 0.05) << "nothing moved: the smallest skin";
 }
 
 class SectorNeighbours : public ::testing::TestWithParam<std::pair<int, double>> {};

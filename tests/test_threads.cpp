@@ -9,6 +9,7 @@
 #include <random>
 
 #include "sim/annulus.hpp"
+#include "sim/checkpoint.hpp"
 #include "test_util.hpp"
 
 using namespace couette;
@@ -113,6 +114,45 @@ TEST(Threads, BoxIsBitIdenticalAcrossRunsAndThreadCounts) { check_counts(sheared
 
 TEST(Threads, WalledSectorIsBitIdenticalAcrossRunsAndThreadCounts) {
   check_counts(walled_sector, 250, "sector");
+}
+
+// The shear's adaptive skin chooses from the state only: the same skins, hence the same bits, for
+// every thread count.
+TEST(Threads, AdaptiveSkinIsBitIdenticalAcrossThreadCounts) {
+  auto adaptive = [](Integrator integ, int threads) {
+    World w = walled_sector(integ, threads);
+    w.set_adaptive_skin(true);
+    return w;
+  };
+  check_counts(adaptive, 400, "sector, adaptive skin");
+  World one = adaptive(Integrator::Verlet, 1), two = adaptive(Integrator::Verlet, 2);
+  one.run(400);
+  two.run(400);
+  EXPECT_NE(one.config().skin, 0.02) << "the skin was never chosen";
+  EXPECT_EQ(one.config().skin, two.config().skin);
+  EXPECT_EQ(one.build_step(), two.build_step());
+}
+
+// A checkpoint with the step of the last rebuild restored (what --resume does, RunStateIO)
+// continues an adaptive run bit for bit, skins included.
+TEST(Threads, AdaptiveSkinContinuesFromACheckpointBitForBit) {
+  World w = walled_sector(Integrator::Verlet, 2);
+  w.set_adaptive_skin(true);
+  w.run(120);
+  const std::string bytes = CheckpointIO::serialize(w, Checkpoint{});
+  const std::uint64_t built = w.build_step();
+  ASSERT_NE(built, World::kUnknownStep);
+  World v = CheckpointIO::deserialize(bytes, "mem");
+  EXPECT_EQ(v.build_step(), World::kUnknownStep) << "the world's file does not hold it";
+  v.set_adaptive_skin(true);
+  v.restore_build_step(built);
+  v.set_threads(1);
+  const std::uint64_t r0 = w.rebuilds();
+  w.run(400);
+  v.run(400);
+  ASSERT_GT(w.rebuilds(), r0 + 2);
+  EXPECT_EQ(w.config().skin, v.config().skin);
+  expect_identical(w, v, "continued from a checkpoint");
 }
 
 // A thread count set after construction (a checkpoint loaded, the window) takes effect.

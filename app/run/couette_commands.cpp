@@ -644,8 +644,11 @@ World continue_from_checkpoint(const Scene& scene, const std::string& path, Chec
   if (info) *info = ck;
   check_compatible(scene, ck, path);
   if (!w.walls().present) throw SceneError(path + ": checkpoint holds no annular cell");
-  CheckpointIO::change_stepping(w, scene.integrator(), scene.num("run.dt_over_tc"),
-                                scene.num("run.skin"));
+  // An adaptive skin continues from the checkpoint's (the skin of its last list, often one
+  // chosen by a shear); a fixed one is the scene's.
+  CheckpointIO::change_stepping(
+      w, scene.integrator(), scene.num("run.dt_over_tc"),
+      scene.flag("run.adapt_skin") ? w.config().skin : scene.num("run.skin"));
   w.set_threads(static_cast<int>(scene.integer("run.threads"))); // a speed, not part of the state
   return w;
 }

@@ -67,8 +67,8 @@ void clear_stale_outputs(const std::filesystem::path& out, const std::string& ke
 void check_output_folder(const std::filesystem::path& out, bool force, const std::string& from);
 
 // A couette state from a checkpoint for this scene: the geometry, material and neighbour
-// settings must be the checkpoint's (SceneError naming the key otherwise); the integrator, dt
-// and skin are switched to the scene's.
+// settings must be the checkpoint's (SceneError naming the key otherwise); the integrator and dt
+// are switched to the scene's, and so is the skin unless run.adapt_skin keeps the checkpoint's.
 World continue_from_checkpoint(const Scene& scene, const std::string& path,
                                Checkpoint* info = nullptr);
 

@@ -289,8 +289,10 @@ Scene cell_scene(int R) {
 
 // Measuring without end: a travel of 200 x 1000 with 200 x 1000 samples keeps the SPEC's
 // sample spacing and never reaches done().
-ShearRun cell_run(World& w, const Scene& scene) {
+// A skin argument (> 0) holds the skin fixed; 0 is the scene's choice (run.adapt_skin).
+ShearRun cell_run(World& w, const Scene& scene, double skin) {
   ShearParams p = shear_params(scene, true, 0);
+  if (skin > 0) p.adapt_skin = false;
   p.V_theta = kCellV;
   p.transient_travel = 0;
   p.measure_travel = 200.0 * 1000;
@@ -318,7 +320,7 @@ const World* warmed_cell(int R, double skin, std::string& why) {
   }
   CheckpointIO::change_stepping(*w, scene.integrator(), scene.num("run.dt_over_tc"),
                                 skin > 0 ? skin : scene.num("run.skin"));
-  ShearRun run = cell_run(*w, scene);
+  ShearRun run = cell_run(*w, scene, skin);
   for (int k = 0; k < kCellWarm; ++k) {
     w->step();
     run.after_step();
@@ -345,7 +347,7 @@ void BM_Cell(benchmark::State& state) {
   World w = *start;
   w.set_threads(threads);
   const Scene scene = cell_scene(R);
-  ShearRun run = cell_run(w, scene);
+  ShearRun run = cell_run(w, scene, skin);
   const auto r0 = w.rebuilds();
   const auto s0 = w.step_count();
   const int samples0 = run.profiles().samples();
