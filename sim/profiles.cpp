@@ -58,7 +58,7 @@ void ProfileAccumulator::sample(const World& w) {
   const Grains& g = w.grains();
   count_contacts(w, z_, zs_);
   contact_stress(w);
-  footprints(g, true);
+  footprints(g, true, w.team());
   add_velocities(g);
   ++samples_;
   add_stresses(g);
@@ -98,13 +98,15 @@ void ProfileAccumulator::contact_stress(const World& w) {
 }
 
 // Each grain's polar frame and its cuts with the fine circles it covers, once per sample: both
-// passes read them (one acos per grain and bin, where each pass took an acos and a sine).
-void ProfileAccumulator::footprints(const Grains& g, bool count) {
+// passes read them (one acos per grain and bin, where each pass took an acos and a sine). The
+// bins first, then the cuts, most of the cost, on `threads`: each cut is a function of its grain
+// and bin alone, written to its own place, so the sums that read them are the same bits for
+// every thread count.
+void ProfileAccumulator::footprints(const Grains& g, bool count, int threads) {
   const std::size_t nf = g.n_free;
   fp_rc_.resize(nf);
   fp_k0_.resize(nf);
   fp_at_.resize(nf + 1);
-  fp_cut_.clear();
   fp_at_[0] = 0;
   for (std::size_t i = 0; i < nf; ++i) {
     const double rc = std::hypot(g.x[i], g.y[i]), a = g.r[i];
@@ -115,8 +117,15 @@ void ProfileAccumulator::footprints(const Grains& g, bool count) {
     const auto k0 = static_cast<std::size_t>(std::clamp(std::ceil(lo), 0.0, top));
     const auto k1 = static_cast<std::size_t>(std::clamp(std::floor(hi) + 1, 0.0, top));
     fp_k0_[i] = k0;
-    for (std::size_t k = k0; k < k1; ++k) { fp_cut_.push_back(disk_cut(r0_ + k * dr_, rc, a)); }
-    fp_at_[i + 1] = fp_cut_.size();
+    fp_at_[i + 1] = fp_at_[i] + (k1 - k0);
+  }
+  fp_cut_.resize(fp_at_[nf]);
+  const auto n = static_cast<std::ptrdiff_t>(nf);
+#pragma omp parallel for num_threads(threads) if (threads > 1) schedule(static)
+  for (std::ptrdiff_t i = 0; i < n; ++i) {
+    std::size_t k = fp_k0_[i];
+    for (std::size_t q = fp_at_[i]; q < fp_at_[i + 1]; ++q, ++k)
+      fp_cut_[q] = disk_cut(r0_ + k * dr_, fp_rc_[i], g.r[i]);
   }
 }
 

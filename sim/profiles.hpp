@@ -114,7 +114,7 @@ private:
     double rr, tt, rt, tr;
   };
   void contact_stress(const World& w);
-  void footprints(const Grains& g, bool count);
+  void footprints(const Grains& g, bool count, int threads);
   void add_velocities(const Grains& g);
   void add_stresses(const Grains& g);
   Stress grain_stress(const Grains& g, std::size_t i, double cs, double sn, double dvr,

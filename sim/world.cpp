@@ -543,6 +543,12 @@ World::PairSums World::team_pair_forces(const PairKernel<Friction, Ledger>& eval
 #pragma omp barrier
       busy_from = Clock::now();
       own.check = scatter<Friction, Ledger, C, true>(ev, s, own);
+      // Every wall grain's force is final here (the slots coming in were added first), and so
+      // are the pairs it reads: the outgoing ones were evaluated before the barrier.
+      if (t == walls_thread_ && team_walls_.run) {
+        measure_walls(team_walls_.drive);
+        team_walls_.done = true;
+      }
       // A step stopped after its prediction measures no pairs: only this one counts.
       busy += Clock::now() - busy_from;
       sums[t].busy += std::chrono::duration<double>(busy).count();
@@ -637,6 +643,8 @@ void World::build_split(int nt) {
     split_[t].in_begin = fill[t];
     split_[t].in_end = fill[t + 1];
   }
+  walls_thread_ = 0;
+  while (walls_thread_ < nt - 1 && split_[walls_thread_].grains_end < n) ++walls_thread_;
   in_slot_.resize(out_pair_.size());
   for (std::size_t o = 0; o < out_pair_.size(); ++o)
     in_slot_[fill[range_of(pairs_[out_pair_[o]].j)]++] = static_cast<std::uint32_t>(o);
@@ -687,6 +695,8 @@ double World::evaluate(bool advance_history, bool correct) {
                  : cfg_.integrator == Integrator::Gear ? Corr::Gear
                                                        : Corr::Verlet;
   double check = 0;
+  const bool drive = advance_history || !forces_valid_;
+  team_walls_ = TeamWalls{walls_.present, drive, false};
   if (kLedgerBuilt && ledger) {
     // Compiled out (COUETTE_ENERGY_LEDGER=OFF), no ledger instance of the pair loop exists.
     if constexpr (kLedgerBuilt)
@@ -701,8 +711,10 @@ double World::evaluate(bool advance_history, bool correct) {
   else
     check = fric ? pair_forces<true, false, Corr::Verlet>(dth)
                  : pair_forces<false, false, Corr::Verlet>(dth);
+  const bool measured = team_walls_.done;
+  team_walls_ = TeamWalls{};
   if (team_predict_.stopped) return 0.0; // no forces were evaluated
-  if (walls_.present) measure_walls(advance_history || !forces_valid_);
+  if (walls_.present && !measured) measure_walls(drive);
   if (correct && !fuse && !ledger) {
     check_overlap();
     this->correct();

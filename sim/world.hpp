@@ -245,6 +245,9 @@ public:
   // Threads of the step (0: default_threads()); the trajectory is the same for every count.
   void set_threads(int n);
   int threads() const { return threads_; }
+  // The threads a parallel loop over this world's grains uses: threads(), at most one per
+  // kMinGrainsPerThread free grains (1 in a build without OpenMP).
+  int team() const;
   // The normal law can be switched too (a shear run from a state prepared with another law):
   // clipping and the bare e of the damping; the time step and tc stay. Throws std::invalid_argument
   // when that step is past the integrator's stability limit for the new damping.
@@ -396,7 +399,13 @@ private:
   struct TeamPredict {
     bool run = false, stopped = false, bad = false;
   } team_predict_;
-  int team() const;
+  // evaluate() on several threads: the thread whose range holds the wall grains measures the
+  // walls (measure_walls) once its scatter is done, inside the region, so that the split
+  // (build_split, by measured speed) gives it fewer pairs instead of the team waiting on it.
+  struct TeamWalls {
+    bool run = false, drive = false, done = false;
+  } team_walls_;
+  int walls_thread_ = 0; // the first range that ends with the last grain (build_split)
   std::vector<std::uint32_t> outer_pairs_;    // indices in pairs_ of pairs with an outer wall grain
   std::uint64_t outer_pairs_rebuild_ = ~0ull; // rebuild count that list was made for
   std::vector<double> x_at_build_, y_at_build_;

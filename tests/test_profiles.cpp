@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <numbers>
 
 #include "sim/checkpoint.hpp"
@@ -301,4 +302,25 @@ TEST(Profiles, SamplerMatchesTheLibmSinesOnTheShippedSteadyState) {
       EXPECT_EQ(worst, 0.0) << got.names[c] << ": takes no sine, must be the same bits";
     else EXPECT_LE(worst, 1e-12 * scale) << got.names[c];
   }
+}
+
+// The sampler's footprints run on the world's team (World::team): every cut is its own grain's
+// and bin's, and the sums read them in grain order, so the profiles are the same bits for every
+// thread count.
+TEST(Profiles, SamplesAreBitIdenticalAcrossThreadCounts) {
+  World w = load_checkpoint(std::string(COUETTE_SOURCE_DIR) + "/assets/steady/couette_R25.ckpt");
+  auto profiles_at = [&](int threads) {
+    w.set_threads(threads);
+    ProfileAccumulator acc = ProfileAccumulator::for_world(w);
+    acc.sample(w);
+    acc.sample(w);
+    return acc.fine();
+  };
+  const SnapshotProfiles one = profiles_at(1), two = profiles_at(2);
+  ASSERT_EQ(w.team(), std::min<int>(2, static_cast<int>(w.grains().n_free / 500)));
+  ASSERT_EQ(one.names, two.names);
+  for (std::size_t c = 0; c < one.names.size(); ++c)
+    for (std::size_t k = 0; k < one.columns[c].size(); ++k)
+      ASSERT_EQ(std::memcmp(&one.columns[c][k], &two.columns[c][k], sizeof(double)), 0)
+          << one.names[c] << " bin " << k;
 }
