@@ -6,8 +6,11 @@
 
 # run/: the stages of a run of any scene, their outputs and failure path. The core only.
 add_library(couette_run STATIC
-  run/interrupt.cpp run/summary.cpp run/box_steps.cpp run/box_run.cpp run/couette_commands.cpp run/steady_start.cpp
-  run/prepared_cache.cpp run/snapshot_fill.cpp run/vtk_output.cpp run/cost_estimate.cpp)
+  run/interrupt.cpp run/summary.cpp run/box_steps.cpp run/box_run.cpp run/steady_start.cpp
+  run/prepared_cache.cpp run/snapshot_fill.cpp run/stage_state.cpp
+  run/progress.cpp run/stage_driver.cpp run/cell_outputs.cpp run/energy_series.cpp run/preparation_stage.cpp
+  run/shear_stage.cpp run/prepare_command.cpp run/run_command.cpp run/resume_command.cpp run/sweep_command.cpp
+  run/compare_sectors.cpp run/run_folder.cpp run/vtk_output.cpp run/cost_estimate.cpp)
 target_include_directories(couette_run PUBLIC ${COUETTE_INCLUDE_ROOTS}/app_run)
 target_link_libraries(couette_run PUBLIC couette_sim Threads::Threads)
 
@@ -55,7 +58,8 @@ if(COUETTE_BUILD_GUI)
   add_library(couette_gui STATIC
     gui/gui.cpp gui/collision_watch.cpp gui/gui_window.cpp gui/gui_state.cpp gui/gui_keys.cpp gui/gui_help.cpp gui/status_json.cpp
     gui/panels/controls.cpp gui/panels/status.cpp gui/panels/output.cpp gui/panels/plots.cpp
-    gui/panels/grains.cpp gui/panels/layer_map.cpp gui/panels/inspector.cpp)
+    gui/panels/grains.cpp gui/panels/layer_map.cpp gui/panels/inspector.cpp
+    gui/panels/fast_forward.cpp)
   target_include_directories(couette_gui PUBLIC ${COUETTE_INCLUDE_ROOTS}/app_gui)
   target_link_libraries(couette_gui PUBLIC couette_live couette_record couette_imgui_glfw)
 endif()

@@ -476,28 +476,16 @@ void world_to_clip(const View& v, double copy_angle, float m[9]) {
   m[7] = float(-sy * ccy);
   m[8] = 1;
 }
-} // namespace
+// A segment of the contact and seam layer: ends, half width, colour.
+void push_seg(std::vector<float>& buf, float x0, float y0, float x1, float y1, float hw,
+              std::uint32_t rgba) {
+  buf.insert(buf.end(), {x0, y0, x1, y1, hw});
+  push_u32(buf, rgba);
+}
 
-void Renderer::draw(const Snapshot& s, const View& v, const DrawOptions& o) {
-  Gl& g = *gl_;
-  const std::size_t n = std::min({s.x.size(), s.y.size(), s.r.size()});
-  const std::vector<std::uint32_t> colours = grain_colours(s, o, &legend_);
-
-  grain_buf_.clear();
-  grain_buf_.reserve(n * grain_floats);
-  for (std::size_t i = 0; i < n; ++i) {
-    grain_buf_.push_back(s.x[i]);
-    grain_buf_.push_back(s.y[i]);
-    grain_buf_.push_back(s.r[i]);
-    push_u32(grain_buf_, colours[i]);
-  }
-
-  // Contacts (only the colourings that show them), weak ones first so strong ones lie on top.
-  seg_buf_.clear();
-  auto push_seg = [this](float x0, float y0, float x1, float y1, float hw, std::uint32_t rgba) {
-    seg_buf_.insert(seg_buf_.end(), {x0, y0, x1, y1, hw});
-    push_u32(seg_buf_, rgba);
-  };
+// Contacts (only the colourings that show them), weak ones first so strong ones lie on top.
+void contact_segments(const Snapshot& s, const DrawOptions& o, const Legend& legend,
+                      std::vector<float>& buf) {
   if (o.colouring == Colouring::ForceChains) {
     double scale = o.force_scale;
     if (!(scale > 0)) {
@@ -514,32 +502,81 @@ void Renderer::draw(const Snapshot& s, const View& v, const DrawOptions& o) {
     std::sort(order.begin(), order.end(),
               [](const auto& a, const auto& b) { return a.first < b.first; });
     for (const auto& [q, c] : order) {
-      const float u = std::clamp(q / legend_.hi, 0.0f, 1.0f);
-      const Rgb col = sample(legend_.map, legend_.t_lo + (legend_.t_hi - legend_.t_lo) * u);
+      const float u = std::clamp(q / legend.hi, 0.0f, 1.0f);
+      const Rgb col = sample(legend.map, legend.t_lo + (legend.t_hi - legend.t_lo) * u);
       // Width grows with the force, so chains stand out by shape as well as by shade.
       const float hw = std::clamp(0.025f + 0.05f * q, 0.025f, 0.2f);
-      push_seg(c->x0, c->y0, c->x1, c->y1, hw, pack_rgba(col, 0.3f + 0.7f * std::min(q, 1.0f)));
+      push_seg(buf, c->x0, c->y0, c->x1, c->y1, hw,
+               pack_rgba(col, 0.3f + 0.7f * std::min(q, 1.0f)));
     }
   } else if (o.colouring == Colouring::Mobilisation) {
     for (int pass = 0; pass < 2; ++pass)
       for (const auto& c : s.contacts) {
         if (c.sliding != (pass == 1)) continue;
-        if (c.sliding) push_seg(c.x0, c.y0, c.x1, c.y1, 0.11f, pack_rgba(sliding_colour));
+        if (c.sliding) push_seg(buf, c.x0, c.y0, c.x1, c.y1, 0.11f, pack_rgba(sliding_colour));
         else
-          push_seg(c.x0, c.y0, c.x1, c.y1, 0.07f,
+          push_seg(buf, c.x0, c.y0, c.x1, c.y1, 0.07f,
                    pack_rgba(sample(ColorMap::Viridis, c.mobilised), 0.9f));
       }
   }
-  const std::size_t n_contact_segs = seg_buf_.size() / seg_floats;
+}
+
+// The simulated sector's seam lines.
+void sector_edge_segments(const Snapshot& s, const DrawOptions& o, std::vector<float>& buf) {
   if (o.sector_edges && s.annular && !is_full_ring(s.sector) && s.Ro > 0) {
     const double th = sector_angle(s);
     for (double a : {0.0, th}) {
       const float c = float(std::cos(a)), sn = float(std::sin(a));
       const float r0 = float(s.Ri - 0.6), r1 = float(s.Ro + 0.6);
-      push_seg(r0 * c, r0 * sn, r1 * c, r1 * sn, 0.05f, pack_rgba({0.35f, 0.35f, 0.38f}, 0.7f));
+      push_seg(buf, r0 * c, r0 * sn, r1 * c, r1 * sn, 0.05f,
+               pack_rgba({0.35f, 0.35f, 0.38f}, 0.7f));
     }
   }
+}
+} // namespace
 
+// The grains' and segments' instance data of a snapshot, uploaded once: a frame that shows the
+// same snapshot with the same options (paused, or drawn faster than the simulation publishes)
+// draws the buffers already on the GPU.
+void Renderer::fill_buffers(const Snapshot& s, const DrawOptions& o) {
+  const BufferKey key{s.x.data(),        s.step,        s.time,       s.x.size(),
+                      s.contacts.size(), s.V_theta,     o.colouring,  o.velocity_theta,
+                      o.velocity_log,    o.log_decades, o.spin_range, o.force_scale,
+                      o.sector_edges};
+  if (uploaded_ && key == key_) return;
+  key_ = key, uploaded_ = true;
+  Gl& g = *gl_;
+  const std::size_t n = std::min({s.x.size(), s.y.size(), s.r.size()});
+  n_grains_ = n;
+  const std::vector<std::uint32_t> colours = grain_colours(s, o, &legend_);
+
+  grain_buf_.clear();
+  grain_buf_.reserve(n * grain_floats);
+  for (std::size_t i = 0; i < n; ++i) {
+    grain_buf_.push_back(s.x[i]);
+    grain_buf_.push_back(s.y[i]);
+    grain_buf_.push_back(s.r[i]);
+    push_u32(grain_buf_, colours[i]);
+  }
+
+  seg_buf_.clear();
+  contact_segments(s, o, legend_, seg_buf_);
+  n_contact_segs_ = seg_buf_.size() / seg_floats;
+  sector_edge_segments(s, o, seg_buf_);
+  glBindBuffer(GL_ARRAY_BUFFER, g.grain_vbo);
+  glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(grain_buf_.size() * sizeof(float)), grain_buf_.data(),
+               GL_STREAM_DRAW);
+  if (!seg_buf_.empty()) {
+    glBindBuffer(GL_ARRAY_BUFFER, g.seg_vbo);
+    glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(seg_buf_.size() * sizeof(float)), seg_buf_.data(),
+                 GL_STREAM_DRAW);
+  }
+}
+
+void Renderer::draw(const Snapshot& s, const View& v, const DrawOptions& o) {
+  Gl& g = *gl_;
+  fill_buffers(s, o);
+  const std::size_t n = n_grains_, n_contact_segs = n_contact_segs_;
   glViewport(v.x, v.y, v.width, v.height);
   glEnable(GL_SCISSOR_TEST);
   glScissor(v.x, v.y, v.width, v.height);
@@ -555,14 +592,15 @@ void Renderer::draw(const Snapshot& s, const View& v, const DrawOptions& o) {
   const double th = sector_angle(s);
   float m[9];
 
-  glBindBuffer(GL_ARRAY_BUFFER, g.grain_vbo);
-  glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(grain_buf_.size() * sizeof(float)), grain_buf_.data(),
-               GL_STREAM_DRAW);
   glUseProgram(g.grain_prog);
   glUniform1f(g.g_ppu, float(v.pixels_per_unit));
   glUniform1f(g.g_outline, float(std::clamp(0.07 * v.pixels_per_unit, 0.0, 1.6)));
   glUniform1f(g.g_shade, 0.62f);
   glBindVertexArray(g.grain_vao);
+  // The whole ring: the sector's one buffer, uploaded once, drawn once per rotated copy. One
+  // instanced draw of every copy (items interleaved with copies through the attribute divisor)
+  // was tried and cost llvmpipe more: 61 against 54 ms of CPU a frame for R25's force chains,
+  // the same for velocity (couette_bench_render, ring:1, three runs each).
   for (int k = 0; k < copies; ++k) {
     world_to_clip(v, k * th, m);
     glUniformMatrix3fv(g.g_mat, 1, GL_FALSE, m);
@@ -571,9 +609,6 @@ void Renderer::draw(const Snapshot& s, const View& v, const DrawOptions& o) {
 
   const std::size_t n_segs = seg_buf_.size() / seg_floats;
   if (n_segs) {
-    glBindBuffer(GL_ARRAY_BUFFER, g.seg_vbo);
-    glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(seg_buf_.size() * sizeof(float)), seg_buf_.data(),
-                 GL_STREAM_DRAW);
     glUseProgram(g.seg_prog);
     glUniform1f(g.s_ppu, float(v.pixels_per_unit));
     glBindVertexArray(g.seg_vao);

@@ -22,6 +22,7 @@
 #include "render/image_io.hpp"
 #include "render/plots.hpp"
 #include "render/renderer.hpp"
+#include "render/steadiness.hpp"
 #include "sim/scene.hpp"
 #include "sim/snapshot.hpp"
 
@@ -40,6 +41,7 @@ struct Session {
   std::shared_ptr<app::LiveCouette> live;
   std::unique_ptr<SimThread> sim;
   std::optional<CollisionWatch> collision; // the collision scene's before/after and restitution
+  double collision_dt = 0;                 // its time step (slow motion's default)
 };
 
 enum class Framing { Fit, InnerWall, Free };
@@ -53,6 +55,12 @@ struct Ui {
   View view;
   float V_theta = 1, P = 1, mu = 0.4;
   int steps_per_frame = 0;
+  // Slow motion: simulated time per second of wall time (0: full speed), one control for every
+  // scene; slow_rate is the rate the slider keeps while slow motion is off.
+  float time_rate = 0, slow_rate = 1;
+  // Fast-forward to steady: the simulation runs undrawn until the flow is steady (or Cancel).
+  bool fast_forward = false;
+  double ff_t0 = 0, ff_travel0 = 0; // wall clock and travel when it started
   enum class StepSize { One, N, WallTravel } step_size = StepSize::One;
   int step_n = 100;
   bool classroom = false; // large fonts, whole ring, velocity, three panels, status in words
@@ -70,9 +78,16 @@ struct Ui {
   // The pinned grain (pinned_grain above) is also the inspected one (panel_inspector.cpp).
   std::int64_t pinned_id = -1; // its id (Snapshot::id), -1: none; pinned_grain follows it
   bool follow = true;          // keep the pinned grain at the centre of the view
-  float caption_h = 0;         // the grains' view starts below the caption band
-  float ui_scale = 1;          // text size: a factor on the automatic one (--ui-scale, slider)
-  float font_px = 16;          // this frame's text size in pixels
+  // The view before the first zoom, pan or follow since the last Esc, which Esc brings back.
+  std::optional<std::pair<Framing, View>> view_before;
+  void keep_view() {
+    if (!view_before) view_before.emplace(framing, view);
+  }
+  // Esc: the pin goes and the view returns to what it was before following or zooming.
+  void escape();
+  float caption_h = 0; // the grains' view starts below the caption band
+  float ui_scale = 1;  // text size: a factor on the automatic one (--ui-scale, slider)
+  float font_px = 16;  // this frame's text size in pixels
 };
 
 // The frame's layout in window coordinates: controls on the left, plots on the right, grains
@@ -118,6 +133,10 @@ struct GuiState {
   LiveMovieCounts last_movie; // the counts of the last movie closed
   std::future<std::pair<LiveMovieCounts, std::string>> closing_movie; // a stopped one finishing
   TimeSeries series;
+  // Seconds until steady at the measured rate, smoothed (render/steadiness.hpp); updated once a
+  // frame from the snapshot.
+  SteadyEstimate steady_estimate;
+  void update_steady_estimate();
   // For tests that drive the window (--status-json): where some controls are, in window
   // coordinates {x, y, w, h}, and one free grain's id and window position to click on.
   std::map<std::string, std::array<float, 4>> widgets;
@@ -126,6 +145,9 @@ struct GuiState {
   // sees that they agree.
   std::map<std::string, std::int64_t> shown_ids;
   float probe_x = 0, probe_y = 0;
+  // Where this frame drew the pinned grain ({-1, -1}: none) and the grains view's centre, in
+  // window coordinates: a test sees that Follow keeps the grain centred.
+  std::array<float, 2> pinned_window{-1, -1}, view_centre{0, 0};
   void note_widget(const char* name); // the last ImGui item
   // The pinned grain's contacts counted on the World itself (a task on the simulation thread)
   // while paused, for the status JSON: the test that the inspector's snapshot tells the truth.
@@ -136,11 +158,26 @@ struct GuiState {
   std::shared_ptr<WorldCount> world_count = std::make_shared<WorldCount>();
   void count_pinned_on_world(); // queues the count when the paused state or the pin changed
   double prep_t0 = -1;          // wall clock when this scene's preparation was first seen
+  double last_request = -1e9;   // wall clock of the last snapshot asked for
   double clock() const;         // seconds, steady clock
 
   // Requests the panels leave for run_gui, acted on after the panels.
   int load_scene = -1; // index into scenes
   bool want_shot = false;
+
+  // The last steady profiles before a change of V, P or mu, drawn grey in the plots.
+  std::optional<Snapshot> ghost;
+  std::string ghost_label;
+  void keep_ghost(); // before a drive change: the current profiles if they are steady
+  // The dye stripe: a radial line of marked grains, by id, which the flow shears (D, a button).
+  struct Dye {
+    std::vector<std::int64_t> ids;
+    std::vector<double> last_angle; // of each, in the sector, to count its turns across the seam
+    std::vector<int> turns;
+  } dye;
+  void reset_dye();
+  // Window positions of the dye's grains, each in the rotated copy of the sector it has reached.
+  std::vector<ImVec2> dye_points(const GuiLayout&);
 
   SimThread& sim() { return *cur.sim; }
   // Drive changes through the protocol for a couette scene (they restart its averages).
