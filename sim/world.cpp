@@ -376,9 +376,9 @@ template <bool Friction, bool Ledger> struct World::PairKernel {
   }
 };
 
-// Grains [lo, hi) have their final pair force: the body force on the free ones, then (Corr)
+// Grains [lo, hi) have their final pair force: the body force on the free ones, then (FusedCorrector)
 // their correction; returns the corrector's health sum.
-template <World::Corr C> double World::finish_grains(std::size_t lo, std::size_t hi) {
+template <World::FusedCorrector C> double World::finish_grains(std::size_t lo, std::size_t hi) {
   hi = std::min(hi, g_.n_free);
   if (lo >= hi) return 0.0;
   if (cfg_.gravity_x != 0 || cfg_.gravity_y != 0)
@@ -386,8 +386,8 @@ template <World::Corr C> double World::finish_grains(std::size_t lo, std::size_t
       g_.fx[i] += g_.m[i] * cfg_.gravity_x;
       g_.fy[i] += g_.m[i] * cfg_.gravity_y;
     }
-  if constexpr (C == Corr::None) return 0.0;
-  else return correct_range(g_, dt_, C == Corr::Gear, lo, hi);
+  if constexpr (C == FusedCorrector::None) return 0.0;
+  else return correct_range(g_, dt_, C == FusedCorrector::Gear, lo, hi);
 }
 
 // The scatter: one range of grains and the pairs they own, in order, each pair's terms added to
@@ -395,7 +395,7 @@ template <World::Corr C> double World::finish_grains(std::size_t lo, std::size_t
 // first), with the fused corrector: grains below `done` are corrected; a block is corrected
 // once it is complete and at least kFuseBlock long, so that correct_range keeps its vectors.
 // Halo (several threads) compiles the slots in; one thread has none. Returns the health sum.
-template <bool Friction, bool Ledger, World::Corr C, bool Halo>
+template <bool Friction, bool Ledger, World::FusedCorrector C, bool Halo>
 double World::scatter(const PairKernel<Friction, Ledger>& eval, const TeamRange& s,
                       PairSums& sums) {
   // Locals, not the references: a store through fx could alias those, and the loop would
@@ -423,7 +423,7 @@ double World::scatter(const PairKernel<Friction, Ledger>& eval, const TeamRange&
   std::size_t done = s.grains_begin;
   std::uint32_t slot = s.out_begin;
   for (std::size_t k = s.pairs_begin; k < s.pairs_end; ++k) {
-    if constexpr (C != Corr::None) {
+    if constexpr (C != FusedCorrector::None) {
       const std::size_t owner = pairs[k].i;
       if (owner >= done + kFuseBlock) {
         chk += finish_grains<C>(done, owner);
@@ -464,15 +464,17 @@ double World::scatter(const PairKernel<Friction, Ledger>& eval, const TeamRange&
 // from zero, whatever the thread count: the pairs are evaluated in order and scattered onto both
 // grains. On several threads each takes a range of grains and the pairs they own (split_,
 // World.hpp; team_pair_forces); a pair reaching into a later range is evaluated first into a
-// slot, before a barrier, and added in its place in the order. With a corrector (Corr: the
+// slot, before a barrier, and added in its place in the order. With a corrector (FusedCorrector: the
 // step's own evaluation, ledger off), each grain is corrected as soon as its force is final,
 // while its state is still in cache: once the pairs owned by a higher index begin (pairs are
 // owned by their smaller index and sorted by it, so no later pair reads a grain below its owner,
 // and a range's incoming slots come before its own pairs). The correction is correct_range's,
 // per block of grains, so every path gives the bits of the unfused step. Returns the
 // corrector's health sum (0 without one).
-template <bool Friction, bool Ledger, World::Corr C> double World::pair_forces(double dt_history) {
-  static_assert(!(Ledger && C != Corr::None), "the ledger books the predicted state: no fusion");
+template <bool Friction, bool Ledger, World::FusedCorrector C>
+double World::pair_forces(double dt_history) {
+  static_assert(!(Ledger && C != FusedCorrector::None),
+                "the ledger books the predicted state: no fusion");
   const PairKernel<Friction, Ledger> eval{
       g_.x.data(),    g_.y.data(),
       g_.vx.data(),   g_.vy.data(),
@@ -506,7 +508,7 @@ template <bool Friction, bool Ledger, World::Corr C> double World::pair_forces(d
 // the state is not finite; the last thread moves the walls meanwhile (they depend on the last
 // evaluation only). Then each thread evaluates its outgoing pairs into their slots, and after a
 // barrier scatters its own range (scatter with the halo). Two barriers per step.
-template <bool Friction, bool Ledger, World::Corr C>
+template <bool Friction, bool Ledger, World::FusedCorrector C>
 World::PairSums World::team_pair_forces(const PairKernel<Friction, Ledger>& eval, int nt) {
   if (split_team_ != nt) build_split(nt);
   const bool predict_here = team_predict_.run;
@@ -691,26 +693,26 @@ double World::evaluate(bool advance_history, bool correct) {
   // damping), which Gear's corrector moves; Verlet's corrector changes velocities only.
   const bool fuse =
       correct && pairs_by_owner_ && !(walls_.present && cfg_.integrator == Integrator::Gear);
-  const Corr c = !fuse || ledger                       ? Corr::None
-                 : cfg_.integrator == Integrator::Gear ? Corr::Gear
-                                                       : Corr::Verlet;
+  const FusedCorrector c = !fuse || ledger                       ? FusedCorrector::None
+                           : cfg_.integrator == Integrator::Gear ? FusedCorrector::Gear
+                                                                 : FusedCorrector::Verlet;
   double check = 0;
   const bool drive = advance_history || !forces_valid_;
   team_walls_ = TeamWalls{walls_.present, drive, false};
   if (kLedgerBuilt && ledger) {
     // Compiled out (COUETTE_ENERGY_LEDGER=OFF), no ledger instance of the pair loop exists.
     if constexpr (kLedgerBuilt)
-      check = fric ? pair_forces<true, true, Corr::None>(dth)
-                   : pair_forces<false, true, Corr::None>(dth);
-  } else if (c == Corr::None)
-    check = fric ? pair_forces<true, false, Corr::None>(dth)
-                 : pair_forces<false, false, Corr::None>(dth);
-  else if (c == Corr::Gear)
-    check = fric ? pair_forces<true, false, Corr::Gear>(dth)
-                 : pair_forces<false, false, Corr::Gear>(dth);
+      check = fric ? pair_forces<true, true, FusedCorrector::None>(dth)
+                   : pair_forces<false, true, FusedCorrector::None>(dth);
+  } else if (c == FusedCorrector::None)
+    check = fric ? pair_forces<true, false, FusedCorrector::None>(dth)
+                 : pair_forces<false, false, FusedCorrector::None>(dth);
+  else if (c == FusedCorrector::Gear)
+    check = fric ? pair_forces<true, false, FusedCorrector::Gear>(dth)
+                 : pair_forces<false, false, FusedCorrector::Gear>(dth);
   else
-    check = fric ? pair_forces<true, false, Corr::Verlet>(dth)
-                 : pair_forces<false, false, Corr::Verlet>(dth);
+    check = fric ? pair_forces<true, false, FusedCorrector::Verlet>(dth)
+                 : pair_forces<false, false, FusedCorrector::Verlet>(dth);
   const bool measured = team_walls_.done;
   team_walls_ = TeamWalls{};
   if (team_predict_.stopped) return 0.0; // no forces were evaluated

@@ -288,8 +288,8 @@ private:
   friend struct CheckpointIO; // saves and restores the private neighbour state bit for bit
 
   // Which corrector pair_forces runs on each grain once its force is final (None: forces only).
-  enum class Corr { None, Verlet, Gear };
-  template <bool Friction, bool Ledger, Corr C> double pair_forces(double dt_history);
+  enum class FusedCorrector { None, Verlet, Gear };
+  template <bool Friction, bool Ledger, FusedCorrector C> double pair_forces(double dt_history);
   // compute_forces, and with `correct` the step's corrector fused into the pair loop (ledger
   // off); returns the corrector's health sum.
   double evaluate(bool advance_history, bool correct);
@@ -372,11 +372,11 @@ private:
     double busy, work;
   };
   template <bool Friction, bool Ledger> struct PairKernel;
-  template <Corr C> double finish_grains(std::size_t lo, std::size_t hi);
-  template <bool Friction, bool Ledger, Corr C, bool Halo>
+  template <FusedCorrector C> double finish_grains(std::size_t lo, std::size_t hi);
+  template <bool Friction, bool Ledger, FusedCorrector C, bool Halo>
   [[gnu::always_inline]] inline double scatter(const PairKernel<Friction, Ledger>& eval,
                                                const TeamRange& s, PairSums& sums);
-  template <bool Friction, bool Ledger, Corr C>
+  template <bool Friction, bool Ledger, FusedCorrector C>
   PairSums team_pair_forces(const PairKernel<Friction, Ledger>& eval, int nt);
   void team_predict_range(int t, int nt, const TeamRange& s);
   bool team_prediction_stops(int t, int nt);
