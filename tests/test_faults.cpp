@@ -58,17 +58,25 @@ std::mt19937 seeded_rng() {
 
 // Kills `args` (which writes into `out`) with SIGKILL after a random delay in (0.05, 0.95) of
 // `reference_s`, then continues it as a user would: --resume where a periodic checkpoint
-// exists in `out`, else the same command again. Returns the continuation's exit code.
+// exists in `out`, else the same command again. Returns the continuation's exit code. A run
+// that ends before its kill (a loaded machine: the reference ran slower) proves nothing: it is
+// run again with the delay halved, up to four times; -1 when it never was killed.
 int kill_and_continue(const std::string& args, const std::string& resume, const fs::path& out,
                       double reference_s, std::mt19937& rng) {
-  const double delay = std::uniform_real_distribution<double>(0.05, 0.95)(rng) * reference_s;
-  const pid_t pid = spawn(args, out.parent_path() / "killed.log");
-  std::this_thread::sleep_for(std::chrono::duration<double>(delay));
-  ::kill(pid, SIGKILL);
-  const int code = wait_child(pid);
-  if (code != 128 + SIGKILL)
-    std::printf("the run ended (exit %d) before the kill at %.2f s\n", code, delay);
-  else std::printf("killed after %.2f s of %.2f s\n", delay, reference_s);
+  double delay = std::uniform_real_distribution<double>(0.05, 0.95)(rng) * reference_s;
+  int code = 0;
+  for (int attempt = 0; attempt < 4 && code != 128 + SIGKILL; ++attempt, delay /= 2) {
+    fs::remove_all(out);
+    const pid_t pid = spawn(args, out.parent_path() / "killed.log");
+    std::this_thread::sleep_for(std::chrono::duration<double>(delay));
+    ::kill(pid, SIGKILL);
+    code = wait_child(pid);
+    if (code != 128 + SIGKILL)
+      std::printf("the run ended (exit %d) before the kill at %.2f s: again, sooner\n", code,
+                  delay);
+  }
+  if (code != 128 + SIGKILL) return -1;
+  std::printf("killed after %.2f s of %.2f s\n", delay * 2, reference_s);
   if (fs::exists(out / "checkpoint.ckpt")) {
     std::printf("resuming from %s\n", (out / "checkpoint.ckpt").c_str());
     return run_couette(resume + " --quiet").code;
