@@ -660,6 +660,11 @@ TEST(Faults, SweepInterruptedAndTheSameCommandAgainIsBitIdentical) {
     ::kill(pid, sig);
     ASSERT_EQ(wait_child(pid), 128 + sig) << slurp(d / "log");
     EXPECT_EQ(json::parse(slurp(k / "summary.json"))["status"], "interrupted");
+    // What continues it is the sweep again: `run --resume` refuses a sweep's speed.
+    EXPECT_NE(slurp(d / "log").find("continue with the same couette sweep command"),
+              std::string::npos)
+        << slurp(d / "log");
+    EXPECT_EQ(slurp(d / "log").find("run --resume"), std::string::npos) << slurp(d / "log");
     const auto again = run_couette(base + q(k.string()));
     ASSERT_EQ(again.code, 0) << again.out;
     EXPECT_EQ(slurp(k / "sweep.csv"), slurp(d / "ref" / "sweep.csv"));

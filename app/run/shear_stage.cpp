@@ -180,7 +180,9 @@ ShearOutcome shear(World& w, const Scene& scene, const CouetteOptions& o, const 
     res.code = kExitBlowUp;
   }
   if (stopped) {
-    StoppedStage st{out, std::move(res.summary), w.step_count(), false, "run"};
+    // A sweep's run is continued by the sweep itself, which `run --resume` refuses.
+    const char* resume_with = d.context.command == "sweep" ? "sweep" : "run";
+    StoppedStage st{out, std::move(res.summary), w.step_count(), false, resume_with};
     res.code = fail(stopped, &st);
     res.summary = std::move(st.summary);
     return res;

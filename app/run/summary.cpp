@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <string>
+#include <string_view>
 
 #include "app/run/interrupt.hpp"
 #include "sim/atomic_file.hpp"
@@ -46,7 +47,9 @@ int interrupted(const Interrupted& e, StoppedStage& st) {
   if (st.step) at = " at step " + std::to_string(*st.step);
   if (st.preparing) at += " during the preparation";
   std::string hint;
-  if (st.resume_with)
+  if (st.resume_with && std::string_view(st.resume_with) == "sweep")
+    hint = " (continue with the same couette sweep command: it resumes this speed)";
+  else if (st.resume_with)
     hint = std::string(" (continue with: couette ") + st.resume_with + " --resume " +
            st.out.string() + ")";
   std::fprintf(stderr, "couette: %s%s; state saved in %s%s\n", e.what(), at.c_str(), ck.c_str(),

@@ -37,7 +37,8 @@ struct StoppedStage {
   nlohmann::json summary;            // its summary so far; fail() adds why it stopped
   std::optional<std::uint64_t> step; // the world's step count, where the stage knows it
   bool preparing = false;            // stopped while preparing the cell
-  const char* resume_with = nullptr; // the command that continues it ("run", "prepare"), if any
+  const char* resume_with =
+      nullptr; // what continues it: "run" or "prepare" --resume, or "sweep" again
 };
 
 // Runs `stage`; returns what stopped it early (an Interrupted or a BlowUp, for fail()), or null.
