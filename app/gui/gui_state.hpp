@@ -131,6 +131,12 @@ struct GuiState {
   ContactRecord pinned_contacts;    // the inspected grain's contacts since it was pinned
   double movie_t0 = 0;
   LiveMovieCounts last_movie; // the counts of the last movie closed
+  // The simulation's share of the wall time while recording (SimThread::set_cpu_share), and the
+  // movie's counts when it was last adjusted.
+  struct MovieShare {
+    double share = 1, t = 0, fps_before = 0; // the window's frame rate when recording began
+    LiveMovieCounts seen;
+  } movie_share;
   std::future<std::pair<LiveMovieCounts, std::string>> closing_movie; // a stopped one finishing
   TimeSeries series;
   // Seconds until steady at the measured rate, smoothed (render/steadiness.hpp); updated once a

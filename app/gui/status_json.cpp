@@ -27,7 +27,8 @@ static nlohmann::json movie_json(const GuiState& st) {
       {"offered", c.offered},
       {"dropped", c.dropped},
       {"encoded", c.encoded},
-      {"slots", c.slots}};
+      {"slots", c.slots},
+      {"simulation_share", st.movie_share.share}}; // of the wall time, while recording
 }
 
 static nlohmann::json collision_json(const GuiState& st) {

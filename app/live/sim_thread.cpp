@@ -85,6 +85,28 @@ void SimThread::set_time_rate(double rate) {
   cv_.notify_all();
 }
 
+void SimThread::set_cpu_share(double share) {
+  cpu_share_ = share > 0 && share < 1 ? share : 1.0;
+  cv_.notify_all();
+}
+
+// At a share below 1, stepping goes in slices of a few milliseconds, each followed by its rest,
+// so that every frame (33 ms) sees new steps: a rest as long as a frame would repeat pictures.
+bool SimThread::share_slice_over(std::uint64_t done,
+                                 std::chrono::steady_clock::time_point from) const {
+  return done % 16 == 0 && cpu_share_.load(std::memory_order_relaxed) < 1 &&
+         std::chrono::steady_clock::now() - from > std::chrono::milliseconds(4);
+}
+
+// After `busy` of stepping at a share s < 1, rests busy (1 - s) / s, so that stepping takes s of
+// the wall time; an intent or the end cuts the rest short (a snapshot request waits for it).
+void SimThread::rest_for_share(std::chrono::steady_clock::duration busy) {
+  const double share = cpu_share_.load();
+  if (share >= 1) return;
+  std::unique_lock lk(m_);
+  cv_.wait_for(lk, busy * ((1 - share) / share), [&] { return quit_ || !intents_.empty(); });
+}
+
 // The steps slow motion allows now: as many as bring the simulated time since pace_t0_ to the
 // wall time since it times the rate. A pause, a change of rate or a lag of more than a quarter
 // second starts the count again from now, so slow motion never races to catch up.
@@ -195,13 +217,14 @@ void SimThread::loop() {
     }
     std::uint64_t done = 0;
     bool failed = false;
+    const auto busy_from = std::chrono::steady_clock::now();
     try {
       while (done < steps_allowed) {
         world_.step();
         if (after_step_) after_step_(world_);
         ++done;
         if (want_snapshot_.load(std::memory_order_relaxed) ||
-            has_intents_.load(std::memory_order_relaxed))
+            has_intents_.load(std::memory_order_relaxed) || share_slice_over(done, busy_from))
           break;
       }
     } catch (const std::exception& e) {
@@ -226,6 +249,7 @@ void SimThread::loop() {
       rate_t0_ = now;
     }
     if (want_snapshot_.exchange(false)) make_snapshot();
+    if (done > 0) rest_for_share(now - busy_from);
   }
 }
 

@@ -48,6 +48,12 @@ public:
   // it runs). Paced by the wall clock on this thread, whatever the frame rate.
   void set_time_rate(double rate);
   double time_rate() const { return time_rate_.load(); }
+  // The share of the wall time the simulation may step, in (0, 1] (1: all of it). A movie's
+  // encoder needs CPU time that a free-running simulation would take on a 2-core machine
+  // (simulation, software GL, encoder): while recording, the window lowers the share until no
+  // frame is dropped. The simulation rests between chunks for the time that leaves.
+  void set_cpu_share(double share);
+  double cpu_share() const { return cpu_share_.load(); }
   void set_V_theta(double V); // inner-wall speed, Omega = V / Ri
   void set_P(double P);       // confining pressure of the outer wall
   void run_task(Task task);   // anything else that needs the world
@@ -90,6 +96,9 @@ private:
   std::atomic<bool> playing_{false}, want_snapshot_{false}, has_intents_{false};
   std::atomic<int> steps_per_frame_{0};
   std::atomic<double> time_rate_{0};
+  std::atomic<double> cpu_share_{1};
+  void rest_for_share(std::chrono::steady_clock::duration busy);
+  bool share_slice_over(std::uint64_t done, std::chrono::steady_clock::time_point from) const;
   // Slow motion's clock, simulation thread only: the wall time and step count it counts from.
   std::chrono::steady_clock::time_point pace_t0_;
   std::uint64_t pace_step0_ = 0;

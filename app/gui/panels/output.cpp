@@ -36,6 +36,10 @@ void start_movie(GuiState& st, const GuiLayout& L, const fs::path& file) {
     const fs::path p = file.empty() ? st.output_path("movie", st.ui.movies++, ".mp4") : file;
     st.movie = std::make_unique<LiveMovie>(p, c.w, c.h, kMovieFps);
     st.movie_t0 = st.clock();
+    // Two cores hold the simulation, the software GL and the encoder: the simulation starts at
+    // the share measured to leave the encoder enough at 1600x900 and is tuned from there.
+    st.movie_share = {0.7, st.movie_t0, st.fps, {}};
+    st.sim().set_cpu_share(st.movie_share.share);
     st.ui.message = "recording " + p.string();
   } catch (const std::exception& e) { st.ui.message = e.what(); }
 }
@@ -55,6 +59,28 @@ void stop_movie(GuiState& st) {
     return std::make_pair(c, "wrote " + m->path().string() + b);
   });
   st.ui.message = "finishing the movie";
+}
+
+// Twice a second while recording: a movie that dropped more than a tenth of its frames, or a
+// window below 90 % of its frame rate before the recording, takes a quarter of the simulation's
+// share (down to a quarter of the time); neither gives it back in steps of 5 %. Without a movie
+// the simulation has all the time again.
+static void share_with_movie(GuiState& st) {
+  GuiState::MovieShare& m = st.movie_share;
+  if (!st.movie) {
+    if (m.share < 1) st.sim().set_cpu_share(m.share = 1);
+    return;
+  }
+  const double now = st.clock();
+  if (now - m.t < 0.5) return;
+  const LiveMovieCounts c = st.movie->counts();
+  const auto dropped = c.dropped - m.seen.dropped, taken = c.encoded - m.seen.encoded;
+  const bool window_slowed = st.fps < 0.9 * m.fps_before;
+  if (window_slowed || dropped > 0.1 * double(dropped + taken))
+    m.share = std::max(0.25, 0.75 * m.share);
+  else if (dropped == 0) m.share = std::min(1.0, m.share + 0.05);
+  m.t = now, m.seen = c;
+  st.sim().set_cpu_share(m.share);
 }
 
 void finish_movie(GuiState& st, bool wait) {
@@ -129,6 +155,7 @@ void output_panel(GuiState& st, const GuiLayout& L) {
 
 void record_outputs(GuiState& st, const GuiLayout& L, bool last) {
   const Crop c = output_crop(st, L);
+  share_with_movie(st);
   if (st.movie) {
     if (c.w != st.movie->width() || c.h != st.movie->height()) {
       stop_movie(st);
