@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 #include <cstdio>
 
 #include "app/gui/gui_help.hpp"
@@ -124,15 +125,15 @@ static void drive_controls(GuiState& st) {
     else if (std::isnan(sec))
       ImGui::TextWrapped("%.0f d of wall travel to steady", sd.travel_left());
     else ImGui::TextWrapped("steady in %s", duration_words(sec).c_str());
-    char help[320];
-    std::snprintf(help, sizeof help,
-                  "The flow is steady once the wall has moved %.0f grain diameters since the last "
-                  "change of V_theta, P or mu: then the averages (S, the profiles) belong to this "
-                  "drive. The time shown is that travel at the measured speed of the simulation, "
-                  "smoothed. Slower walls need proportionally longer. Fast-forward runs there "
-                  "at full speed without drawing.",
-                  sd.travel_needed);
-    help_marker(help);
+    // A string, not a fixed buffer: the sentence outgrew one (-Wformat-truncation cut it).
+    const std::string help =
+        "The flow is steady once the wall has moved " +
+        std::to_string(std::lround(sd.travel_needed)) +
+        " grain diameters since the last change of V_theta, P or mu: then the averages (S, the "
+        "profiles) belong to this drive. The time shown is that travel at the measured speed of "
+        "the simulation, smoothed. Slower walls need proportionally longer. Fast-forward runs "
+        "there at full speed without drawing.";
+    help_marker(help.c_str());
   }
 }
 
