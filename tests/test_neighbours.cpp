@@ -163,7 +163,8 @@ TEST(Neighbours, OpenPlaneMatchesBruteForceAcrossRebuilds) {
   std::printf("open: %d rebuilds and %d steps checked\n", s.rebuilds_checked, s.steps_checked);
 }
 
-TEST(Neighbours, PeriodicBoxMatchesBruteForceAcrossRebuilds) {
+// 200 grains moving at speed 2 in the periodic box: wraps and seam contacts within 1500 steps.
+World moving_periodic_box() {
   BoxSpec b;
   b.n = 200;
   b.speed = 2;
@@ -171,7 +172,11 @@ TEST(Neighbours, PeriodicBoxMatchesBruteForceAcrossRebuilds) {
   Domain dom;
   dom.kind = Domain::Kind::PeriodicBox;
   Grains g = box_grains(b, dom.Lx, dom.Ly);
-  World w(std::move(g), dom, config());
+  return World(std::move(g), dom, config());
+}
+
+TEST(Neighbours, PeriodicBoxMatchesBruteForceAcrossRebuilds) {
+  World w = moving_periodic_box();
   const auto s = check_run(w, 1500);
   EXPECT_GE(s.rebuilds_checked, 20);
   EXPECT_GE(s.wraps, 5);       // grains did cross the box edges
@@ -183,14 +188,7 @@ TEST(Neighbours, PeriodicBoxMatchesBruteForceAcrossRebuilds) {
 // The adaptive skin (World::set_adaptive_skin): each list is still exactly the brute force's at
 // its own skin, and no contact is missed between rebuilds, while the skin moves.
 TEST(Neighbours, AdaptiveSkinListMatchesBruteForceAtEachChosenSkin) {
-  BoxSpec b;
-  b.n = 200;
-  b.speed = 2;
-  b.seed = 4;
-  Domain dom;
-  dom.kind = Domain::Kind::PeriodicBox;
-  Grains g = box_grains(b, dom.Lx, dom.Ly);
-  World w(std::move(g), dom, config());
+  World w = moving_periodic_box();
   w.set_adaptive_skin(true);
   const auto s = check_run(w, 1500);
   EXPECT_GE(s.rebuilds_checked, 20);
