@@ -163,16 +163,20 @@ TEST(Neighbours, OpenPlaneMatchesBruteForceAcrossRebuilds) {
   std::printf("open: %d rebuilds and %d steps checked\n", s.rebuilds_checked, s.steps_checked);
 }
 
+World periodic_box(const BoxSpec& b) {
+  Domain dom;
+  dom.kind = Domain::Kind::PeriodicBox;
+  Grains g = box_grains(b, dom.Lx, dom.Ly);
+  return World(std::move(g), dom, config());
+}
+
 // 200 grains moving at speed 2 in the periodic box: wraps and seam contacts within 1500 steps.
 World moving_periodic_box() {
   BoxSpec b;
   b.n = 200;
   b.speed = 2;
   b.seed = 4;
-  Domain dom;
-  dom.kind = Domain::Kind::PeriodicBox;
-  Grains g = box_grains(b, dom.Lx, dom.Ly);
-  return World(std::move(g), dom, config());
+  return periodic_box(b);
 }
 
 TEST(Neighbours, PeriodicBoxMatchesBruteForceAcrossRebuilds) {
@@ -208,10 +212,7 @@ TEST(Neighbours, AdaptiveSkinFollowsTheSquareRootOfTheDisplacementPerStep) {
     b.n = 100;
     b.phi = 0.05;
     b.speed = 0;
-    Domain dom;
-    dom.kind = Domain::Kind::PeriodicBox;
-    Grains g = box_grains(b, dom.Lx, dom.Ly);
-    World w(std::move(g), dom, config());
+    World w = periodic_box(b);
     const double v = u * w.mean_diameter() / w.dt();
     Grains& gm = w.grains_mut();
     for (std::size_t i = 0; i < gm.n_free; ++i) {
