@@ -244,9 +244,7 @@ TEST(Neighbours, AdaptiveSkinFollowsTheSquareRootOfTheDisplacementPerStep) {
   b.n = 100;
   b.phi = 0.05;
   b.speed = 0;
-  Domain dom;
-  dom.kind = Domain::Kind::PeriodicBox;
-  World rest(box_grains(b, dom.Lx, dom.Ly), dom, config());
+  World rest = periodic_box(b);
   rest.set_adaptive_skin(true);
   rest.run(10);
   rest.invalidate();
