@@ -41,6 +41,10 @@ rm -rf "$work"; mkdir -p "$work"; cd "$work" || exit 2
 cell=$src/assets/scenes/couette_R25.toml
 coll=$src/assets/scenes/collision.toml
 tiny=$src/tests/data/campaign_tiny.toml
+# The signal cases need runs that are still going when the signal comes: the tiny campaign's are
+# ~2000 steps (a few ms), shorter than its checkpoint_every, so a copy measures ~300x longer.
+long=$work/campaign_long.toml
+sed -e "s|\"\.\./\.\./assets|\"$src/assets|" -e 's|steady.measure_travel=3"|steady.measure_travel=1000"|' "$tiny" > "$long"
 small=(--set cell.Ri=6 --set cell.n=60 --set steady.transient_travel=20 --set steady.measure_travel=40
        --set steady.samples=20 --set output.checkpoint_every=400)
 huge=(--set cell.n=1000000 --set cell.Ri=10000 --set drive.P=1e-12 --set material.kappa=1e12)
@@ -78,15 +82,15 @@ status_of() { python3 -c "import json,sys; print(json.load(open(sys.argv[1])).ge
 check() { if (eval "$2"); then ok "$1"; else bad "$1" "$2"; fi; }  # a subshell: a case may exit
 
 echo "== item 1: the signal contract"
-"$exe" campaign "$tiny" --out ref --quiet > /dev/null 2>&1
-signal "campaign SIGINT" INT c1/a/V_1/checkpoint.ckpt 130 -- "$exe" campaign "$tiny" --out c1 --quiet &&
+"$exe" campaign "$long" --out ref --quiet > /dev/null 2>&1
+signal "campaign SIGINT" INT c1/a/V_1/checkpoint.ckpt 130 -- "$exe" campaign "$long" --out c1 --quiet &&
   check "campaign SIGINT: campaign.json interrupted" '[ "$(status_of c1/campaign.json)" = interrupted ]'
-signal "campaign SIGTERM" TERM c2/a/V_1/checkpoint.ckpt 143 -- "$exe" campaign "$tiny" --out c2 --quiet &&
+signal "campaign SIGTERM" TERM c2/a/V_1/checkpoint.ckpt 143 -- "$exe" campaign "$long" --out c2 --quiet &&
   check "campaign SIGTERM: a running run saved its state" 'for r in c2/*/V_*; do [ -e $r/checkpoint.ckpt ] && [ "$(status_of $r/summary.json)" = interrupted ] && exit 0; done; exit 1'
-expect "campaign rerun after SIGTERM" 0 "" -- "$exe" campaign "$tiny" --out c2 --quiet
+expect "campaign rerun after SIGTERM" 0 "" -- "$exe" campaign "$long" --out c2 --quiet
 check "campaign rerun bit-exact" 'for r in a/V_1 a/V_0.5 b/V_1 b/V_0.5; do cmp -s ref/$r/final.ckpt c2/$r/final.ckpt || exit 1; done'
-signal "campaign --one SIGTERM (Slurm's time limit)" TERM o1/a/V_1/checkpoint.ckpt 143 -- "$exe" campaign "$tiny" --out o1 --one a/V_1 &&
-  expect "campaign --one again continues" 0 "continues from" -- "$exe" campaign "$tiny" --out o1 --one a/V_1
+signal "campaign --one SIGTERM (Slurm's time limit)" TERM o1/a/V_1/checkpoint.ckpt 143 -- "$exe" campaign "$long" --out o1 --one a/V_1 &&
+  expect "campaign --one again continues" 0 "continues from" -- "$exe" campaign "$long" --out o1 --one a/V_1
 check "campaign --one bit-exact" 'cmp -s ref/a/V_1/profiles.csv o1/a/V_1/profiles.csv'
 signal "run SIGTERM" TERM r1/checkpoint.ckpt 143 -- "$exe" run "$cell" "${small[@]}" --quiet --until-steady --out r1 &&
   check "run SIGTERM: summary interrupted" '[ "$(status_of r1/summary.json)" = interrupted ]'

@@ -18,13 +18,13 @@ one_line_short() { # NAME CODE -- COMMAND: exit CODE, one line of at most 240 ch
 }
 
 echo "== item 1, more: every long command under SIGINT and SIGTERM"
-setsid "$exe" campaign "$tiny" --out cg --quiet > "$work/sig.log" 2>&1 &
+setsid "$exe" campaign "$long" --out cg --quiet > "$work/sig.log" 2>&1 &
 gpid=$!
 for _ in $(seq 600); do [ -e cg/a/V_1/checkpoint.ckpt ] && break; sleep 0.1; done
 kill -INT -- "-$gpid" 2>/dev/null; wait "$gpid"; rc=$?
 if [ "$rc" = 130 ]; then ok "campaign: Ctrl-C to the process group"; else bad "campaign: Ctrl-C to the process group" "exit $rc: $(tail -c 300 sig.log)"; fi
 check "campaign Ctrl-C: campaign.json interrupted" '[ "$(status_of cg/campaign.json)" = interrupted ]'
-expect "campaign rerun after Ctrl-C" 0 "" -- "$exe" campaign "$tiny" --out cg --quiet
+expect "campaign rerun after Ctrl-C" 0 "" -- "$exe" campaign "$long" --out cg --quiet
 check "campaign rerun after Ctrl-C bit-exact" 'for r in a/V_1 a/V_0.5 b/V_1 b/V_0.5; do cmp -s ref/$r/final.ckpt cg/$r/final.ckpt || exit 1; done'
 signal "run SIGINT" INT r2/checkpoint.ckpt 130 -- "$exe" run "$cell" "${small[@]}" --quiet --until-steady --out r2 &&
   expect "run --resume after SIGINT" 0 "" -- "$exe" run --resume r2 --quiet
@@ -79,10 +79,10 @@ expect "--resume of a run still running" 2 "in use by pid $bpid" -- "$exe" run -
 expect "converge into a folder in use" 2 "in use by pid $bpid" -- "$exe" converge "$coll" --quiet --vary run.dt_over_tc=0.02,0.03 --out busy
 kill -INT "$bpid"; wait "$bpid"; rc=$?
 check "the first run goes on untouched, then saves on SIGINT" '[ '$rc' = 130 ] && [ "$(status_of busy/summary.json)" = interrupted ] && [ -e busy/checkpoint.ckpt ]'
-"$exe" campaign "$tiny" --out cbusy --quiet > /dev/null 2>&1 &
+"$exe" campaign "$long" --out cbusy --quiet > /dev/null 2>&1 &
 cpid=$!
 for _ in $(seq 600); do [ -e cbusy/a/V_1/checkpoint.ckpt ] && break; sleep 0.1; done
-expect "two campaigns into one --out" 2 "in use by pid $cpid" -- "$exe" campaign "$tiny" --out cbusy --quiet
+expect "two campaigns into one --out" 2 "in use by pid $cpid" -- "$exe" campaign "$long" --out cbusy --quiet
 wait "$cpid"
 check "the first campaign ends as if alone" 'for r in a/V_1 b/V_0.5; do cmp -s ref/$r/final.ckpt cbusy/$r/final.ckpt || exit 1; done'
 
