@@ -58,16 +58,27 @@ std::mt19937 seeded_rng() {
 
 // Kills `args` (which writes into `out`) with SIGKILL after a random delay in (0.05, 0.95) of
 // `reference_s`, then continues it as a user would: --resume where a periodic checkpoint
-// exists in `out`, else the same command again. Returns the continuation's exit code. A run
+// exists in `out`, else the same command again. Returns the continuation's exit code. With
+// `after` (a file the run writes, e.g. its first periodic checkpoint), the delay is that share
+// of the reference time left once the file appears, so the kill always comes after it. A run
 // that ends before its kill (a loaded machine: the reference ran slower) proves nothing: it is
 // run again with the delay halved, up to four times; -1 when it never was killed.
 int kill_and_continue(const std::string& args, const std::string& resume, const fs::path& out,
-                      double reference_s, std::mt19937& rng) {
-  double delay = std::uniform_real_distribution<double>(0.05, 0.95)(rng) * reference_s;
+                      double reference_s, std::mt19937& rng, const fs::path& after = {}) {
+  double share = std::uniform_real_distribution<double>(0.05, 0.95)(rng), delay = 0;
   int code = 0;
-  for (int attempt = 0; attempt < 4 && code != 128 + SIGKILL; ++attempt, delay /= 2) {
+  for (int attempt = 0; attempt < 4 && code != 128 + SIGKILL; ++attempt, share /= 2) {
     fs::remove_all(out);
+    const auto t0 = std::chrono::steady_clock::now();
     const pid_t pid = spawn(args, out.parent_path() / "killed.log");
+    double left = reference_s;
+    if (!after.empty()) {
+      for (int n = 0; n < 60000 && !fs::exists(after); ++n)
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      const auto waited = std::chrono::steady_clock::now() - t0;
+      left = std::max(0.0, reference_s - std::chrono::duration<double>(waited).count());
+    }
+    delay = share * left;
     std::this_thread::sleep_for(std::chrono::duration<double>(delay));
     ::kill(pid, SIGKILL);
     code = wait_child(pid);
@@ -76,10 +87,15 @@ int kill_and_continue(const std::string& args, const std::string& resume, const 
                   delay);
   }
   if (code != 128 + SIGKILL) return -1;
-  std::printf("killed after %.2f s of %.2f s\n", delay * 2, reference_s);
+  std::printf("killed %.2f s after %s of %.2f s\n", delay,
+              after.empty() ? "the start" : after.filename().c_str(), reference_s);
   if (fs::exists(out / "checkpoint.ckpt")) {
     std::printf("resuming from %s\n", (out / "checkpoint.ckpt").c_str());
     return run_couette(resume + " --quiet").code;
+  }
+  if (!after.empty()) {
+    std::printf("killed after %s appeared, yet no periodic checkpoint\n", after.c_str());
+    return -1;
   }
   std::printf("no periodic checkpoint yet: the same command again\n");
   return run_couette(args).code;
@@ -152,26 +168,10 @@ TEST(Faults, KillMinus9ThenResumeContinuesTheEnergyLedgerAndTheLayerMap) {
   ASSERT_GT(ref["energy_ledger"]["work_in"].get<double>(), 0);
   for (int trial = 0; trial < 2; ++trial) {
     const fs::path k = d / ("killed" + std::to_string(trial));
-    // The kill lands at a random moment between the first periodic checkpoint and the end,
-    // guessed from the reference run's length; on a loaded machine the guess can miss the end,
-    // and a run that finished proves nothing: it is run again with the delay halved.
-    double share = std::uniform_real_distribution<double>(0, 0.5)(rng);
-    int code = 0;
-    for (int attempt = 0; attempt < 4 && code != 128 + SIGKILL; ++attempt, share /= 2) {
-      fs::remove_all(k);
-      const auto t0 = std::chrono::steady_clock::now();
-      const pid_t pid = spawn(base + q(k.string()), d / "killed.log");
-      for (int n = 0; n < 60000 && !fs::exists(k / "checkpoint.ckpt"); ++n)
-        std::this_thread::sleep_for(1ms);
-      const double left =
-          T - std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      std::this_thread::sleep_for(std::chrono::duration<double>(share * std::max(left, 0.0)));
-      ::kill(pid, SIGKILL);
-      code = wait_child(pid);
-    }
-    ASSERT_EQ(code, 128 + SIGKILL) << "the run ended before the kill, four times";
-    ASSERT_TRUE(fs::exists(k / "checkpoint.ckpt"));
-    ASSERT_EQ(run_couette("run --resume " + q(k.string()) + " --quiet").code, 0);
+    // The kill comes after the first periodic checkpoint, so the resume is of the shear stage.
+    ASSERT_EQ(kill_and_continue(base + q(k.string()), "run --resume " + q(k.string()), k, T, rng,
+                                k / "checkpoint.ckpt"),
+              0);
     for (const char* f : {"energy.csv", "layer_map.csv", "profiles.csv", "final.ckpt"})
       EXPECT_EQ(slurp(d / "ref" / f), slurp(k / f)) << f << " differs after kill -9 and resume";
     EXPECT_EQ(ref, series(k));
